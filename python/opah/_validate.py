@@ -1,0 +1,61 @@
+"""Argument checking shared by the public functions: every error names its argument."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import ArrayShapeError, NonFiniteError, OpahError
+
+
+def as_array(value, name: str, *, ndim: int | None = None) -> np.ndarray:
+    """``value`` as a C-contiguous float64 array, or an OpahError naming ``name``."""
+    try:
+        arr = np.ascontiguousarray(np.asarray(value, dtype=np.float64))
+    except (TypeError, ValueError) as exc:
+        raise OpahError(f"{name}: cannot be read as an array of numbers ({exc})") from None
+    if ndim is not None and arr.ndim != ndim:
+        raise ArrayShapeError(f"{name}: expected a {ndim}-D array, got shape {arr.shape}")
+    return arr
+
+
+def finite(arr: np.ndarray, name: str) -> np.ndarray:
+    """``arr`` unchanged, or NonFiniteError naming the first bad entry."""
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        where = ", ".join(map(str, idx))
+        raise NonFiniteError(f"{name}: {name}[{where}] = {arr[idx]} is not finite")
+    return arr
+
+
+def points(value, name: str, *, dims=(3,), count: int | None = None) -> np.ndarray:
+    """An (n, d) float64 array of finite points, d in ``dims``."""
+    arr = as_array(value, name)
+    if arr.ndim == 1 and count is None and arr.shape[0] in dims:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] not in dims or (count is not None and arr.shape[0] != count):
+        rows = "n" if count is None else str(count)
+        want = " or ".join(f"({rows}, {d})" for d in dims)
+        raise ArrayShapeError(f"{name}: expected an array of shape {want}, got {arr.shape}")
+    return finite(arr, name)
+
+
+def point(value, name: str, dim: int = 3) -> np.ndarray:
+    """One finite point of dimension ``dim``, shape (dim,)."""
+    arr = as_array(value, name)
+    if arr.shape != (dim,):
+        raise ArrayShapeError(f"{name}: expected a point of shape ({dim},), got {arr.shape}")
+    return finite(arr, name)
+
+
+def positive(value, name: str, *, allow_zero: bool = False) -> float:
+    """A finite float > 0 (or ≥ 0 with ``allow_zero``)."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise OpahError(f"{name}: expected a number, got {value!r}") from None
+    if not np.isfinite(x):
+        raise NonFiniteError(f"{name}: {x} is not finite")
+    if x < 0 or (x == 0 and not allow_zero):
+        raise OpahError(f"{name}: must be {'≥' if allow_zero else '>'} 0, got {x}")
+    return x

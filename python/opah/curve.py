@@ -1,0 +1,238 @@
+"""The cubic Bézier curve with three shape parameters (paper Eq. 2) and its batch metrics.
+
+All arrays are C-contiguous float64. Control points are (4, 3) (or (4, 2) for planar
+curves); parameters ``t`` lie in [0, 1]; lengths are in the units of the control points.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from . import _core
+from ._validate import as_array
+from .errors import OpahError
+from .shape import DOMAINS
+
+METRICS = (
+    "length",
+    "curvature_energy",
+    "jerk_energy",
+    "mean_curvature",
+    "mean_abs_torsion",
+    "distance_objective",
+)
+
+
+def _domain(domain: str) -> str:
+    if domain not in DOMAINS:
+        raise OpahError(f"domain: unknown domain {domain!r}; expected one of {DOMAINS}")
+    return domain
+
+
+def _ts(t, name: str = "t"):
+    """(flat float64 array, scalar?) for a scalar or 1-D input."""
+    arr = as_array(t, name)
+    if arr.ndim == 0:
+        return arr.reshape(1), True
+    if arr.ndim != 1:
+        raise OpahError(f"{name}: expected a number or a 1-D array, got shape {arr.shape}")
+    return arr, False
+
+
+def basis(t, shape) -> np.ndarray:
+    """The four basis functions b0..b3 (paper Eq. 1).
+
+    Args:
+        t: parameters in [0, 1], a number or shape (n,).
+        shape: λ = (λ1, λ2, λ3), any finite values.
+
+    Returns:
+        (n, 4) float64 (or (4,) for a scalar ``t``). Rows sum to 1; at λ = 0 they are the
+        Bernstein cubics; on the non-negativity box every entry is ≥ 0.
+    """
+    ts, scalar = _ts(t)
+    out = _core.basis(ts, as_array(shape, "shape"))
+    return out[0] if scalar else out
+
+
+class Curve:
+    """A cubic Bézier curve with three shape parameters, r(t) = Σ b_i(t; λ) P_i, t ∈ [0, 1].
+
+    Args:
+        control_points: (4, 3) or (4, 2) float64, the polygon P0..P3. P0 = P3 is an error.
+        shape: λ = (λ1, λ2, λ3). Default (0, 0, 0): the classical cubic Bézier (CBC).
+        domain: which λ are accepted: ``"nonnegative"`` (default; λ1 ∈ (-3, 1],
+            λ2 ∈ [-2, 2], λ3 ∈ [-1, 3), where the basis stays ≥ 0), ``"paper"`` (the
+            paper's open box) or ``"any"`` (every finite λ; the convex-hull property is lost).
+
+    Raises:
+        ArrayShapeError, NonFiniteError, DomainError, DegenerateError (all ValueError).
+
+    Example:
+        >>> c = Curve([[0, 0, 0], [1, 2, 0], [3, 2, 1], [4, 0, 0]], shape=(0.5, -0.2, 1.0))
+        >>> c.evaluate(1.0)
+        array([4., 0., 0.])
+    """
+
+    __slots__ = ("_core", "_cp", "_domain", "_shape")
+
+    def __init__(self, control_points, shape=(0.0, 0.0, 0.0), *, domain: str = "nonnegative"):
+        cp = as_array(control_points, "control_points")
+        lam = as_array(shape, "shape")
+        self._core = _core.CurveCore(cp, lam, _domain(domain))
+        self._cp = cp.copy()
+        self._cp.flags.writeable = False
+        self._shape = (float(lam[0]), float(lam[1]), float(lam[2]))
+        self._domain = domain
+
+    @classmethod
+    def classical(cls, control_points) -> Curve:
+        """The classical cubic Bézier curve (CBC, λ = 0) of ``control_points``."""
+        return cls(control_points, (0.0, 0.0, 0.0))
+
+    def with_shape(self, shape, *, domain: str | None = None) -> Curve:
+        """The curve on the same control points with another λ."""
+        return Curve(self._cp, shape, domain=domain or self._domain)
+
+    @property
+    def control_points(self) -> np.ndarray:
+        """(4, d) float64, read-only."""
+        return self._cp
+
+    @property
+    def shape(self) -> tuple[float, float, float]:
+        """λ = (λ1, λ2, λ3)."""
+        return self._shape
+
+    @property
+    def domain(self) -> str:
+        return self._domain
+
+    @property
+    def dim(self) -> int:
+        """2 or 3."""
+        return self._cp.shape[1]
+
+    def evaluate(self, t) -> np.ndarray:
+        """Points r(t): (n, d) for t of shape (n,), (d,) for a scalar t."""
+        ts, scalar = _ts(t)
+        out = self._core.evaluate(ts)
+        return out[0] if scalar else out
+
+    __call__ = evaluate
+
+    def derivative(self, t, order: int = 1) -> np.ndarray:
+        """d^k r / dt^k for ``order`` k in 1..4: (n, d), or (d,) for a scalar t."""
+        if not isinstance(order, (int, np.integer)) or isinstance(order, bool):
+            raise OpahError(f"order: expected an integer 1..4, got {order!r}")
+        ts, scalar = _ts(t)
+        out = self._core.derivative(ts, int(order))
+        return out[0] if scalar else out
+
+    def curvature(self, t):
+        """κ(t) = ||r' × r''|| / ||r'||³ (1/length units): (n,) or a float.
+
+        +inf where the speed ||r'|| is exactly 0 (a stationary point: κ is unbounded there).
+        """
+        ts, scalar = _ts(t)
+        out = self._core.curvature(ts)
+        return float(out[0]) if scalar else out
+
+    def torsion(self, t):
+        """τ(t) = (r' × r'')·r''' / ||r' × r''||² (1/length units): (n,) or a float.
+
+        τ is undefined where r' × r'' = 0 (straight pieces, inflection points) and 0 for
+        every planar or 2-D curve; opah returns 0 there, never NaN.
+        """
+        ts, scalar = _ts(t)
+        out = self._core.torsion(ts)
+        return float(out[0]) if scalar else out
+
+    def length(self) -> float:
+        """L = ∫₀¹ ||r'(u)|| du.
+
+        Adaptive Gauss–Kronrod (7/15-point pairs, QUADPACK's error estimate) to 1e-14
+        relative; tests check ≤ 1e-12 relative against scipy's adaptive quad at
+        epsrel=1e-14.
+        """
+        return float(self._core.length())
+
+    def arc_length(self, t):
+        """s(t) = ∫₀ᵗ ||r'(u)|| du: (n,) or a float, same accuracy as :meth:`length`."""
+        ts, scalar = _ts(t)
+        out = self._core.arc_length(ts)
+        return float(out[0]) if scalar else out
+
+    def parameter_at_length(self, s):
+        """The inverse of :meth:`arc_length`: t with s(t) = s, for s in [0, L].
+
+        Safeguarded Newton to |s(t) - s| ≤ 1e-14 L. Use it for constant-speed sampling:
+        ``c.parameter_at_length(np.linspace(0, c.length(), n))``.
+        """
+        ss, scalar = _ts(s, "s")
+        out = self._core.parameter_at_length(ss)
+        return float(out[0]) if scalar else out
+
+    def jerk_energy(self) -> float:
+        """O_J = ∫₀¹ ||r'''(u)||² du, exact (r''' is linear in u)."""
+        return float(self._core.jerk_energy())
+
+    def jerk_matrix(self) -> np.ndarray:
+        """(4, 4) M with O_J(λ) = [1, λ1, λ2, λ3] M [1, λ1, λ2, λ3]ᵀ for this polygon."""
+        return self._core.jerk_matrix()
+
+    def curvature_energy(self) -> float:
+        """O_κ = ∫₀¹ κ(u)² du, adaptive quadrature to 1e-11 relative."""
+        return float(self.metrics()["curvature_energy"])
+
+    def metrics(self) -> dict[str, float]:
+        """All integrated metrics, as in :func:`batch_metrics`, at tighter accuracy."""
+        return {k: float(v) for k, v in self._core.metrics().items()}
+
+    def power_coefficients(self) -> np.ndarray:
+        """(5, d) float64 c_0..c_4 with r(t) = Σ_k c_k t^k (the curve has degree 4)."""
+        return self._core.power_coefficients()
+
+    def __repr__(self) -> str:
+        lam = ", ".join(f"{v:.6g}" for v in self._shape)
+        return f"Curve(control_points={self._cp.tolist()}, shape=({lam}))"
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, Curve):
+            return NotImplemented
+        return self._shape == other._shape and np.array_equal(self._cp, other._cp)
+
+    def __hash__(self) -> int:
+        return hash((self._shape, self._cp.tobytes()))
+
+    def __reduce__(self):
+        return (_rebuild, (self._cp.tolist(), self._shape, self._domain))
+
+
+def _rebuild(cp, shape, domain):
+    return Curve(cp, shape, domain=domain)
+
+
+def batch_metrics(control_points, shapes, *, domain: str = "nonnegative") -> Mapping[str, np.ndarray]:
+    """Metrics of every curve r(·; λ_s) on one polygon, in parallel, GIL released.
+
+    Args:
+        control_points: (4, 3) or (4, 2) float64.
+        shapes: (S, 3) float64, one λ per row, each inside ``domain``.
+        domain: as for :class:`Curve`.
+
+    Returns:
+        A dict of (S,) float64 arrays, all integrals over the curve parameter u ∈ [0, 1]:
+        ``length`` (∫||r'||, 1e-11 relative requested, ≤ 1e-10 tested), ``curvature_energy``
+        (∫κ²), ``jerk_energy`` (∫||r'''||², exact), ``mean_curvature`` (∫κ),
+        ``mean_abs_torsion`` (∫|τ|, split at the sign changes of τ), ``distance_objective``
+        (∫Σ_i ||r - P_i||, the paper's O_d). Memory is O(S); the result is bitwise the same for
+        any number of threads.
+    """
+    cp = as_array(control_points, "control_points")
+    sh = as_array(shapes, "shapes")
+    if sh.ndim == 1 and sh.shape == (3,):
+        sh = sh[None, :]
+    return _core.batch_metrics(cp, sh, _domain(domain))

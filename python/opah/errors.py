@@ -1,0 +1,28 @@
+"""The exceptions opah raises for bad input. All subclass :class:`OpahError`, a ValueError."""
+
+from ._core import (
+    ArrayShapeError,
+    DegenerateError,
+    DomainError,
+    NonFiniteError,
+    OpahError,
+)
+
+
+class ScenarioError(OpahError):
+    """A scenario file or object is invalid; the message names the file and the field."""
+
+
+class UnreachableError(OpahError):
+    """A pose the robot cannot reach; the message names the index of the first one and why."""
+
+
+__all__ = [
+    "ArrayShapeError",
+    "DegenerateError",
+    "DomainError",
+    "NonFiniteError",
+    "OpahError",
+    "ScenarioError",
+    "UnreachableError",
+]

@@ -1,0 +1,24 @@
+//! opah-core: the pure-Rust core of opah.
+//!
+//! Cubic Bézier curves with three shape parameters λ = (λ1, λ2, λ3) (Bulut, Robotica 2022),
+//! their differential geometry and integrated metrics, evaluated for millions of λ samples in
+//! parallel. No Python here: the PyO3 binding lives in `rust/python`.
+//!
+//! Where to find each concept:
+//! - [`basis`]: the four basis functions (paper Eq. 1);
+//! - [`shape`]: λ and its boxes ([`shape::Domain`]);
+//! - [`polygon`]: control polygons and the affine-in-λ power form;
+//! - [`curve`]: one curve: points, derivatives, κ, τ, length, energies;
+//! - [`quadrature`]: adaptive Gauss–Kronrod;
+//! - [`metrics`]: batch metrics over many λ;
+//! - [`error`]: the error type.
+
+pub mod basis;
+pub mod curve;
+pub mod error;
+pub mod metrics;
+pub mod polygon;
+pub mod quadrature;
+pub mod shape;
+
+pub use error::{Error, Result};

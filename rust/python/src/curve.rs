@@ -1,0 +1,217 @@
+//! Curves, the basis and batch metrics for Python.
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArrayDyn};
+use opah_core::basis::basis as core_basis;
+use opah_core::curve::{check_ts, Curve, Metrics};
+use opah_core::metrics::batch_metrics as core_batch;
+use opah_core::polygon::Polygon;
+use opah_core::shape::Domain;
+use opah_core::Error;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{points_out, rows3, slice};
+use crate::errors::to_py;
+
+pub fn polygon_from(arr: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<Polygon> {
+    let data = slice(arr, "control_points", "(4, 3) or (4, 2)", |s| {
+        s.len() == 2 && s[0] == 4 && (s[1] == 2 || s[1] == 3)
+    })?;
+    let dim = data.len() / 4;
+    Polygon::new(data, dim).map_err(to_py)
+}
+
+fn shape_from(arr: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<[f64; 3]> {
+    let s = slice(arr, "shape", "(3,)", |s| s == [3])?;
+    Ok([s[0], s[1], s[2]])
+}
+
+fn ts_from<'a>(arr: &'a PyReadonlyArrayDyn<'_, f64>) -> PyResult<&'a [f64]> {
+    let t = slice(arr, "t", "(n,)", |s| s.len() == 1)?;
+    check_ts(t).map_err(to_py)?;
+    Ok(t)
+}
+
+fn domain_from(name: &str) -> PyResult<Domain> {
+    Domain::parse(name).map_err(to_py)
+}
+
+/// basis(t, shape) -> (n, 4)
+#[pyfunction]
+pub fn basis<'py>(
+    py: Python<'py>,
+    t: PyReadonlyArrayDyn<'py, f64>,
+    shape: PyReadonlyArrayDyn<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let ts = ts_from(&t)?;
+    let lam = shape_from(&shape)?;
+    Domain::Any.check("shape", &lam).map_err(to_py)?;
+    let mut flat = Vec::with_capacity(ts.len() * 4);
+    for &x in ts {
+        flat.extend_from_slice(&core_basis(x, &lam));
+    }
+    Ok(Array2::from_shape_vec((ts.len(), 4), flat).expect("length matches").into_pyarray(py))
+}
+
+/// The Rust half of opah.Curve.
+#[pyclass(module = "opah._core", frozen)]
+pub struct CurveCore {
+    pub inner: Curve,
+}
+
+#[pymethods]
+impl CurveCore {
+    #[new]
+    fn new(
+        control_points: PyReadonlyArrayDyn<'_, f64>,
+        shape: PyReadonlyArrayDyn<'_, f64>,
+        domain: &str,
+    ) -> PyResult<Self> {
+        let polygon = polygon_from(&control_points)?;
+        let lam = shape_from(&shape)?;
+        let inner = Curve::new(polygon, lam, domain_from(domain)?).map_err(to_py)?;
+        Ok(CurveCore { inner })
+    }
+
+    fn dim(&self) -> usize {
+        self.inner.polygon().dim()
+    }
+
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArrayDyn<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let ts = ts_from(&t)?;
+        let rows: Vec<[f64; 3]> = ts.iter().map(|&x| self.inner.point(x).expect("t checked")).collect();
+        Ok(points_out(py, &rows, self.dim()))
+    }
+
+    fn derivative<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArrayDyn<'py, f64>,
+        order: usize,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let ts = ts_from(&t)?;
+        let rows = ts.iter().map(|&x| self.inner.derivative(x, order)).collect::<Result<Vec<_>, Error>>();
+        Ok(points_out(py, &rows.map_err(to_py)?, self.dim()))
+    }
+
+    fn curvature<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArrayDyn<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let ts = ts_from(&t)?;
+        let v: Vec<f64> = ts.iter().map(|&x| self.inner.curvature(x).expect("t checked")).collect();
+        Ok(PyArray1::from_vec(py, v))
+    }
+
+    fn torsion<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArrayDyn<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let ts = ts_from(&t)?;
+        let v: Vec<f64> = ts.iter().map(|&x| self.inner.torsion(x).expect("t checked")).collect();
+        Ok(PyArray1::from_vec(py, v))
+    }
+
+    fn arc_length<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArrayDyn<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let ts = ts_from(&t)?;
+        let v: Vec<f64> = ts.iter().map(|&x| self.inner.arc_length(x).expect("t checked")).collect();
+        Ok(PyArray1::from_vec(py, v))
+    }
+
+    fn parameter_at_length<'py>(
+        &self,
+        py: Python<'py>,
+        s: PyReadonlyArrayDyn<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let ss = slice(&s, "s", "(n,)", |sh| sh.len() == 1)?;
+        let v = ss.iter().map(|&x| self.inner.parameter_at_length(x)).collect::<Result<Vec<_>, Error>>();
+        Ok(PyArray1::from_vec(py, v.map_err(to_py)?))
+    }
+
+    fn length(&self) -> f64 {
+        self.inner.length()
+    }
+
+    fn jerk_energy(&self) -> f64 {
+        self.inner.jerk_energy()
+    }
+
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let m = self.inner.metrics();
+        let d = PyDict::new(py);
+        for (k, v) in metric_fields(&m) {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    fn power_coefficients<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        points_out(py, self.inner.power_coefficients(), self.dim())
+    }
+
+    fn jerk_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let m = self.inner.polygon().jerk_matrix();
+        let flat: Vec<f64> = m.iter().flatten().copied().collect();
+        Array2::from_shape_vec((4, 4), flat).expect("4x4").into_pyarray(py)
+    }
+}
+
+pub const METRIC_NAMES: [&str; 6] =
+    ["length", "curvature_energy", "jerk_energy", "mean_curvature", "mean_abs_torsion", "distance_objective"];
+
+fn metric_fields(m: &Metrics) -> [(&'static str, f64); 6] {
+    [
+        (METRIC_NAMES[0], m.length),
+        (METRIC_NAMES[1], m.curvature_energy),
+        (METRIC_NAMES[2], m.jerk_energy),
+        (METRIC_NAMES[3], m.mean_curvature),
+        (METRIC_NAMES[4], m.mean_abs_torsion),
+        (METRIC_NAMES[5], m.distance_objective),
+    ]
+}
+
+/// batch_metrics(control_points, shapes, domain) -> dict of (S,) arrays. Releases the GIL.
+#[pyfunction]
+pub fn batch_metrics<'py>(
+    py: Python<'py>,
+    control_points: PyReadonlyArrayDyn<'py, f64>,
+    shapes: PyReadonlyArrayDyn<'py, f64>,
+    domain: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let polygon = polygon_from(&control_points)?;
+    let rows = rows3(&shapes, "shapes")?;
+    let domain = domain_from(domain)?;
+    let out = py.detach(|| core_batch(&polygon, rows, domain)).map_err(to_py)?;
+    let mut cols: [Vec<f64>; 6] = Default::default();
+    for c in cols.iter_mut() {
+        c.reserve_exact(out.len());
+    }
+    for m in &out {
+        for (c, (_, v)) in cols.iter_mut().zip(metric_fields(m)) {
+            c.push(v);
+        }
+    }
+    let d = PyDict::new(py);
+    for (name, col) in METRIC_NAMES.iter().zip(cols) {
+        d.set_item(*name, PyArray1::from_vec(py, col))?;
+    }
+    Ok(d)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<CurveCore>()?;
+    m.add_function(wrap_pyfunction!(basis, m)?)?;
+    m.add_function(wrap_pyfunction!(batch_metrics, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,17 @@
+//! opah._core: the thin PyO3 layer over opah-core. It converts arrays (C-contiguous
+//! float64), releases the GIL around parallel work and maps core errors to Python exceptions.
+//! One file per concept, each with a `register` function.
+
+use pyo3::prelude::*;
+
+mod convert;
+mod curve;
+mod errors;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    curve::register(m)?;
+    Ok(())
+}
