@@ -10,7 +10,9 @@ from .errors import ArrayShapeError, NonFiniteError, OpahError
 def as_array(value, name: str, *, ndim: int | None = None) -> np.ndarray:
     """``value`` as a C-contiguous float64 array, or an OpahError naming ``name``."""
     try:
-        arr = np.ascontiguousarray(np.asarray(value, dtype=np.float64))
+        arr = np.asarray(value, dtype=np.float64)
+        if arr.ndim:  # ascontiguousarray would turn a scalar into shape (1,)
+            arr = np.ascontiguousarray(arr)
     except (TypeError, ValueError) as exc:
         raise OpahError(f"{name}: cannot be read as an array of numbers ({exc})") from None
     if ndim is not None and arr.ndim != ndim:

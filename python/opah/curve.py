@@ -215,7 +215,9 @@ def _rebuild(cp, shape, domain):
     return Curve(cp, shape, domain=domain)
 
 
-def batch_metrics(control_points, shapes, *, domain: str = "nonnegative") -> Mapping[str, np.ndarray]:
+def batch_metrics(
+    control_points, shapes, *, domain: str = "nonnegative"
+) -> Mapping[str, np.ndarray]:
     """Metrics of every curve r(·; λ_s) on one polygon, in parallel, GIL released.
 
     Args:

@@ -51,7 +51,8 @@ class ShapeBox:
         if arr.shape == (3, 2):
             return cls(tuple(arr[:, 0]), tuple(arr[:, 1]))
         raise ArrayShapeError(
-            f"shape_box: expected [[low1, low2, low3], [high1, high2, high3]], got shape {arr.shape}"
+            "shape_box: expected [[low1, low2, low3], [high1, high2, high3]], "
+            f"got shape {arr.shape}"
         )
 
     def as_list(self) -> list[list[float]]:

@@ -2,7 +2,7 @@
 
 use crate::error::{check_finite, Error, Result};
 use crate::polygon::{Coefficients, Polygon};
-use crate::quadrature::{integrate, Integrand, Tolerance, Workspace};
+use crate::quadrature::{integrate, Integrand, Tolerance, Workspace, NP};
 use crate::shape::Domain;
 
 pub(crate) type V3 = [f64; 3];
@@ -87,33 +87,54 @@ fn check_t(t: f64) -> Result<()> {
 }
 
 /// Integrands for a single curve: speed, κ², κ, |τ|, Σ||r - P_i||.
-pub(crate) struct CurveIntegrand<'a> {
+pub struct CurveIntegrand<'a> {
     pub coef: &'a Coefficients,
     pub points: &'a [[f64; 3]; 4],
 }
 
 impl Integrand<5> for CurveIntegrand<'_> {
-    #[inline]
-    fn eval15(&mut self, t: &[f64; 15], out: &mut [[f64; 15]; 5]) {
-        for j in 0..15 {
-            let [r, d1, d2, d3] = jet(self.coef, t[j]);
-            let s2 = dot(&d1, &d1);
-            let s = s2.sqrt();
-            let c = cross(&d1, &d2);
-            let n2 = dot(&c, &c);
-            let k = if s2 > 0.0 { n2.sqrt() / (s2 * s) } else { 0.0 };
-            let floor = 1e-28 * s2 * dot(&d2, &d2);
-            let tau = if n2 > floor && n2 > 0.0 { dot(&c, &d3) / n2 } else { 0.0 };
-            let mut dsum = 0.0;
-            for p in self.points {
-                let e = [r[0] - p[0], r[1] - p[1], r[2] - p[2]];
-                dsum += dot(&e, &e).sqrt();
+    #[inline(always)]
+    fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 5]) {
+        // Structure of arrays, one simple loop per quantity: the compiler vectorises each.
+        let mut r = [[0.0; NP]; 3];
+        let mut d1 = [[0.0; NP]; 3];
+        let mut d2 = [[0.0; NP]; 3];
+        let mut d3 = [[0.0; NP]; 3];
+        for k in 0..3 {
+            let c = self.coef;
+            let (c0, c1, c2, c3, c4) = (c[0][k], c[1][k], c[2][k], c[3][k], c[4][k]);
+            for j in 0..NP {
+                let x = t[j];
+                r[k][j] = (((c4 * x + c3) * x + c2) * x + c1) * x + c0;
+                d1[k][j] = ((4.0 * c4 * x + 3.0 * c3) * x + 2.0 * c2) * x + c1;
+                d2[k][j] = (12.0 * c4 * x + 6.0 * c3) * x + 2.0 * c2;
+                d3[k][j] = 24.0 * c4 * x + 6.0 * c3;
             }
+        }
+        let mut dsum = [0.0; NP];
+        for p in self.points {
+            for j in 0..NP {
+                let (ex, ey, ez) = (r[0][j] - p[0], r[1][j] - p[1], r[2][j] - p[2]);
+                dsum[j] += (ex * ex + ey * ey + ez * ez).sqrt();
+            }
+        }
+        for j in 0..NP {
+            let (ax, ay, az) = (d1[0][j], d1[1][j], d1[2][j]);
+            let (bx, by, bz) = (d2[0][j], d2[1][j], d2[2][j]);
+            let s2 = ax * ax + ay * ay + az * az;
+            let s = s2.sqrt();
+            let (cx, cy, cz) = (ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx);
+            let n2 = cx * cx + cy * cy + cz * cz;
+            let k = if s2 > 0.0 { n2.sqrt() / (s2 * s) } else { 0.0 };
+            // τ is undefined where r' × r'' is rounding noise compared with |r'||r''|: 0 there.
+            let floor = 1e-28 * s2 * (bx * bx + by * by + bz * bz);
+            let g = cx * d3[0][j] + cy * d3[1][j] + cz * d3[2][j];
+            let tau = if n2 > floor && n2 > 0.0 { g / n2 } else { 0.0 };
             out[0][j] = s;
             out[1][j] = k * k;
             out[2][j] = k;
             out[3][j] = tau.abs();
-            out[4][j] = dsum;
+            out[4][j] = dsum[j];
         }
     }
 }
@@ -143,10 +164,10 @@ pub struct Accuracy {
 }
 
 impl Accuracy {
-    /// Used by the batch sweeps: length and O_d to 1e-11 relative, ∫κ², ∫κ to 1e-9, ∫|τ| to 1e-7.
+    /// Used by the batch sweeps: length to 1e-11 relative, ∫κ², ∫κ and O_d to 1e-8, ∫|τ| to 1e-6.
     pub fn batch() -> Self {
         Accuracy {
-            tol: Tolerance { rtol: [1e-11, 1e-9, 1e-9, 1e-7, 1e-11], atol: [0.0; 5] },
+            tol: Tolerance { rtol: [1e-11, 1e-8, 1e-8, 1e-6, 1e-8], atol: [0.0; 5] },
             max_intervals: 200,
         }
     }
@@ -161,7 +182,8 @@ impl Accuracy {
 
 /// The sign changes of (r' × r'')·r''' on (0, 1): where |τ| has a kink. Returns the number of
 /// breakpoints written after `breaks[0] = 0`; `breaks[n + 1] = 1`.
-pub(crate) fn torsion_breaks(coef: &Coefficients, breaks: &mut [f64; 18]) -> usize {
+#[inline(always)]
+pub(crate) fn torsion_breaks(coef: &Coefficients, breaks: &mut [f64; 19]) -> usize {
     // g(t) = (r' × r'')·r''' sampled on 16 cells; each sign change is bisected to rounding.
     let g = |t: f64| {
         let [_, d1, d2, d3] = jet(coef, t);
@@ -200,6 +222,7 @@ pub(crate) fn torsion_breaks(coef: &Coefficients, breaks: &mut [f64; 18]) -> usi
 }
 
 /// All integrated metrics of the curve with coefficients `coef` over polygon `points`.
+#[inline(always)]
 pub(crate) fn metrics_of(
     coef: &Coefficients,
     points: &[[f64; 3]; 4],
@@ -207,10 +230,18 @@ pub(crate) fn metrics_of(
     acc: &Accuracy,
     ws: &mut Workspace<5>,
 ) -> (Metrics, bool) {
-    let mut breaks = [0.0; 18];
+    // Start from the halves (almost every sample needs them anyway) split further at the
+    // sign changes of τ, where |τ| has a kink.
+    let mut breaks = [0.0; 19];
     let n = torsion_breaks(coef, &mut breaks);
+    let mut m = n + 2;
+    if !breaks[..m].contains(&0.5) {
+        breaks[m] = 0.5;
+        m += 1;
+        breaks[..m].sort_unstable_by(f64::total_cmp);
+    }
     let mut f = CurveIntegrand { coef, points };
-    let est = integrate(&mut f, &breaks[..n + 2], &acc.tol, ws);
+    let est = integrate(&mut f, &breaks[..m], &acc.tol, ws);
     let v = est.value;
     (
         Metrics {
@@ -234,8 +265,8 @@ pub(crate) fn jerk_energy_of(c: &Coefficients) -> f64 {
 struct Speed<'a>(&'a Coefficients);
 
 impl Integrand<1> for Speed<'_> {
-    fn eval15(&mut self, t: &[f64; 15], out: &mut [[f64; 15]; 1]) {
-        for j in 0..15 {
+    fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 1]) {
+        for j in 0..NP {
             let [_, d1, _, _] = jet(self.0, t[j]);
             out[0][j] = dot(&d1, &d1).sqrt();
         }
@@ -367,4 +398,8 @@ pub fn check_ts(ts: &[f64]) -> Result<()> {
         return Err(Error::invalid("t", format!("t[{i}] = {} is outside [0, 1]", ts[i])));
     }
     Ok(())
+}
+#[doc(hidden)]
+pub fn torsion_breaks_pub(coef: &Coefficients, breaks: &mut [f64; 19]) -> usize {
+    torsion_breaks(coef, breaks)
 }

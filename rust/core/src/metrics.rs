@@ -3,6 +3,7 @@
 //! Each sample's result depends only on its own λ, so the output is bitwise the same
 //! whatever the number of threads. Memory is O(S): one [`Metrics`] per sample.
 
+use multiversion::multiversion;
 use rayon::prelude::*;
 
 use crate::curve::{jerk_energy_of, metrics_of, Accuracy, Metrics};
@@ -49,17 +50,24 @@ pub fn check_shapes(shapes: &[[f64; 3]], domain: Domain) -> Result<()> {
 /// ```
 pub fn batch_metrics(polygon: &Polygon, shapes: &[[f64; 3]], domain: Domain) -> Result<Vec<Metrics>> {
     check_shapes(shapes, domain)?;
+    let mut out = vec![Metrics::default(); shapes.len()];
+    out.par_chunks_mut(CHUNK).zip(shapes.par_chunks(CHUNK)).for_each(|(o, s)| metrics_chunk(polygon, s, o));
+    Ok(out)
+}
+
+/// Samples per parallel task: large enough to amortise scheduling, small enough to balance.
+const CHUNK: usize = 512;
+
+/// The per-sample loop, compiled for several instruction sets and picked at run time, so the
+/// node loops of the integrand vectorise (AVX2/AVX-512) where the CPU has them. IEEE results
+/// do not depend on the vector width: no reassociation is allowed, so the output is the same.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics]) {
     let acc = Accuracy::batch();
+    let mut ws = Workspace::new(acc.max_intervals);
     let points = polygon.points();
-    Ok(shapes
-        .par_iter()
-        .with_min_len(256)
-        .map_init(
-            || Workspace::new(acc.max_intervals),
-            |ws, shape| {
-                let coef = polygon.coefficients(shape);
-                metrics_of(&coef, points, jerk_energy_of(&coef), &acc, ws).0
-            },
-        )
-        .collect())
+    for (o, shape) in out.iter_mut().zip(shapes) {
+        let coef = polygon.coefficients(shape);
+        *o = metrics_of(&coef, points, jerk_energy_of(&coef), &acc, &mut ws).0;
+    }
 }

@@ -1,72 +1,130 @@
-//! Adaptive Gauss–Kronrod (7/15) quadrature of several integrands at once.
+//! Adaptive Gauss–Kronrod (15/31) quadrature of several integrands at once.
 //!
-//! Each interval is integrated with the 15-point Kronrod rule; |K15 − G7| with QUADPACK's
-//! scaling (err = resasc · min(1, (200 |K15 − G7| / resasc)^1.5)) estimates its error. The
+//! Each interval is integrated with the 31-point Kronrod rule; |K31 − G15| with QUADPACK's
+//! scaling (err = resasc · min(1, (200 |K31 − G15| / resasc)^1.5)) estimates its error. The
 //! interval with the largest error relative to the tolerance is bisected until every
 //! component meets max(rtol·|I|, atol) or `max_intervals` is reached. The integrand is asked
-//! for all 15 nodes of an interval at once, so it can evaluate them in a vectorisable loop.
+//! for all 31 nodes of an interval at once, so it can evaluate them in a vectorisable loop.
 //! No allocation: the caller owns a [`Workspace`] and reuses it across integrals.
+//!
+//! The rule constants (QUADPACK's qk31) are typed in; a test checks that K31 integrates
+//! monomials exactly to degree 46 and G15 to degree 29, which catches any wrong digit.
 
-/// Kronrod nodes on [-1, 1], ascending; the odd positions (1, 3, ..., 13) are the 7 Gauss nodes.
-pub const NODES: [f64; 15] = [
-    -0.991_455_371_120_812_6,
-    -0.949_107_912_342_758_5,
-    -0.864_864_423_359_769_1,
-    -0.741_531_185_599_394_4,
-    -0.586_087_235_467_691_1,
-    -0.405_845_151_377_397_2,
-    -0.207_784_955_007_898_5,
+/// Number of nodes of the rule.
+pub const NK: usize = 31;
+
+/// Lanes an integrand is evaluated on: the 31 nodes plus one padding lane of weight 0 (at the
+/// interval's centre), so that node loops and the weighted sums split evenly into SIMD lanes.
+pub const NP: usize = 32;
+
+/// Kronrod nodes on [-1, 1], ascending; the odd positions (1, 3, ..., 29) are the 15 Gauss nodes.
+pub const NODES: [f64; NK] = [
+    -0.9980022986933971,
+    -0.9879925180204854,
+    -0.9677390756791391,
+    -0.937273392400706,
+    -0.8972645323440819,
+    -0.8482065834104272,
+    -0.790418501442466,
+    -0.7244177313601701,
+    -0.650996741297417,
+    -0.5709721726085388,
+    -0.4850818636402397,
+    -0.3941513470775634,
+    -0.29918000715316884,
+    -0.20119409399743451,
+    -0.1011420669187175,
     0.0,
-    0.207_784_955_007_898_5,
-    0.405_845_151_377_397_2,
-    0.586_087_235_467_691_1,
-    0.741_531_185_599_394_4,
-    0.864_864_423_359_769_1,
-    0.949_107_912_342_758_5,
-    0.991_455_371_120_812_6,
+    0.1011420669187175,
+    0.20119409399743451,
+    0.29918000715316884,
+    0.3941513470775634,
+    0.4850818636402397,
+    0.5709721726085388,
+    0.650996741297417,
+    0.7244177313601701,
+    0.790418501442466,
+    0.8482065834104272,
+    0.8972645323440819,
+    0.937273392400706,
+    0.9677390756791391,
+    0.9879925180204854,
+    0.9980022986933971,
 ];
 
 /// Kronrod weights for [`NODES`].
-pub const KRONROD: [f64; 15] = [
-    0.022_935_322_010_529_225,
-    0.063_092_092_629_978_55,
-    0.104_790_010_322_250_18,
-    0.140_653_259_715_525_92,
-    0.169_004_726_639_267_9,
-    0.190_350_578_064_785_4,
-    0.204_432_940_075_298_9,
-    0.209_482_141_084_727_83,
-    0.204_432_940_075_298_9,
-    0.190_350_578_064_785_4,
-    0.169_004_726_639_267_9,
-    0.140_653_259_715_525_92,
-    0.104_790_010_322_250_18,
-    0.063_092_092_629_978_55,
-    0.022_935_322_010_529_225,
+pub const KRONROD: [f64; NK] = [
+    0.005377479872923349,
+    0.015007947329316122,
+    0.02546084732671532,
+    0.03534636079137585,
+    0.04458975132476488,
+    0.05348152469092809,
+    0.06200956780067064,
+    0.06985412131872826,
+    0.07684968075772038,
+    0.08308050282313302,
+    0.08856444305621176,
+    0.09312659817082532,
+    0.09664272698362368,
+    0.09917359872179196,
+    0.10076984552387559,
+    0.10133000701479154,
+    0.10076984552387559,
+    0.09917359872179196,
+    0.09664272698362368,
+    0.09312659817082532,
+    0.08856444305621176,
+    0.08308050282313302,
+    0.07684968075772038,
+    0.06985412131872826,
+    0.06200956780067064,
+    0.05348152469092809,
+    0.04458975132476488,
+    0.03534636079137585,
+    0.02546084732671532,
+    0.015007947329316122,
+    0.005377479872923349,
 ];
 
 /// Gauss weights for [`NODES`] (zero at the Kronrod-only nodes).
-pub const GAUSS: [f64; 15] = [
+pub const GAUSS: [f64; NK] = [
     0.0,
-    0.129_484_966_168_869_7,
+    0.03075324199611727,
     0.0,
-    0.279_705_391_489_276_7,
+    0.07036604748810812,
     0.0,
-    0.381_830_050_505_118_9,
+    0.10715922046717194,
     0.0,
-    0.417_959_183_673_469_4,
+    0.13957067792615432,
     0.0,
-    0.381_830_050_505_118_9,
+    0.16626920581699392,
     0.0,
-    0.279_705_391_489_276_7,
+    0.1861610000155622,
     0.0,
-    0.129_484_966_168_869_7,
+    0.19843148532711158,
+    0.0,
+    0.2025782419255613,
+    0.0,
+    0.19843148532711158,
+    0.0,
+    0.1861610000155622,
+    0.0,
+    0.16626920581699392,
+    0.0,
+    0.13957067792615432,
+    0.0,
+    0.10715922046717194,
+    0.0,
+    0.07036604748810812,
+    0.0,
+    0.03075324199611727,
     0.0,
 ];
 
-/// N integrands evaluated at the 15 nodes `t` of one interval; `out[c][j]` = f_c(t[j]).
+/// N integrands evaluated at the [`NP`] lanes `t` of one interval; `out[c][j]` = f_c(t[j]).
 pub trait Integrand<const N: usize> {
-    fn eval15(&mut self, t: &[f64; 15], out: &mut [[f64; 15]; N]);
+    fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; N]);
 }
 
 /// Per-component tolerances: component c is done when its error ≤ max(rtol[c]·|I_c|, atol[c]).
@@ -89,12 +147,13 @@ struct Interval<const N: usize> {
 pub struct Workspace<const N: usize> {
     intervals: Vec<Interval<N>>,
     max_intervals: usize,
+    values: [[f64; NP]; N],
 }
 
 impl<const N: usize> Workspace<N> {
     pub fn new(max_intervals: usize) -> Self {
         let max_intervals = max_intervals.max(1);
-        Workspace { intervals: Vec::with_capacity(max_intervals + 16), max_intervals }
+        Workspace { intervals: Vec::with_capacity(max_intervals + 16), max_intervals, values: [[0.0; NP]; N] }
     }
 }
 
@@ -109,34 +168,74 @@ pub struct Estimate<const N: usize> {
     pub converged: bool,
 }
 
-fn rule<const N: usize>(f: &mut impl Integrand<N>, a: f64, b: f64) -> Interval<N> {
+const fn padded(w: &[f64; NK]) -> [f64; NP] {
+    let mut out = [0.0; NP];
+    let mut i = 0;
+    while i < NK {
+        out[i] = w[i];
+        i += 1;
+    }
+    out
+}
+
+const NODES_P: [f64; NP] = padded(&NODES);
+const KRONROD_P: [f64; NP] = padded(&KRONROD);
+const GAUSS_P: [f64; NP] = padded(&GAUSS);
+
+/// Σ_j p_j by a fixed pairwise tree over the 32 lanes: elementwise adds that vectorise, and the
+/// same bits whatever the SIMD width (the order of operations is fixed here, not by the compiler).
+#[inline(always)]
+fn tree_sum(mut p: [f64; NP]) -> f64 {
+    for j in 0..16 {
+        p[j] += p[j + 16];
+    }
+    for j in 0..8 {
+        p[j] += p[j + 8];
+    }
+    for j in 0..4 {
+        p[j] += p[j + 4];
+    }
+    (p[0] + p[2]) + (p[1] + p[3])
+}
+
+#[inline(always)]
+fn wsum(w: &[f64; NP], x: &[f64; NP]) -> f64 {
+    let mut p = [0.0; NP];
+    for j in 0..NP {
+        p[j] = w[j] * x[j];
+    }
+    tree_sum(p)
+}
+
+#[inline(always)]
+fn rule<const N: usize>(f: &mut impl Integrand<N>, a: f64, b: f64, fv: &mut [[f64; NP]; N]) -> Interval<N> {
     let c = 0.5 * (a + b);
     let h = 0.5 * (b - a);
-    let mut t = [0.0; 15];
-    for (tj, x) in t.iter_mut().zip(NODES.iter()) {
+    let mut t = [0.0; NP];
+    for (tj, x) in t.iter_mut().zip(NODES_P.iter()) {
         *tj = c + h * x;
     }
-    let mut fv = [[0.0; 15]; N];
-    f.eval15(&t, &mut fv);
+    f.eval(&t, fv);
     let mut value = [0.0; N];
     let mut error = [0.0; N];
     for k in 0..N {
         let row = &fv[k];
-        let (mut rk, mut rg, mut rabs) = (0.0, 0.0, 0.0);
-        for j in 0..15 {
-            rk += KRONROD[j] * row[j];
-            rg += GAUSS[j] * row[j];
-            rabs += KRONROD[j] * row[j].abs();
-        }
+        let rk = wsum(&KRONROD_P, row);
+        let rg = wsum(&GAUSS_P, row);
         let mean = 0.5 * rk;
-        let mut rasc = 0.0;
-        for j in 0..15 {
-            rasc += KRONROD[j] * (row[j] - mean).abs();
+        let mut dev = [0.0; NP];
+        let mut abs = [0.0; NP];
+        for j in 0..NP {
+            dev[j] = (row[j] - mean).abs();
+            abs[j] = row[j].abs();
         }
-        let (rk, rabs, rasc) = (rk * h, rabs * h.abs(), rasc * h.abs());
-        let mut err = ((rk - rg * h) * 1.0).abs();
+        let (rabs, rasc) = (wsum(&KRONROD_P, &abs) * h.abs(), wsum(&KRONROD_P, &dev) * h.abs());
+        let rk = rk * h;
+        let mut err = (rk - rg * h).abs();
         if rasc != 0.0 && err != 0.0 {
-            err = rasc * (200.0 * err / rasc).powf(1.5).min(1.0);
+            // QUADPACK's scaling: err = resasc · min(1, (200 err / resasc)^1.5).
+            let x = 200.0 * err / rasc;
+            err = rasc * (x * x.sqrt()).min(1.0);
         }
         // Rounding floor: never claim more than ~50 ulps of the absolute integrand.
         err = err.max(50.0 * f64::EPSILON * rabs);
@@ -148,6 +247,7 @@ fn rule<const N: usize>(f: &mut impl Integrand<N>, a: f64, b: f64) -> Interval<N
 
 /// Integrates N functions over [breaks[0], breaks[last]], starting from the pieces between
 /// consecutive `breaks` (put known kinks there), bisecting adaptively.
+#[inline(always)]
 pub fn integrate<const N: usize>(
     f: &mut impl Integrand<N>,
     breaks: &[f64],
@@ -157,7 +257,7 @@ pub fn integrate<const N: usize>(
     ws.intervals.clear();
     for w in breaks.windows(2) {
         if w[1] > w[0] {
-            ws.intervals.push(rule(f, w[0], w[1]));
+            ws.intervals.push(rule(f, w[0], w[1], &mut ws.values));
         }
     }
     loop {
@@ -200,8 +300,9 @@ pub fn integrate<const N: usize>(
             // The interval can no longer be split in floating point.
             return Estimate { value, error, intervals: n, converged: false };
         }
-        ws.intervals[worst] = rule(f, iv.a, m);
-        ws.intervals.push(rule(f, m, iv.b));
+        ws.intervals[worst] = rule(f, iv.a, m, &mut ws.values);
+        let right = rule(f, m, iv.b, &mut ws.values);
+        ws.intervals.push(right);
     }
 }
 
@@ -210,10 +311,10 @@ mod tests {
     use super::*;
 
     struct Monomials;
-    impl Integrand<23> for Monomials {
-        fn eval15(&mut self, t: &[f64; 15], out: &mut [[f64; 15]; 23]) {
+    impl Integrand<47> for Monomials {
+        fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 47]) {
             for (k, row) in out.iter_mut().enumerate() {
-                for j in 0..15 {
+                for j in 0..NP {
                     row[j] = t[j].powi(k as i32);
                 }
             }
@@ -221,27 +322,27 @@ mod tests {
     }
 
     #[test]
-    fn kronrod_rule_is_exact_to_degree_22_and_gauss_to_13() {
+    fn kronrod_rule_is_exact_to_degree_46_and_gauss_to_29() {
         // The rule constants are typed in: exactness on monomials catches any wrong digit.
-        let iv = rule(&mut Monomials, 0.0, 1.0);
-        for k in 0..23 {
+        let iv = rule(&mut Monomials, 0.0, 1.0, &mut [[0.0; NP]; 47]);
+        for k in 0..47 {
             let exact = 1.0 / (k as f64 + 1.0);
-            assert!((iv.value[k] - exact).abs() < 4e-16, "K15 on t^{k}: {}", iv.value[k]);
+            assert!((iv.value[k] - exact).abs() < 4e-16, "K31 on t^{k}: {}", iv.value[k]);
         }
-        let mut g = [0.0; 14];
+        let mut g = [0.0; 30];
         for (k, gk) in g.iter_mut().enumerate() {
-            for j in 0..15 {
+            for j in 0..NK {
                 *gk += 0.5 * GAUSS[j] * (0.5 + 0.5 * NODES[j]).powi(k as i32);
             }
-            assert!((*gk - 1.0 / (k as f64 + 1.0)).abs() < 4e-16, "G7 on t^{k}");
+            assert!((*gk - 1.0 / (k as f64 + 1.0)).abs() < 4e-16, "G15 on t^{k}");
         }
         assert!((KRONROD.iter().sum::<f64>() - 2.0).abs() < 1e-15);
     }
 
     struct Peak;
     impl Integrand<1> for Peak {
-        fn eval15(&mut self, t: &[f64; 15], out: &mut [[f64; 15]; 1]) {
-            for j in 0..15 {
+        fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 1]) {
+            for j in 0..NP {
                 out[0][j] = 1.0 / ((t[j] - 0.3).powi(2) + 1e-6);
             }
         }
