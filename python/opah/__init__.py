@@ -16,6 +16,13 @@ from .errors import (
     UnreachableError,
 )
 from .shape import NONNEGATIVE_BOX, PAPER_BOX, ShapeBox, sample_shapes
+from .surface import (
+    DevelopablePartner,
+    RuledSurface,
+    best_developable_partner,
+    developable_partner,
+    surface_summary,
+)
 
 __all__ = [
     "METRICS",
@@ -24,14 +31,19 @@ __all__ = [
     "ArrayShapeError",
     "Curve",
     "DegenerateError",
+    "DevelopablePartner",
     "DomainError",
     "NonFiniteError",
     "OpahError",
+    "RuledSurface",
     "ScenarioError",
     "ShapeBox",
     "UnreachableError",
     "__version__",
     "basis",
     "batch_metrics",
+    "best_developable_partner",
+    "developable_partner",
     "sample_shapes",
+    "surface_summary",
 ]
