@@ -15,7 +15,7 @@ from importlib import resources
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize_scalar
 
@@ -183,8 +183,8 @@ def test_one_parameter_partner_is_developable(k, seed):
 )
 def test_partner_developable_hypothesis(k, pts, lam, u):
     P = np.array(pts).reshape(4, 3)
-    if np.linalg.norm(P[3] - P[0]) < 1e-3:
-        return
+    # P0 = P3 is no curve; E_k = P_k - P_{k-1} = 0 makes λ_k inert (d ≡ 0, no surface).
+    assume(np.linalg.norm(P[3] - P[0]) > 1e-3 and np.linalg.norm(P[k] - P[k - 1]) > 1e-3)
     lo, hi = opah.PAPER_BOX.low[k - 1], opah.PAPER_BOX.high[k - 1]
     value = lo + (hi - lo) * (0.001 + 0.998 * u)
     if value == lam[k - 1]:
@@ -528,6 +528,31 @@ def test_to_obj_text():
     assert "developable = True" in text
 
 
+def test_write_mesh_checks_its_input(tmp_path):
+    from opah.mesh_io import write_mesh
+
+    verts = np.zeros((3, 3))
+    with pytest.raises(OpahError, match="faces"):
+        write_mesh(tmp_path / "a.obj", verts, [[0, 1, 3]])
+    with pytest.raises(ArrayShapeError, match="faces"):
+        write_mesh(tmp_path / "a.obj", verts, [[0.0, 1.0, 2.0]])
+    with pytest.raises(ArrayShapeError, match="vertices"):
+        write_mesh(tmp_path / "a.obj", np.zeros((3, 2)), [[0, 1, 2]])
+    with pytest.raises(NonFiniteError, match="vertices"):
+        write_mesh(tmp_path / "a.ply", np.full((3, 3), np.nan), [[0, 1, 2]])
+    with pytest.raises(OpahError, match="path"):
+        write_mesh(tmp_path / "a.step", verts, [[0, 1, 2]])
+
+
+def test_pickle_round_trip():
+    import pickle
+
+    s = paper_surface("fig15")
+    s2 = pickle.loads(pickle.dumps(s))
+    assert s2.curve_a == s.curve_a and s2.curve_b == s.curve_b
+    assert s2.max_developability() == s.max_developability()
+
+
 # --- summary -------------------------------------------------------------------------------------
 
 
@@ -623,6 +648,13 @@ def test_best_developable_partner_options_and_errors():
         best_developable_partner(c, None)
     with pytest.raises(OpahError, match="min_gap"):
         best_developable_partner(c, lambda x: 1.0, min_gap=-1)
+    # An inert λ_k (P_{k-1} = P_k) is skipped: its "partner" would be the same point set.
+    Q = np.array([[0.0, 0, 0], [0, 0, 0], [1, 2, 0], [3, 1, 1]])
+    q = opah.Curve(Q, (0.2, 0.1, 0.3))
+    with pytest.raises(DegenerateError):
+        RuledSurface(q, developable_partner(q, 1, -1.0))
+    assert best_developable_partner(q, lambda x: x.length(), indices=(1,)) is None
+    assert best_developable_partner(q, lambda x: x.length()).index in (2, 3)
 
 
 # --- bad input ------------------------------------------------------------------------------------

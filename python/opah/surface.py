@@ -318,14 +318,17 @@ class RuledSurface:
     def default_tolerance(self) -> float:
         """:data:`RELATIVE_TOLERANCE` × :attr:`developability_bound` (length³).
 
-        Why 1e-10 × H: for a developable pair the computed Δ is rounding only, about
-        1e-16 H (a few ulps of each triple product); a non-developable pair of the paper has
-        max|Δ| / H between 1e-3 and 1 (Figs. 15, 17, 19). 1e-10 sits six orders above the
-        first and seven below the second, and it scales as length³ like Δ, so the verdict does
-        not change with units, translation or rotation. Caveat: for two curves on *different*
-        polygons d comes from a difference of power coefficients, with absolute rounding
-        ≈ 1e-15 × the polygon size; when max||d|| is below ~1e-5 × :attr:`scale` that rounding
-        can exceed the tolerance — pass ``tol`` explicitly there.
+        Why 1e-10 × H: Δ scales as length³ like H, so the verdict does not depend on units,
+        translation or rotation, and max|Δ| / H ∈ [0, 1] is the quantity compared. For a
+        one-parameter pair (exactly developable) the computed max|Δ| / H is rounding only:
+        ≤ 6e-17 over 500 random polygons (sizes 0.01..100, offsets up to 1000, λ in the
+        paper box). For pairs differing in two or three λ (|Δλ| ≥ 0.1) it was ≥ 5e-6
+        (median 1e-2) over the same 500 polygons, and 1.5e-2, 9.5e-4 and 3.4e-3 for the
+        paper's Figs. 15, 17, 19. 1e-10 sits six orders above the first and over four below
+        the second. Caveat: for two curves on *different* polygons d is a difference of
+        power coefficients with absolute rounding ≈ 1e-15 × the polygon size; when max||d||
+        falls below ~1e-5 × :attr:`scale` that rounding can exceed the tolerance — pass
+        ``tol`` explicitly there.
         """
         return RELATIVE_TOLERANCE * self._bound
 
@@ -344,11 +347,12 @@ class RuledSurface:
         if grid:
             shape = (vs.size, ts.size)
             return np.repeat(vs, ts.size), np.tile(ts, vs.size), shape
-        if vs.size != ts.size and vs.size != 1 and ts.size != 1:
+        try:
+            (n,) = np.broadcast_shapes(vs.shape, ts.shape)
+        except ValueError:
             raise ArrayShapeError(
                 f"v, t: expected matching lengths (or a number), got {vs.size} and {ts.size}"
-            )
-        n = max(vs.size, ts.size)
+            ) from None
         shape = () if (v_scalar and t_scalar) else (n,)
         return np.broadcast_to(vs, (n,)).copy(), np.broadcast_to(ts, (n,)).copy(), shape
 
@@ -492,7 +496,8 @@ class RuledSurface:
             faces: (m, 3) int64, two triangles per grid cell, oriented so the right-hand
                 normal is R_v × R_t. Triangles of exactly zero area (at the pinched ends of a
                 pair on one polygon all v meet in one point) are left out, so
-                m ≤ 2 (nv-1)(nt-1).
+                m ≤ 2 (nv-1)(nt-1) (= 2 (nv-1)(nt-2) for such a pair), and a vertex used only
+                by such triangles stays in ``vertices`` unreferenced, keeping the grid layout.
         """
         nv, nt = _grid_size(nv, "nv"), _grid_size(nt, "nt")
         if nv * nt > _MAX_GRID:
@@ -551,6 +556,9 @@ class RuledSurface:
 
     def __repr__(self) -> str:
         return f"RuledSurface(curve_a={self._curve_a!r}, curve_b={self._curve_b!r})"
+
+    def __reduce__(self):
+        return (RuledSurface, (self._curve_a, self._curve_b))
 
 
 def surface_summary(surface: RuledSurface, tol=None) -> dict:
@@ -712,7 +720,10 @@ def best_developable_partner(
         return cache[key]
 
     best: tuple[float, int, float] | None = None
+    edges = np.diff(c.control_points, axis=0)
     for k in ks:
+        if not np.any(edges[k - 1]):
+            continue  # P_{k-1} = P_k: λ_k does not move the curve, d ≡ 0, no surface
         lo, hi, own = box.low[k - 1], box.high[k - 1], c.shape[k - 1]
         u = float(rng.random()) or 0.5
         xs = lo + (hi - lo) * (np.arange(samples) + u) / samples
