@@ -74,6 +74,9 @@ pub struct Curve {
     polygon: Polygon,
     shape: [f64; 3],
     coef: Coefficients,
+    /// Power form in s = 1 - t, used for t > 1/2 so both halves are evaluated near their
+    /// expansion point (|t| ≤ 1/2): smaller rounding, and r(1) = P3 exactly.
+    coef_end: Coefficients,
 }
 
 fn check_t(t: f64) -> Result<()> {
@@ -278,7 +281,18 @@ impl Curve {
     pub fn new(polygon: Polygon, shape: [f64; 3], domain: Domain) -> Result<Self> {
         domain.check("shape", &shape)?;
         let coef = polygon.coefficients(&shape);
-        Ok(Curve { polygon, shape, coef })
+        let coef_end = polygon.reversed().coefficients(&[-shape[2], -shape[1], -shape[0]]);
+        Ok(Curve { polygon, shape, coef, coef_end })
+    }
+
+    /// r and its first three derivatives at t, from the power form expanded at the nearer end.
+    fn jet_at(&self, t: f64) -> [V3; 4] {
+        if t <= 0.5 {
+            return jet(&self.coef, t);
+        }
+        let [r, d1, d2, d3] = jet(&self.coef_end, 1.0 - t);
+        // d/dt = -d/ds: odd derivatives change sign.
+        [r, d1.map(|v| -v), d2, d3.map(|v| -v)]
     }
 
     pub fn polygon(&self) -> &Polygon {
@@ -297,14 +311,14 @@ impl Curve {
     /// r(t), t ∈ [0, 1].
     pub fn point(&self, t: f64) -> Result<V3> {
         check_t(t)?;
-        Ok(jet(&self.coef, t)[0])
+        Ok(self.jet_at(t)[0])
     }
 
     /// The derivative of order 1..=4 with respect to t.
     pub fn derivative(&self, t: f64, order: usize) -> Result<V3> {
         check_t(t)?;
         match order {
-            1..=3 => Ok(jet(&self.coef, t)[order]),
+            1..=3 => Ok(self.jet_at(t)[order]),
             4 => {
                 let c4 = self.coef[4];
                 Ok([24.0 * c4[0], 24.0 * c4[1], 24.0 * c4[2]])
@@ -316,14 +330,14 @@ impl Curve {
     /// Curvature κ(t); +inf where the speed is exactly zero.
     pub fn curvature(&self, t: f64) -> Result<f64> {
         check_t(t)?;
-        let [_, d1, d2, _] = jet(&self.coef, t);
+        let [_, d1, d2, _] = self.jet_at(t);
         Ok(curvature_of(&d1, &d2))
     }
 
     /// Torsion τ(t); 0 where r' × r'' = 0 (undefined there), and always 0 for 2-D curves.
     pub fn torsion(&self, t: f64) -> Result<f64> {
         check_t(t)?;
-        let [_, d1, d2, d3] = jet(&self.coef, t);
+        let [_, d1, d2, d3] = self.jet_at(t);
         Ok(torsion_of(&d1, &d2, &d3))
     }
 
@@ -367,7 +381,7 @@ impl Curve {
             } else {
                 lo = t;
             }
-            let [_, d1, _, _] = jet(&self.coef, t);
+            let [_, d1, _, _] = self.jet_at(t);
             let speed = dot(&d1, &d1).sqrt();
             let newton = t - f / speed;
             t = if speed > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };

@@ -141,6 +141,14 @@ impl Polygon {
         c
     }
 
+    /// The polygon traversed backwards, P3..P0. By the symmetry b_i(t; λ1, λ2, λ3) =
+    /// b_{3-i}(1-t; -λ3, -λ2, -λ1), its curve with shape (-λ3, -λ2, -λ1) is this curve with
+    /// s = 1 - t: its power form expands r around t = 1, accurate there (r(1) = P3 exactly).
+    pub fn reversed(&self) -> Polygon {
+        let p = self.points;
+        Polygon::from_points([p[3], p[2], p[1], p[0]], self.dim).expect("a valid polygon reversed is valid")
+    }
+
     /// The λ-free part (the CBC) and the three λ parts of the power-form coefficients.
     pub fn affine_parts(&self) -> (&Coefficients, &[Coefficients; 3]) {
         (&self.base, &self.terms)

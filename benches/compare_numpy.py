@@ -1,0 +1,62 @@
+"""opah's batch metrics against a vectorised numpy implementation, on the same samples.
+
+Runs both on the same S shape samples of the paper's Example 1 polygon r_4 (λ uniform in the
+paper's box, seed 0) in one process and prints samples/s of each, their ratio, and the worst
+relative disagreement of the length (numpy's fixed rule has no error control, so it is only
+the yardstick for speed). Usage: ``python benches/compare_numpy.py [--samples 100000]``.
+
+Medians of ``--repeat`` runs are quoted: the machines are shared and noisy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+
+import numpy as np
+
+import opah
+from opah.reference import vectorized_metrics
+
+P = np.array([[27.25, 9, 14], [22, 15, 12], [22, 14, 22], [37.25, 29, 29]], dtype=float)
+
+
+def median_rate(fn, n, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return n / statistics.median(times), statistics.median(times)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--samples", type=int, default=100_000)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--nodes", type=int, default=32, help="Gauss–Legendre nodes for numpy")
+    args = ap.parse_args()
+    s = opah.sample_shapes(args.samples, seed=0)
+    opah.batch_metrics(P, s[:1000])  # warm up the thread pool
+    rust_rate, rust_t = median_rate(lambda: opah.batch_metrics(P, s), len(s), args.repeat)
+
+    # numpy in chunks so its (S, nodes, 3) temporaries stay in memory bounds.
+    def numpy_all():
+        for i in range(0, len(s), 20_000):
+            vectorized_metrics(P, s[i : i + 20_000], nodes=args.nodes)
+
+    np_rate, np_t = median_rate(numpy_all, len(s), max(1, args.repeat // 2))
+    m = opah.batch_metrics(P, s[:20_000])
+    v = vectorized_metrics(P, s[:20_000], nodes=args.nodes)
+    err = np.abs(v["length"] - m["length"]) / m["length"]
+    print(f"batch_metrics, Example 1 r_4, {len(s)} samples, {os.cpu_count()} CPUs")
+    print(f"  opah (Rust, adaptive G15/K31): {rust_rate:12,.0f} samples/s  ({rust_t:.3f} s)")
+    print(f"  numpy (fixed {args.nodes}-node G–L): {np_rate:12,.0f} samples/s  ({np_t:.3f} s)")
+    print(f"  ratio opah / numpy: {rust_rate / np_rate:.1f}x")
+    print(f"  numpy length error vs opah: median {np.median(err):.1e}, max {err.max():.1e}")
+
+
+if __name__ == "__main__":
+    main()
