@@ -4,7 +4,9 @@ The OPA-H method of Bulut (Robotica, 2022) on a Rust core. Start with :class:`Cu
 :func:`batch_metrics`; every array is C-contiguous float64, points are (n, 3).
 """
 
+from . import obstacles
 from ._core import __version__
+from .clearance import ClearanceResult, batch_clearance, check_obstacles, clearance
 from .curve import METRICS, Curve, basis, batch_metrics
 from .errors import (
     ArrayShapeError,
@@ -22,6 +24,7 @@ __all__ = [
     "NONNEGATIVE_BOX",
     "PAPER_BOX",
     "ArrayShapeError",
+    "ClearanceResult",
     "Curve",
     "DegenerateError",
     "DomainError",
@@ -32,6 +35,10 @@ __all__ = [
     "UnreachableError",
     "__version__",
     "basis",
+    "batch_clearance",
     "batch_metrics",
+    "check_obstacles",
+    "clearance",
+    "obstacles",
     "sample_shapes",
 ]

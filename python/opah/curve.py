@@ -215,24 +215,50 @@ def _rebuild(cp, shape, domain):
     return Curve(cp, shape, domain=domain)
 
 
-def batch_metrics(control_points, shapes, *, domain: str = "nonnegative") -> Mapping[str, np.ndarray]:
+def batch_metrics(
+    control_points,
+    shapes,
+    *,
+    domain: str = "nonnegative",
+    scene=None,
+    margin: float | None = None,
+    tool_radius: float = 0.0,
+    tolerance=None,
+) -> Mapping[str, np.ndarray]:
     """Metrics of every curve r(·; λ_s) on one polygon, in parallel, GIL released.
 
     Args:
         control_points: (4, 3) or (4, 2) float64.
         shapes: (S, 3) float64, one λ per row, each inside ``domain``.
         domain: as for :class:`Curve`.
+        scene: optional obstacles (an :class:`opah.obstacles.Scene`, or anything
+            :func:`opah.clearance` accepts): adds the ``clearance`` column.
+        margin: with a scene, the clearance a valid curve needs: adds ``valid`` and lets
+            each sample stop once decided (see :func:`opah.batch_clearance`).
+        tool_radius: ρ ≥ 0, subtracted from every distance.
+        tolerance: absolute clearance tolerance; default 1e-9 × the polygon's size.
 
     Returns:
         A dict of (S,) float64 arrays, all integrals over the curve parameter u ∈ [0, 1]:
         ``length`` (∫||r'||, 1e-11 relative requested, ≤ 1e-10 tested), ``curvature_energy``
         (∫κ²), ``jerk_energy`` (∫||r'''||², exact), ``mean_curvature`` (∫κ),
         ``mean_abs_torsion`` (∫|τ|, split at the sign changes of τ), ``distance_objective``
-        (∫Σ_i ||r - P_i||, the paper's O_d). Memory is O(S); the result is bitwise the same for
-        any number of threads.
+        (∫Σ_i ||r - P_i||, the paper's O_d). With a scene also ``clearance`` (as
+        :func:`opah.batch_clearance`) and, with a margin, ``valid`` (bool, clearance ≥
+        margin). Memory is O(S); the result is bitwise the same for any number of threads.
     """
     cp = as_array(control_points, "control_points")
     sh = as_array(shapes, "shapes")
     if sh.ndim == 1 and sh.shape == (3,):
         sh = sh[None, :]
-    return _core.batch_metrics(cp, sh, _domain(domain))
+    if scene is None:
+        if margin is not None:
+            raise OpahError("margin: needs a scene")
+        return _core.batch_metrics(cp, sh, _domain(domain))
+    from ._validate import positive
+    from .obstacles import as_scene
+
+    rho = positive(tool_radius, "tool_radius", allow_zero=True)
+    m = None if margin is None else positive(margin, "margin", allow_zero=True)
+    tol = None if tolerance is None else positive(tolerance, "tolerance")
+    return _core.batch_metrics(cp, sh, _domain(domain), as_scene(scene).core, rho, m, tol)

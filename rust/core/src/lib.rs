@@ -11,12 +11,17 @@
 //! - [`curve`]: one curve: points, derivatives, κ, τ, length, energies;
 //! - [`quadrature`]: adaptive Gauss–Kronrod;
 //! - [`metrics`]: batch metrics over many λ;
+//! - [`obstacles`]: obstacles and the scene (parry shapes, a BVH);
+//! - [`clearance`]: certified curve–scene distance, batched;
 //! - [`error`]: the error type.
 
 pub mod basis;
+pub mod clearance;
 pub mod curve;
+mod distance;
 pub mod error;
 pub mod metrics;
+pub mod obstacles;
 pub mod polygon;
 pub mod quadrature;
 pub mod shape;

@@ -181,18 +181,37 @@ fn metric_fields(m: &Metrics) -> [(&'static str, f64); 6] {
     ]
 }
 
-/// batch_metrics(control_points, shapes, domain) -> dict of (S,) arrays. Releases the GIL.
+/// batch_metrics(control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None,
+/// tolerance=None) -> dict of (S,) arrays. With a scene, adds "clearance" (as
+/// batch_clearance) and, with a margin, "valid" (clearance ≥ margin). Releases the GIL.
 #[pyfunction]
+#[pyo3(signature = (control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None, tolerance=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn batch_metrics<'py>(
     py: Python<'py>,
     control_points: PyReadonlyArrayDyn<'py, f64>,
     shapes: PyReadonlyArrayDyn<'py, f64>,
     domain: &str,
+    scene: Option<&crate::clearance::SceneCore>,
+    tool_radius: f64,
+    margin: Option<f64>,
+    tolerance: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let polygon = polygon_from(&control_points)?;
     let rows = rows3(&shapes, "shapes")?;
+    let opt = crate::clearance::options(domain, tool_radius, margin, tolerance)?;
     let domain = domain_from(domain)?;
-    let out = py.detach(|| core_batch(&polygon, rows, domain)).map_err(to_py)?;
+    let scene = scene.map(|s| s.inner.clone());
+    let (out, clear) = py
+        .detach(|| -> Result<_, Error> {
+            let out = core_batch(&polygon, rows, domain)?;
+            let clear = match &scene {
+                Some(s) => Some(opah_core::clearance::batch_clearance(&polygon, rows, s, opt)?),
+                None => None,
+            };
+            Ok((out, clear))
+        })
+        .map_err(to_py)?;
     let mut cols: [Vec<f64>; 6] = Default::default();
     for c in cols.iter_mut() {
         c.reserve_exact(out.len());
@@ -205,6 +224,13 @@ pub fn batch_metrics<'py>(
     let d = PyDict::new(py);
     for (name, col) in METRIC_NAMES.iter().zip(cols) {
         d.set_item(*name, PyArray1::from_vec(py, col))?;
+    }
+    if let Some(clear) = clear {
+        if let Some(m) = margin {
+            let valid: Vec<bool> = clear.iter().map(|&c| c >= m).collect();
+            d.set_item("valid", PyArray1::from_vec(py, valid))?;
+        }
+        d.set_item("clearance", PyArray1::from_vec(py, clear))?;
     }
     Ok(d)
 }

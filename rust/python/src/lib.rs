@@ -4,6 +4,7 @@
 
 use pyo3::prelude::*;
 
+mod clearance;
 mod convert;
 mod curve;
 mod errors;
@@ -13,5 +14,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     curve::register(m)?;
+    clearance::register(m)?;
     Ok(())
 }

@@ -1,0 +1,531 @@
+"""Obstacles and scenes for the clearance check (DESIGN §4).
+
+Every coordinate is in the units of the control points; points are (3,) and point sets
+(n, 3), C-contiguous float64. Solids (spheres, boxes, capsules, hulls, closed meshes) count
+their inside: a curve inside one is at distance 0.
+
+Each obstacle has ``to_dict()`` and ``Obstacle.from_dict(d)`` with the keys of a scenario
+file: ``type = "point"`` (``at``), ``"sphere"`` (``center``, ``radius``), ``"box"``
+(``center``, ``half_extents``, ``rotation``), ``"capsule"`` (``a``, ``b``, ``radius``),
+``"hull"`` (``points``), ``"mesh"`` (``file`` or ``vertices``/``faces``, optional ``solid``),
+``"cloud"`` (``points`` or ``file``).
+
+Example:
+    >>> from opah.obstacles import Point, Sphere, Scene
+    >>> scene = Scene([Point([1, 2, 3]), Sphere([0, 0, 0], 0.5)])
+    >>> len(scene)
+    2
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator, Mapping
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+from ._validate import as_array, finite, point, points, positive
+from .errors import ArrayShapeError, DegenerateError, OpahError
+
+__all__ = [
+    "Box",
+    "Capsule",
+    "ConvexHull",
+    "Mesh",
+    "Obstacle",
+    "Point",
+    "PointCloud",
+    "Scene",
+    "Sphere",
+]
+
+
+def _ro(arr: np.ndarray) -> np.ndarray:
+    arr = np.ascontiguousarray(arr, dtype=np.float64).copy()
+    arr.flags.writeable = False
+    return arr
+
+
+class Obstacle:
+    """Base class of the obstacles. Subclasses set ``TYPE`` (the scenario-file type key)."""
+
+    TYPE = ""
+    __slots__ = ()
+
+    def to_dict(self) -> dict:
+        """A dict of plain Python values (lists, floats) that :meth:`from_dict` reads back."""
+        raise NotImplementedError
+
+    def _spec(self) -> dict:
+        raise NotImplementedError
+
+    @staticmethod
+    def from_dict(d: Mapping) -> Obstacle:
+        """The obstacle a scenario-file entry describes; OpahError naming the bad key."""
+        if not isinstance(d, Mapping):
+            raise OpahError(
+                f"obstacle: expected a mapping with a 'type' key, got {type(d).__name__}"
+            )
+        kind = d.get("type")
+        cls = _TYPES.get(kind)
+        if cls is None:
+            raise OpahError(
+                f"type: unknown obstacle type {kind!r}; expected one of {sorted(_TYPES)}"
+            )
+        try:
+            return cls._from_fields(d)
+        except KeyError as exc:
+            raise OpahError(f"{exc.args[0]}: missing for an obstacle of type {kind!r}") from None
+
+    def __repr__(self) -> str:
+        fields = ", ".join(f"{k}={v!r}" for k, v in self.to_dict().items() if k != "type")
+        return f"{type(self).__name__}({fields})"
+
+    def __eq__(self, other) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        return self.to_dict() == other.to_dict()
+
+    __hash__ = None  # mutable-looking arrays inside: not hashable
+
+
+class Point(Obstacle):
+    """A point obstacle (the paper's). ``at``: (3,)."""
+
+    TYPE = "point"
+    __slots__ = ("at",)
+
+    def __init__(self, at):
+        self.at = _ro(point(at, "at"))
+
+    def to_dict(self) -> dict:
+        return {"type": self.TYPE, "at": self.at.tolist()}
+
+    def _spec(self) -> dict:
+        return {"type": self.TYPE, "at": self.at}
+
+    @classmethod
+    def _from_fields(cls, d):
+        return cls(d["at"])
+
+
+class Sphere(Obstacle):
+    """A solid ball: ``center`` (3,), ``radius`` > 0."""
+
+    TYPE = "sphere"
+    __slots__ = ("center", "radius")
+
+    def __init__(self, center, radius: float):
+        self.center = _ro(point(center, "center"))
+        self.radius = positive(radius, "radius")
+
+    def to_dict(self) -> dict:
+        return {"type": self.TYPE, "center": self.center.tolist(), "radius": self.radius}
+
+    def _spec(self) -> dict:
+        return {"type": self.TYPE, "center": self.center, "radius": self.radius}
+
+    @classmethod
+    def _from_fields(cls, d):
+        return cls(d["center"], d["radius"])
+
+
+def _rotation(rotation) -> np.ndarray:
+    """A 3×3 rotation matrix from None, a 3×3 matrix or a unit quaternion (w, x, y, z)."""
+    if rotation is None:
+        return np.eye(3)
+    r = finite(as_array(rotation, "rotation"), "rotation")
+    if r.shape == (4,):
+        n = float(np.linalg.norm(r))
+        if n == 0.0:
+            raise OpahError("rotation: the quaternion (w, x, y, z) is zero")
+        w, x, y, z = r / n
+        return np.array(
+            [
+                [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+            ]
+        )
+    if r.shape != (3, 3):
+        raise ArrayShapeError(
+            f"rotation: expected a (3, 3) matrix or a quaternion (w, x, y, z) of shape (4,), "
+            f"got shape {r.shape}"
+        )
+    # Same tolerance as the core: admits matrices printed to about 7 digits.
+    if not np.allclose(r.T @ r, np.eye(3), atol=1e-6) or np.linalg.det(r) < 0:
+        raise OpahError("rotation: must be a rotation matrix (RᵀR = I, det = +1)")
+    return r
+
+
+class Box(Obstacle):
+    """A solid box, axis-aligned or oriented.
+
+    Args:
+        center: (3,).
+        half_extents: (3,), each > 0 (half the side lengths along the box's own axes).
+        rotation: None (axis-aligned), a 3×3 rotation matrix R whose columns are the box's
+            axes in world coordinates (a box point is center + R @ local), or a quaternion
+            (w, x, y, z) (scalar first; normalised). Stored and serialised as the matrix.
+    """
+
+    TYPE = "box"
+    __slots__ = ("center", "half_extents", "rotation")
+
+    def __init__(self, center, half_extents, rotation=None):
+        self.center = _ro(point(center, "center"))
+        h = point(half_extents, "half_extents")
+        for v in h:
+            positive(v, "half_extents")
+        self.half_extents = _ro(h)
+        self.rotation = _ro(_rotation(rotation))
+
+    def to_dict(self) -> dict:
+        return {
+            "type": self.TYPE,
+            "center": self.center.tolist(),
+            "half_extents": self.half_extents.tolist(),
+            "rotation": self.rotation.tolist(),
+        }
+
+    def _spec(self) -> dict:
+        return {
+            "type": self.TYPE,
+            "center": self.center,
+            "half_extents": self.half_extents,
+            "rotation": self.rotation,
+        }
+
+    @classmethod
+    def _from_fields(cls, d):
+        return cls(d["center"], d["half_extents"], d.get("rotation"))
+
+
+class Capsule(Obstacle):
+    """A solid capsule: the points within ``radius`` (> 0) of the segment ``a``–``b`` (3,)."""
+
+    TYPE = "capsule"
+    __slots__ = ("a", "b", "radius")
+
+    def __init__(self, a, b, radius: float):
+        self.a = _ro(point(a, "a"))
+        self.b = _ro(point(b, "b"))
+        self.radius = positive(radius, "radius")
+
+    def to_dict(self) -> dict:
+        return {
+            "type": self.TYPE,
+            "a": self.a.tolist(),
+            "b": self.b.tolist(),
+            "radius": self.radius,
+        }
+
+    def _spec(self) -> dict:
+        return {"type": self.TYPE, "a": self.a, "b": self.b, "radius": self.radius}
+
+    @classmethod
+    def _from_fields(cls, d):
+        return cls(d["a"], d["b"], d["radius"])
+
+
+class ConvexHull(Obstacle):
+    """The solid convex hull of ``points`` (n, 3), n ≥ 4, not all coplanar."""
+
+    TYPE = "hull"
+    __slots__ = ("points",)
+
+    def __init__(self, points_):
+        p = points(points_, "points")
+        if p.shape[0] < 4:
+            raise DegenerateError(f"points: a convex hull needs ≥ 4 points, got {p.shape[0]}")
+        if np.linalg.matrix_rank(p - p.mean(axis=0), tol=1e-12 * max(np.ptp(p), 1e-300)) < 3:
+            raise DegenerateError("points: the hull points are coplanar: no solid")
+        self.points = _ro(p)
+
+    def to_dict(self) -> dict:
+        return {"type": self.TYPE, "points": self.points.tolist()}
+
+    def _spec(self) -> dict:
+        return {"type": self.TYPE, "points": self.points}
+
+    @classmethod
+    def _from_fields(cls, d):
+        return cls(d["points"])
+
+
+def _closed_oriented(faces: np.ndarray) -> bool:
+    """Every directed edge appears once and its reverse once: closed, consistently oriented."""
+    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    n = int(faces.max()) + 1
+    fwd = e[:, 0].astype(np.int64) * n + e[:, 1]
+    rev = e[:, 1].astype(np.int64) * n + e[:, 0]
+    fwd_sorted = np.sort(fwd)
+    if np.any(fwd_sorted[1:] == fwd_sorted[:-1]):
+        return False
+    return bool(np.array_equal(fwd_sorted, np.sort(rev)))
+
+
+def _check_file(path, name: str) -> Path:
+    p = Path(os.fspath(path))
+    if not p.exists():
+        raise FileNotFoundError(f"{name}: no such file: {p}")
+    if not p.is_file():
+        raise OpahError(f"{name}: {p} is not a file")
+    return p
+
+
+class Mesh(Obstacle):
+    """A triangle mesh: ``vertices`` (n, 3) float64, ``faces`` (m, 3) integer indices.
+
+    Args:
+        vertices: (n, 3), n ≥ 3, finite.
+        faces: (m, 3) vertex indices in [0, n), m ≥ 1; not every face may have zero area.
+        solid: whether the inside counts as obstacle. Default: when the mesh is closed and
+            consistently oriented (each edge shared by two faces in opposite directions).
+            Otherwise only the surface is an obstacle.
+        file: where the mesh was read from (kept for :meth:`to_dict`).
+    """
+
+    TYPE = "mesh"
+    __slots__ = ("faces", "file", "solid", "vertices")
+
+    def __init__(self, vertices, faces, *, solid: bool | None = None, file: str | None = None):
+        v = as_array(vertices, "vertices")
+        if v.size == 0:
+            raise DegenerateError("vertices: the mesh has no vertices")
+        v = points(v, "vertices")
+        try:
+            f = np.ascontiguousarray(np.asarray(faces), dtype=np.int64)
+        except (TypeError, ValueError) as exc:
+            raise OpahError(f"faces: cannot be read as integer indices ({exc})") from None
+        if f.size == 0:
+            raise DegenerateError("faces: the mesh has no faces")
+        if f.ndim != 2 or f.shape[1] != 3:
+            raise ArrayShapeError(f"faces: expected an array of shape (m, 3), got {f.shape}")
+        if not np.array_equal(f, np.asarray(faces)):
+            raise OpahError("faces: expected integer vertex indices")
+        if f.min() < 0 or f.max() >= v.shape[0]:
+            raise OpahError(
+                f"faces: vertex indices must lie in [0, {v.shape[0]}), got {f.min()}..{f.max()}"
+            )
+        area = np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1)
+        if not np.any(area > 0):
+            raise DegenerateError("faces: every face of the mesh has zero area")
+        self.vertices = _ro(v)
+        f = f.copy()
+        f.flags.writeable = False
+        self.faces = f
+        self.solid = _closed_oriented(f) if solid is None else bool(solid)
+        self.file = None if file is None else str(file)
+
+    @classmethod
+    def from_file(cls, path, *, solid: bool | None = None) -> Mesh:
+        """A mesh read with trimesh from an STL, OBJ or PLY file (or any format trimesh reads).
+
+        Raises:
+            FileNotFoundError (an OSError): no such file.
+            OpahError (a ValueError): an unknown format, an unreadable or empty mesh; the
+                message names the file.
+        """
+        p = _check_file(path, "path")
+        try:
+            import trimesh
+        except ImportError:  # pragma: no cover - trimesh is an optional extra
+            raise OpahError(
+                "path: reading mesh files needs trimesh (pip install 'opah[mesh]')"
+            ) from None
+        ext = p.suffix.lower().lstrip(".")
+        if ext not in trimesh.available_formats():
+            raise OpahError(f"path: {p}: unknown mesh format {p.suffix!r} (use STL, OBJ or PLY)")
+        try:
+            mesh = trimesh.load(str(p), force="mesh", process=True)
+        except Exception as exc:
+            raise OpahError(
+                f"path: {p}: cannot read the mesh ({type(exc).__name__}: {exc})"
+            ) from None
+        verts = np.asarray(getattr(mesh, "vertices", np.empty((0, 3))), dtype=np.float64)
+        faces = np.asarray(getattr(mesh, "faces", np.empty((0, 3))), dtype=np.int64)
+        if verts.size == 0 or faces.size == 0:
+            raise DegenerateError(f"path: {p}: the file holds no triangles")
+        try:
+            return cls(verts, faces, solid=solid, file=str(p))
+        except OpahError as exc:
+            raise type(exc)(f"path: {p}: {exc}") from None
+
+    def to_dict(self) -> dict:
+        if self.file is not None:
+            return {"type": self.TYPE, "file": self.file, "solid": self.solid}
+        return {
+            "type": self.TYPE,
+            "vertices": self.vertices.tolist(),
+            "faces": self.faces.tolist(),
+            "solid": self.solid,
+        }
+
+    def _spec(self) -> dict:
+        return {
+            "type": self.TYPE,
+            "vertices": self.vertices,
+            "faces": self.faces,
+            "solid": self.solid,
+        }
+
+    @classmethod
+    def _from_fields(cls, d):
+        if "file" in d:
+            return cls.from_file(d["file"], solid=d.get("solid"))
+        return cls(d["vertices"], d["faces"], solid=d.get("solid"))
+
+    def __repr__(self) -> str:
+        src = f"file={self.file!r}" if self.file else f"{len(self.vertices)} vertices"
+        return f"Mesh({src}, {len(self.faces)} faces, solid={self.solid})"
+
+
+class PointCloud(Obstacle):
+    """Many points forming one obstacle (10^4–10^6 points are fine): ``points`` (n, 3), n ≥ 1.
+
+    The scene keeps each point as a leaf of its hierarchy, so only points near the curve cost.
+    """
+
+    TYPE = "cloud"
+    __slots__ = ("file", "points")
+
+    def __init__(self, points_, *, file: str | None = None):
+        p = as_array(points_, "points")
+        if p.size == 0:
+            raise DegenerateError("points: the point cloud is empty")
+        self.points = _ro(points(p, "points"))
+        self.file = None if file is None else str(file)
+
+    @classmethod
+    def from_file(cls, path) -> PointCloud:
+        """Points from a .npy file ((n, 3) array), a text file (.xyz/.txt/.csv: x y z per
+        line; commas or whitespace) or any point/mesh format trimesh reads (its vertices).
+        FileNotFoundError for a missing file, OpahError naming the file otherwise."""
+        p = _check_file(path, "path")
+        ext = p.suffix.lower()
+        try:
+            if ext == ".npy":
+                pts = np.load(p, allow_pickle=False)
+            elif ext in (".xyz", ".txt", ".csv"):
+                with open(p) as fh:
+                    text = fh.read().replace(",", " ")
+                pts = np.loadtxt(text.splitlines(), dtype=np.float64, ndmin=2)
+            else:
+                import trimesh
+
+                if ext.lstrip(".") not in trimesh.available_formats():
+                    raise OpahError(f"path: {p}: unknown point-cloud format {p.suffix!r}")
+                pts = np.asarray(trimesh.load(str(p)).vertices)
+        except OpahError:
+            raise
+        except Exception as exc:
+            raise OpahError(
+                f"path: {p}: cannot read points ({type(exc).__name__}: {exc})"
+            ) from None
+        try:
+            return cls(pts, file=str(p))
+        except OpahError as exc:
+            raise type(exc)(f"path: {p}: {exc}") from None
+
+    def to_dict(self) -> dict:
+        if self.file is not None:
+            return {"type": self.TYPE, "file": self.file}
+        return {"type": self.TYPE, "points": self.points.tolist()}
+
+    def _spec(self) -> dict:
+        return {"type": self.TYPE, "points": self.points}
+
+    @classmethod
+    def _from_fields(cls, d):
+        if "file" in d:
+            return cls.from_file(d["file"])
+        return cls(d["points"])
+
+    def __repr__(self) -> str:
+        src = f"file={self.file!r}" if self.file else f"{len(self.points)} points"
+        return f"PointCloud({src})"
+
+
+_TYPES = {c.TYPE: c for c in (Point, Sphere, Box, Capsule, ConvexHull, Mesh, PointCloud)}
+
+
+class Scene:
+    """A fixed collection of obstacles with a bounding-volume hierarchy (parry's BVH).
+
+    Args:
+        obstacles: any mix of :class:`Obstacle` objects (or their dicts), or an (n, 3)
+            array of points (each a :class:`Point`). An obstacle's index in this list is
+            the ``obstacle_index`` that clearance results report.
+
+    The hierarchy is built once, here; a query costs about log(#leaves) per curve piece,
+    not #leaves (scenes of ≤ 48 leaves are scanned directly, which is faster).
+    """
+
+    __slots__ = ("_core", "_obstacles")
+
+    def __init__(self, obstacles: Iterable = ()):
+        if isinstance(obstacles, np.ndarray):
+            obstacles = [Point(p) for p in points(obstacles, "obstacles")]
+        items = []
+        for i, ob in enumerate(obstacles):
+            if isinstance(ob, Mapping):
+                try:
+                    ob = Obstacle.from_dict(ob)
+                except OpahError as exc:
+                    raise type(exc)(f"obstacles[{i}].{exc}") from None
+            if not isinstance(ob, Obstacle):
+                raise OpahError(
+                    f"obstacles[{i}]: expected an Obstacle or a dict, got {type(ob).__name__}"
+                )
+            items.append(ob)
+        self._obstacles = tuple(items)
+        # Built now so a bad scene fails here, not at its first query.
+        self._core = _core.SceneCore([ob._spec() for ob in self._obstacles])
+
+    @classmethod
+    def from_points(cls, pts) -> Scene:
+        """A scene of point obstacles, one per row of ``pts`` (n, 3)."""
+        return cls([Point(p) for p in points(pts, "points")])
+
+    @property
+    def obstacles(self) -> tuple[Obstacle, ...]:
+        return self._obstacles
+
+    @property
+    def core(self) -> _core.SceneCore:
+        """The Rust scene with its hierarchy."""
+        return self._core
+
+    def __len__(self) -> int:
+        return len(self._obstacles)
+
+    def __iter__(self) -> Iterator[Obstacle]:
+        return iter(self._obstacles)
+
+    def __getitem__(self, i) -> Obstacle:
+        return self._obstacles[i]
+
+    def to_dict(self) -> dict:
+        """``{"obstacles": [obstacle.to_dict(), ...]}``."""
+        return {"obstacles": [ob.to_dict() for ob in self._obstacles]}
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> Scene:
+        """The inverse of :meth:`to_dict`; also accepts a bare list of obstacle dicts."""
+        obs = d.get("obstacles", []) if isinstance(d, Mapping) else d
+        return cls(obs)
+
+    def __repr__(self) -> str:
+        return f"Scene({list(self._obstacles)!r})"
+
+
+def as_scene(scene) -> Scene:
+    """``scene`` as a :class:`Scene` (also accepts one obstacle, a list or an (n, 3) array)."""
+    if isinstance(scene, Scene):
+        return scene
+    if isinstance(scene, Obstacle):
+        return Scene([scene])
+    return Scene(scene)

@@ -1,0 +1,552 @@
+//! Certified clearance: the minimum over t ∈ [0, 1] of the distance from a curve to a scene.
+//!
+//! Branch and bound on pieces [a, b] of the parameter range (DESIGN §4). On a piece the
+//! curve (a polynomial of degree 4) is rewritten in the Bernstein basis of [a, b]; it lies in
+//! the hull of those 5 control points, hence within δ of its chord r(a)–r(b), where δ is the
+//! smaller of
+//! - the largest distance of the inner Bernstein points to the chord (the chord is convex, so
+//!   the hull lies within that distance of it), and
+//! - (h²/8)·max||r''|| on the piece, with max||r''|| bounded by the Bernstein coefficients
+//!   of the quadratic r'' (interpolation error of a C² curve by its chord),
+//!
+//! plus a rounding slack of 64 ε Σ_k max_j |c_kj| (c the power-form coefficients). So on the
+//! piece dist(curve, O) ≥ dist(chord, O) − δ (the lower bound), and the distance of an actual
+//! curve point — the one at the parameter of the chord point nearest to O — is an upper
+//! bound. Pieces are refined only while their lower bound is below the running minimum minus
+//! the tolerance (or, in margin mode, while they straddle the margin). The Bernstein box of
+//! a piece skips every obstacle leaf farther than the bound without a query (with the
+//! scene's hierarchy when it has many leaves).
+//!
+//! Guarantee (exact arithmetic, up to the slack above and, for parry shapes, parry's own
+//! query accuracy): the returned `distance` is attained by the curve point `point = r(t)`, so
+//! it is ≥ the true minimum, and it exceeds the true minimum by at most `tolerance`
+//! (`lower_bound` is a certified lower bound with `distance − lower_bound ≤ tolerance`).
+//! The default tolerance is [`DEFAULT_RELATIVE_TOLERANCE`] × the polygon's size.
+
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::metrics::check_shapes;
+use crate::distance::{norm, point_segment, V3};
+use crate::obstacles::Scene;
+use crate::polygon::{Coefficients, Polygon};
+use crate::shape::Domain;
+
+/// Default absolute tolerance, relative to the polygon's size (largest control-point distance).
+pub const DEFAULT_RELATIVE_TOLERANCE: f64 = 1e-9;
+
+/// Pieces narrower than 2^-MAX_DEPTH are not split further (unreachable in practice: the
+/// gap closes quadratically in the width).
+const MAX_DEPTH: u32 = 60;
+
+/// The certified minimum distance of one curve to a scene (not minus any tool radius).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clearance {
+    /// min over t of dist(r(t), scene), attained at `t`; within `tolerance` above the truth.
+    pub distance: f64,
+    /// A certified lower bound of the true minimum.
+    pub lower_bound: f64,
+    /// The parameter of the reported nearest curve point.
+    pub t: f64,
+    /// r(t).
+    pub point: V3,
+    /// The index of the nearest obstacle; None for an empty scene (distance = +inf).
+    pub obstacle: Option<usize>,
+}
+
+/// The verdict of a margin check (paper Algorithm 3) on the raw distance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MarginCheck {
+    /// True iff the curve is certified to keep distance ≥ threshold from every obstacle.
+    pub valid: bool,
+    /// Valid: a certified lower bound of the distance, ≥ threshold. Invalid: either the
+    /// distance of the curve point r(t) (< threshold, so the truth is ≤ value), or, when the
+    /// bracket closed within the tolerance around the threshold, its lower end (< threshold,
+    /// the truth is ≤ value + tolerance). Treated as invalid: conservative.
+    pub value: f64,
+    /// Invalid: the parameter of the offending point; valid: NaN.
+    pub t: f64,
+    /// Invalid: the obstacle that blocks; valid: None.
+    pub obstacle: Option<usize>,
+}
+
+#[derive(Clone, Copy)]
+struct Piece {
+    a: f64,
+    b: f64,
+    depth: u32,
+    start: u32,
+    len: u32,
+}
+
+/// Scratch space reused across the samples of one thread.
+#[derive(Default)]
+pub struct Workspace {
+    stack: Vec<Piece>,
+    buf: Vec<u32>,
+}
+
+impl Workspace {
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+struct Geo {
+    pa: V3,
+    pb: V3,
+    delta: f64,
+    lo: V3,
+    hi: V3,
+}
+
+#[inline(always)]
+fn point_at(c: &Coefficients, t: f64) -> V3 {
+    let mut p = [0.0; 3];
+    for (j, pj) in p.iter_mut().enumerate() {
+        *pj = (((c[4][j] * t + c[3][j]) * t + c[2][j]) * t + c[1][j]) * t + c[0][j];
+    }
+    p
+}
+
+/// The Bernstein points of r on [a, b], the chord, its deviation bound and the piece's box.
+#[inline(always)]
+fn geo(c: &Coefficients, a: f64, b: f64, slack: f64) -> Geo {
+    let h = b - a;
+    // Taylor shift to a (synthetic division), then scale: d_k = h^k r^(k)(a)/k!.
+    let mut q = *c;
+    for i in 0..4 {
+        for k in (i..4).rev() {
+            for j in 0..3 {
+                q[k][j] += a * q[k + 1][j];
+            }
+        }
+    }
+    let mut hk = 1.0;
+    for qk in q.iter_mut() {
+        for x in qk.iter_mut() {
+            *x *= hk;
+        }
+        hk *= h;
+    }
+    let mut bz = [[0.0; 3]; 5];
+    let mut dd = [[0.0; 3]; 3];
+    for j in 0..3 {
+        let (d0, d1, d2, d3, d4) = (q[0][j], q[1][j], q[2][j], q[3][j], q[4][j]);
+        bz[0][j] = d0;
+        bz[1][j] = d0 + 0.25 * d1;
+        bz[2][j] = d0 + 0.5 * d1 + d2 / 6.0;
+        bz[3][j] = d0 + 0.75 * d1 + 0.5 * d2 + 0.25 * d3;
+        bz[4][j] = d0 + d1 + d2 + d3 + d4;
+        // d²r/ds² = 2d2 + 6d3 s + 12d4 s², in the quadratic Bernstein basis of [0, 1].
+        let (p0, p1, p2) = (2.0 * d2, 6.0 * d3, 12.0 * d4);
+        dd[0][j] = p0;
+        dd[1][j] = p0 + 0.5 * p1;
+        dd[2][j] = p0 + p1 + p2;
+    }
+    let (pa, pb) = (bz[0], bz[4]);
+    let mut hull_dev: f64 = 0.0;
+    for bi in &bz[1..4] {
+        hull_dev = hull_dev.max(point_segment(bi, &pa, &pb).0);
+    }
+    let rss = norm(&dd[0]).max(norm(&dd[1])).max(norm(&dd[2]));
+    let delta = hull_dev.min(0.125 * rss) + slack;
+    let mut lo = pa;
+    let mut hi = pa;
+    for bi in &bz[1..] {
+        for j in 0..3 {
+            lo[j] = lo[j].min(bi[j]);
+            hi[j] = hi[j].max(bi[j]);
+        }
+    }
+    Geo { pa, pb, delta, lo, hi }
+}
+
+/// The Euclidean distance between two boxes (0 if they overlap).
+#[inline(always)]
+fn box_distance(lo1: &V3, hi1: &V3, lo2: &V3, hi2: &V3) -> f64 {
+    let mut s = 0.0;
+    for j in 0..3 {
+        let g = (lo2[j] - hi1[j]).max(lo1[j] - hi2[j]).max(0.0);
+        s += g * g;
+    }
+    s.sqrt()
+}
+
+fn slack_of(c: &Coefficients) -> f64 {
+    let mag: f64 = c.iter().map(|ck| ck.iter().fold(0.0f64, |m, x| m.max(x.abs()))).sum();
+    64.0 * f64::EPSILON * mag
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Mode {
+    Min,
+    Margin(f64),
+}
+
+struct Best {
+    upper: f64,
+    t: f64,
+    point: V3,
+    obstacle: Option<usize>,
+}
+
+enum Outcome {
+    Done { best: Best, lower: f64 },
+    Invalid { value: f64, t: f64, obstacle: Option<usize> },
+}
+
+/// The initial pieces: more of them with a hierarchy, so each piece's box is small.
+fn initial_pieces(scene: &Scene) -> usize {
+    if scene.bvh.is_some() {
+        16
+    } else {
+        4
+    }
+}
+
+/// Nearest leaf to `p` (distance, leaf), through the hierarchy or linearly.
+fn nearest_leaf(scene: &Scene, p: &V3) -> (f64, usize) {
+    if let Some(bvh) = &scene.bvh {
+        let found = bvh.find_best(
+            f64::MAX,
+            |node, _| {
+                let (lo, hi) = (node.mins(), node.maxs());
+                box_distance(&[lo.x, lo.y, lo.z], &[hi.x, hi.y, hi.z], p, p)
+            },
+            |leaf, _| Some(scene.leaf_point_distance(leaf as usize, p)),
+        );
+        if let Some((leaf, d)) = found {
+            return (d, leaf as usize);
+        }
+    }
+    let mut best = (f64::INFINITY, 0);
+    for k in 0..scene.leaves.len() {
+        let d = scene.leaf_point_distance(k, p);
+        if d < best.0 {
+            best = (d, k);
+        }
+    }
+    best
+}
+
+fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace) -> Outcome {
+    let slack = slack_of(c);
+    let mut best = Best { upper: f64::INFINITY, t: 0.0, point: c[0], obstacle: None };
+    let mut lower = f64::INFINITY;
+    if scene.leaves.is_empty() {
+        return Outcome::Done { best, lower };
+    }
+    // A curve starting inside a solid mesh is at distance 0 (elsewhere the surface distance
+    // is the solid distance: entering the mesh means crossing its surface).
+    if let Some(ob) = scene.inside_solid_mesh(&c[0]) {
+        if let Mode::Margin(thr) = mode {
+            if thr > 0.0 {
+                return Outcome::Invalid { value: 0.0, t: 0.0, obstacle: Some(ob as usize) };
+            }
+        }
+        best = Best { upper: 0.0, t: 0.0, point: c[0], obstacle: Some(ob as usize) };
+        return Outcome::Done { best, lower: 0.0 };
+    }
+    if mode == Mode::Min {
+        // A good first bound lets the box filter drop far leaves at once.
+        for t in [0.0, 0.5, 1.0] {
+            let p = point_at(c, t);
+            let (d, k) = nearest_leaf(scene, &p);
+            if d < best.upper {
+                best = Best { upper: d, t, point: p, obstacle: Some(scene.leaves[k].obstacle as usize) };
+            }
+        }
+    }
+    ws.stack.clear();
+    ws.buf.clear();
+    let n0 = initial_pieces(scene);
+    for i in (0..n0).rev() {
+        let (a, b) = (i as f64 / n0 as f64, (i + 1) as f64 / n0 as f64);
+        let g = geo(c, a, b, slack);
+        let thr = match mode {
+            Mode::Min => best.upper - tol,
+            Mode::Margin(thr) => thr,
+        };
+        let start = ws.buf.len() as u32;
+        if let Some(bvh) = &scene.bvh {
+            let r = thr.max(0.0);
+            let q = parry3d_f64::bounding_volume::Aabb::new(
+                parry3d_f64::math::Vector::new(g.lo[0] - r, g.lo[1] - r, g.lo[2] - r),
+                parry3d_f64::math::Vector::new(g.hi[0] + r, g.hi[1] + r, g.hi[2] + r),
+            );
+            ws.buf.extend(bvh.intersect_aabb(&q));
+            // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
+            lower = lower.min(thr);
+        } else {
+            for (k, leaf) in scene.leaves.iter().enumerate() {
+                let d = box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi);
+                if d >= thr {
+                    lower = lower.min(d);
+                } else {
+                    ws.buf.push(k as u32);
+                }
+            }
+        }
+        let len = ws.buf.len() as u32 - start;
+        if len > 0 {
+            ws.stack.push(Piece { a, b, depth: 0, start, len });
+        }
+    }
+    while let Some(p) = ws.stack.pop() {
+        let g = geo(c, p.a, p.b, slack);
+        let h = p.b - p.a;
+        let start = ws.buf.len();
+        for idx in p.start..p.start + p.len {
+            let k = ws.buf[idx as usize] as usize;
+            let thr = match mode {
+                Mode::Min => best.upper - tol,
+                Mode::Margin(thr) => thr,
+            };
+            let cap = thr + g.delta;
+            let (dc, u) = scene.leaf_segment_distance(k, &g.pa, &g.pb, cap);
+            let lo_k = (dc - g.delta).max(0.0);
+            if lo_k >= thr {
+                lower = lower.min(lo_k);
+                continue;
+            }
+            let t = p.a + u * h;
+            let pt = point_at(c, t);
+            let up_k = scene.leaf_point_distance(k, &pt);
+            match mode {
+                Mode::Min => {
+                    if up_k < best.upper {
+                        best = Best { upper: up_k, t, point: pt, obstacle: Some(scene.leaves[k].obstacle as usize) };
+                    }
+                    if lo_k >= best.upper - tol || p.depth >= MAX_DEPTH {
+                        lower = lower.min(lo_k);
+                        continue;
+                    }
+                }
+                Mode::Margin(thr) => {
+                    let ob = Some(scene.leaves[k].obstacle as usize);
+                    if up_k < thr {
+                        return Outcome::Invalid { value: up_k, t, obstacle: ob };
+                    }
+                    if up_k - lo_k <= tol || p.depth >= MAX_DEPTH {
+                        return Outcome::Invalid { value: lo_k, t, obstacle: ob };
+                    }
+                }
+            }
+            ws.buf.push(k as u32);
+        }
+        let len = (ws.buf.len() - start) as u32;
+        if len > 0 {
+            let m = 0.5 * (p.a + p.b);
+            let (start, depth) = (start as u32, p.depth + 1);
+            ws.stack.push(Piece { a: m, b: p.b, depth, start, len });
+            ws.stack.push(Piece { a: p.a, b: m, depth, start, len });
+        }
+    }
+    Outcome::Done { best, lower }
+}
+
+fn check_tol(tol: f64) -> Result<()> {
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(Error::invalid("tolerance", format!("must be a finite number > 0, got {tol}")));
+    }
+    Ok(())
+}
+
+/// The certified minimum distance of the curve with power-form coefficients `c`.
+///
+/// # Arguments
+/// * `c` - power-form coefficients (from [`Polygon::coefficients`]).
+/// * `scene` - the obstacles.
+/// * `tolerance` - absolute, > 0 (e.g. [`DEFAULT_RELATIVE_TOLERANCE`] × polygon size).
+///
+/// # Example
+/// ```
+/// use opah_core::{clearance::{min_distance, Workspace}, obstacles::{Obstacle, Scene}, polygon::Polygon};
+/// let p = Polygon::new(&[0., 0., 0., 1., 1., 0., 2., 1., 0., 3., 0., 0.], 3).unwrap();
+/// let scene = Scene::new(vec![Obstacle::Point([1.5, 2.0, 0.0])]).unwrap();
+/// let c = min_distance(&p.coefficients(&[0.0; 3]), &scene, 1e-12, &mut Workspace::new()).unwrap();
+/// // The CBC's apex is r(0.5) = (1.5, 0.75, 0): 1.25 below the point.
+/// assert!((c.distance - 1.25).abs() < 1e-12 && (c.t - 0.5).abs() < 1e-6);
+/// ```
+pub fn min_distance(c: &Coefficients, scene: &Scene, tolerance: f64, ws: &mut Workspace) -> Result<Clearance> {
+    check_tol(tolerance)?;
+    match run(c, scene, Mode::Min, tolerance, ws) {
+        Outcome::Done { best, lower } => Ok(Clearance {
+            distance: best.upper,
+            lower_bound: lower.min(best.upper),
+            t: best.t,
+            point: best.point,
+            obstacle: best.obstacle,
+        }),
+        Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
+    }
+}
+
+/// Paper Algorithm 3 on the raw distance: is the curve at distance ≥ `threshold` from every
+/// obstacle? Stops as soon as that is decided; see [`MarginCheck`] for what `value` is.
+pub fn margin_check(
+    c: &Coefficients,
+    scene: &Scene,
+    threshold: f64,
+    tolerance: f64,
+    ws: &mut Workspace,
+) -> Result<MarginCheck> {
+    check_tol(tolerance)?;
+    if !threshold.is_finite() {
+        return Err(Error::non_finite("margin", format!("margin = {threshold} is not finite")));
+    }
+    Ok(match run(c, scene, Mode::Margin(threshold), tolerance, ws) {
+        Outcome::Done { lower, .. } => MarginCheck { valid: true, value: lower, t: f64::NAN, obstacle: None },
+        Outcome::Invalid { value, t, obstacle } => MarginCheck { valid: false, value, t, obstacle },
+    })
+}
+
+/// Options of [`batch_clearance`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BatchOptions {
+    /// The end effector's radius ρ ≥ 0: clearance = distance − ρ.
+    pub tool_radius: f64,
+    /// With a margin, stop each sample once clearance ≥ margin is decided.
+    pub margin: Option<f64>,
+    /// Absolute tolerance; None = [`DEFAULT_RELATIVE_TOLERANCE`] × polygon size.
+    pub tolerance: Option<f64>,
+    /// The box every λ must lie in.
+    pub domain: Domain,
+}
+
+impl Default for BatchOptions {
+    fn default() -> Self {
+        BatchOptions { tool_radius: 0.0, margin: None, tolerance: None, domain: Domain::Nonnegative }
+    }
+}
+
+/// The clearance (distance − tool radius) of every curve r(·; λ_s) on `polygon`, in parallel.
+///
+/// Without a margin: the certified minimum of [`min_distance`] minus ρ. With a margin m:
+/// value ≥ m means certified valid and value is a certified lower bound of the clearance
+/// (not the clearance itself); value < m means invalid, and the true clearance is ≤ value
+/// (a curve point is that close) or, at worst, ≤ value + tolerance (a clearance within the
+/// tolerance of m is reported invalid). Each sample depends only on its λ: the output is the
+/// same for any number of threads.
+pub fn batch_clearance(polygon: &Polygon, shapes: &[[f64; 3]], scene: &Scene, opt: BatchOptions) -> Result<Vec<f64>> {
+    check_shapes(shapes, opt.domain)?;
+    let rho = opt.tool_radius;
+    if !(rho.is_finite() && rho >= 0.0) {
+        return Err(Error::invalid("tool_radius", format!("must be a finite number ≥ 0, got {rho}")));
+    }
+    let tol = opt.tolerance.unwrap_or(DEFAULT_RELATIVE_TOLERANCE * polygon.scale());
+    check_tol(tol)?;
+    if let Some(m) = opt.margin {
+        if !m.is_finite() {
+            return Err(Error::non_finite("margin", format!("margin = {m} is not finite")));
+        }
+    }
+    Ok(shapes
+        .par_iter()
+        .with_min_len(64)
+        .map_init(Workspace::new, |ws, shape| {
+            let c = polygon.coefficients(shape);
+            match opt.margin {
+                None => match run(&c, scene, Mode::Min, tol, ws) {
+                    Outcome::Done { best, .. } => best.upper - rho,
+                    Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
+                },
+                Some(m) => match run(&c, scene, Mode::Margin(m + rho), tol, ws) {
+                    Outcome::Done { lower, .. } => lower - rho,
+                    Outcome::Invalid { value, .. } => value - rho,
+                },
+            }
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::obstacles::Obstacle;
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Dense sampling plus golden-section refinement around the best samples.
+    fn brute(c: &Coefficients, scene: &Scene) -> f64 {
+        let f = |t: f64| (0..scene.leaf_count()).map(|k| scene.leaf_point_distance(k, &point_at(c, t))).fold(f64::INFINITY, f64::min);
+        let n = 4000;
+        let mut best = f64::INFINITY;
+        for i in 0..=n {
+            let t0 = i as f64 / n as f64;
+            best = best.min(f(t0));
+            let (mut lo, mut hi) = (((i as f64) - 1.0) / n as f64, ((i as f64) + 1.0) / n as f64);
+            lo = lo.max(0.0);
+            hi = hi.min(1.0);
+            for _ in 0..60 {
+                let m1 = lo + (hi - lo) * 0.382;
+                let m2 = lo + (hi - lo) * 0.618;
+                if f(m1) < f(m2) {
+                    hi = m2;
+                } else {
+                    lo = m1;
+                }
+            }
+            best = best.min(f(0.5 * (lo + hi)));
+        }
+        best
+    }
+
+    #[test]
+    fn agrees_with_brute_force() {
+        let mut seed = 7u64;
+        for _ in 0..20 {
+            let mut flat = [0.0; 12];
+            for x in flat.iter_mut() {
+                *x = 10.0 * lcg(&mut seed);
+            }
+            let poly = Polygon::new(&flat, 3).unwrap();
+            let obs: Vec<Obstacle> = (0..5)
+                .map(|_| Obstacle::Sphere {
+                    center: [10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed)],
+                    radius: 0.1 + lcg(&mut seed),
+                })
+                .collect();
+            let scene = Scene::new(obs).unwrap();
+            let lam = [lcg(&mut seed) * 3.0 - 2.0, lcg(&mut seed) * 3.0 - 1.0, lcg(&mut seed) * 3.9 - 1.0];
+            let c = poly.coefficients(&lam);
+            let tol = 1e-9 * poly.scale();
+            let got = min_distance(&c, &scene, tol, &mut Workspace::new()).unwrap();
+            let want = brute(&c, &scene);
+            assert!(got.distance <= want + tol, "{} > {}", got.distance, want);
+            assert!(got.lower_bound <= want && got.distance - got.lower_bound <= tol);
+            if want > 0.0 {
+                assert!(want - got.distance <= 1e-7, "{} vs {}", got.distance, want);
+            }
+        }
+    }
+
+    #[test]
+    fn margin_agrees_with_min() {
+        let poly = Polygon::new(&[0., 0., 0., 1., 2., 0., 3., 2., 1., 4., 0., 0.], 3).unwrap();
+        let mut pts = vec![];
+        let mut seed = 3u64;
+        for _ in 0..200 {
+            pts.push([5.0 * lcg(&mut seed) - 0.5, 3.0 * lcg(&mut seed) - 0.5, 2.0 * lcg(&mut seed) - 0.5]);
+        }
+        let scene = Scene::new(vec![Obstacle::PointCloud { points: pts }]).unwrap();
+        assert!(scene.bvh.is_some());
+        let shapes: Vec<[f64; 3]> = (0..200).map(|_| [lcg(&mut seed) * 2.0 - 1.0, lcg(&mut seed), lcg(&mut seed)]).collect();
+        let exact = batch_clearance(&poly, &shapes, &scene, BatchOptions::default()).unwrap();
+        let m = 0.1;
+        let opt = BatchOptions { margin: Some(m), ..Default::default() };
+        let fast = batch_clearance(&poly, &shapes, &scene, opt).unwrap();
+        for (e, f) in exact.iter().zip(&fast) {
+            assert_eq!(*e >= m, *f >= m, "{e} {f}");
+            if *f >= m {
+                assert!(*f <= *e + 1e-12);
+            } else {
+                assert!(*e <= *f + 1e-8);
+            }
+        }
+    }
+}
