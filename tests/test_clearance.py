@@ -17,7 +17,7 @@ from scipy.optimize import minimize_scalar
 from scipy.spatial import cKDTree
 
 import opah
-from opah.obstacles import Box, Capsule, ConvexHull, Mesh, Point, PointCloud, Scene, Sphere
+from opah.obstacles import Box, Capsule, ConvexHull, Point, PointCloud, Scene, Sphere
 
 RNG_SEED = 20221
 
@@ -141,9 +141,7 @@ def test_margin_never_false_clear(kind):
             valid = opah.check_obstacles(cp, shapes, scene, margin=margin)
             assert np.array_equal(valid, fast >= margin)
             for s, lam in enumerate(shapes):
-                brute = brute_min(
-                    lambda t, lam=lam: dist(bezier_points(cp, lam, t)), n=4001
-                )
+                brute = brute_min(lambda t, lam=lam: dist(bezier_points(cp, lam, t)), n=4001)
                 if brute < margin:
                     assert not valid[s]
                 if valid[s]:

@@ -1,10 +1,11 @@
 """opah: optimal end-effector paths from cubic Bézier curves with three shape parameters.
 
-The OPA-H method of Bulut (Robotica, 2022) on a Rust core. Start with :class:`Curve` and
-:func:`batch_metrics`; every array is C-contiguous float64, points are (n, 3).
+The OPA-H method of Bulut (Robotica, 2022) on a Rust core. Start with :func:`plan` (or the
+``opah plan`` command), :class:`Curve` and :func:`batch_metrics`; every array is
+C-contiguous float64 and points are (n, 3).
 """
 
-from . import obstacles
+from . import examples, obstacles
 from ._core import __version__
 from .clearance import ClearanceResult, batch_clearance, check_obstacles, clearance
 from .curve import METRICS, Curve, basis, batch_metrics
@@ -17,6 +18,8 @@ from .errors import (
     ScenarioError,
     UnreachableError,
 )
+from .planner import Pair, PlanResult, plan
+from .scenario import Scenario
 from .shape import NONNEGATIVE_BOX, PAPER_BOX, ShapeBox, sample_shapes
 from .surface import (
     DevelopablePartner,
@@ -38,7 +41,10 @@ __all__ = [
     "DomainError",
     "NonFiniteError",
     "OpahError",
+    "Pair",
+    "PlanResult",
     "RuledSurface",
+    "Scenario",
     "ScenarioError",
     "ShapeBox",
     "UnreachableError",
@@ -47,10 +53,12 @@ __all__ = [
     "batch_clearance",
     "batch_metrics",
     "best_developable_partner",
-    "developable_partner",
     "check_obstacles",
     "clearance",
+    "developable_partner",
+    "examples",
     "obstacles",
+    "plan",
     "sample_shapes",
     "surface_summary",
 ]

@@ -1,0 +1,87 @@
+"""Hierarchical clustering of candidate curves into pairs (paper §3, DESIGN §2 steps 4–5).
+
+Each curve gets the feature vector F = [∫κ du, ∫|τ| du, L] (paper Eq. 6), standardised to
+z-scores so no feature dominates by its units. Agglomerative clustering (Ward by default)
+builds the dendrogram; a cut gives flat clusters; a pair (r_i, r_i*) is a *pair candidate*
+when both curves fall in the same cluster.
+
+scipy's ``linkage`` is O(n²) in memory; above :data:`VECTOR_THRESHOLD` points the
+memory-saving ``fastcluster.linkage_vector`` is used when fastcluster is installed (same
+merges for Ward on Euclidean features). The planner keeps only the best K pairs for
+clustering, so n stays in the thousands.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.cluster import hierarchy
+
+from .errors import OpahError
+
+METHODS = ("ward", "average", "complete", "single", "centroid", "median", "weighted")
+VECTOR_THRESHOLD = 5000
+FEATURES = ("mean_curvature", "mean_abs_torsion", "length")
+
+
+def features(metrics) -> np.ndarray:
+    """(n, 3) F = [∫κ du, ∫|τ| du, L] from a mapping of metric arrays."""
+    return np.stack([np.asarray(metrics[k], dtype=float) for k in FEATURES], axis=1)
+
+
+def standardize(f: np.ndarray) -> np.ndarray:
+    """Column z-scores; a constant column becomes 0 (it carries no information)."""
+    mu = f.mean(axis=0)
+    sd = f.std(axis=0)
+    sd = np.where(sd > 0, sd, 1.0)
+    return (f - mu) / sd
+
+
+def linkage(z: np.ndarray, method: str = "ward") -> np.ndarray:
+    """The (n − 1, 4) linkage matrix of the rows of ``z`` (scipy's format)."""
+    if method not in METHODS:
+        raise OpahError(f"method: expected one of {METHODS}, got {method!r}")
+    if len(z) < 2:
+        raise OpahError("clustering needs at least 2 curves")
+    if len(z) > VECTOR_THRESHOLD and method in ("ward", "centroid", "median", "single"):
+        try:
+            import fastcluster
+        except ImportError:
+            pass
+        else:
+            return fastcluster.linkage_vector(z, method=method)
+    return hierarchy.linkage(z, method=method)
+
+
+def default_clusters(n_curves: int) -> int:
+    """The default cut: k ≈ √(n/2) clusters, the usual rule of thumb, at least 2."""
+    return max(2, round(math.sqrt(n_curves / 2)))
+
+
+def cut(link: np.ndarray, clusters: int | None = None, distance: float | None = None) -> np.ndarray:
+    """Flat cluster labels (n,) from a linkage: ``clusters`` (max number) or ``distance``."""
+    if clusters is not None and distance is not None:
+        raise OpahError("cut: give clusters or distance, not both")
+    if distance is not None:
+        if not (math.isfinite(distance) and distance > 0):
+            raise OpahError(f"distance: must be a finite number > 0, got {distance}")
+        return hierarchy.fcluster(link, t=distance, criterion="distance")
+    n = len(link) + 1
+    k = default_clusters(n) if clusters is None else int(clusters)
+    if k < 1:
+        raise OpahError(f"clusters: must be ≥ 1, got {clusters}")
+    return hierarchy.fcluster(link, t=k, criterion="maxclust")
+
+
+def pair_clusters(metrics_a, metrics_b, *, method="ward", clusters=None, distance=None):
+    """Clusters the 2n curves of n pairs together.
+
+    Returns (labels_a (n,), labels_b (n,), linkage (2n − 1, 4)); rows 0..n−1 of the
+    linkage's observations are the r_i, rows n..2n−1 the r_i*.
+    """
+    f = np.vstack([features(metrics_a), features(metrics_b)])
+    link = linkage(standardize(f), method)
+    labels = cut(link, clusters, distance)
+    n = len(f) // 2
+    return labels[:n], labels[n:], link

@@ -1,0 +1,548 @@
+"""The OPA-H planner (paper Algorithms 1–3, DESIGN §2): :func:`plan` and its :class:`PlanResult`.
+
+For every candidate polygon, S pairs (λ, λ*) are drawn from the scenario's box. The Rust
+core certifies each curve's clearance (paper Algorithm 3: valid iff clearance ≥ margin,
+every obstacle counting, the polygon's own inner control points included) and computes the
+metrics of the pairs whose two curves are both valid; OP (Eq. 7) ranks them. The best K
+pairs by OP_sum are clustered on their feature vectors (Eq. 6); the pairs whose two curves
+share a cluster are the pair candidates; the one with the least OP_sum is chosen and its
+member with the smaller OP is the optimal path (Eq. 8). Curves are named as in the paper:
+polygon k (1-based) gives r_k and its partner r_{k+m}, m the number of polygons.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import clustering
+from .clearance import batch_clearance, clearance
+from .curve import Curve, batch_metrics
+from .errors import OpahError
+from .objectives import op_value
+from .scenario import Scenario
+
+PAIR_COLUMNS = (
+    "polygon",
+    "shape",
+    "partner_shape",
+    "length",
+    "partner_length",
+    "op",
+    "partner_op",
+    "op_sum",
+    "clearance",
+    "partner_clearance",
+    "cluster",
+    "partner_cluster",
+    "is_candidate",
+)
+
+
+def _as_scenario(scenario) -> Scenario:
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, (str, Path)):
+        return Scenario.from_file(scenario)
+    if isinstance(scenario, dict):
+        return Scenario.from_dict(scenario)
+    raise OpahError(
+        f"scenario: expected a Scenario, a file path or a dict, got {type(scenario).__name__}"
+    )
+
+
+@dataclass(frozen=True)
+class Pair:
+    """The chosen pair (r_i, r_i*) of one polygon: both curves, their OP and the OP_sum."""
+
+    polygon: int
+    curve: Curve
+    partner: Curve
+    op: float
+    partner_op: float
+    clearance: float
+    partner_clearance: float
+
+    @property
+    def op_sum(self) -> float:
+        return self.op + self.partner_op
+
+    @property
+    def best(self) -> Curve:
+        """The member with the smaller OP (Eq. 8)."""
+        return self.curve if self.op <= self.partner_op else self.partner
+
+    @property
+    def other(self) -> Curve:
+        return self.partner if self.op <= self.partner_op else self.curve
+
+
+@dataclass
+class PlanResult:
+    """What :func:`plan` found. ``status`` is "ok" or "infeasible" (then ``reason`` says why).
+
+    Attributes:
+        best: the optimal curve (:class:`opah.Curve`), None when infeasible.
+        pair: the chosen :class:`Pair`.
+        candidates: per kept pair (the best K by OP_sum), a dict of arrays: polygon (0-based),
+            shape and partner_shape (K, 3), lengths, OPs, op_sum, clearance (certified, in
+            scenario units, after the tool radius), cluster ids and ``is_candidate``.
+        cbc: per polygon, the classical curve (λ = 0): length, op, clearance, valid.
+        linkage: the scipy linkage matrix of the clustered curves (rows 0..K−1 are the
+            r_i, K..2K−1 the r_i*), for a dendrogram.
+        counts: per polygon, the numbers of valid curves and of valid pairs.
+        refinement: with ``refine=True``, the continuous refinement of λ (see
+            :func:`opah.refine.refine`), else None.
+        timings: seconds per stage.
+    """
+
+    status: str
+    scenario: Scenario
+    reason: str | None = None
+    pair: Pair | None = None
+    candidates: dict = field(default_factory=dict)
+    cbc: dict = field(default_factory=dict)
+    linkage: np.ndarray | None = None
+    counts: dict = field(default_factory=dict)
+    refinement: dict | None = None
+    timings: dict = field(default_factory=dict)
+    settings: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def best(self) -> Curve | None:
+        if self.refinement and self.refinement.get("improved"):
+            return self.refinement["curve"]
+        return None if self.pair is None else self.pair.best
+
+    @property
+    def polygons(self) -> np.ndarray:
+        return self.scenario.polygons()
+
+    def curve_name(self, polygon: int, partner: bool = False) -> str:
+        """The paper's name of a curve: r_k for polygon k (1-based), r_{k+m} for its partner."""
+        m = len(self.scenario.index_pairs())
+        return f"r_{polygon + 1 + (m if partner else 0)}"
+
+    def op(self, curve: Curve) -> float:
+        """OP of any curve under this scenario's weights and normalisation."""
+        return op_value(
+            curve.metrics(), self.scenario.weights, self.scenario.chord, self.scenario.normalize
+        )
+
+    def is_clear(self, curve: Curve) -> bool:
+        """Paper Algorithm 3 for one curve under this scenario's margin and tool radius."""
+        sc = self.scenario
+        v = batch_clearance(
+            curve.control_points,
+            np.array([curve.shape]),
+            sc.obstacles,
+            sc.tool_radius,
+            sc.margin,
+            domain="any",
+        )
+        return bool(v[0] >= sc.margin)
+
+    # -- surfaces and motion ----------------------------------------------------------
+    def surface(self):
+        """The robot-pose ruled surface of the chosen pair (paper Figs. 15, 17, 19)."""
+        from .surface import RuledSurface
+
+        self._need_pair()
+        return RuledSurface(self.pair.best, self.pair.other)
+
+    def developable_surface(self, samples: int = 64):
+        """The best developable partner of the optimal curve (paper Figs. 16, 18, 20).
+
+        One λ of the optimal curve is changed; index and value minimise OP subject to the
+        clearance constraint. Returns ``None`` when no such partner is clear.
+        """
+        from .surface import best_developable_partner
+
+        self._need_pair()
+        found = best_developable_partner(
+            self.best,
+            self.op,
+            self.is_clear,
+            box=self.scenario.shape_box,
+            samples=samples,
+            seed=self.scenario.seed,
+        )
+        return None if found is None else found.surface()
+
+    def _need_pair(self):
+        if self.pair is None:
+            raise OpahError(f"the plan is {self.status}: {self.reason}")
+
+    # -- tables -----------------------------------------------------------------------
+    def to_pandas(self):
+        """The candidates table as a pandas DataFrame (pandas must be installed)."""
+        import pandas as pd
+
+        return pd.DataFrame(self._flat_candidates())
+
+    def _flat_candidates(self) -> dict:
+        c = self.candidates
+        out = {}
+        for k in PAIR_COLUMNS:
+            if k not in c:
+                continue
+            v = np.asarray(c[k])
+            if v.ndim == 2:
+                for j in range(v.shape[1]):
+                    out[f"{k}_{j + 1}"] = v[:, j]
+            else:
+                out[k] = v
+        return out
+
+    def write_candidates_csv(self, path) -> Path:
+        """Writes the candidates table (one row per kept pair) as CSV."""
+        flat = self._flat_candidates()
+        p = Path(path)
+        names = list(flat)
+        with p.open("w", encoding="utf-8") as fh:
+            fh.write(",".join(names) + "\n")
+            n = len(next(iter(flat.values()))) if flat else 0
+            for i in range(n):
+                fh.write(",".join(_fmt(flat[k][i]) for k in names) + "\n")
+        return p
+
+    # -- JSON ---------------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        def curve(c: Curve | None):
+            return (
+                None
+                if c is None
+                else {"control_points": c.control_points.tolist(), "shape": list(c.shape)}
+            )
+
+        pair = None
+        if self.pair is not None:
+            p = self.pair
+            pair = {
+                "polygon": p.polygon,
+                "curve": curve(p.curve),
+                "partner": curve(p.partner),
+                "op": p.op,
+                "partner_op": p.partner_op,
+                "op_sum": p.op_sum,
+                "clearance": p.clearance,
+                "partner_clearance": p.partner_clearance,
+            }
+        ref = None
+        if self.refinement is not None:
+            ref = {k: v for k, v in self.refinement.items() if k != "curve"}
+            ref["curve"] = curve(self.refinement.get("curve"))
+        return {
+            "opah_result": 1,
+            "status": self.status,
+            "reason": self.reason,
+            "best": curve(self.best),
+            "pair": pair,
+            "candidates": {k: np.asarray(v).tolist() for k, v in self.candidates.items()},
+            "cbc": {k: np.asarray(v).tolist() for k, v in self.cbc.items()},
+            "linkage": None if self.linkage is None else self.linkage.tolist(),
+            "counts": {k: np.asarray(v).tolist() for k, v in self.counts.items()},
+            "refinement": ref,
+            "timings": self.timings,
+            "settings": self.settings,
+            "scenario": self.scenario.to_dict(),
+        }
+
+    def to_json(self, path=None, indent: int | None = None) -> str:
+        """The result as JSON text (and written to ``path`` if given)."""
+        text = json.dumps(self.to_dict(), indent=indent, allow_nan=False)
+        if path is not None:
+            Path(path).write_text(text + "\n", encoding="utf-8")
+        return text
+
+    @classmethod
+    def from_json(cls, text_or_path) -> PlanResult:
+        """Reads :meth:`to_json` output (text, or a path to a file)."""
+        text = str(text_or_path)
+        if not text.lstrip().startswith("{"):
+            p = Path(text_or_path)
+            try:
+                text = p.read_text(encoding="utf-8")
+            except OSError as exc:
+                raise OpahError(f"{p}: cannot read the result file ({exc.strerror})") from None
+        try:
+            d = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise OpahError(f"result: not valid JSON ({exc})") from None
+        if not isinstance(d, dict) or d.get("opah_result") != 1:
+            raise OpahError("result: not an opah plan result (no 'opah_result' key)")
+        scenario = Scenario.from_dict(d["scenario"])
+
+        def curve(c):
+            return None if c is None else Curve(c["control_points"], c["shape"], domain="any")
+
+        pair = None
+        if d.get("pair"):
+            p = d["pair"]
+            pair = Pair(
+                p["polygon"],
+                curve(p["curve"]),
+                curve(p["partner"]),
+                p["op"],
+                p["partner_op"],
+                p["clearance"],
+                p["partner_clearance"],
+            )
+        ref = d.get("refinement")
+        if ref is not None:
+            ref = dict(ref)
+            ref["curve"] = curve(ref.get("curve"))
+        arr = {k: np.asarray(v) for k, v in d.get("candidates", {}).items()}
+        return cls(
+            status=d["status"],
+            scenario=scenario,
+            reason=d.get("reason"),
+            pair=pair,
+            candidates=arr,
+            cbc={k: np.asarray(v) for k, v in d.get("cbc", {}).items()},
+            linkage=None if d.get("linkage") is None else np.asarray(d["linkage"], dtype=float),
+            counts={k: np.asarray(v) for k, v in d.get("counts", {}).items()},
+            refinement=ref,
+            timings=d.get("timings", {}),
+            settings=d.get("settings", {}),
+        )
+
+
+def _fmt(v) -> str:
+    if isinstance(v, (bool, np.bool_)):
+        return "1" if v else "0"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    return repr(float(v))
+
+
+def _diagnose(sc: Scenario, polys: np.ndarray, shapes_of, per_polygon: int = 64) -> str:
+    """Which obstacle blocked most often, and on which polygon, from a subsample."""
+    blocked: Counter = Counter()
+    for k, p in enumerate(polys):
+        for lam in shapes_of(k)[:per_polygon]:
+            c = clearance(Curve(p, lam, domain="any"), sc.obstacles, sc.tool_radius)
+            if c.distance < sc.margin and c.obstacle_index is not None:
+                blocked[(k, c.obstacle_index)] += 1
+    if not blocked:
+        return "no pair of curves cleared every obstacle"
+    (k, ob), n = blocked.most_common(1)[0]
+    by_ob = Counter()
+    for (_, o), v in blocked.items():
+        by_ob[o] += v
+    ob_all, n_all = by_ob.most_common(1)[0]
+    return (
+        f"no pair of curves cleared every obstacle by the margin {sc.margin:g}: obstacle "
+        f"{ob_all} ({sc.obstacles[ob_all].TYPE}) blocked most often ({n_all} of the sampled "
+        f"curves), polygon {k + 1} most often against obstacle {ob} ({n})"
+    )
+
+
+def plan(
+    scenario,
+    samples: int | None = None,
+    seed: int | None = None,
+    refine: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+    *,
+    keep: int = 1000,
+    clusters: int | None = None,
+    distance: float | None = None,
+    method: str = "ward",
+    sampling: str = "uniform",
+) -> PlanResult:
+    """Plans the optimal path of a scenario with OPA-H (DESIGN §2).
+
+    Args:
+        scenario: a :class:`Scenario`, a path to a TOML/JSON scenario, or a dict.
+        samples: (λ, λ*) pairs per polygon (default: the scenario's).
+        seed: overrides the scenario's seed. Draws depend only on the seed and the polygon
+            index, never on the thread count.
+        refine: continuous refinement of the optimal λ with scipy (see :mod:`opah.refine`).
+        progress: called as ``progress(done, total)`` after each polygon.
+        keep: the best K valid pairs by OP_sum that are clustered (clustering is O(K²)).
+        clusters: the cut, as a number of clusters (default √K, see
+            :func:`opah.clustering.default_clusters`); or ``distance``, a linkage height.
+        method: the linkage method (Ward by default).
+        sampling: "uniform" (i.i.d.) or "sobol" (scrambled low-discrepancy) draws of λ.
+
+    Returns:
+        A :class:`PlanResult`. A scenario in which no pair of curves clears the obstacles is
+        a result with status "infeasible", not an exception.
+    """
+    t_start = time.perf_counter()
+    sc = _as_scenario(scenario)
+    if samples is not None:
+        sc = sc.replace(samples=samples)
+    if seed is not None:
+        sc = sc.replace(seed=seed)
+    if int(keep) < 1:
+        raise OpahError(f"keep: must be ≥ 1, got {keep}")
+    polys = sc.polygons()
+    m, S = len(polys), sc.samples
+    seeds = np.random.SeedSequence(sc.seed).spawn(m)
+    timings = {"sampling": 0.0, "clearance": 0.0, "metrics": 0.0}
+
+    def shapes_of(k: int) -> np.ndarray:
+        rng = np.random.default_rng(seeds[k])
+        return sc.shape_box.sample(2 * S, rng, sampling)
+
+    parts = []
+    counts = {"valid_curves": np.zeros(m, int), "valid_pairs": np.zeros(m, int)}
+    for k, p in enumerate(polys):
+        t0 = time.perf_counter()
+        shapes = shapes_of(k)
+        t1 = time.perf_counter()
+        clear = batch_clearance(p, shapes, sc.obstacles, sc.tool_radius, sc.margin, domain="any")
+        t2 = time.perf_counter()
+        valid = clear >= sc.margin
+        both = np.flatnonzero(valid[:S] & valid[S:])
+        counts["valid_curves"][k] = int(valid.sum())
+        counts["valid_pairs"][k] = len(both)
+        if len(both):
+            ma = batch_metrics(p, shapes[both], domain="any")
+            mb = batch_metrics(p, shapes[S + both], domain="any")
+            parts.append((k, both, shapes, ma, mb))
+        t3 = time.perf_counter()
+        timings["sampling"] += t1 - t0
+        timings["clearance"] += t2 - t1
+        timings["metrics"] += t3 - t2
+        if progress is not None:
+            progress(k + 1, m)
+
+    settings = {
+        "samples": S,
+        "seed": sc.seed,
+        "keep": int(keep),
+        "clusters": clusters,
+        "distance": distance,
+        "method": method,
+        "sampling": sampling,
+        "curves": 2 * S * m,
+    }
+    cbc = _cbc_table(sc, polys)
+    result = PlanResult(
+        "infeasible", sc, cbc=cbc, counts=counts, timings=timings, settings=settings
+    )
+    if not parts:
+        result.reason = _diagnose(sc, polys, shapes_of)
+        timings["total"] = time.perf_counter() - t_start
+        return result
+
+    t4 = time.perf_counter()
+    # Every valid pair, ranked by OP_sum; the best K go on to clustering.
+    w, D, norm = sc.weights, sc.chord, sc.normalize
+    poly_id = np.concatenate([np.full(len(b), k) for k, b, *_ in parts])
+    sample_id = np.concatenate([b for _, b, *_ in parts])
+    op_a = np.concatenate([op_value(ma, w, D, norm) for *_, ma, _ in parts])
+    op_b = np.concatenate([op_value(mb, w, D, norm) for *_, mb in parts])
+    op_sum = op_a + op_b
+    order = np.argsort(op_sum, kind="stable")[: int(keep)]
+
+    def gather(name, which):
+        col = np.concatenate([(ma if which == 0 else mb)[name] for *_, ma, mb in parts])
+        return col[order]
+
+    shape_a = np.concatenate([sh[b] for _, b, sh, *_ in parts])[order]
+    shape_b = np.concatenate([sh[S + b] for _, b, sh, *_ in parts])[order]
+    kept_poly = poly_id[order]
+    feats = {}
+    for which, key in ((0, "a"), (1, "b")):
+        feats[key] = {n: gather(n, which) for n in ("mean_curvature", "mean_abs_torsion", "length")}
+
+    # Certified clearance of the kept curves (the batch pass above stopped at the margin).
+    clear_a = np.empty(len(order))
+    clear_b = np.empty(len(order))
+    for k in np.unique(kept_poly):
+        sel = kept_poly == k
+        clear_a[sel] = batch_clearance(
+            polys[k], shape_a[sel], sc.obstacles, sc.tool_radius, domain="any"
+        )
+        clear_b[sel] = batch_clearance(
+            polys[k], shape_b[sel], sc.obstacles, sc.tool_radius, domain="any"
+        )
+    t5 = time.perf_counter()
+    timings["ranking"] = t5 - t4
+
+    if len(order) >= 1:
+        if len(order) == 1:
+            la = lb = np.array([1])
+            link = np.zeros((1, 4))
+            link[0] = [0, 1, 0.0, 2]
+        else:
+            la, lb, link = clustering.pair_clusters(
+                feats["a"], feats["b"], method=method, clusters=clusters, distance=distance
+            )
+    timings["clustering"] = time.perf_counter() - t5
+    is_cand = la == lb
+    result.candidates = {
+        "polygon": kept_poly,
+        "sample": sample_id[order],
+        "shape": shape_a,
+        "partner_shape": shape_b,
+        "length": feats["a"]["length"],
+        "partner_length": feats["b"]["length"],
+        "op": op_a[order],
+        "partner_op": op_b[order],
+        "op_sum": op_sum[order],
+        "clearance": clear_a,
+        "partner_clearance": clear_b,
+        "cluster": la,
+        "partner_cluster": lb,
+        "is_candidate": is_cand,
+    }
+    result.linkage = link
+    if not is_cand.any():
+        result.reason = (
+            f"none of the {len(order)} best valid pairs has both curves in one cluster at the cut; "
+            "use fewer clusters (--clusters) or a larger distance"
+        )
+        timings["total"] = time.perf_counter() - t_start
+        return result
+    i = int(np.flatnonzero(is_cand)[0])  # rows are sorted by OP_sum: the first candidate wins
+    k = int(kept_poly[i])
+    result.pair = Pair(
+        polygon=k,
+        curve=Curve(polys[k], shape_a[i], domain="any"),
+        partner=Curve(polys[k], shape_b[i], domain="any"),
+        op=float(op_a[order][i]),
+        partner_op=float(op_b[order][i]),
+        clearance=float(clear_a[i]),
+        partner_clearance=float(clear_b[i]),
+    )
+    result.status = "ok"
+    if refine:
+        from .refine import refine as refine_fn
+
+        t6 = time.perf_counter()
+        result.refinement = refine_fn(result)
+        timings["refinement"] = time.perf_counter() - t6
+    timings["total"] = time.perf_counter() - t_start
+    return result
+
+
+def _cbc_table(sc: Scenario, polys: np.ndarray) -> dict:
+    """Length, OP, certified clearance and validity of every polygon's classical curve."""
+    zero = np.zeros((1, 3))
+    rows = {"polygon": [], "length": [], "op": [], "clearance": [], "valid": []}
+    for k, p in enumerate(polys):
+        met = batch_metrics(p, zero, domain="any")
+        cl = float(batch_clearance(p, zero, sc.obstacles, sc.tool_radius, domain="any")[0])
+        # Validity from the margin pass: a clearance within the tolerance of the margin fails.
+        ok = batch_clearance(p, zero, sc.obstacles, sc.tool_radius, sc.margin, domain="any")[0]
+        rows["polygon"].append(k)
+        rows["length"].append(float(met["length"][0]))
+        rows["op"].append(float(op_value(met, sc.weights, sc.chord, sc.normalize)[0]))
+        rows["clearance"].append(cl)
+        rows["valid"].append(bool(ok >= sc.margin))
+    return {k: np.asarray(v) for k, v in rows.items()}
