@@ -1,0 +1,172 @@
+"""opah.plan on the paper's Example 1, re-verified independently, and its failure modes."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize_scalar
+
+import opah
+from opah.examples import paper
+from opah.obstacles import Sphere
+from opah.reference import ReferenceCurve
+
+
+@pytest.fixture(scope="module")
+def example1():
+    return opah.plan(paper(1), samples=3000, seed=1)
+
+
+def brute_force_clearance(curve, points) -> float:
+    """Min distance from the curve to point obstacles: dense samples, then local refinement."""
+    t = np.linspace(0, 1, 20001)
+    r = curve.evaluate(t)
+    d = np.linalg.norm(r[:, None, :] - points[None, :, :], axis=2)  # (t, obstacle)
+    best = np.inf
+    for j in range(len(points)):
+        i = int(np.argmin(d[:, j]))
+        lo, hi = t[max(i - 1, 0)], t[min(i + 1, len(t) - 1)]
+        res = minimize_scalar(
+            lambda u, j=j: float(np.linalg.norm(curve.evaluate(u) - points[j])),
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": 1e-12},
+        )
+        best = min(best, res.fun, d[i, j])
+    return float(best)
+
+
+def reference_op(curve, scenario) -> float:
+    """Eq. 7 with chord normalisation, from the numpy reference metrics (not opah's)."""
+    m = ReferenceCurve(curve.control_points, curve.shape).metrics()
+    D = np.linalg.norm(scenario.goal - scenario.start)
+    terms = [
+        m["jerk_energy"] / D**2,
+        m["curvature_energy"] * D**2,
+        m["distance_objective"] / D,
+        m["length"] / D,
+    ]
+    return float(np.dot(scenario.weights, terms))
+
+
+def test_example1_plans_ok_and_the_choice_checks_out(example1):
+    r = example1
+    sc = r.scenario
+    assert r.status == "ok" and r.reason is None
+    best = r.best
+    pts = sc.waypoints
+    # Clearance by brute force, independently of the certified check.
+    assert brute_force_clearance(best, pts) >= sc.margin
+    assert brute_force_clearance(r.pair.other, pts) >= sc.margin
+    # OP recomputed from the curve with the numpy reference.
+    op_best = min(r.pair.op, r.pair.partner_op)
+    assert reference_op(best, sc) == pytest.approx(op_best, rel=1e-6)
+    # No worse than the CBC of its polygon (Tables II/IV/VI).
+    k = r.pair.polygon
+    cbc = opah.Curve.classical(r.polygons[k])
+    assert op_best <= reference_op(cbc, sc)
+    assert r.cbc["op"][k] == pytest.approx(reference_op(cbc, sc), rel=1e-6)
+    # The chosen pair is the least OP_sum among pair candidates, and the best member wins.
+    c = r.candidates
+    cand = c["is_candidate"]
+    assert r.pair.op_sum == pytest.approx(c["op_sum"][cand].min(), rel=1e-12)
+    assert c["cluster"][cand][0] == c["partner_cluster"][cand][0]
+    assert np.all(np.diff(c["op_sum"]) >= 0)
+    assert r.linkage.shape == (2 * len(c["op_sum"]) - 1, 4)
+
+
+def test_every_kept_pair_is_valid_and_ranked(example1):
+    c = example1.candidates
+    sc = example1.scenario
+    assert np.all(c["clearance"] >= sc.margin) and np.all(c["partner_clearance"] >= sc.margin)
+    # OP_sum of a few rows against single-curve evaluation.
+    for i in (0, 5, 17):
+        p = example1.polygons[c["polygon"][i]]
+        a = example1.op(opah.Curve(p, c["shape"][i], domain="any"))
+        b = example1.op(opah.Curve(p, c["partner_shape"][i], domain="any"))
+        assert a + b == pytest.approx(c["op_sum"][i], rel=1e-7)
+
+
+def test_counts_match_an_independent_validity_check(example1):
+    sc = example1.scenario
+    polys = example1.polygons
+    # Re-draw polygon 3's samples as the planner does and check validity independently.
+    seeds = np.random.SeedSequence(sc.seed).spawn(len(polys))
+    shapes = sc.shape_box.sample(2 * sc.samples, np.random.default_rng(seeds[3]))
+    valid = opah.check_obstacles(polys[3], shapes, sc.obstacles, sc.margin, domain="any")
+    assert example1.counts["valid_curves"][3] == valid.sum()
+
+
+def test_json_round_trip(example1, tmp_path):
+    path = tmp_path / "result.json"
+    example1.to_json(path)
+    back = opah.PlanResult.from_json(path)
+    assert back.status == "ok"
+    assert back.best == example1.best
+    np.testing.assert_array_equal(back.candidates["op_sum"], example1.candidates["op_sum"])
+    np.testing.assert_array_equal(back.linkage, example1.linkage)
+    assert back.scenario.to_dict() == example1.scenario.to_dict()
+    df = example1.to_pandas()
+    assert len(df) == len(example1.candidates["op_sum"]) and "shape_1" in df
+
+
+def _plan_json_in_subprocess(threads: int, seed: int) -> dict:
+    code = (
+        "import opah, json, sys; r = opah.plan(opah.examples.paper(1), samples=800, seed=%d); "
+        "d = r.to_dict(); d.pop('timings'); print(json.dumps(d))" % seed
+    )
+    env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    )
+    return json.loads(out.stdout)
+
+
+def test_same_seed_same_result_whatever_the_threads():
+    a = _plan_json_in_subprocess(1, 5)
+    b = _plan_json_in_subprocess(2, 5)
+    assert a == b
+    c = _plan_json_in_subprocess(2, 6)
+    assert c["candidates"]["shape"] != a["candidates"]["shape"]
+
+
+def test_infeasible_scenario_is_a_result_not_a_crash():
+    sc = paper(1)
+    mid = 0.5 * (sc.start + sc.goal)
+    # A ball around the straight path, its surface 0.2 from the start: every curve leaves
+    # the start inside the margin, so no candidate can be valid.
+    wall = Sphere(mid, sc.chord / 2 - 0.2)
+    sc = sc.replace(obstacles=[*sc.obstacles, wall])
+    r = opah.plan(sc, samples=200)
+    assert r.status == "infeasible" and r.best is None
+    assert "obstacle 20 (sphere)" in r.reason
+    assert r.counts["valid_pairs"].sum() == 0
+
+
+def test_refinement_improves_or_keeps_the_sample(example1):
+    r = opah.plan(paper(1), samples=400, seed=2, refine=True)
+    ref = r.refinement
+    assert ref["op"] <= ref["sample_op"]
+    assert ref["clearance"] >= r.scenario.margin
+    if ref["improved"]:
+        assert r.best.shape == tuple(ref["shape"])
+        assert r.is_clear(r.best)
+
+
+def test_progress_is_reported():
+    calls = []
+    opah.plan(paper(2), samples=50, progress=lambda d, t: calls.append((d, t)))
+    assert calls == [(k, 10) for k in range(1, 11)]
+
+
+def test_surfaces_from_a_plan(example1):
+    s = example1.surface()
+    assert not s.is_developable()
+    d = example1.developable_surface(samples=16)
+    assert d is not None and d.is_developable()
+    assert example1.is_clear(d.curve_b)
