@@ -118,7 +118,7 @@ def test_json_round_trip(example1, tmp_path):
 def _plan_json_in_subprocess(threads: int, seed: int) -> dict:
     code = (
         "import opah, json, sys; r = opah.plan(opah.examples.paper(1), samples=800, seed=%d); "
-        "d = r.to_dict(); d.pop('timings'); print(json.dumps(d))" % seed
+        "d = r.to_dict(); d.pop('timings'); print(json.dumps(d))".replace("%d", str(seed))
     )
     env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
     out = subprocess.run(
@@ -170,3 +170,44 @@ def test_surfaces_from_a_plan(example1):
     d = example1.developable_surface(samples=16)
     assert d is not None and d.is_developable()
     assert example1.is_clear(d.curve_b)
+
+
+def test_op_lower_bound_is_below_op():
+    from opah.objectives import op_value
+    from opah.planner import _op_lower_bound
+
+    sc = paper(1)
+    s = opah.sample_shapes(2000, seed=4)
+    D = sc.chord
+    scale = np.array([D**-2, D**2, 1 / D, 1 / D])
+    for p in sc.polygons()[:4]:
+        lb = _op_lower_bound(p, s, sc.weights, scale)
+        op = op_value(opah.batch_metrics(p, s, domain="any"), sc.weights, D)
+        assert np.all(lb <= op)
+        assert np.median(lb / op) > 0.5  # and not vacuous: jerk dominates OP here
+
+
+def test_pruned_ranking_equals_evaluating_every_pair():
+    """The bound-ordered evaluation keeps exactly the best K pairs of the full ranking."""
+    from opah.objectives import op_value
+
+    sc = paper(2)
+    r = opah.plan(sc, samples=3000, seed=3, keep=40)
+    assert r.settings["evaluated_pairs"] < int(r.counts["valid_pairs"].sum())
+    polys = sc.polygons()
+    seeds = np.random.SeedSequence(
+        sc.seed if r.settings["seed"] is None else r.settings["seed"]
+    ).spawn(len(polys))
+    rows = []
+    for k, p in enumerate(polys):
+        sh = sc.shape_box.sample(2 * 3000, np.random.default_rng(seeds[k]))
+        ok = opah.check_obstacles(p, sh, sc.obstacles, sc.margin, domain="any")
+        both = np.flatnonzero(ok[:3000] & ok[3000:])
+        a = op_value(opah.batch_metrics(p, sh[both], domain="any"), sc.weights, sc.chord)
+        b = op_value(opah.batch_metrics(p, sh[3000 + both], domain="any"), sc.weights, sc.chord)
+        rows += [(a[i] + b[i], k, int(both[i])) for i in range(len(both))]
+    rows.sort(key=lambda x: x[0])
+    best = rows[:40]
+    np.testing.assert_array_equal(r.candidates["polygon"], [k for _, k, _ in best])
+    np.testing.assert_array_equal(r.candidates["sample"], [i for *_, i in best])
+    np.testing.assert_allclose(r.candidates["op_sum"], [v for v, *_ in best], rtol=1e-14)

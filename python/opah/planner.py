@@ -397,7 +397,9 @@ def plan(
         rng = np.random.default_rng(seeds[k])
         return sc.shape_box.sample(2 * S, rng, sampling)
 
-    parts = []
+    w, D, norm = sc.weights, sc.chord, sc.normalize
+    scale = np.array([D**-2, D**2, 1.0 / D, 1.0 / D]) if norm == "chord" else np.ones(4)
+    parts = []  # (polygon, valid pair indices, shapes (2S, 3), OP lower bounds (n, 2))
     counts = {"valid_curves": np.zeros(m, int), "valid_pairs": np.zeros(m, int)}
     for k, p in enumerate(polys):
         t0 = time.perf_counter()
@@ -410,13 +412,16 @@ def plan(
         counts["valid_curves"][k] = int(valid.sum())
         counts["valid_pairs"][k] = len(both)
         if len(both):
-            ma = batch_metrics(p, shapes[both], domain="any")
-            mb = batch_metrics(p, shapes[S + both], domain="any")
-            parts.append((k, both, shapes, ma, mb))
-        t3 = time.perf_counter()
+            lb = np.stack(
+                [
+                    _op_lower_bound(p, shapes[both], w, scale),
+                    _op_lower_bound(p, shapes[S + both], w, scale),
+                ],
+                axis=1,
+            )
+            parts.append((k, both, shapes, lb))
         timings["sampling"] += t1 - t0
         timings["clearance"] += t2 - t1
-        timings["metrics"] += t3 - t2
         if progress is not None:
             progress(k + 1, m)
 
@@ -440,25 +445,69 @@ def plan(
         return result
 
     t4 = time.perf_counter()
-    # Every valid pair, ranked by OP_sum; the best K go on to clustering.
-    w, D, norm = sc.weights, sc.chord, sc.normalize
+    # Rank the valid pairs by OP_sum and keep the best K. Metrics cost most, so pairs are
+    # evaluated in the order of a certified lower bound of OP_sum (jerk is exact and cheap,
+    # length and distance are bounded below by the polygon), and evaluation stops once the
+    # K-th best OP_sum found is below every remaining bound: the same best K as evaluating all.
     poly_id = np.concatenate([np.full(len(b), k) for k, b, *_ in parts])
     sample_id = np.concatenate([b for _, b, *_ in parts])
-    op_a = np.concatenate([op_value(ma, w, D, norm) for *_, ma, _ in parts])
-    op_b = np.concatenate([op_value(mb, w, D, norm) for *_, mb in parts])
-    op_sum = op_a + op_b
-    order = np.argsort(op_sum, kind="stable")[: int(keep)]
-
-    def gather(name, which):
-        col = np.concatenate([(ma if which == 0 else mb)[name] for *_, ma, mb in parts])
-        return col[order]
-
-    shape_a = np.concatenate([sh[b] for _, b, sh, *_ in parts])[order]
-    shape_b = np.concatenate([sh[S + b] for _, b, sh, *_ in parts])[order]
+    shape_a_all = np.concatenate([sh[b] for _, b, sh, _ in parts])
+    shape_b_all = np.concatenate([sh[S + b] for _, b, sh, _ in parts])
+    lb_sum = np.concatenate([lb.sum(axis=1) for *_, lb in parts])
+    by_bound = np.argsort(lb_sum, kind="stable")
+    n_pairs = len(by_bound)
+    K = int(keep)
+    evaluated = np.zeros(0, dtype=np.int64)
+    cols = {
+        n: []
+        for n in (
+            "op_a",
+            "op_b",
+            "mean_curvature_a",
+            "mean_curvature_b",
+            "mean_abs_torsion_a",
+            "mean_abs_torsion_b",
+            "length_a",
+            "length_b",
+        )
+    }
+    done, chunk = 0, max(4 * K, 20_000)
+    while done < n_pairs:
+        idx = by_bound[done : done + chunk]
+        done += len(idx)
+        chunk *= 2
+        res = {n: np.empty(len(idx)) for n in cols}
+        for k in np.unique(poly_id[idx]):
+            sel = np.flatnonzero(poly_id[idx] == k)
+            for side, shapes_all in (("a", shape_a_all), ("b", shape_b_all)):
+                met = batch_metrics(polys[k], shapes_all[idx[sel]], domain="any")
+                res[f"op_{side}"][sel] = op_value(met, w, D, norm)
+                for n in ("mean_curvature", "mean_abs_torsion", "length"):
+                    res[f"{n}_{side}"][sel] = met[n]
+        evaluated = np.concatenate([evaluated, idx])
+        for n in cols:
+            cols[n].append(res[n])
+        if len(evaluated) >= K and done < n_pairs:
+            op_sum_so_far = np.concatenate(cols["op_a"]) + np.concatenate(cols["op_b"])
+            kth = np.partition(op_sum_so_far, K - 1)[K - 1]
+            if kth < lb_sum[by_bound[done]]:
+                break
+    cols = {n: np.concatenate(v) for n, v in cols.items()}
+    op_sum_e = cols["op_a"] + cols["op_b"]
+    # Ties broken by the pair's index, as a stable sort over all pairs would.
+    top = np.lexsort((evaluated, op_sum_e))[:K]
+    order = evaluated[top]
+    timings["metrics"] = time.perf_counter() - t4
+    settings["evaluated_pairs"] = len(evaluated)
+    op_a, op_b = cols["op_a"][top], cols["op_b"][top]
+    shape_a, shape_b = shape_a_all[order], shape_b_all[order]
     kept_poly = poly_id[order]
-    feats = {}
-    for which, key in ((0, "a"), (1, "b")):
-        feats[key] = {n: gather(n, which) for n in ("mean_curvature", "mean_abs_torsion", "length")}
+    feats = {
+        side: {
+            n: cols[f"{n}_{side}"][top] for n in ("mean_curvature", "mean_abs_torsion", "length")
+        }
+        for side in ("a", "b")
+    }
 
     # Certified clearance of the kept curves (the batch pass above stopped at the margin).
     clear_a = np.empty(len(order))
@@ -492,9 +541,9 @@ def plan(
         "partner_shape": shape_b,
         "length": feats["a"]["length"],
         "partner_length": feats["b"]["length"],
-        "op": op_a[order],
-        "partner_op": op_b[order],
-        "op_sum": op_sum[order],
+        "op": op_a,
+        "partner_op": op_b,
+        "op_sum": op_a + op_b,
         "clearance": clear_a,
         "partner_clearance": clear_b,
         "cluster": la,
@@ -515,8 +564,8 @@ def plan(
         polygon=k,
         curve=Curve(polys[k], shape_a[i], domain="any"),
         partner=Curve(polys[k], shape_b[i], domain="any"),
-        op=float(op_a[order][i]),
-        partner_op=float(op_b[order][i]),
+        op=float(op_a[i]),
+        partner_op=float(op_b[i]),
         clearance=float(clear_a[i]),
         partner_clearance=float(clear_b[i]),
     )
@@ -529,6 +578,23 @@ def plan(
         timings["refinement"] = time.perf_counter() - t6
     timings["total"] = time.perf_counter() - t_start
     return result
+
+
+def _op_lower_bound(p: np.ndarray, shapes: np.ndarray, weights, scale: np.ndarray) -> np.ndarray:
+    """(n,) a certified lower bound of OP for curves on polygon ``p``.
+
+    O_J is exact (the quadratic form [1, λ] M [1, λ]); O_κ ≥ 0; L ≥ ||P3 − P0||; and by the
+    triangle inequality Σ_i ||r − P_i|| ≥ ||P3 − P0|| + ||P2 − P1|| pointwise, so O_d is at
+    least that. A relative 1e-6 is taken off to cover rounding and quadrature error.
+    """
+    M = Curve(p, (0.0, 0.0, 0.0)).jerk_matrix()
+    x = np.concatenate([np.ones((len(shapes), 1)), shapes], axis=1)
+    jerk = np.einsum("ni,ij,nj->n", x, M, x)
+    chord = float(np.linalg.norm(p[3] - p[0]))
+    inner = float(np.linalg.norm(p[2] - p[1]))
+    w = np.asarray(weights, dtype=float) * scale
+    bound = w[0] * jerk + w[2] * (chord + inner) + w[3] * chord
+    return bound * (1.0 - 1e-6)
 
 
 def _cbc_table(sc: Scenario, polys: np.ndarray) -> dict:
