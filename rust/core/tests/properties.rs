@@ -124,7 +124,8 @@ fn derivatives_match_central_differences() {
             let d = c.derivative(t, order).unwrap();
             // Central difference of the (order-1)-th derivative (the points for order 1): error
             // O(h²·|r^(order+2)|) + rounding O(eps/h); both ≤ 1e-7 here.
-            let lower = |x: f64| if order == 1 { c.point(x).unwrap() } else { c.derivative(x, order - 1).unwrap() };
+            let lower =
+                |x: f64| if order == 1 { c.point(x).unwrap() } else { c.derivative(x, order - 1).unwrap() };
             let (a, b) = (lower(t + h), lower(t - h));
             for j in 0..3 {
                 let fd = (a[j] - b[j]) / (2.0 * h);
@@ -181,7 +182,10 @@ fn bad_input_is_named() {
     let e = Curve::new(p.clone(), [0.0, 2.5, 0.0], Domain::Nonnegative).unwrap_err();
     assert!(matches!(e, Error::Domain { .. }) && e.to_string().contains("λ2"), "{e}");
     assert!(Curve::new(p.clone(), [0.0, 2.5, 0.0], Domain::Any).is_ok());
-    assert!(matches!(Curve::new(p.clone(), [f64::INFINITY, 0.0, 0.0], Domain::Any), Err(Error::NonFinite { .. })));
+    assert!(matches!(
+        Curve::new(p.clone(), [f64::INFINITY, 0.0, 0.0], Domain::Any),
+        Err(Error::NonFinite { .. })
+    ));
     let e = batch_metrics(&p, &[[0.0; 3], [0.0, 0.0, 3.0]], Domain::Nonnegative).unwrap_err();
     assert!(e.to_string().contains("row 1"), "{e}");
     let c = Curve::new(p, [0.0; 3], Domain::Nonnegative).unwrap();
@@ -194,7 +198,8 @@ fn bad_input_is_named() {
 fn parameter_at_length_inverts_arc_length() {
     let mut rng = StdRng::seed_from_u64(8);
     for _ in 0..200 {
-        let c = Curve::new(random_polygon(&mut rng, 3.0), random_shape(&mut rng), Domain::Nonnegative).unwrap();
+        let c =
+            Curve::new(random_polygon(&mut rng, 3.0), random_shape(&mut rng), Domain::Nonnegative).unwrap();
         let l = c.length();
         let s = rng.random_range(0.0..=l);
         let t = c.parameter_at_length(s).unwrap();
