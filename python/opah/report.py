@@ -1,0 +1,597 @@
+"""A self-contained, offline HTML report of a plan (``opah report RESULT.json``; plotly).
+
+One file, no network: plotly.js is inlined once in the page's head (plotly's own bundle,
+``plotly.offline.get_plotlyjs()``), there are no ``<script src=...>`` tags, no fonts, images
+or styles from elsewhere, and MathJax is off. The page holds
+
+- the 3-D scene (:func:`scene_figure`): the obstacles (points as markers, solids as meshes),
+  every candidate polygon's CBC (faint), the chosen curve and its pair partner, their control
+  polygon, and the robot-pose ruled surface of the pair as a mesh (the best developable one
+  too, hidden until clicked in the legend);
+- the table of the best pair candidates (as the paper's Table I) and the comparison of the
+  optimal path with its pair and the CBC (as Tables II/IV/VI), then every polygon's CBC;
+- the developability degree Δ(t) of the surface(s);
+- the joint position, velocity and acceleration profiles when trajectories are given.
+
+Coordinates are in scenario units, joint angles in rad, time in s.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .errors import OpahError
+from .plot import _result, _trajectory, obstacle_geometry
+
+__all__ = ["profiles_figure", "report_html", "scene_figure", "surface_figure", "write_report"]
+
+_CSS = """
+body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 1.5em auto;
+       max-width: 1200px; color: #222; padding: 0 1em; }
+h1 { font-size: 1.5em; } h2 { font-size: 1.2em; margin-top: 1.6em; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 0.5em 0; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.55em; text-align: right; }
+th { background: #f2f2f2; } td.l, th.l { text-align: left; }
+tr.chosen td { background: #fff3cd; font-weight: 600; }
+.note { color: #555; font-size: 0.9em; } .bad { color: #b00; }
+pre { background: #f7f7f7; padding: 0.6em; font-size: 0.8em; overflow-x: auto; }
+"""
+
+
+def _go():
+    try:
+        import plotly.graph_objects as go
+    except ImportError:  # pragma: no cover - plotly is the optional "plot" extra
+        raise OpahError("opah.report needs plotly (pip install 'opah[plot]')") from None
+    return go
+
+
+def _name_html(name: str) -> str:
+    """r_14 -> r<sub>14</sub>."""
+    if name.startswith("r_"):
+        return f"r<sub>{html.escape(name[2:])}</sub>"
+    return html.escape(name)
+
+
+def _names(res):
+    pr = res.pair
+    bp = pr.best is pr.partner
+    return res.curve_name(pr.polygon, bp), res.curve_name(pr.polygon, not bp)
+
+
+def _line(go, pts, **kw):
+    return go.Scatter3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], mode="lines", **kw)
+
+
+def _eye(chord: np.ndarray) -> dict:
+    """A camera looking across the start–goal chord (plotly's default can look along it)."""
+    u = chord / np.linalg.norm(chord)
+    side = np.cross(u, [0.0, 0.0, 1.0])
+    if np.linalg.norm(side) < 1e-6:
+        side = np.array([1.0, 0.0, 0.0])
+    e = 1.8 * side / np.linalg.norm(side) + np.array([0.0, 0.0, 0.8])
+    return {"x": float(e[0]), "y": float(e[1]), "z": float(e[2])}
+
+
+def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=True):
+    """The 3-D plotly figure of a plan (the report's scene).
+
+    Args:
+        result: an :class:`opah.PlanResult` (or a path to its JSON).
+        n: samples of t per curve.
+        surface_grid: (nv, nt) of the surface meshes.
+        developable: also add the best developable partner's surface (hidden at first).
+
+    Returns:
+        A ``plotly.graph_objects.Figure``. Traces are named: "obstacles" (points),
+        "obstacle k (type)" (meshes), "CBC of every polygon" then "CBC r_k" (one per
+        polygon, in order, legendgroup "cbc"), "optimal r<sub>k</sub>", "partner r<sub>k</sub>",
+        "control polygon", "ruled surface", "developable surface", "start", "goal". The
+        curve traces hold Curve.evaluate(linspace(0, 1, n)), the ruled surface trace the
+        vertices and faces of ``result.surface().to_mesh(*surface_grid)``.
+    """
+    from .curve import Curve
+
+    go = _go()
+    res = _result(result)
+    sc = res.scenario
+    t = np.linspace(0.0, 1.0, int(n))
+    traces = []
+    pts = []
+    for k, ob in enumerate(sc.obstacles):
+        g = obstacle_geometry(ob)
+        if g[0] == "points":
+            pts.append(g[1])
+        else:
+            v, f = g[1], g[2]
+            traces.append(
+                go.Mesh3d(
+                    x=v[:, 0],
+                    y=v[:, 1],
+                    z=v[:, 2],
+                    i=f[:, 0],
+                    j=f[:, 1],
+                    k=f[:, 2],
+                    color="#888",
+                    opacity=0.35,
+                    name=f"obstacle {k} ({ob.TYPE})",
+                    legendgroup="obstacles",
+                    showlegend=True,
+                )
+            )
+    if pts:
+        p = np.vstack(pts)
+        traces.append(
+            go.Scatter3d(
+                x=p[:, 0],
+                y=p[:, 1],
+                z=p[:, 2],
+                mode="markers",
+                marker={"size": 3 if len(p) > 200 else 5, "color": "#222"},
+                name="obstacles",
+                legendgroup="obstacles",
+            )
+        )
+    for k, poly in enumerate(sc.polygons()):
+        r = Curve(poly, (0.0, 0.0, 0.0), domain="any").evaluate(t)
+        traces.append(
+            _line(
+                go,
+                r,
+                line={"color": "#7f7f7f", "width": 2},
+                opacity=0.35,
+                name="CBC of every polygon" if k == 0 else f"CBC {res.curve_name(k)}",
+                legendgroup="cbc",
+                showlegend=k == 0,
+                hovertext=f"CBC {res.curve_name(k)}",
+                hoverinfo="text",
+            )
+        )
+    if res.pair is not None:
+        pr = res.pair
+        name, other = _names(res)
+        traces.append(
+            _line(
+                go,
+                pr.best.evaluate(t),
+                line={"color": "#d62728", "width": 7},
+                name=f"optimal {_name_html(name)}",
+            )
+        )
+        traces.append(
+            _line(
+                go,
+                pr.other.evaluate(t),
+                line={"color": "#1f77b4", "width": 5, "dash": "dash"},
+                name=f"partner {_name_html(other)}",
+            )
+        )
+        cp = pr.best.control_points
+        traces.append(
+            go.Scatter3d(
+                x=cp[:, 0],
+                y=cp[:, 1],
+                z=cp[:, 2],
+                mode="lines+markers",
+                line={"color": "#999", "width": 2, "dash": "dot"},
+                marker={"size": 3, "color": "#999"},
+                name="control polygon",
+            )
+        )
+        surfaces = [("ruled surface", res.surface(), "#9ecae1", True)]
+        if developable:
+            dev = res.developable_surface()
+            if dev is not None:
+                surfaces.append(("developable surface", dev, "#a1d99b", "legendonly"))
+        for label, surf, color, visible in surfaces:
+            v, f = surf.to_mesh(*surface_grid)
+            traces.append(
+                go.Mesh3d(
+                    x=v[:, 0],
+                    y=v[:, 1],
+                    z=v[:, 2],
+                    i=f[:, 0],
+                    j=f[:, 1],
+                    k=f[:, 2],
+                    color=color,
+                    opacity=0.55,
+                    name=label,
+                    showlegend=True,
+                    visible=visible,
+                    flatshading=True,
+                )
+            )
+    for label, q, color in (("start", sc.start, "#2ca02c"), ("goal", sc.goal, "#d62728")):
+        traces.append(
+            go.Scatter3d(
+                x=[q[0]],
+                y=[q[1]],
+                z=[q[2]],
+                mode="markers+text",
+                marker={"size": 6, "color": color, "symbol": "diamond"},
+                text=[label],
+                textposition="top center",
+                name=label,
+                showlegend=False,
+            )
+        )
+    fig = go.Figure(traces)
+    fig.update_layout(
+        height=700,
+        margin={"l": 0, "r": 0, "t": 30, "b": 0},
+        scene={
+            "aspectmode": "data",
+            "xaxis_title": "x",
+            "yaxis_title": "y",
+            "zaxis_title": "z",
+            "camera": {"eye": _eye(sc.goal - sc.start)},
+        },
+        legend={"itemsizing": "constant"},
+        title={"text": html.escape(sc.name or "scenario"), "x": 0.02},
+    )
+    return fig
+
+
+def surface_figure(result, *, nt: int = 201):
+    """Δ(t) of the chosen pair's ruled surface (and of the developable one), plotly 2-D.
+
+    Returns:
+        A plotly Figure whose trace "ruled surface" has y = ``result.surface()
+        .developability(t)`` at t = linspace(0, 1, nt); None without a chosen pair.
+    """
+    go = _go()
+    res = _result(result)
+    if res.pair is None:
+        return None
+    t = np.linspace(0.0, 1.0, int(nt))
+    fig = go.Figure()
+    fig.add_trace(go.Scatter(x=t, y=res.surface().developability(t), name="ruled surface"))
+    dev = res.developable_surface()
+    if dev is not None:
+        fig.add_trace(go.Scatter(x=t, y=dev.developability(t), name="developable surface"))
+    fig.update_layout(
+        height=340,
+        margin={"l": 60, "r": 10, "t": 30, "b": 40},
+        xaxis_title="t",
+        yaxis_title="developability degree Δ(t)",
+        title={"text": "Developability degree Δ(t) = det[r_A′, d, d′]", "x": 0.02},
+    )
+    return fig
+
+
+def _as_pair(trajectories):
+    if trajectories is None:
+        return None
+    if isinstance(trajectories, (tuple, list)):
+        if not 1 <= len(trajectories) <= 2:
+            raise OpahError(
+                f"trajectories: expected one trajectory or (trajectory, partner), got "
+                f"{len(trajectories)} items"
+            )
+        tr = list(trajectories) + [None] * (2 - len(trajectories))
+        return tr[0], tr[1]
+    return trajectories, None
+
+
+def profiles_figure(trajectories, names=("path", "its pair")):
+    """Joint q, q̇, q̈ (rows) of a trajectory and optionally its pair partner (dashed).
+
+    Args:
+        trajectories: a joint trajectory (attributes t (m,), q, qd, qdd (m, n)) or a pair
+            (trajectory, partner).
+        names: the two paths' names.
+
+    Returns:
+        A plotly Figure; trace "{name} joint j" holds that joint's values.
+    """
+    from plotly.subplots import make_subplots
+
+    go = _go()
+    a, b = _as_pair(trajectories)
+    series = [(names[0], _trajectory(a, "trajectory"), "solid")]
+    if b is not None:
+        series.append((names[1], _trajectory(b, "partner"), "dash"))
+    fig = make_subplots(
+        rows=3,
+        cols=1,
+        shared_xaxes=True,
+        vertical_spacing=0.05,
+        subplot_titles=("position q (rad)", "velocity q̇ (rad/s)", "acceleration q̈ (rad/s²)"),
+    )
+    palette = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
+    for name, (t, *vals), dash in series:
+        for row, arr in enumerate(vals, start=1):
+            for j in range(arr.shape[1]):
+                fig.add_trace(
+                    go.Scatter(
+                        x=t,
+                        y=arr[:, j],
+                        mode="lines",
+                        line={"color": palette[j % len(palette)], "dash": dash},
+                        name=f"{name} joint {j + 1}",
+                        legendgroup=f"{name}",
+                        showlegend=row == 1,
+                    ),
+                    row=row,
+                    col=1,
+                )
+    fig.update_xaxes(title_text="time (s)", row=3, col=1)
+    fig.update_layout(height=800, margin={"l": 60, "r": 10, "t": 40, "b": 40})
+    return fig
+
+
+# --- tables --------------------------------------------------------------------------------
+
+
+def _lam_cells(lam) -> str:
+    return "".join(f"<td>{float(v):.4f}</td>" for v in lam)
+
+
+def _pairs_table(res, top: int) -> str:
+    c = res.candidates
+    if not len(c.get("op_sum", [])):
+        return "<p class='note'>No valid pair was kept.</p>"
+    rows = np.flatnonzero(c["is_candidate"])[:top]
+    chosen = None
+    if res.pair is not None and len(rows):
+        chosen = int(rows[0])
+    head = (
+        "<tr><th class='l'>R</th><th class='l'>R*</th><th>λ1</th><th>λ2</th><th>λ3</th>"
+        "<th>λ1*</th><th>λ2*</th><th>λ3*</th><th>L(R)</th><th>L(R*)</th><th>OP(R)</th>"
+        "<th>OP(R*)</th><th>OP_sum</th><th>clearance(R)</th><th>clearance(R*)</th></tr>"
+    )
+    body = []
+    for i in rows:
+        k = int(c["polygon"][i])
+        cls = " class='chosen'" if i == chosen else ""
+        body.append(
+            f"<tr{cls}><td class='l'>{_name_html(res.curve_name(k))}</td>"
+            f"<td class='l'>{_name_html(res.curve_name(k, True))}</td>"
+            f"{_lam_cells(c['shape'][i])}{_lam_cells(c['partner_shape'][i])}"
+            f"<td>{c['length'][i]:.4f}</td><td>{c['partner_length'][i]:.4f}</td>"
+            f"<td>{c['op'][i]:.4f}</td><td>{c['partner_op'][i]:.4f}</td>"
+            f"<td>{c['op_sum'][i]:.4f}</td><td>{c['clearance'][i]:.4f}</td>"
+            f"<td>{c['partner_clearance'][i]:.4f}</td></tr>"
+        )
+    n_cand = int(np.sum(c["is_candidate"]))
+    caption = (
+        f"<p class='note'>The {len(rows)} best of the {n_cand} pair candidates (both curves in "
+        f"one cluster) among the {len(c['op_sum'])} best valid pairs by OP_sum; the chosen "
+        "pair is highlighted.</p>"
+    )
+    return caption + f"<table id='pairs'>{head}{''.join(body)}</table>"
+
+
+def comparison_rows(result) -> list[dict]:
+    """The rows of the CBC comparison (as the paper's Tables II/IV/VI) of a plan.
+
+    Returns:
+        A list of dicts with label, shape (3,), length, op, clearance: the optimal curve,
+        its pair, the refined curve (if refinement ran) and the CBC of the same polygon.
+        Lengths are recomputed with Curve.length(); OP and clearance are the planner's.
+    """
+    res = _result(result)
+    pr = res.pair
+    if pr is None:
+        return []
+    name, other = _names(res)
+    bp = pr.best is pr.partner
+    rows = [
+        {
+            "label": f"{name} (optimal)",
+            "shape": pr.best.shape,
+            "length": pr.best.length(),
+            "op": min(pr.op, pr.partner_op),
+            "clearance": pr.partner_clearance if bp else pr.clearance,
+        },
+        {
+            "label": f"{other} (its pair)",
+            "shape": pr.other.shape,
+            "length": pr.other.length(),
+            "op": max(pr.op, pr.partner_op),
+            "clearance": pr.clearance if bp else pr.partner_clearance,
+        },
+    ]
+    ref = res.refinement
+    if ref is not None:
+        rows.append(
+            {
+                "label": "refined" + ("" if ref.get("improved") else " (no gain)"),
+                "shape": tuple(ref["shape"]),
+                "length": float(ref["length"]),
+                "op": float(ref["op"]),
+                "clearance": float(ref["clearance"]),
+            }
+        )
+    k = pr.polygon
+    cbc = res.cbc
+    rows.append(
+        {
+            "label": "CBC",
+            "shape": (0.0, 0.0, 0.0),
+            "length": float(cbc["length"][k]),
+            "op": float(cbc["op"][k]),
+            "clearance": float(cbc["clearance"][k]),
+        }
+    )
+    return rows
+
+
+def _comparison_table(res) -> str:
+    rows = comparison_rows(res)
+    if not rows:
+        return ""
+    head = (
+        "<tr><th class='l'>curve</th><th>λ1</th><th>λ2</th><th>λ3</th><th>length</th>"
+        "<th>OP</th><th>clearance</th></tr>"
+    )
+    body = []
+    for r in rows:
+        lab = r["label"]
+        first, _, rest = lab.partition(" ")
+        lab_html = _name_html(first) + (" " + html.escape(rest) if rest else "")
+        cls = " class='chosen'" if "(optimal)" in lab else ""
+        body.append(
+            f"<tr{cls}><td class='l'>{lab_html}</td>{_lam_cells(r['shape'])}"
+            f"<td>{r['length']:.4f}</td><td>{r['op']:.4f}</td><td>{r['clearance']:.4f}</td></tr>"
+        )
+    k = res.pair.polygon
+    note = ""
+    if not bool(res.cbc["valid"][k]):
+        note = "<p class='bad'>The CBC of this polygon violates the clearance margin.</p>"
+    return f"<table id='comparison'>{head}{''.join(body)}</table>{note}"
+
+
+def _cbc_table(res) -> str:
+    cbc = res.cbc
+    if not len(cbc.get("length", [])):
+        return ""
+    counts = res.counts
+    head = (
+        "<tr><th class='l'>polygon</th><th class='l'>curves</th><th>CBC length</th>"
+        "<th>CBC OP</th><th>CBC clearance</th><th class='l'>CBC valid</th>"
+        "<th>valid curves</th><th>valid pairs</th></tr>"
+    )
+    body = []
+    for k in range(len(cbc["length"])):
+        vc = counts.get("valid_curves")
+        vp = counts.get("valid_pairs")
+        body.append(
+            f"<tr><td class='l'>{k + 1}</td><td class='l'>{_name_html(res.curve_name(k))}, "
+            f"{_name_html(res.curve_name(k, True))}</td><td>{cbc['length'][k]:.4f}</td>"
+            f"<td>{cbc['op'][k]:.4f}</td><td>{cbc['clearance'][k]:.4f}</td>"
+            f"<td class='l'>{'yes' if cbc['valid'][k] else 'no'}</td>"
+            f"<td>{'' if vc is None else int(vc[k])}</td><td>{'' if vp is None else int(vp[k])}</td></tr>"
+        )
+    return f"<table id='cbc'>{head}{''.join(body)}</table>"
+
+
+def _surface_summary(res) -> str:
+    if res.pair is None:
+        return ""
+    from .surface import surface_summary
+
+    out = []
+    for label, s in (("ruled", res.surface()), ("developable", res.developable_surface())):
+        if s is None:
+            out.append(f"<li>{label}: no developable partner clears the obstacles</li>")
+            continue
+        d = surface_summary(s)
+        out.append(
+            f"<li>{label} surface: λ_A = ({', '.join(f'{v:.4f}' for v in d['shape_a'])}), "
+            f"λ_B = ({', '.join(f'{v:.4f}' for v in d['shape_b'])}); max |Δ| = "
+            f"{d['max_abs_developability']:.4e} at t = {d['t_at_max']:.4f}; max |Δ| / H = "
+            f"{d['relative_developability']:.3e}; developable: "
+            f"{'yes' if d['developable'] else 'no'}</li>"
+        )
+    return "<ul>" + "".join(out) + "</ul>"
+
+
+# --- the page ------------------------------------------------------------------------------
+
+
+def report_html(result, trajectories=None, *, top: int = 10, title: str | None = None) -> str:
+    """The report page as one HTML string (see :func:`write_report`)."""
+    import plotly.io as pio
+    from plotly.offline import get_plotlyjs
+
+    res = _result(result)
+    sc = res.scenario
+    title = title or f"opah plan — {sc.name or 'scenario'}"
+    config = {"displaylogo": False, "responsive": True}
+
+    def fig_div(fig, div_id):
+        return pio.to_html(
+            fig,
+            include_plotlyjs=False,
+            include_mathjax=False,
+            full_html=False,
+            div_id=div_id,
+            config=config,
+        )
+
+    parts = [
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
+        f"<title>{html.escape(title)}</title><style>{_CSS}</style>",
+        # plotly.js inlined: the page fetches nothing.
+        f"<script type='text/javascript'>{get_plotlyjs()}</script>",
+        "</head><body>",
+        f"<h1>{html.escape(title)}</h1>",
+    ]
+    status = html.escape(res.status)
+    if res.ok:
+        name, other = _names(res)
+        parts.append(
+            f"<p>Status: <b>{status}</b>. Optimal path {_name_html(name)} (polygon "
+            f"{res.pair.polygon + 1}), its pair {_name_html(other)}; OP_sum = "
+            f"{res.pair.op_sum:.4f}.</p>"
+        )
+    else:
+        parts.append(
+            f"<p class='bad'>Status: <b>{status}</b> — {html.escape(res.reason or '')}</p>"
+        )
+    s = res.settings
+    parts.append(
+        "<p class='note'>"
+        + html.escape(
+            f"{s.get('curves', 0):,} curves ({s.get('samples', '?')} pairs per polygon, seed "
+            f"{s.get('seed', '?')}), clearance margin {sc.margin:g}, tool radius "
+            f"{sc.tool_radius:g}, weights α = {tuple(sc.weights)}, normalisation "
+            f"{sc.normalize}; {res.timings.get('total', 0.0):.2f} s."
+        )
+        + "</p>"
+    )
+    parts.append("<h2>Scene</h2>")
+    parts.append(
+        "<p class='note'>Obstacles, every polygon's classical curve (CBC, faint), the optimal "
+        "curve (red), its pair (blue, dashed), their control polygon and the robot-pose ruled "
+        "surface between them. Click legend entries to show or hide them.</p>"
+    )
+    parts.append(fig_div(scene_figure(res), "scene3d"))
+    if res.ok:
+        parts.append("<h2>Optimal path against the CBC (as the paper's Tables II, IV, VI)</h2>")
+        parts.append(_comparison_table(res))
+    parts.append("<h2>Best pairs (as the paper's Table I)</h2>")
+    parts.append(_pairs_table(res, top))
+    parts.append("<h2>Every polygon's classical curve</h2>")
+    parts.append(_cbc_table(res))
+    if res.ok:
+        parts.append("<h2>Robot-pose ruled surfaces</h2>")
+        parts.append(_surface_summary(res))
+        parts.append(fig_div(surface_figure(res), "developability"))
+    if trajectories is not None:
+        names = _names(res) if res.ok else ("path", "its pair")
+        parts.append("<h2>Joint profiles</h2>")
+        parts.append(fig_div(profiles_figure(trajectories, names), "joints"))
+    parts.append("<h2>Scenario</h2>")
+    parts.append(f"<pre>{html.escape(sc.summary())}</pre>")
+    parts.append(
+        f"<p class='note'>Written by opah; the scenario as JSON:</p><pre>"
+        f"{html.escape(json.dumps(sc.to_dict()))}</pre>"
+    )
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def write_report(result, path, trajectories=None, *, top: int = 10, title=None) -> Path:
+    """Writes the offline HTML report of a plan.
+
+    Args:
+        result: an :class:`opah.PlanResult`, or a path to the JSON ``opah plan --out`` wrote.
+        path: the HTML file to write (its directory must exist).
+        trajectories: the chosen pair's joint trajectories, optional: a JointTrajectory (any
+            object with ``t`` (m,), ``q``, ``qd``, ``qdd`` (m, n)) or a pair (the optimal
+            curve's, its partner's).
+        top: rows of the best-pairs table.
+        title: the page title (default from the scenario's name).
+
+    Returns:
+        The path written. An infeasible result gives a page with the scene and the reason.
+    """
+    p = Path(path)
+    p.write_text(report_html(result, trajectories, top=top, title=title), encoding="utf-8")
+    return p
