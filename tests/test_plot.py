@@ -217,7 +217,7 @@ def test_surface_figure_holds_delta():
     # A one-parameter partner is developable and the figure says so.
     dev = RuledSurface(a, opah.developable_partner(a, 2, 1.5))
     fig = plot.plot_surface(dev, nv=3, nt=21)
-    assert "\ndevelopable" in fig.axes[1].get_title()
+    assert fig.axes[1].get_title().endswith(": developable")
     with pytest.raises(opah.OpahError, match="surface"):
         plot.plot_surface(a)
 

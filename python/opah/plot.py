@@ -215,7 +215,7 @@ def _capsule(a, b, radius, n=12):
     y = np.cross(z, x)
     rot = np.stack([x, y, z], axis=1)
     v = v @ rot.T  # sphere's local z is the capsule's axis
-    top = (v - 0.0) @ z >= 0
+    top = v @ z >= 0
     v = v + np.where(top[:, None], np.asarray(b, float), np.asarray(a, float))
     return v, f
 
@@ -803,8 +803,8 @@ def plot_surface(surface, *, nv: int = 21, nt: int = 201, names=None, title: str
     ax2.set_xlabel("t")
     ax2.set_ylabel("developability degree Δ(t)")
     ax2.set_title(
-        f"(b) Δ(t) = det[$r_A'$, d, d']: max|Δ| = {mx:.3g} (max|Δ|/H = {rel:.1e})\n"
-        + ("developable" if dev else "not developable")
+        f"(b) Δ(t) = det[$r_A'$, d, d'], d = $r_B - r_A$\nmax|Δ| = {mx:.3g}, "
+        f"max|Δ|/H = {rel:.1e}: " + ("developable" if dev else "not developable")
     )
     ax2.legend(fontsize="small")
     kind = "developable " if dev else ""

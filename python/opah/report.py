@@ -88,7 +88,7 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
 
     Returns:
         A ``plotly.graph_objects.Figure``. Traces are named: "obstacles" (points),
-        "obstacle k (type)" (meshes), "CBC of every polygon" then "CBC r_k" (one per
+        "obstacle k (type)" (meshes), "CBC (each polygon)" then "CBC r_k" (one per
         polygon, in order, legendgroup "cbc"), "optimal r<sub>k</sub>", "partner r<sub>k</sub>",
         "control polygon", "ruled surface", "developable surface", "start", "goal". The
         curve traces hold Curve.evaluate(linspace(0, 1, n)), the ruled surface trace the
@@ -144,7 +144,7 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
                 r,
                 line={"color": "#7f7f7f", "width": 2},
                 opacity=0.35,
-                name="CBC of every polygon" if k == 0 else f"CBC {res.curve_name(k)}",
+                name="CBC (each polygon)" if k == 0 else f"CBC {res.curve_name(k)}",
                 legendgroup="cbc",
                 showlegend=k == 0,
                 hovertext=f"CBC {res.curve_name(k)}",
