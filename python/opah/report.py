@@ -63,6 +63,23 @@ def _names(res):
     return res.curve_name(pr.polygon, bp), res.curve_name(pr.polygon, not bp)
 
 
+_MISSING = object()
+
+
+def _surfaces(res, developable=True, cache=None):
+    """(ruled surface, developable surface or None) of the chosen pair, computed once.
+
+    The developable partner is a 1-D search with clearance checks (≈ 0.5 s), so the page
+    builders share one result through ``cache`` (a dict).
+    """
+    cache = {} if cache is None else cache
+    if "ruled" not in cache:
+        cache["ruled"] = res.surface()
+    if developable and cache.get("developable", _MISSING) is _MISSING:
+        cache["developable"] = res.developable_surface()
+    return cache["ruled"], cache.get("developable") if developable else None
+
+
 def _line(go, pts, **kw):
     return go.Scatter3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], mode="lines", **kw)
 
@@ -77,7 +94,7 @@ def _eye(chord: np.ndarray) -> dict:
     return {"x": float(e[0]), "y": float(e[1]), "z": float(e[2])}
 
 
-def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=True):
+def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=True, _cache=None):
     """The 3-D plotly figure of a plan (the report's scene).
 
     Args:
@@ -182,11 +199,10 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
                 name="control polygon",
             )
         )
-        surfaces = [("ruled surface", res.surface(), "#9ecae1", True)]
-        if developable:
-            dev = res.developable_surface()
-            if dev is not None:
-                surfaces.append(("developable surface", dev, "#a1d99b", "legendonly"))
+        ruled, dev = _surfaces(res, developable, _cache)
+        surfaces = [("ruled surface", ruled, "#9ecae1", True)]
+        if dev is not None:
+            surfaces.append(("developable surface", dev, "#a1d99b", "legendonly"))
         for label, surf, color, visible in surfaces:
             v, f = surf.to_mesh(*surface_grid)
             traces.append(
@@ -236,7 +252,7 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
     return fig
 
 
-def surface_figure(result, *, nt: int = 201):
+def surface_figure(result, *, nt: int = 201, _cache=None):
     """Δ(t) of the chosen pair's ruled surface (and of the developable one), plotly 2-D.
 
     Returns:
@@ -249,8 +265,8 @@ def surface_figure(result, *, nt: int = 201):
         return None
     t = np.linspace(0.0, 1.0, int(nt))
     fig = go.Figure()
-    fig.add_trace(go.Scatter(x=t, y=res.surface().developability(t), name="ruled surface"))
-    dev = res.developable_surface()
+    ruled, dev = _surfaces(res, True, _cache)
+    fig.add_trace(go.Scatter(x=t, y=ruled.developability(t), name="ruled surface"))
     if dev is not None:
         fig.add_trace(go.Scatter(x=t, y=dev.developability(t), name="developable surface"))
     fig.update_layout(
@@ -470,13 +486,14 @@ def _cbc_table(res) -> str:
     return f"<table id='cbc'>{head}{''.join(body)}</table>"
 
 
-def _surface_summary(res) -> str:
+def _surface_summary(res, cache) -> str:
     if res.pair is None:
         return ""
     from .surface import surface_summary
 
     out = []
-    for label, s in (("ruled", res.surface()), ("developable", res.developable_surface())):
+    ruled, dev = _surfaces(res, True, cache)
+    for label, s in (("ruled", ruled), ("developable", dev)):
         if s is None:
             out.append(f"<li>{label}: no developable partner clears the obstacles</li>")
             continue
@@ -551,7 +568,8 @@ def report_html(result, trajectories=None, *, top: int = 10, title: str | None =
         "curve (red), its pair (blue, dashed), their control polygon and the robot-pose ruled "
         "surface between them. Click legend entries to show or hide them.</p>"
     )
-    parts.append(fig_div(scene_figure(res), "scene3d"))
+    cache: dict = {}
+    parts.append(fig_div(scene_figure(res, _cache=cache), "scene3d"))
     if res.ok:
         parts.append("<h2>Optimal path against the CBC (as the paper's Tables II, IV, VI)</h2>")
         parts.append(_comparison_table(res))
@@ -561,8 +579,8 @@ def report_html(result, trajectories=None, *, top: int = 10, title: str | None =
     parts.append(_cbc_table(res))
     if res.ok:
         parts.append("<h2>Robot-pose ruled surfaces</h2>")
-        parts.append(_surface_summary(res))
-        parts.append(fig_div(surface_figure(res), "developability"))
+        parts.append(_surface_summary(res, cache))
+        parts.append(fig_div(surface_figure(res, _cache=cache), "developability"))
     if trajectories is not None:
         names = _names(res) if res.ok else ("path", "its pair")
         parts.append("<h2>Joint profiles</h2>")
