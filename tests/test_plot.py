@@ -303,3 +303,14 @@ def test_figures_main_writes_every_figure(result, tmp_path):
     for p in paths:
         assert p.exists() and p.stat().st_size > 1000
         assert p.read_text(encoding="utf-8").lstrip().startswith("<?xml")
+
+
+def test_figures_main_for_an_infeasible_plan(tmp_path):
+    bad = opah.plan(opah.examples.paper(1, margin=50.0), samples=20)
+    assert bad.status == "infeasible"
+    paths = plot.figures_main(1, tmp_path, "png", result=bad, dpi=30)
+    names = {p.stem for p in paths}
+    # The paper's own figures are drawn; those of the (missing) chosen pair are not.
+    assert {"fig01_basis", "fig07_paths_paper", "fig15_surface_paper"} <= names
+    assert not any(n.endswith("_plan") or n == "dendrogram" for n in names)
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in paths)
