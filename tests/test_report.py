@@ -402,6 +402,12 @@ def test_report_in_chromium(result, tmp_path, browser):
     assert browser.evaluate("typeof Plotly") == "object"
     n_plots = browser.evaluate("document.querySelectorAll('.js-plotly-plot').length")
     assert n_plots == 3
+    # The 2-D plots (SVG) have their lines: Δ(t) (2 traces) and the joints (42).
+    n_lines = browser.evaluate(
+        "['developability', 'joints'].map(id => document.getElementById(id)"
+        ".querySelectorAll('.scatterlayer .trace').length)"
+    )
+    assert n_lines == [2, 42]
     assert browser.errors() == []
     # Nothing fetched: the only request is the page itself.
     assert browser.requests() == [path.resolve().as_uri()]
