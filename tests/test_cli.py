@@ -94,3 +94,26 @@ def test_surface_command(tmp_path):
     assert "developable: no" in r.stdout and (tmp_path / "s.obj").exists()
     r = run("surface", str(out / "result.json"), "--developable")
     assert r.returncode == 0 and "developable: yes" in r.stdout
+
+
+def test_figures_and_report_commands(tmp_path):
+    r = run(
+        "figures",
+        "--example",
+        "2",
+        "--samples",
+        "200",
+        "--out",
+        str(tmp_path / "figs"),
+        "--format",
+        "svg",
+    )
+    assert r.returncode == 0, r.stderr
+    written = [p for p in (tmp_path / "figs").iterdir() if p.suffix == ".svg"]
+    assert len(written) >= 10 and any("fig17" in p.name for p in written)
+    out = tmp_path / "o"
+    assert run("plan", "--samples", "200", "--out", str(out), "--quiet").returncode == 0
+    r = run("report", str(out / "result.json"), "--out", str(tmp_path / "r.html"))
+    assert r.returncode == 0, r.stderr
+    html = (tmp_path / "r.html").read_text()
+    assert "<script src=" not in html and "plotly" in html.lower()

@@ -188,6 +188,23 @@ def cmd_surface(args) -> int:
     return 0
 
 
+def cmd_figures(args) -> int:
+    from .plot import figures_main
+
+    paths = figures_main(args.example, args.out, args.format, samples=args.samples, seed=args.seed)
+    for path in paths:
+        print(path)
+    return 0
+
+
+def cmd_report(args) -> int:
+    from .report import write_report
+
+    path = write_report(args.result, args.out)
+    print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="opah",
@@ -220,6 +237,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--developable", action="store_true", help="the best developable partner")
     p.add_argument("--out", help="mesh file (.obj, .stl or .ply)")
     p.set_defaults(func=cmd_surface)
+
+    p = sub.add_parser("figures", help="draw the paper's figures for one of its examples")
+    p.add_argument("--example", type=int, default=1, choices=(1, 2, 3))
+    p.add_argument("--out", default="figures", help="directory for the figure files")
+    p.add_argument("--format", default="png", choices=("png", "svg", "pdf"))
+    p.add_argument("--samples", type=int, help="(λ, λ*) pairs per polygon for the plan")
+    p.add_argument("--seed", type=int)
+    p.set_defaults(func=cmd_figures)
+
+    p = sub.add_parser("report", help="a self-contained HTML page of a plan result")
+    p.add_argument("result", help="result.json written by opah plan --out")
+    p.add_argument("--out", default="report.html")
+    p.set_defaults(func=cmd_report)
     return ap
 
 
