@@ -153,7 +153,7 @@ class Curve:
     def length(self) -> float:
         """L = ∫₀¹ ||r'(u)|| du.
 
-        Adaptive Gauss–Kronrod (7/15-point pairs, QUADPACK's error estimate) to 1e-14
+        Adaptive Gauss–Kronrod (15/31-point pairs, QUADPACK's error estimate) to 1e-13
         relative; tests check ≤ 1e-12 relative against scipy's adaptive quad at
         epsrel=1e-14.
         """
@@ -168,7 +168,7 @@ class Curve:
     def parameter_at_length(self, s):
         """The inverse of :meth:`arc_length`: t with s(t) = s, for s in [0, L].
 
-        Safeguarded Newton to |s(t) - s| ≤ 1e-14 L. Use it for constant-speed sampling:
+        Safeguarded Newton to |s(t) - s| ≤ 1e-13 L. Use it for constant-speed sampling:
         ``c.parameter_at_length(np.linspace(0, c.length(), n))``.
         """
         ss, scalar = _ts(s, "s")

@@ -341,7 +341,9 @@ impl Curve {
         Ok(torsion_of(&d1, &d2, &d3))
     }
 
-    /// ∫₀ᵗ ||r'(u)|| du, adaptive Gauss–Kronrod to ~1e-14 relative.
+    /// ∫₀ᵗ ||r'(u)|| du, adaptive Gauss–Kronrod to ~1e-13 relative.
+    ///
+    /// (The rule's rounding floor is 50 ε ≈ 1.1e-14 of ∫|f|, so tighter requests cannot be met.)
     pub fn arc_length(&self, t: f64) -> Result<f64> {
         check_t(t)?;
         Ok(self.arc_length_unchecked(t))
@@ -349,7 +351,7 @@ impl Curve {
 
     fn arc_length_unchecked(&self, t: f64) -> f64 {
         let mut ws = Workspace::new(2000);
-        let tol = Tolerance { rtol: [1e-14], atol: [1e-15 * self.polygon.scale()] };
+        let tol = Tolerance { rtol: [1e-13], atol: [1e-15 * self.polygon.scale()] };
         integrate(&mut Speed(&self.coef), &[0.0, t], &tol, &mut ws).value[0]
     }
 
@@ -359,7 +361,7 @@ impl Curve {
     }
 
     /// The parameter t with arc_length(t) = s, s ∈ [0, L]: safeguarded Newton on the
-    /// monotone arc length, to 1e-14 × L.
+    /// monotone arc length, to 1e-13 × L.
     pub fn parameter_at_length(&self, s: f64) -> Result<f64> {
         if !s.is_finite() {
             return Err(Error::non_finite("s", format!("s = {s} is not finite")));
@@ -373,7 +375,7 @@ impl Curve {
         let mut t = s / total;
         for _ in 0..100 {
             let f = self.arc_length_unchecked(t) - s;
-            if f.abs() <= 1e-14 * total {
+            if f.abs() <= 1e-13 * total {
                 return Ok(t);
             }
             if f > 0.0 {
