@@ -11,14 +11,20 @@
 //! - [`curve`]: one curve: points, derivatives, κ, τ, length, energies;
 //! - [`quadrature`]: adaptive Gauss–Kronrod;
 //! - [`metrics`]: batch metrics over many λ;
+//! - [`robot`], [`kinematics`], [`ik`]: serial arms (Kinova Gen3), FK, Jacobian, path IK;
 //! - [`error`]: the error type.
 
 pub mod basis;
 pub mod curve;
 pub mod error;
+pub mod ik;
+pub mod kinematics;
 pub mod metrics;
 pub mod polygon;
 pub mod quadrature;
+pub mod robot;
 pub mod shape;
 
 pub use error::{Error, Result};
+/// Re-exported so the binding crate uses the same nalgebra version.
+pub use nalgebra;

@@ -7,11 +7,13 @@ use pyo3::prelude::*;
 mod convert;
 mod curve;
 mod errors;
+mod robot;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
     curve::register(m)?;
+    robot::register(m)?;
     Ok(())
 }
