@@ -14,7 +14,7 @@
 
 use std::f64::consts::PI;
 
-use nalgebra::{Matrix3, Matrix6, Matrix6xX, Rotation3, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Matrix6xX, Rotation3, UnitQuaternion, Vector3, Vector6};
 
 use crate::error::{check_finite, Error, Result};
 use crate::kinematics::fk_jacobian_unchecked;
@@ -153,7 +153,27 @@ struct Solver<'a> {
 fn rot_error(target: &Matrix3<f64>, current: &Matrix3<f64>) -> Vector3<f64> {
     // Rotation vector of R_target R_currentᵀ: the base-frame angular error, which the angular
     // rows of the geometric Jacobian act on.
-    Rotation3::from_matrix_unchecked(target * current.transpose()).scaled_axis()
+    log_rotation(&(target * current.transpose()))
+}
+
+/// The rotation vector (axis × angle, angle in [0, π]) of a rotation matrix. atan2 of the
+/// skew and symmetric parts stays accurate (and finite) at small angles, where acos of the
+/// trace loses half the digits or returns NaN for a trace a rounding above 3.
+fn log_rotation(m: &Matrix3<f64>) -> Vector3<f64> {
+    let v = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) * 0.5;
+    let s = v.norm();
+    let c = ((m.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let angle = s.atan2(c);
+    if angle < PI - 1e-6 {
+        if s < 1e-300 {
+            Vector3::zeros()
+        } else {
+            v * (angle / s)
+        }
+    } else {
+        // Near π the skew part vanishes: take the axis from the quaternion (Shepperd's method).
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*m)).scaled_axis()
+    }
 }
 
 impl Solver<'_> {
@@ -290,7 +310,7 @@ fn check_rotation(arg: &str, r: &Matrix3<f64>) -> Result<()> {
 }
 
 fn interpolate_rotation(a: &Matrix3<f64>, b: &Matrix3<f64>, s: f64) -> Matrix3<f64> {
-    let w = Rotation3::from_matrix_unchecked(a.transpose() * b).scaled_axis();
+    let w = log_rotation(&(a.transpose() * b));
     a * Rotation3::new(w * s).into_inner()
 }
 
@@ -528,6 +548,15 @@ mod tests {
         let pts = [[0.45, 0.0, 0.35], [0.46, 0.0, 0.35], [2.0, 0.0, 0.3]];
         let sol = solve_path(&chain, &pts, &Orientation::Free, &home(), &IkOptions::default()).unwrap();
         assert!(matches!(sol.failure, Some((2, Reason::OutOfReach { .. }))), "{:?}", sol.failure);
+    }
+
+    #[test]
+    fn log_rotation_inverts_exp() {
+        for w in [Vector3::new(1e-9, -2e-9, 0.0), Vector3::new(0.3, -1.2, 0.5), Vector3::new(0.0, 0.0, PI - 1e-9)] {
+            let m = Rotation3::new(w).into_inner();
+            assert!((log_rotation(&m) - w).norm() < 1e-12, "{w:?}");
+        }
+        assert_eq!(log_rotation(&Matrix3::identity()), Vector3::zeros());
     }
 
     #[test]

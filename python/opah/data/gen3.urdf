@@ -1,0 +1,70 @@
+<?xml version="1.0"?>
+<!-- Kinova Gen3 7-DOF kinematic chain (no gripper), written from the joint table of
+     opah DESIGN.md section 5, which follows Kinova's published URDF (ros_kortex, gen3 7dof).
+     Kinematics only: no inertial, visual or collision elements. The acceleration limit
+     (8.6 rad/s^2, Kinova's MoveIt configuration) is not a URDF field: opah.robot.gen3() adds it. -->
+<robot name="gen3">
+  <link name="base_link"/>
+  <link name="shoulder_link"/>
+  <link name="half_arm_1_link"/>
+  <link name="half_arm_2_link"/>
+  <link name="forearm_link"/>
+  <link name="spherical_wrist_1_link"/>
+  <link name="spherical_wrist_2_link"/>
+  <link name="bracelet_link"/>
+  <link name="end_effector_link"/>
+  <joint name="joint_1" type="continuous">
+    <origin xyz="0 0 0.15643" rpy="3.141592653589793 0 0"/>
+    <parent link="base_link"/>
+    <child link="shoulder_link"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="39" velocity="1.3963"/>
+  </joint>
+  <joint name="joint_2" type="revolute">
+    <origin xyz="0 0.005375 -0.12838" rpy="1.5707963267948966 0 0"/>
+    <parent link="shoulder_link"/>
+    <child link="half_arm_1_link"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.2497" upper="2.2497" effort="39" velocity="1.3963"/>
+  </joint>
+  <joint name="joint_3" type="continuous">
+    <origin xyz="0 -0.21038 -0.006375" rpy="-1.5707963267948966 0 0"/>
+    <parent link="half_arm_1_link"/>
+    <child link="half_arm_2_link"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="39" velocity="1.3963"/>
+  </joint>
+  <joint name="joint_4" type="revolute">
+    <origin xyz="0 0.006375 -0.21038" rpy="1.5707963267948966 0 0"/>
+    <parent link="half_arm_2_link"/>
+    <child link="forearm_link"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.5796" upper="2.5796" effort="39" velocity="1.3963"/>
+  </joint>
+  <joint name="joint_5" type="continuous">
+    <origin xyz="0 -0.20843 -0.006375" rpy="-1.5707963267948966 0 0"/>
+    <parent link="forearm_link"/>
+    <child link="spherical_wrist_1_link"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="9" velocity="1.2218"/>
+  </joint>
+  <joint name="joint_6" type="revolute">
+    <origin xyz="0 0.00017505 -0.10593" rpy="1.5707963267948966 0 0"/>
+    <parent link="spherical_wrist_1_link"/>
+    <child link="spherical_wrist_2_link"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-2.0996" upper="2.0996" effort="9" velocity="1.2218"/>
+  </joint>
+  <joint name="joint_7" type="continuous">
+    <origin xyz="0 -0.10593 -0.00017505" rpy="-1.5707963267948966 0 0"/>
+    <parent link="spherical_wrist_2_link"/>
+    <child link="bracelet_link"/>
+    <axis xyz="0 0 1"/>
+    <limit effort="9" velocity="1.2218"/>
+  </joint>
+  <joint name="end_effector" type="fixed">
+    <origin xyz="0 0 -0.061525" rpy="3.141592653589793 0 0"/>
+    <parent link="bracelet_link"/>
+    <child link="end_effector_link"/>
+  </joint>
+</robot>

@@ -1,0 +1,226 @@
+"""Serial robot arms: :class:`Robot` (any URDF chain) and :func:`gen3` (Kinova Gen3, 7 DOF)."""
+
+from __future__ import annotations
+
+import math
+import os
+from importlib import resources
+
+import numpy as np
+
+from .. import _core
+from .._validate import as_array, finite
+from ..errors import ArrayShapeError, OpahError
+from .ik import IKSolution, solve_ik
+from .urdf import URDFJoint, parse_urdf
+
+#: Kinova Gen3 home pose (rad): (0, 15, 180, -130, 0, 55, 90) degrees.
+GEN3_HOME = np.radians([0.0, 15.0, 180.0, -130.0, 0.0, 55.0, 90.0])
+#: Acceleration limit of every Gen3 joint (rad/s²), Kinova's MoveIt configuration.
+GEN3_MAX_ACCELERATION = 8.6
+
+
+def _per_joint(value, n: int, name: str, default: np.ndarray) -> np.ndarray:
+    """A (n,) array of positive limits from None (default), a scalar or a sequence."""
+    if value is None:
+        return default.copy()
+    arr = finite(as_array(value, name), name)
+    if np.ndim(value) == 0:  # as_array makes scalars (1,)
+        arr = np.full(n, float(arr[0]))
+    if arr.shape != (n,):
+        raise ArrayShapeError(f"{name}: expected a number or shape ({n},), got {arr.shape}")
+    if (arr <= 0).any():
+        raise OpahError(f"{name}: every limit must be > 0, got {arr}")
+    return np.ascontiguousarray(arr)
+
+
+class Robot:
+    """A serial arm: moving joints (revolute, continuous, prismatic) and fixed joints.
+
+    Kinematics run in the Rust core. Units: m, rad, s. Arrays: C-contiguous float64.
+
+    Attributes:
+        name: the robot's name.
+        joint_names, joint_types: the moving joints in order from the base.
+        dof: number of moving joints.
+        lower, upper: (dof,) position limits; ∓inf for continuous joints.
+        max_velocity, max_acceleration: (dof,) limits (rad/s, rad/s² or m/s, m/s²); inf where
+            not known (a URDF has no acceleration limits: pass ``max_acceleration``).
+        home: (dof,) default IK seed and start pose.
+        reach: (center (3,), radius): every reachable tool position lies in this ball.
+    """
+
+    def __init__(
+        self,
+        joints: list[URDFJoint],
+        *,
+        name: str = "",
+        home=None,
+        max_velocity=None,
+        max_acceleration=None,
+        position_limits=None,
+    ):
+        joints = list(joints)
+        moving = [j for j in joints if j.type != "fixed"]
+        n = len(moving)
+        if n == 0:
+            raise OpahError("joints: the chain has no moving joint")
+        lower = np.array([j.lower for j in moving], dtype=float)
+        upper = np.array([j.upper for j in moving], dtype=float)
+        types = [j.type for j in moving]
+        if position_limits is not None:
+            lim = as_array(position_limits, "position_limits")
+            if lim.shape != (n, 2) or np.isnan(lim).any():
+                raise ArrayShapeError(
+                    f"position_limits: expected shape ({n}, 2) of (lower, upper) without NaN "
+                    f"(±inf for none), got {lim.shape}"
+                )
+            if (lim[:, 0] > lim[:, 1]).any():
+                raise OpahError("position_limits: a lower limit exceeds its upper limit")
+            lower, upper = lim[:, 0].copy(), lim[:, 1].copy()
+            for i in range(n):
+                unbounded = math.isinf(lower[i]) and math.isinf(upper[i])
+                if types[i] in ("revolute", "continuous"):
+                    types[i] = "continuous" if unbounded else "revolute"
+        kinds, k = [], 0
+        for j in joints:
+            if j.type == "fixed":
+                kinds.append("fixed")
+            else:
+                kinds.append(types[k])
+                k += 1
+        self.name = name
+        self.joints = joints
+        self.joint_names = [j.name for j in moving]
+        self.joint_types = types
+        self.dof = n
+        self.lower, self.upper = lower, upper
+        big = 1e300  # the core wants finite numbers; continuous joints ignore them
+        lo = np.zeros(len(joints))
+        hi = np.zeros(len(joints))
+        k = 0
+        for i, j in enumerate(joints):
+            if j.type != "fixed":
+                lo[i] = max(lower[k], -big)
+                hi[i] = min(upper[k], big)
+                k += 1
+        self._core = _core.ChainCore(
+            kinds,
+            np.array([j.xyz for j in joints], dtype=float),
+            np.array([j.rpy for j in joints], dtype=float),
+            np.array([j.axis for j in joints], dtype=float),
+            lo,
+            hi,
+        )
+        self.max_velocity = _per_joint(
+            max_velocity, n, "max_velocity", np.array([j.velocity for j in moving], dtype=float)
+        )
+        self.max_acceleration = _per_joint(max_acceleration, n, "max_acceleration", np.full(n, np.inf))
+        if home is None:
+            home = np.clip(np.zeros(n), lower, upper)  # zero, or the nearest limit
+        home = finite(as_array(home, "home"), "home")
+        if home.shape != (n,):
+            raise ArrayShapeError(f"home: expected shape ({n},), got {home.shape}")
+        self.home = np.ascontiguousarray(home)
+        self._overrides = dict(
+            home=home, max_velocity=max_velocity, max_acceleration=max_acceleration,
+            position_limits=position_limits,
+        )
+
+    @classmethod
+    def from_urdf(
+        cls,
+        path: str | os.PathLike,
+        *,
+        tip: str | None = None,
+        home=None,
+        max_velocity=None,
+        max_acceleration=None,
+        position_limits=None,
+    ) -> Robot:
+        """The chain of a URDF file from its root link to ``tip`` (default the only leaf).
+
+        Velocity limits come from the URDF's <limit velocity>; acceleration limits are not a
+        URDF field (inf unless given). Every limit can be overridden.
+        """
+        name, joints = parse_urdf(path, tip=tip)
+        return cls(
+            joints, name=name, home=home, max_velocity=max_velocity,
+            max_acceleration=max_acceleration, position_limits=position_limits,
+        )
+
+    @property
+    def reach(self) -> tuple[np.ndarray, float]:
+        return self._core.reach
+
+    def _q(self, q) -> tuple[np.ndarray, bool]:
+        arr = finite(as_array(q, "q"), "q")
+        single = arr.ndim == 1
+        arr2 = arr[None, :] if single else arr
+        if arr2.ndim != 2 or arr2.shape[1] != self.dof:
+            raise ArrayShapeError(f"q: expected shape ({self.dof},) or (n, {self.dof}), got {arr.shape}")
+        return np.ascontiguousarray(arr2), single
+
+    def fk(self, q) -> np.ndarray:
+        """Tool pose(s) in the base frame: (4, 4) for q of shape (dof,), (n, 4, 4) for (n, dof)."""
+        q2, single = self._q(q)
+        out = self._core.fk(q2)
+        return out[0] if single else out
+
+    def positions(self, q) -> np.ndarray:
+        """Tool positions (m): (3,) for (dof,), (n, 3) for (n, dof)."""
+        return np.ascontiguousarray(self.fk(q)[..., :3, 3])
+
+    def jacobian(self, q) -> np.ndarray:
+        """Geometric Jacobian in the base frame: (6, dof) for q (dof,), (n, 6, dof) for (n, dof).
+
+        Rows 0–2: linear velocity of the tool origin (m/s per joint rate); rows 3–5: angular
+        velocity (rad/s per joint rate). ``jacobian(q)[:3]`` is the position Jacobian.
+        """
+        q2, single = self._q(q)
+        return self._core.jacobian(q2[0]) if single else self._core.jacobians(q2)
+
+    def ik(self, points, orientation=None, q0=None, **options) -> IKSolution:
+        """Inverse kinematics along a path; see :func:`opah.robot.ik.solve_ik` for the options.
+
+        points (n, 3) in the base frame (m); orientation None (position only) | "fixed" |
+        (3, 3) | (n, 3, 3); q0 (dof,) the seed, default ``home``. Returns an
+        :class:`IKSolution` (``.q`` (n, dof), ``.error``, ``.iterations``); an unreachable point
+        raises :class:`opah.UnreachableError` naming its index and why.
+        """
+        return solve_ik(self, points, orientation, q0, **options)
+
+    def within_limits(self, q, slack: float = 0.0) -> bool:
+        """True when every row of q (n, dof) or (dof,) lies within the position limits."""
+        q2, _ = self._q(q)
+        return bool(((q2 >= self.lower - slack) & (q2 <= self.upper + slack)).all())
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, dof={self.dof}, joints={self.joint_names})"
+
+
+def gen3(
+    *,
+    max_velocity=None,
+    max_acceleration=GEN3_MAX_ACCELERATION,
+    position_limits=None,
+    home=None,
+) -> Robot:
+    """The Kinova Gen3 7-DOF arm (no gripper) of DESIGN §5, loaded from ``opah/data/gen3.urdf``.
+
+    Limits: joints 2, 4, 6 revolute (±2.2497, ±2.5796, ±2.0996 rad), joints 1, 3, 5, 7
+    continuous; velocity 1.3963 rad/s (joints 1–4) and 1.2218 rad/s (5–7); acceleration
+    8.6 rad/s² on every joint. Each can be overridden: ``max_velocity`` and
+    ``max_acceleration`` as a number or (7,), ``position_limits`` as (7, 2) with ±inf for a
+    continuous joint. ``home`` defaults to (0, 15, 180, -130, 0, 55, 90) degrees, where the
+    tool is at ≈ (0.456, 0.001, 0.434) m.
+    """
+    path = resources.files("opah").joinpath("data", "gen3.urdf")
+    with resources.as_file(path) as p:
+        return Robot.from_urdf(
+            p,
+            home=GEN3_HOME if home is None else home,
+            max_velocity=max_velocity,
+            max_acceleration=max_acceleration,
+            position_limits=position_limits,
+        )

@@ -1,0 +1,99 @@
+"""One call from a planned curve to a joint trajectory: what ``PlanResult.joint_trajectory`` uses."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import OpahError
+from .trajectory import JointTrajectory, _curve_joint_path, time_optimal, trapezoidal
+
+TIME_LAWS = ("trapezoidal", "time_optimal")
+
+
+def path_motion(
+    curve,
+    robot=None,
+    placement=None,
+    time_law: str = "trapezoidal",
+    *,
+    n_points: int = 200,
+    n_waypoints: int | None = 10,
+    orientation=None,
+    q0=None,
+    max_velocity=None,
+    max_acceleration=None,
+    n_samples: int | None = None,
+    dt: float | None = None,
+    ik_options: dict | None = None,
+) -> JointTrajectory:
+    """Joint-space motion of the arm's tool along ``curve``.
+
+    The curve (scenario coordinates) is sampled at ``n_points`` points of constant arc-length
+    spacing (``curve.parameter_at_length``), mapped into the base frame by ``placement``
+    (default ``Placement()``: cm, no offset; see :func:`paper_placement`) and solved by seeded
+    IK from ``q0`` (default ``robot.home``); then the time law:
+
+    - ``"trapezoidal"``: :func:`trapezoidal` through ``n_waypoints`` of the IK solutions,
+      evenly spaced by arc length and including both ends (None: all ``n_points``). The arm
+      stops at each waypoint (as MATLAB's trapveltraj) and moves joint-linearly between them,
+      so the tool leaves the curve between waypoints by ``info["path_deviation"]`` (m).
+    - ``"time_optimal"``: :func:`time_optimal` (TOPP-RA) along the spline through all
+      ``n_points`` IK solutions: it never stops on the way.
+
+    Args:
+        curve: an :class:`opah.Curve` (2-D curves are placed in z = 0).
+        robot: default :func:`gen3`.
+        max_velocity, max_acceleration: override the robot's limits (number or (dof,)).
+        n_samples, dt: output sampling (default 1000 samples).
+        ik_options: extra keywords for :meth:`Robot.ik` (tol, max_jump, ...).
+
+    Returns:
+        :class:`JointTrajectory`; ``info`` holds ``points`` (n_points, 3) (base frame, m),
+        ``ik`` (the :class:`IKSolution`), ``t_curve`` (curve parameters), ``placement`` and,
+        for the trapezoid, ``waypoint_index`` and ``path_deviation``.
+
+    Raises:
+        UnreachableError: a path point the arm cannot reach (its index among the n_points
+            samples and why).
+    """
+    from .model import gen3
+
+    if time_law not in TIME_LAWS:
+        raise OpahError(f"time_law: expected one of {TIME_LAWS}, got {time_law!r}")
+    robot = gen3() if robot is None else robot
+    q_path, s_norm, info = _curve_joint_path(curve, robot, placement, n_points, orientation, q0, ik_options)
+    if time_law == "time_optimal":
+        traj = time_optimal(
+            q_path, robot, ss=s_norm, max_velocity=max_velocity, max_acceleration=max_acceleration,
+            n_samples=n_samples, dt=dt,
+        )
+        traj.info.update(info)
+        return traj
+    n = q_path.shape[0]
+    k = n if n_waypoints is None else int(n_waypoints)
+    if not 2 <= k <= n:
+        raise OpahError(f"n_waypoints: expected 2 ≤ n_waypoints ≤ n_points = {n}, got {n_waypoints}")
+    idx = np.unique(np.round(np.linspace(0, n - 1, k)).astype(int))
+    traj = trapezoidal(
+        q_path[idx], max_velocity, max_acceleration, robot=robot, n_samples=n_samples, dt=dt
+    )
+    tool = robot.positions(traj.q)
+    pts = info["points"]
+    # Distance of each trajectory sample from the sampled path (a polyline of n_points).
+    dev = _polyline_distance(tool, pts)
+    traj.info.update(info, waypoint_index=idx, path_deviation=float(dev.max()))
+    return traj
+
+
+def _polyline_distance(x: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """(m,) distance of each point of x (m, 3) to the polyline poly (n, 3)."""
+    a, b = poly[:-1], poly[1:]
+    ab = b - a
+    best = np.full(len(x), np.inf)
+    denom = np.maximum((ab * ab).sum(1), 1e-300)
+    for start in range(0, len(x), 256):
+        xs = x[start : start + 256, None, :]
+        u = np.clip(((xs - a) * ab).sum(-1) / denom, 0.0, 1.0)
+        d = np.linalg.norm(xs - (a + u[..., None] * ab), axis=-1).min(axis=1)
+        best[start : start + 256] = d
+    return best

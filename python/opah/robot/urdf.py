@@ -1,0 +1,169 @@
+"""A small URDF reader for serial arms: the kinematic chain from the root link to a tip link.
+
+Why our own parser: kinematics needs only ``<joint>`` elements (type, origin, parent, child,
+axis, limit), which xml.etree reads in a page of code. The maintained parsers on PyPI
+(yourdfpy, urdfpy) pull in lxml plus mesh loading, and urdfpy is unmaintained and pins old
+networkx/numpy; neither is worth a dependency for six fields per joint.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+from ..errors import OpahError
+
+SUPPORTED = ("revolute", "continuous", "prismatic", "fixed")
+
+
+class URDFError(OpahError):
+    """A URDF file that cannot be read as a serial chain; the message names the element."""
+
+
+@dataclass(frozen=True)
+class URDFJoint:
+    """One joint of the chain. Lengths in m, angles in rad, velocity in rad/s or m/s."""
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    xyz: tuple[float, float, float]
+    rpy: tuple[float, float, float]
+    axis: tuple[float, float, float]
+    lower: float
+    upper: float
+    velocity: float
+
+
+def _floats(text: str | None, n: int, where: str, default: tuple[float, ...]) -> tuple[float, ...]:
+    if text is None:
+        return default
+    try:
+        vals = tuple(float(v) for v in text.split())
+    except ValueError:
+        raise URDFError(f"{where}: cannot read {text!r} as {n} numbers") from None
+    if len(vals) != n or not all(math.isfinite(v) for v in vals):
+        raise URDFError(f"{where}: expected {n} finite numbers, got {text!r}")
+    return vals
+
+
+def _limit(el: ET.Element, jtype: str, where: str) -> tuple[float, float, float]:
+    lim = el.find("limit")
+    if lim is None:
+        if jtype in ("revolute", "prismatic"):
+            raise URDFError(f"{where}: a {jtype} joint needs a <limit> element")
+        return -math.inf, math.inf, math.inf
+
+    def get(key: str, default: float) -> float:
+        raw = lim.get(key)
+        if raw is None:
+            return default
+        try:
+            return float(raw)
+        except ValueError:
+            raise URDFError(f"{where}/limit: {key}={raw!r} is not a number") from None
+
+    if jtype == "continuous":
+        lower, upper = -math.inf, math.inf
+    else:
+        lower, upper = get("lower", 0.0), get("upper", 0.0)
+        if lower > upper:
+            raise URDFError(f"{where}/limit: lower = {lower} exceeds upper = {upper}")
+    velocity = get("velocity", math.inf)
+    if velocity <= 0:
+        velocity = math.inf  # URDF uses 0 for "not given" in some exporters
+    return lower, upper, velocity
+
+
+def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[str, list[URDFJoint]]:
+    """Reads a URDF and returns (robot name, joints from the root link to ``tip``).
+
+    Args:
+        source: a file path, or the XML text itself (a string starting with ``<``).
+        tip: the last link of the chain; default the only leaf link (an error when the tree
+            branches, naming the leaves to choose from).
+
+    Joint types: revolute, continuous, prismatic, fixed. Others (floating, planar) and mimic
+    joints on the chain are errors. Missing <origin> is the identity, missing <axis> is (1, 0, 0),
+    as the URDF specification says.
+    """
+    text = os.fspath(source)
+    where_file = "urdf"
+    try:
+        if text.lstrip().startswith("<"):
+            root = ET.fromstring(text)
+        else:
+            where_file = text
+            root = ET.parse(text).getroot()
+    except (ET.ParseError, OSError) as exc:
+        raise URDFError(f"{where_file}: cannot read the URDF ({exc})") from None
+    if root.tag != "robot":
+        raise URDFError(f"{where_file}: the root element is <{root.tag}>, expected <robot>")
+
+    by_child: dict[str, ET.Element] = {}
+    parents: set[str] = set()
+    for el in root.findall("joint"):
+        name = el.get("name", "?")
+        p, c = el.find("parent"), el.find("child")
+        if p is None or c is None or p.get("link") is None or c.get("link") is None:
+            raise URDFError(f"{where_file}: joint {name!r} needs <parent link=...> and <child link=...>")
+        by_child[c.get("link")] = el
+        parents.add(p.get("link"))
+    if not by_child:
+        raise URDFError(f"{where_file}: no <joint> elements")
+    if tip is None:
+        leaves = sorted(set(by_child) - parents)
+        if len(leaves) != 1:
+            raise URDFError(f"{where_file}: the tree has leaves {leaves}; pass tip= to choose one")
+        tip = leaves[0]
+    if tip not in by_child:
+        raise URDFError(f"{where_file}: tip link {tip!r} is not the child of any joint")
+
+    chain: list[ET.Element] = []
+    link, seen = tip, set()
+    while link in by_child:
+        if link in seen:
+            raise URDFError(f"{where_file}: the joints form a cycle through link {link!r}")
+        seen.add(link)
+        el = by_child[link]
+        chain.append(el)
+        link = el.find("parent").get("link")
+    chain.reverse()
+
+    joints = []
+    for el in chain:
+        name = el.get("name", "?")
+        where = f"{where_file}: joint {name!r}"
+        jtype = el.get("type")
+        if jtype not in SUPPORTED:
+            raise URDFError(f"{where}: type {jtype!r} is not supported (one of {', '.join(SUPPORTED)})")
+        if el.find("mimic") is not None:
+            raise URDFError(f"{where}: mimic joints are not supported")
+        origin = el.find("origin")
+        xyz = _floats(None if origin is None else origin.get("xyz"), 3, f"{where}/origin xyz", (0.0,) * 3)
+        rpy = _floats(None if origin is None else origin.get("rpy"), 3, f"{where}/origin rpy", (0.0,) * 3)
+        ax_el = el.find("axis")
+        axis = _floats(None if ax_el is None else ax_el.get("xyz"), 3, f"{where}/axis", (1.0, 0.0, 0.0))
+        if jtype != "fixed" and math.hypot(*axis) < 1e-12:
+            raise URDFError(f"{where}/axis: the axis is the zero vector")
+        lower, upper, velocity = _limit(el, jtype, where) if jtype != "fixed" else (0.0, 0.0, math.inf)
+        joints.append(
+            URDFJoint(
+                name=name,
+                type=jtype,
+                parent=el.find("parent").get("link"),
+                child=el.find("child").get("link"),
+                xyz=xyz,
+                rpy=rpy,
+                axis=axis,
+                lower=lower,
+                upper=upper,
+                velocity=velocity,
+            )
+        )
+    if not any(j.type != "fixed" for j in joints):
+        raise URDFError(f"{where_file}: the chain to {tip!r} has no moving joint")
+    return root.get("name", ""), joints
