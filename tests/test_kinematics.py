@@ -41,7 +41,7 @@ def rpy(r, p, y):
 
 def gen3_fk_numpy(q):
     t = np.eye(4)
-    for (xyz, roll), qi in zip(GEN3_TABLE, q):
+    for (xyz, roll), qi in zip(GEN3_TABLE, q, strict=True):
         t = t @ trans(xyz) @ rot((1, 0, 0), roll) @ rot((0, 0, 1), qi)
     return t @ trans(TOOL[0]) @ rot((1, 0, 0), TOOL[1])
 
@@ -64,7 +64,7 @@ def test_fk_matches_numpy_products(robot):
     q = rng.uniform(-3, 3, size=(50, 7))
     got = robot.fk(q)
     assert got.shape == (50, 4, 4)
-    for qi, gi in zip(q, got):
+    for qi, gi in zip(q, got, strict=True):
         # Seven 4x4 products of entries ≤ 1 in size: rounding stays ~1e-15; 1e-12 is the spec.
         np.testing.assert_allclose(gi, gen3_fk_numpy(qi), rtol=0, atol=1e-12)
     np.testing.assert_allclose(robot.fk(q[0]), got[0], rtol=0, atol=0)
@@ -119,7 +119,8 @@ def test_bad_q_names_the_argument(robot):
 
 URDF = """<?xml version="1.0"?>
 <robot name="toy">
-  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="tip"/>
+  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="d"/>
+  <link name="tip"/>
   <link name="side"/>
   <joint name="mount" type="fixed">
     <origin xyz="0.1 0 0.05" rpy="0 0 0.3"/><parent link="base"/><child link="a"/>
@@ -169,7 +170,8 @@ def test_urdf_chain_with_prismatic_and_fixed_joints(tmp_path):
     q = np.array([0.3, 0.4, 0.1])
     jac = r.jacobian(q)
     h = 1e-6
-    lin = (r.fk(q + [0, 0, h])[:3, 3] - r.fk(q - [0, 0, h])[:3, 3]) / (2 * h)
+    e3 = np.array([0, 0, h])
+    lin = (r.fk(q + e3)[:3, 3] - r.fk(q - e3)[:3, 3]) / (2 * h)
     np.testing.assert_allclose(jac[:3, 2], lin, atol=1e-8)
     np.testing.assert_array_equal(jac[3:, 2], 0.0)
 
@@ -183,13 +185,19 @@ def test_gen3_urdf_equals_the_table():
     np.testing.assert_allclose(r.fk(q), np.array([gen3_fk_numpy(x) for x in q]), atol=1e-12, rtol=0)
 
 
+PC = "<parent link='a'/><child link='b'/>"
+
+
 @pytest.mark.parametrize(
     ("text", "match"),
     [
         ("<robot name='x'></robot>", "no <joint>"),
-        ("<robot><joint name='j' type='floating'><parent link='a'/><child link='b'/></joint></robot>", "floating"),
-        ("<robot><joint name='j' type='revolute'><parent link='a'/><child link='b'/></joint></robot>", "limit"),
-        ("<robot><joint name='j' type='continuous'><origin xyz='0 0'/><parent link='a'/><child link='b'/></joint></robot>", "xyz"),
+        (f"<robot><joint name='j' type='floating'>{PC}</joint></robot>", "floating"),
+        (f"<robot><joint name='j' type='revolute'>{PC}</joint></robot>", "limit"),
+        (
+            f"<robot><joint name='j' type='continuous'><origin xyz='0 0'/>{PC}</joint></robot>",
+            "xyz",
+        ),
         ("<notrobot/>", "root element"),
         ("<robot><joint", "cannot read"),
     ],

@@ -19,7 +19,9 @@ OPTIMAL = {
 
 
 def examples():
-    return json.loads(resources.files("opah").joinpath("data", "paper_examples.json").read_text())["examples"]
+    return json.loads(resources.files("opah").joinpath("data", "paper_examples.json").read_text())[
+        "examples"
+    ]
 
 
 @pytest.fixture(scope="module")
@@ -124,13 +126,18 @@ def test_out_of_reach_names_the_index(robot):
 def test_joint_limit_failure_names_the_index():
     # Elbow and wrist limited to ±0.3 rad: the arm cannot fold to reach near the shoulder.
     lim = [
-        (-np.inf, np.inf), (-2.2497, 2.2497), (-np.inf, np.inf), (-0.3, 0.3),
-        (-np.inf, np.inf), (-0.3, 0.3), (-np.inf, np.inf),
+        (-np.inf, np.inf),
+        (-2.2497, 2.2497),
+        (-np.inf, np.inf),
+        (-0.3, 0.3),
+        (-np.inf, np.inf),
+        (-0.3, 0.3),
+        (-np.inf, np.inf),
     ]
     q_ok = np.array([0.0, 0.5, 0.0, 0.2, 0.0, 0.2, 0.0])
     r = gen3(position_limits=lim, home=q_ok)
     p0 = r.positions(q_ok)
-    pts = np.array([p0, p0 + [0.0, 0.01, 0.0], [0.3, 0.0, 0.3]])
+    pts = np.array([p0, p0 + np.array([0.0, 0.01, 0.0]), [0.3, 0.0, 0.3]])
     assert np.linalg.norm(pts[2] - r.reach[0]) < r.reach[1]  # inside the reach ball
     with pytest.raises(opah.UnreachableError, match=r"points\[2\].*joint limit"):
         r.ik(pts)

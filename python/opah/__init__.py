@@ -4,6 +4,7 @@ The OPA-H method of Bulut (Robotica, 2022) on a Rust core. Start with :class:`Cu
 :func:`batch_metrics`; every array is C-contiguous float64, points are (n, 3).
 """
 
+from . import robot
 from ._core import __version__
 from .curve import METRICS, Curve, basis, batch_metrics
 from .errors import (
@@ -33,5 +34,6 @@ __all__ = [
     "__version__",
     "basis",
     "batch_metrics",
+    "robot",
     "sample_shapes",
 ]

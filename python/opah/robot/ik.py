@@ -7,7 +7,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._validate import as_array, finite, points as _points, positive
+from .._validate import as_array, finite, positive
+from .._validate import points as _points
 from ..errors import ArrayShapeError, OpahError, UnreachableError
 
 if TYPE_CHECKING:
@@ -90,7 +91,9 @@ def solve_ik(
         mode = "free"
     elif isinstance(orientation, str):
         if orientation != "fixed":
-            raise OpahError(f"orientation: expected None, 'fixed' or rotation matrices, got {orientation!r}")
+            raise OpahError(
+                f"orientation: expected None, 'fixed' or rotation matrices, got {orientation!r}"
+            )
         mode = "fixed"
         rotations = robot.fk(q0)[None, :3, :3].copy()
     else:
@@ -100,13 +103,18 @@ def solve_ik(
         elif rot.ndim == 3 and rot.shape[1:] == (3, 3):
             if rot.shape[0] != pts.shape[0]:
                 raise ArrayShapeError(
-                    f"orientation: expected shape ({pts.shape[0]}, 3, 3), one per point, got {rot.shape}"
+                    f"orientation: expected ({pts.shape[0]}, 3, 3), one per point, got {rot.shape}"
                 )
             mode, rotations = "per_point", rot
         else:
             raise ArrayShapeError(f"orientation: expected (3, 3) or (n, 3, 3), got {rot.shape}")
         rotations = np.ascontiguousarray(rotations)
-    for name, v in (("tol", tol), ("rot_tol", rot_tol), ("max_jump", max_jump), ("max_step", max_step)):
+    for name, v in (
+        ("tol", tol),
+        ("rot_tol", rot_tol),
+        ("max_jump", max_jump),
+        ("max_step", max_step),
+    ):
         positive(v, name)
     positive(damping, "damping", allow_zero=True)
     if int(max_iter) < 1 or int(max_subdivision) < 0:

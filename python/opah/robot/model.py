@@ -115,7 +115,9 @@ class Robot:
         self.max_velocity = _per_joint(
             max_velocity, n, "max_velocity", np.array([j.velocity for j in moving], dtype=float)
         )
-        self.max_acceleration = _per_joint(max_acceleration, n, "max_acceleration", np.full(n, np.inf))
+        self.max_acceleration = _per_joint(
+            max_acceleration, n, "max_acceleration", np.full(n, np.inf)
+        )
         if home is None:
             home = np.clip(np.zeros(n), lower, upper)  # zero, or the nearest limit
         home = finite(as_array(home, "home"), "home")
@@ -123,7 +125,9 @@ class Robot:
             raise ArrayShapeError(f"home: expected shape ({n},), got {home.shape}")
         self.home = np.ascontiguousarray(home)
         self._overrides = dict(
-            home=home, max_velocity=max_velocity, max_acceleration=max_acceleration,
+            home=home,
+            max_velocity=max_velocity,
+            max_acceleration=max_acceleration,
             position_limits=position_limits,
         )
 
@@ -145,8 +149,12 @@ class Robot:
         """
         name, joints = parse_urdf(path, tip=tip)
         return cls(
-            joints, name=name, home=home, max_velocity=max_velocity,
-            max_acceleration=max_acceleration, position_limits=position_limits,
+            joints,
+            name=name,
+            home=home,
+            max_velocity=max_velocity,
+            max_acceleration=max_acceleration,
+            position_limits=position_limits,
         )
 
     @property
@@ -158,7 +166,9 @@ class Robot:
         single = arr.ndim == 1
         arr2 = arr[None, :] if single else arr
         if arr2.ndim != 2 or arr2.shape[1] != self.dof:
-            raise ArrayShapeError(f"q: expected shape ({self.dof},) or (n, {self.dof}), got {arr.shape}")
+            raise ArrayShapeError(
+                f"q: expected shape ({self.dof},) or (n, {self.dof}), got {arr.shape}"
+            )
         return np.ascontiguousarray(arr2), single
 
     def fk(self, q) -> np.ndarray:

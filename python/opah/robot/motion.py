@@ -1,4 +1,4 @@
-"""One call from a planned curve to a joint trajectory: what ``PlanResult.joint_trajectory`` uses."""
+"""From a planned curve to a joint trajectory in one call (for ``PlanResult.joint_trajectory``)."""
 
 from __future__ import annotations
 
@@ -61,18 +61,27 @@ def path_motion(
     if time_law not in TIME_LAWS:
         raise OpahError(f"time_law: expected one of {TIME_LAWS}, got {time_law!r}")
     robot = gen3() if robot is None else robot
-    q_path, s_norm, info = _curve_joint_path(curve, robot, placement, n_points, orientation, q0, ik_options)
+    q_path, s_norm, info = _curve_joint_path(
+        curve, robot, placement, n_points, orientation, q0, ik_options
+    )
     if time_law == "time_optimal":
         traj = time_optimal(
-            q_path, robot, ss=s_norm, max_velocity=max_velocity, max_acceleration=max_acceleration,
-            n_samples=n_samples, dt=dt,
+            q_path,
+            robot,
+            ss=s_norm,
+            max_velocity=max_velocity,
+            max_acceleration=max_acceleration,
+            n_samples=n_samples,
+            dt=dt,
         )
         traj.info.update(info)
         return traj
     n = q_path.shape[0]
     k = n if n_waypoints is None else int(n_waypoints)
     if not 2 <= k <= n:
-        raise OpahError(f"n_waypoints: expected 2 ≤ n_waypoints ≤ n_points = {n}, got {n_waypoints}")
+        raise OpahError(
+            f"n_waypoints: expected 2 ≤ n_waypoints ≤ n_points = {n}, got {n_waypoints}"
+        )
     idx = np.unique(np.round(np.linspace(0, n - 1, k)).astype(int))
     traj = trapezoidal(
         q_path[idx], max_velocity, max_acceleration, robot=robot, n_samples=n_samples, dt=dt

@@ -7,7 +7,8 @@ from importlib import resources
 
 import numpy as np
 
-from .._validate import as_array, finite, point, points as _points
+from .._validate import as_array, finite, point
+from .._validate import points as _points
 from ..errors import ArrayShapeError, OpahError
 
 #: Length of one scenario unit in metres, by name.
@@ -27,7 +28,9 @@ class Placement:
     def __init__(self, units="cm", offset=(0.0, 0.0, 0.0), rotation=None):
         if isinstance(units, str):
             if units not in UNITS:
-                raise OpahError(f"units: expected one of {sorted(UNITS)} or a number, got {units!r}")
+                raise OpahError(
+                    f"units: expected one of {sorted(UNITS)} or a number, got {units!r}"
+                )
             scale = UNITS[units]
         else:
             try:
@@ -72,11 +75,19 @@ class Placement:
         return np.ascontiguousarray(self.rotation @ np.asarray(rotations, dtype=float))
 
     def to_dict(self) -> dict:
-        return {"units": self.units, "offset": self.offset.tolist(), "rotation": self.rotation.tolist()}
+        return {
+            "units": self.units,
+            "offset": self.offset.tolist(),
+            "rotation": self.rotation.tolist(),
+        }
 
     @classmethod
     def from_dict(cls, d: dict) -> Placement:
-        return cls(units=d.get("units", "cm"), offset=d.get("offset", (0, 0, 0)), rotation=d.get("rotation"))
+        return cls(
+            units=d.get("units", "cm"),
+            offset=d.get("offset", (0, 0, 0)),
+            rotation=d.get("rotation"),
+        )
 
     def __repr__(self) -> str:
         off = ", ".join(f"{v:.4g}" for v in self.offset)
@@ -157,7 +168,9 @@ def find_placement(
     samples = _hull_samples(local, n_samples, seed) - centroid
     if centers is None:
         g = np.arange(-0.4, 0.81, 0.05)
-        cx, cy, cz = np.meshgrid(g[g >= 0.2], g[np.abs(g) <= 0.3], g[(g >= 0.0) & (g <= 0.6)], indexing="ij")
+        cx, cy, cz = np.meshgrid(
+            g[g >= 0.2], g[np.abs(g) <= 0.3], g[(g >= 0.0) & (g <= 0.6)], indexing="ij"
+        )
         centers = np.c_[cx.ravel(), cy.ravel(), cz.ravel()]
     centers = _points(centers, "centers")
     order = np.argsort(np.linalg.norm(centers - np.asarray(prefer, float), axis=1), kind="stable")

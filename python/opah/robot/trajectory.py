@@ -80,7 +80,12 @@ class JointTrajectory:
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
         names = self.joint_names
-        w.writerow(["t"] + [f"q_{n}" for n in names] + [f"qd_{n}" for n in names] + [f"qdd_{n}" for n in names])
+        w.writerow(
+            ["t"]
+            + [f"q_{n}" for n in names]
+            + [f"qd_{n}" for n in names]
+            + [f"qdd_{n}" for n in names]
+        )
         data = np.column_stack([self.t, self.q, self.qd, self.qdd])
         for row in data:
             w.writerow([repr(float(v)) for v in row])
@@ -114,7 +119,9 @@ def _names(robot, dof: int) -> list[str]:
     return [f"joint_{i + 1}" for i in range(dof)]
 
 
-def _sample_times(duration: float, n_samples: int | None, dt: float | None, extra: np.ndarray) -> np.ndarray:
+def _sample_times(
+    duration: float, n_samples: int | None, dt: float | None, extra: np.ndarray
+) -> np.ndarray:
     if dt is not None:
         dt = positive(dt, "dt")
         base = np.arange(0.0, duration, dt)
@@ -185,7 +192,9 @@ def trapezoidal(
     total = float(starts[-1])
     if total == 0.0:
         raise OpahError("q_waypoints: all waypoints are equal; there is no motion to time")
-    switch = np.concatenate([starts, starts[:-1] + [s[1] for s in segs], starts[1:] - [s[1] for s in segs]])
+    switch = np.concatenate(
+        [starts, starts[:-1] + [s[1] for s in segs], starts[1:] - [s[1] for s in segs]]
+    )
     t = _sample_times(total, n_samples, dt, switch)
 
     m = t.shape[0]
@@ -227,8 +236,14 @@ def trapezoidal(
     Q[wi] = q
     QD[wi] = 0.0
     return JointTrajectory(
-        t=t, q=Q, qd=QD, qdd=QDD, joint_names=_names(robot, dof), law="trapezoidal",
-        waypoint_times=starts, info={"max_velocity": vmax, "max_acceleration": amax},
+        t=t,
+        q=Q,
+        qd=QD,
+        qdd=QDD,
+        joint_names=_names(robot, dof),
+        law="trapezoidal",
+        waypoint_times=starts,
+        info={"max_velocity": vmax, "max_acceleration": amax},
     )
 
 
@@ -256,7 +271,9 @@ def _toppra_joint(
     pc_vel = constraint.JointVelocityConstraint(vlim)
     pc_acc = constraint.JointAccelerationConstraint(alim)
     grid = np.linspace(ss[0], ss[-1], int(gridpoints))
-    inst = algo.TOPPRA([pc_vel, pc_acc], path, gridpoints=grid, parametrizer="ParametrizeConstAccel")
+    inst = algo.TOPPRA(
+        [pc_vel, pc_acc], path, gridpoints=grid, parametrizer="ParametrizeConstAccel"
+    )
     traj = inst.compute_trajectory(0.0, 0.0)
     if traj is None:
         raise OpahError("time_optimal: TOPP-RA found no feasible parameterisation of the path")
@@ -313,12 +330,16 @@ def time_optimal(
     robot = gen3() if robot is None and needs_robot else robot
     info = {}
     if isinstance(path, Curve):
-        q_path, s_norm, info = _curve_joint_path(path, robot, placement, n_points, orientation, q0, ik_options)
+        q_path, s_norm, info = _curve_joint_path(
+            path, robot, placement, n_points, orientation, q0, ik_options
+        )
         ss = s_norm
     else:
         q_path = finite(as_array(path, "path"), "path")
         if q_path.ndim != 2 or q_path.shape[0] < 2:
-            raise ArrayShapeError(f"path: expected a Curve or a (k, dof) joint path, got shape {q_path.shape}")
+            raise ArrayShapeError(
+                f"path: expected a Curve or a (k, dof) joint path, got shape {q_path.shape}"
+            )
         if ss is None:
             seg = np.linalg.norm(np.diff(q_path, axis=0), axis=1)
             if (seg == 0).any():
@@ -333,7 +354,9 @@ def time_optimal(
     vmax = _limits(max_velocity, robot, "max_velocity", dof, "max_velocity")
     amax = _limits(max_acceleration, robot, "max_acceleration", dof, "max_acceleration")
     grid = max(200, 2 * q_path.shape[0]) if gridpoints is None else int(gridpoints)
-    t, q, qd, qdd, extra = _toppra_joint(q_path, np.asarray(ss, float), vmax, amax, grid, n_samples, dt)
+    t, q, qd, qdd, extra = _toppra_joint(
+        q_path, np.asarray(ss, float), vmax, amax, grid, n_samples, dt
+    )
     info.update(extra, max_velocity=vmax, max_acceleration=amax, q_path=q_path)
     return JointTrajectory(
         t=t, q=q, qd=qd, qdd=qdd, joint_names=_names(robot, dof), law="time_optimal", info=info

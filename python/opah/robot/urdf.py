@@ -109,7 +109,9 @@ def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[st
         name = el.get("name", "?")
         p, c = el.find("parent"), el.find("child")
         if p is None or c is None or p.get("link") is None or c.get("link") is None:
-            raise URDFError(f"{where_file}: joint {name!r} needs <parent link=...> and <child link=...>")
+            raise URDFError(
+                f"{where_file}: joint {name!r} needs <parent link=...> and <child link=...>"
+            )
         by_child[c.get("link")] = el
         parents.add(p.get("link"))
     if not by_child:
@@ -139,17 +141,27 @@ def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[st
         where = f"{where_file}: joint {name!r}"
         jtype = el.get("type")
         if jtype not in SUPPORTED:
-            raise URDFError(f"{where}: type {jtype!r} is not supported (one of {', '.join(SUPPORTED)})")
+            raise URDFError(
+                f"{where}: type {jtype!r} is not supported (one of {', '.join(SUPPORTED)})"
+            )
         if el.find("mimic") is not None:
             raise URDFError(f"{where}: mimic joints are not supported")
         origin = el.find("origin")
-        xyz = _floats(None if origin is None else origin.get("xyz"), 3, f"{where}/origin xyz", (0.0,) * 3)
-        rpy = _floats(None if origin is None else origin.get("rpy"), 3, f"{where}/origin rpy", (0.0,) * 3)
+        xyz = _floats(
+            None if origin is None else origin.get("xyz"), 3, f"{where}/origin xyz", (0.0,) * 3
+        )
+        rpy = _floats(
+            None if origin is None else origin.get("rpy"), 3, f"{where}/origin rpy", (0.0,) * 3
+        )
         ax_el = el.find("axis")
-        axis = _floats(None if ax_el is None else ax_el.get("xyz"), 3, f"{where}/axis", (1.0, 0.0, 0.0))
+        axis = _floats(
+            None if ax_el is None else ax_el.get("xyz"), 3, f"{where}/axis", (1.0, 0.0, 0.0)
+        )
         if jtype != "fixed" and math.hypot(*axis) < 1e-12:
             raise URDFError(f"{where}/axis: the axis is the zero vector")
-        lower, upper, velocity = _limit(el, jtype, where) if jtype != "fixed" else (0.0, 0.0, math.inf)
+        lower, upper, velocity = (
+            _limit(el, jtype, where) if jtype != "fixed" else (0.0, 0.0, math.inf)
+        )
         joints.append(
             URDFJoint(
                 name=name,

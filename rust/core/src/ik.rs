@@ -283,12 +283,13 @@ impl Solver<'_> {
 
     /// Why the solver stalled at q (the Jacobian is current).
     fn diagnose(&self, q: &[f64], rows: usize, error: f64) -> Reason {
-        let n = self.chain.dof();
         let eps = 1e-9;
-        for i in 0..n {
-            if q[i] <= self.lower[i] + eps || q[i] >= self.upper[i] - eps {
-                return Reason::JointLimit { joint: i, error };
-            }
+        let at_limit = q
+            .iter()
+            .zip(self.lower.iter().zip(&self.upper))
+            .position(|(&x, (&lo, &hi))| x <= lo + eps || x >= hi - eps);
+        if let Some(joint) = at_limit {
+            return Reason::JointLimit { joint, error };
         }
         let j = self.jac.rows(0, rows).into_owned();
         let jjt = &j * j.transpose();
@@ -304,7 +305,10 @@ impl Solver<'_> {
 fn check_rotation(arg: &str, r: &Matrix3<f64>) -> Result<()> {
     let ortho = (r.transpose() * r - Matrix3::identity()).abs().max();
     if ortho > 1e-6 || (r.determinant() - 1.0).abs() > 1e-6 {
-        return Err(Error::invalid(arg, "is not a rotation matrix (orthonormal with determinant +1, within 1e-6)"));
+        return Err(Error::invalid(
+            arg,
+            "is not a rotation matrix (orthonormal with determinant +1, within 1e-6)",
+        ));
     }
     Ok(())
 }
@@ -345,7 +349,8 @@ pub fn solve_path(
             return Err(Error::invalid(name, format!("must be a finite number > 0, got {v}")));
         }
     }
-    if !(opts.damping.is_finite() && opts.damping >= 0.0) || !(opts.max_step.is_finite() && opts.max_step > 0.0) {
+    let damping_ok = opts.damping.is_finite() && opts.damping >= 0.0;
+    if !(damping_ok && opts.max_step.is_finite() && opts.max_step > 0.0) {
         return Err(Error::invalid("damping", "damping must be ≥ 0 and max_step > 0"));
     }
     if opts.max_subdivision > 20 {
@@ -355,7 +360,11 @@ pub fn solve_path(
         Orientation::Fixed(r) => check_rotation("orientation", r)?,
         Orientation::PerPoint(rs) => {
             if rs.len() != points.len() {
-                return Err(Error::shape("orientation", format!("({}, 3, 3)", points.len()), format!("({}, 3, 3)", rs.len())));
+                return Err(Error::shape(
+                    "orientation",
+                    format!("({}, 3, 3)", points.len()),
+                    format!("({}, 3, 3)", rs.len()),
+                ));
             }
             for (i, r) in rs.iter().enumerate() {
                 check_finite("orientation", r.as_slice(), 1)?;
@@ -417,7 +426,13 @@ pub fn solve_path(
                 let frac = s as f64 / pieces as f64;
                 let sub = Target {
                     p: prev_p + (p - prev_p) * frac,
-                    r: r.as_ref().map(|rt| if s == pieces { *rt } else { interpolate_rotation(&prev_r, rt, frac) }),
+                    r: r.as_ref().map(|rt| {
+                        if s == pieces {
+                            *rt
+                        } else {
+                            interpolate_rotation(&prev_r, rt, frac)
+                        }
+                    }),
                 };
                 let before = q.clone();
                 let sol = solver.solve(&sub, &mut q);
@@ -475,8 +490,12 @@ pub fn solve_path(
 
 /// The largest joint change if it exceeds `bound`.
 fn max_jump(a: &[f64], b: &[f64], bound: f64) -> Option<Reason> {
-    let (joint, jump) =
-        a.iter().zip(b).map(|(x, y)| (y - x).abs()).enumerate().fold((0, 0.0), |m, (i, d)| if d > m.1 { (i, d) } else { m });
+    let (joint, jump) = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (y - x).abs())
+        .enumerate()
+        .fold((0, 0.0), |m, (i, d)| if d > m.1 { (i, d) } else { m });
     (jump > bound).then_some(Reason::Jump { joint, jump, max_jump: bound })
 }
 
@@ -552,7 +571,9 @@ mod tests {
 
     #[test]
     fn log_rotation_inverts_exp() {
-        for w in [Vector3::new(1e-9, -2e-9, 0.0), Vector3::new(0.3, -1.2, 0.5), Vector3::new(0.0, 0.0, PI - 1e-9)] {
+        for w in
+            [Vector3::new(1e-9, -2e-9, 0.0), Vector3::new(0.3, -1.2, 0.5), Vector3::new(0.0, 0.0, PI - 1e-9)]
+        {
             let m = Rotation3::new(w).into_inner();
             assert!((log_rotation(&m) - w).norm() < 1e-12, "{w:?}");
         }

@@ -60,7 +60,8 @@ pub fn fk_jacobian_unchecked(chain: &Chain, q: &[f64], jac: &mut Matrix6xX<f64>)
     let tool = f.compose(&chain.tool);
     for (i, j) in chain.joints.iter().enumerate() {
         let a = axes[i];
-        let (lin, ang) = if j.is_revolute() { (a.cross(&(tool.p - origins[i])), a) } else { (a, Vector3::zeros()) };
+        let (lin, ang) =
+            if j.is_revolute() { (a.cross(&(tool.p - origins[i])), a) } else { (a, Vector3::zeros()) };
         for k in 0..3 {
             jac[(k, i)] = lin[k];
             jac[(k + 3, i)] = ang[k];
@@ -123,7 +124,8 @@ mod tests {
 
     #[test]
     fn home_pose_matches_kinova() {
-        let q: Vec<f64> = [0.0, 15.0, 180.0, -130.0, 0.0, 55.0, 90.0].iter().map(|d: &f64| d.to_radians()).collect();
+        let q: Vec<f64> =
+            [0.0, 15.0, 180.0, -130.0, 0.0, 55.0, 90.0].iter().map(|d: &f64| d.to_radians()).collect();
         let f = fk(&gen3(), &q).unwrap();
         let want = Vector3::new(0.456, 0.001, 0.434);
         // Kinova quotes the home position to the millimetre.

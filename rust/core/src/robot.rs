@@ -187,7 +187,8 @@ impl Chain {
 /// on a circle of radius ρ about it and everything after it is within the sum of the link
 /// lengths (plus prismatic travel). For a Gen3 this gives ≈ 0.908 m about (0, 0, 0.2848).
 fn reach_ball(joints: &[Joint], tool: &Frame) -> (Vector3<f64>, f64) {
-    let travel = |j: &Joint| if j.kind == JointKind::Prismatic { j.lower.abs().max(j.upper.abs()) } else { 0.0 };
+    let travel =
+        |j: &Joint| if j.kind == JointKind::Prismatic { j.lower.abs().max(j.upper.abs()) } else { 0.0 };
     let tail = |from: usize| -> f64 {
         joints[from..].iter().map(|j| j.origin.p.norm() + travel(j)).sum::<f64>() + tool.p.norm()
     };

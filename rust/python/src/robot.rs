@@ -2,11 +2,11 @@
 
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArrayDyn};
+use opah_core::error::check_finite;
 use opah_core::ik::{solve_path, IkOptions, Orientation};
 use opah_core::kinematics::{fk_jacobian_unchecked, fk_unchecked, jacobian};
-use opah_core::robot::{Chain, JointKind, JointSpec};
-use opah_core::error::check_finite;
 use opah_core::nalgebra;
+use opah_core::robot::{Chain, JointKind, JointSpec};
 use opah_core::Error;
 use pyo3::prelude::*;
 
@@ -58,7 +58,14 @@ impl ChainCore {
                     format!("unknown joint type {k:?} (revolute, continuous, prismatic, fixed)"),
                 ))
             })?;
-            specs.push(JointSpec { kind, xyz: xyz[i], rpy: rpy[i], axis: axis[i], lower: lower[i], upper: upper[i] });
+            specs.push(JointSpec {
+                kind,
+                xyz: xyz[i],
+                rpy: rpy[i],
+                axis: axis[i],
+                lower: lower[i],
+                upper: upper[i],
+            });
         }
         Ok(ChainCore { inner: Chain::new(&specs).map_err(to_py)? })
     }
@@ -76,7 +83,11 @@ impl ChainCore {
     }
 
     /// fk(q (n, dof)) -> (n, 4, 4) tool transforms in the base frame.
-    fn fk<'py>(&self, py: Python<'py>, q: PyReadonlyArrayDyn<'py, f64>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArrayDyn<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let dof = self.inner.dof();
         let data = slice(&q, "q", &format!("(n, {dof})"), |s| s.len() == 2 && s[1] == dof)?;
         check_finite("q", data, dof).map_err(to_py)?;
@@ -93,7 +104,11 @@ impl ChainCore {
     }
 
     /// jacobian(q (dof,)) -> (6, dof): linear velocity rows 0–2, angular rows 3–5, base frame.
-    fn jacobian<'py>(&self, py: Python<'py>, q: PyReadonlyArrayDyn<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArrayDyn<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let dof = self.inner.dof();
         let data = slice(&q, "q", &format!("({dof},)"), |s| s == [dof])?;
         let j = jacobian(&self.inner, data).map_err(to_py)?;
@@ -107,7 +122,11 @@ impl ChainCore {
     }
 
     /// jacobians(q (n, dof)) -> (n, 6, dof).
-    fn jacobians<'py>(&self, py: Python<'py>, q: PyReadonlyArrayDyn<'py, f64>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    fn jacobians<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArrayDyn<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let dof = self.inner.dof();
         let data = slice(&q, "q", &format!("(n, {dof})"), |s| s.len() == 2 && s[1] == dof)?;
         check_finite("q", data, dof).map_err(to_py)?;
