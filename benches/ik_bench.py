@@ -14,7 +14,7 @@ from importlib import resources
 import numpy as np
 
 from opah import Curve
-from opah.robot import gen3, paper_placement
+from opah.robot import arc_length_points, gen3, paper_placement
 
 OPTIMAL = {
     1: (4, (-1.2134, 0.8085, 0.8449)),
@@ -35,9 +35,7 @@ def main() -> None:
     for k, (row, lam) in OPTIMAL.items():
         e = ex[str(k)]
         c = Curve(np.array([e["start"], *e["rows"][row - 1], e["goal"]], float), lam, domain="any")
-        pts = paper_placement(k).apply(
-            c.evaluate(c.parameter_at_length(np.linspace(0, c.length(), args.points)))
-        )
+        pts = paper_placement(k).apply(c.evaluate(arc_length_points(c, args.points)[0]))
         robot.ik(pts)  # warm-up
         times = []
         for _ in range(args.repeat):

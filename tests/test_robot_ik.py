@@ -8,7 +8,7 @@ import pytest
 
 import opah
 from opah import Curve
-from opah.robot import Placement, gen3, paper_placement
+from opah.robot import Placement, arc_length_points, gen3, paper_placement
 
 # The paper's optimal paths (Tables II, IV, VI): example -> (row, λ).
 OPTIMAL = {
@@ -37,9 +37,22 @@ def optimal_paths():
         e = examples()[str(k)]
         cp = np.array([e["start"], *e["rows"][row - 1], e["goal"]], float)
         c = Curve(cp, lam, domain="any")
-        t = c.parameter_at_length(np.linspace(0, c.length(), 200))
+        t, _ = arc_length_points(c, 200)
         out[k] = paper_placement(k).apply(c.evaluate(t))
     return out
+
+
+@pytest.mark.parametrize("example", [1, 2, 3])
+def test_arc_length_sampling_matches_the_curve(example):
+    row, lam = OPTIMAL[example]
+    e = examples()[str(example)]
+    c = Curve(np.array([e["start"], *e["rows"][row - 1], e["goal"]], float), lam, domain="any")
+    t_fast, s = arc_length_points(c, 7)
+    t_exact, s_exact = arc_length_points(c, 7, exact=True)  # curve.parameter_at_length
+    np.testing.assert_allclose(s, s_exact, rtol=0, atol=1e-15)
+    # Both invert s(t) to ~1e-14 L; the speed is ≥ 1 unit per unit t here, so t agrees to 1e-12.
+    np.testing.assert_allclose(t_fast, t_exact, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(c.arc_length(t_fast), s * c.length(), rtol=1e-12, atol=1e-12)
 
 
 @pytest.mark.parametrize("example", [1, 2, 3])

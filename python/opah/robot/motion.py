@@ -25,11 +25,14 @@ def path_motion(
     n_samples: int | None = None,
     dt: float | None = None,
     ik_options: dict | None = None,
+    exact_arc_length: bool = False,
 ) -> JointTrajectory:
     """Joint-space motion of the arm's tool along ``curve``.
 
     The curve (scenario coordinates) is sampled at ``n_points`` points of constant arc-length
-    spacing (``curve.parameter_at_length``), mapped into the base frame by ``placement``
+    spacing (:func:`arc_length_points`: a tabulated inverse that agrees with
+    ``curve.parameter_at_length`` to ~1e-14 in t and is ~1000x faster; ``exact_arc_length=True``
+    calls ``parameter_at_length`` itself), mapped into the base frame by ``placement``
     (default ``Placement()``: cm, no offset; see :func:`paper_placement`) and solved by seeded
     IK from ``q0`` (default ``robot.home``); then the time law:
 
@@ -62,7 +65,7 @@ def path_motion(
         raise OpahError(f"time_law: expected one of {TIME_LAWS}, got {time_law!r}")
     robot = gen3() if robot is None else robot
     q_path, s_norm, info = _curve_joint_path(
-        curve, robot, placement, n_points, orientation, q0, ik_options
+        curve, robot, placement, n_points, orientation, q0, ik_options, exact_arc_length
     )
     if time_law == "time_optimal":
         traj = time_optimal(
