@@ -151,3 +151,17 @@ def test_path_motion_both_laws(example2_curve):
     assert to.duration <= tr.duration
     with pytest.raises(opah.OpahError, match="time_law"):
         path_motion(example2_curve, robot, pl, "bang-bang")
+
+
+def test_path_motion_names_the_unreachable_point(example2_curve):
+    # Shift the scenario 45 cm along x: the goal end leaves the arm's reach.
+    far = opah.robot.Placement("cm", offset=(0.813, -0.072, 0.232))
+    with pytest.raises(opah.UnreachableError, match=r"path point \d+ of 50 \(curve t = ") as info:
+        path_motion(example2_curve, placement=far, n_points=50)
+    i = info.value.index
+    assert "out of reach" in str(info.value)
+    # The reported point is far from the shoulder (beyond the reach, or the arm is stretched).
+    pts = far.apply(example2_curve.evaluate(info.value.t))
+    center, radius = gen3().reach
+    assert np.linalg.norm(pts - center) > 0.8 * radius
+    assert 0 < i < 50

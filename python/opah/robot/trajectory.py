@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._validate import as_array, finite, positive
-from ..errors import ArrayShapeError, OpahError
+from ..errors import ArrayShapeError, OpahError, UnreachableError
 
 
 @dataclass(frozen=True)
@@ -421,5 +421,16 @@ def _curve_joint_path(
     if pts.shape[1] == 2:  # a planar scenario lies in z = 0
         pts = np.column_stack([pts, np.zeros(len(pts))])
     base = placement.apply(pts)
-    sol = robot.ik(base, orientation, q0, **(ik_options or {}))
+    try:
+        sol = robot.ik(base, orientation, q0, **(ik_options or {}))
+    except UnreachableError as exc:
+        # Say where on the curve: the index alone means little to a caller holding a Curve.
+        i = exc.index
+        p = pts[i]
+        err = UnreachableError(
+            f"path point {i} of {len(pts)} (curve t = {t[i]:.6f}, scenario point "
+            f"({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}), {placement!r}): {exc}"
+        )
+        err.index, err.reason, err.t = i, exc.reason, float(t[i])
+        raise err from None
     return sol.q, s_norm, {"points": base, "ik": sol, "t_curve": t, "placement": placement}

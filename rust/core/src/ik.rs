@@ -69,6 +69,9 @@ impl Default for IkOptions {
 pub enum Reason {
     /// Farther than `reach` from the shoulder `center` (a necessary condition fails).
     OutOfReach { distance: f64, reach: f64 },
+    /// Within the reach ball but not reached: the solver stalled with the arm stretched out
+    /// (singular) towards a target more than 80 % of the reach bound from the shoulder.
+    Stretched { distance: f64, reach: f64, error: f64 },
     /// The solver stalled with this joint (0-based) at a position limit.
     JointLimit { joint: usize, error: f64 },
     /// The solver stalled at a singular configuration (smallest singular value of J).
@@ -85,6 +88,10 @@ impl Reason {
         match self {
             Reason::OutOfReach { distance, reach } => format!(
                 "out of reach: {distance:.4} m from the shoulder, beyond the arm's reach of {reach:.4} m"
+            ),
+            Reason::Stretched { distance, reach, error } => format!(
+                "out of reach: {distance:.4} m from the shoulder; the arm is stretched out (singular) \
+                 and stalls {error:.3e} m short (the reach bound is {reach:.4} m)"
             ),
             Reason::JointLimit { joint, error } => format!(
                 "joint limit: the solver stalled with joint {} at its limit, {error:.3e} from the target",
@@ -277,7 +284,18 @@ impl Solver<'_> {
         }
         let error = e.fixed_rows::<3>(0).norm();
         let rot_error = if rows == 6 { e.fixed_rows::<3>(3).norm() } else { 0.0 };
-        let failure = if done(&e) { None } else { Some(self.diagnose(q, rows, err)) };
+        let failure = if done(&e) {
+            None
+        } else {
+            let distance = (target.p - self.chain.reach_center).norm();
+            let reach = self.chain.reach_radius;
+            match self.diagnose(q, rows, err) {
+                Reason::Singular { error, .. } if distance > 0.8 * reach => {
+                    Some(Reason::Stretched { distance, reach, error })
+                }
+                r => Some(r),
+            }
+        };
         PointSolution { iterations, error, rot_error, failure }
     }
 
