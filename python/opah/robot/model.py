@@ -25,8 +25,8 @@ def _per_joint(value, n: int, name: str, default: np.ndarray) -> np.ndarray:
     if value is None:
         return default.copy()
     arr = finite(as_array(value, name), name)
-    if np.ndim(value) == 0:  # as_array makes scalars (1,)
-        arr = np.full(n, float(arr[0]))
+    if np.ndim(value) == 0:  # a scalar: the same limit for every joint
+        arr = np.full(n, float(np.reshape(arr, -1)[0]))
     if arr.shape != (n,):
         raise ArrayShapeError(f"{name}: expected a number or shape ({n},), got {arr.shape}")
     if (arr <= 0).any():

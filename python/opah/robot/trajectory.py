@@ -105,7 +105,7 @@ def _limits(value, robot, attr: str, dof: int, name: str) -> np.ndarray:
     if not np.isfinite(arr).all():
         raise OpahError(f"{name}: every joint needs a finite limit, got {value}")
     if np.ndim(value) == 0:
-        arr = np.full(dof, float(arr[0]))
+        arr = np.full(dof, float(np.reshape(arr, -1)[0]))
     if arr.shape != (dof,):
         raise ArrayShapeError(f"{name}: expected a number or shape ({dof},), got {arr.shape}")
     if (arr <= 0).any():

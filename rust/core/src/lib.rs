@@ -12,14 +12,19 @@
 //! - [`quadrature`]: adaptive Gauss–Kronrod;
 //! - [`metrics`]: batch metrics over many λ;
 //! - [`robot`], [`kinematics`], [`ik`]: serial arms (Kinova Gen3), FK, Jacobian, path IK;
+//! - [`obstacles`]: obstacles and the scene (parry shapes, a BVH);
+//! - [`clearance`]: certified curve–scene distance, batched;
 //! - [`error`]: the error type.
 
 pub mod basis;
+pub mod clearance;
 pub mod curve;
+mod distance;
 pub mod error;
 pub mod ik;
 pub mod kinematics;
 pub mod metrics;
+pub mod obstacles;
 pub mod polygon;
 pub mod quadrature;
 pub mod robot;

@@ -4,6 +4,7 @@
 
 use pyo3::prelude::*;
 
+mod clearance;
 mod convert;
 mod curve;
 mod errors;
@@ -15,5 +16,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     curve::register(m)?;
     robot::register(m)?;
+    clearance::register(m)?;
     Ok(())
 }
