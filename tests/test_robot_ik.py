@@ -189,3 +189,12 @@ def test_placement_maps_and_inverts():
         Placement(units="furlong")
     with pytest.raises(opah.OpahError, match="rotation"):
         Placement(rotation=2 * np.eye(3))
+
+
+def test_placement_for_paper_scenarios():
+    from opah.examples import paper
+    from opah.robot import placement_for
+
+    for k in (1, 2, 3):
+        assert placement_for(paper(k)) == paper_placement(k)
+    assert placement_for(object()) == Placement("cm")

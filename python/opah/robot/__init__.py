@@ -12,7 +12,7 @@ Units: m, rad, s. Arrays: C-contiguous float64, points (n, 3).
 from .ik import IKSolution, solve_ik
 from .model import GEN3_HOME, GEN3_MAX_ACCELERATION, Robot, gen3
 from .motion import TIME_LAWS, path_motion
-from .placement import Placement, find_placement, paper_placement
+from .placement import Placement, find_placement, paper_placement, placement_for
 from .trajectory import JointTrajectory, arc_length_points, time_optimal, trapezoidal
 from .urdf import URDFError, URDFJoint, parse_urdf
 
@@ -32,6 +32,7 @@ __all__ = [
     "paper_placement",
     "parse_urdf",
     "path_motion",
+    "placement_for",
     "solve_ik",
     "time_optimal",
     "trapezoidal",

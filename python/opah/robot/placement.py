@@ -187,3 +187,17 @@ def find_placement(
         offset = centers[k] - centroid
         return Placement(units=units, offset=np.round(offset, 6), rotation=rotation)
     raise OpahError("points: no candidate placement makes the hull reachable; try other units")
+
+
+def placement_for(scenario) -> Placement:
+    """The default placement of a scenario: the shipped one for a paper example (a scenario
+    named "paper example 1|2|3", as :func:`opah.examples.paper` makes), else ``Placement``
+    with the scenario's ``units`` (default "cm") and no offset."""
+    import re
+
+    name = getattr(scenario, "name", None) or ""
+    m = re.fullmatch(r"paper example ([123])", str(name).strip())
+    if m:
+        return paper_placement(int(m.group(1)))
+    units = getattr(scenario, "units", None) or "cm"
+    return Placement(units=units)
