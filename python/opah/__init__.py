@@ -5,7 +5,7 @@ The OPA-H method of Bulut (Robotica, 2022) on a Rust core. Start with :func:`pla
 C-contiguous float64 and points are (n, 3).
 """
 
-from . import examples, obstacles
+from . import examples, obstacles, robot
 from ._core import __version__
 from .clearance import ClearanceResult, batch_clearance, check_obstacles, clearance
 from .curve import METRICS, Curve, basis, batch_metrics
@@ -59,6 +59,7 @@ __all__ = [
     "examples",
     "obstacles",
     "plan",
+    "robot",
     "sample_shapes",
     "surface_summary",
 ]

@@ -11,6 +11,7 @@
 //! - [`curve`]: one curve: points, derivatives, κ, τ, length, energies;
 //! - [`quadrature`]: adaptive Gauss–Kronrod;
 //! - [`metrics`]: batch metrics over many λ;
+//! - [`robot`], [`kinematics`], [`ik`]: serial arms (Kinova Gen3), FK, Jacobian, path IK;
 //! - [`obstacles`]: obstacles and the scene (parry shapes, a BVH);
 //! - [`clearance`]: certified curve–scene distance, batched;
 //! - [`error`]: the error type.
@@ -20,10 +21,15 @@ pub mod clearance;
 pub mod curve;
 mod distance;
 pub mod error;
+pub mod ik;
+pub mod kinematics;
 pub mod metrics;
 pub mod obstacles;
 pub mod polygon;
 pub mod quadrature;
+pub mod robot;
 pub mod shape;
 
 pub use error::{Error, Result};
+/// Re-exported so the binding crate uses the same nalgebra version.
+pub use nalgebra;
