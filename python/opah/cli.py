@@ -188,10 +188,53 @@ def cmd_surface(args) -> int:
     return 0
 
 
+def _trajectories(result):
+    """The pair's joint trajectories for figures and reports, or None if unreachable."""
+    from .errors import UnreachableError
+
+    try:
+        return result.joint_trajectory()
+    except UnreachableError as exc:
+        print(f"opah: note: no joint profiles: {exc}", file=sys.stderr)
+        return None
+
+
+def cmd_motion(args) -> int:
+    from .planner import PlanResult
+
+    result = PlanResult.from_json(args.result)
+    if not result.ok:
+        raise OpahError(f"{args.result}: the plan is {result.status}: {result.reason}")
+    law = "time_optimal" if args.time_optimal else "trapezoidal"
+    best, partner = result.joint_trajectory(time_law=law, n_points=args.points)
+    p = result.pair
+    names = [
+        result.curve_name(p.polygon, p.best is p.partner) + " (optimal)",
+        result.curve_name(p.polygon, p.best is not p.partner) + " (its pair)",
+    ]
+    print(f"{law.replace('_', '-')} joint motion of a Kinova Gen3, placement {best.info['placement']!r}")
+    for name, traj in zip(names, (best, partner), strict=True):
+        dev = traj.info.get("path_deviation")
+        extra = f", max deviation from the path {dev * 1e3:.2f} mm" if dev is not None else ""
+        print(
+            f"  {name:18s} duration {traj.duration:.3f} s, peak |qd| {np.abs(traj.qd).max():.4f} rad/s, "
+            f"peak |qdd| {np.abs(traj.qdd).max():.4f} rad/s², IK error ≤ {traj.info['ik'].error.max():.1e} m{extra}"
+        )
+    if args.out:
+        out = Path(args.out)
+        best.to_csv(out)
+        other = out.with_name(out.stem + "_partner" + out.suffix)
+        partner.to_csv(other)
+        print(f"wrote {out} and {other}")
+    return 0
+
+
 def cmd_figures(args) -> int:
     from .plot import figures_main
 
-    paths = figures_main(args.example, args.out, args.format, samples=args.samples, seed=args.seed)
+    paths = figures_main(
+        args.example, args.out, args.format, samples=args.samples, seed=args.seed, trajectories=_trajectories
+    )
     for path in paths:
         print(path)
     return 0
@@ -200,7 +243,10 @@ def cmd_figures(args) -> int:
 def cmd_report(args) -> int:
     from .report import write_report
 
-    path = write_report(args.result, args.out)
+    from .planner import PlanResult
+
+    result = PlanResult.from_json(args.result)
+    path = write_report(result, args.out, trajectories=_trajectories(result) if result.ok else None)
     print(f"wrote {path}")
     return 0
 
@@ -237,6 +283,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--developable", action="store_true", help="the best developable partner")
     p.add_argument("--out", help="mesh file (.obj, .stl or .ply)")
     p.set_defaults(func=cmd_surface)
+
+    p = sub.add_parser("motion", help="joint-space motion of a Kinova Gen3 along a plan's pair")
+    p.add_argument("result", help="result.json written by opah plan --out")
+    p.add_argument("--time-optimal", action="store_true", help="TOPP-RA instead of trapezoids")
+    p.add_argument("--points", type=int, default=200, help="path points solved by IK")
+    p.add_argument("--out", help="CSV of the optimal curve's trajectory (the partner's beside it)")
+    p.set_defaults(func=cmd_motion)
 
     p = sub.add_parser("figures", help="draw the paper's figures for one of its examples")
     p.add_argument("--example", type=int, default=1, choices=(1, 2, 3))

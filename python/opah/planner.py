@@ -183,6 +183,25 @@ class PlanResult:
         if self.pair is None:
             raise OpahError(f"the plan is {self.status}: {self.reason}")
 
+    def joint_trajectory(self, robot=None, placement=None, time_law: str = "trapezoidal", **options):
+        """Joint-space motion of a Kinova Gen3 (or ``robot``) along the chosen pair.
+
+        Returns ``(best, partner)``: the :class:`opah.robot.JointTrajectory` of the optimal
+        curve and of its pair partner (the paper's Figs. 6, 9, 12 compare the two).
+        ``placement`` maps scenario coordinates into the robot base frame; by default the
+        placement shipped for a paper example (:func:`opah.robot.placement_for`).
+        ``time_law`` is "trapezoidal" or "time_optimal"; ``options`` go to
+        :func:`opah.robot.path_motion`. Raises UnreachableError naming the first point the arm
+        cannot reach.
+        """
+        from .robot import path_motion, placement_for
+
+        self._need_pair()
+        placement = placement or placement_for(self.scenario)
+        best = path_motion(self.best, robot, placement, time_law, **options)
+        partner = path_motion(self.pair.other, robot, placement, time_law, **options)
+        return best, partner
+
     # -- tables -----------------------------------------------------------------------
     def to_pandas(self):
         """The candidates table as a pandas DataFrame (pandas must be installed)."""
