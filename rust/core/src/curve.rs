@@ -93,49 +93,176 @@ pub struct CurveIntegrand<'a> {
 }
 
 impl Integrand<5> for CurveIntegrand<'_> {
+    // Speed, κ², κ, |τ| and distances are all ≥ 0.
+    const NONNEGATIVE: bool = true;
+
     #[inline(always)]
     fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 5]) {
-        // Structure of arrays, one simple loop per quantity: the compiler vectorises each.
-        let mut r = [[0.0; NP]; 3];
-        let mut d1 = [[0.0; NP]; 3];
-        let mut d2 = [[0.0; NP]; 3];
-        let mut d3 = [[0.0; NP]; 3];
+        // Derivative coefficients hoisted: r' = Σ e_k t^k, r'' = Σ f_k t^k, r''' = Σ g_k t^k.
+        let c = self.coef;
+        let mut e = [[0.0; 3]; 4];
+        let mut f = [[0.0; 3]; 3];
+        let mut g = [[0.0; 3]; 2];
         for k in 0..3 {
-            let c = self.coef;
-            let (c0, c1, c2, c3, c4) = (c[0][k], c[1][k], c[2][k], c[3][k], c[4][k]);
-            for j in 0..NP {
-                let x = t[j];
-                r[k][j] = (((c4 * x + c3) * x + c2) * x + c1) * x + c0;
-                d1[k][j] = ((4.0 * c4 * x + 3.0 * c3) * x + 2.0 * c2) * x + c1;
-                d2[k][j] = (12.0 * c4 * x + 6.0 * c3) * x + 2.0 * c2;
-                d3[k][j] = 24.0 * c4 * x + 6.0 * c3;
-            }
+            e[0][k] = c[1][k];
+            e[1][k] = 2.0 * c[2][k];
+            e[2][k] = 3.0 * c[3][k];
+            e[3][k] = 4.0 * c[4][k];
+            f[0][k] = 2.0 * c[2][k];
+            f[1][k] = 6.0 * c[3][k];
+            f[2][k] = 12.0 * c[4][k];
+            g[0][k] = 6.0 * c[3][k];
+            g[1][k] = 24.0 * c[4][k];
         }
-        let mut dsum = [0.0; NP];
-        for p in self.points {
-            for j in 0..NP {
-                let (ex, ey, ez) = (r[0][j] - p[0], r[1][j] - p[1], r[2][j] - p[2]);
-                dsum[j] += (ex * ex + ey * ey + ez * ez).sqrt();
-            }
-        }
+        let pts = self.points;
+        // One fused, branch-free loop over the lanes: everything stays in vector registers
+        // (no scratch arrays to fill and reload), and the compiler vectorises it whole.
         for j in 0..NP {
-            let (ax, ay, az) = (d1[0][j], d1[1][j], d1[2][j]);
-            let (bx, by, bz) = (d2[0][j], d2[1][j], d2[2][j]);
-            let s2 = ax * ax + ay * ay + az * az;
+            let x = t[j];
+            let mut r = [0.0; 3];
+            let mut a = [0.0; 3];
+            let mut b = [0.0; 3];
+            let mut d = [0.0; 3];
+            for k in 0..3 {
+                r[k] = (((c[4][k] * x + c[3][k]) * x + c[2][k]) * x + c[1][k]) * x + c[0][k];
+                a[k] = ((e[3][k] * x + e[2][k]) * x + e[1][k]) * x + e[0][k];
+                b[k] = (f[2][k] * x + f[1][k]) * x + f[0][k];
+                d[k] = g[1][k] * x + g[0][k];
+            }
+            let mut dsum = 0.0;
+            for p in pts {
+                let (ex, ey, ez) = (r[0] - p[0], r[1] - p[1], r[2] - p[2]);
+                dsum += (ex * ex + ey * ey + ez * ez).sqrt();
+            }
+            let s2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
             let s = s2.sqrt();
-            let (cx, cy, cz) = (ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx);
+            let (cx, cy, cz) =
+                (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
             let n2 = cx * cx + cy * cy + cz * cz;
             let k = if s2 > 0.0 { n2.sqrt() / (s2 * s) } else { 0.0 };
             // τ is undefined where r' × r'' is rounding noise compared with |r'||r''|: 0 there.
-            let floor = 1e-28 * s2 * (bx * bx + by * by + bz * bz);
-            let g = cx * d3[0][j] + cy * d3[1][j] + cz * d3[2][j];
-            let tau = if n2 > floor && n2 > 0.0 { g / n2 } else { 0.0 };
+            let floor = 1e-28 * s2 * (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+            let gt = cx * d[0] + cy * d[1] + cz * d[2];
+            let tau = if n2 > floor && n2 > 0.0 { gt / n2 } else { 0.0 };
             out[0][j] = s;
             out[1][j] = k * k;
             out[2][j] = k;
             out[3][j] = tau.abs();
-            out[4][j] = dsum[j];
+            out[4][j] = dsum;
         }
+    }
+}
+
+/// Derivative coefficients of the power form, hoisted out of the node loops:
+/// r' = Σ e_k t^k (k < 4), r'' = Σ f_k t^k (k < 3), r''' = Σ g_k t^k (k < 2).
+#[inline(always)]
+fn derivative_coefficients(c: &Coefficients) -> ([V3; 4], [V3; 3], [V3; 2]) {
+    let mut e = [[0.0; 3]; 4];
+    let mut f = [[0.0; 3]; 3];
+    let mut g = [[0.0; 3]; 2];
+    for k in 0..3 {
+        e[0][k] = c[1][k];
+        e[1][k] = 2.0 * c[2][k];
+        e[2][k] = 3.0 * c[3][k];
+        e[3][k] = 4.0 * c[4][k];
+        f[0][k] = 2.0 * c[2][k];
+        f[1][k] = 6.0 * c[3][k];
+        f[2][k] = 12.0 * c[4][k];
+        g[0][k] = 6.0 * c[3][k];
+        g[1][k] = 24.0 * c[4][k];
+    }
+    (e, f, g)
+}
+
+/// Σ||r - P_i||: smooth and square-root heavy (4 per node), so it is integrated on its own
+/// partition, which needs fewer intervals than the curvature terms.
+pub(crate) struct Distance<'a> {
+    coef: &'a Coefficients,
+    points: &'a [[f64; 3]; 4],
+}
+
+impl Integrand<1> for Distance<'_> {
+    const NONNEGATIVE: bool = true;
+
+    #[inline(always)]
+    fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 1]) {
+        let (c, pts) = (self.coef, self.points);
+        // One fused, branch-free loop over the lanes: no scratch arrays, vectorised whole.
+        for j in 0..NP {
+            let x = t[j];
+            let mut r = [0.0; 3];
+            for k in 0..3 {
+                r[k] = (((c[4][k] * x + c[3][k]) * x + c[2][k]) * x + c[1][k]) * x + c[0][k];
+            }
+            let mut dsum = 0.0;
+            for p in pts {
+                let (ex, ey, ez) = (r[0] - p[0], r[1] - p[1], r[2] - p[2]);
+                dsum += (ex * ex + ey * ey + ez * ez).sqrt();
+            }
+            out[0][j] = dsum;
+        }
+    }
+}
+
+/// Speed, κ², κ and |τ|: the terms that peak or turn sharp where the speed is small, refined
+/// together (the length rides on the intervals κ² needs, as it always did).
+pub(crate) struct Bending {
+    e: [V3; 4],
+    f: [V3; 3],
+    g: [V3; 2],
+}
+
+impl Bending {
+    pub(crate) fn new(coef: &Coefficients) -> Self {
+        let (e, f, g) = derivative_coefficients(coef);
+        Bending { e, f, g }
+    }
+}
+
+impl Integrand<4> for Bending {
+    const NONNEGATIVE: bool = true;
+
+    #[inline(always)]
+    fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 4]) {
+        let (e, f, g) = (&self.e, &self.f, &self.g);
+        for j in 0..NP {
+            let x = t[j];
+            let mut a = [0.0; 3];
+            let mut b = [0.0; 3];
+            let mut d = [0.0; 3];
+            for k in 0..3 {
+                a[k] = ((e[3][k] * x + e[2][k]) * x + e[1][k]) * x + e[0][k];
+                b[k] = (f[2][k] * x + f[1][k]) * x + f[0][k];
+                d[k] = g[1][k] * x + g[0][k];
+            }
+            let s2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+            let (cx, cy, cz) =
+                (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+            let n2 = cx * cx + cy * cy + cz * cz;
+            let s = s2.sqrt();
+            let k = if s2 > 0.0 { n2.sqrt() / (s2 * s) } else { 0.0 };
+            // τ is undefined where r' × r'' is rounding noise compared with |r'||r''|: 0 there.
+            let floor = 1e-28 * s2 * (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+            let gt = cx * d[0] + cy * d[1] + cz * d[2];
+            let tau = if n2 > floor && n2 > 0.0 { gt / n2 } else { 0.0 };
+            out[0][j] = s;
+            out[1][j] = k * k;
+            out[2][j] = k;
+            out[3][j] = tau.abs();
+        }
+    }
+}
+
+/// Scratch for [`metrics_of`]: one quadrature workspace per integrand group.
+#[derive(Debug, Clone)]
+pub(crate) struct MetricsWorkspace {
+    distance: Workspace<1>,
+    bending: Workspace<4>,
+}
+
+impl MetricsWorkspace {
+    pub(crate) fn new(max_intervals: usize) -> Self {
+        MetricsWorkspace { distance: Workspace::new(max_intervals), bending: Workspace::new(max_intervals) }
     }
 }
 
@@ -180,58 +307,89 @@ impl Accuracy {
     }
 }
 
-/// The sign changes of (r' × r'')·r''' on (0, 1): where |τ| has a kink. Returns the number of
-/// breakpoints written after `breaks[0] = 0`; `breaks[n + 1] = 1`.
+/// The sign changes of g = (r' × r'')·r''' on (0, 1): where |τ| has a kink. Returns the number
+/// of breakpoints written after `breaks[0] = 0`; `breaks[n + 1] = 1`.
+///
+/// For the quartic power form g is a cubic (the parallel terms cancel):
+/// g(t) = 12[c1 c2 c3] + 48[c1 c2 c4] t + 72[c1 c3 c4] t² + 48[c2 c3 c4] t³, [·] = det.
+/// The roots of g' split [0, 1] into monotone pieces; each piece whose ends have opposite
+/// signs holds exactly one root, bracketed to rounding by bisection on the power form.
 #[inline(always)]
 pub(crate) fn torsion_breaks(coef: &Coefficients, breaks: &mut [f64; 19]) -> usize {
-    // g(t) = (r' × r'')·r''' sampled on 16 cells; each sign change is bisected to rounding.
-    let g = |t: f64| {
-        let [_, d1, d2, d3] = jet(coef, t);
-        dot(&cross(&d1, &d2), &d3)
+    let det = |a: &V3, b: &V3, c: &V3| dot(&cross(a, b), c);
+    let [_, c1, c2, c3, c4] = coef;
+    let p = [12.0 * det(c1, c2, c3), 48.0 * det(c1, c2, c4), 72.0 * det(c1, c3, c4), 48.0 * det(c2, c3, c4)];
+    let g = |t: f64| ((p[3] * t + p[2]) * t + p[1]) * t + p[0];
+    // Critical points: g' = p1 + 2 p2 t + 3 p3 t² = 0 (stable quadratic formula).
+    let (qa, qb, qc) = (3.0 * p[3], 2.0 * p[2], p[1]);
+    let mut knots = [0.0; 4];
+    let mut nk = 1;
+    let mut push = |t: f64| {
+        if t > 0.0 && t < 1.0 {
+            knots[nk] = t;
+            nk += 1;
+        }
     };
-    const CELLS: usize = 16;
+    if qa == 0.0 {
+        if qb != 0.0 {
+            push(-qc / qb);
+        }
+    } else {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc > 0.0 {
+            let q = -0.5 * (qb + disc.sqrt().copysign(qb));
+            push(q / qa);
+            if q != 0.0 {
+                push(qc / q);
+            }
+        }
+    }
+    if nk == 3 && knots[1] > knots[2] {
+        knots.swap(1, 2);
+    }
+    knots[nk] = 1.0;
     let mut n = 0;
     breaks[0] = 0.0;
-    let mut t0 = 0.0;
-    let mut g0 = g(0.0);
-    for i in 1..=CELLS {
-        let t1 = i as f64 / CELLS as f64;
-        let g1 = g(t1);
-        if (g0 < 0.0 && g1 > 0.0) || (g0 > 0.0 && g1 < 0.0) {
-            let (mut lo, mut hi, glo) = (t0, t1, g0);
-            for _ in 0..60 {
-                let m = 0.5 * (lo + hi);
-                if !(m > lo && m < hi) {
-                    break;
-                }
-                let gm = g(m);
-                if (gm < 0.0) == (glo < 0.0) && gm != 0.0 {
-                    lo = m;
-                } else {
-                    hi = m;
-                }
-            }
-            n += 1;
-            breaks[n] = 0.5 * (lo + hi);
+    for w in knots[..=nk].windows(2) {
+        let (mut lo, mut hi) = (w[0], w[1]);
+        let (glo, ghi) = (g(lo), g(hi));
+        if !((glo < 0.0 && ghi > 0.0) || (glo > 0.0 && ghi < 0.0)) {
+            continue;
         }
-        t0 = t1;
-        g0 = g1;
+        // A break within ~1e-13 of the kink leaves a quadrature error far below rounding.
+        while hi - lo > 1e-13 {
+            let m = 0.5 * (lo + hi);
+            let gm = g(m);
+            if (gm < 0.0) == (glo < 0.0) && gm != 0.0 {
+                lo = m;
+            } else {
+                hi = m;
+            }
+        }
+        n += 1;
+        breaks[n] = 0.5 * (lo + hi);
     }
     breaks[n + 1] = 1.0;
     n
 }
 
 /// All integrated metrics of the curve with coefficients `coef` over polygon `points`.
+///
+/// Two integrand groups, each adaptive on its own partition of [0, 1] (every integral is
+/// still one rule summed over one partition): Σ||r − P_i||, and (speed, κ², κ, |τ|).
 #[inline(always)]
 pub(crate) fn metrics_of(
     coef: &Coefficients,
     points: &[[f64; 3]; 4],
     jerk_energy: f64,
     acc: &Accuracy,
-    ws: &mut Workspace<5>,
+    ws: &mut MetricsWorkspace,
 ) -> (Metrics, bool) {
-    // Start from the halves (almost every sample needs them anyway) split further at the
-    // sign changes of τ, where |τ| has a kink.
+    let (rt, at) = (&acc.tol.rtol, &acc.tol.atol);
+    // Start from the halves (almost every sample needs them anyway); the bending terms are
+    // split further at the sign changes of τ, where |τ| has a kink.
+    let tol = Tolerance { rtol: [rt[4]], atol: [at[4]] };
+    let di = integrate(&mut Distance { coef, points }, &[0.0, 0.5, 1.0], &tol, &mut ws.distance);
     let mut breaks = [0.0; 19];
     let n = torsion_breaks(coef, &mut breaks);
     let mut m = n + 2;
@@ -240,19 +398,18 @@ pub(crate) fn metrics_of(
         m += 1;
         breaks[..m].sort_unstable_by(f64::total_cmp);
     }
-    let mut f = CurveIntegrand { coef, points };
-    let est = integrate(&mut f, &breaks[..m], &acc.tol, ws);
-    let v = est.value;
+    let tol = Tolerance { rtol: [rt[0], rt[1], rt[2], rt[3]], atol: [at[0], at[1], at[2], at[3]] };
+    let be = integrate(&mut Bending::new(coef), &breaks[..m], &tol, &mut ws.bending);
     (
         Metrics {
-            length: v[0],
-            curvature_energy: v[1],
+            length: be.value[0],
+            curvature_energy: be.value[1],
             jerk_energy,
-            mean_curvature: v[2],
-            mean_abs_torsion: v[3],
-            distance_objective: v[4],
+            mean_curvature: be.value[2],
+            mean_abs_torsion: be.value[3],
+            distance_objective: di.value[0],
         },
-        est.converged,
+        di.converged && be.converged,
     )
 }
 
@@ -386,7 +543,7 @@ impl Curve {
     /// All integrated metrics at the tight single-curve accuracy ([`Accuracy::single`]).
     pub fn metrics(&self) -> Metrics {
         let acc = Accuracy::single();
-        let mut ws = Workspace::new(acc.max_intervals);
+        let mut ws = MetricsWorkspace::new(acc.max_intervals);
         metrics_of(&self.coef, self.polygon.points(), self.jerk_energy(), &acc, &mut ws).0
     }
 }

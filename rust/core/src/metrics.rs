@@ -6,10 +6,9 @@
 use multiversion::multiversion;
 use rayon::prelude::*;
 
-use crate::curve::{jerk_energy_of, metrics_of, Accuracy, Metrics};
+use crate::curve::{jerk_energy_of, metrics_of, Accuracy, Metrics, MetricsWorkspace};
 use crate::error::{Error, Result};
 use crate::polygon::Polygon;
-use crate::quadrature::Workspace;
 use crate::shape::Domain;
 
 /// Checks every row of `shapes` against `domain`, naming the first bad row.
@@ -64,7 +63,7 @@ const CHUNK: usize = 512;
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics]) {
     let acc = Accuracy::batch();
-    let mut ws = Workspace::new(acc.max_intervals);
+    let mut ws = MetricsWorkspace::new(acc.max_intervals);
     let points = polygon.points();
     for (o, shape) in out.iter_mut().zip(shapes) {
         let coef = polygon.coefficients(shape);

@@ -124,6 +124,8 @@ pub const GAUSS: [f64; NK] = [
 
 /// N integrands evaluated at the [`NP`] lanes `t` of one interval; `out[c][j]` = f_c(t[j]).
 pub trait Integrand<const N: usize> {
+    /// Every component is ≥ 0 (or NaN) everywhere: then Σ w|f| = Σ w f and the rule skips that sum.
+    const NONNEGATIVE: bool = false;
     fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; N]);
 }
 
@@ -180,7 +182,17 @@ const fn padded(w: &[f64; NK]) -> [f64; NP] {
 
 const NODES_P: [f64; NP] = padded(&NODES);
 const KRONROD_P: [f64; NP] = padded(&KRONROD);
-const GAUSS_P: [f64; NP] = padded(&GAUSS);
+/// K31 − G15 weights: the difference of the two rules as one weighted sum.
+const DIFF_P: [f64; NP] = {
+    let (k, g) = (padded(&KRONROD), padded(&GAUSS));
+    let mut out = [0.0; NP];
+    let mut i = 0;
+    while i < NP {
+        out[i] = k[i] - g[i];
+        i += 1;
+    }
+    out
+};
 
 /// Σ_j p_j by a fixed pairwise tree over the 32 lanes: elementwise adds that vectorise, and the
 /// same bits whatever the SIMD width (the order of operations is fixed here, not by the compiler).
@@ -208,7 +220,7 @@ fn wsum(w: &[f64; NP], x: &[f64; NP]) -> f64 {
 }
 
 #[inline(always)]
-fn rule<const N: usize>(f: &mut impl Integrand<N>, a: f64, b: f64, fv: &mut [[f64; NP]; N]) -> Interval<N> {
+fn rule<const N: usize, F: Integrand<N>>(f: &mut F, a: f64, b: f64, fv: &mut [[f64; NP]; N]) -> Interval<N> {
     let c = 0.5 * (a + b);
     let h = 0.5 * (b - a);
     let mut t = [0.0; NP];
@@ -221,35 +233,48 @@ fn rule<const N: usize>(f: &mut impl Integrand<N>, a: f64, b: f64, fv: &mut [[f6
     for k in 0..N {
         let row = &fv[k];
         let rk = wsum(&KRONROD_P, row);
-        let rg = wsum(&GAUSS_P, row);
+        // K31 − G15 in one sum (weights differenced exactly in the constants' precision).
+        let diff = wsum(&DIFF_P, row);
         let mean = 0.5 * rk;
         let mut dev = [0.0; NP];
-        let mut abs = [0.0; NP];
         for j in 0..NP {
-            dev[j] = (row[j] - mean).abs();
-            abs[j] = row[j].abs();
+            dev[j] = KRONROD_P[j] * (row[j] - mean).abs();
         }
-        let (rabs, rasc) = (wsum(&KRONROD_P, &abs) * h.abs(), wsum(&KRONROD_P, &dev) * h.abs());
-        let rk = rk * h;
-        let mut err = (rk - rg * h).abs();
-        if rasc != 0.0 && err != 0.0 {
-            // QUADPACK's scaling: err = resasc · min(1, (200 err / resasc)^1.5).
-            let x = 200.0 * err / rasc;
-            err = rasc * (x * x.sqrt()).min(1.0);
-        }
-        // Rounding floor: never claim more than ~50 ulps of the absolute integrand.
-        err = err.max(50.0 * f64::EPSILON * rabs);
-        value[k] = rk;
-        error[k] = err;
+        let rasc = tree_sum(dev) * h.abs();
+        let rabs = if F::NONNEGATIVE {
+            rk * h.abs()
+        } else {
+            let mut abs = [0.0; NP];
+            for j in 0..NP {
+                abs[j] = KRONROD_P[j] * row[j].abs();
+            }
+            tree_sum(abs) * h.abs()
+        };
+        value[k] = rk * h;
+        error[k] = scaled_error(diff * h, rasc, rabs);
     }
     Interval { a, b, value, error }
+}
+
+/// QUADPACK's error estimate from the rule difference, the rule's |f − mean| sum and its |f| sum
+/// (all already scaled by the half-width).
+#[inline(always)]
+fn scaled_error(diff: f64, rasc: f64, rabs: f64) -> f64 {
+    let mut err = diff.abs();
+    if rasc != 0.0 && err != 0.0 {
+        // err = resasc · min(1, (200 err / resasc)^1.5).
+        let x = 200.0 * err / rasc;
+        err = rasc * (x * x.sqrt()).min(1.0);
+    }
+    // Rounding floor: never claim more than ~50 ulps of the absolute integrand.
+    err.max(50.0 * f64::EPSILON * rabs)
 }
 
 /// Integrates N functions over [breaks[0], breaks[last]], starting from the pieces between
 /// consecutive `breaks` (put known kinks there), bisecting adaptively.
 #[inline(always)]
-pub fn integrate<const N: usize>(
-    f: &mut impl Integrand<N>,
+pub fn integrate<const N: usize, F: Integrand<N>>(
+    f: &mut F,
     breaks: &[f64],
     tol: &Tolerance<N>,
     ws: &mut Workspace<N>,
