@@ -206,16 +206,57 @@ impl Integrand<1> for Distance<'_> {
 
 /// Speed, κ², κ and |τ|: the terms that peak or turn sharp where the speed is small, refined
 /// together (the length rides on the intervals κ² needs, as it always did).
+///
+/// The derivatives are evaluated scaled by an exact power of two 1/σ (σ ≈ max |r' coefficient|),
+/// so that the one division per node, 1 / (|r' × r''|² |r'|³), can neither overflow nor
+/// underflow for any polygon scale; [`Bending::unscale`] undoes it exactly.
 pub(crate) struct Bending {
     e: [V3; 4],
     f: [V3; 3],
     g: [V3; 2],
+    sigma: f64,
+}
+
+/// 2^⌊log₂ m⌋ for a normal m > 0, else 1: a scale factor that multiplies exactly.
+#[inline(always)]
+fn power_of_two_below(m: f64) -> f64 {
+    if m.is_normal() {
+        f64::from_bits(m.to_bits() & 0x7ff0_0000_0000_0000)
+    } else {
+        1.0
+    }
 }
 
 impl Bending {
+    #[inline(always)]
     pub(crate) fn new(coef: &Coefficients) -> Self {
-        let (e, f, g) = derivative_coefficients(coef);
-        Bending { e, f, g }
+        let (mut e, mut f, mut g) = derivative_coefficients(coef);
+        let mut m = 0.0f64;
+        for v in &e {
+            m = m.max(v[0].abs()).max(v[1].abs()).max(v[2].abs());
+        }
+        let sigma = power_of_two_below(m);
+        let inv = 1.0 / sigma;
+        for k in 0..3 {
+            for v in e.iter_mut() {
+                v[k] *= inv;
+            }
+            for v in f.iter_mut() {
+                v[k] *= inv;
+            }
+            for v in g.iter_mut() {
+                v[k] *= inv;
+            }
+        }
+        Bending { e, f, g, sigma }
+    }
+
+    /// The factors taking (speed, κ², κ, |τ|) of the scaled derivatives to the true ones:
+    /// speed scales as σ, κ and τ as 1/σ.
+    #[inline(always)]
+    pub(crate) fn unscale(&self) -> [f64; 4] {
+        let inv = 1.0 / self.sigma;
+        [self.sigma, inv * inv, inv, inv]
     }
 }
 
@@ -240,11 +281,17 @@ impl Integrand<4> for Bending {
                 (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
             let n2 = cx * cx + cy * cy + cz * cz;
             let s = s2.sqrt();
-            let k = if s2 > 0.0 { n2.sqrt() / (s2 * s) } else { 0.0 };
+            // One division for both: κ = |c| / s³ = |c| · |c|² · q and τ = g / |c|² = g · s³ · q
+            // with q = 1 / (|c|² s³). q is finite whenever the speed and r' × r'' are nonzero
+            // (the scaling keeps |c|² s³ in range); κ = 0 where either vanishes, as before.
+            let s3 = s2 * s;
+            let den = n2 * s3;
+            let q = 1.0 / den;
+            let k = if den > 0.0 { n2.sqrt() * (n2 * q) } else { 0.0 };
             // τ is undefined where r' × r'' is rounding noise compared with |r'||r''|: 0 there.
             let floor = 1e-28 * s2 * (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
             let gt = cx * d[0] + cy * d[1] + cz * d[2];
-            let tau = if n2 > floor && n2 > 0.0 { gt / n2 } else { 0.0 };
+            let tau = if n2 > floor && den > 0.0 { gt * (s3 * q) } else { 0.0 };
             out[0][j] = s;
             out[1][j] = k * k;
             out[2][j] = k;
@@ -398,8 +445,16 @@ pub(crate) fn metrics_of(
         m += 1;
         breaks[..m].sort_unstable_by(f64::total_cmp);
     }
-    let tol = Tolerance { rtol: [rt[0], rt[1], rt[2], rt[3]], atol: [at[0], at[1], at[2], at[3]] };
-    let be = integrate(&mut Bending::new(coef), &breaks[..m], &tol, &mut ws.bending);
+    let mut bending = Bending::new(coef);
+    let unscale = bending.unscale();
+    let tol = Tolerance {
+        rtol: [rt[0], rt[1], rt[2], rt[3]],
+        atol: [at[0] / unscale[0], at[1] / unscale[1], at[2] / unscale[2], at[3] / unscale[3]],
+    };
+    let mut be = integrate(&mut bending, &breaks[..m], &tol, &mut ws.bending);
+    for (v, u) in be.value.iter_mut().zip(unscale) {
+        *v *= u;
+    }
     (
         Metrics {
             length: be.value[0],

@@ -70,3 +70,245 @@ fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics]) {
         *o = metrics_of(&coef, points, jerk_energy_of(&coef), &acc, &mut ws).0;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::curve::{jet, torsion_breaks, Curve};
+    use rand::{rngs::StdRng, Rng, SeedableRng};
+
+    fn example1_r4() -> Polygon {
+        Polygon::new(&[27.25, 9., 14., 22., 15., 12., 22., 14., 22., 37.25, 29., 29.], 3).unwrap()
+    }
+
+    /// A seeded, genuinely 3-D polygon whose torsion changes sign for many λ (unlike r_4).
+    fn random_polygon(rng: &mut StdRng) -> Polygon {
+        let flat: Vec<f64> = (0..12).map(|_| rng.random_range(-10.0..10.0)).collect();
+        Polygon::new(&flat, 3).unwrap()
+    }
+
+    /// 2000 uniform λ in the paper's box, then 500 near-singular ones (λ3 ∈ [2.99, 3): the end
+    /// speed (3 − λ3)·|P3 − P2| nearly vanishes and κ spikes at t = 1).
+    fn samples(rng: &mut StdRng) -> Vec<[f64; 3]> {
+        let mut s: Vec<[f64; 3]> = (0..2000)
+            .map(|_| [rng.random_range(-2.0..1.0), rng.random_range(-1.0..2.0), rng.random_range(-1.0..3.0)])
+            .collect();
+        s.extend((0..500).map(|_| {
+            [rng.random_range(-2.0..1.0), rng.random_range(-1.0..2.0), rng.random_range(2.99..3.0)]
+        }));
+        s.retain(|l| l[0] > -2.0 && l[1] > -1.0 && l[2] > -1.0);
+        s
+    }
+
+    fn rel(a: f64, b: f64) -> f64 {
+        if a == b {
+            0.0
+        } else {
+            ((a - b) / b).abs()
+        }
+    }
+
+    #[test]
+    fn batch_metrics_match_the_tight_single_curve_metrics() {
+        // The batch requests rtol 1e-11 (length), 1e-8 (κ², κ, O_d) and 1e-6 (|τ|). QUADPACK's
+        // error estimate is an estimate, not a bound, so the test allows a factor 10 over the
+        // request: 1e-10, 1e-7, 1e-5. The reference, Curve::metrics at Accuracy::single
+        // (1e-13 / 1e-11 / 1e-9), is ≥ 100× tighter, so its own error cannot decide the outcome;
+        // it is checked against an independent quadrature in the next test.
+        let mut rng = StdRng::seed_from_u64(2022);
+        let polygons = [example1_r4(), random_polygon(&mut rng)];
+        for (pi, polygon) in polygons.iter().enumerate() {
+            let shapes = samples(&mut rng);
+            let got = batch_metrics(polygon, &shapes, Domain::Paper).unwrap();
+            let mut worst = [0.0f64; 6];
+            for (m, s) in got.iter().zip(&shapes) {
+                let r = Curve::new(polygon.clone(), *s, Domain::Paper).unwrap().metrics();
+                let e = [
+                    rel(m.length, r.length),
+                    rel(m.curvature_energy, r.curvature_energy),
+                    rel(m.mean_curvature, r.mean_curvature),
+                    rel(m.mean_abs_torsion, r.mean_abs_torsion),
+                    rel(m.distance_objective, r.distance_objective),
+                    rel(m.jerk_energy, r.jerk_energy),
+                ];
+                let vals = [
+                    m.length,
+                    m.curvature_energy,
+                    m.mean_curvature,
+                    m.mean_abs_torsion,
+                    m.distance_objective,
+                ];
+                assert!(vals.iter().all(|v| v.is_finite()), "polygon {pi}, λ = {s:?}: {m:?}");
+                for (w, x) in worst.iter_mut().zip(e) {
+                    *w = w.max(x);
+                }
+            }
+            println!(
+                "polygon {pi}: worst relative errors: length {:.1e}, κ² {:.1e}, κ {:.1e}, |τ| {:.1e}, O_d {:.1e}",
+                worst[0], worst[1], worst[2], worst[3], worst[4]
+            );
+            assert!(worst[0] <= 1e-10, "length {:e}", worst[0]);
+            assert!(worst[1] <= 1e-7, "κ² {:e}", worst[1]);
+            assert!(worst[2] <= 1e-7, "κ {:e}", worst[2]);
+            assert!(worst[3] <= 1e-5, "|τ| {:e}", worst[3]);
+            assert!(worst[4] <= 1e-7, "O_d {:e}", worst[4]);
+            assert_eq!(worst[5], 0.0, "jerk energy is closed form, the same code");
+        }
+    }
+
+    #[test]
+    fn single_curve_metrics_match_an_independent_composite_gauss_legendre() {
+        // 4000 panels of 5-point Gauss–Legendre on the public pointwise API (speed from
+        // derivative, κ and τ from curvature/torsion): error ~ (1/4000)^10 · f^(10) for the
+        // smooth integrands, and O(h²) = 6e-8 × |τ'| at a sign change of τ inside a panel;
+        // tolerances 1e-10 (length, O_d), 1e-9 (κ², κ), 1e-6 (|τ|) leave room for that.
+        let x = [
+            0.0,
+            0.538_469_310_105_683_1,
+            -0.538_469_310_105_683_1,
+            0.906_179_845_938_664,
+            -0.906_179_845_938_664,
+        ];
+        let w = [
+            0.568_888_888_888_888_9,
+            0.478_628_670_499_366_5,
+            0.478_628_670_499_366_5,
+            0.236_926_885_056_189_1,
+            0.236_926_885_056_189_1,
+        ];
+        let mut rng = StdRng::seed_from_u64(7);
+        let polygons = [example1_r4(), random_polygon(&mut rng)];
+        for polygon in &polygons {
+            for _ in 0..6 {
+                let s =
+                    [rng.random_range(-1.9..0.9), rng.random_range(-0.9..1.9), rng.random_range(-0.9..2.5)];
+                let c = Curve::new(polygon.clone(), s, Domain::Paper).unwrap();
+                let panels = 4000;
+                let mut sum = [0.0f64; 5];
+                for p in 0..panels {
+                    let (a, h) = (p as f64 / panels as f64, 0.5 / panels as f64);
+                    for (xi, wi) in x.iter().zip(&w) {
+                        let t = a + h * (1.0 + xi);
+                        let d1 = c.derivative(t, 1).unwrap();
+                        let r = c.point(t).unwrap();
+                        let k = c.curvature(t).unwrap();
+                        let dist: f64 = polygon
+                            .points()
+                            .iter()
+                            .map(|q| {
+                                ((r[0] - q[0]).powi(2) + (r[1] - q[1]).powi(2) + (r[2] - q[2]).powi(2)).sqrt()
+                            })
+                            .sum();
+                        let f = [
+                            (d1[0] * d1[0] + d1[1] * d1[1] + d1[2] * d1[2]).sqrt(),
+                            k * k,
+                            k,
+                            c.torsion(t).unwrap().abs(),
+                            dist,
+                        ];
+                        for (sk, fk) in sum.iter_mut().zip(f) {
+                            *sk += wi * h * fk;
+                        }
+                    }
+                }
+                let m = c.metrics();
+                let got = [
+                    m.length,
+                    m.curvature_energy,
+                    m.mean_curvature,
+                    m.mean_abs_torsion,
+                    m.distance_objective,
+                ];
+                let tol = [1e-10, 1e-9, 1e-9, 1e-6, 1e-10];
+                for k in 0..5 {
+                    assert!(
+                        rel(got[k], sum[k]) <= tol[k],
+                        "λ = {s:?}, component {k}: {} vs {}",
+                        got[k],
+                        sum[k]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn batch_metrics_are_bitwise_independent_of_the_thread_count() {
+        let mut rng = StdRng::seed_from_u64(11);
+        let polygon = random_polygon(&mut rng);
+        let shapes = samples(&mut rng);
+        let many = batch_metrics(&polygon, &shapes, Domain::Paper).unwrap();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let one = pool.install(|| batch_metrics(&polygon, &shapes, Domain::Paper).unwrap());
+        let bits = |m: &Metrics| {
+            [
+                m.length,
+                m.curvature_energy,
+                m.jerk_energy,
+                m.mean_curvature,
+                m.mean_abs_torsion,
+                m.distance_objective,
+            ]
+            .map(f64::to_bits)
+        };
+        assert!(many.iter().zip(&one).all(|(a, b)| bits(a) == bits(b)));
+        // And the same as one curve at a time in the batch accuracy.
+        let acc = Accuracy::batch();
+        let mut ws = MetricsWorkspace::new(acc.max_intervals);
+        for (m, s) in many.iter().zip(&shapes).step_by(97) {
+            let coef = polygon.coefficients(s);
+            let single = metrics_of(&coef, polygon.points(), jerk_energy_of(&coef), &acc, &mut ws).0;
+            assert_eq!(bits(m), bits(&single));
+        }
+    }
+
+    #[test]
+    fn torsion_breaks_are_the_sign_changes_of_the_triple_product() {
+        // g(t) = (r' × r'')·r''' from the jet (not the cubic's coefficients) on a fine grid: every
+        // sign change found there must be matched by a break within the grid cell, and g must
+        // change sign across each break. On the curves of a control polygon g keeps one sign on
+        // (0, 1) for every λ tried (the brute scan finds none either), so the root finder is
+        // exercised on generic quartic power forms.
+        let mut rng = StdRng::seed_from_u64(5);
+        let g = |c: &crate::polygon::Coefficients, t: f64| {
+            let [_, d1, d2, d3] = jet(c, t);
+            let x =
+                [d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0]];
+            x[0] * d3[0] + x[1] * d3[1] + x[2] * d3[2]
+        };
+        let mut total = 0;
+        for _ in 0..300 {
+            let mut c = [[0.0; 3]; 5];
+            for v in c.iter_mut().flatten() {
+                *v = rng.random_range(-10.0..10.0);
+            }
+            let mut breaks = [0.0; 19];
+            let n = torsion_breaks(&c, &mut breaks);
+            let grid = 4096;
+            let mut changes = vec![];
+            let mut g0 = g(&c, 0.0);
+            for i in 1..=grid {
+                let t = i as f64 / grid as f64;
+                let g1 = g(&c, t);
+                if g0 * g1 < 0.0 {
+                    changes.push(t);
+                }
+                g0 = g1;
+            }
+            for t in &changes {
+                assert!(
+                    breaks[1..=n].iter().any(|b| (b - t).abs() <= 1.0 / grid as f64),
+                    "missed {t}: {:?}",
+                    &breaks[..n + 2]
+                );
+            }
+            for b in &breaks[1..=n] {
+                let (lo, hi) = (g(&c, b - 1e-7), g(&c, b + 1e-7));
+                assert!(lo * hi <= 0.0, "no sign change at {b}");
+            }
+            assert!(breaks[..n + 2].windows(2).all(|w| w[0] < w[1]));
+            total += n;
+        }
+        assert!(total > 50, "the random polygons must exercise the root finder ({total} breaks)");
+    }
+}
