@@ -110,11 +110,12 @@ mod tests {
 
     #[test]
     fn batch_metrics_match_the_tight_single_curve_metrics() {
-        // The batch requests rtol 1e-11 (length), 1e-8 (κ², κ, O_d) and 1e-6 (|τ|). QUADPACK's
-        // error estimate is an estimate, not a bound, so the test allows a factor 10 over the
-        // request: 1e-10, 1e-7, 1e-5. The reference, Curve::metrics at Accuracy::single
-        // (1e-13 / 1e-11 / 1e-9), is ≥ 100× tighter, so its own error cannot decide the outcome;
-        // it is checked against an independent quadrature in the next test.
+        // The batch requests rtol 1e-11 (length), 1e-8 (κ², κ, O_d) and 1e-6 (|τ|), and the test
+        // holds it to exactly that. QUADPACK's error estimate is an estimate, not a bound, but
+        // it is conservative here: the worst errors measured are ≥ 10× below the requests
+        // (length ~1e-15, κ² ~1e-9 near λ3 = 3). The reference, Curve::metrics at
+        // Accuracy::single (1e-13 / 1e-11 / 1e-9), is ≥ 100× tighter, so its own error cannot
+        // decide the outcome; it is checked against an independent quadrature in the next test.
         let mut rng = StdRng::seed_from_u64(2022);
         let polygons = [example1_r4(), random_polygon(&mut rng)];
         for (pi, polygon) in polygons.iter().enumerate() {
@@ -147,11 +148,11 @@ mod tests {
                 "polygon {pi}: worst relative errors: length {:.1e}, κ² {:.1e}, κ {:.1e}, |τ| {:.1e}, O_d {:.1e}",
                 worst[0], worst[1], worst[2], worst[3], worst[4]
             );
-            assert!(worst[0] <= 1e-10, "length {:e}", worst[0]);
-            assert!(worst[1] <= 1e-7, "κ² {:e}", worst[1]);
-            assert!(worst[2] <= 1e-7, "κ {:e}", worst[2]);
-            assert!(worst[3] <= 1e-5, "|τ| {:e}", worst[3]);
-            assert!(worst[4] <= 1e-7, "O_d {:e}", worst[4]);
+            assert!(worst[0] <= 1e-11, "length {:e}", worst[0]);
+            assert!(worst[1] <= 1e-8, "κ² {:e}", worst[1]);
+            assert!(worst[2] <= 1e-8, "κ {:e}", worst[2]);
+            assert!(worst[3] <= 1e-6, "|τ| {:e}", worst[3]);
+            assert!(worst[4] <= 1e-8, "O_d {:e}", worst[4]);
             assert_eq!(worst[5], 0.0, "jerk energy is closed form, the same code");
         }
     }
