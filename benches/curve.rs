@@ -1,7 +1,8 @@
 //! Criterion benches of the curve core: one curve, and batch metrics over many λ samples.
 //!
 //! Inputs are seeded and fixed (the paper's Example 1 polygon r_4 and uniform λ in the paper's
-//! box), so runs are comparable. `cargo bench --bench curve`.
+//! box), so runs are comparable. `cargo bench --bench curve`; `cargo bench --bench curve -- batch_metrics`
+//! for the batch groups only (all threads, and one thread).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use opah_core::curve::Curve;
@@ -43,6 +44,17 @@ fn batch(c: &mut Criterion) {
             b.iter(|| batch_metrics(&polygon, s, Domain::Nonnegative).expect("valid"))
         });
     }
+    g.finish();
+    // The same 100,000 samples on one thread: the per-core rate, without the scheduler's noise
+    // on a shared machine (the output is bitwise the same at any thread count).
+    let shapes = paper_box_samples(100_000, 7);
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("thread pool");
+    let mut g = c.benchmark_group("batch_metrics_1thread");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(shapes.len() as u64));
+    g.bench_with_input(BenchmarkId::from_parameter(shapes.len()), &shapes, |b, s| {
+        b.iter(|| pool.install(|| batch_metrics(&polygon, s, Domain::Nonnegative).expect("valid")))
+    });
     g.finish();
 }
 

@@ -452,7 +452,7 @@ pub(crate) fn metrics_of(
     let mut m = n + 2;
     // Where the end speed is small against the polygon's legs, κ peaks within a few percent
     // of that end; a break 5% from it saves the bisections the peak would cost (measured on
-    // the paper's box: 3.84 → 3.38 rule evaluations per sample on average).
+    // r_4 of Example 1 over the paper's box: 3.84 → 3.38 evaluations of the rule per sample).
     let legs = dist(&points[1], &points[0]) + dist(&points[2], &points[1]) + dist(&points[3], &points[2]);
     let mut end_speed = [0.0; 3];
     for (k, v) in end_speed.iter_mut().enumerate() {
