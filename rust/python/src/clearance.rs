@@ -73,12 +73,14 @@ fn obstacle_from(i: usize, d: &Bound<'_, PyDict>) -> PyResult<Obstacle> {
             let solid: bool = field(d, i, "solid")?.extract()?;
             Obstacle::Mesh { vertices: rows(d, i, "vertices")?, faces, solid }
         }
-        other => return Err(to_py(Error::invalid(
-            format!("obstacles[{i}].type"),
-            format!(
+        other => {
+            return Err(to_py(Error::invalid(
+                format!("obstacles[{i}].type"),
+                format!(
                 "unknown obstacle type {other:?}; expected point, sphere, box, capsule, hull, mesh or cloud"
             ),
-        ))),
+            )))
+        }
     })
 }
 
