@@ -17,7 +17,7 @@ from scipy.optimize import minimize_scalar
 from scipy.spatial import cKDTree
 
 import opah
-from opah.obstacles import Box, Capsule, ConvexHull, Mesh, Point, PointCloud, Scene, Sphere
+from opah.obstacles import Box, Capsule, ConvexHull, Point, PointCloud, Scene, Sphere
 
 RNG_SEED = 20221
 
@@ -141,9 +141,8 @@ def test_margin_never_false_clear(kind):
             valid = opah.check_obstacles(cp, shapes, scene, margin=margin)
             assert np.array_equal(valid, fast >= margin)
             for s, lam in enumerate(shapes):
-                brute = brute_min(
-                    lambda t, lam=lam: dist(bezier_points(cp, lam, t)), n=4001
-                )
+                f = lambda t, lam=lam, d=dist, c=cp: d(bezier_points(c, lam, t))  # noqa: E731
+                brute = brute_min(f, n=4001)
                 if brute < margin:
                     assert not valid[s]
                 if valid[s]:
@@ -237,7 +236,9 @@ def test_capsule_hull_and_cloud():
         a, b = rng.uniform(0, 12, 3), rng.uniform(0, 12, 3)
         curve = opah.Curve(cp, lam)
         res = opah.clearance(curve, [Capsule(a, b, 0.7)])
-        brute = brute_min(lambda t, a=a, b=b: dist_segment(a, b, 0.7, bezier_points(cp, lam, t)))
+        brute = brute_min(
+            lambda t, a=a, b=b, c=cp, sh=lam: dist_segment(a, b, 0.7, bezier_points(c, sh, t))
+        )
         assert abs(res.distance - brute) <= res.tolerance + 1e-9
         # A hull of a rotated box's corners is that box.
         box = Box(rng.uniform(0, 12, 3), rng.uniform(0.3, 2, 3), rng.normal(size=4))
@@ -253,7 +254,7 @@ def test_capsule_hull_and_cloud():
         pts = rng.uniform(0, 12, size=(3000, 3))
         tree = cKDTree(pts)
         res = opah.clearance(curve, [PointCloud(pts)])
-        brute = brute_min(lambda t: tree.query(bezier_points(cp, lam, t))[0])
+        brute = brute_min(lambda t, k=tree, c=cp, sh=lam: k.query(bezier_points(c, sh, t))[0])
         assert abs(res.distance - brute) <= res.tolerance + 1e-9
         assert res.obstacle_index == 0
 

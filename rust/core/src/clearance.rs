@@ -25,9 +25,9 @@
 
 use rayon::prelude::*;
 
+use crate::distance::{norm, point_segment, V3};
 use crate::error::{Error, Result};
 use crate::metrics::check_shapes;
-use crate::distance::{norm, point_segment, V3};
 use crate::obstacles::Scene;
 use crate::polygon::{Coefficients, Polygon};
 use crate::shape::Domain;
@@ -111,6 +111,7 @@ fn point_at(c: &Coefficients, t: f64) -> V3 {
 
 /// The Bernstein points of r on [a, b], the chord, its deviation bound and the piece's box.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // index arithmetic across rows k and k + 1
 fn geo(c: &Coefficients, a: f64, b: f64, slack: f64) -> Geo {
     let h = b - a;
     // Taylor shift to a (synthetic division), then scale: d_k = h^k r^(k)(a)/k!.
@@ -316,7 +317,12 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
             match mode {
                 Mode::Min => {
                     if up_k < best.upper {
-                        best = Best { upper: up_k, t, point: pt, obstacle: Some(scene.leaves[k].obstacle as usize) };
+                        best = Best {
+                            upper: up_k,
+                            t,
+                            point: pt,
+                            obstacle: Some(scene.leaves[k].obstacle as usize),
+                        };
                     }
                     if lo_k >= best.upper - tol || p.depth >= MAX_DEPTH {
                         lower = lower.min(lo_k);
@@ -369,7 +375,12 @@ fn check_tol(tol: f64) -> Result<()> {
 /// // The CBC's apex is r(0.5) = (1.5, 0.75, 0): 1.25 below the point.
 /// assert!((c.distance - 1.25).abs() < 1e-12 && (c.t - 0.5).abs() < 1e-6);
 /// ```
-pub fn min_distance(c: &Coefficients, scene: &Scene, tolerance: f64, ws: &mut Workspace) -> Result<Clearance> {
+pub fn min_distance(
+    c: &Coefficients,
+    scene: &Scene,
+    tolerance: f64,
+    ws: &mut Workspace,
+) -> Result<Clearance> {
     check_tol(tolerance)?;
     match run(c, scene, Mode::Min, tolerance, ws) {
         Outcome::Done { best, lower } => Ok(Clearance {
@@ -429,7 +440,12 @@ impl Default for BatchOptions {
 /// (a curve point is that close) or, at worst, ≤ value + tolerance (a clearance within the
 /// tolerance of m is reported invalid). Each sample depends only on its λ: the output is the
 /// same for any number of threads.
-pub fn batch_clearance(polygon: &Polygon, shapes: &[[f64; 3]], scene: &Scene, opt: BatchOptions) -> Result<Vec<f64>> {
+pub fn batch_clearance(
+    polygon: &Polygon,
+    shapes: &[[f64; 3]],
+    scene: &Scene,
+    opt: BatchOptions,
+) -> Result<Vec<f64>> {
     check_shapes(shapes, opt.domain)?;
     let rho = opt.tool_radius;
     if !(rho.is_finite() && rho >= 0.0) {
@@ -473,7 +489,11 @@ mod tests {
 
     /// Dense sampling plus golden-section refinement around the best samples.
     fn brute(c: &Coefficients, scene: &Scene) -> f64 {
-        let f = |t: f64| (0..scene.leaf_count()).map(|k| scene.leaf_point_distance(k, &point_at(c, t))).fold(f64::INFINITY, f64::min);
+        let f = |t: f64| {
+            (0..scene.leaf_count())
+                .map(|k| scene.leaf_point_distance(k, &point_at(c, t)))
+                .fold(f64::INFINITY, f64::min)
+        };
         let n = 4000;
         let mut best = f64::INFINITY;
         for i in 0..=n {
@@ -535,7 +555,8 @@ mod tests {
         }
         let scene = Scene::new(vec![Obstacle::PointCloud { points: pts }]).unwrap();
         assert!(scene.bvh.is_some());
-        let shapes: Vec<[f64; 3]> = (0..200).map(|_| [lcg(&mut seed) * 2.0 - 1.0, lcg(&mut seed), lcg(&mut seed)]).collect();
+        let shapes: Vec<[f64; 3]> =
+            (0..200).map(|_| [lcg(&mut seed) * 2.0 - 1.0, lcg(&mut seed), lcg(&mut seed)]).collect();
         let exact = batch_clearance(&poly, &shapes, &scene, BatchOptions::default()).unwrap();
         let m = 0.1;
         let opt = BatchOptions { margin: Some(m), ..Default::default() };

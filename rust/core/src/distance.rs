@@ -214,14 +214,17 @@ mod tests {
     use super::*;
 
     fn brute<F: Fn(&V3) -> f64>(p: &V3, q: &V3, f: F) -> f64 {
-        (0..=200_000).map(|i| f(&add_scaled(p, i as f64 / 200_000.0, &sub(q, p)))).fold(f64::INFINITY, f64::min)
+        (0..=200_000)
+            .map(|i| f(&add_scaled(p, i as f64 / 200_000.0, &sub(q, p))))
+            .fold(f64::INFINITY, f64::min)
     }
 
     #[test]
     fn box_and_triangle_match_sampling() {
         let h = [1.0, 0.5, 2.0];
         let boxd = |x: &V3| {
-            let g: V3 = [(x[0].abs() - h[0]).max(0.0), (x[1].abs() - h[1]).max(0.0), (x[2].abs() - h[2]).max(0.0)];
+            let g: V3 =
+                [(x[0].abs() - h[0]).max(0.0), (x[1].abs() - h[1]).max(0.0), (x[2].abs() - h[2]).max(0.0)];
             norm(&g)
         };
         let (a, b, c) = ([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 1.0]);

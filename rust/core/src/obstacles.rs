@@ -14,7 +14,9 @@ use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use parry3d_f64::transformation::try_convex_hull;
 
-use crate::distance::{cross, dot, norm, point_segment, segment_box, segment_segment, segment_triangle, sub, V3};
+use crate::distance::{
+    cross, dot, norm, point_segment, segment_box, segment_segment, segment_triangle, sub, V3,
+};
 use crate::error::{check_finite, Error, Result};
 
 /// One obstacle, in the units of the control points.
@@ -59,11 +61,22 @@ pub(crate) struct Leaf {
 /// A non-analytic-ball obstacle, measured in closed form (see [`crate::distance`]).
 pub(crate) enum ShapeEntry {
     /// local = Rᵀ (p − center), R row-major.
-    Box { center: V3, rot: [[f64; 3]; 3], half: V3 },
-    Capsule { a: V3, b: V3, radius: f64 },
+    Box {
+        center: V3,
+        rot: [[f64; 3]; 3],
+        half: V3,
+    },
+    Capsule {
+        a: V3,
+        b: V3,
+        radius: f64,
+    },
     /// A triangle surface; parry's TriMesh gives the triangles' hierarchy. `planes`: the
     /// outward face planes (n, n·a) of a convex hull, for its inside test.
-    Tris { mesh: TriMesh, planes: Option<Vec<(V3, f64)>> },
+    Tris {
+        mesh: Box<TriMesh>,
+        planes: Option<Vec<(V3, f64)>>,
+    },
 }
 
 /// Scenes with at most this many leaves are scanned linearly: cheaper than a hierarchy.
@@ -90,7 +103,10 @@ pub struct Scene {
 
 impl std::fmt::Debug for Scene {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Scene").field("obstacles", &self.obstacles.len()).field("leaves", &self.leaves.len()).finish()
+        f.debug_struct("Scene")
+            .field("obstacles", &self.obstacles.len())
+            .field("leaves", &self.leaves.len())
+            .finish()
     }
 }
 
@@ -162,17 +178,26 @@ impl Obstacle {
             }
             Obstacle::ConvexHull { points } => {
                 if points.len() < 4 {
-                    return Err(Error::degenerate("points", format!("a convex hull needs ≥ 4 points, got {}", points.len())));
+                    return Err(Error::degenerate(
+                        "points",
+                        format!("a convex hull needs ≥ 4 points, got {}", points.len()),
+                    ));
                 }
                 finite_rows("points", points)?;
                 if is_flat(points) {
-                    return Err(Error::degenerate("points", "the hull points are coplanar or coincide: no solid"));
+                    return Err(Error::degenerate(
+                        "points",
+                        "the hull points are coplanar or coincide: no solid",
+                    ));
                 }
                 Ok(())
             }
             Obstacle::Mesh { vertices, faces, .. } => {
                 if vertices.len() < 3 || faces.is_empty() {
-                    return Err(Error::degenerate("faces", "the mesh is empty: it needs ≥ 3 vertices and ≥ 1 face"));
+                    return Err(Error::degenerate(
+                        "faces",
+                        "the mesh is empty: it needs ≥ 3 vertices and ≥ 1 face",
+                    ));
                 }
                 finite_rows("vertices", vertices)?;
                 for (i, f) in faces.iter().enumerate() {
@@ -198,7 +223,9 @@ impl Obstacle {
 /// True when the points span less than a solid (relative to their extent): O(n).
 fn is_flat(points: &[V3]) -> bool {
     let p0 = points[0];
-    let far = |from: &dyn Fn(&V3) -> f64| points.iter().copied().fold((0.0, p0), |m, p| if from(&p) > m.0 { (from(&p), p) } else { m });
+    let far = |from: &dyn Fn(&V3) -> f64| {
+        points.iter().copied().fold((0.0, p0), |m, p| if from(&p) > m.0 { (from(&p), p) } else { m })
+    };
     let (size, p1) = far(&|p| norm(&sub(p, &p0)));
     if size == 0.0 {
         return true;
@@ -261,7 +288,9 @@ impl Scene {
             match ob {
                 Obstacle::Point(p) => leaves.push(ball_leaf(*p, 0.0, oi)),
                 Obstacle::Sphere { center, radius } => leaves.push(ball_leaf(*center, *radius, oi)),
-                Obstacle::PointCloud { points } => leaves.extend(points.iter().map(|p| ball_leaf(*p, 0.0, oi))),
+                Obstacle::PointCloud { points } => {
+                    leaves.extend(points.iter().map(|p| ball_leaf(*p, 0.0, oi)))
+                }
                 Obstacle::Box { center, half_extents, rotation } => {
                     let rot = rot_rows(&rotation_of(rotation).map_err(at)?);
                     // The box's AABB: |R| h around the center.
@@ -285,9 +314,8 @@ impl Scene {
                 }
                 Obstacle::ConvexHull { points } => {
                     let pts: Vec<Vector> = points.iter().map(v).collect();
-                    let (hv, hf) = try_convex_hull(&pts).map_err(|e| {
-                        at(Error::degenerate("points", format!("no convex hull: {e:?}")))
-                    })?;
+                    let (hv, hf) = try_convex_hull(&pts)
+                        .map_err(|e| at(Error::degenerate("points", format!("no convex hull: {e:?}"))))?;
                     let hv: Vec<V3> = hv.into_iter().map(arr).collect();
                     let centroid = {
                         let n = hv.len() as f64;
@@ -309,9 +337,10 @@ impl Scene {
                         planes.push((n, dot(&n, &a)));
                     }
                     let (lo, hi) = bounds(&hv);
-                    let mesh = TriMesh::new(hv.iter().map(v).collect(), hf)
-                        .map_err(|e| at(Error::degenerate("points", format!("parry rejects the hull: {e}"))))?;
-                    let e = ShapeEntry::Tris { mesh, planes: Some(planes) };
+                    let mesh = TriMesh::new(hv.iter().map(v).collect(), hf).map_err(|e| {
+                        at(Error::degenerate("points", format!("parry rejects the hull: {e}")))
+                    })?;
+                    let e = ShapeEntry::Tris { mesh: Box::new(mesh), planes: Some(planes) };
                     leaves.push(shape_leaf(&mut shapes, e, lo, hi, oi));
                     solid_meshes.push((shapes.len() - 1) as u32);
                 }
@@ -330,9 +359,10 @@ impl Scene {
                         TriMeshFlags::empty()
                     };
                     let (lo, hi) = bounds(vertices);
-                    let mesh = TriMesh::with_flags(pts, faces.clone(), flags)
-                        .map_err(|e| at(Error::degenerate("faces", format!("parry rejects the mesh: {e}"))))?;
-                    let e = ShapeEntry::Tris { mesh, planes: None };
+                    let mesh = TriMesh::with_flags(pts, faces.clone(), flags).map_err(|e| {
+                        at(Error::degenerate("faces", format!("parry rejects the mesh: {e}")))
+                    })?;
+                    let e = ShapeEntry::Tris { mesh: Box::new(mesh), planes: None };
                     leaves.push(shape_leaf(&mut shapes, e, lo, hi, oi));
                     if *solid {
                         solid_meshes.push((shapes.len() - 1) as u32);
@@ -376,7 +406,11 @@ impl Scene {
             LeafKind::Shape(s) => match &self.shapes[s as usize] {
                 ShapeEntry::Box { center, rot, half } => {
                     let l = to_local(rot, &sub(p, center));
-                    let g = [(l[0].abs() - half[0]).max(0.0), (l[1].abs() - half[1]).max(0.0), (l[2].abs() - half[2]).max(0.0)];
+                    let g = [
+                        (l[0].abs() - half[0]).max(0.0),
+                        (l[1].abs() - half[1]).max(0.0),
+                        (l[2].abs() - half[2]).max(0.0),
+                    ];
                     norm(&g)
                 }
                 ShapeEntry::Capsule { a, b, radius } => (point_segment(p, a, b).0 - radius).max(0.0),
@@ -414,7 +448,8 @@ impl Scene {
                     let mut best = (cap, 0.5);
                     for t in mesh.bvh().intersect_aabb(&q) {
                         let f = idx[t as usize];
-                        let (p0, p1, p2) = (arr(verts[f[0] as usize]), arr(verts[f[1] as usize]), arr(verts[f[2] as usize]));
+                        let (p0, p1, p2) =
+                            (arr(verts[f[0] as usize]), arr(verts[f[1] as usize]), arr(verts[f[2] as usize]));
                         let d = segment_triangle(a, b, &p0, &p1, &p2);
                         if d.0 < best.0 {
                             best = d;
@@ -430,12 +465,18 @@ impl Scene {
     pub(crate) fn inside_solid_mesh(&self, p: &V3) -> Option<u32> {
         for &s in &self.solid_meshes {
             let inside = match &self.shapes[s as usize] {
-                ShapeEntry::Tris { planes: Some(planes), .. } => planes.iter().all(|(n, off)| dot(n, p) <= *off),
+                ShapeEntry::Tris { planes: Some(planes), .. } => {
+                    planes.iter().all(|(n, off)| dot(n, p) <= *off)
+                }
                 ShapeEntry::Tris { mesh, planes: None } => mesh.contains_local_point(v(p)),
                 _ => false,
             };
             if inside {
-                return self.leaves.iter().find(|l| matches!(l.kind, LeafKind::Shape(k) if k == s)).map(|l| l.obstacle);
+                return self
+                    .leaves
+                    .iter()
+                    .find(|l| matches!(l.kind, LeafKind::Shape(k) if k == s))
+                    .map(|l| l.obstacle);
             }
         }
         None
@@ -459,7 +500,9 @@ fn prefix(e: Error, i: usize) -> Error {
             let (arg, detail) = wrap(arg, detail);
             Error::NonFinite { arg, detail }
         }
-        Error::Shape { arg, expected, got } => Error::Shape { arg: format!("obstacles[{i}].{arg}"), expected, got },
+        Error::Shape { arg, expected, got } => {
+            Error::Shape { arg: format!("obstacles[{i}].{arg}"), expected, got }
+        }
         Error::Domain { arg, detail } => {
             let (arg, detail) = wrap(arg, detail);
             Error::Domain { arg, detail }
@@ -485,14 +528,26 @@ mod tests {
             Obstacle::Sphere { center: [0.0; 3], radius: 0.0 },
             Obstacle::Sphere { center: [f64::NAN, 0.0, 0.0], radius: 1.0 },
             Obstacle::Box { center: [0.0; 3], half_extents: [1.0, -1.0, 1.0], rotation: IDENTITY },
-            Obstacle::Box { center: [0.0; 3], half_extents: [1.0; 3], rotation: [[2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]] },
-            Obstacle::ConvexHull { points: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]] },
+            Obstacle::Box {
+                center: [0.0; 3],
+                half_extents: [1.0; 3],
+                rotation: [[2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            },
+            Obstacle::ConvexHull {
+                points: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
+            },
             Obstacle::Mesh { vertices: vec![[0.0; 3]; 3], faces: vec![[0, 1, 2]], solid: false },
-            Obstacle::Mesh { vertices: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], faces: vec![[0, 1, 3]], solid: false },
+            Obstacle::Mesh {
+                vertices: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                faces: vec![[0, 1, 3]],
+                solid: false,
+            },
             Obstacle::PointCloud { points: vec![] },
         ];
         for ob in bad {
-            let Err(e) = Scene::new(vec![Obstacle::Point([0.0; 3]), ob.clone()]) else { panic!("accepted {ob:?}") };
+            let Err(e) = Scene::new(vec![Obstacle::Point([0.0; 3]), ob.clone()]) else {
+                panic!("accepted {ob:?}")
+            };
             assert!(e.arg().starts_with("obstacles[1]."), "{ob:?}: {e}");
         }
     }

@@ -1,7 +1,9 @@
 //! Obstacles, scenes and certified clearance for Python.
 
 use numpy::{PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use opah_core::clearance::{batch_clearance as core_batch, min_distance, BatchOptions, Workspace, DEFAULT_RELATIVE_TOLERANCE};
+use opah_core::clearance::{
+    batch_clearance as core_batch, min_distance, BatchOptions, Workspace, DEFAULT_RELATIVE_TOLERANCE,
+};
 use opah_core::curve::Curve;
 use opah_core::obstacles::{Obstacle, Scene};
 use opah_core::shape::Domain;
@@ -47,7 +49,9 @@ fn obstacle_from(i: usize, d: &Bound<'_, PyDict>) -> PyResult<Obstacle> {
                 rotation: [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]],
             }
         }
-        "capsule" => Obstacle::Capsule { a: vec3(d, i, "a")?, b: vec3(d, i, "b")?, radius: number(d, i, "radius")? },
+        "capsule" => {
+            Obstacle::Capsule { a: vec3(d, i, "a")?, b: vec3(d, i, "b")?, radius: number(d, i, "radius")? }
+        }
         "hull" => Obstacle::ConvexHull { points: rows(d, i, "points")? },
         "cloud" => Obstacle::PointCloud { points: rows(d, i, "points")? },
         "mesh" => {
@@ -72,7 +76,9 @@ fn obstacle_from(i: usize, d: &Bound<'_, PyDict>) -> PyResult<Obstacle> {
         other => {
             return Err(to_py(Error::invalid(
                 format!("obstacles[{i}].type"),
-                format!("unknown obstacle type {other:?}; expected point, sphere, box, capsule, hull, mesh or cloud"),
+                format!(
+                "unknown obstacle type {other:?}; expected point, sphere, box, capsule, hull, mesh or cloud"
+            ),
             )))
         }
     })
@@ -91,7 +97,9 @@ impl SceneCore {
     fn new(py: Python<'_>, specs: &Bound<'_, PyList>) -> PyResult<Self> {
         let mut obstacles = Vec::with_capacity(specs.len());
         for (i, item) in specs.iter().enumerate() {
-            let d = item.cast::<PyDict>().map_err(|_| to_py(Error::invalid(format!("obstacles[{i}]"), "expected a dict")))?;
+            let d = item
+                .cast::<PyDict>()
+                .map_err(|_| to_py(Error::invalid(format!("obstacles[{i}]"), "expected a dict")))?;
             obstacles.push(obstacle_from(i, d)?);
         }
         let scene = py.detach(|| Scene::new(obstacles)).map_err(to_py)?;
@@ -136,7 +144,12 @@ pub fn clearance(
     Ok((c.distance, c.lower_bound, c.t, c.point, c.obstacle, tol))
 }
 
-pub fn options(domain: &str, tool_radius: f64, margin: Option<f64>, tolerance: Option<f64>) -> PyResult<BatchOptions> {
+pub fn options(
+    domain: &str,
+    tool_radius: f64,
+    margin: Option<f64>,
+    tolerance: Option<f64>,
+) -> PyResult<BatchOptions> {
     Ok(BatchOptions { tool_radius, margin, tolerance, domain: Domain::parse(domain).map_err(to_py)? })
 }
 

@@ -1,0 +1,147 @@
+"""Throughput of opah.batch_clearance against a vectorised numpy polyline check.
+
+Run: python benches/compare_clearance.py [--samples N] [--numpy-samples N]
+
+1. The paper's Example 1: the 20 point obstacles, margin 0.5, every polygon r_1..r_10,
+   shape parameters uniform in the paper's box. opah's certified check vs numpy's
+   (uncertified) check of the same samples: each curve as a polyline of 100 points, the
+   distance of each obstacle to each polyline segment, min < margin.
+2. A 10^4-point cloud (the walls of a room 1 unit around the polygons' hull) plus the 20
+   obstacles, margin 0.5.
+3. Scaling: 10 ... 10^5 point obstacles (room walls), margin 0.5 and exact clearance.
+Prints samples/s (wall clock, best of 3, all cores).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from importlib import resources
+
+import numpy as np
+
+import opah
+from opah.obstacles import Point, PointCloud, Scene
+
+
+def example1():
+    data = json.loads(resources.files("opah").joinpath("data/paper_examples.json").read_text())
+    ex = data["examples"]["1"]
+    start, goal, rows = (np.array(ex[k], dtype=np.float64) for k in ("start", "goal", "rows"))
+    polys = [np.array([start, r[0], r[1], goal]) for r in rows]
+    return polys, rows.reshape(-1, 3)
+
+
+def paper_shapes(n, seed=0):
+    rng = np.random.default_rng(seed)
+    lo, hi = np.array([-2.0, -1.0, -1.0]), np.array([1.0, 2.0, 3.0])
+    # The paper's open box: stay strictly inside (λ3 = 3 stops the curve at the goal).
+    return lo + (hi - lo) * rng.uniform(1e-6, 1 - 1e-6, size=(n, 3))
+
+
+def best_of(f, reps=3):
+    best = np.inf
+    for _ in range(reps):
+        t = time.perf_counter()
+        out = f()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def numpy_check(cp, shapes, obstacles, margin, n_points=100, chunk=2000):
+    """Polyline check in numpy: True where every obstacle is ≥ margin from the polyline."""
+    t = np.linspace(0.0, 1.0, n_points)[None, :]
+    out = np.empty(len(shapes), dtype=bool)
+    for s0 in range(0, len(shapes), chunk):
+        lam = shapes[s0 : s0 + chunk]
+        l1, l2, l3 = (lam[:, k : k + 1] for k in range(3))
+        b0 = (1 - t) ** 3 * (1 - l1 * t)
+        b1 = 3 * (1 - t) ** 2 * t * (1 + l1 / 3 * (1 - t) - l2 / 2 * t)
+        b2 = 3 * (1 - t) * t**2 * (1 + l2 / 2 * (1 - t) - l3 / 3 * t)
+        b3 = t**3 * (1 + l3 * (1 - t))
+        pts = np.einsum("snk,kd->snd", np.stack([b0, b1, b2, b3], axis=-1), cp)  # (s, n, 3)
+        a, ab = pts[:, :-1], pts[:, 1:] - pts[:, :-1]  # segments (s, n-1, 3)
+        ab2 = np.einsum("snd,snd->sn", ab, ab)
+        dmin = np.full(len(lam), np.inf)
+        for o in obstacles:
+            ao = o - a
+            u = np.clip(np.einsum("snd,snd->sn", ao, ab) / np.where(ab2 > 0, ab2, 1.0), 0, 1)
+            d = np.linalg.norm(ao - u[..., None] * ab, axis=-1).min(axis=1)
+            dmin = np.minimum(dmin, d)
+        out[s0 : s0 + chunk] = dmin >= margin
+    return out
+
+
+def room_walls(n, lo, hi, seed=1):
+    """n points uniform on the surface of the box [lo, hi] (area-weighted faces)."""
+    rng = np.random.default_rng(seed)
+    size = hi - lo
+    areas = np.array([size[1] * size[2], size[0] * size[2], size[0] * size[1]] * 2)
+    face = rng.choice(6, size=n, p=areas / areas.sum())
+    p = lo + size * rng.uniform(size=(n, 3))
+    axis = face % 3
+    p[np.arange(n), axis] = np.where(face < 3, lo[axis], hi[axis])
+    return p
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--samples", type=int, default=1_000_000)
+    ap.add_argument("--numpy-samples", type=int, default=20_000)
+    args = ap.parse_args()
+    polys, obstacles = example1()
+    scene20 = Scene([Point(p) for p in obstacles])
+    margin = 0.5
+    shapes = paper_shapes(args.samples)
+    print(f"opah {opah.__version__}, {os.cpu_count()} CPUs, S = {args.samples:,} per polygon")
+
+    print("\n1. Example 1, 20 point obstacles, margin 0.5")
+    head = ("curve", "opah samples/s", "valid", "numpy samples/s", "speed-up")
+    print("{:>6} {:>15} {:>7} {:>16} {:>9}".format(*head))
+    tot_o = tot_n = 0.0
+    ns = shapes[: args.numpy_samples]
+    agree = 0
+    for k, cp in enumerate(polys):
+        dt, v = best_of(lambda cp=cp: opah.batch_clearance(cp, shapes, scene20, margin=margin))
+        dn, vn = best_of(lambda cp=cp: numpy_check(cp, ns, obstacles, margin), reps=1)
+        tot_o += dt
+        tot_n += dn * len(shapes) / len(ns)
+        agree += int(np.sum((v[: len(ns)] >= margin) == vn))
+        ratio = (dn / len(ns)) / (dt / len(shapes))
+        print(
+            f"r_{k + 1:<4} {len(shapes) / dt:>15,.0f} {np.mean(v >= margin):>7.3f} "
+            f"{len(ns) / dn:>16,.0f} {ratio:>8.0f}x"
+        )
+    n_all = len(shapes) * len(polys)
+    print(
+        f"all    {n_all / tot_o:>15,.0f}         {n_all / tot_n:>16,.0f} {tot_n / tot_o:>8.0f}x"
+        f"   (numpy's 100-point polyline verdict agrees on {agree / (len(ns) * 10):.4f})"
+    )
+
+    lo = np.min([p.min(axis=0) for p in polys], axis=0) - 1.0
+    hi = np.max([p.max(axis=0) for p in polys], axis=0) + 1.0
+    print("\n2. 10^4-point cloud (room walls 1 unit around the polygons) + the 20 points")
+    cloud = Scene([Point(p) for p in obstacles] + [PointCloud(room_walls(10_000, lo, hi))])
+    s2 = shapes[: max(args.samples // 5, 1000)]
+    tot = 0.0
+    for cp in polys:
+        dt, v = best_of(lambda cp=cp: opah.batch_clearance(cp, s2, cloud, margin=margin))
+        tot += dt
+    print(f"margin 0.5: {len(s2) * len(polys) / tot:,.0f} samples/s over r_1..r_10")
+
+    print("\n3. Scaling with the number of point obstacles (walls), polygon r_4")
+    print(f"{'obstacles':>10} {'margin 0.5 samples/s':>21} {'exact samples/s':>16} {'valid':>6}")
+    cp = polys[3]
+    s3 = shapes[: max(args.samples // 5, 1000)]
+    for n in (10, 100, 1_000, 10_000, 100_000):
+        sc = Scene.from_points(room_walls(n, lo, hi, seed=n))
+        dm, v = best_of(lambda sc=sc: opah.batch_clearance(cp, s3, sc, margin=margin))
+        de, _ = best_of(lambda sc=sc: opah.batch_clearance(cp, s3, sc))
+        valid = np.mean(v >= margin)
+        print(f"{n:>10,} {len(s3) / dm:>21,.0f} {len(s3) / de:>16,.0f} {valid:>6.3f}")
+
+
+if __name__ == "__main__":
+    main()
