@@ -7,7 +7,8 @@ Run: python benches/compare_clearance.py [--samples N] [--numpy-samples N]
    (uncertified) check of the same samples: each curve as a polyline of 100 points, the
    distance of each obstacle to each polyline segment, min < margin.
 2. A 10^4-point cloud (the walls of a room 1 unit around the polygons' hull) plus the 20
-   obstacles, margin 0.5.
+   obstacles, margin 0.5 (every curve must be proved clear); then 10^4 points uniform in
+   that room (most curves are invalid).
 3. Scaling: 10 ... 10^5 point obstacles (room walls), margin 0.5 and exact clearance.
 Prints samples/s (wall clock, best of 3, all cores).
 """
@@ -130,6 +131,19 @@ def main():
         dt, v = best_of(lambda cp=cp: opah.batch_clearance(cp, s2, cloud, margin=margin))
         tot += dt
     print(f"margin 0.5: {len(s2) * len(polys) / tot:,.0f} samples/s over r_1..r_10")
+    # Clutter: 10^4 points uniform in the box (most curves hit one: decided early).
+    rng = np.random.default_rng(2)
+    clutter = Scene([PointCloud(lo + (hi - lo) * rng.uniform(size=(10_000, 3)))])
+    tot, nvalid = 0.0, 0
+    for cp in polys:
+        dt, v = best_of(lambda cp=cp: opah.batch_clearance(cp, s2, clutter, margin=margin))
+        tot += dt
+        nvalid += int(np.sum(v >= margin))
+    frac = nvalid / (len(s2) * len(polys))
+    print(
+        f"10^4 points uniform in that box instead: {len(s2) * len(polys) / tot:,.0f} samples/s"
+        f" (valid fraction {frac:.3f})"
+    )
 
     print("\n3. Scaling with the number of point obstacles (walls), polygon r_4")
     print(f"{'obstacles':>10} {'margin 0.5 samples/s':>21} {'exact samples/s':>16} {'valid':>6}")

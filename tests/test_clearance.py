@@ -322,3 +322,27 @@ def test_batch_metrics_with_scene():
     nomargin = opah.batch_metrics(cp, shapes, scene=scene)
     assert "valid" not in nomargin
     assert np.array_equal(nomargin["clearance"], opah.batch_clearance(cp, shapes, scene))
+
+
+def test_same_result_for_any_thread_count():
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import hashlib, numpy as np, opah\n"
+        "rng = np.random.default_rng(8)\n"
+        "cp = rng.uniform(0, 10, (4, 3)); cp[3] += 5\n"
+        "sc = opah.obstacles.Scene([opah.obstacles.PointCloud(rng.uniform(0, 12, (500, 3)))])\n"
+        "sh = np.column_stack([rng.uniform(-2, 1, 3000), rng.uniform(-1, 2, 3000),"
+        " rng.uniform(-1, 2.9, 3000)])\n"
+        "a = opah.batch_clearance(cp, sh, sc); b = opah.batch_clearance(cp, sh, sc, margin=0.3)\n"
+        "print(hashlib.sha256(a.tobytes() + b.tobytes()).hexdigest())\n"
+    )
+    outs = set()
+    for n in ("1", "2", "3"):
+        env = {**os.environ, "RAYON_NUM_THREADS": n}
+        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        outs.add(r.stdout)
+    assert len(outs) == 1

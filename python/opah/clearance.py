@@ -15,10 +15,12 @@ an obstacle. It is computed by subdivision with certified bounds, not by samplin
 Tolerance: absolute, default ``1e-9 ×`` the polygon's size (the largest distance between
 two control points). The reported ``distance`` is the distance of the actual curve point
 ``point = r(t)``, so it is never below the true clearance, and it is never above the true
-clearance plus the tolerance. Points and spheres are exact up to rounding (a slack of
-64 ε × the coefficients' size is added to δ); boxes, capsules, hulls and meshes rely in
-addition on parry's distance queries, exact for boxes and capsules to rounding and
-converged to ~1e-10 relative by GJK for hulls.
+clearance plus the tolerance. Every obstacle is measured in closed form (points, spheres,
+capsules: point/segment distances; boxes: a piecewise-quadratic minimisation; hulls and
+meshes: exact segment–triangle distances on the triangles parry's hierarchy selects), so the
+bounds hold up to rounding, covered by a slack of 64 ε × the coefficients' size added to δ.
+A curve that starts inside a closed mesh or a hull is at distance 0; otherwise entering one
+means crossing its surface, which the surface distance sees.
 """
 
 from __future__ import annotations

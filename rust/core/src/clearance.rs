@@ -17,8 +17,8 @@
 //! a piece skips every obstacle leaf farther than the bound without a query (with the
 //! scene's hierarchy when it has many leaves).
 //!
-//! Guarantee (exact arithmetic, up to the slack above and, for parry shapes, parry's own
-//! query accuracy): the returned `distance` is attained by the curve point `point = r(t)`, so
+//! Guarantee (every segment distance is closed-form, see `distance.rs`; rounding is covered
+//! by the slack above): the returned `distance` is attained by the curve point `point = r(t)`, so
 //! it is ≥ the true minimum, and it exceeds the true minimum by at most `tolerance`
 //! (`lower_bound` is a certified lower bound with `distance − lower_bound ≤ tolerance`).
 //! The default tolerance is [`DEFAULT_RELATIVE_TOLERANCE`] × the polygon's size.
