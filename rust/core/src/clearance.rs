@@ -39,6 +39,9 @@ pub const DEFAULT_RELATIVE_TOLERANCE: f64 = 1e-9;
 /// gap closes quadratically in the width).
 const MAX_DEPTH: u32 = 60;
 
+/// `Piece::len` of a root piece whose candidate leaves are not yet known.
+const UNQUERIED: u32 = u32::MAX;
+
 /// The certified minimum distance of one curve to a scene (not minus any tool radius).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Clearance {
@@ -264,38 +267,40 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
     let n0 = initial_pieces(scene);
     for i in (0..n0).rev() {
         let (a, b) = (i as f64 / n0 as f64, (i + 1) as f64 / n0 as f64);
-        let g = geo(c, a, b, slack);
-        let thr = match mode {
-            Mode::Min => best.upper - tol,
-            Mode::Margin(thr) => thr,
-        };
-        let start = ws.buf.len() as u32;
-        if let Some(bvh) = &scene.bvh {
-            let r = thr.max(0.0);
-            let q = parry3d_f64::bounding_volume::Aabb::new(
-                parry3d_f64::math::Vector::new(g.lo[0] - r, g.lo[1] - r, g.lo[2] - r),
-                parry3d_f64::math::Vector::new(g.hi[0] + r, g.hi[1] + r, g.hi[2] + r),
-            );
-            ws.buf.extend(bvh.intersect_aabb(&q));
-            // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
-            lower = lower.min(thr);
-        } else {
-            for (k, leaf) in scene.leaves.iter().enumerate() {
-                let d = box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi);
-                if d >= thr {
-                    lower = lower.min(d);
-                } else {
-                    ws.buf.push(k as u32);
+        ws.stack.push(Piece { a, b, depth: 0, start: 0, len: UNQUERIED });
+    }
+    while let Some(mut p) = ws.stack.pop() {
+        let g = geo(c, p.a, p.b, slack);
+        if p.len == UNQUERIED {
+            // A root piece: its candidate leaves, found only now so that a sample decided on
+            // an earlier piece never pays for the later ones, and with the latest bound.
+            let thr = match mode {
+                Mode::Min => best.upper - tol,
+                Mode::Margin(thr) => thr,
+            };
+            let start = ws.buf.len();
+            if let Some(bvh) = &scene.bvh {
+                let r = thr.max(0.0);
+                let q = parry3d_f64::bounding_volume::Aabb::new(
+                    parry3d_f64::math::Vector::new(g.lo[0] - r, g.lo[1] - r, g.lo[2] - r),
+                    parry3d_f64::math::Vector::new(g.hi[0] + r, g.hi[1] + r, g.hi[2] + r),
+                );
+                ws.buf.extend(bvh.intersect_aabb(&q));
+                // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
+                lower = lower.min(thr);
+            } else {
+                for (k, leaf) in scene.leaves.iter().enumerate() {
+                    let d = box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi);
+                    if d >= thr {
+                        lower = lower.min(d);
+                    } else {
+                        ws.buf.push(k as u32);
+                    }
                 }
             }
+            p.start = start as u32;
+            p.len = (ws.buf.len() - start) as u32;
         }
-        let len = ws.buf.len() as u32 - start;
-        if len > 0 {
-            ws.stack.push(Piece { a, b, depth: 0, start, len });
-        }
-    }
-    while let Some(p) = ws.stack.pop() {
-        let g = geo(c, p.a, p.b, slack);
         let h = p.b - p.a;
         let start = ws.buf.len();
         for idx in p.start..p.start + p.len {
