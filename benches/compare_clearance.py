@@ -42,13 +42,30 @@ def paper_shapes(n, seed=0):
     return lo + (hi - lo) * rng.uniform(1e-6, 1 - 1e-6, size=(n, 3))
 
 
-def best_of(f, reps=3):
-    best = np.inf
+CPU_TIME = []  # (samples, CPU seconds of the whole process) of every timed opah call
+
+
+def best_of(f, reps=3, samples=0):
+    """Best wall time of ``reps`` calls. Also records the CPU time of the fastest call:
+    on a machine shared with other jobs the wall clock overstates the cost, while
+    samples / CPU-second × cores is what the cores deliver when they are free."""
+    best, best_cpu = np.inf, np.inf
     for _ in range(reps):
-        t = time.perf_counter()
+        c, t = time.process_time(), time.perf_counter()
         out = f()
-        best = min(best, time.perf_counter() - t)
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
+        if wall < best:
+            best, best_cpu = wall, cpu
+    if samples:
+        CPU_TIME.append((samples, best_cpu))
     return best, out
+
+
+def cpu_rate(since):
+    """Samples per CPU-second × the number of CPUs, over the calls recorded since ``since``."""
+    n = sum(s for s, _ in CPU_TIME[since:])
+    c = sum(t for _, t in CPU_TIME[since:])
+    return n / c * (os.cpu_count() or 1)
 
 
 def numpy_check(cp, shapes, obstacles, margin, n_points=100, chunk=2000):
@@ -105,7 +122,10 @@ def main():
     ns = shapes[: args.numpy_samples]
     agree = 0
     for k, cp in enumerate(polys):
-        dt, v = best_of(lambda cp=cp: opah.batch_clearance(cp, shapes, scene20, margin=margin))
+        dt, v = best_of(
+            lambda cp=cp: opah.batch_clearance(cp, shapes, scene20, margin=margin),
+            samples=len(shapes),
+        )
         dn, vn = best_of(lambda cp=cp: numpy_check(cp, ns, obstacles, margin), reps=1)
         tot_o += dt
         tot_n += dn * len(shapes) / len(ns)
@@ -116,6 +136,7 @@ def main():
             f"{len(ns) / dn:>16,.0f} {ratio:>8.0f}x"
         )
     n_all = len(shapes) * len(polys)
+    print(f"all r_k, from CPU time: {cpu_rate(0):,.0f} samples/s on {os.cpu_count()} free cores")
     print(
         f"all    {n_all / tot_o:>15,.0f}         {n_all / tot_n:>16,.0f} {tot_n / tot_o:>8.0f}x"
         f"   (numpy's 100-point polyline verdict agrees on {agree / (len(ns) * 10):.4f})"
@@ -128,9 +149,14 @@ def main():
     s2 = shapes[: max(args.samples // 5, 1000)]
     tot = 0.0
     for cp in polys:
-        dt, v = best_of(lambda cp=cp: opah.batch_clearance(cp, s2, cloud, margin=margin))
+        dt, v = best_of(
+            lambda cp=cp: opah.batch_clearance(cp, s2, cloud, margin=margin), samples=len(s2)
+        )
         tot += dt
-    print(f"margin 0.5: {len(s2) * len(polys) / tot:,.0f} samples/s over r_1..r_10")
+    print(
+        f"margin 0.5: {len(s2) * len(polys) / tot:,.0f} samples/s over r_1..r_10"
+        f" (from CPU time: {cpu_rate(len(CPU_TIME) - len(polys)):,.0f})"
+    )
     # Clutter: 10^4 points uniform in the box (most curves hit one: decided early).
     rng = np.random.default_rng(2)
     clutter = Scene([PointCloud(lo + (hi - lo) * rng.uniform(size=(10_000, 3)))])
@@ -146,15 +172,23 @@ def main():
     )
 
     print("\n3. Scaling with the number of point obstacles (walls), polygon r_4")
-    print(f"{'obstacles':>10} {'margin 0.5 samples/s':>21} {'exact samples/s':>16} {'valid':>6}")
+    print("samples/s, wall clock (and from CPU time on free cores)")
+    print(f"{'obstacles':>10} {'margin 0.5':>25} {'exact':>22} {'valid':>6}")
     cp = polys[3]
     s3 = shapes[: max(args.samples // 5, 1000)]
     for n in (10, 100, 1_000, 10_000, 100_000):
         sc = Scene.from_points(room_walls(n, lo, hi, seed=n))
-        dm, v = best_of(lambda sc=sc: opah.batch_clearance(cp, s3, sc, margin=margin))
-        de, _ = best_of(lambda sc=sc: opah.batch_clearance(cp, s3, sc))
+        k0 = len(CPU_TIME)
+        dm, v = best_of(lambda sc=sc: opah.batch_clearance(cp, s3, sc, margin=margin), samples=1)
+        cm = cpu_rate(k0)
+        k0 = len(CPU_TIME)
+        de, _ = best_of(lambda sc=sc: opah.batch_clearance(cp, s3, sc), samples=1)
+        ce = cpu_rate(k0)
         valid = np.mean(v >= margin)
-        print(f"{n:>10,} {len(s3) / dm:>21,.0f} {len(s3) / de:>16,.0f} {valid:>6.3f}")
+        print(
+            f"{n:>10,} {len(s3) / dm:>13,.0f} ({len(s3) * cm:>9,.0f}) "
+            f"{len(s3) / de:>10,.0f} ({len(s3) * ce:>9,.0f}) {valid:>6.3f}"
+        )
 
 
 if __name__ == "__main__":

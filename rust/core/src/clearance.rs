@@ -264,6 +264,28 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
     }
     ws.stack.clear();
     ws.buf.clear();
+    // Without a hierarchy: keep the leaves near the whole curve's Bernstein box once, so the
+    // root pieces scan only those.
+    let mut root_len = 0;
+    if scene.bvh.is_none() {
+        let g = geo(c, 0.0, 1.0, slack);
+        let thr = match mode {
+            Mode::Min => best.upper - tol,
+            Mode::Margin(thr) => thr,
+        };
+        for (k, leaf) in scene.leaves.iter().enumerate() {
+            let d = box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi);
+            if d >= thr {
+                lower = lower.min(d);
+            } else {
+                ws.buf.push(k as u32);
+            }
+        }
+        root_len = ws.buf.len(); // at the start of the (cleared) buffer
+        if root_len == 0 {
+            return Outcome::Done { best, lower };
+        }
+    }
     let n0 = initial_pieces(scene);
     for i in (0..n0).rev() {
         let (a, b) = (i as f64 / n0 as f64, (i + 1) as f64 / n0 as f64);
@@ -289,12 +311,14 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                 // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
                 lower = lower.min(thr);
             } else {
-                for (k, leaf) in scene.leaves.iter().enumerate() {
+                for idx in 0..root_len {
+                    let k = ws.buf[idx];
+                    let leaf = &scene.leaves[k as usize];
                     let d = box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi);
                     if d >= thr {
                         lower = lower.min(d);
                     } else {
-                        ws.buf.push(k as u32);
+                        ws.buf.push(k);
                     }
                 }
             }
