@@ -200,12 +200,13 @@ enum Outcome {
     Invalid { value: f64, t: f64, obstacle: Option<usize> },
 }
 
-/// The initial pieces: more of them with a hierarchy, so each piece's box is small.
-fn initial_pieces(scene: &Scene) -> usize {
-    if scene.bvh.is_some() {
-        16
-    } else {
-        4
+/// The initial pieces. Measured (benches/compare_clearance.py, 10^4-point cloud): a margin
+/// check is fastest with 4 (most pieces are cleared whole), the exact minimum with 16 for a
+/// hierarchy (smaller boxes inflated by the running minimum select far fewer leaves).
+fn initial_pieces(scene: &Scene, mode: Mode) -> usize {
+    match (mode, scene.bvh.is_some()) {
+        (Mode::Min, true) => 16,
+        _ => 4,
     }
 }
 
@@ -286,7 +287,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
             return Outcome::Done { best, lower };
         }
     }
-    let n0 = initial_pieces(scene);
+    let n0 = initial_pieces(scene, mode);
     for i in (0..n0).rev() {
         let (a, b) = (i as f64 / n0 as f64, (i + 1) as f64 / n0 as f64);
         ws.stack.push(Piece { a, b, depth: 0, start: 0, len: UNQUERIED });
