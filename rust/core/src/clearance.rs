@@ -42,6 +42,11 @@ const MAX_DEPTH: u32 = 60;
 /// `Piece::len` of a root piece whose candidate leaves are not yet known.
 const UNQUERIED: u32 = u32::MAX;
 
+/// In a margin check, a root piece with more candidate leaves than this is split before they
+/// are measured (down to 2^-MAX_QUERY_DEPTH of its width).
+const CROWDED: usize = 24;
+const MAX_QUERY_DEPTH: u32 = 8;
+
 /// The certified minimum distance of one curve to a scene (not minus any tool radius).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Clearance {
@@ -200,9 +205,10 @@ enum Outcome {
     Invalid { value: f64, t: f64, obstacle: Option<usize> },
 }
 
-/// The initial pieces. Measured (benches/compare_clearance.py, 10^4-point cloud): a margin
-/// check is fastest with 4 (most pieces are cleared whole), the exact minimum with 16 for a
-/// hierarchy (smaller boxes inflated by the running minimum select far fewer leaves).
+/// The initial pieces. Measured (benches/compare_clearance.py): a margin check is fastest
+/// from 4, splitting a crowded root piece before measuring its leaves; the exact minimum
+/// with a hierarchy from 16 (smaller boxes inflated by the running minimum select fewer
+/// leaves), without that splitting (the running minimum keeps every piece crowded).
 fn initial_pieces(scene: &Scene, mode: Mode) -> usize {
     match (mode, scene.bvh.is_some()) {
         (Mode::Min, true) => 16,
@@ -323,8 +329,20 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                     }
                 }
             }
+            let found = ws.buf.len() - start;
+            let margin_mode = matches!(mode, Mode::Margin(_));
+            if margin_mode && scene.bvh.is_some() && found > CROWDED && p.depth < MAX_QUERY_DEPTH {
+                // Too many leaves near this piece's box: query its halves instead, whose
+                // boxes are smaller, rather than measure every leaf at this width.
+                ws.buf.truncate(start);
+                let m = 0.5 * (p.a + p.b);
+                let depth = p.depth + 1;
+                ws.stack.push(Piece { a: m, b: p.b, depth, start: 0, len: UNQUERIED });
+                ws.stack.push(Piece { a: p.a, b: m, depth, start: 0, len: UNQUERIED });
+                continue;
+            }
             p.start = start as u32;
-            p.len = (ws.buf.len() - start) as u32;
+            p.len = found as u32;
         }
         let h = p.b - p.a;
         let start = ws.buf.len();
