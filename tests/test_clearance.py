@@ -141,7 +141,8 @@ def test_margin_never_false_clear(kind):
             valid = opah.check_obstacles(cp, shapes, scene, margin=margin)
             assert np.array_equal(valid, fast >= margin)
             for s, lam in enumerate(shapes):
-                brute = brute_min(lambda t, lam=lam: dist(bezier_points(cp, lam, t)), n=4001)
+                f = lambda t, lam=lam, d=dist, c=cp: d(bezier_points(c, lam, t))  # noqa: E731
+                brute = brute_min(f, n=4001)
                 if brute < margin:
                     assert not valid[s]
                 if valid[s]:
@@ -235,7 +236,9 @@ def test_capsule_hull_and_cloud():
         a, b = rng.uniform(0, 12, 3), rng.uniform(0, 12, 3)
         curve = opah.Curve(cp, lam)
         res = opah.clearance(curve, [Capsule(a, b, 0.7)])
-        brute = brute_min(lambda t, a=a, b=b: dist_segment(a, b, 0.7, bezier_points(cp, lam, t)))
+        brute = brute_min(
+            lambda t, a=a, b=b, c=cp, sh=lam: dist_segment(a, b, 0.7, bezier_points(c, sh, t))
+        )
         assert abs(res.distance - brute) <= res.tolerance + 1e-9
         # A hull of a rotated box's corners is that box.
         box = Box(rng.uniform(0, 12, 3), rng.uniform(0.3, 2, 3), rng.normal(size=4))
@@ -251,7 +254,7 @@ def test_capsule_hull_and_cloud():
         pts = rng.uniform(0, 12, size=(3000, 3))
         tree = cKDTree(pts)
         res = opah.clearance(curve, [PointCloud(pts)])
-        brute = brute_min(lambda t: tree.query(bezier_points(cp, lam, t))[0])
+        brute = brute_min(lambda t, k=tree, c=cp, sh=lam: k.query(bezier_points(c, sh, t))[0])
         assert abs(res.distance - brute) <= res.tolerance + 1e-9
         assert res.obstacle_index == 0
 
@@ -319,3 +322,27 @@ def test_batch_metrics_with_scene():
     nomargin = opah.batch_metrics(cp, shapes, scene=scene)
     assert "valid" not in nomargin
     assert np.array_equal(nomargin["clearance"], opah.batch_clearance(cp, shapes, scene))
+
+
+def test_same_result_for_any_thread_count():
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import hashlib, numpy as np, opah\n"
+        "rng = np.random.default_rng(8)\n"
+        "cp = rng.uniform(0, 10, (4, 3)); cp[3] += 5\n"
+        "sc = opah.obstacles.Scene([opah.obstacles.PointCloud(rng.uniform(0, 12, (500, 3)))])\n"
+        "sh = np.column_stack([rng.uniform(-2, 1, 3000), rng.uniform(-1, 2, 3000),"
+        " rng.uniform(-1, 2.9, 3000)])\n"
+        "a = opah.batch_clearance(cp, sh, sc); b = opah.batch_clearance(cp, sh, sc, margin=0.3)\n"
+        "print(hashlib.sha256(a.tobytes() + b.tobytes()).hexdigest())\n"
+    )
+    outs = set()
+    for n in ("1", "2", "3"):
+        env = {**os.environ, "RAYON_NUM_THREADS": n}
+        r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        outs.add(r.stdout)
+    assert len(outs) == 1

@@ -17,8 +17,8 @@
 //! a piece skips every obstacle leaf farther than the bound without a query (with the
 //! scene's hierarchy when it has many leaves).
 //!
-//! Guarantee (exact arithmetic, up to the slack above and, for parry shapes, parry's own
-//! query accuracy): the returned `distance` is attained by the curve point `point = r(t)`, so
+//! Guarantee (every segment distance is closed-form, see `distance.rs`; rounding is covered
+//! by the slack above): the returned `distance` is attained by the curve point `point = r(t)`, so
 //! it is ≥ the true minimum, and it exceeds the true minimum by at most `tolerance`
 //! (`lower_bound` is a certified lower bound with `distance − lower_bound ≤ tolerance`).
 //! The default tolerance is [`DEFAULT_RELATIVE_TOLERANCE`] × the polygon's size.
@@ -38,6 +38,14 @@ pub const DEFAULT_RELATIVE_TOLERANCE: f64 = 1e-9;
 /// Pieces narrower than 2^-MAX_DEPTH are not split further (unreachable in practice: the
 /// gap closes quadratically in the width).
 const MAX_DEPTH: u32 = 60;
+
+/// `Piece::len` of a root piece whose candidate leaves are not yet known.
+const UNQUERIED: u32 = u32::MAX;
+
+/// In a margin check, a root piece with more candidate leaves than this is split before they
+/// are measured (down to 2^-MAX_QUERY_DEPTH of its width).
+const CROWDED: usize = 24;
+const MAX_QUERY_DEPTH: u32 = 8;
 
 /// The certified minimum distance of one curve to a scene (not minus any tool radius).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,6 +119,7 @@ fn point_at(c: &Coefficients, t: f64) -> V3 {
 
 /// The Bernstein points of r on [a, b], the chord, its deviation bound and the piece's box.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // index arithmetic across rows k and k + 1
 fn geo(c: &Coefficients, a: f64, b: f64, slack: f64) -> Geo {
     let h = b - a;
     // Taylor shift to a (synthetic division), then scale: d_k = h^k r^(k)(a)/k!.
@@ -196,12 +205,14 @@ enum Outcome {
     Invalid { value: f64, t: f64, obstacle: Option<usize> },
 }
 
-/// The initial pieces: more of them with a hierarchy, so each piece's box is small.
-fn initial_pieces(scene: &Scene) -> usize {
-    if scene.bvh.is_some() {
-        16
-    } else {
-        4
+/// The initial pieces. Measured (benches/compare_clearance.py): a margin check is fastest
+/// from 4, splitting a crowded root piece before measuring its leaves; the exact minimum
+/// with a hierarchy from 16 (smaller boxes inflated by the running minimum select fewer
+/// leaves), without that splitting (the running minimum keeps every piece crowded).
+fn initial_pieces(scene: &Scene, mode: Mode) -> usize {
+    match (mode, scene.bvh.is_some()) {
+        (Mode::Min, true) => 16,
+        _ => 4,
     }
 }
 
@@ -260,41 +271,79 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
     }
     ws.stack.clear();
     ws.buf.clear();
-    let n0 = initial_pieces(scene);
-    for i in (0..n0).rev() {
-        let (a, b) = (i as f64 / n0 as f64, (i + 1) as f64 / n0 as f64);
-        let g = geo(c, a, b, slack);
+    // Without a hierarchy: keep the leaves near the whole curve's Bernstein box once, so the
+    // root pieces scan only those.
+    let mut root_len = 0;
+    if scene.bvh.is_none() {
+        let g = geo(c, 0.0, 1.0, slack);
         let thr = match mode {
             Mode::Min => best.upper - tol,
             Mode::Margin(thr) => thr,
         };
-        let start = ws.buf.len() as u32;
-        if let Some(bvh) = &scene.bvh {
-            let r = thr.max(0.0);
-            let q = parry3d_f64::bounding_volume::Aabb::new(
-                parry3d_f64::math::Vector::new(g.lo[0] - r, g.lo[1] - r, g.lo[2] - r),
-                parry3d_f64::math::Vector::new(g.hi[0] + r, g.hi[1] + r, g.hi[2] + r),
-            );
-            ws.buf.extend(bvh.intersect_aabb(&q));
-            // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
-            lower = lower.min(thr);
-        } else {
-            for (k, leaf) in scene.leaves.iter().enumerate() {
-                let d = box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi);
-                if d >= thr {
-                    lower = lower.min(d);
-                } else {
-                    ws.buf.push(k as u32);
-                }
+        for (k, leaf) in scene.leaves.iter().enumerate() {
+            let d = box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi);
+            if d >= thr {
+                lower = lower.min(d);
+            } else {
+                ws.buf.push(k as u32);
             }
         }
-        let len = ws.buf.len() as u32 - start;
-        if len > 0 {
-            ws.stack.push(Piece { a, b, depth: 0, start, len });
+        root_len = ws.buf.len(); // at the start of the (cleared) buffer
+        if root_len == 0 {
+            return Outcome::Done { best, lower };
         }
     }
-    while let Some(p) = ws.stack.pop() {
+    let n0 = initial_pieces(scene, mode);
+    for i in (0..n0).rev() {
+        let (a, b) = (i as f64 / n0 as f64, (i + 1) as f64 / n0 as f64);
+        ws.stack.push(Piece { a, b, depth: 0, start: 0, len: UNQUERIED });
+    }
+    while let Some(mut p) = ws.stack.pop() {
         let g = geo(c, p.a, p.b, slack);
+        if p.len == UNQUERIED {
+            // A root piece: its candidate leaves, found only now so that a sample decided on
+            // an earlier piece never pays for the later ones, and with the latest bound.
+            let thr = match mode {
+                Mode::Min => best.upper - tol,
+                Mode::Margin(thr) => thr,
+            };
+            let start = ws.buf.len();
+            if let Some(bvh) = &scene.bvh {
+                let r = thr.max(0.0);
+                let q = parry3d_f64::bounding_volume::Aabb::new(
+                    parry3d_f64::math::Vector::new(g.lo[0] - r, g.lo[1] - r, g.lo[2] - r),
+                    parry3d_f64::math::Vector::new(g.hi[0] + r, g.hi[1] + r, g.hi[2] + r),
+                );
+                ws.buf.extend(bvh.intersect_aabb(&q));
+                // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
+                lower = lower.min(thr);
+            } else {
+                for idx in 0..root_len {
+                    let k = ws.buf[idx];
+                    let leaf = &scene.leaves[k as usize];
+                    let d = box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi);
+                    if d >= thr {
+                        lower = lower.min(d);
+                    } else {
+                        ws.buf.push(k);
+                    }
+                }
+            }
+            let found = ws.buf.len() - start;
+            let margin_mode = matches!(mode, Mode::Margin(_));
+            if margin_mode && scene.bvh.is_some() && found > CROWDED && p.depth < MAX_QUERY_DEPTH {
+                // Too many leaves near this piece's box: query its halves instead, whose
+                // boxes are smaller, rather than measure every leaf at this width.
+                ws.buf.truncate(start);
+                let m = 0.5 * (p.a + p.b);
+                let depth = p.depth + 1;
+                ws.stack.push(Piece { a: m, b: p.b, depth, start: 0, len: UNQUERIED });
+                ws.stack.push(Piece { a: p.a, b: m, depth, start: 0, len: UNQUERIED });
+                continue;
+            }
+            p.start = start as u32;
+            p.len = found as u32;
+        }
         let h = p.b - p.a;
         let start = ws.buf.len();
         for idx in p.start..p.start + p.len {

@@ -74,7 +74,7 @@ pub(crate) enum ShapeEntry {
     /// A triangle surface; parry's TriMesh gives the triangles' hierarchy. `planes`: the
     /// outward face planes (n, n·a) of a convex hull, for its inside test.
     Tris {
-        mesh: TriMesh,
+        mesh: Box<TriMesh>,
         planes: Option<Vec<(V3, f64)>>,
     },
 }
@@ -340,7 +340,7 @@ impl Scene {
                     let mesh = TriMesh::new(hv.iter().map(v).collect(), hf).map_err(|e| {
                         at(Error::degenerate("points", format!("parry rejects the hull: {e}")))
                     })?;
-                    let e = ShapeEntry::Tris { mesh, planes: Some(planes) };
+                    let e = ShapeEntry::Tris { mesh: Box::new(mesh), planes: Some(planes) };
                     leaves.push(shape_leaf(&mut shapes, e, lo, hi, oi));
                     solid_meshes.push((shapes.len() - 1) as u32);
                 }
@@ -362,7 +362,7 @@ impl Scene {
                     let mesh = TriMesh::with_flags(pts, faces.clone(), flags).map_err(|e| {
                         at(Error::degenerate("faces", format!("parry rejects the mesh: {e}")))
                     })?;
-                    let e = ShapeEntry::Tris { mesh, planes: None };
+                    let e = ShapeEntry::Tris { mesh: Box::new(mesh), planes: None };
                     leaves.push(shape_leaf(&mut shapes, e, lo, hi, oi));
                     if *solid {
                         solid_meshes.push((shapes.len() - 1) as u32);
