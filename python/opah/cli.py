@@ -212,7 +212,9 @@ def cmd_motion(args) -> int:
         result.curve_name(p.polygon, p.best is p.partner) + " (optimal)",
         result.curve_name(p.polygon, p.best is not p.partner) + " (its pair)",
     ]
-    print(f"{law.replace('_', '-')} joint motion of a Kinova Gen3, placement {best.info['placement']!r}")
+    print(
+        f"{law.replace('_', '-')} joint motion of a Kinova Gen3, placement {best.info['placement']!r}"
+    )
     for name, traj in zip(names, (best, partner), strict=True):
         dev = traj.info.get("path_deviation")
         extra = f", max deviation from the path {dev * 1e3:.2f} mm" if dev is not None else ""
@@ -233,7 +235,12 @@ def cmd_figures(args) -> int:
     from .plot import figures_main
 
     paths = figures_main(
-        args.example, args.out, args.format, samples=args.samples, seed=args.seed, trajectories=_trajectories
+        args.example,
+        args.out,
+        args.format,
+        samples=args.samples,
+        seed=args.seed,
+        trajectories=_trajectories,
     )
     for path in paths:
         print(path)
@@ -241,9 +248,8 @@ def cmd_figures(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .report import write_report
-
     from .planner import PlanResult
+    from .report import write_report
 
     result = PlanResult.from_json(args.result)
     path = write_report(result, args.out, trajectories=_trajectories(result) if result.ok else None)

@@ -183,7 +183,9 @@ class PlanResult:
         if self.pair is None:
             raise OpahError(f"the plan is {self.status}: {self.reason}")
 
-    def joint_trajectory(self, robot=None, placement=None, time_law: str = "trapezoidal", **options):
+    def joint_trajectory(
+        self, robot=None, placement=None, time_law: str = "trapezoidal", **options
+    ):
         """Joint-space motion of a Kinova Gen3 (or ``robot``) along the chosen pair.
 
         Returns ``(best, partner)``: the :class:`opah.robot.JointTrajectory` of the optimal
