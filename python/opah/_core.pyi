@@ -16,7 +16,59 @@ class DegenerateError(OpahError): ...
 F64 = npt.NDArray[np.float64]
 
 def basis(t: F64, shape: F64) -> F64: ...
-def batch_metrics(control_points: F64, shapes: F64, domain: str) -> dict[str, F64]: ...
+def batch_metrics(
+    control_points: F64,
+    shapes: F64,
+    domain: str,
+    scene: SceneCore | None = None,
+    tool_radius: float = 0.0,
+    margin: float | None = None,
+    tolerance: float | None = None,
+) -> dict[str, F64]: ...
+
+class SceneCore:
+    """Obstacles (dict specs from opah.obstacles) with parry's bounding-volume hierarchy."""
+
+    def __init__(self, specs: list[dict[str, Any]]) -> None: ...
+    def __len__(self) -> int: ...
+    def leaf_count(self) -> int: ...
+
+def clearance(
+    control_points: F64, shape: F64, scene: SceneCore, domain: str, tolerance: float | None = None
+) -> tuple[float, float, float, tuple[float, float, float], int | None, float]: ...
+def batch_clearance(
+    control_points: F64,
+    shapes: F64,
+    scene: SceneCore,
+    domain: str,
+    tool_radius: float = 0.0,
+    margin: float | None = None,
+    tolerance: float | None = None,
+) -> F64: ...
+
+class ChainCore:
+    """A serial chain (joint kinds, origins xyz/rpy, axes, limits) for FK, Jacobians and IK."""
+
+    def __init__(self, kinds: list[str], xyz: F64, rpy: F64, axis: F64, lower: F64, upper: F64) -> None: ...
+    dof: int
+    reach: tuple[F64, float]
+    def fk(self, q: F64) -> F64: ...
+    def jacobian(self, q: F64) -> F64: ...
+    def jacobians(self, q: F64) -> F64: ...
+    def ik(
+        self,
+        points: F64,
+        q0: F64,
+        mode: str,
+        rotations: F64 | None,
+        tol: float,
+        rot_tol: float,
+        max_iter: int,
+        max_jump: float,
+        max_subdivision: int,
+        damping: float,
+        max_step: float,
+    ) -> tuple[F64, F64, F64, npt.NDArray[np.uint32], int | None, str]: ...
 
 class CurveCore:
     def __init__(self, control_points: F64, shape: F64, domain: str) -> None: ...
@@ -32,5 +84,3 @@ class CurveCore:
     def metrics(self) -> dict[str, float]: ...
     def power_coefficients(self) -> F64: ...
     def jerk_matrix(self) -> F64: ...
-
-def __getattr__(name: str) -> Any: ...
