@@ -1,41 +1,13 @@
 //! Kinematics benchmarks: Gen3 FK, FK + Jacobian, and IK along a 500-point path
 //! (target: ≤ 20 ms for the path). Run: `cargo bench --bench kinematics`.
 
-use std::f64::consts::PI;
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Matrix6xX;
 use opah_core::ik::{solve_path, IkOptions, Orientation};
 use opah_core::kinematics::{fk_jacobian_unchecked, fk_unchecked};
-use opah_core::robot::{Chain, JointKind, JointSpec};
-
-fn gen3() -> Chain {
-    let c = JointKind::Continuous;
-    let r = JointKind::Revolute;
-    let rows: [(JointKind, [f64; 3], f64, f64); 8] = [
-        (c, [0.0, 0.0, 0.15643], PI, 0.0),
-        (r, [0.0, 0.005375, -0.12838], PI / 2.0, 2.2497),
-        (c, [0.0, -0.21038, -0.006375], -PI / 2.0, 0.0),
-        (r, [0.0, 0.006375, -0.21038], PI / 2.0, 2.5796),
-        (c, [0.0, -0.20843, -0.006375], -PI / 2.0, 0.0),
-        (r, [0.0, 0.00017505, -0.10593], PI / 2.0, 2.0996),
-        (c, [0.0, -0.10593, -0.00017505], -PI / 2.0, 0.0),
-        (JointKind::Fixed, [0.0, 0.0, -0.061525], PI, 0.0),
-    ];
-    let specs: Vec<JointSpec> = rows
-        .iter()
-        .map(|&(kind, xyz, roll, lim)| JointSpec {
-            kind,
-            xyz,
-            rpy: [roll, 0.0, 0.0],
-            axis: [0.0, 0.0, 1.0],
-            lower: -lim,
-            upper: lim,
-        })
-        .collect();
-    Chain::new(&specs).expect("valid chain")
-}
+use opah_core::robot::gen3;
 
 /// A 500-point cubic Bézier in front of the arm (about the size of the paper's Example 1 at cm).
 fn path() -> Vec<[f64; 3]> {

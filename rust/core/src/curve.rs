@@ -99,73 +99,6 @@ fn check_t(t: f64) -> Result<()> {
     Ok(())
 }
 
-/// Integrands for a single curve: speed, κ², κ, |τ|, Σ||r - P_i||.
-pub struct CurveIntegrand<'a> {
-    pub coef: &'a Coefficients,
-    pub points: &'a [[f64; 3]; 4],
-}
-
-impl Integrand<5> for CurveIntegrand<'_> {
-    // Speed, κ², κ, |τ| and distances are all ≥ 0.
-    const NONNEGATIVE: bool = true;
-
-    #[inline(always)]
-    fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 5]) {
-        // Derivative coefficients hoisted: r' = Σ e_k t^k, r'' = Σ f_k t^k, r''' = Σ g_k t^k.
-        let c = self.coef;
-        let mut e = [[0.0; 3]; 4];
-        let mut f = [[0.0; 3]; 3];
-        let mut g = [[0.0; 3]; 2];
-        for k in 0..3 {
-            e[0][k] = c[1][k];
-            e[1][k] = 2.0 * c[2][k];
-            e[2][k] = 3.0 * c[3][k];
-            e[3][k] = 4.0 * c[4][k];
-            f[0][k] = 2.0 * c[2][k];
-            f[1][k] = 6.0 * c[3][k];
-            f[2][k] = 12.0 * c[4][k];
-            g[0][k] = 6.0 * c[3][k];
-            g[1][k] = 24.0 * c[4][k];
-        }
-        let pts = self.points;
-        // One fused, branch-free loop over the lanes: everything stays in vector registers
-        // (no scratch arrays to fill and reload), and the compiler vectorises it whole.
-        for j in 0..NP {
-            let x = t[j];
-            let mut r = [0.0; 3];
-            let mut a = [0.0; 3];
-            let mut b = [0.0; 3];
-            let mut d = [0.0; 3];
-            for k in 0..3 {
-                r[k] = (((c[4][k] * x + c[3][k]) * x + c[2][k]) * x + c[1][k]) * x + c[0][k];
-                a[k] = ((e[3][k] * x + e[2][k]) * x + e[1][k]) * x + e[0][k];
-                b[k] = (f[2][k] * x + f[1][k]) * x + f[0][k];
-                d[k] = g[1][k] * x + g[0][k];
-            }
-            let mut dsum = 0.0;
-            for p in pts {
-                let (ex, ey, ez) = (r[0] - p[0], r[1] - p[1], r[2] - p[2]);
-                dsum += (ex * ex + ey * ey + ez * ez).sqrt();
-            }
-            let s2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
-            let s = s2.sqrt();
-            let (cx, cy, cz) =
-                (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
-            let n2 = cx * cx + cy * cy + cz * cz;
-            let k = if s2 > 0.0 { n2.sqrt() / (s2 * s) } else { 0.0 };
-            // τ is undefined where r' × r'' is rounding noise compared with |r'||r''|: 0 there.
-            let floor = 1e-28 * s2 * (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
-            let gt = cx * d[0] + cy * d[1] + cz * d[2];
-            let tau = if n2 > floor && n2 > 0.0 { gt / n2 } else { 0.0 };
-            out[0][j] = s;
-            out[1][j] = k * k;
-            out[2][j] = k;
-            out[3][j] = tau.abs();
-            out[4][j] = dsum;
-        }
-    }
-}
-
 /// Derivative coefficients of the power form, hoisted out of the node loops:
 /// r' = Σ e_k t^k (k < 4), r'' = Σ f_k t^k (k < 3), r''' = Σ g_k t^k (k < 2).
 #[inline(always)]
@@ -646,8 +579,4 @@ pub fn check_ts(ts: &[f64]) -> Result<()> {
         return Err(Error::invalid("t", format!("t[{i}] = {} is outside [0, 1]", ts[i])));
     }
     Ok(())
-}
-#[doc(hidden)]
-pub fn torsion_breaks_pub(coef: &Coefficients, breaks: &mut [f64; 19]) -> usize {
-    torsion_breaks(coef, breaks)
 }

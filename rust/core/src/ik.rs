@@ -521,34 +521,7 @@ fn max_jump(a: &[f64], b: &[f64], bound: f64) -> Option<Reason> {
 mod tests {
     use super::*;
     use crate::kinematics::fk;
-    use crate::robot::JointSpec;
-
-    fn gen3() -> Chain {
-        let c = JointKind::Continuous;
-        let r = JointKind::Revolute;
-        let rows: [(JointKind, [f64; 3], f64, f64); 8] = [
-            (c, [0.0, 0.0, 0.15643], PI, 0.0),
-            (r, [0.0, 0.005375, -0.12838], PI / 2.0, 2.2497),
-            (c, [0.0, -0.21038, -0.006375], -PI / 2.0, 0.0),
-            (r, [0.0, 0.006375, -0.21038], PI / 2.0, 2.5796),
-            (c, [0.0, -0.20843, -0.006375], -PI / 2.0, 0.0),
-            (r, [0.0, 0.00017505, -0.10593], PI / 2.0, 2.0996),
-            (c, [0.0, -0.10593, -0.00017505], -PI / 2.0, 0.0),
-            (JointKind::Fixed, [0.0, 0.0, -0.061525], PI, 0.0),
-        ];
-        let specs: Vec<JointSpec> = rows
-            .iter()
-            .map(|&(kind, xyz, roll, lim)| JointSpec {
-                kind,
-                xyz,
-                rpy: [roll, 0.0, 0.0],
-                axis: [0.0, 0.0, 1.0],
-                lower: -lim,
-                upper: lim,
-            })
-            .collect();
-        Chain::new(&specs).unwrap()
-    }
+    use crate::robot::gen3;
 
     fn home() -> Vec<f64> {
         [0.0, 15.0, 180.0, -130.0, 0.0, 55.0, 90.0].iter().map(|d: &f64| d.to_radians()).collect()

@@ -85,42 +85,7 @@ pub fn jacobian(chain: &Chain, q: &[f64]) -> Result<Matrix6xX<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::{JointKind, JointSpec};
-    use std::f64::consts::PI;
-
-    fn gen3() -> Chain {
-        let c = JointKind::Continuous;
-        let r = JointKind::Revolute;
-        let rows: [(JointKind, [f64; 3], f64, f64); 7] = [
-            (c, [0.0, 0.0, 0.15643], PI, 0.0),
-            (r, [0.0, 0.005375, -0.12838], PI / 2.0, 2.2497),
-            (c, [0.0, -0.21038, -0.006375], -PI / 2.0, 0.0),
-            (r, [0.0, 0.006375, -0.21038], PI / 2.0, 2.5796),
-            (c, [0.0, -0.20843, -0.006375], -PI / 2.0, 0.0),
-            (r, [0.0, 0.00017505, -0.10593], PI / 2.0, 2.0996),
-            (c, [0.0, -0.10593, -0.00017505], -PI / 2.0, 0.0),
-        ];
-        let mut specs: Vec<JointSpec> = rows
-            .iter()
-            .map(|&(kind, xyz, roll, lim)| JointSpec {
-                kind,
-                xyz,
-                rpy: [roll, 0.0, 0.0],
-                axis: [0.0, 0.0, 1.0],
-                lower: -lim,
-                upper: lim,
-            })
-            .collect();
-        specs.push(JointSpec {
-            kind: JointKind::Fixed,
-            xyz: [0.0, 0.0, -0.061525],
-            rpy: [PI, 0.0, 0.0],
-            axis: [0.0, 0.0, 1.0],
-            lower: 0.0,
-            upper: 0.0,
-        });
-        Chain::new(&specs).unwrap()
-    }
+    use crate::robot::gen3;
 
     #[test]
     fn home_pose_matches_kinova() {
