@@ -49,7 +49,9 @@ def batch_clearance(
 class ChainCore:
     """A serial chain (joint kinds, origins xyz/rpy, axes, limits) for FK, Jacobians and IK."""
 
-    def __init__(self, kinds: list[str], xyz: F64, rpy: F64, axis: F64, lower: F64, upper: F64) -> None: ...
+    def __init__(
+        self, kinds: list[str], xyz: F64, rpy: F64, axis: F64, lower: F64, upper: F64
+    ) -> None: ...
     dof: int
     reach: tuple[F64, float]
     def fk(self, q: F64) -> F64: ...

@@ -320,6 +320,13 @@ def main(argv=None) -> int:
     except OpahError as exc:
         print(f"opah: error: {exc}", file=sys.stderr)
         return 1
+    except ImportError as exc:  # an optional dependency (an extra) is not installed
+        if isinstance(exc, ModuleNotFoundError) and exc.name and str(exc).startswith("No module"):
+            msg = f"this command needs the package {exc.name!r}: pip install 'opah[all]'"
+        else:
+            msg = str(exc)
+        print(f"opah: error: {msg}", file=sys.stderr)
+        return 1
     except OSError as exc:
         print(f"opah: error: {exc}", file=sys.stderr)
         return 1
