@@ -117,3 +117,18 @@ def test_figures_and_report_commands(tmp_path):
     assert r.returncode == 0, r.stderr
     html = (tmp_path / "r.html").read_text()
     assert "<script src=" not in html and "plotly" in html.lower()
+
+
+def test_motion_command_writes_both_trajectories(tmp_path):
+    out = tmp_path / "o"
+    assert run("plan", "--samples", "200", "--out", str(out), "--quiet").returncode == 0
+    r = run(
+        "motion", str(out / "result.json"), "--out", str(tmp_path / "traj.csv"), "--points", "60"
+    )
+    assert r.returncode == 0, r.stderr
+    assert "(optimal)" in r.stdout and "(its pair)" in r.stdout
+    for name in ("traj.csv", "traj_partner.csv"):
+        rows = list(csv.DictReader((tmp_path / name).open()))
+        assert len(rows) > 10 and "t" in rows[0]
+        t = [float(x["t"]) for x in rows]
+        assert t == sorted(t)

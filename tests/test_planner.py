@@ -211,3 +211,19 @@ def test_pruned_ranking_equals_evaluating_every_pair():
     np.testing.assert_array_equal(r.candidates["polygon"], [k for _, k, _ in best])
     np.testing.assert_array_equal(r.candidates["sample"], [i for *_, i in best])
     np.testing.assert_allclose(r.candidates["op_sum"], [v for v, *_ in best], rtol=1e-14)
+
+
+def test_joint_trajectories_of_the_pair(example1):
+    from opah.robot import gen3, placement_for
+
+    best, partner = example1.joint_trajectory(n_points=80)
+    robot = gen3()
+    place = placement_for(example1.scenario)
+    for traj, curve in ((best, example1.best), (partner, example1.pair.other)):
+        assert np.all(np.abs(traj.qd) <= robot.max_velocity + 1e-9)
+        assert np.all(np.abs(traj.qdd) <= robot.max_acceleration + 1e-9)
+        # The motion starts and ends on the curve's ends, mapped into the base frame.
+        ends = robot.fk(np.array([traj.q[0], traj.q[-1]]))[:, :3, 3]
+        np.testing.assert_allclose(
+            ends, place.apply(curve.evaluate(np.array([0.0, 1.0]))), atol=1e-6
+        )
