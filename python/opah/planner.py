@@ -544,15 +544,14 @@ def plan(
     t5 = time.perf_counter()
     timings["ranking"] = t5 - t4
 
-    if len(order) >= 1:
-        if len(order) == 1:
-            la = lb = np.array([1])
-            link = np.zeros((1, 4))
-            link[0] = [0, 1, 0.0, 2]
-        else:
-            la, lb, link = clustering.pair_clusters(
-                feats["a"], feats["b"], method=method, clusters=clusters, distance=distance
-            )
+    if len(order) == 1:
+        # A single valid pair: nothing to cluster, the pair is its own cluster.
+        la = lb = np.array([1])
+        link = np.array([[0.0, 1.0, 0.0, 2.0]])
+    else:
+        la, lb, link = clustering.pair_clusters(
+            feats["a"], feats["b"], method=method, clusters=clusters, distance=distance
+        )
     timings["clustering"] = time.perf_counter() - t5
     is_cand = la == lb
     result.candidates = {
