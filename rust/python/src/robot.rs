@@ -19,6 +19,13 @@ pub struct ChainCore {
     inner: Chain,
 }
 
+/// A (n, dof) array of finite joint values, flat.
+fn joint_rows<'a>(q: &'a PyReadonlyArrayDyn<'_, f64>, dof: usize) -> PyResult<&'a [f64]> {
+    let data = slice(q, "q", &format!("(n, {dof})"), |s| s.len() == 2 && s[1] == dof)?;
+    check_finite("q", data, dof).map_err(to_py)?;
+    Ok(data)
+}
+
 fn vec3s(arr: &PyReadonlyArrayDyn<'_, f64>, arg: &str, m: usize) -> PyResult<Vec<[f64; 3]>> {
     let rows = rows3(arr, arg)?;
     if rows.len() != m {
@@ -89,8 +96,7 @@ impl ChainCore {
         q: PyReadonlyArrayDyn<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let dof = self.inner.dof();
-        let data = slice(&q, "q", &format!("(n, {dof})"), |s| s.len() == 2 && s[1] == dof)?;
-        check_finite("q", data, dof).map_err(to_py)?;
+        let data = joint_rows(&q, dof)?;
         let n = data.len() / dof.max(1);
         let chain = &self.inner;
         let flat = py.detach(|| {
@@ -128,8 +134,7 @@ impl ChainCore {
         q: PyReadonlyArrayDyn<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let dof = self.inner.dof();
-        let data = slice(&q, "q", &format!("(n, {dof})"), |s| s.len() == 2 && s[1] == dof)?;
-        check_finite("q", data, dof).map_err(to_py)?;
+        let data = joint_rows(&q, dof)?;
         let n = data.len() / dof.max(1);
         let mut out = Array3::zeros((n, 6, dof));
         let mut jac = nalgebra_jac(dof);
