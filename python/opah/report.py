@@ -84,6 +84,11 @@ def _line(go, pts, **kw):
     return go.Scatter3d(x=pts[:, 0], y=pts[:, 1], z=pts[:, 2], mode="lines", **kw)
 
 
+def _mesh(go, v, f, **kw):
+    """A Mesh3d trace of vertices (n, 3) and triangle faces (m, 3)."""
+    return go.Mesh3d(x=v[:, 0], y=v[:, 1], z=v[:, 2], i=f[:, 0], j=f[:, 1], k=f[:, 2], **kw)
+
+
 def _eye(chord: np.ndarray) -> dict:
     """A camera looking across the start–goal chord (plotly's default can look along it)."""
     u = chord / np.linalg.norm(chord)
@@ -126,13 +131,10 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
         else:
             v, f = g[1], g[2]
             traces.append(
-                go.Mesh3d(
-                    x=v[:, 0],
-                    y=v[:, 1],
-                    z=v[:, 2],
-                    i=f[:, 0],
-                    j=f[:, 1],
-                    k=f[:, 2],
+                _mesh(
+                    go,
+                    v,
+                    f,
                     color="#888",
                     opacity=0.35,
                     name=f"obstacle {k} ({ob.TYPE})",
@@ -206,13 +208,10 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
         for label, surf, color, visible in surfaces:
             v, f = surf.to_mesh(*surface_grid)
             traces.append(
-                go.Mesh3d(
-                    x=v[:, 0],
-                    y=v[:, 1],
-                    z=v[:, 2],
-                    i=f[:, 0],
-                    j=f[:, 1],
-                    k=f[:, 2],
+                _mesh(
+                    go,
+                    v,
+                    f,
                     color=color,
                     opacity=0.55,
                     name=label,
