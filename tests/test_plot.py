@@ -19,6 +19,7 @@ pytest.importorskip("matplotlib")
 
 import opah
 from opah import plot
+from opah.paper import figures as paper_figures
 from opah.reference import ReferenceCurve
 from opah.reference import basis as ref_basis
 from opah.surface import RuledSurface
@@ -136,7 +137,7 @@ def test_candidates_figure(result):
 
 def test_paths_and_lengths_of_the_paper_tables():
     for example, table in ((1, "II"), (2, "IV"), (3, "VI")):
-        cmp_ = plot.paper_comparison(example)
+        cmp_ = paper_figures.paper_comparison(example)
         assert cmp_["table"] == table
         fig = plot.plot_paths(cmp_["polygon"], cmp_["shapes"], labels=cmp_["labels"], n=31)
         t = np.linspace(0, 1, 31)
@@ -277,12 +278,14 @@ def test_bad_arguments_name_themselves():
     with pytest.raises(opah.OpahError, match="result"):
         plot.plot_candidates(object())
     with pytest.raises(opah.OpahError, match="fmt"):
-        plot.figures_main(1, "unused", "jpg")
+        paper_figures.figures_main(1, "unused", "jpg")
 
 
 def test_figures_main_writes_every_figure(result, tmp_path):
     traj = (_trapezoid(seed=3), _trapezoid(seed=4))
-    paths = plot.figures_main(1, tmp_path / "figs", "svg", result=result, trajectories=traj)
+    paths = paper_figures.figures_main(
+        1, tmp_path / "figs", "svg", result=result, trajectories=traj
+    )
     names = [p.name for p in paths]
     for stem in (
         "fig01_basis",
@@ -308,7 +311,7 @@ def test_figures_main_writes_every_figure(result, tmp_path):
 def test_figures_main_for_an_infeasible_plan(tmp_path):
     bad = opah.plan(opah.examples.paper(1, margin=50.0), samples=20)
     assert bad.status == "infeasible"
-    paths = plot.figures_main(1, tmp_path, "png", result=bad, dpi=30)
+    paths = paper_figures.figures_main(1, tmp_path, "png", result=bad, dpi=30)
     names = {p.stem for p in paths}
     # The paper's own figures are drawn; those of the (missing) chosen pair are not.
     assert {"fig01_basis", "fig07_paths_paper", "fig15_surface_paper"} <= names

@@ -25,7 +25,9 @@ from pathlib import Path
 import numpy as np
 
 from .errors import OpahError
-from .plot import _result, _trajectory, obstacle_geometry
+from .plot.joints import trajectory_arrays
+from .plot.plan import as_result
+from .tessellation import obstacle_geometry
 
 __all__ = ["profiles_figure", "report_html", "scene_figure", "surface_figure", "write_report"]
 
@@ -119,7 +121,7 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
     from .curve import Curve
 
     go = _go()
-    res = _result(result)
+    res = as_result(result)
     sc = res.scenario
     t = np.linspace(0.0, 1.0, int(n))
     traces = []
@@ -259,7 +261,7 @@ def surface_figure(result, *, nt: int = 201, _cache=None):
         .developability(t)`` at t = linspace(0, 1, nt); None without a chosen pair.
     """
     go = _go()
-    res = _result(result)
+    res = as_result(result)
     if res.pair is None:
         return None
     t = np.linspace(0.0, 1.0, int(nt))
@@ -307,9 +309,9 @@ def profiles_figure(trajectories, names=("path", "its pair")):
 
     go = _go()
     a, b = _as_pair(trajectories)
-    series = [(names[0], _trajectory(a, "trajectory"), "solid")]
+    series = [(names[0], trajectory_arrays(a, "trajectory"), "solid")]
     if b is not None:
-        series.append((names[1], _trajectory(b, "partner"), "dash"))
+        series.append((names[1], trajectory_arrays(b, "partner"), "dash"))
     fig = make_subplots(
         rows=3,
         cols=1,
@@ -389,7 +391,7 @@ def comparison_rows(result) -> list[dict]:
         its pair, the refined curve (if refinement ran) and the CBC of the same polygon.
         Lengths are recomputed with Curve.length(); OP and clearance are the planner's.
     """
-    res = _result(result)
+    res = as_result(result)
     pr = res.pair
     if pr is None:
         return []
@@ -515,7 +517,7 @@ def report_html(result, trajectories=None, *, top: int = 10, title: str | None =
     import plotly.io as pio
     from plotly.offline import get_plotlyjs
 
-    res = _result(result)
+    res = as_result(result)
     sc = res.scenario
     title = title or f"opah plan — {sc.name or 'scenario'}"
     config = {"displaylogo": False, "responsive": True}

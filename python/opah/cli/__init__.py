@@ -1,0 +1,38 @@
+"""The ``opah`` command line. ``opah plan`` with no arguments plans the paper's Example 1.
+
+One module per subcommand (``plan``, ``reproduce``, ``check``, ``surface``, ``motion``,
+``figures``, ``report``), each with ``add_parser(sub)`` and ``run(args)``; what they share
+(progress bar, number formatting, error → exit code) is in :mod:`opah.cli.common`.
+
+Exit codes: 0 ok, 2 infeasible (no pair of curves clears the obstacles), 1 bad input (a
+one-line message naming the file and the field).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from . import check, figures, motion, plan, report, reproduce, surface
+from .common import run
+from .plan import format_plan
+
+__all__ = ["build_parser", "format_plan", "main"]
+
+# In the order `opah --help` lists them.
+_SUBCOMMANDS = (plan, reproduce, check, surface, motion, figures, report)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="opah",
+        description="Optimal end-effector paths (OPA-H) with Bézier curves with three shape parameters.",
+    )
+    sub = ap.add_subparsers(dest="command", required=True)
+    for module in _SUBCOMMANDS:
+        module.add_parser(sub)
+    return ap
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    return run(args.func, args)

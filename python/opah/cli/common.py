@@ -1,0 +1,66 @@
+"""What every subcommand shares: the progress bar, number formatting, loading a plan result,
+and turning errors into one-line messages and exit codes.
+
+Exit codes: 0 ok, 2 infeasible (no pair of curves clears the obstacles), 1 bad input (a
+one-line message naming the file and the field).
+"""
+
+from __future__ import annotations
+
+import sys
+
+from ..errors import OpahError, UnreachableError
+
+EXIT_OK = 0
+EXIT_BAD_INPUT = 1
+EXIT_INFEASIBLE = 2
+
+
+class Progress:
+    """A one-line progress bar on stderr (only when stderr is a terminal)."""
+
+    def __init__(self, label: str, enabled: bool):
+        self.label = label
+        self.enabled = enabled and sys.stderr.isatty()
+
+    def __call__(self, done: int, total: int):
+        if not self.enabled:
+            return
+        width = 30
+        filled = int(width * done / max(total, 1))
+        sys.stderr.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
+        if done == total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def lam_text(v) -> str:
+    return " ".join(f"{x:8.4f}" for x in v)
+
+
+def trajectories_or_none(result):
+    """The pair's joint trajectories for figures and reports, or None if unreachable."""
+    try:
+        return result.joint_trajectory()
+    except UnreachableError as exc:
+        print(f"opah: note: no joint profiles: {exc}", file=sys.stderr)
+        return None
+
+
+def run(func, args) -> int:
+    """Runs one subcommand; an error of the input becomes one line on stderr and exit 1."""
+    try:
+        return func(args)
+    except OpahError as exc:
+        print(f"opah: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except ImportError as exc:  # an optional dependency (an extra) is not installed
+        if isinstance(exc, ModuleNotFoundError) and exc.name and str(exc).startswith("No module"):
+            msg = f"this command needs the package {exc.name!r}: pip install 'opah[all]'"
+        else:
+            msg = str(exc)
+        print(f"opah: error: {msg}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"opah: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT

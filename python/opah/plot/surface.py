@@ -1,0 +1,86 @@
+"""The figure of a robot-pose ruled surface and its developability degree (Figs. 15–20)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import OpahError
+from ..surface import RuledSurface
+from ._base import axes3d, equal_3d, lam_label, new_figure, t_grid, tex, xyz_labels
+
+# --- Figs. 15–20: surfaces -----------------------------------------------------------------
+
+
+def plot_surface(surface, *, nv: int = 21, nt: int = 201, names=None, title: str | None = None):
+    """Figs. 15–20: (a) a robot-pose ruled surface R(v, t), (b) its developability degree Δ(t).
+
+    Args:
+        surface: an :class:`opah.RuledSurface` (e.g. ``result.surface()`` or
+            ``result.developable_surface()``).
+        nv, nt: grid samples across the rulings and along the curves.
+        names: the two directrices' names (e.g. ("r_4", "r_14")).
+
+    Returns:
+        The Figure with two axes: (a) the surface on the (v, t) grid and the directrices
+        r_A, r_B as lines (``get_data_3d()`` = curve.evaluate(t)); (b) one line whose ydata
+        is ``surface.developability(t)`` (length³) for t = linspace(0, 1, nt).
+    """
+    if not isinstance(surface, RuledSurface):
+        raise OpahError(f"surface: expected an opah.RuledSurface, got {type(surface).__name__}")
+    v, t = t_grid(nv, "nv"), t_grid(nt, "nt")
+    grid = surface.evaluate(v, t, grid=True)  # (nv, nt, 3)
+    na, nb = names if names is not None else ("$r_A$", "$r_B$")
+    na, nb = tex(na), tex(nb)
+    fig = new_figure((11.0, 4.8))
+    ax = axes3d(fig, 1, 2, 1)
+    ax.plot_surface(
+        grid[..., 0],
+        grid[..., 1],
+        grid[..., 2],
+        cmap="viridis",
+        alpha=0.75,
+        linewidth=0.2,
+        edgecolor="0.3",
+        rstride=1,
+        cstride=max(1, nt // 40),
+    )
+    ra, rb = surface.curve_a.evaluate(t), surface.curve_b.evaluate(t)
+    if ra.shape[1] == 2:
+        ra = np.column_stack([ra, np.zeros(len(t))])
+        rb = np.column_stack([rb, np.zeros(len(t))])
+    ax.plot(
+        *ra.T, color="r", lw=2, label=f"{na}: {lam_label(surface.curve_a.shape)}", gid="curve_a"
+    )
+    ax.plot(
+        *rb.T,
+        color="b",
+        lw=2,
+        ls="--",
+        label=f"{nb}: {lam_label(surface.curve_b.shape)}",
+        gid="curve_b",
+    )
+    equal_3d(ax, grid.reshape(-1, 3))
+    xyz_labels(ax)
+    ax.set_title("(a) robot-pose ruled surface R(v, t)")
+    ax.legend(fontsize="x-small", loc="upper left")
+    ax2 = fig.add_subplot(1, 2, 2)
+    delta = surface.developability(t)
+    ax2.plot(t, delta, color="C3", lw=1.8, label="Δ(t)", gid="delta")
+    ax2.axhline(0.0, color="0.6", lw=0.8)
+    dev = surface.is_developable()
+    mx = surface.max_developability()
+    rel = surface.max_developability(normalized=True)
+    if dev:
+        # Δ ≡ 0 up to rounding (~1e-16 H): on a scale of 1e-6 H that reads as the zero it is.
+        lim = max(1e-6 * surface.developability_bound, 1.5 * mx)
+        ax2.set_ylim(-lim, lim)
+    ax2.set_xlabel("t")
+    ax2.set_ylabel("developability degree Δ(t)")
+    ax2.set_title(
+        f"(b) Δ(t) = det[$r_A'$, d, d'], d = $r_B - r_A$\nmax|Δ| = {mx:.3g}, "
+        f"max|Δ|/H = {rel:.1e}: " + ("developable" if dev else "not developable")
+    )
+    ax2.legend(fontsize="small")
+    kind = "developable " if dev else ""
+    fig.suptitle(title or f"The {kind}robot-pose ruled surface of the pair {{{na}, {nb}}}")
+    return fig
