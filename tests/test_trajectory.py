@@ -8,7 +8,14 @@ import pytest
 
 import opah
 from opah import Curve
-from opah.robot import gen3, paper_placement, path_motion, time_optimal, trapezoidal
+from opah.robot import (
+    gen3,
+    jerk_limited,
+    paper_placement,
+    path_motion,
+    time_optimal,
+    trapezoidal,
+)
 
 VMAX = np.array([1.3963] * 4 + [1.2218] * 3)
 AMAX = np.full(7, 8.6)
@@ -26,49 +33,124 @@ def waypoints():
     return np.cumsum(rng.uniform(-0.6, 0.6, size=(6, 7)), axis=0)
 
 
+def trapveltraj_time(d, v, a, f):
+    """Segment time of a trapveltraj-shaped profile (acceleration time f·T) for one joint:
+    distance d = v_peak (1 - f) T and v_peak = a_used f T, so the velocity limit needs
+    T ≥ d / (v (1 - f)) and the acceleration limit T ≥ sqrt(d / (a f (1 - f)))."""
+    d = abs(d)
+    return max(d / (v * (1 - f)), np.sqrt(d / (a * f * (1 - f))))
+
+
+@pytest.mark.parametrize("f", [1 / 3, 0.2, 0.5])
+def test_trapezoid_is_three_phase_like_trapveltraj(f):
+    q = np.array([np.zeros(7), [0.5, -1.0, 1.5, 0.3, -0.2, 0.8, 1.0]])
+    d = q[1] - q[0]
+    tr = trapezoidal(q, VMAX, AMAX, accel_fraction=f, n_samples=3001)
+    T = max(trapveltraj_time(d[j], VMAX[j], AMAX[j], f) for j in range(7))
+    assert tr.duration == pytest.approx(T, rel=1e-12)
+    assert len(tr) == 3001 and (np.diff(tr.t) > 0).all()
+    t, qd, qdd = tr.t, tr.qd, tr.qdd
+    v_peak = d / ((1 - f) * T)  # the cruise rate of every joint (area under qd = d)
+    acc = t < f * T - 1e-9
+    cru = (t > f * T + 1e-9) & (t < (1 - f) * T - 1e-9)
+    dec = (t > (1 - f) * T + 1e-9) & (t < T)  # the last sample is at rest (qdd = 0)
+    np.testing.assert_allclose(qdd[acc], np.broadcast_to(v_peak / (f * T), qdd[acc].shape))
+    np.testing.assert_allclose(qdd[dec], np.broadcast_to(-v_peak / (f * T), qdd[dec].shape))
+    if f < 0.5:
+        np.testing.assert_allclose(qd[cru], np.broadcast_to(v_peak, qd[cru].shape), rtol=1e-12)
+        np.testing.assert_array_equal(qdd[cru], 0.0)
+        # A third (f) of the time accelerating, as long decelerating.
+        assert acc.mean() == pytest.approx(f, abs=2e-3) and dec.mean() == pytest.approx(f, abs=2e-3)
+    # Limits hold, and the slowest joint reaches one of them.
+    ratio = max((np.abs(qd).max(0) / VMAX).max(), (np.abs(qdd).max(0) / AMAX).max())
+    assert ratio == pytest.approx(1.0, rel=1e-9) and ratio <= 1 + 1e-12
+    np.testing.assert_allclose(tr.q[[0, -1]], q, atol=1e-12)
+
+
 def test_trapezoid_limits_continuity_and_waypoints(waypoints):
-    tr = trapezoidal(waypoints, VMAX, AMAX, n_samples=4000)
+    tr = trapezoidal(waypoints, VMAX, AMAX, dt=1e-3)
     t, q, qd, qdd = tr.t, tr.q, tr.qd, tr.qdd
     assert tr.law == "trapezoidal" and q.shape == (len(t), 7)
-    assert (np.diff(t) > 0).all() and t[0] == 0
-    # Waypoints reached together, at rest.
-    wi = np.searchsorted(t, tr.waypoint_times)
-    np.testing.assert_allclose(t[wi], tr.waypoint_times, atol=0)
-    np.testing.assert_allclose(q[wi], waypoints, atol=1e-12)
-    np.testing.assert_array_equal(qd[wi], 0.0)
-    # Limits (exact by construction; 1e-12 for rounding).
+    # 1 ms steps exactly (the law is stretched to end on a step), strictly increasing.
+    np.testing.assert_allclose(np.diff(t), 1e-3, rtol=1e-9)
+    assert t[0] == 0 and tr.info["time_scale"] >= 1 and tr.info["time_scale"] < 1 + 1e-3
+    assert t[-1] == pytest.approx(tr.waypoint_times[-1], rel=1e-12)
+    # Waypoints reached together, at rest: the nearest sample is within one step's motion.
+    wi = np.abs(t[:, None] - tr.waypoint_times[None]).argmin(axis=0)
+    gap = np.abs(t[wi] - tr.waypoint_times)[:, None]
+    assert (np.abs(q[wi] - waypoints) <= VMAX * gap + 1e-12).all()
+    assert (np.abs(qd[wi]) <= AMAX * gap + 1e-12).all()
     assert (np.abs(qd) <= VMAX + 1e-12).all()
     assert (np.abs(qdd) <= AMAX + 1e-12).all()
-    # Continuity of q and qd: no step larger than the bounded derivative allows.
     dt = np.diff(t)[:, None]
-    assert (np.abs(np.diff(q, axis=0)) <= VMAX * dt + 1e-12).all()
-    assert (np.abs(np.diff(qd, axis=0)) <= AMAX * dt + 1e-12).all()
-    # qd is the derivative of q: trapezoid rule of qd reproduces q (qd is piecewise linear,
-    # so the rule is exact up to rounding).
+    # qd is the derivative of q: the trapezoid rule of qd reproduces q to O(dt² qddd) — qd is
+    # piecewise linear, so only the steps across a phase switch contribute (≤ a dt²/4 each).
     q_int = waypoints[0] + np.vstack(
         [np.zeros(7), np.cumsum(0.5 * (qd[1:] + qd[:-1]) * dt, axis=0)]
     )
-    np.testing.assert_allclose(q_int, q, atol=1e-9)
-    # Each segment is no faster than any joint could move alone, and some limit is reached.
+    np.testing.assert_allclose(q_int, q, atol=3 * len(waypoints) * 8.6 * 1e-6)
     for i in range(len(waypoints) - 1):
         T = tr.waypoint_times[i + 1] - tr.waypoint_times[i]
         d = waypoints[i + 1] - waypoints[i]
-        alone = max(single_joint_time(d[j], VMAX[j], AMAX[j]) for j in range(7))
-        assert T >= alone - 1e-12
-        seg = (t >= tr.waypoint_times[i]) & (t <= tr.waypoint_times[i + 1])
-        hit_v = np.isclose(np.abs(qd[seg]).max(axis=0), VMAX, rtol=1e-9).any()
-        hit_a = np.isclose(np.abs(qdd[seg]).max(axis=0), AMAX, rtol=1e-9).any()
-        assert hit_a and (hit_v or T < alone + 1e-9)
+        want = max(trapveltraj_time(d[j], VMAX[j], AMAX[j], 1 / 3) for j in range(7))
+        assert T == pytest.approx(want * tr.info["time_scale"], rel=1e-12)
+        # Never faster than the fastest single-joint profile.
+        assert T >= max(single_joint_time(d[j], VMAX[j], AMAX[j]) for j in range(7))
+
+
+@pytest.mark.parametrize("n", [2, 3, 50, 1000, 1001])
+def test_trapezoid_n_samples_exact_and_increasing(waypoints, n):
+    tr = trapezoidal(waypoints, VMAX, AMAX, n_samples=n)
+    assert len(tr) == n and (np.diff(tr.t) > 0).all()
+    assert (np.diff(tr.t) > 0.5 * tr.duration / (n - 1)).all()  # no near-duplicate stamps
 
 
 def test_trapezoid_single_joint_is_the_textbook_profile():
+    # With the acceleration fraction of the fastest profile, the shape-constrained trapezoid
+    # is the textbook minimum-time one: T = d/v + v/a (cruise), 2 sqrt(d/a) (triangle).
     q = np.zeros((2, 7))
-    q[1, 2] = 2.0  # cruise reached: 2/1.3963 + 1.3963/8.6
-    tr = trapezoidal(q, VMAX, AMAX)
-    assert tr.duration == pytest.approx(single_joint_time(2.0, 1.3963, 8.6), rel=1e-12)
-    q[1, 2] = 0.1  # triangle
-    tr = trapezoidal(q, VMAX, AMAX)
+    q[1, 2] = 2.0
+    T = single_joint_time(2.0, 1.3963, 8.6)
+    tr = trapezoidal(q, VMAX, AMAX, accel_fraction=(1.3963 / 8.6) / T)
+    assert tr.duration == pytest.approx(T, rel=1e-12)
+    q[1, 2] = 0.1
+    tr = trapezoidal(q, VMAX, AMAX, accel_fraction=0.5)
     assert tr.duration == pytest.approx(2 * np.sqrt(0.1 / 8.6), rel=1e-12)
+
+
+def test_jerk_limited_matches_the_trapezoid_on_a_straight_path():
+    pytest.importorskip("ruckig")
+    q = np.zeros((2, 7))
+    q[1, 2] = 2.0
+    T = single_joint_time(2.0, 1.3963, 8.6)
+    f = (1.3963 / 8.6) / T
+    rk = jerk_limited(q, VMAX, AMAX, 1e7, n_samples=2001)
+    tr = trapezoidal(q, VMAX, AMAX, accel_fraction=f, n_samples=2001)
+    # Unbounded jerk: Ruckig's time-optimal profile is the textbook trapezoid.
+    assert rk.duration == pytest.approx(T, rel=1e-6)
+    np.testing.assert_allclose(rk.q, tr.q, atol=1e-5)
+    np.testing.assert_allclose(rk.qd, tr.qd, atol=1e-3)
+
+
+def test_jerk_limited_keeps_limits_and_the_straight_joint_path(waypoints):
+    pytest.importorskip("ruckig")
+    jmax = 50.0
+    rk = jerk_limited(waypoints, VMAX, AMAX, jmax, dt=1e-3)
+    assert rk.law == "jerk_limited" and (np.diff(rk.t) > 0).all()
+    assert (np.abs(rk.qd) <= VMAX * (1 + 1e-9)).all()
+    assert (np.abs(rk.qdd) <= AMAX * (1 + 1e-9)).all()
+    jerk = np.diff(rk.qdd, axis=0) / np.diff(rk.t)[:, None]
+    assert np.abs(jerk).max() <= jmax * (1 + 1e-6)
+    # Bounded jerk makes it slower than the shape-free trapezoid of the same limits.
+    for i in range(len(waypoints) - 1):
+        T = rk.waypoint_times[i + 1] - rk.waypoint_times[i]
+        d = waypoints[i + 1] - waypoints[i]
+        assert T >= max(single_joint_time(d[j], VMAX[j], AMAX[j]) for j in range(7))
+        seg = (rk.t >= rk.waypoint_times[i]) & (rk.t <= rk.waypoint_times[i + 1])
+        # Phase synchronisation: every sample is on the straight segment between waypoints.
+        u = (rk.q[seg] - waypoints[i]) @ d / (d @ d)
+        off = rk.q[seg] - waypoints[i] - u[:, None] * d
+        assert np.abs(off).max() < 1e-9
 
 
 def test_trapezoid_arguments():
@@ -78,8 +160,13 @@ def test_trapezoid_arguments():
         trapezoidal(np.eye(7)[:2], -1.0, 1.0)
     with pytest.raises(opah.OpahError, match="equal"):
         trapezoidal(np.zeros((3, 7)), 1.0, 1.0)
+    with pytest.raises(opah.OpahError, match="accel_fraction"):
+        trapezoidal(np.eye(7)[:2], 1.0, 1.0, accel_fraction=0.6)
+    with pytest.raises(opah.OpahError, match="n_samples"):
+        trapezoidal(np.eye(7)[:2], 1.0, 1.0, n_samples=1)
     tr = trapezoidal(np.eye(7)[:2], robot=gen3())  # limits from the robot
     assert tr.joint_names[0] == "joint_1"
+    assert (np.abs(tr.qd) <= gen3().max_velocity + 1e-12).all()
 
 
 def test_time_optimal_within_limits_and_no_slower(waypoints):
@@ -98,10 +185,14 @@ def test_time_optimal_within_limits_and_no_slower(waypoints):
 
 
 def test_time_optimal_on_one_segment_matches_the_trapezoid():
-    # Along a straight joint-space line both laws solve the same problem: equal durations up to
-    # TOPP-RA's grid discretisation (≲ 1%).
+    # Along a straight joint-space line both laws solve the same problem when the trapezoid
+    # may choose its acceleration time: equal durations up to TOPP-RA's grid (≲ 1%).
     q = np.array([np.zeros(7), [0.5, -1.0, 1.5, 0.3, -0.2, 0.8, 1.0]])
-    tr = trapezoidal(q, VMAX, AMAX)
+    d = np.abs(q[1])
+    v, a = np.min(VMAX / d), np.min(AMAX / d)  # the path parameter's limits
+    T = single_joint_time(1.0, v, a)
+    tr = trapezoidal(q, VMAX, AMAX, accel_fraction=min(0.5, (v / a) / T))
+    assert tr.duration == pytest.approx(T, rel=1e-12)
     to = time_optimal(q, max_velocity=VMAX, max_acceleration=AMAX, gridpoints=400)
     assert to.duration == pytest.approx(tr.duration, rel=1e-2)
 

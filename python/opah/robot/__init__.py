@@ -3,7 +3,8 @@
 - :func:`gen3`, :class:`Robot` (``Robot.from_urdf``): kinematics in the Rust core: ``fk``,
   ``jacobian``, ``ik`` (damped least squares along a path, seeded, limits, no 2π jumps);
 - :class:`Placement`, :func:`paper_placement`: scenario coordinates → robot base frame;
-- :func:`trapezoidal`, :func:`time_optimal` → :class:`JointTrajectory` (t, q, qd, qdd);
+- :func:`trapezoidal` (trapveltraj-shaped), :func:`jerk_limited` (Ruckig), :func:`time_optimal`
+  (TOPP-RA) → :class:`JointTrajectory` (t, q, qd, qdd);
 - :func:`path_motion`: curve → joint trajectory in one call (what ``PlanResult`` uses).
 
 Units: m, rad, s. Arrays: C-contiguous float64, points (n, 3).
@@ -13,7 +14,13 @@ from .ik import IKSolution, solve_ik
 from .model import GEN3_HOME, GEN3_MAX_ACCELERATION, Robot, gen3
 from .motion import TIME_LAWS, path_motion
 from .placement import Placement, find_placement, paper_placement, placement_for
-from .trajectory import JointTrajectory, arc_length_points, time_optimal, trapezoidal
+from .trajectory import (
+    JointTrajectory,
+    arc_length_points,
+    jerk_limited,
+    time_optimal,
+    trapezoidal,
+)
 from .urdf import URDFError, URDFJoint, parse_urdf
 
 __all__ = [
@@ -29,6 +36,7 @@ __all__ = [
     "arc_length_points",
     "find_placement",
     "gen3",
+    "jerk_limited",
     "paper_placement",
     "parse_urdf",
     "path_motion",

@@ -5,9 +5,16 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import OpahError
-from .trajectory import JointTrajectory, _curve_joint_path, time_optimal, trapezoidal
+from .trajectory import (
+    DEFAULT_ACCEL_FRACTION,
+    JointTrajectory,
+    _curve_joint_path,
+    jerk_limited,
+    time_optimal,
+    trapezoidal,
+)
 
-TIME_LAWS = ("trapezoidal", "time_optimal")
+TIME_LAWS = ("trapezoidal", "jerk_limited", "time_optimal")
 
 
 def path_motion(
@@ -22,6 +29,8 @@ def path_motion(
     q0=None,
     max_velocity=None,
     max_acceleration=None,
+    max_jerk=None,
+    accel_fraction: float = DEFAULT_ACCEL_FRACTION,
     n_samples: int | None = None,
     dt: float | None = None,
     ik_options: dict | None = None,
@@ -40,6 +49,8 @@ def path_motion(
       evenly spaced by arc length and including both ends (None: all ``n_points``). The arm
       stops at each waypoint (as MATLAB's trapveltraj) and moves joint-linearly between them,
       so the tool leaves the curve between waypoints by ``info["path_deviation"]`` (m).
+    - ``"jerk_limited"``: :func:`jerk_limited` (Ruckig) through the same waypoints: the
+      same straight joint segments and stops, with bounded jerk (``max_jerk``).
     - ``"time_optimal"``: :func:`time_optimal` (TOPP-RA) along the spline through all
       ``n_points`` IK solutions: it never stops on the way.
 
@@ -47,13 +58,15 @@ def path_motion(
         curve: an :class:`opah.Curve` (2-D curves are placed in z = 0).
         robot: default :func:`gen3`.
         max_velocity, max_acceleration: override the robot's limits (number or (dof,)).
+        accel_fraction: the trapezoid's acceleration time per segment time (default 1/3).
+        max_jerk: the jerk limit of "jerk_limited" (number or (dof,), rad/s³).
         n_samples, dt: output sampling (default 1000 samples).
         ik_options: extra keywords for :meth:`Robot.ik` (tol, max_jump, ...).
 
     Returns:
         :class:`JointTrajectory`; ``info`` holds ``points`` (n_points, 3) (base frame, m),
         ``ik`` (the :class:`IKSolution`), ``t_curve`` (curve parameters), ``placement`` and,
-        for the trapezoid, ``waypoint_index`` and ``path_deviation``.
+        for the waypoint laws, ``waypoint_index`` and ``path_deviation``.
 
     Raises:
         UnreachableError: a path point the arm cannot reach (its index among the n_points
@@ -86,9 +99,26 @@ def path_motion(
             f"n_waypoints: expected 2 ≤ n_waypoints ≤ n_points = {n}, got {n_waypoints}"
         )
     idx = np.unique(np.round(np.linspace(0, n - 1, k)).astype(int))
-    traj = trapezoidal(
-        q_path[idx], max_velocity, max_acceleration, robot=robot, n_samples=n_samples, dt=dt
-    )
+    if time_law == "jerk_limited":
+        traj = jerk_limited(
+            q_path[idx],
+            max_velocity,
+            max_acceleration,
+            max_jerk,
+            robot=robot,
+            n_samples=n_samples,
+            dt=dt,
+        )
+    else:
+        traj = trapezoidal(
+            q_path[idx],
+            max_velocity,
+            max_acceleration,
+            robot=robot,
+            accel_fraction=accel_fraction,
+            n_samples=n_samples,
+            dt=dt,
+        )
     tool = robot.positions(traj.q)
     pts = info["points"]
     # Distance of each trajectory sample from the sampled path (a polyline of n_points).

@@ -1,6 +1,7 @@
-"""Time laws for joint paths: trapezoidal segments (as MATLAB's trapveltraj) and TOPP-RA.
+"""Time laws for joint paths: trapezoidal segments (as MATLAB's trapveltraj), jerk-limited
+segments (Ruckig) and TOPP-RA.
 
-Both return a :class:`JointTrajectory`: samples t (m,) in s and q, qd, qdd (m, dof) in rad,
+Each returns a :class:`JointTrajectory`: samples t (m,) in s and q, qd, qdd (m, dof) in rad,
 rad/s, rad/s² (m, m/s, m/s² for prismatic joints).
 """
 
@@ -8,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 import os
 from dataclasses import dataclass, field
 
@@ -25,8 +27,9 @@ class JointTrajectory:
         t: (m,) times (s), increasing from 0.
         q, qd, qdd: (m, dof) positions, velocities, accelerations.
         joint_names: names of the dof columns.
-        law: "trapezoidal" or "time_optimal".
-        waypoint_times: (k,) times at which the waypoints are reached (trapezoidal), or None.
+        law: "trapezoidal", "jerk_limited" or "time_optimal".
+        waypoint_times: (k,) times at which the waypoints are reached (the waypoint laws),
+            or None.
         info: extra data (e.g. ``points`` (n, 3) path in the base frame, ``ik`` IKSolution,
             ``time_scale`` applied to keep sampled limits).
     """
@@ -91,8 +94,9 @@ class JointTrajectory:
             w.writerow([repr(float(v)) for v in row])
         text = buf.getvalue()
         if path is not None:
-            with open(path, "w", newline="") as fh:
-                fh.write(text)
+            from .export import atomic_write_text
+
+            atomic_write_text(path, text)
         return text
 
 
@@ -119,18 +123,78 @@ def _names(robot, dof: int) -> list[str]:
     return [f"joint_{i + 1}" for i in range(dof)]
 
 
-def _sample_times(
-    duration: float, n_samples: int | None, dt: float | None, extra: np.ndarray
-) -> np.ndarray:
+def _time_grid(
+    duration: float, n_samples: int | None, dt: float | None
+) -> tuple[np.ndarray, float]:
+    """Sample times and the time stretch c ≥ 1 applied to the law (t_law = t / c).
+
+    ``n_samples`` (default 1000): exactly that many uniform samples on [0, duration], c = 1.
+    ``dt``: samples k·dt, k = 0..K with K = ceil(duration / dt); the law is slowed uniformly
+    by c = K·dt / duration so that it ends exactly on the last sample (slowing keeps every
+    velocity and acceleration limit). Both are strictly increasing.
+    """
     if dt is not None:
+        if n_samples is not None:
+            raise OpahError("n_samples, dt: give one of them, not both")
         dt = positive(dt, "dt")
-        base = np.arange(0.0, duration, dt)
-    else:
-        n = 1000 if n_samples is None else int(n_samples)
-        if n < 2:
-            raise OpahError(f"n_samples: at least 2, got {n_samples}")
-        base = np.linspace(0.0, duration, n)
-    return np.unique(np.concatenate([base, extra, [0.0, duration]]))
+        k = max(1, math.ceil(duration / dt - 1e-9))
+        if k > 10_000_000:
+            raise OpahError(f"dt: {k + 1} samples for a {duration:.6g} s motion; use a larger dt")
+        t = np.arange(k + 1, dtype=float) * dt
+        return t, (k * dt) / duration
+    n = 1000 if n_samples is None else int(n_samples)
+    if n < 2 or (n_samples is not None and n != n_samples):
+        raise OpahError(f"n_samples: an integer ≥ 2, got {n_samples}")
+    return np.linspace(0.0, duration, n), 1.0
+
+
+#: Default fraction of each trapezoidal segment spent accelerating (and as long decelerating),
+#: as MATLAB's trapveltraj.
+DEFAULT_ACCEL_FRACTION = 1.0 / 3.0
+
+
+def _trapezoid_durations(q: np.ndarray, vmax, amax, f: float) -> np.ndarray:
+    """(k-1,) segment durations: the shortest T with the fixed shape (acceleration time f·T)
+    that keeps every joint within its limits. The normalised profile s(τ) ∈ [0, 1] has peak
+    rate ṡ = 1 / ((1 - f) T) and acceleration s̈ = 1 / (f (1 - f) T²); joint j moves by
+    |Δq_j| s, so |Δq_j| ṡ ≤ v_j and |Δq_j| s̈ ≤ a_j give the two lower bounds on T."""
+    d = np.abs(np.diff(q, axis=0))
+    t_v = d / (vmax * (1.0 - f))
+    t_a = np.sqrt(d / (amax * f * (1.0 - f)))
+    return np.maximum(t_v, t_a).max(axis=1)
+
+
+def _trapezoid_profile(tau: np.ndarray, T: float, f: float):
+    """Normalised three-phase profile (s, ṡ, s̈) at times tau ∈ [0, T] of a segment."""
+    ta = f * T
+    V = 1.0 / ((1.0 - f) * T)
+    A = V / ta
+    tau = np.clip(tau, 0.0, T)
+    s = np.empty_like(tau)
+    sd = np.empty_like(tau)
+    sdd = np.zeros_like(tau)
+    acc = tau < ta
+    dec = tau > T - ta
+    cru = ~(acc | dec)
+    s[acc] = 0.5 * A * tau[acc] ** 2
+    sd[acc] = A * tau[acc]
+    sdd[acc] = A
+    s[cru] = 0.5 * A * ta**2 + V * (tau[cru] - ta)
+    sd[cru] = V
+    r = T - tau[dec]
+    s[dec] = 1.0 - 0.5 * A * r**2
+    sd[dec] = A * r
+    sdd[dec] = -A
+    return s, sd, sdd
+
+
+def _waypoints(q_waypoints) -> np.ndarray:
+    q = finite(as_array(q_waypoints, "q_waypoints"), "q_waypoints")
+    if q.ndim != 2 or q.shape[0] < 2:
+        raise ArrayShapeError(f"q_waypoints: expected shape (k, dof) with k ≥ 2, got {q.shape}")
+    if not (np.abs(np.diff(q, axis=0)) > 0).any():
+        raise OpahError("q_waypoints: all waypoints are equal; there is no motion to time")
+    return q
 
 
 def trapezoidal(
@@ -139,102 +203,68 @@ def trapezoidal(
     max_acceleration=None,
     *,
     robot=None,
+    accel_fraction: float = DEFAULT_ACCEL_FRACTION,
     n_samples: int | None = None,
     dt: float | None = None,
 ) -> JointTrajectory:
-    """Trapezoidal velocity profiles through joint waypoints, in the manner of MATLAB's trapveltraj.
+    """Trapezoidal velocity profiles through joint waypoints, as MATLAB's ``trapveltraj``.
 
-    Each segment q_i → q_{i+1} accelerates, cruises and decelerates, and starts and ends at
-    rest (as trapveltraj: the arm stops at every waypoint, so q and qd are continuous and qd = 0
-    at each waypoint). All joints share the segment's duration and one normalised profile
-    s(τ) ∈ [0, 1], q = q_i + s(τ) (q_{i+1} - q_i), so they reach each waypoint together and move
-    along the straight joint-space segment. The profile is the fastest such one: its peak rate
-    and acceleration are the largest with |Δq_j| ṡ ≤ v_j and |Δq_j| s̈ ≤ a_j for every joint j,
-    so the slowest joint sets the segment's time (a triangle when the cruise speed is not
-    reached). Repeated waypoints take no time.
+    Each segment q_i → q_{i+1} has three phases: it accelerates for ``accel_fraction`` of
+    the segment's duration T (default 1/3, as trapveltraj), cruises, and decelerates for as
+    long, starting and ending at rest (the arm stops at every waypoint). All joints share
+    the segment's duration and one normalised profile s(τ) ∈ [0, 1],
+    q = q_i + s(τ) (q_{i+1} − q_i), so they reach each waypoint together and move along the
+    straight joint-space segment. T is the shortest with that shape that keeps every joint
+    within ``max_velocity`` and ``max_acceleration`` (see :func:`_trapezoid_durations`): the
+    slowest joint reaches one of its limits. ``accel_fraction = 0.5`` gives triangles.
+    Repeated waypoints take no time.
 
     Args:
         q_waypoints: (k, dof) joint positions, k ≥ 2.
         max_velocity, max_acceleration: a number or (dof,) (rad/s, rad/s²); default from
             ``robot``.
         robot: a :class:`Robot` for default limits and joint names.
-        n_samples: uniform samples (default 1000) or ``dt`` (s); the waypoint and switching
-            times are always added.
+        accel_fraction: acceleration time / segment time, in (0, 0.5].
+        n_samples: exactly this many uniform samples (default 1000), or
+        dt: samples every dt s; the motion is then slowed uniformly (``info["time_scale"]``
+            ≥ 1) to end on a sample.
 
     Returns:
-        :class:`JointTrajectory` with ``waypoint_times`` (k,).
+        :class:`JointTrajectory` with strictly increasing ``t`` and ``waypoint_times`` (k,)
+        (the waypoints need not fall on samples). ``info``: limits, ``accel_fraction``,
+        ``segment_durations``, ``time_scale``.
     """
-    q = finite(as_array(q_waypoints, "q_waypoints"), "q_waypoints")
-    if q.ndim != 2 or q.shape[0] < 2:
-        raise ArrayShapeError(f"q_waypoints: expected shape (k, dof) with k ≥ 2, got {q.shape}")
+    q = _waypoints(q_waypoints)
     k, dof = q.shape
     vmax = _limits(max_velocity, robot, "max_velocity", dof, "max_velocity")
     amax = _limits(max_acceleration, robot, "max_acceleration", dof, "max_acceleration")
-
-    # Per segment: duration T, blend time ta, peak normalised rate V and acceleration A.
-    segs = []
-    for i in range(k - 1):
-        d = np.abs(q[i + 1] - q[i])
-        moving = d > 0
-        if not moving.any():
-            segs.append((0.0, 0.0, 0.0, 0.0))
-            continue
-        v_star = float(np.min(vmax[moving] / d[moving]))
-        a_star = float(np.min(amax[moving] / d[moving]))
-        if v_star * v_star / a_star >= 1.0:  # triangle: the cruise rate is never reached
-            ta = 1.0 / np.sqrt(a_star)
-            segs.append((2.0 * ta, ta, a_star * ta, a_star))
-        else:
-            ta = v_star / a_star
-            segs.append((1.0 / v_star + ta, ta, v_star, a_star))
-    durations = np.array([s[0] for s in segs])
+    f = float(accel_fraction)
+    if not 0.0 < f <= 0.5:
+        raise OpahError(f"accel_fraction: expected a number in (0, 0.5], got {accel_fraction!r}")
+    durations = _trapezoid_durations(q, vmax, amax, f)
+    total = float(durations.sum())
+    t, c = _time_grid(total, n_samples, dt)
+    durations = durations * c  # slowing uniformly: every segment by the same factor
     starts = np.concatenate([[0.0], np.cumsum(durations)])
-    total = float(starts[-1])
-    if total == 0.0:
-        raise OpahError("q_waypoints: all waypoints are equal; there is no motion to time")
-    switch = np.concatenate(
-        [starts, starts[:-1] + [s[1] for s in segs], starts[1:] - [s[1] for s in segs]]
-    )
-    t = _sample_times(total, n_samples, dt, switch)
-
-    m = t.shape[0]
-    Q = np.empty((m, dof))
-    QD = np.zeros((m, dof))
-    QDD = np.zeros((m, dof))
-    # Segment of each sample: the last segment starting at or before t (zero-length ones skipped).
+    starts[-1] = t[-1]  # the same number, without the rounding of the sum
+    Q = np.empty((len(t), dof))
+    QD = np.zeros((len(t), dof))
+    QDD = np.zeros((len(t), dof))
+    # Segment of each sample: the last one starting at or before t (zero-length ones skipped).
     seg_of = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, k - 2)
-    for i, (T, ta, V, A) in enumerate(segs):
+    for i in range(k - 1):
         idx = np.nonzero(seg_of == i)[0]
         if idx.size == 0:
             continue
         dq = q[i + 1] - q[i]
-        if T == 0.0:
+        if durations[i] == 0.0:
             Q[idx] = q[i + 1]
             continue
-        tau = np.clip(t[idx] - starts[i], 0.0, T)
-        s = np.empty_like(tau)
-        sd = np.empty_like(tau)
-        sdd = np.empty_like(tau)
-        acc = tau < ta
-        dec = tau > T - ta
-        cru = ~(acc | dec)
-        s[acc] = 0.5 * A * tau[acc] ** 2
-        sd[acc] = A * tau[acc]
-        sdd[acc] = A
-        s[cru] = 0.5 * A * ta**2 + V * (tau[cru] - ta)
-        sd[cru] = V
-        sdd[cru] = 0.0
-        r = T - tau[dec]
-        s[dec] = 1.0 - 0.5 * A * r**2
-        sd[dec] = A * r
-        sdd[dec] = -A
+        s, sd, sdd = _trapezoid_profile(t[idx] - starts[i], durations[i], f)
         Q[idx] = q[i] + s[:, None] * dq
         QD[idx] = sd[:, None] * dq
         QDD[idx] = sdd[:, None] * dq
-    # Waypoints exactly (the profile reaches s = 1 to rounding).
-    wi = np.searchsorted(t, starts)
-    Q[wi] = q
-    QD[wi] = 0.0
+    Q[-1], QD[-1], QDD[-1] = q[-1], 0.0, 0.0  # the goal exactly, at rest
     return JointTrajectory(
         t=t,
         q=Q,
@@ -243,8 +273,117 @@ def trapezoidal(
         joint_names=_names(robot, dof),
         law="trapezoidal",
         waypoint_times=starts,
-        info={"max_velocity": vmax, "max_acceleration": amax},
+        info={
+            "max_velocity": vmax,
+            "max_acceleration": amax,
+            "accel_fraction": f,
+            "segment_durations": durations,
+            "time_scale": c,
+        },
     )
+
+
+def jerk_limited(
+    q_waypoints,
+    max_velocity=None,
+    max_acceleration=None,
+    max_jerk=None,
+    *,
+    robot=None,
+    n_samples: int | None = None,
+    dt: float | None = None,
+) -> JointTrajectory:
+    """Jerk-limited, time-optimal rest-to-rest motion through joint waypoints (Ruckig).
+
+    Each segment q_i → q_{i+1} is Ruckig's time-optimal profile of the segment's path
+    parameter under the tightest of the joints' velocity, acceleration and jerk limits: all
+    joints share one normalised profile, so, as with :func:`trapezoidal`, the arm moves
+    along the straight joint-space segment and stops at each waypoint. With an unbounded jerk it becomes the
+    fastest trapezoid (the textbook d/v + v/a for one joint).
+
+    Args:
+        q_waypoints: (k, dof) joint positions, k ≥ 2.
+        max_velocity, max_acceleration: a number or (dof,); default from ``robot``.
+        max_jerk: a number or (dof,) (rad/s³). Kinova publishes no jerk limit for the Gen3:
+            the default is ``DEFAULT_JERK_PER_ACCELERATION`` × the acceleration limit
+            (full acceleration reached in 0.1 s).
+        n_samples, dt: output sampling, as :func:`trapezoidal`.
+
+    Requires the ``ruckig`` package (``pip install 'opah[jerk]'``).
+    """
+    try:
+        from ruckig import InputParameter, Result, Ruckig, Trajectory
+    except ImportError:  # pragma: no cover - ruckig is in the `jerk` extra
+        raise OpahError("jerk_limited needs ruckig: pip install 'opah[jerk]'") from None
+    q = _waypoints(q_waypoints)
+    k, dof = q.shape
+    vmax = _limits(max_velocity, robot, "max_velocity", dof, "max_velocity")
+    amax = _limits(max_acceleration, robot, "max_acceleration", dof, "max_acceleration")
+    if max_jerk is None:
+        jmax = DEFAULT_JERK_PER_ACCELERATION * amax
+    else:
+        jmax = _limits(max_jerk, None, "max_jerk", dof, "max_jerk")
+    # One degree of freedom per segment: the path parameter σ ∈ [0, 1] of
+    # q = q_i + σ (q_{i+1} − q_i), whose limits are the tightest of the joints' (|Δq_j| σ̇ ≤ v_j,
+    # and so on). This keeps the straight joint segment exactly; Ruckig's own multi-DOF phase
+    # synchronisation falls back to time synchronisation (curved joint paths) on some inputs.
+    otg = Ruckig(1)
+    segments = []
+    for i in range(k - 1):
+        d = np.abs(q[i + 1] - q[i])
+        moving = d > 0
+        if not moving.any():
+            segments.append(None)
+            continue
+        inp = InputParameter(1)
+        inp.current_position = [0.0]
+        inp.target_position = [1.0]
+        inp.max_velocity = [float(np.min(vmax[moving] / d[moving]))]
+        inp.max_acceleration = [float(np.min(amax[moving] / d[moving]))]
+        inp.max_jerk = [float(np.min(jmax[moving] / d[moving]))]
+        traj = Trajectory(1)
+        result = otg.calculate(inp, traj)
+        if result not in (Result.Working, Result.Finished):
+            raise OpahError(f"jerk_limited: Ruckig failed on segment {i} ({result})")
+        segments.append(traj)
+    durations = np.array([0.0 if s is None else float(s.duration) for s in segments])
+    t, c = _time_grid(float(durations.sum()), n_samples, dt)
+    starts = np.concatenate([[0.0], np.cumsum(durations)])
+    law_t = t / c
+    seg_of = np.clip(np.searchsorted(starts, law_t, side="right") - 1, 0, k - 2)
+    Q = np.empty((len(t), dof))
+    QD = np.zeros((len(t), dof))
+    QDD = np.zeros((len(t), dof))
+    for n, (tt, i) in enumerate(zip(law_t, seg_of, strict=True)):
+        if segments[i] is None:
+            Q[n] = q[i + 1]
+            continue
+        p, v, a = segments[i].at_time(min(tt - starts[i], durations[i]))
+        dq = q[i + 1] - q[i]
+        Q[n], QD[n], QDD[n] = q[i] + p[0] * dq, v[0] * dq, a[0] * dq
+    QD /= c
+    QDD /= c * c
+    Q[-1], QD[-1], QDD[-1] = q[-1], 0.0, 0.0
+    return JointTrajectory(
+        t=t,
+        q=Q,
+        qd=QD,
+        qdd=QDD,
+        joint_names=_names(robot, dof),
+        law="jerk_limited",
+        waypoint_times=starts * c,
+        info={
+            "max_velocity": vmax,
+            "max_acceleration": amax,
+            "max_jerk": jmax,
+            "segment_durations": durations * c,
+            "time_scale": c,
+        },
+    )
+
+
+#: Default jerk limit of :func:`jerk_limited`, per unit of acceleration limit (1/s).
+DEFAULT_JERK_PER_ACCELERATION = 10.0
 
 
 def _toppra_joint(
@@ -278,15 +417,30 @@ def _toppra_joint(
     if traj is None:
         raise OpahError("time_optimal: TOPP-RA found no feasible parameterisation of the path")
     raw = float(traj.duration)
-    t = _sample_times(raw, n_samples, dt, np.array([]))
-    q = np.asarray(traj(t), dtype=float)
-    qd = np.asarray(traj(t, 1), dtype=float)
-    qdd = np.asarray(traj(t, 2), dtype=float)
     # TOPP-RA enforces the limits at its grid points; between them (and at the sampled times)
     # they can be exceeded by a hair. Slow the whole trajectory uniformly by the factor that
-    # brings every sample within the limits (t → c t, qd → qd / c, qdd → qdd / c²).
-    c = max(1.0, float(np.max(np.abs(qd) / vmax)), float(np.sqrt(np.max(np.abs(qdd) / amax))))
-    return t * c, q, qd / c, qdd / (c * c), {"toppra_duration": raw, "time_scale": c}
+    # brings every sample within the limits (t → c t, qd → qd / c, qdd → qdd / c²), measured
+    # on a dense grid first, then on the output grid, whose stretch (for dt) only slows more.
+    dense = np.linspace(0.0, raw, max(2000, 4 * int(gridpoints)))
+    c = max(
+        1.0,
+        float(np.max(np.abs(traj(dense, 1)) / vmax)),
+        float(np.sqrt(np.max(np.abs(traj(dense, 2)) / amax))),
+    )
+    for _ in range(4):  # the output samples can still exceed by a hair: slow a little more
+        t, c_grid = _time_grid(raw * c, n_samples, dt)
+        scale = c * c_grid
+        law_t = np.minimum(t / scale, raw)
+        q = np.asarray(traj(law_t), dtype=float)
+        qd = np.asarray(traj(law_t, 1), dtype=float) / scale
+        qdd = np.asarray(traj(law_t, 2), dtype=float) / (scale * scale)
+        over = max(float(np.max(np.abs(qd) / vmax)), float(np.sqrt(np.max(np.abs(qdd) / amax))))
+        if over <= 1.0:
+            break
+        c *= over * (1.0 + 1e-12)
+    else:  # pragma: no cover - the factor converges in one step
+        raise OpahError("time_optimal: could not bring the samples within the limits")
+    return t, q, qd, qdd, {"toppra_duration": raw, "time_scale": scale}
 
 
 def time_optimal(

@@ -1,0 +1,272 @@
+"""Joint trajectories in the forms an arm or ROS takes: CSV, ROS 2 YAML, Kortex JSON.
+
+Each writer validates the trajectory first and raises :class:`ExportError` naming the limit or
+field that is broken, so no file is written for a motion the receiver would reject. Files are
+written atomically (a temporary file in the same folder, then renamed over the target): a
+reader never sees half a file.
+
+- :func:`to_csv`: one row per sample, SI units (t, q_*, qd_*, qdd_*).
+- :func:`to_ros2_yaml`: a ``trajectory_msgs/msg/JointTrajectory`` as YAML (the form
+  ``ros2 topic pub`` and ``rosidl``'s YAML loaders read).
+- :func:`to_kortex`: the ``Base.PreComputedJointTrajectory`` message of Kinova's Kortex API
+  (``PlayPreComputedJointTrajectory``), as JSON with the message's field names
+  (``google.protobuf.json_format.Parse`` reads it into the Kortex Python API's message).
+  Validated against the hard limits Kinova documents for it (:data:`KORTEX_LIMITS`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import OpahError
+
+FORMATS = ("csv", "ros2", "kortex")
+
+
+class ExportError(OpahError):
+    """A trajectory that breaks a limit or a rule of the export format; the message names it."""
+
+
+@dataclass(frozen=True)
+class KortexLimits:
+    """Hard limits of a Kortex pre-computed joint trajectory (all joints alike).
+
+    Defaults are those of Kinova's documentation of ``PlayPreComputedJointTrajectory``
+    (matlab_kortex, ``simplified_api/documentation/precomputed_joint_trajectories.md``):
+    timestamps from 0.0 s every 1 ms, at most 30 s (30000 points), every joint within its
+    position limits, |velocity| ≤ 50 °/s and |acceleration| ≤ 1 °/s² at every point, position
+    continuity. The acceleration limit is as Kinova writes it (it is very low; check it
+    against your arm's firmware and override it here if Kinova tells you otherwise).
+    """
+
+    step: float = 0.001  # s between points
+    max_duration: float = 30.0  # s
+    max_points: int = 30000
+    max_velocity: float = 50.0  # deg/s
+    max_acceleration: float = 1.0  # deg/s²
+
+
+KORTEX_LIMITS = KortexLimits()
+
+
+def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
+    """Writes ``text`` to ``path`` through a temporary file in the same folder and a rename."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    return path
+
+
+def _check_basic(traj, fmt: str) -> None:
+    t, q, qd, qdd = traj.t, traj.q, traj.qd, traj.qdd
+    m = t.shape[0]
+    if m < 2:
+        raise ExportError(f"{fmt}: the trajectory needs at least 2 points, got {m}")
+    for name, arr in (("q", q), ("qd", qd), ("qdd", qdd)):
+        if arr.shape != (m, len(traj.joint_names)):
+            raise ExportError(
+                f"{fmt}: {name} has shape {arr.shape}, expected ({m}, {len(traj.joint_names)})"
+            )
+        if not np.isfinite(arr).all():
+            raise ExportError(f"{fmt}: {name} has non-finite values")
+    if not np.isfinite(t).all() or not (np.diff(t) > 0).all():
+        raise ExportError(f"{fmt}: time stamps must be finite and strictly increasing")
+    if t[0] != 0.0:
+        raise ExportError(f"{fmt}: the first time stamp must be 0, got {t[0]!r}")
+
+
+def _check_positions(traj, robot, fmt: str, unit=1.0, tol=1e-9) -> None:
+    if robot is None:
+        return
+    if list(robot.joint_names) != list(traj.joint_names):
+        raise ExportError(
+            f"{fmt}: the trajectory's joints {traj.joint_names} are not the robot's "
+            f"{robot.joint_names}"
+        )
+    lo = np.nonzero((traj.q < robot.lower - tol).any(axis=0))[0]
+    hi = np.nonzero((traj.q > robot.upper + tol).any(axis=0))[0]
+    for j in sorted({*lo.tolist(), *hi.tolist()}):
+        k = int(
+            np.argmax((traj.q[:, j] < robot.lower[j] - tol) | (traj.q[:, j] > robot.upper[j] + tol))
+        )
+        raise ExportError(
+            f"{fmt}: position limit of {traj.joint_names[j]} broken at t = {traj.t[k]:.6g} s: "
+            f"{traj.q[k, j] * unit:.6g} outside [{robot.lower[j] * unit:.6g}, "
+            f"{robot.upper[j] * unit:.6g}]"
+        )
+
+
+def to_csv(traj, path: str | os.PathLike | None = None, *, robot=None) -> str:
+    """CSV text (columns t, q_<joint>…, qd_<joint>…, qdd_<joint>…; s, rad, rad/s, rad/s²),
+    written to ``path`` when given. Validated: finite, strictly increasing times from 0, and
+    within ``robot``'s position limits when given."""
+    _check_basic(traj, "csv")
+    _check_positions(traj, robot, "csv")
+    text = traj.to_csv()
+    if path is not None:
+        atomic_write_text(path, text)
+    return text
+
+
+def _yaml_float(v: float) -> str:
+    # YAML 1.1 readers (PyYAML) take "1e-05" for a string: keep a dot in the mantissa.
+    s = repr(float(v))
+    if "e" in s and "." not in s.split("e")[0]:
+        m, e = s.split("e")
+        s = f"{m}.0e{e}"
+    return s
+
+
+def _yaml_list(row) -> str:
+    return "[" + ", ".join(_yaml_float(v) for v in row) + "]"
+
+
+def to_ros2_yaml(
+    traj, path: str | os.PathLike | None = None, *, robot=None, frame_id: str = ""
+) -> str:
+    """A ``trajectory_msgs/msg/JointTrajectory`` as YAML: ``header`` (stamp 0, ``frame_id``),
+    ``joint_names`` and one point per sample with ``positions`` (rad), ``velocities``
+    (rad/s), ``accelerations`` (rad/s²), ``effort`` (empty) and ``time_from_start``
+    {sec, nanosec}. Times are rounded to the nanosecond and must stay strictly increasing.
+    Written to ``path`` when given; returns the text."""
+    _check_basic(traj, "ros2")
+    _check_positions(traj, robot, "ros2")
+    ns = np.round(traj.t * 1e9).astype(np.int64)
+    if not (np.diff(ns) > 0).all():
+        k = int(np.argmin(np.diff(ns)))
+        raise ExportError(
+            f"ros2: time_from_start of points {k} and {k + 1} are equal to the nanosecond"
+        )
+    names = ", ".join(json.dumps(n) for n in traj.joint_names)
+    lines = [
+        "header:",
+        "  stamp: {sec: 0, nanosec: 0}",
+        f"  frame_id: {json.dumps(frame_id)}",
+        f"joint_names: [{names}]",
+        "points:",
+    ]
+    for k in range(len(traj.t)):
+        sec, nsec = divmod(int(ns[k]), 1_000_000_000)
+        lines += [
+            f"- positions: {_yaml_list(traj.q[k])}",
+            f"  velocities: {_yaml_list(traj.qd[k])}",
+            f"  accelerations: {_yaml_list(traj.qdd[k])}",
+            "  effort: []",
+            f"  time_from_start: {{sec: {sec}, nanosec: {nsec}}}",
+        ]
+    text = "\n".join(lines) + "\n"
+    if path is not None:
+        atomic_write_text(path, text)
+    return text
+
+
+def check_kortex(traj, robot=None, limits: KortexLimits = KORTEX_LIMITS) -> None:
+    """Raises :class:`ExportError` naming the first Kortex hard limit the trajectory breaks
+    (see :class:`KortexLimits`); position limits are checked when ``robot`` is given."""
+    _check_basic(traj, "kortex")
+    t = traj.t
+    m = len(t)
+    if m > limits.max_points:
+        raise ExportError(
+            f"kortex: {m} points; a pre-computed trajectory has at most {limits.max_points}"
+        )
+    if t[-1] > limits.max_duration + 1e-9:
+        raise ExportError(
+            f"kortex: the motion lasts {t[-1]:.3f} s; a pre-computed trajectory lasts at most "
+            f"{limits.max_duration:g} s"
+        )
+    steps = np.diff(t)
+    bad = np.nonzero(np.abs(steps - limits.step) > 1e-9)[0]
+    if bad.size:
+        k = int(bad[0])
+        raise ExportError(
+            f"kortex: time step {k} → {k + 1} is {steps[k]:.9g} s; Kortex takes points every "
+            f"{limits.step:g} s exactly (make the motion with dt={limits.step:g})"
+        )
+    _check_positions(traj, robot, "kortex", unit=180.0 / math.pi)
+    deg = 180.0 / math.pi
+    for name, arr, lim, unit in (
+        ("velocity", traj.qd * deg, limits.max_velocity, "°/s"),
+        ("acceleration", traj.qdd * deg, limits.max_acceleration, "°/s²"),
+    ):
+        over = np.abs(arr) > lim * (1 + 1e-9)
+        if over.any():
+            k, j = (int(x) for x in np.argwhere(over)[0])
+            raise ExportError(
+                f"kortex: {name} limit broken: |{name}| of {traj.joint_names[j]} is "
+                f"{abs(arr[k, j]):.6g} {unit} at t = {t[k]:.3f} s, the limit is {lim:g} {unit}"
+            )
+    # Position continuity: no step moves a joint farther than the velocity limit allows.
+    jump = np.abs(np.diff(traj.q, axis=0)) * deg
+    over = jump > limits.max_velocity * limits.step * (1 + 1e-6) + 1e-9
+    if over.any():
+        k, j = (int(x) for x in np.argwhere(over)[0])
+        raise ExportError(
+            f"kortex: position continuity broken: {traj.joint_names[j]} moves {jump[k, j]:.6g}° "
+            f"between points {k} and {k + 1} (≤ {limits.max_velocity * limits.step:g}° per step)"
+        )
+
+
+def kortex_message(traj) -> dict:
+    """The ``PreComputedJointTrajectory`` message as a dict (degrees, seconds)."""
+    deg = 180.0 / math.pi
+    return {
+        "mode": "TRAJECTORY_CONTINUITY_MODE_POSITION",
+        "trajectory_elements": [
+            {
+                "joint_angles": (traj.q[k] * deg).tolist(),
+                "joint_speeds": (traj.qd[k] * deg).tolist(),
+                "joint_accelerations": (traj.qdd[k] * deg).tolist(),
+                "time_from_start": float(traj.t[k]),
+            }
+            for k in range(len(traj.t))
+        ],
+    }
+
+
+def to_kortex(
+    traj,
+    path: str | os.PathLike | None = None,
+    *,
+    robot=None,
+    limits: KortexLimits = KORTEX_LIMITS,
+) -> str:
+    """The Kortex ``PreComputedJointTrajectory`` (``mode`` position continuity;
+    ``trajectory_elements`` with ``joint_angles`` (°), ``joint_speeds`` (°/s),
+    ``joint_accelerations`` (°/s²), ``time_from_start`` (s)) as JSON, after
+    :func:`check_kortex`. Continuous joints keep their unwrapped angle (no 360° jumps). The
+    arm also requires its current position to equal the first point: start the motion from
+    where the arm is. Written to ``path`` when given; returns the text."""
+    check_kortex(traj, robot, limits)
+    text = json.dumps(kortex_message(traj), separators=(",", ":")) + "\n"
+    if path is not None:
+        atomic_write_text(path, text)
+    return text
+
+
+def export(traj, path, fmt: str, *, robot=None) -> str:
+    """Writes ``traj`` to ``path`` in ``fmt`` ("csv", "ros2" or "kortex")."""
+    if fmt == "csv":
+        return to_csv(traj, path, robot=robot)
+    if fmt == "ros2":
+        return to_ros2_yaml(traj, path, robot=robot)
+    if fmt == "kortex":
+        return to_kortex(traj, path, robot=robot)
+    raise OpahError(f"format: expected one of {FORMATS}, got {fmt!r}")
