@@ -8,12 +8,24 @@ from .errors import ArrayShapeError, NonFiniteError, OpahError
 
 
 def as_array(value, name: str, *, ndim: int | None = None) -> np.ndarray:
-    """``value`` as a C-contiguous float64 array, or an OpahError naming ``name``."""
+    """``value`` as a C-contiguous, aligned float64 array, or an OpahError naming ``name``.
+
+    Anything numpy can view as float64 is accepted (lists, other float and integer dtypes,
+    strided or unaligned arrays: copied). Booleans are not numbers and are rejected.
+    """
     try:
-        arr = np.asarray(value, dtype=np.float64)
-        if arr.ndim:  # ascontiguousarray would turn a scalar into shape (1,)
-            arr = np.ascontiguousarray(arr)
-    except (TypeError, ValueError) as exc:
+        raw = np.asarray(value)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise OpahError(f"{name}: cannot be read as an array of numbers ({exc})") from None
+    if raw.dtype.kind == "b":
+        raise OpahError(f"{name}: expected numbers, got booleans")
+    try:
+        arr = np.asarray(raw, dtype=np.float64)
+        if arr.ndim:
+            # The core reads C-contiguous, aligned float64: copy anything else (a strided
+            # view, or an unaligned buffer such as dask or a bytes-backed frombuffer gives).
+            arr = np.require(arr, np.float64, ["C", "A"])
+    except (TypeError, ValueError, OverflowError) as exc:
         raise OpahError(f"{name}: cannot be read as an array of numbers ({exc})") from None
     if ndim is not None and arr.ndim != ndim:
         raise ArrayShapeError(f"{name}: expected a {ndim}-D array, got shape {arr.shape}")
@@ -61,3 +73,31 @@ def positive(value, name: str, *, allow_zero: bool = False) -> float:
     if x < 0 or (x == 0 and not allow_zero):
         raise OpahError(f"{name}: must be {'≥' if allow_zero else '>'} 0, got {x}")
     return x
+
+
+def first_non_finite(obj, where: str = "") -> tuple[str, float] | None:
+    """The path (``pair.op``, ``candidates.op[3]``) and value of the first NaN or ±inf in a
+    nest of dicts, lists and arrays, or None when every number is finite."""
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            found = first_non_finite(v, f"{where}.{k}" if where else str(k))
+            if found is not None:
+                return found
+        return None
+    if isinstance(obj, np.ndarray):
+        if obj.dtype.kind not in "fc":
+            return None
+        bad = np.argwhere(~np.isfinite(obj))
+        if not len(bad):
+            return None
+        idx = tuple(int(i) for i in bad[0])
+        return f"{where}[{', '.join(map(str, idx))}]", float(obj[idx])
+    if isinstance(obj, (list, tuple)):
+        for i, v in enumerate(obj):
+            found = first_non_finite(v, f"{where}[{i}]")
+            if found is not None:
+                return found
+        return None
+    if isinstance(obj, (float, np.floating)) and not np.isfinite(obj):
+        return where, float(obj)
+    return None

@@ -13,6 +13,10 @@ class ScenarioError(OpahError):
     """A scenario file or object is invalid; the message names the file and the field."""
 
 
+class OpahWarning(UserWarning):
+    """Input opah accepted but had to interpret or repair (the message says exactly how)."""
+
+
 class UnreachableError(OpahError):
     """A pose the robot cannot reach; the message names the index of the first one and why."""
 
@@ -23,6 +27,7 @@ __all__ = [
     "DomainError",
     "NonFiniteError",
     "OpahError",
+    "OpahWarning",
     "ScenarioError",
     "UnreachableError",
 ]

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _atomic
 from ._validate import as_array, finite
 from .errors import ArrayShapeError, OpahError
 
@@ -89,15 +90,16 @@ def write_mesh(path, vertices, faces, *, comment: str | None = None) -> Path:
         raise OpahError(f"path: unknown mesh format {p.suffix!r} in {str(p)!r}; expected {FORMATS}")
     v, f = _check(vertices, faces)
     if ext == ".obj":
-        p.write_text(obj_text(v, f, comment=comment), encoding="utf-8")
+        _atomic.write_text(p, obj_text(v, f, comment=comment))
     elif ext == ".ply":
-        p.write_bytes(_ply_bytes(v, f))
+        _atomic.write_bytes(p, _ply_bytes(v, f))
     else:
         try:
             import trimesh
         except ImportError as exc:  # pragma: no cover - trimesh ships with opah[mesh]
             raise ImportError("writing STL needs trimesh: pip install 'opah[mesh]'") from exc
-        trimesh.Trimesh(vertices=v, faces=f, process=False).export(p, file_type="stl")
+        with _atomic.atomic_path(p) as tmp:
+            trimesh.Trimesh(vertices=v, faces=f, process=False).export(tmp, file_type="stl")
     return p
 
 

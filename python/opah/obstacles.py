@@ -20,6 +20,7 @@ Example:
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 
@@ -27,7 +28,7 @@ import numpy as np
 
 from . import _core
 from ._validate import as_array, finite, point, points, positive
-from .errors import ArrayShapeError, DegenerateError, OpahError
+from .errors import ArrayShapeError, DegenerateError, OpahError, OpahWarning
 
 __all__ = [
     "Box",
@@ -267,6 +268,86 @@ def _closed_oriented(faces: np.ndarray) -> bool:
     return bool(np.array_equal(fwd_sorted, np.sort(rev)))
 
 
+def _mesh_solid(v: np.ndarray, f: np.ndarray, solid: bool | None, where: str):
+    """(faces, solid) after checking the mesh's closedness and winding.
+
+    A mesh is closed when every edge bounds exactly two faces. A closed mesh whose faces are
+    wound inconsistently or inside out is repaired with trimesh (``fix_normals`` per body:
+    the orientation of a closed 2-manifold is determined by any one face, so the repair is
+    unambiguous) and a warning says how many faces changed. ``solid=None`` makes a closed
+    mesh solid and an open one a surface (with a warning naming the open edges);
+    ``solid=True`` on an open mesh is an error: it has no inside.
+    """
+    if solid is False:
+        return f, False
+    e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    open_edges, shared = int(np.sum(counts == 1)), int(np.sum(counts > 2))
+    if open_edges or shared:
+        what = []
+        if open_edges:
+            what.append(f"{open_edges} edges bound only one face")
+        if shared:
+            what.append(f"{shared} edges are shared by more than two faces")
+        detail = f"the mesh is not closed ({' and '.join(what)})"
+        if solid:
+            raise OpahError(f"solid: {where}{detail}, so it has no inside")
+        warnings.warn(
+            f"{where}{detail}: only its surface is an obstacle (pass solid=False to say so)",
+            OpahWarning,
+            stacklevel=4,
+        )
+        return f, False
+    if _closed_oriented(f) and _outward(v, f):
+        return f, True
+    try:
+        import trimesh
+    except ImportError:  # pragma: no cover - trimesh is an optional extra
+        raise OpahError(
+            f"faces: {where}the closed mesh's faces are wound inconsistently or inside out; "
+            "repairing it needs trimesh (pip install 'opah[mesh]')"
+        ) from None
+    # Copies: trimesh may reorder the arrays it is given in place.
+    t = trimesh.Trimesh(vertices=v.copy(), faces=f.copy(), process=False)
+    trimesh.repair.fix_normals(t, multibody=True)
+    fixed = np.ascontiguousarray(t.faces, dtype=np.int64)
+    if not (_closed_oriented(fixed) and _outward(v, fixed)):
+        raise OpahError(
+            f"faces: {where}the closed mesh's faces are wound inconsistently and trimesh "
+            "cannot repair them"
+        )
+    flipped = int(np.sum(np.any(fixed != f, axis=1)))  # fix_normals reverses faces in place
+    warnings.warn(
+        f"{where}{flipped} of the {len(f)} faces of the closed mesh were wound against "
+        "their neighbours or inside out; repaired (faces reoriented with trimesh)",
+        OpahWarning,
+        stacklevel=4,
+    )
+    return fixed, True
+
+
+def _outward(v: np.ndarray, f: np.ndarray) -> bool:
+    """Every connected body of an oriented closed mesh encloses a positive volume."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    n = len(v)
+    rows = np.concatenate([f[:, 0], f[:, 1], f[:, 2]])
+    cols = np.concatenate([f[:, 1], f[:, 2], f[:, 0]])
+    g = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    _, label = connected_components(g, directed=False)
+    # Signed volume by the divergence theorem, relative to each body's own centre so that
+    # far-off coordinates do not cancel it away.
+    body = label[f[:, 0]]
+    ok = True
+    for b in np.unique(body):
+        fb = f[body == b]
+        c = v[np.unique(fb)].mean(axis=0)
+        a, bb, cc = v[fb[:, 0]] - c, v[fb[:, 1]] - c, v[fb[:, 2]] - c
+        ok &= bool(np.einsum("ij,ij->i", a, np.cross(bb, cc)).sum() > 0)
+    return ok
+
+
 def _check_file(path, name: str) -> Path:
     p = Path(os.fspath(path))
     if not p.exists():
@@ -314,10 +395,13 @@ class Mesh(Obstacle):
         if not np.any(area > 0):
             raise DegenerateError("faces: every face of the mesh has zero area")
         self.vertices = _ro(v)
+        if solid is not None and not isinstance(solid, (bool, np.bool_)):
+            raise OpahError(f"solid: expected True, False or None, got {solid!r}")
+        where = "" if file is None else f"{file}: "
+        f, self.solid = _mesh_solid(v, f, None if solid is None else bool(solid), where)
         f = f.copy()
         f.flags.writeable = False
         self.faces = f
-        self.solid = _closed_oriented(f) if solid is None else bool(solid)
         self.file = None if file is None else str(file)
 
     @classmethod

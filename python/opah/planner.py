@@ -21,10 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import clustering
+from . import _atomic, clustering
+from ._validate import first_non_finite
 from .clearance import batch_clearance, clearance
 from .curve import Curve, batch_metrics
-from .errors import OpahError
+from .errors import NonFiniteError, OpahError
 from .objectives import op_value
 from .scenario import Scenario
 
@@ -225,17 +226,35 @@ class PlanResult:
                 out[k] = v
         return out
 
-    def write_candidates_csv(self, path) -> Path:
-        """Writes the candidates table (one row per kept pair) as CSV."""
+    def candidates_csv(self) -> str:
+        """The candidates table (one row per kept pair) as CSV text."""
         flat = self._flat_candidates()
-        p = Path(path)
         names = list(flat)
-        with p.open("w", encoding="utf-8") as fh:
-            fh.write(",".join(names) + "\n")
-            n = len(next(iter(flat.values()))) if flat else 0
-            for i in range(n):
-                fh.write(",".join(_fmt(flat[k][i]) for k in names) + "\n")
-        return p
+        lines = [",".join(names)]
+        n = len(next(iter(flat.values()))) if flat else 0
+        for i in range(n):
+            lines.append(",".join(_fmt(flat[k][i]) for k in names))
+        return "\n".join(lines) + "\n"
+
+    def write_candidates_csv(self, path) -> Path:
+        """Writes the candidates table (one row per kept pair) as CSV (atomically)."""
+        return _atomic.write_text(path, self.candidates_csv())
+
+    def write(self, folder) -> tuple[Path, Path]:
+        """Writes ``result.json`` and ``candidates.csv`` into ``folder`` together.
+
+        Both are complete before either replaces an earlier file: a failure (a NaN in the
+        result, a full disk, Ctrl-C) leaves the previous pair of files as it was.
+        """
+        out = Path(folder)
+        out.mkdir(parents=True, exist_ok=True)
+        res, cand = out / "result.json", out / "candidates.csv"
+        text = self.to_json()  # raises on a non-finite value before any file is touched
+        csv_text = self.candidates_csv()
+        with _atomic.replacing() as stage:
+            stage(res).write_text(text + "\n", encoding="utf-8")
+            stage(cand).write_text(csv_text, encoding="utf-8")
+        return res, cand
 
     # -- JSON ---------------------------------------------------------------------------
     def to_dict(self) -> dict:
@@ -281,61 +300,225 @@ class PlanResult:
 
     def to_json(self, path=None, indent: int | None = None) -> str:
         """The result as JSON text (and written to ``path`` if given)."""
-        text = json.dumps(self.to_dict(), indent=indent, allow_nan=False)
+        d = self.to_dict()
+        bad = first_non_finite(d)
+        if bad is not None:
+            # JSON has no NaN; a NaN in a result is a bug upstream, never written as success.
+            where, value = bad
+            raise NonFiniteError(f"result: {where} = {value} is not finite; nothing was written")
+        text = json.dumps(d, indent=indent, allow_nan=False)
         if path is not None:
-            Path(path).write_text(text + "\n", encoding="utf-8")
+            _atomic.write_text(path, text + "\n")
         return text
 
     @classmethod
     def from_json(cls, text_or_path) -> PlanResult:
-        """Reads :meth:`to_json` output (text, or a path to a file)."""
+        """Reads :meth:`to_json` output (text, or a path to a file).
+
+        A damaged file raises OpahError naming the file and the field (``pair.op``,
+        ``candidates.shape[3]``), never a KeyError or TypeError.
+        """
         text = str(text_or_path)
+        where = "result"
         if not text.lstrip().startswith("{"):
             p = Path(text_or_path)
+            where = str(p)
             try:
-                text = p.read_text(encoding="utf-8")
+                raw = p.read_bytes()
             except OSError as exc:
                 raise OpahError(f"{p}: cannot read the result file ({exc.strerror})") from None
+            try:
+                text = raw.decode("utf-8")
+            except UnicodeDecodeError as exc:
+                raise OpahError(
+                    f"{p}: not a result file (not UTF-8 text: byte 0x{raw[exc.start]:02x} at "
+                    f"offset {exc.start})"
+                ) from None
         try:
             d = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise OpahError(f"result: not valid JSON ({exc})") from None
+        except RecursionError:
+            raise OpahError(f"{where}: not a result file (nested too deeply)") from None
+        except ValueError as exc:  # JSONDecodeError, or an integer too long to convert
+            raise OpahError(f"{where}: not valid JSON ({exc})") from None
         if not isinstance(d, dict) or d.get("opah_result") != 1:
-            raise OpahError("result: not an opah plan result (no 'opah_result' key)")
-        scenario = Scenario.from_dict(d["scenario"])
+            raise OpahError(f"{where}: not an opah plan result (no 'opah_result': 1 key)")
+        return _ResultReader(where).result(cls, d)
 
-        def curve(c):
-            return None if c is None else Curve(c["control_points"], c["shape"], domain="any")
 
+class _ResultReader:
+    """Reads the dict of :meth:`PlanResult.to_dict` back, checking every field it uses."""
+
+    def __init__(self, where: str):
+        self.where = where
+
+    def fail(self, fld: str, msg: str):
+        raise OpahError(f"{self.where}: {fld}: {msg}")
+
+    def get(self, d: dict, key: str, fld: str, required: bool = True):
+        if not isinstance(d, dict):
+            self.fail(fld.rsplit(".", 1)[0], f"expected a table, got {type(d).__name__}")
+        if key not in d:
+            if required:
+                self.fail(fld, "missing")
+            return None
+        return d[key]
+
+    def number(self, v, fld: str, integer: bool = False):
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, (int, float))
+            or (integer and not isinstance(v, int))
+        ):
+            self.fail(fld, f"expected {'an integer' if integer else 'a number'}, got {v!r}")
+        if not np.isfinite(v):
+            self.fail(fld, f"must be finite, got {v}")
+        return v
+
+    def array(self, v, fld: str, *, ndim=None, cols=None, rows=None, kind="iuf") -> np.ndarray:
+        try:
+            a = np.asarray(v)
+        except (ValueError, TypeError):
+            self.fail(fld, "expected a regular array of numbers")
+        if a.dtype.kind not in kind or (a.size == 0 and ndim not in (None, 1) and a.ndim != ndim):
+            if not (a.size == 0 and "f" in kind):
+                self.fail(fld, f"expected an array of numbers, got {str(v)[:60]}")
+            a = a.astype(float)
+        if a.dtype.kind == "b" and "b" not in kind:
+            self.fail(fld, "expected numbers, got true/false")
+        if ndim is not None and a.ndim != ndim:
+            self.fail(fld, f"expected a {ndim}-D array, got shape {a.shape}")
+        if cols is not None and (a.ndim < 2 or a.shape[1] != cols):
+            self.fail(fld, f"expected {cols} columns, got shape {a.shape}")
+        if rows is not None and len(a) != rows:
+            self.fail(fld, f"expected {rows} rows, got {len(a)}")
+        if a.dtype.kind == "f":
+            bad = first_non_finite(a, fld)
+            if bad is not None:
+                self.fail(bad[0], f"must be finite, got {bad[1]}")
+        return a
+
+    def curve(self, c, fld: str) -> Curve | None:
+        if c is None:
+            return None
+        cp = self.array(
+            self.get(c, "control_points", f"{fld}.control_points"), f"{fld}.control_points"
+        )
+        sh = self.array(self.get(c, "shape", f"{fld}.shape"), f"{fld}.shape", ndim=1, rows=3)
+        try:
+            return Curve(cp, sh, domain="any")
+        except OpahError as exc:
+            self.fail(fld, str(exc))
+
+    def table(self, t, fld: str, spec: dict, rows=None) -> dict:
+        if t is None:
+            return {}
+        if not isinstance(t, dict):
+            self.fail(fld, f"expected a table, got {type(t).__name__}")
+        out = {}
+        for k, v in t.items():
+            kind, ndim, cols = spec.get(k, ("iufb", None, None))
+            out[k] = self.array(v, f"{fld}.{k}", ndim=ndim, cols=cols, kind=kind)
+            if rows is None:
+                rows = len(out[k])
+            elif len(out[k]) != rows:
+                self.fail(
+                    f"{fld}.{k}", f"expected {rows} rows like the other columns, got {len(out[k])}"
+                )
+        return out
+
+    def result(self, cls, d: dict) -> PlanResult:
+        status = self.get(d, "status", "status")
+        if status not in ("ok", "infeasible"):
+            self.fail("status", f'expected "ok" or "infeasible", got {status!r}')
+        reason = self.get(d, "reason", "reason", required=False)
+        if reason is not None and not isinstance(reason, str):
+            self.fail("reason", f"expected text, got {reason!r}")
+        sd = self.get(d, "scenario", "scenario")
+        if not isinstance(sd, dict):
+            self.fail("scenario", f"expected a table, got {type(sd).__name__}")
+        try:
+            scenario = Scenario.from_dict(sd, source=f"{self.where}: scenario")
+        except OpahError as exc:
+            raise OpahError(str(exc)) from None
+        m = len(scenario.index_pairs())
         pair = None
-        if d.get("pair"):
-            p = d["pair"]
+        p = self.get(d, "pair", "pair", required=False)
+        if p:
+            polygon = self.number(self.get(p, "polygon", "pair.polygon"), "pair.polygon", True)
+            if not 0 <= polygon < m:
+                self.fail("pair.polygon", f"expected a polygon index in [0, {m}), got {polygon}")
+            nums = {
+                k: self.number(self.get(p, k, f"pair.{k}"), f"pair.{k}")
+                for k in ("op", "partner_op", "clearance", "partner_clearance")
+            }
             pair = Pair(
-                p["polygon"],
-                curve(p["curve"]),
-                curve(p["partner"]),
-                p["op"],
-                p["partner_op"],
-                p["clearance"],
-                p["partner_clearance"],
+                polygon,
+                self.curve(self.get(p, "curve", "pair.curve"), "pair.curve"),
+                self.curve(self.get(p, "partner", "pair.partner"), "pair.partner"),
+                nums["op"],
+                nums["partner_op"],
+                nums["clearance"],
+                nums["partner_clearance"],
             )
-        ref = d.get("refinement")
+            if pair.curve is None or pair.partner is None:
+                self.fail("pair", "both curves of the pair are needed")
+        elif status == "ok":
+            self.fail("pair", 'missing (a result with status "ok" has a chosen pair)')
+        ref = self.get(d, "refinement", "refinement", required=False)
         if ref is not None:
+            if not isinstance(ref, dict):
+                self.fail("refinement", f"expected a table, got {type(ref).__name__}")
             ref = dict(ref)
-            ref["curve"] = curve(ref.get("curve"))
-        arr = {k: np.asarray(v) for k, v in d.get("candidates", {}).items()}
+            ref["curve"] = self.curve(ref.get("curve"), "refinement.curve")
+            for k in ("op", "length", "clearance"):
+                if k in ref:
+                    self.number(ref[k], f"refinement.{k}")
+            if "shape" in ref:
+                self.array(ref["shape"], "refinement.shape", ndim=1, rows=3)
+        spec = {
+            "shape": ("iuf", 2, 3),
+            "partner_shape": ("iuf", 2, 3),
+            "is_candidate": ("b", 1, None),
+            "polygon": ("iu", 1, None),
+            "cluster": ("iu", 1, None),
+            "partner_cluster": ("iu", 1, None),
+        }
+        candidates = self.table(self.get(d, "candidates", "candidates", False), "candidates", spec)
+        if "polygon" in candidates and len(candidates["polygon"]):
+            bad = (candidates["polygon"] < 0) | (candidates["polygon"] >= m)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                self.fail(f"candidates.polygon[{i}]", f"expected an index in [0, {m})")
+        cbc_spec = {"valid": ("b", 1, None), "polygon": ("iu", 1, None)}
+        cbc = self.table(
+            self.get(d, "cbc", "cbc", False), "cbc", cbc_spec, rows=m if d.get("cbc") else None
+        )
+        counts = self.table(
+            self.get(d, "counts", "counts", False),
+            "counts",
+            {},
+            rows=m if d.get("counts") else None,
+        )
+        link = self.get(d, "linkage", "linkage", required=False)
+        if link is not None:
+            link = self.array(link, "linkage", ndim=2, cols=4).astype(float)
+        timings = self.get(d, "timings", "timings", required=False) or {}
+        settings = self.get(d, "settings", "settings", required=False) or {}
+        for fld, v in (("timings", timings), ("settings", settings)):
+            if not isinstance(v, dict):
+                self.fail(fld, f"expected a table, got {type(v).__name__}")
         return cls(
-            status=d["status"],
+            status=status,
             scenario=scenario,
-            reason=d.get("reason"),
+            reason=reason,
             pair=pair,
-            candidates=arr,
-            cbc={k: np.asarray(v) for k, v in d.get("cbc", {}).items()},
-            linkage=None if d.get("linkage") is None else np.asarray(d["linkage"], dtype=float),
-            counts={k: np.asarray(v) for k, v in d.get("counts", {}).items()},
+            candidates=candidates,
+            cbc=cbc,
+            linkage=link,
+            counts=counts,
             refinement=ref,
-            timings=d.get("timings", {}),
-            settings=d.get("settings", {}),
+            timings=timings,
+            settings=settings,
         )
 
 

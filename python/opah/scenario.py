@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _atomic
 from .errors import OpahError, ScenarioError
 from .obstacles import Obstacle, Point, Scene
 from .shape import PAPER_BOX, ShapeBox
@@ -79,29 +80,106 @@ def _fail(source: str | None, fld: str, msg: str):
     raise ScenarioError(f"{where}{fld}: {msg}")
 
 
-def _point3(value, source, fld) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        _fail(source, fld, f"expected [x, y, z], got {value!r}")
-    if arr.shape != (3,):
-        _fail(source, fld, f"expected [x, y, z], got {value!r}")
-    if not np.all(np.isfinite(arr)):
+# A (λ, λ*) pair per sample: the most a polygon may draw. Beyond it the planner would run
+# for days (about a microsecond per curve and core), and one block of draws would not fit
+# in memory; a typo such as 1e12 is caught here instead of as a MemoryError.
+MAX_SAMPLES = 10**9
+# Scenario files are small text; a larger one is a mistake (a mesh given as the scenario).
+MAX_FILE_BYTES = 256 * 2**20
+# The bytes one (λ, λ*) pair costs while it is drawn and certified (two λ, two clearances).
+_BYTES_PER_SAMPLE = 2 * 3 * 8 + 2 * 8
+
+
+def _is_number(x) -> bool:
+    # bool is an int subclass in Python: `true` in a scenario file is not a number.
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(
+        x, (bool, np.bool_)
+    )
+
+
+def _numbers(value, source, fld, *, shape=None, integer=False, want="numbers") -> np.ndarray:
+    """``value`` (nested lists of numbers, or a numeric array) as an array, strictly typed.
+
+    Booleans and strings are never numbers; with ``integer`` only int values count (a float
+    such as 1.0 or 0.7 is not an index). Errors name the first bad entry.
+    """
+    if isinstance(value, np.ndarray):
+        kind = value.dtype.kind
+        if kind not in ("iu" if integer else "iuf"):
+            _fail(source, fld, f"expected {want}, got an array of dtype {value.dtype}")
+        arr = value
+    else:
+
+        def walk(v, path):
+            if isinstance(v, (list, tuple)):
+                return [walk(x, f"{path}[{i}]") for i, x in enumerate(v)]
+            ok = _is_number(v) and (not integer or isinstance(v, (int, np.integer)))
+            if not ok:
+                _fail(
+                    source, path, f"expected {'an integer' if integer else 'a number'}, got {v!r}"
+                )
+            return v
+
+        nested = walk(value, fld)
+        try:
+            arr = np.array(nested, dtype=np.int64 if integer else np.float64)
+        except (ValueError, OverflowError):
+            _fail(source, fld, f"expected {want} (a regular array), got {value!r}")
+    if shape is not None and arr.shape != shape:
+        _fail(source, fld, f"expected {want}, got {value!r}")
+    if not integer and not np.all(np.isfinite(arr)):
         _fail(source, fld, f"must be finite, got {arr.tolist()}")
     return arr
 
 
-def _number(value, source, fld, *, minimum=None, integer=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        _fail(source, fld, f"expected a number, got {value!r}")
-    if integer and int(value) != value:
-        _fail(source, fld, f"expected an integer, got {value!r}")
-    x = int(value) if integer else float(value)
-    if not math.isfinite(x):
-        _fail(source, fld, f"must be finite, got {x}")
+def _point3(value, source, fld) -> np.ndarray:
+    return _numbers(value, source, fld, shape=(3,), want="[x, y, z]")
+
+
+def _number(value, source, fld, *, minimum=None, maximum=None, integer=False):
+    if not _is_number(value):
+        _fail(source, fld, f"expected {'an integer' if integer else 'a number'}, got {value!r}")
+    if not math.isfinite(value):
+        _fail(source, fld, f"must be finite, got {value}")
+    if integer:
+        # An integral float (1e6 in TOML) is a count; 2.5 or 1e300 is not.
+        if isinstance(value, (float, np.floating)) and not (
+            float(value).is_integer() and abs(value) <= 2**53
+        ):
+            _fail(source, fld, f"expected an integer, got {value!r}")
+        x = int(value)
+    else:
+        x = float(value)
     if minimum is not None and x < minimum:
         _fail(source, fld, f"must be ≥ {minimum}, got {x}")
+    if maximum is not None and x > maximum:
+        _fail(source, fld, f"must be ≤ {maximum}, got {x}")
     return x
+
+
+def _samples(value, source) -> int:
+    n = _number(value, source, "samples", minimum=1, integer=True)
+    if n > MAX_SAMPLES:
+        need = 2 * n * _BYTES_PER_SAMPLE
+        _fail(
+            source,
+            "samples",
+            f"{n} (λ, λ*) pairs per polygon would need {_bytes(need)} to hold their draws "
+            f"and clearances; at most {MAX_SAMPLES:.0e} per polygon",
+        )
+    return n
+
+
+def _bytes(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024 or unit == "PiB":
+            return f"{n:.1f} {unit}"
+        n /= 1024
+    return f"{n:.1f} PiB"  # pragma: no cover
+
+
+# Obstacle keys that are not numbers (checked by the obstacle itself).
+_NON_NUMERIC_KEYS = {"type", "file", "solid"}
 
 
 @dataclass(frozen=True)
@@ -142,19 +220,33 @@ class Scenario:
         set_(self, "obstacles", self._scene(self.obstacles))
         set_(self, "margin", _number(self.margin, src, "margin", minimum=0.0))
         set_(self, "tool_radius", _number(self.tool_radius, src, "tool_radius", minimum=0.0))
+        if not isinstance(self.shape_box, ShapeBox):
+            _numbers(
+                self.shape_box, src, "shape_box", want="[[low1, low2, low3], [high1, high2, high3]]"
+            )
         try:
             set_(self, "shape_box", ShapeBox.coerce(self.shape_box))
         except OpahError as exc:
             _fail(src, "shape_box", str(exc).removeprefix("shape_box: "))
         set_(self, "weights", self._weights(self.weights))
-        if self.normalize not in NORMALIZE_MODES:
+        if not isinstance(self.normalize, str) or self.normalize not in NORMALIZE_MODES:
             _fail(src, "normalize", f"expected one of {NORMALIZE_MODES}, got {self.normalize!r}")
-        set_(self, "samples", _number(self.samples, src, "samples", minimum=1, integer=True))
+        set_(self, "samples", _samples(self.samples, src))
         set_(self, "seed", _number(self.seed, src, "seed", minimum=0, integer=True))
         if self.units is not None and not isinstance(self.units, str):
             _fail(src, "units", f"expected a string such as 'cm', got {self.units!r}")
         set_(self, "candidates", self._candidates(self.candidates))
         self.polygons()  # fails now if there are too few point obstacles
+
+    def __eq__(self, other) -> bool:
+        # The generated __eq__ would compare the numpy fields with ==, whose truth value is
+        # ambiguous; two scenarios are equal when they describe the same file.
+        if not isinstance(other, Scenario):
+            return NotImplemented
+        return self.to_dict() == other.to_dict()
+
+    def __hash__(self) -> int:
+        return hash(json.dumps(self.to_dict(), sort_keys=True))
 
     # -- validation helpers ------------------------------------------------------------
     def _scene(self, obstacles) -> Scene:
@@ -186,6 +278,13 @@ class Scenario:
             raise OpahError(
                 f"{extra[0]}: unknown key for an obstacle of type {kind!r}; expected {sorted(OBSTACLE_KEYS[kind])}"
             )
+        for key in sorted(set(d) - _NON_NUMERIC_KEYS):
+            # Strict types before the obstacle coerces: `at = [true, 0, 1]` is not a point.
+            _numbers(d[key], None, key, integer=key == "faces")
+        if "solid" in d and not isinstance(d["solid"], bool):
+            raise OpahError(f"solid: expected true or false, got {d['solid']!r}")
+        if "file" in d and not isinstance(d["file"], str):
+            raise OpahError(f"file: expected a file name, got {d['file']!r}")
         if "file" in d and self.source is not None:
             # Mesh and cloud files are relative to the scenario file.
             d["file"] = str((Path(self.source).parent / d["file"]).resolve())
@@ -198,6 +297,8 @@ class Scenario:
                 src, "weights", f"expected 4 numbers (jerk, curvature, distance, length), got {w!r}"
             )
         ws = tuple(_number(v, src, f"weights[{i}]") for i, v in enumerate(w))
+        if not all(math.isfinite(v) for v in ws):  # pragma: no cover - _number checks
+            _fail(src, "weights", f"must be finite, got {list(ws)}")
         if any(v < 0 for v in ws):
             _fail(src, "weights", f"every weight must be ≥ 0, got {list(ws)}")
         if abs(sum(ws) - 1.0) > 1e-9:
@@ -213,10 +314,14 @@ class Scenario:
                     f"expected one of {CANDIDATE_MODES} or [[i, j], ...], got {c!r}",
                 )
             return c
-        try:
-            rows = tuple((int(a), int(b)) for a, b in c)
-        except (TypeError, ValueError):
+        if isinstance(c, (bytes, Mapping)) or not isinstance(c, (Sequence, np.ndarray)):
             _fail(self.source, "candidates", f"expected index pairs [[i, j], ...], got {c!r}")
+        if len(c) == 0:
+            _fail(self.source, "candidates", "the list of index pairs is empty")
+        arr = _numbers(c, self.source, "candidates", integer=True, want="index pairs [[i, j], ...]")
+        if arr.ndim != 2 or arr.shape[1] != 2:
+            _fail(self.source, "candidates", f"expected index pairs [[i, j], ...], got {c!r}")
+        rows = tuple((int(a), int(b)) for a, b in arr)
         if not rows:
             _fail(self.source, "candidates", "the list of index pairs is empty")
         return rows
@@ -322,15 +427,34 @@ class Scenario:
         if not p.is_file():
             raise ScenarioError(f"{p}: cannot read the scenario file (no such file)")
         try:
-            text = p.read_text(encoding="utf-8")
+            size = p.stat().st_size
+            if size > MAX_FILE_BYTES:
+                raise ScenarioError(
+                    f"{p}: {_bytes(size)} is too large for a scenario file (at most "
+                    f"{_bytes(MAX_FILE_BYTES)}; put meshes and clouds in their own files)"
+                )
+            raw = p.read_bytes()
         except OSError as exc:
             raise ScenarioError(f"{p}: cannot read the scenario file ({exc.strerror})") from None
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise ScenarioError(
+                f"{p}: not a text file in UTF-8 (byte 0x{raw[exc.start]:02x} at offset "
+                f"{exc.start}); a scenario is a TOML or JSON text file"
+            ) from None
+        if "\x00" in text:
+            raise ScenarioError(
+                f"{p}: not a text file (it holds NUL bytes); a scenario is a TOML or JSON text file"
+            )
         try:
             if p.suffix.lower() == ".json":
                 data = json.loads(text)
             else:
                 data = tomllib.loads(text)
-        except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+        except RecursionError:
+            raise ScenarioError(f"{p}: nested too deeply to be a scenario") from None
+        except (ValueError, tomllib.TOMLDecodeError) as exc:  # JSONDecodeError is a ValueError
             raise ScenarioError(
                 f"{p}: not valid {'JSON' if p.suffix.lower() == '.json' else 'TOML'}: {exc}"
             ) from None
@@ -341,11 +465,11 @@ class Scenario:
         p = Path(path)
         d = self.to_dict()
         if p.suffix.lower() == ".json":
-            p.write_text(json.dumps(d, indent=2) + "\n", encoding="utf-8")
+            _atomic.write_text(p, json.dumps(d, indent=2) + "\n")
         else:
             import tomli_w
 
-            p.write_text(tomli_w.dumps(d), encoding="utf-8")
+            _atomic.write_text(p, tomli_w.dumps(d))
         return p
 
     def summary(self) -> str:

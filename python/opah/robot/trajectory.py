@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import _atomic
 from .._validate import as_array, finite, positive
 from ..errors import ArrayShapeError, OpahError, UnreachableError
 
@@ -91,8 +92,7 @@ class JointTrajectory:
             w.writerow([repr(float(v)) for v in row])
         text = buf.getvalue()
         if path is not None:
-            with open(path, "w", newline="") as fh:
-                fh.write(text)
+            _atomic.write_text(path, text)
         return text
 
 

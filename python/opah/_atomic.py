@@ -1,0 +1,123 @@
+"""Atomic file output: every file opah writes appears complete or not at all.
+
+A writer writes to a temporary file in the destination's folder (so the final rename stays
+on one file system), flushes and fsyncs it, and ``os.replace``\\ s it over the destination;
+on any error the temporary file is removed and the previous file, if any, is untouched. A
+full disk or a Ctrl-C half-way therefore never leaves a truncated ``result.json`` in place
+of a good one.
+
+:func:`replacing` does the same for several files at once (``result.json`` and
+``candidates.csv``): all are written to temporary names first and renamed only when every
+one is complete.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+__all__ = ["atomic_path", "replacing", "write_bytes", "write_text"]
+
+
+# mkstemp creates files readable by the owner only; the result should have the permissions
+# an ordinary open() gives. The umask can only be read by setting it: once, at import.
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)
+
+
+def _temp_for(path: Path) -> Path:
+    # Keep the extension last: matplotlib and trimesh pick the format from it.
+    fd, name = tempfile.mkstemp(
+        dir=path.parent, prefix=f".{path.name}.", suffix=f".tmp{path.suffix}"
+    )
+    try:
+        os.fchmod(fd, 0o666 & ~_UMASK)
+    except (AttributeError, OSError):  # pragma: no cover - no fchmod on Windows
+        pass
+    os.close(fd)
+    return Path(name)
+
+
+def _fsync_file(path: Path) -> None:
+    with open(path, "rb+") as fh:
+        os.fsync(fh.fileno())
+
+
+def _fsync_dir(folder: Path) -> None:
+    # The rename is durable only once the directory entry is; not every OS can open a folder.
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _discard(path: Path) -> None:
+    with contextlib.suppress(FileNotFoundError):
+        path.unlink()
+
+
+@contextlib.contextmanager
+def replacing() -> Iterator[Callable[[str | os.PathLike], Path]]:
+    """Context manager: ``temp = stage(final)`` gives a temporary path for each final one.
+
+    Write each file to its temporary path inside the block. On a clean exit every temporary
+    file is fsynced and renamed over its final path; on an exception all of them are removed
+    and no final path changes.
+    """
+    staged: list[tuple[Path, Path]] = []
+
+    def stage(final) -> Path:
+        p = Path(os.fspath(final))
+        tmp = _temp_for(p)
+        staged.append((tmp, p))
+        return tmp
+
+    try:
+        yield stage
+        for tmp, _ in staged:
+            _fsync_file(tmp)
+    except BaseException:
+        for tmp, _ in staged:
+            _discard(tmp)
+        raise
+    for i, (tmp, final) in enumerate(staged):
+        try:
+            os.replace(tmp, final)
+        except BaseException:
+            for t, _ in staged[i:]:
+                _discard(t)
+            raise
+    for folder in {final.parent for _, final in staged}:
+        _fsync_dir(folder)
+
+
+@contextlib.contextmanager
+def atomic_path(path) -> Iterator[Path]:
+    """A temporary path to write; renamed to ``path`` when the block ends without error."""
+    with replacing() as stage:
+        yield stage(path)
+
+
+def write_text(path, text: str, encoding: str = "utf-8") -> Path:
+    """Writes ``text`` to ``path`` atomically; returns ``path`` as a Path."""
+    p = Path(os.fspath(path))
+    with atomic_path(p) as tmp:
+        tmp.write_text(text, encoding=encoding)
+    return p
+
+
+def write_bytes(path, data: bytes) -> Path:
+    """Writes ``data`` to ``path`` atomically; returns ``path`` as a Path."""
+    p = Path(os.fspath(path))
+    with atomic_path(p) as tmp:
+        tmp.write_bytes(data)
+    return p
