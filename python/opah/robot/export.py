@@ -19,12 +19,12 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .. import _atomic
 from ..errors import OpahError
 
 FORMATS = ("csv", "ros2", "kortex")
@@ -57,21 +57,9 @@ KORTEX_LIMITS = KortexLimits()
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
-    """Writes ``text`` to ``path`` through a temporary file in the same folder and a rename."""
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-    return path
+    """Writes ``text`` to ``path`` through a temporary file in the same folder and a rename
+    (opah's one atomic writer, :mod:`opah._atomic`)."""
+    return _atomic.write_text(path, text)
 
 
 def _check_basic(traj, fmt: str) -> None:
