@@ -71,6 +71,13 @@ def cut(link: np.ndarray, clusters: int | None = None, distance: float | None = 
     k = default_clusters(n) if clusters is None else int(clusters)
     if k < 1:
         raise OpahError(f"clusters: must be ≥ 1, got {clusters}")
+    if k >= n:
+        # Every curve would be its own cluster, so no pair could share one: say so rather
+        # than report the scenario infeasible.
+        raise OpahError(
+            f"clusters: {k} clusters of {n} clustered curves would put every curve in a "
+            f"cluster of its own; use at most {n - 1} (or keep more pairs)"
+        )
     return hierarchy.fcluster(link, t=k, criterion="maxclust")
 
 

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _atomic
 from .errors import OpahError
 from .plot.joints import trajectory_arrays
 from .plot.plan import as_result
@@ -611,6 +612,4 @@ def write_report(result, path, trajectories=None, *, top: int = 10, title=None) 
     Returns:
         The path written. An infeasible result gives a page with the scene and the reason.
     """
-    p = Path(path)
-    p.write_text(report_html(result, trajectories, top=top, title=title), encoding="utf-8")
-    return p
+    return _atomic.write_text(path, report_html(result, trajectories, top=top, title=title))

@@ -4,8 +4,9 @@ One module per subcommand (``plan``, ``reproduce``, ``check``, ``surface``, ``mo
 ``figures``, ``report``), each with ``add_parser(sub)`` and ``run(args)``; what they share
 (progress bar, number formatting, error → exit code) is in :mod:`opah.cli.common`.
 
-Exit codes: 0 ok, 2 infeasible (no pair of curves clears the obstacles), 1 bad input (a
-one-line message naming the file and the field).
+Exit codes: 0 ok, 1 bad input (usage errors included; a one-line message naming the option,
+or the file and the field), 2 infeasible (no pair of curves clears the obstacles), 3 an
+internal error, 130 interrupted; see :mod:`opah.cli.common`.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from __future__ import annotations
 import argparse
 
 from . import check, figures, motion, plan, report, reproduce, surface
-from .common import run
+from .common import EXIT_CODES_HELP, Parser, run
 from .plan import format_plan
 
 __all__ = ["build_parser", "format_plan", "main"]
@@ -23,9 +24,10 @@ _SUBCOMMANDS = (plan, reproduce, check, surface, motion, figures, report)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = Parser(
         prog="opah",
         description="Optimal end-effector paths (OPA-H) with Bézier curves with three shape parameters.",
+        epilog=EXIT_CODES_HELP,
     )
     sub = ap.add_subparsers(dest="command", required=True)
     for module in _SUBCOMMANDS:
@@ -34,5 +36,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:  # pragma: no cover - Ctrl-C while parsing
+        return run(_interrupted, None)
     return run(args.func, args)
+
+
+def _interrupted(_):  # pragma: no cover
+    raise KeyboardInterrupt

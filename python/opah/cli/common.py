@@ -1,19 +1,115 @@
 """What every subcommand shares: the progress bar, number formatting, loading a plan result,
-and turning errors into one-line messages and exit codes.
+checking output paths, and turning errors into one-line messages and exit codes.
 
-Exit codes: 0 ok, 2 infeasible (no pair of curves clears the obstacles), 1 bad input (a
-one-line message naming the file and the field).
+Exit codes (also in ``opah --help`` and the README):
+
+* 0 — done;
+* 1 — bad input: a usage error (the option is named), a bad scenario or result file (the
+  file and the field are named), an unwritable ``--out``, not enough memory;
+* 2 — infeasible: the input is fine but no pair of curves clears the obstacles;
+* 3 — an internal error (a bug in opah: please report it; ``OPAH_DEBUG=1`` shows the
+  traceback);
+* 130 — interrupted (Ctrl-C).
+
+Every failure is one line on stderr.
 """
 
 from __future__ import annotations
 
+import argparse
+import os
 import sys
+import traceback
+import warnings
+from pathlib import Path
 
-from ..errors import OpahError, UnreachableError
+from ..errors import OpahError, OpahWarning, UnreachableError
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 1
 EXIT_INFEASIBLE = 2
+EXIT_INTERNAL = 3
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
+
+EXIT_CODES_HELP = (
+    "exit codes: 0 done; 1 bad input (usage, scenario or result file, --out, memory); "
+    "2 infeasible (no pair of curves clears the obstacles); 3 internal error; "
+    "130 interrupted"
+)
+
+
+class UsageError(OpahError):
+    """A command-line option is wrong; the message names it."""
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line usage errors and exit code 1 (2 means "infeasible" here)."""
+
+    def error(self, message: str):
+        print(f"{self.prog}: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def count(minimum: int = 1):
+    """An argparse type: an integer ≥ ``minimum`` (``1e6`` and ``100_000`` are accepted)."""
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text.replace("_", ""))
+        except ValueError:
+            try:
+                f = float(text)
+            except ValueError:
+                raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+            if not (f == f and abs(f) < 2**53 and f.is_integer()):
+                raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+            v = int(f)
+        if v < minimum:
+            raise argparse.ArgumentTypeError(f"must be ≥ {minimum}, got {v}")
+        return v
+
+    parse.__name__ = "integer"
+    return parse
+
+
+def _writable_folder(folder: Path, option: str) -> None:
+    # The nearest existing ancestor must be a folder we may create entries in.
+    probe = folder
+    while not probe.exists():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if not probe.is_dir():
+        raise UsageError(f"{option} {folder}: {probe} is not a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise UsageError(f"{option} {folder}: cannot write in {probe} (permission denied)")
+
+
+def check_out_dir(path, option: str = "--out", files=()) -> Path:
+    """Checks, before any work, that ``path`` can be (or is) a folder holding ``files``."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"{option} {out}: exists and is not a folder")
+    _writable_folder(out, option)
+    for name in files:
+        if (out / name).is_dir():
+            raise UsageError(f"{option} {out}: {out / name} is a folder, not a file")
+    return out
+
+
+def check_out_file(path, option: str = "--out", suffixes=None) -> Path:
+    """Checks, before any work, that the file ``path`` can be written."""
+    out = Path(path)
+    if suffixes is not None and out.suffix.lower() not in suffixes:
+        raise UsageError(
+            f"{option} {out}: unknown file type {out.suffix!r}; expected one of {', '.join(suffixes)}"
+        )
+    if out.is_dir():
+        raise UsageError(f"{option} {out}: is a folder, not a file")
+    if out.exists() and not os.access(out, os.W_OK):
+        raise UsageError(f"{option} {out}: cannot overwrite it (permission denied)")
+    _writable_folder(out.parent, option)
+    return out
 
 
 class Progress:
@@ -47,20 +143,62 @@ def trajectories_or_none(result):
         return None
 
 
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def _error(msg: str) -> None:
+    print(f"opah: error: {_one_line(msg)}", file=sys.stderr)
+
+
 def run(func, args) -> int:
-    """Runs one subcommand; an error of the input becomes one line on stderr and exit 1."""
+    """Runs one subcommand: every failure becomes one line on stderr and an exit code."""
     try:
-        return func(args)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            try:
+                return func(args)
+            finally:
+                # Warnings (a repaired mesh, a clamped cut) as one-line notes, once each.
+                seen = set()
+                for w in caught:
+                    msg = _one_line(w.message)
+                    if not issubclass(w.category, OpahWarning):  # a library's: say whose
+                        msg = f"{w.category.__name__}: {msg}"
+                    if msg not in seen:
+                        seen.add(msg)
+                        print(f"opah: note: {msg}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print("opah: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except MemoryError as exc:
+        detail = f" ({exc})" if str(exc) else ""
+        _error(
+            f"not enough memory{detail}: use fewer samples (--samples) or keep fewer pairs (--keep)"
+        )
+        return EXIT_BAD_INPUT
+    except RecursionError:
+        _error("the input is nested too deeply")
+        return EXIT_BAD_INPUT
     except OpahError as exc:
-        print(f"opah: error: {exc}", file=sys.stderr)
+        _error(str(exc))
         return EXIT_BAD_INPUT
     except ImportError as exc:  # an optional dependency (an extra) is not installed
         if isinstance(exc, ModuleNotFoundError) and exc.name and str(exc).startswith("No module"):
             msg = f"this command needs the package {exc.name!r}: pip install 'opah[all]'"
         else:
             msg = str(exc)
-        print(f"opah: error: {msg}", file=sys.stderr)
+        _error(msg)
         return EXIT_BAD_INPUT
     except OSError as exc:
-        print(f"opah: error: {exc}", file=sys.stderr)
+        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        _error(f"{where}{exc.strerror or exc}")
         return EXIT_BAD_INPUT
+    except Exception as exc:  # a bug: still one line, with the traceback on request
+        if os.environ.get("OPAH_DEBUG"):
+            traceback.print_exc()
+        _error(
+            f"internal error ({type(exc).__name__}: {_one_line(exc)}); please report it "
+            "(OPAH_DEBUG=1 shows the traceback)"
+        )
+        return EXIT_INTERNAL

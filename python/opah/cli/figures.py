@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from ..paper.figures import figures_main
-from .common import trajectories_or_none
+from .common import check_out_dir, count, trajectories_or_none
 
 
 def add_parser(sub) -> None:
@@ -11,12 +11,13 @@ def add_parser(sub) -> None:
     p.add_argument("--example", type=int, default=1, choices=(1, 2, 3))
     p.add_argument("--out", default="figures", help="directory for the figure files")
     p.add_argument("--format", default="png", choices=("png", "svg", "pdf"))
-    p.add_argument("--samples", type=int, help="(λ, λ*) pairs per polygon for the plan")
-    p.add_argument("--seed", type=int)
+    p.add_argument("--samples", type=count(1), help="(λ, λ*) pairs per polygon for the plan")
+    p.add_argument("--seed", type=count(0))
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    check_out_dir(args.out)
     paths = figures_main(
         args.example,
         args.out,

@@ -8,18 +8,23 @@ import numpy as np
 
 from ..errors import OpahError
 from ..planner import PlanResult
+from .common import check_out_file, count
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("motion", help="joint-space motion of a Kinova Gen3 along a plan's pair")
     p.add_argument("result", help="result.json written by opah plan --out")
     p.add_argument("--time-optimal", action="store_true", help="TOPP-RA instead of trapezoids")
-    p.add_argument("--points", type=int, default=200, help="path points solved by IK")
+    p.add_argument("--points", type=count(2), default=200, help="path points solved by IK")
     p.add_argument("--out", help="CSV of the optimal curve's trajectory (the partner's beside it)")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    if args.out:
+        out = Path(args.out)
+        check_out_file(out)
+        check_out_file(out.with_name(out.stem + "_partner" + out.suffix))
     result = PlanResult.from_json(args.result)
     if not result.ok:
         raise OpahError(f"{args.result}: the plan is {result.status}: {result.reason}")

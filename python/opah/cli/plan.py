@@ -2,26 +2,41 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from ..examples import paper
 from ..planner import plan
 from ..scenario import Scenario
-from .common import Progress, lam_text
+from .common import (
+    EXIT_CODES_HELP,
+    EXIT_INFEASIBLE,
+    EXIT_OK,
+    Progress,
+    UsageError,
+    check_out_dir,
+    count,
+    lam_text,
+)
+
+FILES = ("result.json", "candidates.csv")
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("plan", help="plan a scenario (default: the paper's Example 1)")
+    p = sub.add_parser(
+        "plan", help="plan a scenario (default: the paper's Example 1)", epilog=EXIT_CODES_HELP
+    )
     p.add_argument("scenario", nargs="?", help="scenario file (.toml or .json)")
-    p.add_argument("--samples", type=int, help="(λ, λ*) pairs per polygon")
-    p.add_argument("--seed", type=int, help="random seed")
+    p.add_argument("--samples", type=count(1), help="(λ, λ*) pairs per polygon")
+    p.add_argument("--seed", type=count(0), help="random seed")
     p.add_argument("--refine", action="store_true", help="refine λ continuously with scipy")
     p.add_argument("--out", help="directory for result.json and candidates.csv")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.add_argument("--keep", type=int, default=1000, help="best pairs kept for clustering")
-    p.add_argument("--clusters", type=int, help="number of clusters at the cut")
+    p.add_argument("--keep", type=count(1), default=1000, help="best pairs kept for clustering")
+    p.add_argument(
+        "--clusters",
+        type=count(1),
+        help="number of clusters at the cut (fewer than the 2 × KEEP clustered curves)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -105,6 +120,14 @@ def format_plan(result, top: int = 10) -> str:
 
 
 def run(args) -> int:
+    if args.clusters is not None and args.clusters >= 2 * args.keep:
+        raise UsageError(
+            f"argument --clusters: {args.clusters} clusters of the at most 2 × {args.keep} "
+            f"curves kept (--keep) would put every curve in a cluster of its own; use at most "
+            f"{2 * args.keep - 1}"
+        )
+    # Checked before the work, so a plan is never computed only to be lost.
+    out = None if args.out is None else check_out_dir(args.out, files=FILES)
     sc = Scenario.from_file(args.scenario) if args.scenario else paper(1)
     result = plan(
         sc,
@@ -115,15 +138,12 @@ def run(args) -> int:
         keep=args.keep,
         clusters=args.clusters,
     )
-    if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        result.to_json(out / "result.json")
-        result.write_candidates_csv(out / "candidates.csv")
+    if out is not None:
+        result.write(out)  # both files, or neither: a failure keeps the previous ones
     if args.json:
         print(result.to_json(indent=1))
     else:
         print(format_plan(result))
-        if args.out:
-            print(f"wrote {Path(args.out) / 'result.json'} and {Path(args.out) / 'candidates.csv'}")
-    return 0 if result.ok else 2
+        if out is not None:
+            print(f"wrote {out / FILES[0]} and {out / FILES[1]}")
+    return EXIT_OK if result.ok else EXIT_INFEASIBLE

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ..planner import PlanResult
 from ..report import write_report
-from .common import trajectories_or_none
+from .common import check_out_file, trajectories_or_none
 
 
 def add_parser(sub) -> None:
@@ -15,6 +15,7 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    check_out_file(args.out)
     result = PlanResult.from_json(args.result)
     path = write_report(
         result, args.out, trajectories=trajectories_or_none(result) if result.ok else None

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 from ..errors import OpahError
+from ..mesh_io import FORMATS
 from ..planner import PlanResult
 from ..surface import surface_summary
-from .common import lam_text
+from .common import EXIT_INFEASIBLE, check_out_file, lam_text
 
 
 def add_parser(sub) -> None:
@@ -17,13 +18,15 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    if args.out:
+        check_out_file(args.out, suffixes=FORMATS)
     result = PlanResult.from_json(args.result)
     if not result.ok:
         raise OpahError(f"{args.result}: the plan is {result.status}: {result.reason}")
     surf = result.developable_surface() if args.developable else result.surface()
     if surf is None:
         print("no developable partner of the optimal curve clears the obstacles")
-        return 2
+        return EXIT_INFEASIBLE
     s = surface_summary(surf)
     kind = "developable partner (one λ changed)" if args.developable else "chosen pair"
     print(

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _atomic
 from ..curve import Curve
 from ..errors import OpahError
 from ..examples import paper, tables
@@ -147,7 +148,8 @@ def figures_main(
 
     def save(fig, stem):
         path = out / f"{stem}.{fmt}"
-        fig.savefig(path, format=fmt, dpi=dpi)
+        with _atomic.atomic_path(path) as tmp:
+            fig.savefig(tmp, format=fmt, dpi=dpi)
         written.append(path)
         if progress is not None:
             progress(str(path))
