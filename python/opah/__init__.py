@@ -6,7 +6,7 @@ C-contiguous float64 and points are (n, 3).
 """
 
 from . import examples, obstacles, robot
-from ._core import __version__
+from ._core import CancelToken, __version__
 from .clearance import ClearanceResult, batch_clearance, check_obstacles, clearance
 from .curve import METRICS, Curve, basis, batch_metrics
 from .errors import (
@@ -34,6 +34,7 @@ __all__ = [
     "NONNEGATIVE_BOX",
     "PAPER_BOX",
     "ArrayShapeError",
+    "CancelToken",
     "ClearanceResult",
     "Curve",
     "DegenerateError",

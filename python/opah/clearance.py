@@ -116,6 +116,7 @@ def batch_clearance(
     *,
     tolerance=None,
     domain: str = "nonnegative",
+    cancel=None,
 ) -> np.ndarray:
     """The clearance of every curve r(·; λ_s) on one polygon, in parallel, GIL released.
 
@@ -127,6 +128,8 @@ def batch_clearance(
         margin: None, or the clearance a valid curve needs (≥ 0).
         tolerance: absolute tolerance > 0; default 1e-9 × the polygon's size.
         domain: as for :class:`opah.Curve`.
+        cancel: optional :class:`opah.CancelToken`; once cancelled (from any thread), the
+            call raises :class:`opah.errors.Cancelled` within a few hundred samples.
 
     Returns:
         (S,) float64. Without a margin: the certified clearance of each curve (as
@@ -150,7 +153,7 @@ def batch_clearance(
     rho = positive(tool_radius, "tool_radius", allow_zero=True)
     m = None if margin is None else positive(margin, "margin", allow_zero=True)
     return _core.batch_clearance(
-        cp, sh, as_scene(scene).core, _domain(domain), rho, m, _tolerance(tolerance)
+        cp, sh, as_scene(scene).core, _domain(domain), rho, m, _tolerance(tolerance), cancel=cancel
     )
 
 

@@ -224,6 +224,7 @@ def batch_metrics(
     margin: float | None = None,
     tool_radius: float = 0.0,
     tolerance=None,
+    cancel=None,
 ) -> Mapping[str, np.ndarray]:
     """Metrics of every curve r(·; λ_s) on one polygon, in parallel, GIL released.
 
@@ -237,6 +238,8 @@ def batch_metrics(
             each sample stop once decided (see :func:`opah.batch_clearance`).
         tool_radius: ρ ≥ 0, subtracted from every distance.
         tolerance: absolute clearance tolerance; default 1e-9 × the polygon's size.
+        cancel: optional :class:`opah.CancelToken`; once cancelled (from any thread), the
+            call raises :class:`opah.errors.Cancelled` within a few hundred samples.
 
     Returns:
         A dict of (S,) float64 arrays, all integrals over the curve parameter u ∈ [0, 1]:
@@ -254,11 +257,13 @@ def batch_metrics(
     if scene is None:
         if margin is not None:
             raise OpahError("margin: needs a scene")
-        return _core.batch_metrics(cp, sh, _domain(domain))
+        return _core.batch_metrics(cp, sh, _domain(domain), cancel=cancel)
     from ._validate import positive
     from .obstacles import as_scene
 
     rho = positive(tool_radius, "tool_radius", allow_zero=True)
     m = None if margin is None else positive(margin, "margin", allow_zero=True)
     tol = None if tolerance is None else positive(tolerance, "tolerance")
-    return _core.batch_metrics(cp, sh, _domain(domain), as_scene(scene).core, rho, m, tol)
+    return _core.batch_metrics(
+        cp, sh, _domain(domain), as_scene(scene).core, rho, m, tol, cancel=cancel
+    )

@@ -1,7 +1,10 @@
-"""The exceptions opah raises for bad input. All subclass :class:`OpahError`, a ValueError."""
+"""The exceptions opah raises. Bad input: subclasses of :class:`OpahError`, a ValueError.
+:class:`Cancelled` (a computation stopped through its :class:`opah.CancelToken`) is not about
+input, so it is a plain Exception, not an OpahError."""
 
 from ._core import (
     ArrayShapeError,
+    Cancelled,
     DegenerateError,
     DomainError,
     NonFiniteError,
@@ -19,6 +22,7 @@ class UnreachableError(OpahError):
 
 __all__ = [
     "ArrayShapeError",
+    "Cancelled",
     "DegenerateError",
     "DomainError",
     "NonFiniteError",

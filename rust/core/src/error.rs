@@ -1,5 +1,6 @@
-//! The one error type of the core. Every variant names the argument it is about, so the
-//! Python layer can raise an exception whose message points at the caller's mistake.
+//! The one error type of the core. Every input-error variant names the argument it is about, so
+//! the Python layer can raise an exception whose message points at the caller's mistake;
+//! [`Error::Cancelled`] is the one variant that is not about an input.
 
 use std::fmt;
 
@@ -16,6 +17,8 @@ pub enum Error {
     Degenerate { arg: String, detail: String },
     /// Any other invalid argument value (a negative radius, an unknown option).
     Invalid { arg: String, detail: String },
+    /// The caller cancelled the computation through a [`crate::Cancel`] token.
+    Cancelled,
 }
 
 impl Error {
@@ -34,7 +37,7 @@ impl Error {
     pub fn invalid(arg: impl Into<String>, detail: impl Into<String>) -> Self {
         Error::Invalid { arg: arg.into(), detail: detail.into() }
     }
-    /// The argument (or field) the error is about.
+    /// The argument (or field) the error is about (empty for [`Error::Cancelled`]).
     pub fn arg(&self) -> &str {
         match self {
             Error::NonFinite { arg, .. }
@@ -42,6 +45,7 @@ impl Error {
             | Error::Domain { arg, .. }
             | Error::Degenerate { arg, .. }
             | Error::Invalid { arg, .. } => arg,
+            Error::Cancelled => "",
         }
     }
 }
@@ -56,6 +60,7 @@ impl fmt::Display for Error {
             Error::Domain { arg, detail }
             | Error::Degenerate { arg, detail }
             | Error::Invalid { arg, detail } => write!(f, "{arg}: {detail}"),
+            Error::Cancelled => write!(f, "cancelled"),
         }
     }
 }

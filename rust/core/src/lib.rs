@@ -4,32 +4,26 @@
 //! their differential geometry and integrated metrics, evaluated for millions of λ samples in
 //! parallel. No Python here: the PyO3 binding lives in `rust/python`.
 //!
-//! Where to find each concept:
-//! - [`basis`]: the four basis functions (paper Eq. 1);
-//! - [`shape`]: λ and its boxes ([`shape::Domain`]);
-//! - [`polygon`]: control polygons and the affine-in-λ power form;
-//! - [`curve`]: one curve: points, derivatives, κ, τ, length, energies;
-//! - [`quadrature`]: adaptive Gauss–Kronrod;
-//! - [`metrics`]: batch metrics over many λ;
-//! - [`robot`], [`kinematics`], [`ik`]: serial arms (Kinova Gen3), FK, Jacobian, path IK;
-//! - [`obstacles`]: obstacles and the scene (parry shapes, a BVH);
-//! - [`clearance`]: certified curve–scene distance, batched;
+//! The modules are grouped by concept:
+//! - [`curve`]: basis, shape parameters, control polygons, one curve, quadrature, batch metrics;
+//! - [`scene`]: obstacles, exact primitive distances, certified clearance;
+//! - [`robot`]: serial chains (Kinova Gen3), kinematics, path IK;
+//! - [`cancel`]: a cancellation token polled by the batch loops;
 //! - [`error`]: the error type.
 
-pub mod basis;
-pub mod clearance;
+pub mod cancel;
 pub mod curve;
-mod distance;
 pub mod error;
-pub mod ik;
-pub mod kinematics;
-pub mod metrics;
-pub mod obstacles;
-pub mod polygon;
-pub mod quadrature;
 pub mod robot;
-pub mod shape;
+pub mod scene;
 
+pub use cancel::Cancel;
 pub use error::{Error, Result};
 /// Re-exported so the binding crate uses the same nalgebra version.
 pub use nalgebra;
+
+// The flat paths of the first layout (`opah_core::polygon`, `opah_core::clearance`, ...), kept
+// so code written against them keeps compiling.
+pub use curve::{basis, metrics, polygon, quadrature, shape};
+pub use robot::{ik, kinematics};
+pub use scene::{clearance, obstacles};

@@ -2,7 +2,8 @@
 
 use numpy::{PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use opah_core::clearance::{
-    batch_clearance as core_batch, min_distance, BatchOptions, Workspace, DEFAULT_RELATIVE_TOLERANCE,
+    batch_clearance_cancellable as core_batch, min_distance, BatchOptions, Workspace,
+    DEFAULT_RELATIVE_TOLERANCE,
 };
 use opah_core::curve::Curve;
 use opah_core::obstacles::{Obstacle, Scene};
@@ -12,6 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::sync::Arc;
 
+use crate::cancel::{token, CancelToken};
 use crate::convert::{rows3, slice};
 use crate::curve::polygon_from;
 use crate::errors::to_py;
@@ -153,10 +155,10 @@ pub fn options(
     Ok(BatchOptions { tool_radius, margin, tolerance, domain: Domain::parse(domain).map_err(to_py)? })
 }
 
-/// batch_clearance(control_points, shapes, scene, domain, tool_radius, margin, tolerance)
-/// -> (S,) float64. Releases the GIL.
+/// batch_clearance(control_points, shapes, scene, domain, tool_radius, margin, tolerance,
+/// cancel=None) -> (S,) float64. Releases the GIL; a cancelled token raises Cancelled.
 #[pyfunction]
-#[pyo3(signature = (control_points, shapes, scene, domain, tool_radius=0.0, margin=None, tolerance=None))]
+#[pyo3(signature = (control_points, shapes, scene, domain, tool_radius=0.0, margin=None, tolerance=None, cancel=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn batch_clearance<'py>(
     py: Python<'py>,
@@ -167,12 +169,14 @@ pub fn batch_clearance<'py>(
     tool_radius: f64,
     margin: Option<f64>,
     tolerance: Option<f64>,
+    cancel: Option<&CancelToken>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let cancel = token(cancel);
     let polygon = polygon_from(&control_points)?;
     let rows = rows3(&shapes, "shapes")?;
     let opt = options(domain, tool_radius, margin, tolerance)?;
     let scene = scene.inner.clone();
-    let out = py.detach(|| core_batch(&polygon, rows, &scene, opt)).map_err(to_py)?;
+    let out = py.detach(|| core_batch(&polygon, rows, &scene, opt, &cancel)).map_err(to_py)?;
     Ok(PyArray1::from_vec(py, out))
 }
 

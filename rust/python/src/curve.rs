@@ -4,13 +4,14 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArrayDyn};
 use opah_core::basis::basis as core_basis;
 use opah_core::curve::{check_ts, Curve, Metrics};
-use opah_core::metrics::batch_metrics as core_batch;
+use opah_core::metrics::batch_metrics_cancellable as core_batch;
 use opah_core::polygon::Polygon;
 use opah_core::shape::Domain;
 use opah_core::Error;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::cancel::{token, CancelToken};
 use crate::convert::{points_out, rows3, slice};
 use crate::errors::to_py;
 
@@ -182,10 +183,11 @@ fn metric_fields(m: &Metrics) -> [(&'static str, f64); 6] {
 }
 
 /// batch_metrics(control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None,
-/// tolerance=None) -> dict of (S,) arrays. With a scene, adds "clearance" (as
-/// batch_clearance) and, with a margin, "valid" (clearance ≥ margin). Releases the GIL.
+/// tolerance=None, cancel=None) -> dict of (S,) arrays. With a scene, adds "clearance" (as
+/// batch_clearance) and, with a margin, "valid" (clearance ≥ margin). Releases the GIL; a
+/// cancelled token raises Cancelled.
 #[pyfunction]
-#[pyo3(signature = (control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None, tolerance=None))]
+#[pyo3(signature = (control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None, tolerance=None, cancel=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn batch_metrics<'py>(
     py: Python<'py>,
@@ -196,7 +198,9 @@ pub fn batch_metrics<'py>(
     tool_radius: f64,
     margin: Option<f64>,
     tolerance: Option<f64>,
+    cancel: Option<&CancelToken>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let cancel = token(cancel);
     let polygon = polygon_from(&control_points)?;
     let rows = rows3(&shapes, "shapes")?;
     let opt = crate::clearance::options(domain, tool_radius, margin, tolerance)?;
@@ -204,9 +208,11 @@ pub fn batch_metrics<'py>(
     let scene = scene.map(|s| s.inner.clone());
     let (out, clear) = py
         .detach(|| -> Result<_, Error> {
-            let out = core_batch(&polygon, rows, domain)?;
+            let out = core_batch(&polygon, rows, domain, &cancel)?;
             let clear = match &scene {
-                Some(s) => Some(opah_core::clearance::batch_clearance(&polygon, rows, s, opt)?),
+                Some(s) => {
+                    Some(opah_core::clearance::batch_clearance_cancellable(&polygon, rows, s, opt, &cancel)?)
+                }
                 None => None,
             };
             Ok((out, clear))

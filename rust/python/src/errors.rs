@@ -1,8 +1,9 @@
-//! Maps each core error to a Python exception; all subclass `opah.OpahError(ValueError)`.
+//! Maps each core error to a Python exception. Input errors subclass
+//! `opah.OpahError(ValueError)`; `Cancelled` does not, since it is not about bad input.
 
 use opah_core::Error;
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
 
 create_exception!(opah, OpahError, PyValueError, "Base class of every error opah raises for bad input.");
@@ -15,6 +16,12 @@ create_exception!(
     OpahError,
     "Geometry that defines no curve or solid (e.g. P0 = P3)."
 );
+create_exception!(
+    opah,
+    Cancelled,
+    PyException,
+    "The computation was cancelled through its CancelToken; no partial result is returned."
+);
 
 pub fn to_py(e: Error) -> PyErr {
     let msg = e.to_string();
@@ -24,6 +31,7 @@ pub fn to_py(e: Error) -> PyErr {
         Error::Domain { .. } => DomainError::new_err(msg),
         Error::Degenerate { .. } => DegenerateError::new_err(msg),
         Error::Invalid { .. } => OpahError::new_err(msg),
+        Error::Cancelled => Cancelled::new_err(msg),
     }
 }
 
@@ -34,5 +42,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ArrayShapeError", py.get_type::<ArrayShapeError>())?;
     m.add("DomainError", py.get_type::<DomainError>())?;
     m.add("DegenerateError", py.get_type::<DegenerateError>())?;
+    m.add("Cancelled", py.get_type::<Cancelled>())?;
     Ok(())
 }

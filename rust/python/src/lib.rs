@@ -4,6 +4,7 @@
 
 use pyo3::prelude::*;
 
+mod cancel;
 mod clearance;
 mod convert;
 mod curve;
@@ -14,6 +15,7 @@ mod robot;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    cancel::register(m)?;
     curve::register(m)?;
     robot::register(m)?;
     clearance::register(m)?;

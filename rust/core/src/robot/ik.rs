@@ -17,8 +17,8 @@ use std::f64::consts::PI;
 use nalgebra::{Matrix3, Matrix6, Matrix6xX, Rotation3, UnitQuaternion, Vector3, Vector6};
 
 use crate::error::{check_finite, Error, Result};
-use crate::kinematics::fk_jacobian_unchecked;
-use crate::robot::{Chain, JointKind};
+use crate::robot::chain::{Chain, JointKind};
+use crate::robot::kinematics::fk_jacobian_unchecked;
 
 /// The orientation the tool must have along the path.
 #[derive(Debug, Clone, PartialEq)]
@@ -520,8 +520,8 @@ fn max_jump(a: &[f64], b: &[f64], bound: f64) -> Option<Reason> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::fk;
-    use crate::robot::gen3;
+    use crate::robot::chain::gen3;
+    use crate::robot::kinematics::fk;
 
     fn home() -> Vec<f64> {
         [0.0, 15.0, 180.0, -130.0, 0.0, 55.0, 90.0].iter().map(|d: &f64| d.to_radians()).collect()

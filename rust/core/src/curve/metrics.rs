@@ -6,10 +6,11 @@
 use multiversion::multiversion;
 use rayon::prelude::*;
 
-use crate::curve::{jerk_energy_of, metrics_of, Accuracy, Metrics, MetricsWorkspace};
+use crate::cancel::Cancel;
+use crate::curve::bezier::{jerk_energy_of, metrics_of, Accuracy, Metrics, MetricsWorkspace};
+use crate::curve::polygon::Polygon;
+use crate::curve::shape::Domain;
 use crate::error::{Error, Result};
-use crate::polygon::Polygon;
-use crate::shape::Domain;
 
 /// Checks every row of `shapes` against `domain`, naming the first bad row.
 pub fn check_shapes(shapes: &[[f64; 3]], domain: Domain) -> Result<()> {
@@ -48,14 +49,29 @@ pub fn check_shapes(shapes: &[[f64; 3]], domain: Domain) -> Result<()> {
 /// assert!(m[0].length > 3.0); // longer than the chord
 /// ```
 pub fn batch_metrics(polygon: &Polygon, shapes: &[[f64; 3]], domain: Domain) -> Result<Vec<Metrics>> {
+    batch_metrics_cancellable(polygon, shapes, domain, &Cancel::new())
+}
+
+/// [`batch_metrics`] that stops with [`Error::Cancelled`] once `cancel` is cancelled. The
+/// token is polled once per chunk of [`CHUNK`] samples.
+pub fn batch_metrics_cancellable(
+    polygon: &Polygon,
+    shapes: &[[f64; 3]],
+    domain: Domain,
+    cancel: &Cancel,
+) -> Result<Vec<Metrics>> {
     check_shapes(shapes, domain)?;
     let mut out = vec![Metrics::default(); shapes.len()];
-    out.par_chunks_mut(CHUNK).zip(shapes.par_chunks(CHUNK)).for_each(|(o, s)| metrics_chunk(polygon, s, o));
+    out.par_chunks_mut(CHUNK).zip(shapes.par_chunks(CHUNK)).try_for_each(|(o, s)| {
+        cancel.check()?;
+        metrics_chunk(polygon, s, o);
+        Ok(())
+    })?;
     Ok(out)
 }
 
 /// Samples per parallel task: large enough to amortise scheduling, small enough to balance.
-const CHUNK: usize = 512;
+pub const CHUNK: usize = 512;
 
 /// The per-sample loop, compiled for several instruction sets and picked at run time, so the
 /// node loops of the integrand vectorise (AVX2/AVX-512) where the CPU has them. IEEE results
@@ -74,7 +90,7 @@ fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curve::{jet, torsion_breaks, Curve};
+    use crate::curve::bezier::{jet, torsion_breaks, Curve};
     use rand::{rngs::StdRng, Rng, SeedableRng};
 
     fn example1_r4() -> Polygon {
@@ -271,7 +287,7 @@ mod tests {
         // (0, 1) for every λ tried (the brute scan finds none either), so the root finder is
         // exercised on generic quartic power forms.
         let mut rng = StdRng::seed_from_u64(5);
-        let g = |c: &crate::polygon::Coefficients, t: f64| {
+        let g = |c: &crate::curve::polygon::Coefficients, t: f64| {
             let [_, d1, d2, d3] = jet(c, t);
             let x =
                 [d1[1] * d2[2] - d1[2] * d2[1], d1[2] * d2[0] - d1[0] * d2[2], d1[0] * d2[1] - d1[1] * d2[0]];
@@ -311,5 +327,26 @@ mod tests {
             total += n;
         }
         assert!(total > 50, "the random polygons must exercise the root finder ({total} breaks)");
+    }
+
+    #[test]
+    fn cancelled_before_or_while_running() {
+        let p = example1_r4();
+        let few = vec![[0.5, 0.5, 0.5]; 4 * CHUNK];
+        let cancel = Cancel::new();
+        let whole = batch_metrics_cancellable(&p, &few, Domain::Nonnegative, &cancel).unwrap();
+        assert_eq!(whole, batch_metrics(&p, &few, Domain::Nonnegative).unwrap());
+        cancel.cancel();
+        assert_eq!(batch_metrics_cancellable(&p, &few, Domain::Nonnegative, &cancel), Err(Error::Cancelled));
+        // Seconds of work, cancelled after a few milliseconds from another thread.
+        let many = vec![[0.5, 0.5, 0.5]; 1 << 20];
+        let cancel = Cancel::new();
+        let remote = cancel.clone();
+        let t = std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+            remote.cancel();
+        });
+        assert_eq!(batch_metrics_cancellable(&p, &many, Domain::Nonnegative, &cancel), Err(Error::Cancelled));
+        t.join().unwrap();
     }
 }

@@ -1,9 +1,9 @@
 //! One curve: a control polygon with a fixed shape λ, evaluated through its power form.
 
+use crate::curve::polygon::{Coefficients, Polygon};
+use crate::curve::quadrature::{integrate, Integrand, Tolerance, Workspace, NP};
+use crate::curve::shape::Domain;
 use crate::error::{check_finite, Error, Result};
-use crate::polygon::{Coefficients, Polygon};
-use crate::quadrature::{integrate, Integrand, Tolerance, Workspace, NP};
-use crate::shape::Domain;
 
 pub(crate) type V3 = [f64; 3];
 

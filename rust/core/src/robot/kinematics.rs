@@ -7,7 +7,7 @@
 use nalgebra::{Matrix6xX, Vector3};
 
 use crate::error::{check_finite, Error, Result};
-use crate::robot::{Chain, Frame};
+use crate::robot::chain::{Chain, Frame};
 
 fn check_q(chain: &Chain, q: &[f64]) -> Result<()> {
     if q.len() != chain.dof() {
@@ -85,7 +85,7 @@ pub fn jacobian(chain: &Chain, q: &[f64]) -> Result<Matrix6xX<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::gen3;
+    use crate::robot::chain::gen3;
 
     #[test]
     fn home_pose_matches_kinova() {

@@ -3,7 +3,7 @@
 //! Points and spheres are handled analytically (the paper's obstacles are points: this is
 //! the hot path); boxes and capsules in closed form too. Convex hulls (parry's hull
 //! algorithm) and triangle meshes are parry3d-f64 `TriMesh`es, whose triangle hierarchy
-//! selects the triangles a query measures exactly (see [`crate::distance`]).
+//! selects the triangles a query measures exactly (see [`crate::scene::distance`]).
 //! A point cloud is one obstacle whose points are leaves of the scene's hierarchy, so a
 //! query near a few of its points never looks at the others.
 
@@ -14,10 +14,10 @@ use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use parry3d_f64::transformation::try_convex_hull;
 
-use crate::distance::{
+use crate::error::{check_finite, Error, Result};
+use crate::scene::distance::{
     cross, dot, norm, point_segment, segment_box, segment_segment, segment_triangle, sub, V3,
 };
-use crate::error::{check_finite, Error, Result};
 
 /// One obstacle, in the units of the control points.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,7 +58,7 @@ pub(crate) struct Leaf {
     pub hi: V3,
 }
 
-/// A non-analytic-ball obstacle, measured in closed form (see [`crate::distance`]).
+/// A non-analytic-ball obstacle, measured in closed form (see [`crate::scene::distance`]).
 pub(crate) enum ShapeEntry {
     /// local = Rᵀ (p − center), R row-major.
     Box {
@@ -515,6 +515,7 @@ fn prefix(e: Error, i: usize) -> Error {
             let (arg, detail) = wrap(arg, detail);
             Error::Invalid { arg, detail }
         }
+        Error::Cancelled => Error::Cancelled,
     }
 }
 

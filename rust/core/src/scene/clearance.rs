@@ -25,12 +25,13 @@
 
 use rayon::prelude::*;
 
-use crate::distance::{norm, point_segment, V3};
+use crate::cancel::Cancel;
+use crate::curve::metrics::check_shapes;
+use crate::curve::polygon::{Coefficients, Polygon};
+use crate::curve::shape::Domain;
 use crate::error::{Error, Result};
-use crate::metrics::check_shapes;
-use crate::obstacles::Scene;
-use crate::polygon::{Coefficients, Polygon};
-use crate::shape::Domain;
+use crate::scene::distance::{norm, point_segment, V3};
+use crate::scene::obstacles::Scene;
 
 /// Default absolute tolerance, relative to the polygon's size (largest control-point distance).
 pub const DEFAULT_RELATIVE_TOLERANCE: f64 = 1e-9;
@@ -494,6 +495,21 @@ pub fn batch_clearance(
     scene: &Scene,
     opt: BatchOptions,
 ) -> Result<Vec<f64>> {
+    batch_clearance_cancellable(polygon, shapes, scene, opt, &Cancel::new())
+}
+
+/// Samples per parallel task of [`batch_clearance`], and the polling period of its cancel token.
+pub const CHUNK: usize = 256;
+
+/// [`batch_clearance`] that stops with [`Error::Cancelled`] once `cancel` is cancelled. The
+/// token is polled once per chunk of [`CHUNK`] samples.
+pub fn batch_clearance_cancellable(
+    polygon: &Polygon,
+    shapes: &[[f64; 3]],
+    scene: &Scene,
+    opt: BatchOptions,
+    cancel: &Cancel,
+) -> Result<Vec<f64>> {
     check_shapes(shapes, opt.domain)?;
     let rho = opt.tool_radius;
     if !(rho.is_finite() && rho >= 0.0) {
@@ -506,29 +522,37 @@ pub fn batch_clearance(
             return Err(Error::non_finite("margin", format!("margin = {m} is not finite")));
         }
     }
-    Ok(shapes
-        .par_iter()
-        .with_min_len(64)
-        .map_init(Workspace::new, |ws, shape| {
-            let c = polygon.coefficients(shape);
-            match opt.margin {
-                None => match run(&c, scene, Mode::Min, tol, ws) {
-                    Outcome::Done { best, .. } => best.upper - rho,
-                    Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
-                },
-                Some(m) => match run(&c, scene, Mode::Margin(m + rho), tol, ws) {
-                    Outcome::Done { lower, .. } => lower - rho,
-                    Outcome::Invalid { value, .. } => value - rho,
-                },
+    let one = |ws: &mut Workspace, shape: &[f64; 3]| {
+        let c = polygon.coefficients(shape);
+        match opt.margin {
+            None => match run(&c, scene, Mode::Min, tol, ws) {
+                Outcome::Done { best, .. } => best.upper - rho,
+                Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
+            },
+            Some(m) => match run(&c, scene, Mode::Margin(m + rho), tol, ws) {
+                Outcome::Done { lower, .. } => lower - rho,
+                Outcome::Invalid { value, .. } => value - rho,
+            },
+        }
+    };
+    let mut out = vec![0.0; shapes.len()];
+    out.par_chunks_mut(CHUNK).zip(shapes.par_chunks(CHUNK)).try_for_each_init(
+        Workspace::new,
+        |ws, (o, s)| {
+            cancel.check()?;
+            for (v, shape) in o.iter_mut().zip(s) {
+                *v = one(ws, shape);
             }
-        })
-        .collect())
+            Ok(())
+        },
+    )?;
+    Ok(out)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::obstacles::Obstacle;
+    use crate::scene::obstacles::Obstacle;
 
     fn lcg(seed: &mut u64) -> f64 {
         *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -617,5 +641,28 @@ mod tests {
                 assert!(*e <= *f + 1e-8);
             }
         }
+    }
+
+    #[test]
+    fn cancelled_before_or_while_running() {
+        let poly = Polygon::new(&[0., 0., 0., 1., 2., 0., 3., 2., 1., 4., 0., 0.], 3).unwrap();
+        let scene = Scene::new(vec![Obstacle::Sphere { center: [2.0, 3.0, 0.5], radius: 0.5 }]).unwrap();
+        let few = vec![[0.5, 0.5, 0.5]; 4 * CHUNK];
+        let cancel = Cancel::new();
+        let opt = BatchOptions::default();
+        let whole = batch_clearance_cancellable(&poly, &few, &scene, opt, &cancel).unwrap();
+        assert_eq!(whole, batch_clearance(&poly, &few, &scene, opt).unwrap());
+        cancel.cancel();
+        assert_eq!(batch_clearance_cancellable(&poly, &few, &scene, opt, &cancel), Err(Error::Cancelled));
+        // Seconds of work, cancelled after a few milliseconds from another thread.
+        let many = vec![[0.5, 0.5, 0.5]; 1 << 21];
+        let cancel = Cancel::new();
+        let remote = cancel.clone();
+        let t = std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(5));
+            remote.cancel();
+        });
+        assert_eq!(batch_clearance_cancellable(&poly, &many, &scene, opt, &cancel), Err(Error::Cancelled));
+        t.join().unwrap();
     }
 }

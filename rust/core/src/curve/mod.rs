@@ -1,0 +1,17 @@
+//! One concept: the cubic Bézier curve with three shape parameters and its metrics.
+//!
+//! - [`basis`]: the four basis functions (paper Eq. 1);
+//! - [`shape`]: λ and its boxes ([`shape::Domain`]);
+//! - [`polygon`]: control polygons and the affine-in-λ power form;
+//! - [`Curve`] (file `bezier.rs`): one curve: points, derivatives, κ, τ, length, energies;
+//! - [`quadrature`]: adaptive Gauss–Kronrod;
+//! - [`metrics`]: batch metrics over many λ.
+
+pub mod basis;
+mod bezier;
+pub mod metrics;
+pub mod polygon;
+pub mod quadrature;
+pub mod shape;
+
+pub use bezier::{check_ts, Accuracy, Curve, Metrics};

@@ -1,0 +1,11 @@
+//! One concept: serial arms (Kinova Gen3).
+//!
+//! - `chain` (re-exported here): joints, frames and the Gen3 chain;
+//! - [`kinematics`]: forward kinematics and the geometric Jacobian;
+//! - [`ik`]: path inverse kinematics.
+
+mod chain;
+pub mod ik;
+pub mod kinematics;
+
+pub use chain::{gen3, Chain, Frame, Joint, JointKind, JointSpec};
