@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import argparse
 
+from .. import __version__
 from . import check, figures, motion, plan, report, reproduce, surface
-from .common import run
+from .common import EXIT_CODES_HELP, HelpFormatter, run
 from .plan import format_plan
 
 __all__ = ["build_parser", "format_plan", "main"]
@@ -26,7 +27,10 @@ def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="opah",
         description="Optimal end-effector paths (OPA-H) with Bézier curves with three shape parameters.",
+        epilog=EXIT_CODES_HELP,
+        formatter_class=HelpFormatter,
     )
+    ap.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
     for module in _SUBCOMMANDS:
         module.add_parser(sub)

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from ..scenario import Scenario
+from .common import add_command
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("check", help="validate and summarise a scenario file")
+    p = add_command(sub, "check", help="validate and summarise a scenario file")
     p.add_argument("scenario")
     p.set_defaults(func=run)
 

@@ -7,6 +7,7 @@ one-line message naming the file and the field).
 
 from __future__ import annotations
 
+import argparse
 import sys
 
 from ..errors import OpahError, UnreachableError
@@ -14,6 +15,35 @@ from ..errors import OpahError, UnreachableError
 EXIT_OK = 0
 EXIT_BAD_INPUT = 1
 EXIT_INFEASIBLE = 2
+
+EXIT_CODES_HELP = """exit codes:
+  0  success
+  1  bad input: a one-line message on stderr names the file, argument or field
+  2  infeasible: no pair of curves clears the obstacles (the result is still written)"""
+
+
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """``--help`` shows each option's default, and keeps the exit-code table's line breaks.
+
+    Flags (default False) and options whose default None means "the scenario's value" get no
+    "(default: ...)", which would only say "None" or "False".
+    """
+
+    def _get_help_string(self, action):
+        if action.default is None or action.default is False:
+            return action.help
+        return super()._get_help_string(action)
+
+
+def add_command(sub, name: str, help: str, description: str | None = None):
+    """A subcommand parser with the defaults and the exit codes in its ``--help``."""
+    return sub.add_parser(
+        name,
+        help=help,
+        description=description or help[0].upper() + help[1:] + ".",
+        epilog=EXIT_CODES_HELP,
+        formatter_class=HelpFormatter,
+    )
 
 
 class Progress:

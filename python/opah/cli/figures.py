@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from ..paper.figures import figures_main
-from .common import trajectories_or_none
+from .common import add_command, trajectories_or_none
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("figures", help="draw the paper's figures for one of its examples")
+    p = add_command(sub, "figures", help="draw the paper's figures for one of its examples")
     p.add_argument("--example", type=int, default=1, choices=(1, 2, 3))
     p.add_argument("--out", default="figures", help="directory for the figure files")
     p.add_argument("--format", default="png", choices=("png", "svg", "pdf"))

@@ -8,10 +8,11 @@ import numpy as np
 
 from ..errors import OpahError
 from ..planner import PlanResult
+from .common import add_command
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("motion", help="joint-space motion of a Kinova Gen3 along a plan's pair")
+    p = add_command(sub, "motion", help="joint-space motion of a Kinova Gen3 along a plan's pair")
     p.add_argument("result", help="result.json written by opah plan --out")
     p.add_argument("--time-optimal", action="store_true", help="TOPP-RA instead of trapezoids")
     p.add_argument("--points", type=int, default=200, help="path points solved by IK")

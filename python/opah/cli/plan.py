@@ -9,14 +9,16 @@ import numpy as np
 from ..examples import paper
 from ..planner import plan
 from ..scenario import Scenario
-from .common import Progress, lam_text
+from .common import Progress, add_command, lam_text
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("plan", help="plan a scenario (default: the paper's Example 1)")
+    p = add_command(sub, "plan", help="plan a scenario (default: the paper's Example 1)")
     p.add_argument("scenario", nargs="?", help="scenario file (.toml or .json)")
-    p.add_argument("--samples", type=int, help="(λ, λ*) pairs per polygon")
-    p.add_argument("--seed", type=int, help="random seed")
+    p.add_argument(
+        "--samples", type=int, help="(λ, λ*) pairs per polygon (default: the scenario's)"
+    )
+    p.add_argument("--seed", type=int, help="random seed (default: the scenario's)")
     p.add_argument("--refine", action="store_true", help="refine λ continuously with scipy")
     p.add_argument("--out", help="directory for result.json and candidates.csv")
     p.add_argument("--json", action="store_true", help="print the result as JSON")

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from ..planner import PlanResult
 from ..report import write_report
-from .common import trajectories_or_none
+from .common import add_command, trajectories_or_none
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("report", help="a self-contained HTML page of a plan result")
+    p = add_command(sub, "report", help="a self-contained HTML page of a plan result")
     p.add_argument("result", help="result.json written by opah plan --out")
     p.add_argument("--out", default="report.html")
     p.set_defaults(func=run)

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from ..reproduce import report
+from .common import add_command
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("reproduce", help="recompute the lengths of the paper's tables")
+    p = add_command(sub, "reproduce", help="recompute the lengths of the paper's tables")
     p.add_argument("--example", type=int, choices=(1, 2, 3))
     p.set_defaults(func=run)
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 from ..errors import OpahError
 from ..planner import PlanResult
 from ..surface import surface_summary
-from .common import lam_text
+from .common import add_command, lam_text
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("surface", help="the ruled (or developable) surface of a plan result")
+    p = add_command(sub, "surface", help="the ruled (or developable) surface of a plan result")
     p.add_argument("result", help="result.json written by opah plan --out")
     p.add_argument("--developable", action="store_true", help="the best developable partner")
     p.add_argument("--out", help="mesh file (.obj, .stl or .ply)")
