@@ -136,7 +136,8 @@ def test_usage_errors_exit_1_naming_the_option(capsys, argv, option):
 
 def test_help_lists_the_exit_codes(capsys):
     code, out, _ = cli(capsys, "--help")
-    assert code == 0 and "2 infeasible" in out and "130 interrupted" in out
+    text = " ".join(out.split())
+    assert code == 0 and "2 infeasible" in text and "130 interrupted" in text
     code, out, _ = cli(capsys, "plan", "--help")
     assert code == 0 and "1 bad input" in " ".join(out.split())
 

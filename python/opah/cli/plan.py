@@ -8,11 +8,11 @@ from ..examples import paper
 from ..planner import plan
 from ..scenario import Scenario
 from .common import (
-    EXIT_CODES_HELP,
     EXIT_INFEASIBLE,
     EXIT_OK,
     Progress,
     UsageError,
+    add_command,
     check_out_dir,
     count,
     lam_text,
@@ -22,12 +22,12 @@ FILES = ("result.json", "candidates.csv")
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "plan", help="plan a scenario (default: the paper's Example 1)", epilog=EXIT_CODES_HELP
-    )
+    p = add_command(sub, "plan", help="plan a scenario (default: the paper's Example 1)")
     p.add_argument("scenario", nargs="?", help="scenario file (.toml or .json)")
-    p.add_argument("--samples", type=count(1), help="(λ, λ*) pairs per polygon")
-    p.add_argument("--seed", type=count(0), help="random seed")
+    p.add_argument(
+        "--samples", type=count(1), help="(λ, λ*) pairs per polygon (default: the scenario's)"
+    )
+    p.add_argument("--seed", type=count(0), help="random seed (default: the scenario's)")
     p.add_argument("--refine", action="store_true", help="refine λ continuously with scipy")
     p.add_argument("--out", help="directory for result.json and candidates.csv")
     p.add_argument("--json", action="store_true", help="print the result as JSON")

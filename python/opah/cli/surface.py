@@ -6,11 +6,11 @@ from ..errors import OpahError
 from ..mesh_io import FORMATS
 from ..planner import PlanResult
 from ..surface import surface_summary
-from .common import EXIT_INFEASIBLE, check_out_file, lam_text
+from .common import EXIT_INFEASIBLE, add_command, check_out_file, lam_text
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("surface", help="the ruled (or developable) surface of a plan result")
+    p = add_command(sub, "surface", help="the ruled (or developable) surface of a plan result")
     p.add_argument("result", help="result.json written by opah plan --out")
     p.add_argument("--developable", action="store_true", help="the best developable partner")
     p.add_argument("--out", help="mesh file (.obj, .stl or .ply)")
