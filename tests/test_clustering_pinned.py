@@ -105,6 +105,11 @@ def test_kept_lengths_and_op_match_the_reference(planned):
     for row in (0, K // 2, K - 1):
         r = curves[row]
         terms = np.array(
-            [r.jerk_energy() / D**2, r.curvature_energy() * D**2, r.distance_objective() / D, r.length() / D]
+            [
+                r.jerk_energy() / D**2,
+                r.curvature_energy() * D**2,
+                r.distance_objective() / D,
+                r.length() / D,
+            ]
         )
         assert c["op"][row] == pytest.approx(float(w @ terms), rel=1e-7)

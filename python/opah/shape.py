@@ -22,6 +22,10 @@ from .errors import ArrayShapeError, OpahError
 
 DOMAINS = ("nonnegative", "paper", "any")
 
+# The largest |λ| the core accepts (its MAX_ABS_SHAPE): beyond it the curve's coefficients
+# and metrics would overflow float64.
+MAX_ABS_SHAPE = 1e20
+
 
 @dataclass(frozen=True)
 class ShapeBox:
@@ -35,6 +39,13 @@ class ShapeBox:
         hi = finite(as_array(self.high, "shape_box.high"), "shape_box.high")
         if lo.shape != (3,) or hi.shape != (3,):
             raise ArrayShapeError("shape_box: low and high must each have 3 entries")
+        big = np.abs(np.concatenate([lo, hi])) > MAX_ABS_SHAPE
+        if big.any():
+            v = np.concatenate([lo, hi])[np.argmax(big)]
+            raise OpahError(
+                f"shape_box: {v:g} exceeds {MAX_ABS_SHAPE:g} in magnitude: the curves' "
+                "coefficients and metrics would overflow float64"
+            )
         if np.any(hi <= lo):
             raise OpahError(f"shape_box: every high must exceed its low, got {lo} and {hi}")
         object.__setattr__(self, "low", tuple(float(v) for v in lo))

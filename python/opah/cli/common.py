@@ -32,12 +32,12 @@ EXIT_INTERNAL = 3
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 
 EXIT_CODES_HELP = """exit codes:
-  0    success
-  1    bad input: a one-line message on stderr names the option, or the file and the field
-       (usage errors, scenario and result files, an unwritable --out, not enough memory)
-  2    infeasible: no pair of curves clears the obstacles (the result is still written)
-  3    internal error: a bug in opah (OPAH_DEBUG=1 shows the traceback)
-  130  interrupted (Ctrl-C)"""
+  0  success
+  1  bad input: a one-line message on stderr names the option, or the file and the field
+     (usage errors, scenario and result files, an unwritable --out, not enough memory)
+  2  infeasible: no pair of curves clears the obstacles (the result is still written)
+  3  internal error: a bug in opah (OPAH_DEBUG=1 shows the traceback)
+  130 interrupted (Ctrl-C)"""
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):

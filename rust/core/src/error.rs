@@ -83,3 +83,37 @@ pub fn check_finite(arg: &str, values: &[f64], width: usize) -> Result<()> {
         }
     }
 }
+
+/// The largest magnitude accepted for a coordinate, radius or half-extent of a polygon or an
+/// obstacle. The closed-form distances multiply up to four coordinates' worth of numbers
+/// (segment–segment: |d1|²|d2|²), so 1e50 keeps every intermediate below 1e300 with room for
+/// the curve's own spread (see [`MAX_ABS_SHAPE`]); plant coordinates in any unit are far below.
+pub const MAX_COORDINATE: f64 = 1e50;
+
+/// The largest |λ| accepted in any domain: the curve's coefficients are λ × polygon edges, and
+/// its metrics square them (jerk) or cube them (curvature's |r'|³), so |λ| ≤ 1e20 with
+/// coordinates ≤ [`MAX_COORDINATE`] keeps every metric finite.
+pub const MAX_ABS_SHAPE: f64 = 1e20;
+
+/// Checks that every value is finite and at most [`MAX_COORDINATE`] in magnitude.
+pub fn check_coordinates(arg: &str, values: &[f64], width: usize) -> Result<()> {
+    check_finite(arg, values, width)?;
+    match values.iter().position(|v| v.abs() > MAX_COORDINATE) {
+        None => Ok(()),
+        Some(i) => {
+            let at = if width > 1 {
+                format!("{}[{}, {}]", arg, i / width, i % width)
+            } else {
+                format!("{arg}[{i}]")
+            };
+            Err(Error::invalid(
+                arg,
+                format!(
+                    "{at} = {:e} exceeds {MAX_COORDINATE:e} in magnitude: distances would overflow \
+                     float64 (rescale the scene's units)",
+                    values[i]
+                ),
+            ))
+        }
+    }
+}

@@ -143,7 +143,7 @@ pub fn clearance(
     let c = py
         .detach(|| min_distance(curve.power_coefficients(), &scene, tol, &mut Workspace::new()))
         .map_err(to_py)?;
-    Ok((c.distance, c.lower_bound, c.t, c.point, c.obstacle, tol))
+    Ok((c.distance, c.lower_bound, c.t, c.point, c.obstacle, c.tolerance))
 }
 
 pub fn options(

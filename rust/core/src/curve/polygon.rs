@@ -6,7 +6,7 @@
 //! [`Polygon`] keeps the λ-free part and the three λ parts, so the coefficients of one sample
 //! cost 3 multiply-adds each (DESIGN §1).
 
-use crate::error::{check_finite, Error, Result};
+use crate::error::{check_coordinates, Error, Result};
 
 /// Power-form coefficients c_0..c_4 of a curve, r(t) = Σ c_k t^k, always stored in 3-D
 /// (a 2-D polygon has z = 0 throughout).
@@ -55,7 +55,7 @@ impl Polygon {
                 format!("{} values in rows of {dim}", flat.len()),
             ));
         }
-        check_finite("control_points", flat, dim)?;
+        check_coordinates("control_points", flat, dim)?;
         let mut points = [[0.0; 3]; 4];
         for (i, p) in points.iter_mut().enumerate() {
             p[..dim].copy_from_slice(&flat[i * dim..(i + 1) * dim]);
@@ -65,6 +65,7 @@ impl Polygon {
 
     /// Builds a polygon from 3-D points (z = 0 for a 2-D polygon).
     pub fn from_points(points: [[f64; 3]; 4], dim: usize) -> Result<Self> {
+        check_coordinates("control_points", points.as_flattened(), 3)?;
         let mut scale: f64 = 0.0;
         for a in &points {
             for c in &points {

@@ -7,7 +7,7 @@
 //!   λ3 = 3 are left out because there the end speed vanishes and curvature is unbounded;
 //! - any finite λ (the paper's own tables use values outside its box).
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, MAX_ABS_SHAPE};
 
 /// Which shape parameters a curve accepts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -75,6 +75,16 @@ impl Domain {
         for (k, v) in shape.iter().enumerate() {
             if !v.is_finite() {
                 return Err(Error::non_finite(arg, format!("{arg}: λ{} = {v} is not finite", k + 1)));
+            }
+            if v.abs() > MAX_ABS_SHAPE {
+                return Err(Error::domain(
+                    arg,
+                    format!(
+                        "{arg}: λ{} = {v:e} exceeds {MAX_ABS_SHAPE:e} in magnitude: the curve's \
+                         coefficients and metrics would overflow float64",
+                        k + 1
+                    ),
+                ));
             }
         }
         let Some(bounds) = self.bounds() else { return Ok(()) };

@@ -36,9 +36,19 @@ use crate::scene::obstacles::Scene;
 /// Default absolute tolerance, relative to the polygon's size (largest control-point distance).
 pub const DEFAULT_RELATIVE_TOLERANCE: f64 = 1e-9;
 
-/// Pieces narrower than 2^-MAX_DEPTH are not split further (unreachable in practice: the
-/// gap closes quadratically in the width).
-const MAX_DEPTH: u32 = 60;
+/// Pieces narrower than 2^-MAX_DEPTH are not split further: below that width t itself no
+/// longer resolves the piece (float64 has 52 fraction bits).
+const MAX_DEPTH: u32 = 52;
+
+/// The most pieces one curve may examine. A certified answer normally takes hundreds; the cap
+/// bounds the time of an adversarial one, which then gets a still-certified lower bound and a
+/// reported tolerance equal to the gap it reached (see [`Clearance::capped`]).
+pub const MAX_PIECES: usize = 1 << 16;
+
+/// The tolerance is raised to at least this many times the rounding slack of the curve's
+/// coefficients: below it the upper and lower bounds cannot be brought closer in float64
+/// (the slack grows with the coordinates' magnitude, e.g. a plant 10^6 from the origin).
+pub const TOLERANCE_FLOOR: f64 = 4.0;
 
 /// `Piece::len` of a root piece whose candidate leaves are not yet known.
 const UNQUERIED: u32 = u32::MAX;
@@ -61,6 +71,13 @@ pub struct Clearance {
     pub point: V3,
     /// The index of the nearest obstacle; None for an empty scene (distance = +inf).
     pub obstacle: Option<usize>,
+    /// What was certified: `distance − lower_bound ≤ tolerance`. The requested tolerance,
+    /// raised to what float64 can certify at the coefficients' magnitude
+    /// ([`TOLERANCE_FLOOR`] × their rounding slack), or to the gap reached when capped.
+    pub tolerance: f64,
+    /// True when the work cap [`MAX_PIECES`] stopped the subdivision before the tolerance was
+    /// reached: `lower_bound` is still certified, `tolerance` says how far it is.
+    pub capped: bool,
 }
 
 /// The verdict of a margin check (paper Algorithm 3) on the raw distance.
@@ -89,15 +106,32 @@ struct Piece {
 }
 
 /// Scratch space reused across the samples of one thread.
-#[derive(Default)]
 pub struct Workspace {
     stack: Vec<Piece>,
     buf: Vec<u32>,
+    /// The work cap; [`MAX_PIECES`] (a smaller one lets the tests reach it).
+    max_pieces: usize,
+}
+
+impl Default for Workspace {
+    fn default() -> Self {
+        Workspace { stack: Vec::new(), buf: Vec::new(), max_pieces: MAX_PIECES }
+    }
 }
 
 impl Workspace {
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A workspace whose work cap is `max_pieces` instead of [`MAX_PIECES`].
+    pub fn with_max_pieces(max_pieces: usize) -> Self {
+        Workspace { max_pieces: max_pieces.max(1), ..Self::default() }
+    }
+
+    /// The largest number of leaf indices held at once so far (memory is O(depth × leaves)).
+    pub fn buffer_capacity(&self) -> usize {
+        self.buf.capacity()
     }
 }
 
@@ -175,12 +209,11 @@ fn geo(c: &Coefficients, a: f64, b: f64, slack: f64) -> Geo {
 /// The Euclidean distance between two boxes (0 if they overlap).
 #[inline(always)]
 fn box_distance(lo1: &V3, hi1: &V3, lo2: &V3, hi2: &V3) -> f64 {
-    let mut s = 0.0;
+    let mut g = [0.0; 3];
     for j in 0..3 {
-        let g = (lo2[j] - hi1[j]).max(lo1[j] - hi2[j]).max(0.0);
-        s += g * g;
+        g[j] = (lo2[j] - hi1[j]).max(lo1[j] - hi2[j]).max(0.0);
     }
-    s.sqrt()
+    norm(&g)
 }
 
 fn slack_of(c: &Coefficients) -> f64 {
@@ -202,7 +235,7 @@ struct Best {
 }
 
 enum Outcome {
-    Done { best: Best, lower: f64 },
+    Done { best: Best, lower: f64, tol: f64, capped: bool },
     Invalid { value: f64, t: f64, obstacle: Option<usize> },
 }
 
@@ -244,10 +277,12 @@ fn nearest_leaf(scene: &Scene, p: &V3) -> (f64, usize) {
 
 fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace) -> Outcome {
     let slack = slack_of(c);
+    // float64 cannot certify a gap below a few roundings of the coefficients' size.
+    let tol = tol.max(TOLERANCE_FLOOR * slack);
     let mut best = Best { upper: f64::INFINITY, t: 0.0, point: c[0], obstacle: None };
     let mut lower = f64::INFINITY;
     if scene.leaves.is_empty() {
-        return Outcome::Done { best, lower };
+        return Outcome::Done { best, lower, tol, capped: false };
     }
     // A curve starting inside a solid mesh is at distance 0 (elsewhere the surface distance
     // is the solid distance: entering the mesh means crossing its surface).
@@ -258,7 +293,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
             }
         }
         best = Best { upper: 0.0, t: 0.0, point: c[0], obstacle: Some(ob as usize) };
-        return Outcome::Done { best, lower: 0.0 };
+        return Outcome::Done { best, lower: 0.0, tol, capped: false };
     }
     if mode == Mode::Min {
         // A good first bound lets the box filter drop far leaves at once.
@@ -291,7 +326,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
         }
         root_len = ws.buf.len(); // at the start of the (cleared) buffer
         if root_len == 0 {
-            return Outcome::Done { best, lower };
+            return Outcome::Done { best, lower, tol, capped: false };
         }
     }
     let n0 = initial_pieces(scene, mode);
@@ -299,7 +334,22 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
         let (a, b) = (i as f64 / n0 as f64, (i + 1) as f64 / n0 as f64);
         ws.stack.push(Piece { a, b, depth: 0, start: 0, len: UNQUERIED });
     }
+    // Depth first: when a piece is popped, the leaves listed after its own range belong to
+    // finished subtrees, so the buffer is cut back to it and stays O(depth × leaves).
+    let base = if scene.bvh.is_some() { 0 } else { root_len };
+    let mut pieces = 0usize;
     while let Some(mut p) = ws.stack.pop() {
+        ws.buf.truncate(if p.len == UNQUERIED { base } else { (p.start + p.len) as usize });
+        pieces += 1;
+        if pieces > ws.max_pieces {
+            ws.stack.push(p);
+            lower = lower.min(remaining_lower(c, scene, slack, ws, root_len));
+            return match mode {
+                Mode::Min => Outcome::Done { best, lower, tol, capped: true },
+                Mode::Margin(thr) if lower >= thr => Outcome::Done { best, lower, tol, capped: true },
+                Mode::Margin(_) => Outcome::Invalid { value: lower, t: f64::NAN, obstacle: None },
+            };
+        }
         let g = geo(c, p.a, p.b, slack);
         if p.len == UNQUERIED {
             // A root piece: its candidate leaves, found only now so that a sample decided on
@@ -398,7 +448,35 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
             ws.stack.push(Piece { a: p.a, b: m, depth, start, len });
         }
     }
-    Outcome::Done { best, lower }
+    Outcome::Done { best, lower, tol, capped: false }
+}
+
+/// A certified lower bound of the distance over every piece still on the stack (drained):
+/// the chord distance minus δ for pieces whose leaves are known, the box distance to every
+/// leaf for the others. Bounded work: the stack holds at most a few pieces per depth.
+fn remaining_lower(c: &Coefficients, scene: &Scene, slack: f64, ws: &mut Workspace, root_len: usize) -> f64 {
+    let mut lower = f64::INFINITY;
+    while let Some(p) = ws.stack.pop() {
+        let g = geo(c, p.a, p.b, slack);
+        if p.len == UNQUERIED {
+            let leaves: Box<dyn Iterator<Item = usize>> = if scene.bvh.is_some() {
+                Box::new(0..scene.leaves.len())
+            } else {
+                Box::new(ws.buf[..root_len].iter().map(|&k| k as usize))
+            };
+            for k in leaves {
+                let leaf = &scene.leaves[k];
+                lower = lower.min(box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi));
+            }
+        } else {
+            for idx in p.start..p.start + p.len {
+                let k = ws.buf[idx as usize] as usize;
+                let (dc, _) = scene.leaf_segment_distance(k, &g.pa, &g.pb, f64::INFINITY);
+                lower = lower.min((dc - g.delta).max(0.0));
+            }
+        }
+    }
+    lower
 }
 
 fn check_tol(tol: f64) -> Result<()> {
@@ -432,13 +510,19 @@ pub fn min_distance(
 ) -> Result<Clearance> {
     check_tol(tolerance)?;
     match run(c, scene, Mode::Min, tolerance, ws) {
-        Outcome::Done { best, lower } => Ok(Clearance {
-            distance: best.upper,
-            lower_bound: lower.min(best.upper),
-            t: best.t,
-            point: best.point,
-            obstacle: best.obstacle,
-        }),
+        Outcome::Done { best, lower, tol, capped } => {
+            let lower_bound = lower.min(best.upper);
+            let tolerance = if capped { tol.max(best.upper - lower_bound) } else { tol };
+            Ok(Clearance {
+                distance: best.upper,
+                lower_bound,
+                t: best.t,
+                point: best.point,
+                obstacle: best.obstacle,
+                tolerance,
+                capped,
+            })
+        }
         Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
     }
 }
@@ -526,6 +610,8 @@ pub fn batch_clearance_cancellable(
         let c = polygon.coefficients(shape);
         match opt.margin {
             None => match run(&c, scene, Mode::Min, tol, ws) {
+                // Capped: the certified lower bound, so that a value ≥ m is never a false "clear".
+                Outcome::Done { best, lower, capped: true, .. } => lower.min(best.upper) - rho,
                 Outcome::Done { best, .. } => best.upper - rho,
                 Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
             },

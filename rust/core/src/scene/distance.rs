@@ -28,9 +28,20 @@ pub(crate) fn cross(a: &V3, b: &V3) -> V3 {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
+/// ||a||, without overflow or underflow (a scaled hypot): plain √(a·a) while the squares
+/// stay well inside float64's range, else scaled by the largest component first.
 #[inline(always)]
 pub(crate) fn norm(a: &V3) -> f64 {
-    dot(a, a).sqrt()
+    let s = dot(a, a);
+    if s > 1e-290 && s < 1e290 {
+        return s.sqrt();
+    }
+    let m = a[0].abs().max(a[1].abs()).max(a[2].abs());
+    if m == 0.0 || !m.is_finite() {
+        return m;
+    }
+    let b = [a[0] / m, a[1] / m, a[2] / m];
+    m * dot(&b, &b).sqrt()
 }
 
 /// (distance from p to segment a–b, parameter u ∈ [0, 1] of the nearest segment point).

@@ -14,7 +14,7 @@ use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use parry3d_f64::transformation::try_convex_hull;
 
-use crate::error::{check_finite, Error, Result};
+use crate::error::{check_coordinates, check_finite, Error, Result, MAX_COORDINATE};
 use crate::scene::distance::{
     cross, dot, norm, point_segment, segment_box, segment_segment, segment_triangle, sub, V3,
 };
@@ -125,11 +125,16 @@ fn positive(arg: &str, x: f64) -> Result<()> {
     if x <= 0.0 {
         return Err(Error::invalid(arg, format!("must be > 0, got {x}")));
     }
-    Ok(())
+    check_coordinates(arg, &[x], 1).map_err(|_| {
+        Error::invalid(
+            arg,
+            format!("{arg} = {x:e} exceeds {MAX_COORDINATE:e}: distances would overflow float64"),
+        )
+    })
 }
 
 fn finite_rows(arg: &str, rows: &[V3]) -> Result<()> {
-    check_finite(arg, rows.as_flattened(), 3)
+    check_coordinates(arg, rows.as_flattened(), 3)
 }
 
 fn rotation_of(m: &[[f64; 3]; 3]) -> Result<Rotation> {
@@ -414,7 +419,9 @@ impl Scene {
                     norm(&g)
                 }
                 ShapeEntry::Capsule { a, b, radius } => (point_segment(p, a, b).0 - radius).max(0.0),
-                ShapeEntry::Tris { mesh, .. } => mesh.distance_to_local_point(v(p), false),
+                // parry signs the distance of a point inside an oriented (solid) mesh; the
+                // distance to a solid is 0 inside it, as documented.
+                ShapeEntry::Tris { mesh, .. } => mesh.distance_to_local_point(v(p), false).max(0.0),
             },
         }
     }
