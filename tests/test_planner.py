@@ -92,14 +92,39 @@ def test_every_kept_pair_is_valid_and_ranked(example1):
         assert a + b == pytest.approx(c["op_sum"][i], rel=1e-7)
 
 
+def documented_draws(sc, polygon: int, seed: int) -> np.ndarray:
+    """(2S, 3): λ of pairs 0..S−1, then λ*, re-drawn from the stream's documentation
+    (opah.engine.stream) with numpy alone: block b of polygon k has its own
+    PCG64(SeedSequence(seed, spawn_key=(k, b))), six uniforms per pair."""
+    from opah.engine.stream import BLOCK_SIZE
+
+    lo, hi = np.array(sc.shape_box.low), np.array(sc.shape_box.high)
+    u = []
+    for b in range(-(-sc.samples // BLOCK_SIZE)):
+        n = min(BLOCK_SIZE, sc.samples - b * BLOCK_SIZE)
+        gen = np.random.Generator(
+            np.random.PCG64(np.random.SeedSequence(seed, spawn_key=(polygon, b)))
+        )
+        u.append(gen.random((n, 6)))
+    u = np.concatenate(u)
+    lam = np.clip(
+        lo + np.concatenate([u[:, :3], u[:, 3:]]) * (hi - lo),
+        np.nextafter(lo, hi),
+        np.nextafter(hi, lo),
+    )
+    return lam
+
+
 def test_counts_match_an_independent_validity_check(example1):
     sc = example1.scenario
     polys = example1.polygons
-    # Re-draw polygon 3's samples as the planner does and check validity independently.
-    seeds = np.random.SeedSequence(sc.seed).spawn(len(polys))
-    shapes = sc.shape_box.sample(2 * sc.samples, np.random.default_rng(seeds[3]))
-    valid = opah.check_obstacles(polys[3], shapes, sc.obstacles, sc.margin, domain="any")
-    assert example1.counts["valid_curves"][3] == valid.sum()
+    # Re-draw polygon 1's samples (some of them invalid) and check validity independently.
+    shapes = documented_draws(sc, 0, 1)
+    valid = opah.check_obstacles(polys[0], shapes, sc.obstacles, sc.margin, domain="any")
+    assert 0 < valid.sum() < len(valid)
+    assert example1.counts["valid_curves"][0] == valid.sum()
+    both = valid[: sc.samples] & valid[sc.samples :]
+    assert example1.counts["valid_pairs"][0] == both.sum()
 
 
 def test_json_round_trip(example1, tmp_path):
@@ -195,12 +220,9 @@ def test_pruned_ranking_equals_evaluating_every_pair():
     r = opah.plan(sc, samples=3000, seed=3, keep=40)
     assert r.settings["evaluated_pairs"] < int(r.counts["valid_pairs"].sum())
     polys = sc.polygons()
-    seeds = np.random.SeedSequence(
-        sc.seed if r.settings["seed"] is None else r.settings["seed"]
-    ).spawn(len(polys))
     rows = []
     for k, p in enumerate(polys):
-        sh = sc.shape_box.sample(2 * 3000, np.random.default_rng(seeds[k]))
+        sh = documented_draws(sc.replace(samples=3000), k, 3)
         ok = opah.check_obstacles(p, sh, sc.obstacles, sc.margin, domain="any")
         both = np.flatnonzero(ok[:3000] & ok[3000:])
         a = op_value(opah.batch_metrics(p, sh[both], domain="any"), sc.weights, sc.chord)

@@ -9,6 +9,7 @@ from . import examples, obstacles, robot
 from ._core import __version__
 from .clearance import ClearanceResult, batch_clearance, check_obstacles, clearance
 from .curve import METRICS, Curve, basis, batch_metrics
+from .engine import SweepResult, sweep
 from .errors import (
     ArrayShapeError,
     DegenerateError,
@@ -18,7 +19,7 @@ from .errors import (
     ScenarioError,
     UnreachableError,
 )
-from .planner import Pair, PlanResult, plan
+from .planning import Pair, PlanResult, plan
 from .scenario import Scenario
 from .shape import NONNEGATIVE_BOX, PAPER_BOX, ShapeBox, sample_shapes
 from .surface import (
@@ -47,6 +48,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "ShapeBox",
+    "SweepResult",
     "UnreachableError",
     "__version__",
     "basis",
@@ -62,4 +64,5 @@ __all__ = [
     "robot",
     "sample_shapes",
     "surface_summary",
+    "sweep",
 ]

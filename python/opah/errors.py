@@ -13,12 +13,17 @@ class ScenarioError(OpahError):
     """A scenario file or object is invalid; the message names the file and the field."""
 
 
+class Cancelled(Exception):
+    """A sweep or plan was stopped (Ctrl-C, or a cancel request) before it finished."""
+
+
 class UnreachableError(OpahError):
     """A pose the robot cannot reach; the message names the index of the first one and why."""
 
 
 __all__ = [
     "ArrayShapeError",
+    "Cancelled",
     "DegenerateError",
     "DomainError",
     "NonFiniteError",

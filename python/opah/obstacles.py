@@ -90,6 +90,11 @@ class Obstacle:
 
     __hash__ = None  # mutable-looking arrays inside: not hashable
 
+    def __reduce__(self):
+        # Pickles from the arrays (a mesh or cloud read from a file travels as its arrays,
+        # not as a path another machine may not have); unpickling validates again.
+        return (_rebuild, (type(self).TYPE, self._spec(), getattr(self, "file", None)))
+
 
 class Point(Obstacle):
     """A point obstacle (the paper's). ``at``: (3,)."""
@@ -452,6 +457,16 @@ class PointCloud(Obstacle):
 _TYPES = {c.TYPE: c for c in (Point, Sphere, Box, Capsule, ConvexHull, Mesh, PointCloud)}
 
 
+def _rebuild(kind: str, spec: dict, file: str | None) -> Obstacle:
+    """Unpickles an obstacle from its array spec (see Obstacle.__reduce__)."""
+    fields = {k: v for k, v in spec.items() if k != "type"}
+    if kind == "mesh":
+        return Mesh(fields["vertices"], fields["faces"], solid=fields["solid"], file=file)
+    if kind == "cloud":
+        return PointCloud(fields["points"], file=file)
+    return _TYPES[kind]._from_fields(fields)
+
+
 class Scene:
     """A fixed collection of obstacles with a bounding-volume hierarchy (parry's BVH).
 
@@ -520,6 +535,10 @@ class Scene:
 
     def __repr__(self) -> str:
         return f"Scene({list(self._obstacles)!r})"
+
+    def __reduce__(self):
+        # The Rust hierarchy is rebuilt from the obstacles on unpickling.
+        return (Scene, (self._obstacles,))
 
 
 def as_scene(scene) -> Scene:

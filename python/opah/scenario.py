@@ -28,7 +28,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from itertools import combinations, permutations
 from pathlib import Path
 
@@ -155,6 +155,10 @@ class Scenario:
             _fail(src, "units", f"expected a string such as 'cm', got {self.units!r}")
         set_(self, "candidates", self._candidates(self.candidates))
         self.polygons()  # fails now if there are too few point obstacles
+
+    def __reduce__(self):
+        # From the fields (validated again on unpickling); the scene pickles its obstacles.
+        return (_from_fields, ({f.name: getattr(self, f.name) for f in fields(self)},))
 
     # -- validation helpers ------------------------------------------------------------
     def _scene(self, obstacles) -> Scene:
@@ -369,3 +373,8 @@ class Scenario:
             f"  weights (jerk, curvature, distance, length) = {list(self.weights)}, normalize = {self.normalize!r}",
         ]
         return "\n".join(lines)
+
+
+def _from_fields(kw: dict) -> Scenario:
+    """Unpickles a Scenario (see Scenario.__reduce__)."""
+    return Scenario(**kw)

@@ -67,7 +67,6 @@ class ShapeBox:
         """
         if n < 0:
             raise OpahError(f"samples: must be ≥ 0, got {n}")
-        lo, hi = np.asarray(self.low), np.asarray(self.high)
         if method == "uniform":
             u = rng.random((n, 3))
         elif method == "sobol":
@@ -76,7 +75,12 @@ class ShapeBox:
             u = qmc.Sobol(3, scramble=True, seed=rng).random(n)
         else:
             raise OpahError(f'sampling: unknown method {method!r}; expected "uniform" or "sobol"')
-        # Uniform in [0, 1) maps into [low, high); nudge the low end inside an open box.
+        return self.from_unit(u)
+
+    def from_unit(self, u: np.ndarray) -> np.ndarray:
+        """(n, 3) points of the box from (n, 3) variates in [0, 1): low + u · (high − low),
+        clipped one ulp inside (the box may be open)."""
+        lo, hi = np.asarray(self.low), np.asarray(self.high)
         s = lo + u * (hi - lo)
         return np.clip(s, np.nextafter(lo, hi), np.nextafter(hi, lo))
 

@@ -208,6 +208,15 @@ class Robot:
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, dof={self.dof}, joints={self.joint_names})"
 
+    def __reduce__(self):
+        # From the joints and the constructor's overrides; the Rust chain is rebuilt.
+        return (_rebuild_robot, (self.joints, self.name, self._overrides))
+
+
+def _rebuild_robot(joints, name, overrides) -> Robot:
+    """Unpickles a Robot (see Robot.__reduce__)."""
+    return Robot(joints, name=name, **overrides)
+
 
 def gen3(
     *,

@@ -9,6 +9,7 @@ mod convert;
 mod curve;
 mod errors;
 mod robot;
+mod threads;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -17,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     curve::register(m)?;
     robot::register(m)?;
     clearance::register(m)?;
+    threads::register(m)?;
     Ok(())
 }

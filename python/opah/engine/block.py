@@ -1,0 +1,85 @@
+"""One block of a sweep: its draws, the certified margin check, and metrics on demand.
+
+The margin check (paper Algorithm 3) runs on every curve of the block; metrics, the costly
+part, are computed only for the curves a reducer asks for, and cached, so reducers that
+need the same curves share one core call. Both core calls are per curve, so a curve's
+values never depend on which other curves share its call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..clearance import batch_clearance
+from ..curve import METRICS, batch_metrics
+from .spec import SweepSpec
+
+SIDES = (0, 1)  # 0: the curve r(λ), 1: its partner r(λ*)
+
+
+class BlockData:
+    """The draws and the margin check of block ``block`` of polygon ``polygon``.
+
+    Attributes:
+        shapes: (2, n, 3) λ (side 0) and λ* (side 1) of the block's n pairs.
+        samples: (n,) the pairs' sample indices within the polygon.
+        valid: (2, n) bool, clearance ≥ margin (certified).
+        margin_clearance: (2, n) the margin pass's values (see :func:`opah.batch_clearance`).
+        hints: {reducer name: hint} from the sweep so far (see Reducer.hint), e.g. the
+            current K-th best OP_sum: pairs whose certified bound exceeds it cannot enter
+            the best K.
+    """
+
+    def __init__(self, spec: SweepSpec, polygon: int, block: int, hints: dict | None = None):
+        self.spec = spec
+        self.polygon = polygon
+        self.block = block
+        self.hints = dict(hints or {})
+        first, n = spec.stream.block_rows(block)
+        self.samples = np.arange(first, first + n, dtype=np.int64)
+        a, b = spec.stream.shapes(polygon, block)
+        self.shapes = np.stack([a, b])
+        sc = spec.scenario
+        p = spec.polygons[polygon]
+        both = np.concatenate([a, b])
+        clear = batch_clearance(p, both, sc.obstacles, sc.tool_radius, sc.margin, domain="any")
+        self.margin_clearance = clear.reshape(2, n)
+        self.valid = self.margin_clearance >= sc.margin
+        self._metrics = np.full((2, n, len(METRICS)), np.nan)
+        self._have = np.zeros((2, n), bool)
+
+    @property
+    def n(self) -> int:
+        return len(self.samples)
+
+    @property
+    def control_points(self) -> np.ndarray:
+        return self.spec.polygons[self.polygon]
+
+    def metrics(self, side: int, rows: np.ndarray) -> dict[str, np.ndarray]:
+        """Metrics of the curves ``rows`` of one side, {name: (len(rows),)}."""
+        rows = np.asarray(rows, dtype=np.int64)
+        need = rows[~self._have[side, rows]]
+        if len(need):
+            met = batch_metrics(self.control_points, self.shapes[side, need], domain="any")
+            for j, name in enumerate(METRICS):
+                self._metrics[side, need, j] = met[name]
+            self._have[side, need] = True
+        vals = self._metrics[side, rows]
+        return {name: vals[:, j] for j, name in enumerate(METRICS)}
+
+    def op(self, side: int, rows: np.ndarray) -> np.ndarray:
+        """(len(rows),) OP of the curves ``rows`` of one side."""
+        return self.spec.op(self.metrics(side, rows))
+
+    def valid_rows(self, side: int) -> np.ndarray:
+        return np.flatnonzero(self.valid[side])
+
+    def valid_pairs(self) -> np.ndarray:
+        """Rows whose two curves are both valid."""
+        return np.flatnonzero(self.valid[0] & self.valid[1])
+
+    def op_lower_bound(self, rows: np.ndarray) -> np.ndarray:
+        """(len(rows),) certified lower bound of OP_sum of the pairs ``rows``."""
+        bound = self.spec.bounds[self.polygon]
+        return bound(self.shapes[0, rows]) + bound(self.shapes[1, rows])

@@ -1,0 +1,134 @@
+"""Where the blocks run: in this process, on a ``concurrent.futures.Executor``, or on Dask.
+
+Each backend submits :func:`opah.engine.run.run_group` tasks and hands back completed ones;
+the engine (:mod:`opah.engine.sweep`) merges their partials. There is no scheduler here:
+the executor (or Dask's scheduler) places the tasks.
+
+* :class:`InProcess`: one task at a time on a helper thread, the core's batch calls spread
+  over ``threads`` rayon threads. The main thread only waits, with a timeout, so Ctrl-C
+  reaches it at once.
+* :class:`Futures`: any ``concurrent.futures.Executor`` (e.g. ``ProcessPoolExecutor``); the
+  spec is unpickled once per worker process.
+* :class:`Dask`: a ``dask.distributed.Client``; the spec is scattered to every worker once.
+
+Process and Dask workers default to one core thread per task, so workers sharing a machine
+do not oversubscribe it.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import os
+import threading
+import uuid
+
+from ..errors import OpahError
+from .run import Shipped, run_group
+
+
+class InProcess:
+    window = 1
+
+    def __init__(self, spec, reducers, threads):
+        self.spec, self.reducers, self.threads = spec, reducers, threads
+        self.cancel_event = threading.Event()
+        self._pool = cf.ThreadPoolExecutor(1, thread_name_prefix="opah-sweep")
+        self.workers = 1
+        self.name = "in-process"
+
+    def submit(self, blocks, hints):
+        return self._pool.submit(
+            run_group, self.spec, blocks, self.reducers, hints, self.threads, self.cancel_event
+        )
+
+    def wait(self, futures, timeout):
+        done, _ = cf.wait(futures, timeout=timeout, return_when=cf.FIRST_COMPLETED)
+        return done
+
+    def cancel(self, futures):
+        self.cancel_event.set()
+        for f in futures:
+            f.cancel()
+        cf.wait(futures)  # the running block stops at its next check
+
+    def close(self):
+        self._pool.shutdown(wait=True)
+
+
+class Futures:
+    def __init__(self, executor: cf.Executor, spec, reducers, threads):
+        self.executor = executor
+        self.spec = Shipped(uuid.uuid4().hex, spec)
+        self.reducers = reducers
+        self.threads = 1 if threads is None else threads
+        self.workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
+        self.window = 2 * self.workers
+        self.name = type(executor).__name__
+
+    def submit(self, blocks, hints):
+        return self.executor.submit(
+            run_group, self.spec, blocks, self.reducers, hints, self.threads
+        )
+
+    def wait(self, futures, timeout):
+        done, _ = cf.wait(futures, timeout=timeout, return_when=cf.FIRST_COMPLETED)
+        return done
+
+    def cancel(self, futures):
+        for f in futures:
+            f.cancel()
+
+    def close(self):
+        pass
+
+
+class Dask:
+    def __init__(self, client, spec, reducers, threads):
+        self.client = client
+        self.reducers = reducers
+        self.threads = 1 if threads is None else threads
+        self.spec = client.scatter(spec, broadcast=True, hash=False)
+        info = client.scheduler_info()
+        n = sum(w.get("nthreads", 1) for w in info.get("workers", {}).values())
+        self.workers = max(1, n)
+        self.window = 2 * self.workers
+        self.name = "dask"
+
+    def submit(self, blocks, hints):
+        return self.client.submit(
+            run_group, self.spec, blocks, self.reducers, hints, self.threads, pure=False
+        )
+
+    def wait(self, futures, timeout):
+        from distributed import wait
+
+        try:
+            done, _ = wait(list(futures), timeout=timeout, return_when="FIRST_COMPLETED")
+        except TimeoutError:
+            return set()
+        return done
+
+    def cancel(self, futures):
+        self.client.cancel(list(futures))
+
+    def close(self):
+        self.client.cancel([self.spec])
+
+
+def _is_dask_client(obj) -> bool:
+    mod = type(obj).__module__ or ""
+    return mod.startswith("distributed") and hasattr(obj, "scatter") and hasattr(obj, "submit")
+
+
+def backend(executor, spec, reducers, threads):
+    """The backend for ``executor`` (None, a concurrent.futures.Executor, a Dask Client)."""
+    if executor is None:
+        return InProcess(spec, reducers, threads)
+    if _is_dask_client(executor):
+        return Dask(executor, spec, reducers, threads)
+    if isinstance(executor, cf.Executor):
+        return Futures(executor, spec, reducers, threads)
+    raise OpahError(
+        "executor: expected None, a concurrent.futures.Executor or a dask.distributed.Client, "
+        f"got {type(executor).__name__}"
+    )

@@ -1,0 +1,103 @@
+"""The Pareto front of the valid curves on (O_J, O_κ, O_d, O_L), the non-dominated set.
+
+Every valid curve, both members of each pair, on the raw metrics (jerk_energy,
+curvature_energy, distance_objective, length); dominance does not change under the chord
+normalisation's positive per-objective scales. Needs every valid curve: no pruning.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..pareto import dominated_by_any, elite, merge_fronts, nondominated
+from .base import Reducer
+
+OBJECTIVES = ("jerk_energy", "curvature_energy", "distance_objective", "length")
+
+
+@dataclass
+class Front:
+    """Non-dominated curves sorted by (polygon, sample, side); side 0 is r(λ), 1 r(λ*).
+
+    Attributes: polygon, sample, side (n,) int64; objectives (n, 4) in the order of
+    :data:`OBJECTIVES`; shape (n, 3) the curve's λ.
+    """
+
+    polygon: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    sample: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    side: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    objectives: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    shape: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
+    _FIELDS = ("polygon", "sample", "side", "objectives", "shape")
+
+    def __len__(self) -> int:
+        return len(self.polygon)
+
+    def take(self, idx) -> Front:
+        return Front(*(getattr(self, k)[idx] for k in self._FIELDS))
+
+    @staticmethod
+    def concat(a: Front, b: Front) -> Front:
+        return Front(*(np.concatenate([getattr(a, k), getattr(b, k)]) for k in Front._FIELDS))
+
+    def canonical(self) -> Front:
+        return self.take(np.lexsort((self.side, self.sample, self.polygon)))
+
+    def reduced(self) -> Front:
+        """The non-dominated rows, in canonical order."""
+        return self.take(nondominated(self.objectives)).canonical()
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, Front):
+            return NotImplemented
+        return all(np.array_equal(getattr(self, k), getattr(other, k)) for k in self._FIELDS)
+
+
+class ParetoFront(Reducer):
+    """Blocks are culled first against a hint, up to ``hint_size`` points of the front found
+    so far (sent with each task, like the best-K threshold): a curve that a known valid curve
+    dominates is not on the front, so the result is unchanged and the work much smaller."""
+
+    name = "pareto"
+    needs_every_valid_curve = True
+
+    def __init__(self, hint_size: int = 256):
+        self.hint_size = int(hint_size)
+
+    def hint(self, partial: Front, previous=None) -> np.ndarray:
+        f = partial.objectives
+        if previous is not None and len(previous):
+            f = np.concatenate([previous, f])
+        return elite(f, self.hint_size)
+
+    def empty(self, spec) -> Front:
+        return Front()
+
+    def block(self, data) -> Front:
+        parts = []
+        for side in (0, 1):
+            rows = data.valid_rows(side)
+            met = data.metrics(side, rows)
+            obj = np.stack([met[n] for n in OBJECTIVES], axis=1)
+            ok = np.isfinite(obj).all(axis=1)
+            hint = data.hints.get(self.name)
+            if hint is not None:
+                ok &= ~dominated_by_any(hint, obj)
+            rows, obj = rows[ok], obj[ok]
+            parts.append(
+                Front(
+                    np.full(len(rows), data.polygon, np.int64),
+                    data.samples[rows],
+                    np.full(len(rows), side, np.int64),
+                    obj,
+                    data.shapes[side, rows],
+                )
+            )
+        return Front.concat(*parts).reduced()
+
+    def merge(self, a: Front, b: Front) -> Front:
+        ia, ib = merge_fronts(a.objectives, b.objectives)
+        return Front.concat(a.take(ia), b.take(ib)).canonical()

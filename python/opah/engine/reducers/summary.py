@@ -1,0 +1,133 @@
+"""Per-polygon summaries of the metrics of every valid curve (both members of each pair).
+
+For length, O_J (jerk_energy), O_κ (curvature_energy), O_d (distance_objective),
+∫κ du (mean_curvature), ∫|τ| du (mean_abs_torsion) and OP: count, min, max, the mean (an
+exact sum, :mod:`opah.engine.exact`) and a log-bucket histogram for quantiles
+(:mod:`opah.engine.histogram`). Everything merges exactly, so the summary is bitwise the same
+whatever the order of the blocks. Needs metrics of every valid curve: no pruning.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...curve import METRICS
+from .. import exact
+from ..histogram import LogHistogram
+from .base import Reducer
+
+SUMMARY_METRICS = (*METRICS, "op")
+
+
+@dataclass
+class MetricStats:
+    """Summary of one metric over a set of curves. ``nonfinite`` values are left out."""
+
+    count: int = 0
+    minimum: float = math.inf
+    maximum: float = -math.inf
+    sum: list = field(default_factory=list)
+    histogram: LogHistogram = field(default_factory=LogHistogram)
+    nonfinite: int = 0
+
+    @classmethod
+    def of(cls, x: np.ndarray) -> MetricStats:
+        ok = np.isfinite(x)
+        v = x[ok]
+        if len(v) == 0:
+            return cls(nonfinite=int((~ok).sum()))
+        return cls(
+            len(v),
+            float(v.min()),
+            float(v.max()),
+            [math.fsum(v.tolist())],
+            LogHistogram.of(v),
+            int((~ok).sum()),
+        )
+
+    def merge(self, o: MetricStats) -> MetricStats:
+        return MetricStats(
+            self.count + o.count,
+            min(self.minimum, o.minimum),
+            max(self.maximum, o.maximum),
+            exact.merge(self.sum, o.sum),
+            self.histogram.merge(o.histogram),
+            self.nonfinite + o.nonfinite,
+        )
+
+    @property
+    def mean(self) -> float:
+        return exact.value(self.sum) / self.count if self.count else math.nan
+
+    def quantile(self, q: float) -> float:
+        """Within 1/256 (relative) of the true quantile, clipped to [min, max]."""
+        v = self.histogram.quantile(q)
+        return v if math.isnan(v) else min(max(v, self.minimum), self.maximum)
+
+    def as_dict(self) -> dict:
+        return {
+            "count": self.count,
+            "min": self.minimum if self.count else math.nan,
+            "max": self.maximum if self.count else math.nan,
+            "mean": self.mean,
+            "p05": self.quantile(0.05),
+            "median": self.quantile(0.5),
+            "p95": self.quantile(0.95),
+        }
+
+    def __eq__(self, o) -> bool:
+        if not isinstance(o, MetricStats):
+            return NotImplemented
+        return (
+            (self.count, self.minimum, self.maximum, self.nonfinite)
+            == (o.count, o.minimum, o.maximum, o.nonfinite)
+            and exact.value(self.sum) == exact.value(o.sum)
+            and self.histogram == o.histogram
+        )
+
+
+def _merge_maps(a: dict, b: dict) -> dict:
+    out = dict(a)
+    for k, v in b.items():
+        out[k] = out[k].merge(v) if k in out else v
+    return out
+
+
+class MetricSummary(Reducer):
+    """{polygon: {metric: MetricStats}} over valid curves."""
+
+    name = "summary"
+    needs_every_valid_curve = True
+
+    def empty(self, spec) -> dict:
+        return {}
+
+    def block(self, data) -> dict:
+        vals = {n: [] for n in SUMMARY_METRICS}
+        for side in (0, 1):
+            rows = data.valid_rows(side)
+            met = data.metrics(side, rows)
+            for n in METRICS:
+                vals[n].append(met[n])
+            vals["op"].append(data.spec.op(met))
+        stats = {n: MetricStats.of(np.concatenate(v)) for n, v in vals.items()}
+        return {data.polygon: stats}
+
+    def merge(self, a: dict, b: dict) -> dict:
+        out = dict(a)
+        for k, v in b.items():
+            out[k] = _merge_maps(out[k], v) if k in out else v
+        return out
+
+    def result(self, spec, partial: dict) -> dict:
+        """{polygon index or "all": {metric: MetricStats}}, every polygon present."""
+        empty = {n: MetricStats() for n in SUMMARY_METRICS}
+        out: dict = {k: partial.get(k, empty) for k in range(spec.n_polygons)}
+        total = dict(empty)
+        for k in range(spec.n_polygons):
+            total = _merge_maps(total, out[k])
+        out["all"] = total
+        return out

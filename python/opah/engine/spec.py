@@ -1,0 +1,59 @@
+"""What every block of a sweep needs to know: the scenario, the stream, derived constants.
+
+A :class:`SweepSpec` is what travels to workers (it pickles; the scene's mesh travels as
+arrays). Nothing in it depends on the executor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from ..objectives import op_value
+from ..scenario import Scenario
+from .bound import OpBound, op_scale
+from .stream import Stream
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    scenario: Scenario
+    stream: Stream
+
+    @cached_property
+    def polygons(self) -> np.ndarray:
+        """(m, 4, 3) the candidate polygons."""
+        return self.scenario.polygons()
+
+    @property
+    def n_polygons(self) -> int:
+        return len(self.polygons)
+
+    @property
+    def total_blocks(self) -> int:
+        return self.n_polygons * self.stream.blocks_per_polygon
+
+    def blocks(self) -> list[tuple[int, int]]:
+        """Every (polygon, block), in canonical order."""
+        nb = self.stream.blocks_per_polygon
+        return [(k, b) for k in range(self.n_polygons) for b in range(nb)]
+
+    @cached_property
+    def bounds(self) -> tuple[OpBound, ...]:
+        sc = self.scenario
+        scale = op_scale(sc.chord, sc.normalize)
+        return tuple(OpBound.of(p, sc.weights, scale) for p in self.polygons)
+
+    def op(self, metrics) -> np.ndarray:
+        """OP (Eq. 7) of metric arrays under the scenario's weights and normalisation."""
+        sc = self.scenario
+        return np.asarray(op_value(metrics, sc.weights, sc.chord, sc.normalize), dtype=float)
+
+    def __getstate__(self):
+        return {"scenario": self.scenario, "stream": self.stream}
+
+    def __setstate__(self, state):
+        object.__setattr__(self, "scenario", state["scenario"])
+        object.__setattr__(self, "stream", state["stream"])

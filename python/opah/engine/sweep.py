@@ -1,0 +1,189 @@
+"""``opah.sweep``: a streaming Monte Carlo sweep over λ, in-process or on a cluster.
+
+Blocks (:mod:`opah.engine.stream`) are grouped into tasks, tasks are submitted to the
+executor a bounded number at a time, and each finished task's partials are merged into the
+running totals (:mod:`opah.engine.reducers`). Memory is O(window × block + the reducers'
+state), independent of ``samples``. Hints from the running totals (the best-K threshold, known
+front points) go with each new task, so pruning tightens as tasks complete.
+
+Determinism: the draws depend only on (seed, polygon, block) and merges are exact and
+order-independent, so the result is bitwise the same for any executor, worker count, thread
+count or completion order (``stats`` aside).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from ..errors import Cancelled, OpahError
+from ..scenario import Scenario
+from . import threads as _threads
+from .executors import backend
+from .reducers import BestPairs, MetricSummary, ParetoFront, Reducer, ValidCounts
+from .result import SweepResult
+from .spec import SweepSpec
+from .stream import BLOCK_SIZE, Stream, root_seed, seed_record
+
+DEFAULT_REDUCERS = ("counts", "summary", "pareto", "best")
+#: Blocks per task on process and Dask workers (in-process runs one block per task).
+MAX_GROUP = 16
+_WAIT = 0.1  # seconds the main thread sleeps at a time, so Ctrl-C lands at once
+
+
+def as_scenario(scenario) -> Scenario:
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, (str, Path)):
+        return Scenario.from_file(scenario)
+    if isinstance(scenario, dict):
+        return Scenario.from_dict(scenario)
+    raise OpahError(
+        f"scenario: expected a Scenario, a file path or a dict, got {type(scenario).__name__}"
+    )
+
+
+def make_reducers(reducers, keep: int) -> tuple[Reducer, ...]:
+    """Reducer objects from names ("counts", "best", "summary", "pareto") or instances."""
+    names = {
+        "counts": ValidCounts,
+        "summary": MetricSummary,
+        "pareto": ParetoFront,
+        "best": lambda: BestPairs(keep),
+    }
+    if isinstance(reducers, (str, Reducer)):
+        reducers = (reducers,)
+    out = []
+    for r in reducers:
+        if isinstance(r, str):
+            if r not in names:
+                raise OpahError(f"reducers: unknown reducer {r!r}; expected one of {sorted(names)}")
+            r = names[r]()
+        if not isinstance(r, Reducer):
+            raise OpahError(f"reducers: expected a name or a Reducer, got {type(r).__name__}")
+        out.append(r)
+    seen = [r.name for r in out]
+    if len(set(seen)) != len(seen):
+        raise OpahError(f"reducers: each reducer may appear once, got {seen}")
+    return tuple(out)
+
+
+def _groups(blocks: list, workers: int, in_process: bool) -> list[list]:
+    if in_process:
+        return [[b] for b in blocks]
+    size = max(1, min(MAX_GROUP, len(blocks) // (4 * workers)))
+    return [blocks[i : i + size] for i in range(0, len(blocks), size)]
+
+
+def sweep(
+    scenario,
+    samples: int | None = None,
+    *,
+    seed=None,
+    executor=None,
+    threads: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    reducers: Sequence = DEFAULT_REDUCERS,
+    keep: int = 100,
+    sampling: str = "uniform",
+    block_size: int = BLOCK_SIZE,
+) -> SweepResult:
+    """Sweeps ``samples`` (λ, λ*) pairs on every candidate polygon and reduces them.
+
+    Args:
+        scenario: a :class:`opah.Scenario`, a path to a scenario file, or a dict.
+        samples: pairs per polygon (default: the scenario's).
+        seed: an int ≥ 0 or a ``numpy.random.SeedSequence`` (default: the scenario's seed).
+        executor: None (this process), a ``concurrent.futures.Executor`` or a
+            ``dask.distributed.Client``.
+        threads: core threads per task: in-process default ``OPAH_NUM_THREADS`` or all cores;
+            on process or Dask workers default 1 (one per worker thread).
+        progress: called as ``progress(blocks_done, blocks_total)`` as tasks complete.
+        reducers: names or :class:`~opah.engine.reducers.Reducer` objects: "counts" (valid
+            curves and pairs per polygon), "best" (the best ``keep`` pairs by OP_sum),
+            "summary" (metric summaries of every valid curve) and "pareto" (the
+            non-dominated valid curves). "summary" and "pareto" need the metrics of every
+            valid curve; with only "counts" and "best" the engine skips the metrics of pairs
+            the certified OP bound rules out (the planner's case), which is much faster.
+        keep: K of the "best" reducer.
+        sampling: "uniform" or "sobol" (see :mod:`opah.engine.stream`).
+        block_size: pairs per block. Part of the stream's definition, like the seed: another
+            block size draws other λ. Keep the default unless you mean to change the draws.
+
+    Returns:
+        A :class:`SweepResult`; bitwise the same for any executor, partitioning or thread
+        count.
+
+    Raises:
+        KeyboardInterrupt: on Ctrl-C, after stopping the running work (≲ one block).
+    """
+    t0 = time.perf_counter()
+    sc = as_scenario(scenario)
+    if samples is not None:
+        sc = sc.replace(samples=samples)
+    root = root_seed(sc.seed if seed is None else seed)
+    if isinstance(seed, int):
+        sc = sc.replace(seed=seed)
+    if isinstance(keep, bool) or not isinstance(keep, int) or keep < 1:
+        raise OpahError(f"keep: must be an integer ≥ 1, got {keep!r}")
+    reds = make_reducers(reducers, keep)
+    threads = _threads.resolve(threads)
+    spec = SweepSpec(sc, Stream(root, sc.samples, sc.shape_box, sampling, block_size))
+    parts, stats = reduce_sweep(spec, reds, executor=executor, threads=threads, progress=progress)
+    stats["seconds"] = time.perf_counter() - t0
+    return SweepResult(
+        sc,
+        seed_record(root),
+        sampling,
+        spec.stream.block_size,
+        {r.name: r.result(spec, p) for r, p in zip(reds, parts, strict=True)},
+        stats,
+    )
+
+
+def reduce_sweep(spec: SweepSpec, reducers, *, executor=None, threads=None, progress=None):
+    """(final partials, stats): runs every block of ``spec`` and merges the partials."""
+    be = backend(executor, spec, reducers, threads)
+    blocks = spec.blocks()
+    groups = _groups(blocks, be.workers, executor is None)
+    total = [r.empty(spec) for r in reducers]
+    pending: dict = {}
+    nxt = done_blocks = 0
+    evaluated = 0
+
+    def hints() -> dict:
+        out = {}
+        for r, p in zip(reducers, total, strict=True):
+            h = r.hint(p)
+            if h is not None:
+                out[r.name] = h
+        return out
+
+    try:
+        while nxt < len(groups) or pending:
+            while nxt < len(groups) and len(pending) < be.window:
+                pending[be.submit(groups[nxt], hints())] = len(groups[nxt])
+                nxt += 1
+            for f in be.wait(list(pending), _WAIT):
+                n = pending.pop(f)
+                parts = f.result()
+                for i, r in enumerate(reducers):
+                    total[i] = r.merge(total[i], parts[i])
+                    evaluated += getattr(parts[i], "evaluated", 0)
+                done_blocks += n
+                if progress is not None:
+                    progress(done_blocks, len(blocks))
+    except (KeyboardInterrupt, Cancelled):
+        be.cancel(list(pending))
+        raise
+    finally:
+        be.close()
+    stats = {
+        "blocks": len(blocks),
+        "tasks": len(groups),
+        "executor": be.name,
+        "workers": be.workers,
+        "evaluated_pairs": evaluated,
+    }
+    return total, stats

@@ -1,0 +1,46 @@
+"""How many rayon threads the core's batch calls use, per call.
+
+``threads=None`` means ``OPAH_NUM_THREADS`` if set, else rayon's global pool (all cores, or
+``RAYON_NUM_THREADS``). A number n runs the work on a cached pool of n threads
+(``opah._core.ThreadPool``). Results never depend on it: the batch calls are per curve.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+
+from .. import _core
+from ..errors import OpahError
+
+_pools: dict[int, object] = {}
+_lock = threading.Lock()
+
+
+def resolve(threads) -> int | None:
+    """The thread count to use: ``threads``, else OPAH_NUM_THREADS, else None (global pool)."""
+    if threads is None:
+        env = os.environ.get("OPAH_NUM_THREADS", "").strip()
+        if not env:
+            return None
+        try:
+            threads = int(env)
+        except ValueError:
+            raise OpahError(f"OPAH_NUM_THREADS: expected an integer ≥ 1, got {env!r}") from None
+        name = "OPAH_NUM_THREADS"
+    else:
+        name = "threads"
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise OpahError(f"{name}: expected an integer ≥ 1, got {threads!r}")
+    return threads
+
+
+def run(threads: int | None, fn):
+    """``fn()`` with the core's parallel work on ``threads`` threads (None: the global pool)."""
+    if threads is None:
+        return fn()
+    with _lock:
+        pool = _pools.get(threads)
+        if pool is None:
+            pool = _pools[threads] = _core.ThreadPool(threads)
+    return pool.install(fn)

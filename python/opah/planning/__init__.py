@@ -1,0 +1,14 @@
+"""The planner on the sweep engine: :func:`plan` and its :class:`PlanResult`.
+
+Stages, one module each: :mod:`~.screen`, :mod:`~.rank`, :mod:`~.certify`,
+:mod:`~.cluster`, :mod:`~.choose`; the result's parts: :mod:`~.pair`, :mod:`~.candidates`,
+:mod:`~.refinement`, :mod:`~.result`, and JSON in :mod:`~.codec`.
+"""
+
+from .candidates import PAIR_COLUMNS, Candidates
+from .pair import Pair
+from .plan import plan
+from .refinement import Refinement
+from .result import PlanResult
+
+__all__ = ["PAIR_COLUMNS", "Candidates", "Pair", "PlanResult", "Refinement", "plan"]

@@ -1,0 +1,26 @@
+"""Stage 3, certify: the certified clearance of every kept curve.
+
+The sweep's margin pass stops once a curve is decided; the kept curves get the full
+certified clearance (:func:`opah.batch_clearance` without a margin), for the table.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..clearance import batch_clearance
+from .rank import Ranked
+
+
+def certify(scenario, ranked: Ranked) -> tuple[np.ndarray, np.ndarray]:
+    """(clearance (K,), partner_clearance (K,)) in scenario units, tool radius taken off."""
+    sc = scenario
+    polys = sc.polygons()
+    out = np.empty(len(ranked)), np.empty(len(ranked))
+    for k in np.unique(ranked.polygon):
+        sel = ranked.polygon == k
+        for dst, shapes in zip(out, (ranked.shape, ranked.partner_shape), strict=True):
+            dst[sel] = batch_clearance(
+                polys[k], shapes[sel], sc.obstacles, sc.tool_radius, domain="any"
+            )
+    return out

@@ -1,0 +1,26 @@
+"""Stage 5, choose: the pair candidate with the least OP_sum (Eq. 8)."""
+
+from __future__ import annotations
+
+from ..curve import Curve
+from .candidates import Candidates
+from .pair import Pair
+
+
+def choose(scenario, table: Candidates) -> Pair | None:
+    """The first row whose two curves share a cluster (rows are sorted by OP_sum), or None."""
+    rows = [i for i, c in enumerate(table.is_candidate) if c]
+    if not rows:
+        return None
+    i = rows[0]
+    k = int(table.polygon[i])
+    p = scenario.polygons()[k]
+    return Pair(
+        polygon=k,
+        curve=Curve(p, table.shape[i], domain="any"),
+        partner=Curve(p, table.partner_shape[i], domain="any"),
+        op=float(table.op[i]),
+        partner_op=float(table.partner_op[i]),
+        clearance=float(table.clearance[i]),
+        partner_clearance=float(table.partner_clearance[i]),
+    )

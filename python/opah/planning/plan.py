@@ -1,0 +1,169 @@
+"""The OPA-H planner (paper Algorithms 1–3): :func:`plan`, as five named stages.
+
+For every candidate polygon, S pairs (λ, λ*) are drawn from the scenario's box
+(:mod:`opah.engine.stream`). The stages:
+
+1. :func:`~opah.planning.screen.screen`: the certified margin check of every curve (valid
+   iff clearance ≥ margin, every obstacle counting, the polygon's own inner control points
+   included), on the sweep engine, in blocks;
+2. :func:`~opah.planning.rank.rank`: the best K valid pairs by OP_sum (Eq. 7), their metrics
+   computed only where a certified lower bound of OP_sum lets them matter;
+3. :func:`~opah.planning.certify.certify`: the certified clearance of the kept curves;
+4. :func:`~opah.planning.cluster.cluster`: hierarchical clustering on the feature vectors
+   (Eq. 6); pairs whose two curves share a cluster are the pair candidates;
+5. :func:`~opah.planning.choose.choose`: the candidate with the least OP_sum; its member
+   with the smaller OP is the optimal path (Eq. 8).
+
+Curves are named as in the paper: polygon k (1-based) gives r_k and its partner r_{k+m},
+m the number of polygons.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from ..engine.stream import Stream, root_seed, seed_record
+from ..engine.sweep import as_scenario
+from ..errors import OpahError
+from .baseline import cbc_table
+from .candidates import Candidates
+from .certify import certify
+from .choose import choose
+from .cluster import cluster
+from .diagnose import diagnose
+from .rank import rank
+from .refinement import Refinement
+from .result import PlanResult
+from .screen import screen
+
+
+def plan(
+    scenario,
+    samples: int | None = None,
+    seed=None,
+    refine: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+    *,
+    keep: int = 1000,
+    clusters: int | None = None,
+    distance: float | None = None,
+    method: str = "ward",
+    sampling: str = "uniform",
+    executor=None,
+    threads: int | None = None,
+) -> PlanResult:
+    """Plans the optimal path of a scenario with OPA-H.
+
+    Args:
+        scenario: a :class:`Scenario`, a path to a TOML/JSON scenario, or a dict.
+        samples: (λ, λ*) pairs per polygon (default: the scenario's).
+        seed: an int or a ``numpy.random.SeedSequence``; overrides the scenario's seed. The
+            draws depend only on the seed, the polygon and the block
+            (:mod:`opah.engine.stream`), never on threads, workers or executor.
+        refine: continuous refinement of the optimal λ with scipy (see :mod:`opah.refine`).
+        progress: called as ``progress(blocks_done, blocks_total)`` as blocks complete.
+        keep: the best K valid pairs by OP_sum that are clustered (clustering is O(K²)).
+        clusters: the cut, as a number of clusters (default √K, see
+            :func:`opah.clustering.default_clusters`); or ``distance``, a linkage height.
+        method: the linkage method (Ward by default).
+        sampling: "uniform" (i.i.d.) or "sobol" (scrambled low-discrepancy) draws of λ.
+        executor: None (this process), a ``concurrent.futures.Executor`` or a
+            ``dask.distributed.Client`` (see :func:`opah.sweep`).
+        threads: core threads (see :func:`opah.sweep`).
+
+    Returns:
+        A :class:`PlanResult`, the same for any executor. A scenario in which no pair of
+        curves clears the obstacles is a result with status "infeasible", not an exception.
+    """
+    t_start = time.perf_counter()
+    sc = as_scenario(scenario)
+    if samples is not None:
+        sc = sc.replace(samples=samples)
+    if seed is not None and not isinstance(seed, np.random.SeedSequence):
+        sc = sc.replace(seed=seed)
+    root = root_seed(sc.seed if seed is None else seed)
+    if isinstance(keep, bool) or not isinstance(keep, (int, np.integer)) or int(keep) < 1:
+        raise OpahError(f"keep: must be an integer ≥ 1, got {keep!r}")
+    keep = int(keep)
+    settings = {
+        "samples": sc.samples,
+        "seed": seed_record(root),
+        "keep": keep,
+        "clusters": clusters,
+        "distance": distance,
+        "method": method,
+        "sampling": sampling,
+        "curves": 2 * sc.samples * len(sc.index_pairs()),
+    }
+    timings: dict = {}
+
+    t0 = time.perf_counter()
+    swept = screen(
+        sc,
+        keep=keep,
+        sampling=sampling,
+        executor=executor,
+        threads=threads,
+        progress=progress,
+        seed=root,
+    )
+    timings["sweep"] = time.perf_counter() - t0
+    settings["evaluated_pairs"] = swept.stats["evaluated_pairs"]
+    settings["block_size"] = swept.block_size
+    c = swept.counts
+    counts = {"valid_curves": c.valid_curves.copy(), "valid_pairs": c.valid_pairs.copy()}
+    result = PlanResult(
+        "infeasible", sc, cbc=cbc_table(sc), counts=counts, timings=timings, settings=settings
+    )
+    if len(swept.best) == 0:
+        result.reason = diagnose(sc, Stream(root, sc.samples, sc.shape_box, sampling))
+        timings["total"] = time.perf_counter() - t_start
+        return result
+
+    ranked = rank(swept.best)
+    t1 = time.perf_counter()
+    clear, partner_clear = certify(sc, ranked)
+    t2 = time.perf_counter()
+    timings["certify"] = t2 - t1
+    labels, partner_labels, link = cluster(
+        ranked, method=method, clusters=clusters, distance=distance
+    )
+    timings["clustering"] = time.perf_counter() - t2
+    is_cand = labels == partner_labels
+    result.candidates = Candidates(
+        polygon=ranked.polygon,
+        sample=ranked.sample,
+        shape=ranked.shape,
+        partner_shape=ranked.partner_shape,
+        length=ranked.features["length"],
+        partner_length=ranked.partner_features["length"],
+        op=ranked.op,
+        partner_op=ranked.partner_op,
+        op_sum=ranked.op_sum,
+        clearance=clear,
+        partner_clearance=partner_clear,
+        cluster=labels,
+        partner_cluster=partner_labels,
+        is_candidate=is_cand,
+    )
+    result.linkage = link
+    result.pair = choose(sc, result.candidates)
+    if result.pair is None:
+        result.reason = (
+            f"none of the {len(ranked)} best valid pairs has both curves in one cluster at the cut; "
+            "use fewer clusters (--clusters) or a larger distance"
+        )
+        timings["total"] = time.perf_counter() - t_start
+        return result
+    result.status = "ok"
+    if refine:
+        from ..refine import refine as refine_fn
+
+        t3 = time.perf_counter()
+        result.refinement = Refinement.from_mapping(refine_fn(result))
+        timings["refinement"] = time.perf_counter() - t3
+    timings["total"] = time.perf_counter() - t_start
+    return result

@@ -1,0 +1,63 @@
+"""The record of a continuous refinement of the chosen λ (see :mod:`opah.refine`)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, fields
+
+from ..curve import Curve
+
+
+@dataclass(frozen=True)
+class Refinement(Mapping):
+    """What :func:`opah.refine.refine` found; also a read-only mapping of its fields.
+
+    Attributes:
+        shape, op, length, clearance: the refined curve (the sample's when not improved).
+        sample_shape, sample_op, sample_length: the best sample it started from.
+        cbc_op, cbc_length: the polygon's classical curve (λ = 0).
+        improved: the refined curve is certified clear and has a lower OP.
+        iterations, message: the optimiser's.
+        curve: the refined :class:`opah.Curve` (or the sample when not improved).
+    """
+
+    shape: list
+    op: float
+    length: float
+    clearance: float
+    sample_shape: list
+    sample_op: float
+    sample_length: float
+    cbc_op: float
+    cbc_length: float
+    improved: bool
+    iterations: int
+    message: str
+    curve: Curve | None = None
+
+    @classmethod
+    def from_mapping(cls, d: Mapping) -> Refinement:
+        names = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in d.items() if k in names})
+
+    def __getitem__(self, key: str):
+        if not isinstance(key, str) or key not in {f.name for f in fields(self)}:
+            raise KeyError(key)
+        return getattr(self, key)
+
+    def __iter__(self) -> Iterator[str]:
+        return (f.name for f in fields(self))
+
+    def __len__(self) -> int:
+        return len(fields(self))
+
+    def to_dict(self) -> dict:
+        """JSON values (the curve as control points and shape)."""
+        d = {k: self[k] for k in self if k != "curve"}
+        c = self.curve
+        d["curve"] = (
+            None
+            if c is None
+            else {"control_points": c.control_points.tolist(), "shape": list(c.shape)}
+        )
+        return d

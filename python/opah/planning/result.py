@@ -1,0 +1,182 @@
+"""What :func:`opah.plan` returns: :class:`PlanResult`, made of typed parts.
+
+The parts: the chosen :class:`~opah.planning.pair.Pair`, the
+:class:`~opah.planning.candidates.Candidates` table, the CBC table, the linkage, the counts
+and an optional :class:`~opah.planning.refinement.Refinement`. JSON lives in
+:mod:`opah.planning.codec`; surfaces and motion in :mod:`opah.surface` and
+:mod:`opah.robot` (the methods here are shortcuts).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..clearance import batch_clearance
+from ..curve import Curve
+from ..errors import OpahError
+from ..objectives import op_value
+from ..scenario import Scenario
+from .candidates import Candidates
+from .pair import Pair
+from .refinement import Refinement
+
+
+@dataclass
+class PlanResult:
+    """What :func:`opah.plan` found. ``status`` is "ok" or "infeasible" (then ``reason`` says why).
+
+    Attributes:
+        best: the optimal curve (:class:`opah.Curve`), None when infeasible.
+        pair: the chosen :class:`Pair`.
+        candidates: the :class:`Candidates` table (a mapping of column → array): the best K
+            valid pairs by OP_sum, with polygon (0-based), sample, shape and partner_shape
+            (K, 3), lengths, OPs, op_sum, certified clearance, cluster ids, ``is_candidate``.
+        cbc: per polygon, the classical curve (λ = 0): length, op, clearance, valid.
+        linkage: the scipy linkage matrix of the clustered curves (rows 0..K−1 are the
+            r_i, K..2K−1 the r_i*), for a dendrogram.
+        counts: per polygon, the numbers of valid curves and of valid pairs.
+        refinement: with ``refine=True``, a :class:`Refinement` (also a mapping), else None.
+        timings: seconds per stage.
+        settings: the planner's settings; ``evaluated_pairs`` counts pairs whose metrics were
+            computed (work, which depends on the executor; the result does not).
+    """
+
+    status: str
+    scenario: Scenario
+    reason: str | None = None
+    pair: Pair | None = None
+    candidates: Candidates = field(default_factory=Candidates)
+    cbc: dict = field(default_factory=dict)
+    linkage: np.ndarray | None = None
+    counts: dict = field(default_factory=dict)
+    refinement: Refinement | None = None
+    timings: dict = field(default_factory=dict)
+    settings: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if not isinstance(self.candidates, Candidates):
+            self.candidates = Candidates.from_mapping(self.candidates)
+        if self.refinement is not None and not isinstance(self.refinement, Refinement):
+            self.refinement = Refinement.from_mapping(self.refinement)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def best(self) -> Curve | None:
+        if self.refinement and self.refinement.get("improved"):
+            return self.refinement["curve"]
+        return None if self.pair is None else self.pair.best
+
+    @property
+    def polygons(self) -> np.ndarray:
+        return self.scenario.polygons()
+
+    def curve_name(self, polygon: int, partner: bool = False) -> str:
+        """The paper's name of a curve: r_k for polygon k (1-based), r_{k+m} for its partner."""
+        m = len(self.scenario.index_pairs())
+        return f"r_{polygon + 1 + (m if partner else 0)}"
+
+    def op(self, curve: Curve) -> float:
+        """OP of any curve under this scenario's weights and normalisation."""
+        sc = self.scenario
+        return op_value(curve.metrics(), sc.weights, sc.chord, sc.normalize)
+
+    def is_clear(self, curve: Curve) -> bool:
+        """Paper Algorithm 3 for one curve under this scenario's margin and tool radius."""
+        sc = self.scenario
+        v = batch_clearance(
+            curve.control_points,
+            np.array([curve.shape]),
+            sc.obstacles,
+            sc.tool_radius,
+            sc.margin,
+            domain="any",
+        )
+        return bool(v[0] >= sc.margin)
+
+    def _need_pair(self) -> Pair:
+        if self.pair is None:
+            raise OpahError(f"the plan is {self.status}: {self.reason}")
+        return self.pair
+
+    # -- shortcuts to surfaces and motion ------------------------------------------------
+    def surface(self):
+        """The robot-pose ruled surface of the chosen pair (paper Figs. 15, 17, 19)."""
+        from ..surface import RuledSurface
+
+        p = self._need_pair()
+        return RuledSurface(p.best, p.other)
+
+    def developable_surface(self, samples: int = 64):
+        """The best developable partner of the optimal curve (paper Figs. 16, 18, 20).
+
+        One λ of the optimal curve is changed; index and value minimise OP subject to the
+        clearance constraint. Returns ``None`` when no such partner is clear.
+        """
+        from ..surface import best_developable_partner
+
+        self._need_pair()
+        found = best_developable_partner(
+            self.best,
+            self.op,
+            self.is_clear,
+            box=self.scenario.shape_box,
+            samples=samples,
+            seed=self.scenario.seed,
+        )
+        return None if found is None else found.surface()
+
+    def joint_trajectory(
+        self, robot=None, placement=None, time_law: str = "trapezoidal", **options
+    ):
+        """Joint-space motion of a Kinova Gen3 (or ``robot``) along the chosen pair.
+
+        Returns ``(best, partner)``: the :class:`opah.robot.JointTrajectory` of the optimal
+        curve and of its pair partner (the paper's Figs. 6, 9, 12 compare the two).
+        ``placement`` maps scenario coordinates into the robot base frame; by default the
+        placement shipped for a paper example (:func:`opah.robot.placement_for`).
+        ``time_law`` is "trapezoidal" or "time_optimal"; ``options`` go to
+        :func:`opah.robot.path_motion`. Raises UnreachableError naming the first point the arm
+        cannot reach.
+        """
+        from ..robot import path_motion, placement_for
+
+        p = self._need_pair()
+        placement = placement or placement_for(self.scenario)
+        best = path_motion(self.best, robot, placement, time_law, **options)
+        partner = path_motion(p.other, robot, placement, time_law, **options)
+        return best, partner
+
+    # -- shortcuts to the table and JSON ---------------------------------------------------
+    def to_pandas(self):
+        """The candidates table as a pandas DataFrame (pandas must be installed)."""
+        return self.candidates.to_pandas()
+
+    def _flat_candidates(self) -> dict:
+        return self.candidates.flat()
+
+    def write_candidates_csv(self, path):
+        """Writes the candidates table (one row per kept pair) as CSV, atomically."""
+        return self.candidates.write_csv(path)
+
+    def to_dict(self) -> dict:
+        from .codec import to_dict
+
+        return to_dict(self)
+
+    def to_json(self, path=None, indent: int | None = None) -> str:
+        """The result as JSON text (and written to ``path``, atomically, if given)."""
+        from .codec import to_json
+
+        return to_json(self, path, indent)
+
+    @classmethod
+    def from_json(cls, text_or_path) -> PlanResult:
+        """Reads :meth:`to_json` output (text, or a path to a file)."""
+        from .codec import from_json
+
+        return from_json(text_or_path)
