@@ -17,6 +17,10 @@ class Cancelled(Exception):
     """A sweep or plan was stopped (Ctrl-C, or a cancel request) before it finished."""
 
 
+class OpahWarning(UserWarning):
+    """Input opah accepted but had to interpret or repair (the message says exactly how)."""
+
+
 class UnreachableError(OpahError):
     """A pose the robot cannot reach; the message names the index of the first one and why."""
 
@@ -28,6 +32,7 @@ __all__ = [
     "DomainError",
     "NonFiniteError",
     "OpahError",
+    "OpahWarning",
     "ScenarioError",
     "UnreachableError",
 ]

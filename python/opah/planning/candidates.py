@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._atomic import atomic_writer
+from .. import _atomic
 
 PAIR_COLUMNS = (
     "polygon",
@@ -114,16 +114,19 @@ class Candidates(Mapping):
 
         return pd.DataFrame(self.flat())
 
-    def write_csv(self, path) -> Path:
-        """Writes the table (one row per kept pair) as CSV, atomically."""
+    def csv(self) -> str:
+        """The table (one row per kept pair) as CSV text."""
         flat = self.flat()
         names = list(flat)
+        lines = [",".join(names)]
         n = len(next(iter(flat.values()))) if flat else 0
-        with atomic_writer(path) as fh:
-            fh.write(",".join(names) + "\n")
-            for i in range(n):
-                fh.write(",".join(_fmt(flat[k][i]) for k in names) + "\n")
-        return Path(path)
+        for i in range(n):
+            lines.append(",".join(_fmt(flat[k][i]) for k in names))
+        return "\n".join(lines) + "\n"
+
+    def write_csv(self, path) -> Path:
+        """Writes the table as CSV, atomically."""
+        return _atomic.write_text(path, self.csv())
 
 
 def _fmt(v) -> str:

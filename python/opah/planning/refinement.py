@@ -21,18 +21,18 @@ class Refinement(Mapping):
         curve: the refined :class:`opah.Curve` (or the sample when not improved).
     """
 
-    shape: list
-    op: float
-    length: float
-    clearance: float
-    sample_shape: list
-    sample_op: float
-    sample_length: float
-    cbc_op: float
-    cbc_length: float
-    improved: bool
-    iterations: int
-    message: str
+    shape: list | None = None
+    op: float | None = None
+    length: float | None = None
+    clearance: float | None = None
+    sample_shape: list | None = None
+    sample_op: float | None = None
+    sample_length: float | None = None
+    cbc_op: float | None = None
+    cbc_length: float | None = None
+    improved: bool = False
+    iterations: int | None = None
+    message: str | None = None
     curve: Curve | None = None
 
     @classmethod

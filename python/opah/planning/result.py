@@ -10,9 +10,11 @@ and an optional :class:`~opah.planning.refinement.Refinement`. JSON lives in
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
+from .. import _atomic
 from ..clearance import batch_clearance
 from ..curve import Curve
 from ..errors import OpahError
@@ -159,9 +161,29 @@ class PlanResult:
     def _flat_candidates(self) -> dict:
         return self.candidates.flat()
 
-    def write_candidates_csv(self, path):
-        """Writes the candidates table (one row per kept pair) as CSV, atomically."""
+    def candidates_csv(self) -> str:
+        """The candidates table (one row per kept pair) as CSV text."""
+        return self.candidates.csv()
+
+    def write_candidates_csv(self, path) -> Path:
+        """Writes the candidates table (one row per kept pair) as CSV (atomically)."""
         return self.candidates.write_csv(path)
+
+    def write(self, folder) -> tuple[Path, Path]:
+        """Writes ``result.json`` and ``candidates.csv`` into ``folder`` together.
+
+        Both are complete before either replaces an earlier file: a failure (a NaN in the
+        result, a full disk, Ctrl-C) leaves the previous pair of files as it was.
+        """
+        out = Path(folder)
+        out.mkdir(parents=True, exist_ok=True)
+        res, cand = out / "result.json", out / "candidates.csv"
+        text = self.to_json()  # raises on a non-finite value before any file is touched
+        csv_text = self.candidates_csv()
+        with _atomic.replacing() as stage:
+            stage(res).write_text(text + "\n", encoding="utf-8")
+            stage(cand).write_text(csv_text, encoding="utf-8")
+        return res, cand
 
     def to_dict(self) -> dict:
         from .codec import to_dict
