@@ -1,25 +1,25 @@
 """The ``opah`` command line. ``opah plan`` with no arguments plans the paper's Example 1.
 
-One module per subcommand (``plan``, ``reproduce``, ``check``, ``surface``, ``motion``,
+One module per subcommand (``plan``, ``sweep``, ``reproduce``, ``check``, ``surface``, ``motion``,
 ``figures``, ``report``), each with ``add_parser(sub)`` and ``run(args)``; what they share
 (progress bar, number formatting, error → exit code) is in :mod:`opah.cli.common`.
 
 Exit codes: 0 ok, 2 infeasible (no pair of curves clears the obstacles), 1 bad input (a
-one-line message naming the file and the field).
+one-line message naming the file and the field), 130 interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
 
 import argparse
 
-from . import check, figures, motion, plan, report, reproduce, surface
+from . import check, figures, motion, plan, report, reproduce, surface, sweep
 from .common import run
 from .plan import format_plan
 
 __all__ = ["build_parser", "format_plan", "main"]
 
 # In the order `opah --help` lists them.
-_SUBCOMMANDS = (plan, reproduce, check, surface, motion, figures, report)
+_SUBCOMMANDS = (plan, sweep, reproduce, check, surface, motion, figures, report)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -14,17 +14,24 @@ from ..errors import OpahError, UnreachableError
 EXIT_OK = 0
 EXIT_BAD_INPUT = 1
 EXIT_INFEASIBLE = 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 
 
 class Progress:
-    """A one-line progress bar on stderr (only when stderr is a terminal)."""
+    """A progress bar on stderr (only when stderr is a terminal), called as
+    ``progress(done, total)`` over a sweep's blocks. With ``curves`` (the sweep's total) and
+    tqdm installed it shows curves/s and the ETA; otherwise a plain bar."""
 
-    def __init__(self, label: str, enabled: bool):
+    def __init__(self, label: str, enabled: bool, curves: int | None = None):
         self.label = label
         self.enabled = enabled and sys.stderr.isatty()
+        self.curves = curves
+        self._bar = None
 
     def __call__(self, done: int, total: int):
         if not self.enabled:
+            return
+        if self.curves and self._tqdm(done, total):
             return
         width = 30
         filled = int(width * done / max(total, 1))
@@ -32,6 +39,30 @@ class Progress:
         if done == total:
             sys.stderr.write("\n")
         sys.stderr.flush()
+
+    def _tqdm(self, done: int, total: int) -> bool:
+        if self._bar is None:
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                return False
+            self._bar = tqdm(
+                total=self.curves,
+                desc=self.label,
+                unit=" curves",
+                unit_scale=True,
+                file=sys.stderr,
+                dynamic_ncols=True,
+            )
+        self._bar.update(round(self.curves * done / max(total, 1)) - self._bar.n)
+        if done == total:
+            self.close()
+        return True
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
 
 
 def lam_text(v) -> str:
@@ -51,6 +82,9 @@ def run(func, args) -> int:
     """Runs one subcommand; an error of the input becomes one line on stderr and exit 1."""
     try:
         return func(args)
+    except KeyboardInterrupt:
+        print("opah: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except OpahError as exc:
         print(f"opah: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -10,6 +10,7 @@ from ..examples import paper
 from ..planner import plan
 from ..scenario import Scenario
 from .common import Progress, lam_text
+from .executor import add_arguments, executor_from
 
 
 def add_parser(sub) -> None:
@@ -23,6 +24,7 @@ def add_parser(sub) -> None:
     p.add_argument("--keep", type=int, default=1000, help="best pairs kept for clustering")
     p.add_argument("--clusters", type=int, help="number of clusters at the cut")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -106,20 +108,25 @@ def format_plan(result, top: int = 10) -> str:
 
 def run(args) -> int:
     sc = Scenario.from_file(args.scenario) if args.scenario else paper(1)
-    result = plan(
-        sc,
-        samples=args.samples,
-        seed=args.seed,
-        refine=args.refine,
-        progress=Progress("planning", not args.quiet),
-        keep=args.keep,
-        clusters=args.clusters,
-    )
+    samples = sc.samples if args.samples is None else args.samples
+    bar = Progress("planning", not args.quiet, curves=2 * samples * len(sc.index_pairs()))
+    with executor_from(args) as executor:
+        try:
+            result = plan(
+                sc,
+                samples=args.samples,
+                seed=args.seed,
+                refine=args.refine,
+                progress=bar,
+                keep=args.keep,
+                clusters=args.clusters,
+                executor=executor,
+                threads=args.threads,
+            )
+        finally:
+            bar.close()
     if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        result.to_json(out / "result.json")
-        result.write_candidates_csv(out / "candidates.csv")
+        result.write(args.out)  # result.json and candidates.csv, both complete or neither
     if args.json:
         print(result.to_json(indent=1))
     else:

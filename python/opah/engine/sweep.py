@@ -88,6 +88,7 @@ def sweep(
     keep: int = 100,
     sampling: str = "uniform",
     block_size: int = BLOCK_SIZE,
+    out=None,
 ) -> SweepResult:
     """Sweeps ``samples`` (λ, λ*) pairs on every candidate polygon and reduces them.
 
@@ -110,6 +111,10 @@ def sweep(
         sampling: "uniform" or "sobol" (see :mod:`opah.engine.stream`).
         block_size: pairs per block. Part of the stream's definition, like the seed: another
             block size draws other λ. Keep the default unless you mean to change the draws.
+        out: a path: also streams one row per curve (polygon, sample, side, λ, certified
+            clearance, valid, metrics, OP) to this Parquet file, one row group per block, in
+            canonical order (needs pyarrow). Written under a temporary name and renamed at
+            the end: an interrupted sweep leaves no file.
 
     Returns:
         A :class:`SweepResult`; bitwise the same for any executor, partitioning or thread
@@ -130,7 +135,31 @@ def sweep(
     reds = make_reducers(reducers, keep)
     threads = _threads.resolve(threads)
     spec = SweepSpec(sc, Stream(root, sc.samples, sc.shape_box, sampling, block_size))
-    parts, stats = reduce_sweep(spec, reds, executor=executor, threads=threads, progress=progress)
+    if out is None:
+        parts, stats = reduce_sweep(
+            spec, reds, executor=executor, threads=threads, progress=progress
+        )
+    else:
+        from .parquet import ParquetSink
+        from .rows import CurveRows
+
+        meta = {
+            "scenario": sc.to_dict(),
+            "seed": seed_record(root),
+            "sampling": sampling,
+            "block_size": block_size,
+        }
+        with ParquetSink(out, meta) as sink:
+            parts, stats = reduce_sweep(
+                spec,
+                (*reds, CurveRows()),
+                executor=executor,
+                threads=threads,
+                progress=progress,
+                sink=sink.write,
+            )
+        parts = parts[: len(reds)]
+        stats["rows"] = sink.rows
     stats["seconds"] = time.perf_counter() - t0
     return SweepResult(
         sc,
@@ -142,13 +171,23 @@ def sweep(
     )
 
 
-def reduce_sweep(spec: SweepSpec, reducers, *, executor=None, threads=None, progress=None):
-    """(final partials, stats): runs every block of ``spec`` and merges the partials."""
+def reduce_sweep(
+    spec: SweepSpec, reducers, *, executor=None, threads=None, progress=None, sink=None
+):
+    """(final partials, stats): runs every block of ``spec`` and merges the partials.
+
+    A streaming reducer (``streams = True``, e.g. per-curve rows) is not merged: its partials
+    go to ``sink(item)`` in canonical block order; tasks that finish early wait in a buffer
+    that counts against the window, so memory stays bounded.
+    """
     be = backend(executor, spec, reducers, threads)
     blocks = spec.blocks()
     groups = _groups(blocks, be.workers, executor is None)
     total = [r.empty(spec) for r in reducers]
+    streaming = [i for i, r in enumerate(reducers) if getattr(r, "streams", False)]
     pending: dict = {}
+    ready: dict = {}  # group index -> streamed items, waiting for their turn
+    next_out = 0
     nxt = done_blocks = 0
     evaluated = 0
 
@@ -162,16 +201,25 @@ def reduce_sweep(spec: SweepSpec, reducers, *, executor=None, threads=None, prog
 
     try:
         while nxt < len(groups) or pending:
-            while nxt < len(groups) and len(pending) < be.window:
-                pending[be.submit(groups[nxt], hints())] = len(groups[nxt])
+            while nxt < len(groups) and len(pending) + len(ready) < be.window:
+                pending[be.submit(groups[nxt], hints())] = nxt
                 nxt += 1
             for f in be.wait(list(pending), _WAIT):
-                n = pending.pop(f)
+                g = pending.pop(f)
                 parts = f.result()
                 for i, r in enumerate(reducers):
+                    if i in streaming:
+                        continue
                     total[i] = r.merge(total[i], parts[i])
                     evaluated += getattr(parts[i], "evaluated", 0)
-                done_blocks += n
+                if streaming:
+                    ready[g] = [parts[i] for i in streaming]
+                    while next_out in ready:
+                        for items in ready.pop(next_out):
+                            for item in items:
+                                sink(item)
+                        next_out += 1
+                done_blocks += len(groups[g])
                 if progress is not None:
                     progress(done_blocks, len(blocks))
     except (KeyboardInterrupt, Cancelled):
