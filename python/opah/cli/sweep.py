@@ -6,17 +6,19 @@ from __future__ import annotations
 from ..engine import sweep
 from ..examples import paper
 from ..scenario import Scenario
-from .common import Progress
+from .common import Progress, add_command
 from .executor import add_arguments, executor_from
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser(
-        "sweep", help="sweep λ over a scenario: counts, metric summaries, Pareto front"
+    p = add_command(
+        sub, "sweep", help="sweep λ over a scenario: counts, metric summaries, Pareto front"
     )
     p.add_argument("scenario", nargs="?", help="scenario file (default: the paper's Example 1)")
-    p.add_argument("--samples", type=int, help="(λ, λ*) pairs per polygon")
-    p.add_argument("--seed", type=int, help="random seed")
+    p.add_argument(
+        "--samples", type=int, help="(λ, λ*) pairs per polygon (default: the scenario's)"
+    )
+    p.add_argument("--seed", type=int, help="random seed (default: the scenario's)")
     p.add_argument("--keep", type=int, default=100, help="best pairs by OP_sum kept")
     p.add_argument(
         "--out", help="Parquet file of every curve (polygon, sample, λ, clearance, metrics)"
