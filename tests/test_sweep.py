@@ -311,6 +311,19 @@ def test_progress_over_blocks_and_bad_arguments(scenario):
         opah.sweep(scenario, 10, seed=-1)
 
 
+def test_thread_count_from_the_environment(monkeypatch):
+    from opah.engine import threads
+
+    monkeypatch.setenv("OPAH_NUM_THREADS", "1")
+    assert threads.resolve(None) == 1 and threads.resolve(2) == 2
+    monkeypatch.setenv("OPAH_NUM_THREADS", "many")
+    with pytest.raises(opah.OpahError, match="OPAH_NUM_THREADS"):
+        threads.resolve(None)
+    monkeypatch.delenv("OPAH_NUM_THREADS")
+    assert threads.resolve(None) is None
+    assert opah.sweep(paper(1), 50).parts.keys() == {"counts", "summary", "best"}
+
+
 def test_memory_does_not_grow_with_samples(scenario):
     """The planner's reducers keep O(K) state: the partial of 40 blocks is as small as of 1."""
     spec = SweepSpec(

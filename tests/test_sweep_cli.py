@@ -25,7 +25,7 @@ def test_sweep_command_writes_one_row_per_curve(tmp_path):
     pq = pytest.importorskip("pyarrow.parquet")
     sc = paper(1, candidates=[[0, 1], [16, 17]], samples=9000, seed=4)
     sc.to_file(tmp_path / "s.json")
-    r = _opah("sweep", "s.json", "--out", "rows.parquet", "--quiet", cwd=tmp_path)
+    r = _opah("sweep", "s.json", "--out", "rows.parquet", "--quiet", "--pareto", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert "Pareto front" in r.stdout and "valid curves" in r.stdout
     f = pq.ParquetFile(tmp_path / "rows.parquet")

@@ -23,6 +23,11 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--out", help="Parquet file of every curve (polygon, sample, λ, clearance, metrics)"
     )
+    p.add_argument(
+        "--pareto",
+        action="store_true",
+        help="also the Pareto front on (O_J, O_κ, O_d, O_L); grows with the sweep, ≲ 10^5 curves",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_arguments(p)
     p.set_defaults(func=run)
@@ -44,6 +49,7 @@ def run(args) -> int:
                 progress=bar,
                 keep=args.keep,
                 out=args.out,
+                reducers=("counts", "summary", "best", *(("pareto",) if args.pareto else ())),
             )
         finally:
             bar.close()

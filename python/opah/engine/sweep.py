@@ -26,7 +26,8 @@ from .result import SweepResult
 from .spec import SweepSpec
 from .stream import BLOCK_SIZE, Stream, root_seed, seed_record
 
-DEFAULT_REDUCERS = ("counts", "summary", "pareto", "best")
+#: "pareto" is not among the defaults: see :mod:`opah.engine.reducers.front` for why.
+DEFAULT_REDUCERS = ("counts", "summary", "best")
 #: Blocks per task on process and Dask workers (in-process runs one block per task).
 MAX_GROUP = 16
 _WAIT = 0.1  # seconds the main thread sleeps at a time, so Ctrl-C lands at once
@@ -103,10 +104,11 @@ def sweep(
         progress: called as ``progress(blocks_done, blocks_total)`` as tasks complete.
         reducers: names or :class:`~opah.engine.reducers.Reducer` objects: "counts" (valid
             curves and pairs per polygon), "best" (the best ``keep`` pairs by OP_sum),
-            "summary" (metric summaries of every valid curve) and "pareto" (the
-            non-dominated valid curves). "summary" and "pareto" need the metrics of every
-            valid curve; with only "counts" and "best" the engine skips the metrics of pairs
-            the certified OP bound rules out (the planner's case), which is much faster.
+            "summary" (metric summaries of every valid curve) and, on request, "pareto" (the
+            non-dominated valid curves; its size grows in proportion to the sweep, so it is
+            not a default). "summary" and "pareto" need the metrics of every valid curve;
+            with only "counts" and "best" the engine skips the metrics of pairs the certified
+            OP bound rules out (the planner's case), which is much faster.
         keep: K of the "best" reducer.
         sampling: "uniform" or "sobol" (see :mod:`opah.engine.stream`).
         block_size: pairs per block. Part of the stream's definition, like the seed: another

@@ -3,6 +3,13 @@
 Every valid curve, both members of each pair, on the raw metrics (jerk_energy,
 curvature_energy, distance_objective, length); dominance does not change under the chord
 normalisation's positive per-objective scales. Needs every valid curve: no pruning.
+
+Size and cost: four objectives of three parameters λ make a 3-D surface in objective space,
+and its non-dominated part is 3-D too, so a fixed fraction of the samples stays on the
+front as the sweep grows (measured on the paper's Example 1: 9,065 of 2×10^5 curves, still
+growing linearly). The front is therefore O(samples) in memory and merging costs
+O(block × front); unlike the other reducers it is not a default of :func:`opah.sweep`, and is
+meant for sweeps up to about 10^5 curves.
 """
 
 from __future__ import annotations
