@@ -4,6 +4,7 @@
 
 use pyo3::prelude::*;
 
+mod cancel;
 mod clearance;
 mod convert;
 mod curve;
@@ -15,6 +16,7 @@ mod threads;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    cancel::register(m)?;
     curve::register(m)?;
     robot::register(m)?;
     clearance::register(m)?;
