@@ -16,10 +16,6 @@ class ScenarioError(OpahError):
     """A scenario file or object is invalid; the message names the file and the field."""
 
 
-class Cancelled(Exception):
-    """A sweep or plan was stopped (Ctrl-C, or a cancel request) before it finished."""
-
-
 class OpahWarning(UserWarning):
     """Input opah accepted but had to interpret or repair (the message says exactly how)."""
 

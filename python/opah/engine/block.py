@@ -30,8 +30,11 @@ class BlockData:
             the best K.
     """
 
-    def __init__(self, spec: SweepSpec, polygon: int, block: int, hints: dict | None = None):
+    def __init__(
+        self, spec: SweepSpec, polygon: int, block: int, hints: dict | None = None, cancel=None
+    ):
         self.spec = spec
+        self.cancel = cancel  # an opah.CancelToken: a running core call stops within a chunk
         self.polygon = polygon
         self.block = block
         self.hints = dict(hints or {})
@@ -42,7 +45,9 @@ class BlockData:
         sc = spec.scenario
         p = spec.polygons[polygon]
         both = np.concatenate([a, b])
-        clear = batch_clearance(p, both, sc.obstacles, sc.tool_radius, sc.margin, domain="any")
+        clear = batch_clearance(
+            p, both, sc.obstacles, sc.tool_radius, sc.margin, domain="any", cancel=cancel
+        )
         self.margin_clearance = clear.reshape(2, n)
         self.valid = self.margin_clearance >= sc.margin
         self._metrics = np.full((2, n, len(METRICS)), np.nan)
@@ -61,7 +66,9 @@ class BlockData:
         rows = np.asarray(rows, dtype=np.int64)
         need = rows[~self._have[side, rows]]
         if len(need):
-            met = batch_metrics(self.control_points, self.shapes[side, need], domain="any")
+            met = batch_metrics(
+                self.control_points, self.shapes[side, need], domain="any", cancel=self.cancel
+            )
             for j, name in enumerate(METRICS):
                 self._metrics[side, need, j] = met[name]
             self._have[side, need] = True

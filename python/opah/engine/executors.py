@@ -6,7 +6,8 @@ the executor (or Dask's scheduler) places the tasks.
 
 * :class:`InProcess`: one task at a time on a helper thread, the core's batch calls spread
   over ``threads`` rayon threads. The main thread only waits, with a timeout, so Ctrl-C
-  reaches it at once.
+  reaches it at once; it then cancels the running core call through a
+  :class:`opah.CancelToken` (the core polls it per chunk of samples) and re-raises.
 * :class:`Futures`: any ``concurrent.futures.Executor`` (e.g. ``ProcessPoolExecutor``); the
   spec is unpickled once per worker process.
 * :class:`Dask`: a ``dask.distributed.Client``; the spec is scattered to every worker once.
@@ -19,9 +20,9 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import os
-import threading
 import uuid
 
+from .. import _core
 from ..errors import OpahError
 from .run import Shipped, run_group
 
@@ -31,14 +32,14 @@ class InProcess:
 
     def __init__(self, spec, reducers, threads):
         self.spec, self.reducers, self.threads = spec, reducers, threads
-        self.cancel_event = threading.Event()
+        self.token = _core.CancelToken()
         self._pool = cf.ThreadPoolExecutor(1, thread_name_prefix="opah-sweep")
         self.workers = 1
         self.name = "in-process"
 
     def submit(self, blocks, hints):
         return self._pool.submit(
-            run_group, self.spec, blocks, self.reducers, hints, self.threads, self.cancel_event
+            run_group, self.spec, blocks, self.reducers, hints, self.threads, self.token
         )
 
     def wait(self, futures, timeout):
@@ -46,10 +47,10 @@ class InProcess:
         return done
 
     def cancel(self, futures):
-        self.cancel_event.set()
+        self.token.cancel()
         for f in futures:
             f.cancel()
-        cf.wait(futures)  # the running block stops at its next check
+        cf.wait(futures)  # the running core call stops within one chunk of samples
 
     def close(self):
         self._pool.shutdown(wait=True)

@@ -47,7 +47,12 @@ class CurveRows(Reducer):
             sh = data.shapes[side]
             met = data.metrics(side, every)
             clear = batch_clearance(
-                data.control_points, sh, sc.obstacles, sc.tool_radius, domain="any"
+                data.control_points,
+                sh,
+                sc.obstacles,
+                sc.tool_radius,
+                domain="any",
+                cancel=data.cancel,
             )
             cols["polygon"].append(np.full(n, data.polygon, np.int32))
             cols["sample"].append(data.samples)

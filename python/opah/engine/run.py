@@ -18,16 +18,20 @@ from .spec import SweepSpec
 
 
 def reduce_group(spec: SweepSpec, blocks, reducers, hints=None, cancel=None):
-    """A tuple of partials, one per reducer, merged over ``blocks``."""
+    """A tuple of partials, one per reducer, merged over ``blocks``.
+
+    ``cancel``: an optional :class:`opah.CancelToken`; once cancelled, the running core call
+    and the group stop with :class:`opah.errors.Cancelled`.
+    """
     # Reducers that need every valid curve's metrics run first: the best-K reducer then finds
     # those metrics cached and skips its bound-ordered evaluation.
     order = sorted(range(len(reducers)), key=lambda i: not reducers[i].needs_every_valid_curve)
     total = None
     hints = dict(hints or {})
     for k, b in blocks:
-        if cancel is not None and cancel.is_set():
+        if cancel is not None and cancel.is_cancelled:
             raise Cancelled("the sweep was cancelled")
-        data = BlockData(spec, k, b, hints)
+        data = BlockData(spec, k, b, hints, cancel)
         parts = [None] * len(reducers)
         for i in order:
             parts[i] = reducers[i].block(data)
