@@ -23,7 +23,7 @@ import traceback
 import warnings
 from pathlib import Path
 
-from ..errors import OpahError, OpahWarning, UnreachableError
+from ..errors import Cancelled, OpahError, OpahWarning, UnreachableError
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 1
@@ -139,14 +139,20 @@ def check_out_file(path, option: str = "--out", suffixes=None) -> Path:
 
 
 class Progress:
-    """A one-line progress bar on stderr (only when stderr is a terminal)."""
+    """A progress bar on stderr (only when stderr is a terminal), called as
+    ``progress(done, total)`` over a sweep's blocks. With ``curves`` (the sweep's total) and
+    tqdm installed it shows curves/s and the ETA; otherwise a plain bar."""
 
-    def __init__(self, label: str, enabled: bool):
+    def __init__(self, label: str, enabled: bool, curves: int | None = None):
         self.label = label
         self.enabled = enabled and sys.stderr.isatty()
+        self.curves = curves
+        self._bar = None
 
     def __call__(self, done: int, total: int):
         if not self.enabled:
+            return
+        if self.curves and self._tqdm(done, total):
             return
         width = 30
         filled = int(width * done / max(total, 1))
@@ -154,6 +160,30 @@ class Progress:
         if done == total:
             sys.stderr.write("\n")
         sys.stderr.flush()
+
+    def _tqdm(self, done: int, total: int) -> bool:
+        if self._bar is None:
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                return False
+            self._bar = tqdm(
+                total=self.curves,
+                desc=self.label,
+                unit=" curves",
+                unit_scale=True,
+                file=sys.stderr,
+                dynamic_ncols=True,
+            )
+        self._bar.update(round(self.curves * done / max(total, 1)) - self._bar.n)
+        if done == total:
+            self.close()
+        return True
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
 
 
 def lam_text(v) -> str:
@@ -194,7 +224,7 @@ def run(func, args) -> int:
                     if msg not in seen:
                         seen.add(msg)
                         print(f"opah: note: {msg}", file=sys.stderr)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, Cancelled):  # Ctrl-C, or the core call it cancelled
         print("opah: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except MemoryError as exc:

@@ -38,6 +38,7 @@ def add_parser(sub) -> None:
         help="number of clusters at the cut (fewer than the 2 × KEEP clustered curves)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_arguments(p)
     p.set_defaults(func=run)
 
 

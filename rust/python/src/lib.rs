@@ -10,6 +10,7 @@ mod convert;
 mod curve;
 mod errors;
 mod robot;
+mod threads;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -19,5 +20,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     curve::register(m)?;
     robot::register(m)?;
     clearance::register(m)?;
+    threads::register(m)?;
     Ok(())
 }
