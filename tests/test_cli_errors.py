@@ -237,16 +237,16 @@ def test_ctrl_c_is_one_line_and_exit_130(tmp_path):
     assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
 
 
-def test_out_of_memory_is_one_line(tmp_path):
-    import resource
+def test_out_of_memory_is_one_line(capsys, monkeypatch):
+    # The planner streams its draws in blocks, so no --samples value exhausts memory any more
+    # (10^8 per polygon runs, slowly, in bounded memory); the mapping of a MemoryError raised
+    # anywhere in a command (numpy's own message included) is checked here.
+    import opah.cli.plan as plan_cmd
 
-    limit = 1_500_000_000  # bytes of address space: enough to start, not to plan 10^8 samples
+    def exhausted(*a, **k):
+        raise MemoryError("Unable to allocate 43.7 TiB for an array with shape (10000000000000, 3)")
 
-    def cap():
-        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
-
-    proc = _spawn("plan", "--samples", "100000000", "--quiet", preexec=cap)
-    out, err = proc.communicate(timeout=120)
-    lines = err.strip().splitlines()
-    assert proc.returncode == 1, (out, err)
-    assert len(lines) == 1 and "not enough memory" in lines[0], lines
+    monkeypatch.setattr(plan_cmd, "plan", exhausted)
+    code, _, err = cli(capsys, "plan", "--samples", "10")
+    assert code == 1
+    assert "not enough memory" in one_line(err, "43.7 TiB", "--samples")

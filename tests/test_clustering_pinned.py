@@ -77,7 +77,7 @@ def test_linkage_is_ward_on_zscored_reference_features(planned):
 
 
 def test_cut_and_chosen_pair(planned):
-    sc, res, _, feats = planned
+    _, res, _, feats = planned
     link = hierarchy.linkage(_zscore(feats), method="ward")
     k = max(2, round(math.sqrt(K)))  # the documented default: √K clusters for K pairs
     labels = hierarchy.fcluster(link, t=k, criterion="maxclust")

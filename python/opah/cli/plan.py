@@ -17,6 +17,7 @@ from .common import (
     count,
     lam_text,
 )
+from .executor import add_arguments, executor_from
 
 FILES = ("result.json", "candidates.csv")
 
@@ -130,15 +131,23 @@ def run(args) -> int:
     # Checked before the work, so a plan is never computed only to be lost.
     out = None if args.out is None else check_out_dir(args.out, files=FILES)
     sc = Scenario.from_file(args.scenario) if args.scenario else paper(1)
-    result = plan(
-        sc,
-        samples=args.samples,
-        seed=args.seed,
-        refine=args.refine,
-        progress=Progress("planning", not args.quiet),
-        keep=args.keep,
-        clusters=args.clusters,
-    )
+    samples = sc.samples if args.samples is None else args.samples
+    bar = Progress("planning", not args.quiet, curves=2 * samples * len(sc.index_pairs()))
+    with executor_from(args) as executor:
+        try:
+            result = plan(
+                sc,
+                samples=args.samples,
+                seed=args.seed,
+                refine=args.refine,
+                progress=bar,
+                keep=args.keep,
+                clusters=args.clusters,
+                executor=executor,
+                threads=args.threads,
+            )
+        finally:
+            bar.close()
     if out is not None:
         result.write(out)  # both files, or neither: a failure keeps the previous ones
     if args.json:
