@@ -45,4 +45,8 @@ bench: ## Criterion benches of the core, then opah against its numpy reference s
 plan: ## Plan the paper's Example 1 (the built-in example)
 	$(PYTHON) -m opah plan
 
-.PHONY: help install dev test lint fmt bench plan
+mutate: ## Mutation testing (mutmut) of the clustering and OP stages; lists the survivors
+	$(PYTHON) -m mutmut run --max-children 2 || true
+	$(PYTHON) -m mutmut results
+
+.PHONY: help install dev test lint fmt bench plan mutate

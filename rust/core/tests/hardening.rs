@@ -259,7 +259,7 @@ fn the_work_cap_returns_a_certified_flagged_bound() {
     assert!(capped >= 2);
     let full = min_distance(&c, &scene, 1e-12, &mut Workspace::new()).unwrap();
     assert!(!full.capped && (full.distance - want).abs() <= 1e-12 + 1e-14, "{full:?} {want}");
-    assert!(MAX_PIECES >= 1 << 12);
+    const { assert!(MAX_PIECES >= 1 << 12) };
 }
 
 #[test]
