@@ -71,7 +71,9 @@ scenario = st.fixed_dictionaries(
         "candidates": maybe(
             st.one_of(
                 st.sampled_from(["rows", "pairs", "permutations"]),
-                st.lists(st.lists(st.integers(0, 4), min_size=2, max_size=2), min_size=1, max_size=3),
+                st.lists(
+                    st.lists(st.integers(0, 4), min_size=2, max_size=2), min_size=1, max_size=3
+                ),
             )
         ),
         "margin": maybe(st.floats(0, 2)),
