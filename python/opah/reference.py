@@ -185,3 +185,52 @@ def vectorized_metrics(control_points, shapes, nodes: int = 64) -> dict[str, np.
         "mean_abs_torsion": np.abs(tau) @ w,
         "distance_objective": dsum @ w,
     }
+
+
+def _rot_axis(axis, angle) -> np.ndarray:
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * (k @ k)
+
+
+def _rot_rpy(rpy) -> np.ndarray:
+    r, p, y = rpy
+    return _rot_axis((0, 0, 1), y) @ _rot_axis((0, 1, 0), p) @ _rot_axis((1, 0, 0), r)
+
+
+def link_frames(joints, q) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Frames (R (3, 3), p (3,)) of the base and after each moving joint, for a URDF joint
+    list and one q (dof,): products of the URDF transforms written out in numpy."""
+    rot, pos = np.eye(3), np.zeros(3)
+    frames = [(rot.copy(), pos.copy())]
+    k = 0
+    for j in joints:
+        pos = pos + rot @ np.asarray(j.xyz, float)
+        rot = rot @ _rot_rpy(j.rpy)
+        if j.type == "fixed":
+            continue
+        if j.type == "prismatic":
+            pos = pos + rot @ (np.asarray(j.axis, float) / np.linalg.norm(j.axis)) * q[k]
+        else:
+            rot = rot @ _rot_axis(j.axis, q[k])
+        k += 1
+        frames.append((rot.copy(), pos.copy()))
+    return frames
+
+
+def capsule_segments(robot, q) -> np.ndarray:
+    """(k, 2, 3) end points of the robot's collision capsules in the base frame at q (dof,)."""
+    frames = link_frames(robot.joints, q)
+    out = []
+    for c in robot.collision:
+        rot, pos = frames[c.frame]
+        out.append([rot @ np.asarray(c.a) + pos, rot @ np.asarray(c.b) + pos])
+    return np.array(out)
+
+
+def segment_point_distance(a, b, p) -> np.ndarray:
+    """Distances from points p (..., 3) to the segments a–b (..., 3), broadcast."""
+    ab = b - a
+    l2 = np.maximum((ab * ab).sum(-1), 1e-300)
+    u = np.clip(((p - a) * ab).sum(-1) / l2, 0.0, 1.0)
+    return np.linalg.norm(p - (a + u[..., None] * ab), axis=-1)

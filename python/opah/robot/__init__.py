@@ -5,11 +5,17 @@
 - :class:`Placement`, :func:`paper_placement`: scenario coordinates → robot base frame;
 - :func:`trapezoidal` (trapveltraj-shaped), :func:`jerk_limited` (Ruckig), :func:`time_optimal`
   (TOPP-RA) → :class:`JointTrajectory` (t, q, qd, qdd);
-- :func:`path_motion`: curve → joint trajectory in one call (what ``PlanResult`` uses).
+- :func:`path_motion`: curve → joint trajectory in one call (what ``PlanResult`` uses);
+- :func:`arm_clearance`: continuous clearance of every link's collision capsules from a scene
+  over a motion (:mod:`opah.robot.collision` for the geometry; Gen3 capsules from Kinova's
+  collision meshes);
+- :mod:`opah.robot.export`: CSV, ROS 2 ``JointTrajectory`` YAML, Kortex pre-computed JSON.
 
 Units: m, rad, s. Arrays: C-contiguous float64, points (n, 3).
 """
 
+from .arm import ArmClearance, LinkClearance, arm_clearance, link_segments
+from .collision import GEN3_COLLISION, CollisionCapsule
 from .ik import IKSolution, solve_ik
 from .model import GEN3_HOME, GEN3_MAX_ACCELERATION, Robot, gen3
 from .motion import TIME_LAWS, path_motion
@@ -24,19 +30,25 @@ from .trajectory import (
 from .urdf import URDFError, URDFJoint, parse_urdf
 
 __all__ = [
+    "GEN3_COLLISION",
     "GEN3_HOME",
     "GEN3_MAX_ACCELERATION",
     "TIME_LAWS",
+    "ArmClearance",
+    "CollisionCapsule",
     "IKSolution",
     "JointTrajectory",
+    "LinkClearance",
     "Placement",
     "Robot",
     "URDFError",
     "URDFJoint",
     "arc_length_points",
+    "arm_clearance",
     "find_placement",
     "gen3",
     "jerk_limited",
+    "link_segments",
     "paper_placement",
     "parse_urdf",
     "path_motion",

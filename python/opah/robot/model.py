@@ -12,7 +12,7 @@ from .. import _core
 from .._validate import as_array, finite
 from ..errors import ArrayShapeError, OpahError
 from .ik import IKSolution, solve_ik
-from .urdf import URDFJoint, parse_urdf
+from .urdf import URDFJoint, parse_collision, parse_urdf
 
 #: Kinova Gen3 home pose (rad): (0, 15, 180, -130, 0, 55, 90) degrees.
 GEN3_HOME = np.radians([0.0, 15.0, 180.0, -130.0, 0.0, 55.0, 90.0])
@@ -48,6 +48,9 @@ class Robot:
             not known (a URDF has no acceleration limits: pass ``max_acceleration``).
         home: (dof,) default IK seed and start pose.
         reach: (center (3,), radius): every reachable tool position lies in this ball.
+        collision: :class:`~opah.robot.collision.CollisionCapsule` objects of the links
+            (frame 0 = base, i = after moving joint i), for :func:`opah.robot.arm_clearance`.
+        collision_skipped: links whose URDF collision geometry is a mesh (not read).
     """
 
     def __init__(
@@ -59,6 +62,8 @@ class Robot:
         max_velocity=None,
         max_acceleration=None,
         position_limits=None,
+        collision=None,
+        collision_skipped=(),
     ):
         joints = list(joints)
         moving = [j for j in joints if j.type != "fixed"]
@@ -124,6 +129,18 @@ class Robot:
         if home.shape != (n,):
             raise ArrayShapeError(f"home: expected shape ({n},), got {home.shape}")
         self.home = np.ascontiguousarray(home)
+        from .collision import CollisionCapsule
+
+        caps = tuple(collision or ())
+        for c in caps:
+            if not isinstance(c, CollisionCapsule):
+                raise OpahError(f"collision: expected CollisionCapsule objects, got {c!r}")
+            if not 0 <= c.frame <= n:
+                raise OpahError(
+                    f"collision: capsule of {c.link!r} has frame {c.frame}, not in 0..{n}"
+                )
+        self.collision = caps
+        self.collision_skipped = tuple(collision_skipped)
         self._overrides = dict(
             home=home,
             max_velocity=max_velocity,
@@ -145,9 +162,13 @@ class Robot:
         """The chain of a URDF file from its root link to ``tip`` (default the only leaf).
 
         Velocity limits come from the URDF's <limit velocity>; acceleration limits are not a
-        URDF field (inf unless given). Every limit can be overridden.
+        URDF field (inf unless given). Every limit can be overridden. Primitive
+        ``<collision>`` geometry (sphere, capsule, cylinder, box) of the chain's links becomes
+        ``collision`` capsules (see :mod:`opah.robot.collision`); mesh geometry is listed in
+        ``collision_skipped``.
         """
         name, joints = parse_urdf(path, tip=tip)
+        capsules, skipped = parse_collision(path, joints)
         return cls(
             joints,
             name=name,
@@ -155,6 +176,8 @@ class Robot:
             max_velocity=max_velocity,
             max_acceleration=max_acceleration,
             position_limits=position_limits,
+            collision=capsules,
+            collision_skipped=skipped,
         )
 
     @property
@@ -223,14 +246,20 @@ def gen3(
     8.6 rad/s² on every joint. Each can be overridden: ``max_velocity`` and
     ``max_acceleration`` as a number or (7,), ``position_limits`` as (7, 2) with ±inf for a
     continuous joint. ``home`` defaults to (0, 15, 180, -130, 0, 55, 90) degrees, where the
-    tool is at ≈ (0.456, 0.001, 0.434) m.
+    tool is at ≈ (0.456, 0.001, 0.434) m. ``collision``: one capsule per link, containing
+    Kinova's collision meshes (:data:`opah.robot.collision.GEN3_COLLISION`).
     """
+    from .collision import GEN3_COLLISION
+
     path = resources.files("opah").joinpath("data", "gen3.urdf")
     with resources.as_file(path) as p:
-        return Robot.from_urdf(
-            p,
-            home=GEN3_HOME if home is None else home,
-            max_velocity=max_velocity,
-            max_acceleration=max_acceleration,
-            position_limits=position_limits,
-        )
+        name, joints = parse_urdf(p)
+    return Robot(
+        joints,
+        name=name,
+        home=GEN3_HOME if home is None else home,
+        max_velocity=max_velocity,
+        max_acceleration=max_acceleration,
+        position_limits=position_limits,
+        collision=GEN3_COLLISION,
+    )

@@ -232,7 +232,7 @@ def trapezoidal(
     Returns:
         :class:`JointTrajectory` with strictly increasing ``t`` and ``waypoint_times`` (k,)
         (the waypoints need not fall on samples). ``info``: limits, ``accel_fraction``,
-        ``segment_durations``, ``time_scale``.
+        ``q_waypoints``, ``segment_durations``, ``time_scale``.
     """
     q = _waypoints(q_waypoints)
     k, dof = q.shape
@@ -277,6 +277,7 @@ def trapezoidal(
             "max_velocity": vmax,
             "max_acceleration": amax,
             "accel_fraction": f,
+            "q_waypoints": q,
             "segment_durations": durations,
             "time_scale": c,
         },
@@ -376,6 +377,7 @@ def jerk_limited(
             "max_velocity": vmax,
             "max_acceleration": amax,
             "max_jerk": jmax,
+            "q_waypoints": q,
             "segment_durations": durations * c,
             "time_scale": c,
         },

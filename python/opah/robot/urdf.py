@@ -13,6 +13,8 @@ import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..errors import OpahError
 
 SUPPORTED = ("revolute", "continuous", "prismatic", "fixed")
@@ -78,18 +80,8 @@ def _limit(el: ET.Element, jtype: str, where: str) -> tuple[float, float, float]
     return lower, upper, velocity
 
 
-def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[str, list[URDFJoint]]:
-    """Reads a URDF and returns (robot name, joints from the root link to ``tip``).
-
-    Args:
-        source: a file path, or the XML text itself (a string starting with ``<``).
-        tip: the last link of the chain; default the only leaf link (an error when the tree
-            branches, naming the leaves to choose from).
-
-    Joint types: revolute, continuous, prismatic, fixed. Others (floating, planar) and mimic
-    joints on the chain are errors. Missing <origin> is the identity, missing <axis> is (1, 0, 0),
-    as the URDF specification says.
-    """
+def _read(source) -> tuple[str, ET.Element]:
+    """(name of the file for messages, the <robot> element)."""
     text = os.fspath(source)
     where_file = "urdf"
     try:
@@ -102,6 +94,22 @@ def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[st
         raise URDFError(f"{where_file}: cannot read the URDF ({exc})") from None
     if root.tag != "robot":
         raise URDFError(f"{where_file}: the root element is <{root.tag}>, expected <robot>")
+    return where_file, root
+
+
+def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[str, list[URDFJoint]]:
+    """Reads a URDF and returns (robot name, joints from the root link to ``tip``).
+
+    Args:
+        source: a file path, or the XML text itself (a string starting with ``<``).
+        tip: the last link of the chain; default the only leaf link (an error when the tree
+            branches, naming the leaves to choose from).
+
+    Joint types: revolute, continuous, prismatic, fixed. Others (floating, planar) and mimic
+    joints on the chain are errors. Missing <origin> is the identity, missing <axis> is (1, 0, 0),
+    as the URDF specification says.
+    """
+    where_file, root = _read(source)
 
     by_child: dict[str, ET.Element] = {}
     parents: set[str] = set()
@@ -179,3 +187,93 @@ def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[st
     if not any(j.type != "fixed" for j in joints):
         raise URDFError(f"{where_file}: the chain to {tip!r} has no moving joint")
     return root.get("name", ""), joints
+
+
+def _rpy_matrix(rpy) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll), the URDF convention."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def _positive(el: ET.Element, key: str, where: str, n: int = 1) -> tuple[float, ...]:
+    vals = _floats(el.get(key), n, f"{where} {key}", ())
+    if len(vals) != n or any(v <= 0 for v in vals):
+        raise URDFError(f"{where}: {key} must be {n} positive number(s), got {el.get(key)!r}")
+    return vals
+
+
+def parse_collision(source, joints: list[URDFJoint]) -> tuple[list, list[str]]:
+    """The primitive ``<collision>`` geometry of the links on the chain ``joints``.
+
+    Returns (capsules, skipped): :class:`~opah.robot.collision.CollisionCapsule` objects in the
+    frames of the chain (0 = base, i = after the i-th moving joint; links fixed to another are
+    moved into its frame), and the names of links whose collision geometry is a mesh (not
+    read). Spheres and capsules are exact, cylinders and boxes become enclosing capsules (see
+    :mod:`opah.robot.collision`).
+    """
+    from .collision import primitive_capsule
+
+    where_file, root = _read(source)
+    links = {el.get("name"): el for el in root.findall("link")}
+    # Each chain link: (frame index, rotation and offset of the link frame in that frame).
+    placed = {joints[0].parent: (0, np.eye(3), np.zeros(3))}
+    frame = 0
+    for j in joints:
+        if j.type == "fixed":
+            f, rot, xyz = placed[j.parent]
+            o_rot = _rpy_matrix(j.rpy)
+            placed[j.child] = (f, rot @ o_rot, rot @ np.asarray(j.xyz) + xyz)
+        else:
+            frame += 1
+            placed[j.child] = (frame, np.eye(3), np.zeros(3))
+    capsules, skipped = [], []
+    for name, (f, rot, xyz) in placed.items():
+        el = links.get(name)
+        if el is None:
+            continue
+        for i, col in enumerate(el.findall("collision")):
+            where = f"{where_file}: link {name!r} collision {i}"
+            geom = col.find("geometry")
+            shape = None if geom is None else next(iter(geom), None)
+            if shape is None:
+                raise URDFError(f"{where}: <geometry> needs one shape element")
+            origin = col.find("origin")
+            c_xyz = _floats(
+                None if origin is None else origin.get("xyz"), 3, f"{where}/origin xyz", (0.0,) * 3
+            )
+            c_rpy = _floats(
+                None if origin is None else origin.get("rpy"), 3, f"{where}/origin rpy", (0.0,) * 3
+            )
+            kind = shape.tag
+            if kind == "mesh":
+                skipped.append(name)
+                continue
+            if kind == "sphere":
+                dims = {"radius": _positive(shape, "radius", where)[0]}
+            elif kind in ("cylinder", "capsule"):
+                dims = {
+                    "radius": _positive(shape, "radius", where)[0],
+                    "length": _positive(shape, "length", where)[0],
+                }
+            elif kind == "box":
+                dims = {"size": _positive(shape, "size", where, 3)}
+            else:
+                raise URDFError(f"{where}: geometry <{kind}> is not supported")
+            cap = primitive_capsule(name, f, kind, dims)
+            c_rot = _rpy_matrix(c_rpy)
+            capsules.append(cap.transformed(rot @ c_rot, rot @ np.asarray(c_xyz) + xyz, f))
+    return capsules, sorted(set(skipped))

@@ -16,6 +16,7 @@
 //! - [`clearance`]: certified curve–scene distance, batched;
 //! - [`error`]: the error type.
 
+pub mod arm_clearance;
 pub mod basis;
 pub mod clearance;
 pub mod curve;

@@ -4,6 +4,7 @@
 
 use pyo3::prelude::*;
 
+mod arm;
 mod clearance;
 mod convert;
 mod curve;
@@ -17,5 +18,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     curve::register(m)?;
     robot::register(m)?;
     clearance::register(m)?;
+    arm::register(m)?;
     Ok(())
 }

@@ -16,7 +16,7 @@ use crate::errors::to_py;
 /// The Rust half of opah.robot.Robot: a serial chain with fixed joints folded.
 #[pyclass(module = "opah._core", frozen)]
 pub struct ChainCore {
-    inner: Chain,
+    pub(crate) inner: Chain,
 }
 
 /// A (n, dof) array of finite joint values, flat.

@@ -1,0 +1,300 @@
+"""Whole-arm clearance: the distance of every link's collision capsules to a scene over a motion.
+
+:func:`arm_clearance` is continuous, not sampled: between two samples the joints move along
+their interpolation, and conservative advancement bounds how far any point of a link can go —
+Σ_j L_j |Δq_j| with L_j a bound on the link's distance from joint j's axis (the joint offsets
+up to the link plus the capsule's reach). Each interval's lower bound is
+(d0 + d1 − Σ_j L_j |Δq_j|) / 2 from the distances d0, d1 at its ends; an interval whose bound
+does not settle the question is split at its midpoint, where the distance is measured, until it
+does (see ``rust/core/src/arm_clearance.rs``). The time law may leave the interpolation between
+samples by a_j Δt² / 8 per joint (a_j its acceleration bound), which widens every bound; the
+waypoint laws (trapezoidal, jerk_limited) move along straight joint segments, so with their
+waypoints inserted the interpolation is their exact path.
+
+Distances are the Rust core's closed-form segment–obstacle distances minus the capsule radius,
+in metres; obstacles stay in scenario coordinates and the arm is mapped into them by the
+placement (a similarity: distances scale by its metres per unit).
+"""
+
+from __future__ import annotations
+
+import time
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _core
+from .._validate import positive
+from ..errors import OpahError
+
+__all__ = ["ArmClearance", "LinkClearance", "arm_clearance", "link_segments"]
+
+#: Default absolute tolerance of the minimum distances (m): 0.1 mm.
+DEFAULT_TOLERANCE = 1e-4
+
+
+@dataclass(frozen=True)
+class LinkClearance:
+    """The clearance of one link over the motion (m, s).
+
+    Attributes:
+        link: the link's name.
+        distance: the smallest distance measured, at ``time`` (a configuration of the
+            interpolated motion, so the true minimum is ≤ it); with a margin, the first
+            distance found below it when ``valid`` is False.
+        lower_bound: a certified lower bound of the link's distance over the motion (with a
+            margin: ≥ margin when ``valid``).
+        time: when ``distance`` occurs.
+        obstacle_index, obstacle: the nearest obstacle then (None for an empty scene).
+        valid: with a margin, whether the link is certified to keep it; else None.
+        evaluations: distance evaluations (samples plus subdivisions).
+    """
+
+    link: str
+    distance: float
+    lower_bound: float
+    time: float
+    obstacle_index: int | None
+    obstacle: object | None
+    valid: bool | None
+    evaluations: int
+
+    def to_dict(self) -> dict:
+        return {
+            "link": self.link,
+            "distance": self.distance,
+            "lower_bound": self.lower_bound,
+            "time": self.time,
+            "obstacle_index": self.obstacle_index,
+            "valid": self.valid,
+            "evaluations": self.evaluations,
+        }
+
+
+@dataclass(frozen=True)
+class ArmClearance:
+    """Per-link clearance of a motion; see :func:`arm_clearance`."""
+
+    links: tuple[LinkClearance, ...]
+    margin: float | None
+    tolerance: float
+    seconds: float
+
+    @property
+    def ok(self) -> bool | None:
+        """With a margin: every link certified to keep it. Without: None."""
+        if self.margin is None:
+            return None
+        return all(lc.valid for lc in self.links)
+
+    @property
+    def nearest(self) -> LinkClearance:
+        """The link that comes closest (smallest ``distance``)."""
+        return min(self.links, key=lambda lc: lc.distance)
+
+    @property
+    def violation(self) -> LinkClearance | None:
+        """With a margin: the earliest violation found (link, time, obstacle), else None."""
+        bad = [lc for lc in self.links if lc.valid is False]
+        return min(bad, key=lambda lc: lc.time) if bad else None
+
+    @property
+    def evaluations(self) -> int:
+        return sum(lc.evaluations for lc in self.links)
+
+    def reason(self) -> str:
+        """One line: why the motion fails the margin, or its smallest clearance."""
+        v = self.violation
+        if v is not None:
+            ob = "" if v.obstacle_index is None else f" obstacle {v.obstacle_index}"
+            return (
+                f"{v.link} within {v.distance * 1e3:.1f} mm of{ob} at t = {v.time:.3f} s "
+                f"(margin {self.margin * 1e3:.1f} mm)"
+            )
+        n = self.nearest
+        return f"nearest link {n.link}: {n.lower_bound * 1e3:.1f} mm (certified lower bound)"
+
+    def summary(self) -> str:
+        """A small table: link, min distance (mm), certified bound (mm), time, obstacle."""
+        lines = [f"{'link':24s} {'min (mm)':>9s} {'bound (mm)':>10s} {'t (s)':>7s}  obstacle"]
+        for lc in self.links:
+            ob = "-" if lc.obstacle_index is None else str(lc.obstacle_index)
+            flag = "" if lc.valid is None else ("  ok" if lc.valid else "  VIOLATES")
+            lines.append(
+                f"{lc.link:24s} {lc.distance * 1e3:9.2f} {lc.lower_bound * 1e3:10.2f} "
+                f"{lc.time:7.3f}  {ob}{flag}"
+            )
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict:
+        return {
+            "margin": self.margin,
+            "tolerance": self.tolerance,
+            "ok": self.ok,
+            "seconds": self.seconds,
+            "links": [lc.to_dict() for lc in self.links],
+        }
+
+
+_CORES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _arm_core(robot):
+    # Cached beside the robot, not on it: a Robot stays picklable.
+    core = _CORES.get(robot)
+    if core is None:
+        caps = robot.collision
+        if not caps:
+            skipped = getattr(robot, "collision_skipped", ())
+            extra = f" (mesh geometry on {', '.join(skipped)} is not read)" if skipped else ""
+            raise OpahError(f"robot: {robot.name!r} has no collision capsules{extra}")
+        core = _core.ArmCore(
+            robot._core,
+            [c.frame for c in caps],
+            np.ascontiguousarray([c.a for c in caps], dtype=float),
+            np.ascontiguousarray([c.b for c in caps], dtype=float),
+            np.ascontiguousarray([c.radius for c in caps], dtype=float),
+        )
+        _CORES[robot] = core
+    return core
+
+
+def link_segments(robot, q) -> np.ndarray:
+    """(n, k, 2, 3): the end points of the robot's k collision capsules (base frame, m) for
+    joint positions q (n, dof) — for plots and checks."""
+    q2, _ = robot._q(q)
+    out = _arm_core(robot).segments(q2)
+    return out.reshape(q2.shape[0], len(robot.collision), 2, 3)
+
+
+def _configuration_path(trajectory, robot) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """(t, q, qdd_bound) such that between consecutive rows the arm's configurations lie on
+    the joint-space segment between them, up to qdd_bound Δt² / 8 per joint.
+
+    The waypoint laws (trapezoidal, jerk_limited) move along straight joint segments between
+    waypoints: with the waypoints inserted at their times the path between rows is exactly the
+    segment (no bound needed), however coarse the sampling. Other laws: the acceleration limit
+    the law kept (``info["max_acceleration"]``), else the robot's, else the sampled peak.
+    """
+    t = np.asarray(trajectory.t, dtype=float)
+    q = np.asarray(trajectory.q, dtype=float)
+    info = trajectory.info or {}
+    wq, wt = info.get("q_waypoints"), trajectory.waypoint_times
+    if trajectory.law in ("trapezoidal", "jerk_limited") and wq is not None and wt is not None:
+        wq, wt = np.asarray(wq, float), np.asarray(wt, float)
+        # Waypoints not already on a sample (1e-12 s: the stamps are sums of durations).
+        gap = np.abs(t[None, :] - wt[:, None]).min(axis=1)
+        keep = gap > 1e-12 * max(1.0, float(t[-1]))
+        tt = np.concatenate([t, wt[keep]])
+        qq = np.vstack([q, wq[keep]])
+        order = np.argsort(tt, kind="stable")
+        return np.ascontiguousarray(tt[order]), np.ascontiguousarray(qq[order]), None
+    lim = info.get("max_acceleration")
+    if lim is None:
+        lim = robot.max_acceleration
+    lim = np.asarray(lim, dtype=float)
+    if lim.shape != (trajectory.dof,) or not np.isfinite(lim).all():
+        lim = np.abs(trajectory.qdd).max(axis=0)
+    return np.ascontiguousarray(t), np.ascontiguousarray(q), np.ascontiguousarray(lim)
+
+
+def arm_clearance(
+    robot,
+    trajectory,
+    scene,
+    placement=None,
+    *,
+    margin: float | None = None,
+    tolerance: float = DEFAULT_TOLERANCE,
+    links=None,
+) -> ArmClearance:
+    """The clearance of every link of ``robot`` from ``scene`` over ``trajectory``.
+
+    Args:
+        robot: a :class:`~opah.robot.Robot` with ``collision`` capsules (:func:`gen3` has
+            Kinova-derived ones).
+        trajectory: a :class:`~opah.robot.JointTrajectory` (t (m,) s, q (m, dof)).
+        scene: an :class:`opah.obstacles.Scene` (or what :func:`opah.obstacles.as_scene`
+            takes), in scenario coordinates.
+        placement: scenario → base frame (default the trajectory's ``info["placement"]``, else
+            ``Placement()``).
+        margin: with a margin (m), decide per link whether its distance stays ≥ margin,
+            stopping at the first configuration closer than it (faster; the reported
+            distances are then not minima).
+        tolerance: absolute tolerance (m) of the minimum distances (without a margin).
+        links: names of the links to check (default all with capsules).
+
+    Returns:
+        :class:`ArmClearance`: one :class:`LinkClearance` per link, ``ok``, ``violation``,
+        ``nearest``, ``summary()``.
+    """
+    from ..obstacles import as_scene
+    from .placement import Placement
+
+    scene = as_scene(scene)
+    if placement is None:
+        placement = trajectory.info.get("placement") if trajectory.info else None
+        placement = Placement() if placement is None else placement
+    core = _arm_core(robot)
+    if trajectory.q.ndim != 2 or trajectory.q.shape[1] != robot.dof:
+        raise OpahError(
+            f"trajectory: q has shape {trajectory.q.shape}, the robot has {robot.dof} joints"
+        )
+    t, q, qdd_bound = _configuration_path(trajectory, robot)
+    if margin is None:
+        mode, value = "min", positive(tolerance, "tolerance")
+    else:
+        mode, value = "margin", float(margin)
+        if not np.isfinite(value):
+            raise OpahError(f"margin: expected a finite number of metres, got {margin!r}")
+    rot = placement.rotation.T
+    offset = -rot @ placement.offset
+    start = time.perf_counter()
+    raw = core.clearance(
+        t,
+        q,
+        qdd_bound,
+        scene.core,
+        np.ascontiguousarray(rot),
+        np.ascontiguousarray(offset),
+        float(placement.scale),
+        mode,
+        value,
+    )
+    seconds = time.perf_counter() - start
+    names = [c.link for c in robot.collision]
+    wanted = None if links is None else list(links)
+    if wanted is not None:
+        unknown = sorted(set(wanted) - set(names))
+        if unknown:
+            raise OpahError(f"links: {unknown} have no collision capsules (known: {names})")
+    per_link: dict[str, list] = {}
+    for name, r in zip(names, raw, strict=True):
+        if wanted is None or name in wanted:
+            per_link.setdefault(name, []).append(r)
+    out = []
+    for name, rs in per_link.items():
+        best = min(rs, key=lambda r: r[0])
+        bad = [r for r in rs if r[4] is False]
+        pick = min(bad, key=lambda r: r[2]) if bad else best
+        d, _, tt, ob, _, _ = pick
+        valid = None if margin is None else not bad
+        out.append(
+            LinkClearance(
+                link=name,
+                distance=float(d),
+                lower_bound=float(min(r[1] for r in rs)),
+                time=float(tt),
+                obstacle_index=ob,
+                obstacle=None if ob is None else scene[ob],
+                valid=valid,
+                evaluations=int(sum(r[5] for r in rs)),
+            )
+        )
+    return ArmClearance(
+        links=tuple(out),
+        margin=None if margin is None else value,
+        tolerance=float(tolerance),
+        seconds=seconds,
+    )
