@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import _atomic
 from .._validate import as_array, finite, positive
 from ..errors import ArrayShapeError, OpahError, UnreachableError
 
@@ -94,9 +95,7 @@ class JointTrajectory:
             w.writerow([repr(float(v)) for v in row])
         text = buf.getvalue()
         if path is not None:
-            from .export import atomic_write_text
-
-            atomic_write_text(path, text)
+            _atomic.write_text(path, text)
         return text
 
 
