@@ -210,3 +210,39 @@ def test_bad_input(robot):
     bare = Robot(robot.joints)
     with pytest.raises(opah.OpahError, match="no collision capsules"):
         arm_clearance(bare, traj, [Point(OBSTACLE)])
+
+
+def test_stage_keeps_the_first_candidate_whose_arm_is_clear(robot):
+    from opah import Curve
+    from opah.robot.arm_stage import ArmCandidate, arm_clearance_stage
+
+    home = robot.positions(robot.home)
+
+    def line(d):
+        end = home + np.asarray(d)
+        return Curve(np.array([home + k * (end - home) / 3 for k in range(4)]), (0, 0, 0))
+
+    # Where the forearm ends when the tool moves 30 cm to +y (from the IK of that path).
+    obstacle = Sphere((0.147, 0.091, 0.612), 0.01)
+    cands = [
+        ArmCandidate(0, 0, 1.0, line([1.2, 0.0, 0.0])),  # out of reach
+        ArmCandidate(3, 1, 2.0, line([-0.1, 0.3, 0.0])),  # forearm into the obstacle
+        ArmCandidate(5, 0, 3.0, line([-0.1, -0.3, 0.0])),  # clear
+        ArmCandidate(6, 0, 4.0, line([-0.1, -0.2, 0.0])),  # never tried
+    ]
+    opts = {"n_points": 50, "n_waypoints": 5}
+    res = arm_clearance_stage(
+        cands, [obstacle], 0.02, robot=robot, placement=Placement("m"), motion_options=opts
+    )
+    assert res.chosen == 5
+    assert [a["status"] for a in res.attempts] == ["unreachable", "collides", "clear"]
+    assert res.attempts[0]["reason"].startswith("unreachable: path point")
+    assert "forearm_link" in res.attempts[1]["reason"] and "obstacle 0" in res.attempts[1]["reason"]
+    # The tool never comes near the obstacle: only the arm's body does.
+    tool_end = home + [-0.1, 0.3, 0.0]
+    assert np.linalg.norm(tool_end - obstacle.center) > 0.25
+    assert res.timings["arm_clearance"] > 0 and res.timings["arm_motion"] > 0
+    none = arm_clearance_stage(
+        cands[1:2], [obstacle], 0.02, robot=robot, placement=Placement("m"), motion_options=opts
+    )
+    assert none.chosen is None and "forearm_link" in none.reason()

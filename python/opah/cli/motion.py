@@ -8,14 +8,37 @@ import numpy as np
 
 from ..errors import OpahError
 from ..planner import PlanResult
+from ..robot import gen3
+from ..robot.export import FORMATS, KORTEX_LIMITS, atomic_write_text, render
+
+LAWS = ("trapezoidal", "jerk-limited", "time-optimal")
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("motion", help="joint-space motion of a Kinova Gen3 along a plan's pair")
     p.add_argument("result", help="result.json written by opah plan --out")
-    p.add_argument("--time-optimal", action="store_true", help="TOPP-RA instead of trapezoids")
+    p.add_argument(
+        "--law",
+        choices=LAWS,
+        default=None,
+        help="time law: trapveltraj-shaped trapezoids (default), Ruckig, or TOPP-RA",
+    )
+    p.add_argument("--time-optimal", action="store_true", help="same as --law time-optimal")
+    p.add_argument(
+        "--accel-fraction",
+        type=float,
+        default=1 / 3,
+        help="trapezoid: acceleration time per segment time (default 1/3, as trapveltraj)",
+    )
     p.add_argument("--points", type=int, default=200, help="path points solved by IK")
-    p.add_argument("--out", help="CSV of the optimal curve's trajectory (the partner's beside it)")
+    p.add_argument(
+        "--format",
+        choices=FORMATS,
+        default="csv",
+        help="csv (SI units), ros2 (trajectory_msgs/JointTrajectory YAML) or kortex "
+        "(PlayPreComputedJointTrajectory JSON: 1 ms steps, degrees, timed within Kortex's limits)",
+    )
+    p.add_argument("--out", help="file of the optimal curve's trajectory (the partner's beside it)")
     p.set_defaults(func=run)
 
 
@@ -23,8 +46,25 @@ def run(args) -> int:
     result = PlanResult.from_json(args.result)
     if not result.ok:
         raise OpahError(f"{args.result}: the plan is {result.status}: {result.reason}")
-    law = "time_optimal" if args.time_optimal else "trapezoidal"
-    best, partner = result.joint_trajectory(time_law=law, n_points=args.points)
+    if args.time_optimal and args.law not in (None, "time-optimal"):
+        raise OpahError(f"--time-optimal contradicts --law {args.law}")
+    law = "time_optimal" if args.time_optimal else (args.law or "trapezoidal").replace("-", "_")
+    options = {"n_points": args.points}
+    if law == "trapezoidal":
+        options["accel_fraction"] = args.accel_fraction
+    robot = gen3()
+    if args.format == "kortex":
+        # Kortex takes a point every 1 ms and rejects any beyond its hard limits: time the
+        # motion within the tighter of the arm's and Kortex's limits.
+        deg = np.pi / 180
+        options.update(
+            dt=KORTEX_LIMITS.step,
+            max_velocity=np.minimum(robot.max_velocity, KORTEX_LIMITS.max_velocity * deg),
+            max_acceleration=np.minimum(
+                robot.max_acceleration, KORTEX_LIMITS.max_acceleration * deg
+            ),
+        )
+    best, partner = result.joint_trajectory(robot=robot, time_law=law, **options)
     p = result.pair
     names = [
         result.curve_name(p.polygon, p.best is p.partner) + " (optimal)",
@@ -42,8 +82,10 @@ def run(args) -> int:
         )
     if args.out:
         out = Path(args.out)
-        best.to_csv(out)
         other = out.with_name(out.stem + "_partner" + out.suffix)
-        partner.to_csv(other)
-        print(f"wrote {out} and {other}")
+        # Validate both before writing either: no half-exported pair.
+        texts = [render(traj, args.format, robot=robot) for traj in (best, partner)]
+        for path, text in zip((out, other), texts, strict=True):
+            atomic_write_text(path, text)
+        print(f"wrote {out} and {other} ({args.format})")
     return 0

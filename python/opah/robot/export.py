@@ -249,8 +249,14 @@ def to_kortex(
     return text
 
 
+def render(traj, fmt: str, *, robot=None) -> str:
+    """The validated text of ``traj`` in ``fmt`` ("csv", "ros2" or "kortex"), not written."""
+    return export(traj, None, fmt, robot=robot)
+
+
 def export(traj, path, fmt: str, *, robot=None) -> str:
-    """Writes ``traj`` to ``path`` in ``fmt`` ("csv", "ros2" or "kortex")."""
+    """Writes ``traj`` to ``path`` (None: only returns the text) in ``fmt`` ("csv", "ros2" or
+    "kortex"), after that format's validation."""
     if fmt == "csv":
         return to_csv(traj, path, robot=robot)
     if fmt == "ros2":

@@ -1,0 +1,71 @@
+"""``opah motion --format csv|ros2|kortex``: files a ROS 2 node or a Gen3 takes, read back."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+yaml = pytest.importorskip("yaml")
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "opah.cli", *args], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def result(tmp_path_factory):
+    out = tmp_path_factory.mktemp("plan")
+    assert run("plan", "--samples", "200", "--out", str(out), "--quiet").returncode == 0
+    return out / "result.json"
+
+
+def test_ros2_yaml(result, tmp_path):
+    path = tmp_path / "traj.yaml"
+    r = run("motion", str(result), "--format", "ros2", "--points", "40", "--out", str(path))
+    assert r.returncode == 0, r.stderr
+    for p in (path, tmp_path / "traj_partner.yaml"):
+        msg = yaml.load(p.read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+        assert msg["joint_names"] == [f"joint_{i}" for i in range(1, 8)]
+        pts = msg["points"]
+        t = np.array(
+            [x["time_from_start"]["sec"] + 1e-9 * x["time_from_start"]["nanosec"] for x in pts]
+        )
+        assert len(pts) == 1000 and t[0] == 0 and (np.diff(t) > 0).all()
+        q = np.array([x["positions"] for x in pts])
+        qd = np.array([x["velocities"] for x in pts])
+        # Velocities are the derivative of the positions (central differences, 1.6 ms steps).
+        fd = np.gradient(q, t, axis=0)
+        assert np.abs(fd[1:-1] - qd[1:-1]).max() < 0.05
+        assert np.abs(qd).max() <= 1.3963 + 1e-9
+
+
+def test_kortex_json_and_its_limits(result, tmp_path):
+    path = tmp_path / "traj.json"
+    r = run(
+        "motion",
+        str(result),
+        "--format",
+        "kortex",
+        "--law",
+        "time-optimal",
+        "--points",
+        "40",
+        "--out",
+        str(path),
+    )
+    assert r.returncode == 0, r.stderr
+    msg = json.loads(path.read_text())
+    el = msg["trajectory_elements"]
+    t = np.array([e["time_from_start"] for e in el])
+    assert t[0] == 0 and np.allclose(np.diff(t), 1e-3, rtol=1e-9) and len(el) <= 30000
+    assert np.abs([e["joint_speeds"] for e in el]).max() <= 50 * (1 + 1e-9)
+    assert np.abs([e["joint_accelerations"] for e in el]).max() <= 1 * (1 + 1e-9)
+    # Ten stops at 1 °/s² last longer than Kortex's 30 s: refused in one line, nothing written.
+    bad = tmp_path / "stops.json"
+    r = run("motion", str(result), "--format", "kortex", "--points", "40", "--out", str(bad))
+    assert r.returncode == 1 and "at most 30000" in r.stderr and len(r.stderr.splitlines()) == 1
+    assert not bad.exists()
