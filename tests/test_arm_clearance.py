@@ -239,7 +239,7 @@ def test_stage_keeps_the_first_candidate_whose_arm_is_clear(robot):
     assert res.attempts[0]["reason"].startswith("unreachable: path point")
     assert "forearm_link" in res.attempts[1]["reason"] and "obstacle 0" in res.attempts[1]["reason"]
     # The tool never comes near the obstacle: only the arm's body does.
-    tool_end = home + [-0.1, 0.3, 0.0]
+    tool_end = home + np.array([-0.1, 0.3, 0.0])
     assert np.linalg.norm(tool_end - obstacle.center) > 0.25
     assert res.timings["arm_clearance"] > 0 and res.timings["arm_motion"] > 0
     none = arm_clearance_stage(

@@ -72,7 +72,7 @@ def test_basis_lines_hold_the_basis():
     assert plot.PAPER_FIG1_SHAPES == ((-1.5, 1.0, -0.8), (-1.0, -0.5, 1.5), (0.7, 1.5, 2.5))
     assert [_by_gid(ax, f"b0:{j}").get_linestyle() for j in range(3)] == ["-", "--", ":"]
     labels = ax.get_legend_handles_labels()[1]
-    assert "$b_0$" in labels and "λ = (-1.5, 1, -0.8)" in labels
+    assert "$b_0$" in labels and "λ = (-1.5000, 1.0000, -0.8000)" in labels
 
 
 def test_shape_effect_lines_are_the_curves():
@@ -197,7 +197,9 @@ def test_surface_figure_holds_delta():
     b = opah.Curve(P, (-0.8, 0.9, 0.2))
     s = RuledSurface(a, b)
     fig = plot.plot_surface(s, nv=5, nt=61, names=("r_4", "r_14"))
-    ax3, ax2 = fig.axes
+    ax3, ax2, ax_c = fig.axes
+    # Panel (c): the same ruled surface, rulings stretched so the strip is readable.
+    assert ax_c.k_stretch >= 1 and "stretched" in ax_c.get_title()
     t = np.linspace(0, 1, 61)
     y = _by_gid(ax2, "delta").get_ydata()
     np.testing.assert_array_equal(y, s.developability(t))

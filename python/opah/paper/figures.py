@@ -26,6 +26,7 @@ from ..plot import (
     plot_shape_effect,
     plot_surface,
 )
+from ..plot._base import tex
 from ..plot.plan import as_result
 from ..reproduce import polygon
 from ..surface import RuledSurface
@@ -156,8 +157,14 @@ def figures_main(
     polys = res.scenario.polygons()
     poly = polys[res.pair.polygon] if res.pair is not None else polys[0]
     save(plot_basis(), "fig01_basis")
-    save(plot_shape_effect(poly), "fig02_shape_effect")
-    save(plot_curvature_torsion(poly), "fig03_curvature_torsion")
+    k_poly = res.pair.polygon if res.pair is not None else 0
+    i, j = res.scenario.index_pairs()[k_poly]
+    poly_name = (
+        f"{k_poly + 1} of {len(polys)} (that of {tex(res.curve_name(k_poly))}): $P_0$ = start, "
+        f"$P_1$ = waypoint {i + 1}, $P_2$ = waypoint {j + 1}, $P_3$ = goal"
+    )
+    save(plot_shape_effect(poly, name=poly_name), "fig02_shape_effect")
+    save(plot_curvature_torsion(poly, name=poly_name), "fig03_curvature_torsion")
     save(plot_candidates(res), "fig04_candidates")
     pr = res.pair
     names = None

@@ -53,7 +53,9 @@ def tex(name: str) -> str:
 
 
 def lam_label(shape) -> str:
-    return "λ = (" + ", ".join(f"{float(v):.4g}" for v in shape) + ")"
+    # Four decimals, never rounded to an integer: λ3 = 2.9999 is not λ3 = 3 (where the curve's
+    # end behaves differently), and 4 significant digits would print "3".
+    return "λ = (" + ", ".join(f"{float(v):.4f}" for v in shape) + ")"
 
 
 def as_shapes(shapes, name="shapes") -> np.ndarray:

@@ -88,7 +88,11 @@ def _default_effect_shapes() -> np.ndarray:
     )
 
 
-def plot_shape_effect(control_points, shapes=None, n: int = 201, *, labels=None):
+def _polygon_title(base: str, name: str | None) -> str:
+    return base if not name else f"{base}\npolygon: {name}"
+
+
+def plot_shape_effect(control_points, shapes=None, n: int = 201, *, labels=None, name=None):
     """Fig. 2: one control polygon P0..P3 under several λ (the local effect of each λ_k).
 
     Args:
@@ -96,6 +100,8 @@ def plot_shape_effect(control_points, shapes=None, n: int = 201, *, labels=None)
         shapes: (k, 3); default the CBC and each λ_k alone moved to either end of the box.
         n: samples of t.
         labels: k legend labels (default the λ).
+        name: the polygon's name for the title (e.g. "r_5: P1 = waypoint 3, P2 = waypoint 8");
+            default its control points.
 
     Returns:
         The Figure; its curve lines (``ax.lines[1:]``, after the polygon) hold
@@ -126,18 +132,30 @@ def plot_shape_effect(control_points, shapes=None, n: int = 201, *, labels=None)
         ax.set_aspect("equal")
         ax.set_xlabel("x")
         ax.set_ylabel("y")
-    ax.set_title("Effect of the shape parameters on one polygon (Fig. 2)")
+    ax.set_title(
+        _polygon_title(
+            "Effect of the shape parameters on one polygon (Fig. 2)", name or _points(p)
+        ),
+        fontsize="medium",
+    )
     ax.legend(fontsize="x-small", loc="upper left")
     return fig
 
 
-def plot_curvature_torsion(control_points, shapes=None, n: int = 401, *, labels=None):
+def _points(p) -> str:
+    return ", ".join(
+        f"$P_{i}$ = (" + ", ".join(f"{v:.4g}" for v in q) + ")" for i, q in enumerate(p)
+    )
+
+
+def plot_curvature_torsion(control_points, shapes=None, n: int = 401, *, labels=None, name=None):
     """Fig. 3: curvature κ(t) (Eq. 3) and torsion τ(t) (Eq. 4) for several λ.
 
     Args:
         control_points: (4, 3) (torsion is 0 for planar input).
         shapes: (k, 3); default the CBC and the three λ of Fig. 1.
         n: samples of t.
+        name: the polygon's name for the title; default its control points.
 
     Returns:
         The Figure with two axes: ``axes[0].lines[j]`` holds Curve(P, λ_j).curvature(t),
@@ -158,7 +176,13 @@ def plot_curvature_torsion(control_points, shapes=None, n: int = 401, *, labels=
     ax_t.set_ylabel("torsion τ(t)")
     ax_t.set_xlabel("t")
     ax_t.axhline(0.0, color="0.8", lw=0.6, zorder=0)
-    ax_k.set_title("Curvature and torsion for several shape parameters (Fig. 3)")
+    p = np.asarray(control_points, dtype=float)
+    ax_k.set_title(
+        _polygon_title(
+            "Curvature and torsion for several shape parameters (Fig. 3)", name or _points(p)
+        ),
+        fontsize="medium",
+    )
     ax_k.legend(fontsize="x-small")
     return fig
 

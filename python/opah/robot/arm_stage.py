@@ -101,9 +101,7 @@ def arm_clearance_stage(
         entry = {"row": cand.row, "polygon": cand.polygon, "op_sum": float(cand.op_sum)}
         t0 = time.perf_counter()
         try:
-            traj = path_motion(
-                cand.curve, robot, placement, time_law, **(motion_options or {})
-            )
+            traj = path_motion(cand.curve, robot, placement, time_law, **(motion_options or {}))
         except UnreachableError as exc:
             dt = time.perf_counter() - t0
             out.timings["arm_motion"] += dt
