@@ -237,7 +237,9 @@ def test_stage_keeps_the_first_candidate_whose_arm_is_clear(robot):
     assert res.chosen == 5
     assert [a["status"] for a in res.attempts] == ["unreachable", "collides", "clear"]
     assert res.attempts[0]["reason"].startswith("unreachable: path point")
-    assert "forearm_link" in res.attempts[1]["reason"] and "obstacle 0" in res.attempts[1]["reason"]
+    assert (
+        "forearm_link" in res.attempts[1]["reason"] and "obstacles[0]" in res.attempts[1]["reason"]
+    )
     # The tool never comes near the obstacle: only the arm's body does.
     tool_end = home + np.array([-0.1, 0.3, 0.0])
     assert np.linalg.norm(tool_end - obstacle.center) > 0.25

@@ -157,7 +157,7 @@ def test_report_is_self_contained_and_holds_the_tables(result, tmp_path):
     assert not re.search(r"@import|url\(\s*['\"]?https?:", text[: text.index("<script")])
     # plotly.js itself is inlined (once).
     assert text.count("plotly.js v") >= 1 and len(text) > 1_000_000
-    assert text.count("Plotly.newPlot") == 3  # scene, Δ(t), joints
+    assert text.count("Plotly.newPlot") == 4  # scene, Δ(t), dendrogram, joints
     # The CBC comparison: optimal, its pair and the CBC with their lengths.
     pr = result.pair
     k = pr.polygon
@@ -182,6 +182,61 @@ def test_report_is_self_contained_and_holds_the_tables(result, tmp_path):
         np.testing.assert_array_equal(tr.y, getattr(traj[1], key)[:, 1])
         np.testing.assert_array_equal(tr.x, traj[1].t)
         assert tr.line.dash == "dash"
+
+
+@pytest.fixture(scope="module")
+def motion(result):
+    """The optimal path's real Gen3 motions (trapezoidal, time-optimal) and its arm clearance."""
+    from opah.robot import arm_clearance, gen3
+
+    trap = result.joint_trajectory(n_points=40)
+    fast = result.joint_trajectory(time_law="time_optimal", n_points=40)
+    arm = arm_clearance(gen3(), trap[0], result.scenario.obstacles, trap[0].info["placement"])
+    return trap, fast, arm
+
+
+def test_report_new_sections(result, motion, tmp_path):
+    from scipy.cluster import hierarchy
+
+    trap, fast, arm = motion
+    path = report.write_report(
+        result, tmp_path / "r.html", trajectories=trap, time_optimal=fast, arm=arm
+    )
+    text = path.read_text(encoding="utf-8")
+    assert text.count("Plotly.newPlot") == 5
+    # Joint-profile captions: time law, placement, durations and limits, from the motions.
+    joints = text[text.index("<h2>Joint profiles</h2>") : text.index("<h2>Time-optimal")]
+    assert "trapveltraj" in joints and "acceleration time 0.333 of each segment" in joints
+    assert html_escape(repr(trap[0].info["placement"])) in joints
+    assert f"{trap[0].duration:.3f} s" in joints and f"{trap[1].duration:.3f} s" in joints
+    assert "|q̈| ≤ 8.6 rad/s²" in joints and "1.396" in joints
+    fastsec = text[text.index("<h2>Time-optimal") : text.index("<h2>Whole-arm")]
+    assert "TOPP-RA" in fastsec and f"{fast[0].duration:.3f} s" in fastsec
+    # The arm table: one row per Gen3 link, the numbers of the ArmClearance.
+    table = text[text.index("<h2>Whole-arm") :]
+    table = table[: table.index("</table>")]
+    assert table.count("<tr") == 1 + len(arm.links)
+    for lc in arm.links:
+        assert f"<td class='l'>{lc.link}</td><td>{lc.distance * 1e3:.2f}</td>" in table
+    # The dendrogram: scipy's U-shapes of the plan's linkage.
+    fig = report.dendrogram_figure(result)
+    merges = [tr for tr in fig.data if tr.name == "merge"]
+    k = len(
+        np.unique(
+            np.concatenate([result.candidates["cluster"], result.candidates["partner_cluster"]])
+        )
+    )
+    d = hierarchy.dendrogram(result.linkage, truncate_mode="lastp", p=k, no_plot=True)
+    assert len(merges) == len(d["dcoord"])
+    np.testing.assert_array_equal(merges[0].y, d["dcoord"][0])
+    (cut,) = [tr for tr in fig.data if tr.name.startswith("cut")]
+    assert np.sum(result.linkage[:, 2] > cut.y[0]) == k - 1
+
+
+def html_escape(text):
+    import html
+
+    return html.escape(text)
 
 
 def test_report_from_json_and_infeasible(result, tmp_path):
@@ -372,7 +427,7 @@ def browser():
     if binary is None:
         pytest.skip("no Chromium binary found (install Debian's chromium or set OPAH_CHROMIUM)")
     pytest.importorskip("PIL", reason="Pillow decodes the screenshots")
-    b = _Browser(binary)
+    b = _Browser(binary, width=1400)  # the width at which a clipped axis title was seen
     yield b
     b.close()
 
@@ -393,21 +448,43 @@ def _colours(pixels: np.ndarray) -> int:
     return len(np.unique(pixels.reshape(-1, 3), axis=0))
 
 
-def test_report_in_chromium(result, tmp_path, browser):
+def test_report_in_chromium(result, motion, tmp_path, browser):
+    trap, fast, arm = motion
     path = report.write_report(
-        result, tmp_path / "report.html", trajectories=(_trapezoid(1), _trapezoid(2))
+        result, tmp_path / "report.html", trajectories=trap, time_optimal=fast, arm=arm
     )
     browser.load(path)
     assert browser.evaluate(_WAIT_FOR_PLOT % json.dumps("scene3d")), "the 3-D plot never appeared"
     assert browser.evaluate("typeof Plotly") == "object"
     n_plots = browser.evaluate("document.querySelectorAll('.js-plotly-plot').length")
-    assert n_plots == 3
-    # The 2-D plots (SVG) have their lines: Δ(t) (2 traces) and the joints (42).
+    assert n_plots == 5
+    # The 2-D plots (SVG) have their lines: Δ(t) (2 traces), the joints of both time laws
+    # (2 paths × 7 joints × 3 rows) and the dendrogram (its merges and the cut).
+    ids = ["developability", "joints", "joints_time_optimal", "dendrogram"]
     n_lines = browser.evaluate(
-        "['developability', 'joints'].map(id => document.getElementById(id)"
+        json.dumps(ids) + ".map(id => document.getElementById(id)"
         ".querySelectorAll('.scatterlayer .trace').length)"
     )
-    assert n_lines == [2, 42]
+    n_dendro = len(report.dendrogram_figure(result).data)
+    assert n_lines == [2, 42, 42, n_dendro]
+    # The arm-clearance table is on the page, one row per link.
+    rows = browser.evaluate(
+        "Array.from(document.querySelectorAll('h2')).find(h => h.textContent === "
+        "'Whole-arm clearance').nextElementSibling.nextElementSibling.querySelectorAll('tr')"
+        ".length"
+    )
+    assert rows == 1 + len(arm.links)
+    # At 1400 px no y-axis title is cut off at the figure's left edge or runs into its tick
+    # labels: (title left − figure left, first tick label left − title right) both ≥ 0.
+    gaps = browser.evaluate(
+        "Array.from(document.querySelectorAll('.js-plotly-plot')).flatMap(gd => {"
+        "  const t = gd.querySelector('.g-ytitle text'); if (!t) return [];"
+        "  const r = t.getBoundingClientRect(), g = gd.getBoundingClientRect();"
+        "  const ticks = Array.from(gd.querySelectorAll('.yaxislayer-above .ytick text'))"
+        "    .map(e => e.getBoundingClientRect().left);"
+        "  return [[r.left - g.left, Math.min(...ticks) - r.right]]; })"
+    )
+    assert len(gaps) == 2 and all(a >= 0 and b >= 0 for a, b in gaps), gaps
     assert browser.errors() == []
     # Nothing fetched: the only request is the page itself.
     assert browser.requests() == [path.resolve().as_uri()]

@@ -11,7 +11,10 @@ or styles from elsewhere, and MathJax is off. The page holds
 - the table of the best pair candidates (as the paper's Table I) and the comparison of the
   optimal path with its pair and the CBC (as Tables II/IV/VI), then every polygon's CBC;
 - the developability degree Δ(t) of the surface(s);
-- the joint position, velocity and acceleration profiles when trajectories are given.
+- the dendrogram of the clustering;
+- the joint position, velocity and acceleration profiles when trajectories are given
+  (captioned with the time law, placement, durations and limits), the time-optimal ones
+  too, and the whole-arm clearance table when given.
 
 Coordinates are in scenario units, joint angles in rad, time in s.
 """
@@ -24,12 +27,21 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _atomic
 from .errors import OpahError
 from .plot.joints import trajectory_arrays
 from .plot.plan import as_result
 from .tessellation import obstacle_geometry
 
-__all__ = ["profiles_figure", "report_html", "scene_figure", "surface_figure", "write_report"]
+__all__ = [
+    "dendrogram_figure",
+    "profiles_caption",
+    "profiles_figure",
+    "report_html",
+    "scene_figure",
+    "surface_figure",
+    "write_report",
+]
 
 _CSS = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 1.5em auto;
@@ -277,6 +289,9 @@ def surface_figure(result, *, nt: int = 201, _cache=None):
         yaxis_title="developability degree Δ(t)",
         title={"text": "Developability degree Δ(t) = det[r_A′, d, d′]", "x": 0.02},
     )
+    # Wide tick labels (1e-17 for a developable surface) must push the axis title inward,
+    # not out of the figure: plotly's automargin grows the left margin to fit both.
+    fig.update_yaxes(automargin=True, title_standoff=8)
     return fig
 
 
@@ -337,8 +352,132 @@ def profiles_figure(trajectories, names=("path", "its pair")):
                     col=1,
                 )
     fig.update_xaxes(title_text="time (s)", row=3, col=1)
+    fig.update_yaxes(automargin=True)
     fig.update_layout(height=800, margin={"l": 60, "r": 10, "t": 40, "b": 40})
     return fig
+
+
+def dendrogram_figure(result, *, truncate: int | None = None):
+    """The planner's hierarchical clustering as a plotly dendrogram (scipy's layout).
+
+    Returns:
+        A plotly Figure whose "merge" traces are scipy's ``dendrogram(result.linkage,
+        truncate_mode="lastp", p=...)`` U-shapes (icoord, dcoord) and, when the cut is known,
+        a dashed "cut" line between the merge heights; None without a linkage.
+    """
+    from scipy.cluster import hierarchy
+
+    go = _go()
+    res = as_result(result)
+    if res.linkage is None or len(res.linkage) == 0:
+        return None
+    z = np.asarray(res.linkage, dtype=float)
+    c = res.candidates
+    k = None
+    if len(c.get("cluster", [])):
+        k = len(np.unique(np.concatenate([c["cluster"], c["partner_cluster"]])))
+    if truncate is None:
+        truncate = k if k is not None and 2 <= k <= 80 else 30
+    p = max(2, min(int(truncate), len(z) + 1))
+    d = hierarchy.dendrogram(z, truncate_mode="lastp", p=p, no_plot=True)
+    fig = go.Figure()
+    for n, (xs, ys) in enumerate(zip(d["icoord"], d["dcoord"], strict=True)):
+        fig.add_trace(
+            go.Scatter(
+                x=xs,
+                y=ys,
+                mode="lines",
+                line={"color": "#1f77b4", "width": 1.2},
+                name="merge",
+                showlegend=n == 0,
+                legendgroup="merge",
+                hoverinfo="y",
+            )
+        )
+    if k is not None and 1 < k <= len(z):
+        heights = np.sort(z[:, 2])
+        cut = 0.5 * (heights[-k] + heights[-k + 1])
+        lo, hi = min(min(x) for x in d["icoord"]), max(max(x) for x in d["icoord"])
+        fig.add_trace(
+            go.Scatter(
+                x=[lo, hi],
+                y=[cut, cut],
+                mode="lines",
+                name=f"cut ({k} clusters)",
+                line={"color": "#d62728", "dash": "dash"},
+            )
+        )
+    ticks = [5 + 10 * i for i in range(len(d["ivl"]))]
+    fig.update_xaxes(
+        tickvals=ticks, ticktext=d["ivl"], title_text="curves (leaf counts in brackets)"
+    )
+    fig.update_yaxes(title_text="linkage distance", automargin=True)
+    fig.update_layout(height=380, margin={"l": 60, "r": 10, "t": 30, "b": 60})
+    return fig
+
+
+def _fmt_limits(arr) -> str:
+    arr = np.atleast_1d(np.asarray(arr, dtype=float))
+    if np.allclose(arr, arr[0]):
+        return f"{arr[0]:.4g}"
+    return "(" + ", ".join(f"{v:.4g}" for v in arr) + ")"
+
+
+def _law_text(traj) -> str:
+    info = getattr(traj, "info", None) or {}
+    law = getattr(traj, "law", None)
+    if law == "trapezoidal":
+        f = info.get("accel_fraction")
+        return (
+            "trapezoidal (as MATLAB's trapveltraj: accelerate, cruise, decelerate; stops at each "
+            f"waypoint; acceleration time {f:.3g} of each segment)"
+            if f is not None
+            else "trapezoidal"
+        )
+    if law == "time_optimal":
+        return "time-optimal (TOPP-RA along the spline through the IK solutions; no stops)"
+    if law == "jerk_limited":
+        return "jerk-limited (Ruckig, straight joint segments, stops at each waypoint)"
+    return html.escape(str(law or "given"))
+
+
+def profiles_caption(trajectories, names=("path", "its pair")) -> str:
+    """One paragraph: time law, placement, durations and limits of the trajectories."""
+    a, b = _as_pair(trajectories)
+    info = getattr(a, "info", None) or {}
+    parts = [f"Time law: {_law_text(a)}."]
+    pl = info.get("placement")
+    if pl is not None:
+        parts.append(f"Placement of the scenario in the Gen3 base frame: {html.escape(repr(pl))}.")
+    durs = [f"{html.escape(names[0])} {float(a.t[-1] - a.t[0]):.3f} s"]
+    if b is not None:
+        durs.append(f"{html.escape(names[1])} {float(b.t[-1] - b.t[0]):.3f} s")
+    parts.append("Duration: " + ", ".join(durs) + ".")
+    if "max_velocity" in info and "max_acceleration" in info:
+        parts.append(
+            f"Limits: |q̇| ≤ {_fmt_limits(info['max_velocity'])} rad/s, |q̈| ≤ "
+            f"{_fmt_limits(info['max_acceleration'])} rad/s² per joint; peaks reached "
+            f"{float(np.abs(a.qd).max()):.4f} rad/s, {float(np.abs(a.qdd).max()):.4f} rad/s²."
+        )
+    return "<p class='note'>" + " ".join(parts) + "</p>"
+
+
+def _arm_table(arm) -> str:
+    """The per-link clearance of the optimal path's motion (an ArmClearance)."""
+    rows = [
+        "<table><tr><th class='l'>link</th><th>min distance (mm)</th><th>certified bound (mm)"
+        "</th><th>at t (s)</th><th>nearest obstacle (index)</th></tr>"
+    ]
+    near = arm.nearest.link
+    for lc in arm.links:
+        cls = " class='chosen'" if lc.link == near else ""
+        ob = "–" if lc.obstacle_index is None else str(lc.obstacle_index)
+        rows.append(
+            f"<tr{cls}><td class='l'>{html.escape(lc.link)}</td><td>{lc.distance * 1e3:.2f}</td>"
+            f"<td>{lc.lower_bound * 1e3:.2f}</td><td>{lc.time:.3f}</td><td>{ob}</td></tr>"
+        )
+    rows.append("</table>")
+    return "".join(rows)
 
 
 # --- tables --------------------------------------------------------------------------------
@@ -512,7 +651,15 @@ def _surface_summary(res, cache) -> str:
 # --- the page ------------------------------------------------------------------------------
 
 
-def report_html(result, trajectories=None, *, top: int = 10, title: str | None = None) -> str:
+def report_html(
+    result,
+    trajectories=None,
+    *,
+    time_optimal=None,
+    arm=None,
+    top: int = 10,
+    title: str | None = None,
+) -> str:
     """The report page as one HTML string (see :func:`write_report`)."""
     import plotly.io as pio
     from plotly.offline import get_plotlyjs
@@ -582,10 +729,38 @@ def report_html(result, trajectories=None, *, top: int = 10, title: str | None =
         parts.append("<h2>Robot-pose ruled surfaces</h2>")
         parts.append(_surface_summary(res, cache))
         parts.append(fig_div(surface_figure(res, _cache=cache), "developability"))
+    dendro = dendrogram_figure(res)
+    if dendro is not None:
+        parts.append("<h2>Clustering of the best pairs (dendrogram)</h2>")
+        parts.append(
+            "<p class='note'>Ward linkage of the kept curves' feature vectors (mean curvature, "
+            "mean |torsion|, length); a pair whose two curves fall in one cluster at the cut "
+            "is a pair candidate.</p>"
+        )
+        parts.append(fig_div(dendro, "dendrogram"))
+    names = _names(res) if res.ok else ("path", "its pair")
     if trajectories is not None:
-        names = _names(res) if res.ok else ("path", "its pair")
         parts.append("<h2>Joint profiles</h2>")
+        parts.append(profiles_caption(trajectories, names))
         parts.append(fig_div(profiles_figure(trajectories, names), "joints"))
+    if time_optimal is not None:
+        parts.append("<h2>Time-optimal joint profiles</h2>")
+        parts.append(profiles_caption(time_optimal, names))
+        parts.append(fig_div(profiles_figure(time_optimal, names), "joints_time_optimal"))
+    if arm is not None:
+        parts.append("<h2>Whole-arm clearance</h2>")
+        verdict = "" if arm.margin is None else (" — keeps the margin" if arm.ok else " — violates")
+        parts.append(
+            "<p class='note'>"
+            + html.escape(
+                "Distance of every Kinova Gen3 link (capsules containing Kinova's collision "
+                "meshes) from the obstacles over the optimal path's motion, certified between "
+                "the samples (conservative advancement); metres in the robot's base frame. "
+                f"{arm.reason()}{verdict}."
+            )
+            + "</p>"
+        )
+        parts.append(_arm_table(arm))
     parts.append("<h2>Scenario</h2>")
     parts.append(f"<pre>{html.escape(sc.summary())}</pre>")
     parts.append(
@@ -596,7 +771,9 @@ def report_html(result, trajectories=None, *, top: int = 10, title: str | None =
     return "\n".join(parts)
 
 
-def write_report(result, path, trajectories=None, *, top: int = 10, title=None) -> Path:
+def write_report(
+    result, path, trajectories=None, *, time_optimal=None, arm=None, top: int = 10, title=None
+) -> Path:
     """Writes the offline HTML report of a plan.
 
     Args:
@@ -605,6 +782,8 @@ def write_report(result, path, trajectories=None, *, top: int = 10, title=None) 
         trajectories: the chosen pair's joint trajectories, optional: a JointTrajectory (any
             object with ``t`` (m,), ``q``, ``qd``, ``qdd`` (m, n)) or a pair (the optimal
             curve's, its partner's).
+        time_optimal: the same for the time-optimal law (its own section), optional.
+        arm: an :class:`opah.robot.ArmClearance` of the optimal path's motion, optional.
         top: rows of the best-pairs table.
         title: the page title (default from the scenario's name).
 
@@ -612,5 +791,8 @@ def write_report(result, path, trajectories=None, *, top: int = 10, title=None) 
         The path written. An infeasible result gives a page with the scene and the reason.
     """
     p = Path(path)
-    p.write_text(report_html(result, trajectories, top=top, title=title), encoding="utf-8")
+    _atomic.write_text(
+        p,
+        report_html(result, trajectories, time_optimal=time_optimal, arm=arm, top=top, title=title),
+    )
     return p

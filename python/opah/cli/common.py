@@ -38,10 +38,10 @@ def lam_text(v) -> str:
     return " ".join(f"{x:8.4f}" for x in v)
 
 
-def trajectories_or_none(result):
+def trajectories_or_none(result, **options):
     """The pair's joint trajectories for figures and reports, or None if unreachable."""
     try:
-        return result.joint_trajectory()
+        return result.joint_trajectory(**options)
     except UnreachableError as exc:
         print(f"opah: note: no joint profiles: {exc}", file=sys.stderr)
         return None

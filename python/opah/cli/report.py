@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ..planner import PlanResult
 from ..report import write_report
+from ..robot import arm_clearance, gen3
 from .common import trajectories_or_none
 
 
@@ -16,8 +17,11 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     result = PlanResult.from_json(args.result)
-    path = write_report(
-        result, args.out, trajectories=trajectories_or_none(result) if result.ok else None
-    )
+    traj = trajectories_or_none(result) if result.ok else None
+    fast = arm = None
+    if traj is not None:
+        fast = trajectories_or_none(result, time_law="time_optimal")
+        arm = arm_clearance(gen3(), traj[0], result.scenario.obstacles, traj[0].info["placement"])
+    path = write_report(result, args.out, trajectories=traj, time_optimal=fast, arm=arm)
     print(f"wrote {path}")
     return 0

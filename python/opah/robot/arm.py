@@ -107,13 +107,22 @@ class ArmClearance:
         """One line: why the motion fails the margin, or its smallest clearance."""
         v = self.violation
         if v is not None:
-            ob = "" if v.obstacle_index is None else f" obstacle {v.obstacle_index}"
+            ob = "" if v.obstacle_index is None else f" obstacles[{v.obstacle_index}]"
             return (
                 f"{v.link} within {v.distance * 1e3:.1f} mm of{ob} at t = {v.time:.3f} s "
                 f"(margin {self.margin * 1e3:.1f} mm)"
             )
         n = self.nearest
-        return f"nearest link {n.link}: {n.lower_bound * 1e3:.1f} mm (certified lower bound)"
+        touching = [lc.link for lc in self.links if lc.lower_bound <= 0.0]
+        if touching:
+            return (
+                f"{len(touching)} link(s) touch or enter an obstacle ({', '.join(touching)}); "
+                f"first {n.link} at t = {n.time:.3f} s, obstacles[{n.obstacle_index}]"
+            )
+        return (
+            f"nearest link {n.link}: {n.lower_bound * 1e3:.1f} mm (certified lower bound) from "
+            f"obstacles[{n.obstacle_index}] at t = {n.time:.3f} s"
+        )
 
     def summary(self) -> str:
         """A small table: link, min distance (mm), certified bound (mm), time, obstacle."""
