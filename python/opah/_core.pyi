@@ -12,6 +12,15 @@ class NonFiniteError(OpahError): ...
 class ArrayShapeError(OpahError): ...
 class DomainError(OpahError): ...
 class DegenerateError(OpahError): ...
+class Cancelled(Exception): ...
+
+class CancelToken:
+    """A cancellation flag shared with running batch calls (pass as ``cancel=``)."""
+
+    def __init__(self) -> None: ...
+    def cancel(self) -> None: ...
+    @property
+    def is_cancelled(self) -> bool: ...
 
 F64 = npt.NDArray[np.float64]
 
@@ -24,6 +33,7 @@ def batch_metrics(
     tool_radius: float = 0.0,
     margin: float | None = None,
     tolerance: float | None = None,
+    cancel: CancelToken | None = None,
 ) -> dict[str, F64]: ...
 
 class SceneCore:
@@ -44,6 +54,7 @@ def batch_clearance(
     tool_radius: float = 0.0,
     margin: float | None = None,
     tolerance: float | None = None,
+    cancel: CancelToken | None = None,
 ) -> F64: ...
 
 class ChainCore:
@@ -71,6 +82,27 @@ class ChainCore:
         damping: float,
         max_step: float,
     ) -> tuple[F64, F64, F64, npt.NDArray[np.uint32], int | None, str]: ...
+
+class ArmCore:
+    """A chain and the collision capsules of its links (frame, a, b, radius), for clearance."""
+
+    def __init__(
+        self, chain: ChainCore, frames: list[int], a: F64, b: F64, radius: F64
+    ) -> None: ...
+    def lever(self) -> F64: ...
+    def segments(self, q: F64) -> F64: ...
+    def clearance(
+        self,
+        t: F64,
+        q: F64,
+        qdd_bound: F64 | None,
+        scene: SceneCore,
+        rotation: F64,
+        offset: F64,
+        scale: float,
+        mode: str,
+        value: float,
+    ) -> list[tuple[float, float, float, int | None, bool | None, int]]: ...
 
 class CurveCore:
     def __init__(self, control_points: F64, shape: F64, domain: str) -> None: ...

@@ -10,12 +10,13 @@ from ..errors import OpahError
 from ..planner import PlanResult
 from ..robot import gen3
 from ..robot.export import FORMATS, KORTEX_LIMITS, atomic_write_text, render
+from .common import add_command
 
 LAWS = ("trapezoidal", "jerk-limited", "time-optimal")
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("motion", help="joint-space motion of a Kinova Gen3 along a plan's pair")
+    p = add_command(sub, "motion", help="joint-space motion of a Kinova Gen3 along a plan's pair")
     p.add_argument("result", help="result.json written by opah plan --out")
     p.add_argument(
         "--law",

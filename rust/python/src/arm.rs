@@ -2,8 +2,8 @@
 
 use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArrayDyn};
-use opah_core::arm_clearance::{arm_clearance, ArmMode, ArmModel, LinkCapsule, Motion, SceneFrame};
 use opah_core::nalgebra::{Matrix3, Vector3};
+use opah_core::robot::arm_clearance::{arm_clearance, ArmMode, ArmModel, LinkCapsule, Motion, SceneFrame};
 use opah_core::Error;
 use pyo3::prelude::*;
 

@@ -5,6 +5,7 @@
 use pyo3::prelude::*;
 
 mod arm;
+mod cancel;
 mod clearance;
 mod convert;
 mod curve;
@@ -15,6 +16,7 @@ mod robot;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     errors::register(m)?;
+    cancel::register(m)?;
     curve::register(m)?;
     robot::register(m)?;
     clearance::register(m)?;

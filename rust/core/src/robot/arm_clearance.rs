@@ -17,15 +17,17 @@
 //! midpoint, where the distance is measured (that configuration is an upper bound).
 //!
 //! Capsule–obstacle distances are the scene's closed-form segment distances (see
-//! [`crate::distance`]) minus the capsule radius, so the bounds hold up to rounding.
+//! `crate::scene::distance`) minus the capsule radius, so the bounds hold up to rounding.
 
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
-use crate::distance::V3;
 use crate::error::{check_finite, Error, Result};
-use crate::obstacles::Scene;
 use crate::robot::{Chain, Frame, JointKind};
+use crate::scene::obstacles::Scene;
+
+/// A point or vector (the scene's coordinate rows).
+pub type V3 = [f64; 3];
 
 /// Pieces narrower than 2^-MAX_DEPTH of an interval are not split further.
 const MAX_DEPTH: u32 = 40;
@@ -458,8 +460,8 @@ pub fn arm_clearance(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::obstacles::Obstacle;
     use crate::robot::gen3;
+    use crate::scene::obstacles::Obstacle;
 
     /// A capsule along the first half of the Gen3 forearm (frame 4) and one at the wrist.
     fn model() -> ArmModel {
@@ -490,8 +492,8 @@ mod tests {
                 let mut qp = q;
                 qp[j] += h;
                 let (a1, b1) = m.capsule_at(c, &qp);
-                let v =
-                    norm3(&crate::distance::sub(&a1, &a0)).max(norm3(&crate::distance::sub(&b1, &b0))) / h;
+                let sub = |x: &V3, y: &V3| [x[0] - y[0], x[1] - y[1], x[2] - y[2]];
+                let v = norm3(&sub(&a1, &a0)).max(norm3(&sub(&b1, &b0))) / h;
                 assert!(v <= m.lever[c][j] * (1.0 + 1e-6), "capsule {c} joint {j}: {v} > {}", m.lever[c][j]);
             }
         }
