@@ -248,3 +248,35 @@ def test_stage_keeps_the_first_candidate_whose_arm_is_clear(robot):
         cands[1:2], [obstacle], 0.02, robot=robot, placement=Placement("m"), motion_options=opts
     )
     assert none.chosen is None and "forearm_link" in none.reason()
+
+
+def test_plan_with_arm_clearance():
+    from opah.examples import paper
+
+    sc = paper(1)
+    plain = opah.plan(sc, samples=300, seed=0)
+    # A margin every motion keeps: the ordinary choice, with the stage's cost reported.
+    easy = opah.plan(sc, samples=300, seed=0, arm_clearance=-1.0)
+    assert easy.ok and easy.pair == plain.pair
+    rec = easy.settings["arm_clearance"]
+    assert rec["chosen"] == int(np.flatnonzero(plain.candidates.is_candidate)[0])
+    assert [a["status"] for a in rec["attempts"]] == ["clear"]
+    assert easy.timings["arm_clearance"] > 0 and easy.timings["arm_motion"] > 0
+    # Example 1 at the paper's scale: the path passes within 5 mm of point obstacles, so the
+    # 4–5 cm wrist and bracelet capsules cannot keep 1 cm: infeasible, each try explained.
+    hard = opah.plan(sc, samples=300, seed=0, arm_clearance=0.01, arm_options={"max_candidates": 3})
+    assert hard.status == "infeasible" and hard.pair is None
+    tried = hard.settings["arm_clearance"]["attempts"]
+    assert len(tried) == 3 and all(a["status"] == "collides" for a in tried)
+    assert "no pair candidate keeps the arm 10.0 mm clear" in hard.reason
+    assert "bracelet_link" in hard.reason or "wrist" in hard.reason
+    # The record survives the JSON round trip.
+    back = opah.PlanResult.from_json(hard.to_json())
+    assert back.settings["arm_clearance"]["attempts"][0]["reason"] == tried[0]["reason"]
+
+
+def test_robot_pickles_with_its_capsules(robot):
+    import pickle
+
+    r = pickle.loads(pickle.dumps(robot))
+    assert r.collision == robot.collision

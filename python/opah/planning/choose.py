@@ -7,12 +7,13 @@ from .candidates import Candidates
 from .pair import Pair
 
 
-def choose(scenario, table: Candidates) -> Pair | None:
-    """The first row whose two curves share a cluster (rows are sorted by OP_sum), or None."""
+def choose(scenario, table: Candidates, row: int | None = None) -> Pair | None:
+    """The first row whose two curves share a cluster (rows are sorted by OP_sum), or None;
+    ``row``: that row instead (a later stage's choice, e.g. the whole-arm check)."""
     rows = [i for i, c in enumerate(table.is_candidate) if c]
     if not rows:
         return None
-    i = rows[0]
+    i = rows[0] if row is None else int(row)
     k = int(table.polygon[i])
     p = scenario.polygons()[k]
     return Pair(

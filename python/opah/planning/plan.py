@@ -54,6 +54,8 @@ def plan(
     sampling: str = "uniform",
     executor=None,
     threads: int | None = None,
+    arm_clearance: float | None = None,
+    arm_options: dict | None = None,
 ) -> PlanResult:
     """Plans the optimal path of a scenario with OPA-H.
 
@@ -73,6 +75,15 @@ def plan(
         executor: None (this process), a ``concurrent.futures.Executor`` or a
             ``dask.distributed.Client`` (see :func:`opah.sweep`).
         threads: core threads (see :func:`opah.sweep`).
+        arm_clearance: a margin (m): walk the pair candidates in OP_sum order, solve the Kinova
+            Gen3's motion along each one's optimal curve and keep the first whose every link
+            stays that far from the obstacles (:func:`opah.robot.arm_stage.arm_clearance_stage`,
+            continuous whole-arm clearance). The candidates tried and why they failed are in
+            ``settings["arm_clearance"]``, its cost in ``timings["arm_motion"]`` and
+            ``timings["arm_clearance"]``; no candidate passing makes the plan infeasible.
+        arm_options: keywords of the stage (robot, placement — default
+            :func:`opah.robot.placement_for` the scenario — time_law, max_candidates,
+            motion_options).
 
     Returns:
         A :class:`PlanResult`, the same for any executor. A scenario in which no pair of
@@ -150,7 +161,14 @@ def plan(
         is_candidate=is_cand,
     )
     result.linkage = link
-    result.pair = choose(sc, result.candidates)
+    if arm_clearance is not None:
+        row = _arm_stage(sc, result, arm_clearance, arm_options or {})
+        if row is None:
+            timings["total"] = time.perf_counter() - t_start
+            return result
+        result.pair = choose(sc, result.candidates, row=row)
+    else:
+        result.pair = choose(sc, result.candidates)
     if result.pair is None:
         result.reason = (
             f"none of the {len(ranked)} best valid pairs has both curves in one cluster at the cut; "
@@ -167,3 +185,37 @@ def plan(
         timings["refinement"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t_start
     return result
+
+
+def _arm_stage(sc, result, margin, options: dict) -> int | None:
+    """Runs the whole-arm stage on the candidate rows; the chosen row, or None (then the
+    result says why)."""
+    from ..robot import placement_for
+    from ..robot.arm_stage import ArmCandidate, arm_clearance_stage
+
+    table = result.candidates
+    polys = sc.polygons()
+
+    def candidates():
+        for i in np.flatnonzero(table.is_candidate):
+            k = int(table.polygon[i])
+            a, b = table.shape[i], table.partner_shape[i]
+            best = a if table.op[i] <= table.partner_op[i] else b
+            from ..curve import Curve
+
+            yield ArmCandidate(
+                int(i), k, float(table.op_sum[i]), Curve(polys[k], best, domain="any")
+            )
+
+    options = dict(options)
+    options.setdefault("placement", placement_for(sc))
+    stage = arm_clearance_stage(candidates(), sc.obstacles, margin, **options)
+    result.timings.update(stage.timings)
+    result.settings["arm_clearance"] = stage.to_dict()
+    if stage.chosen is None:
+        result.reason = (
+            stage.reason()
+            if stage.attempts
+            else ("no pair candidate to check for whole-arm clearance")
+        )
+    return stage.chosen

@@ -146,6 +146,8 @@ class Robot:
             max_velocity=max_velocity,
             max_acceleration=max_acceleration,
             position_limits=position_limits,
+            collision=caps,
+            collision_skipped=self.collision_skipped,
         )
 
     @classmethod
