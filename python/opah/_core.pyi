@@ -83,6 +83,27 @@ class ChainCore:
         max_step: float,
     ) -> tuple[F64, F64, F64, npt.NDArray[np.uint32], int | None, str]: ...
 
+class ArmCore:
+    """A chain and the collision capsules of its links (frame, a, b, radius), for clearance."""
+
+    def __init__(
+        self, chain: ChainCore, frames: list[int], a: F64, b: F64, radius: F64
+    ) -> None: ...
+    def lever(self) -> F64: ...
+    def segments(self, q: F64) -> F64: ...
+    def clearance(
+        self,
+        t: F64,
+        q: F64,
+        qdd_bound: F64 | None,
+        scene: SceneCore,
+        rotation: F64,
+        offset: F64,
+        scale: float,
+        mode: str,
+        value: float,
+    ) -> list[tuple[float, float, float, int | None, bool | None, int]]: ...
+
 class CurveCore:
     def __init__(self, control_points: F64, shape: F64, domain: str) -> None: ...
     def dim(self) -> int: ...

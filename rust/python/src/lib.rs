@@ -4,6 +4,7 @@
 
 use pyo3::prelude::*;
 
+mod arm;
 mod cancel;
 mod clearance;
 mod convert;
@@ -20,6 +21,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     curve::register(m)?;
     robot::register(m)?;
     clearance::register(m)?;
+    arm::register(m)?;
     threads::register(m)?;
     Ok(())
 }
