@@ -30,13 +30,16 @@ test: ## Every test: the Rust core (cargo test), then pytest and the docstring e
 lint: ## cargo fmt --check, clippy -D warnings, ruff
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets -- -D warnings
-	$(PYTHON) -m ruff check python tests benches 
-	$(PYTHON) -m ruff format --check python tests benches 
+	$(PYTHON) -m ruff check python tests benches examples docs
+	$(PYTHON) -m ruff format --check python tests benches examples docs
+
+docs: ## API reference (pdoc) and the pages of docs/ into build/docs (offline: open index.html)
+	$(PYTHON) docs/build.py build/docs
 
 fmt: ## Format Rust and Python sources
 	cargo fmt --all
-	$(PYTHON) -m ruff format python tests benches 
-	$(PYTHON) -m ruff check --fix python tests benches 
+	$(PYTHON) -m ruff format python tests benches examples docs
+	$(PYTHON) -m ruff check --fix python tests benches examples docs
 
 bench: ## Criterion benches of the core, then opah against its numpy reference side by side
 	cargo bench --bench curve
@@ -45,4 +48,4 @@ bench: ## Criterion benches of the core, then opah against its numpy reference s
 plan: ## Plan the paper's Example 1 (the built-in example)
 	$(PYTHON) -m opah plan
 
-.PHONY: help install dev test lint fmt bench plan
+.PHONY: help install dev test lint docs fmt bench plan

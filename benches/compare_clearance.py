@@ -16,19 +16,18 @@ Prints samples/s (wall clock, best of 3, all cores).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import time
-from importlib import resources
 
 import numpy as np
 
 import opah
 from opah.obstacles import Point, PointCloud, Scene
+from opah.paper import datafiles as paper_data
 
 
 def example1():
-    data = json.loads(resources.files("opah").joinpath("data/paper_examples.json").read_text())
+    data = paper_data.examples()
     ex = data["examples"]["1"]
     start, goal, rows = (np.array(ex[k], dtype=np.float64) for k in ("start", "goal", "rows"))
     polys = [np.array([start, r[0], r[1], goal]) for r in rows]

@@ -7,13 +7,12 @@ spacing and mapped by the shipped placements. Run: python benches/ik_bench.py [-
 from __future__ import annotations
 
 import argparse
-import json
 import time
-from importlib import resources
 
 import numpy as np
 
 from opah import Curve
+from opah.paper import datafiles as paper_data
 from opah.robot import arc_length_points, gen3, paper_placement
 
 OPTIMAL = {
@@ -28,9 +27,7 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=500)
     ap.add_argument("--repeat", type=int, default=20)
     args = ap.parse_args()
-    ex = json.loads(resources.files("opah").joinpath("data", "paper_examples.json").read_text())[
-        "examples"
-    ]
+    ex = paper_data.examples()["examples"]
     robot = gen3()
     for k, (row, lam) in OPTIMAL.items():
         e = ex[str(k)]

@@ -2,19 +2,18 @@
 
 from __future__ import annotations
 
-import json
-from importlib import resources
-
 import numpy as np
 import pytest
 from hypothesis import settings
+
+from opah.paper.datafiles import load
 
 settings.register_profile("ci", max_examples=60, deadline=None, derandomize=True)
 settings.load_profile("ci")
 
 
 def _data(name: str):
-    return json.loads(resources.files("opah").joinpath("data", name).read_text())
+    return load(name)
 
 
 @pytest.fixture(scope="session")

@@ -8,9 +8,6 @@ xatol = 1e-12 it is within ~1e-12 of it on these smooth distance functions.
 
 from __future__ import annotations
 
-import json
-from importlib import resources
-
 import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
@@ -18,6 +15,7 @@ from scipy.spatial import cKDTree
 
 import opah
 from opah.obstacles import Box, Capsule, ConvexHull, Point, PointCloud, Scene, Sphere
+from opah.paper import datafiles as paper_data
 
 RNG_SEED = 20221
 
@@ -260,7 +258,7 @@ def test_capsule_hull_and_cloud():
 
 
 def example1():
-    data = json.loads(resources.files("opah").joinpath("data/paper_examples.json").read_text())
+    data = paper_data.examples()
     ex = data["examples"]["1"]
     return np.array(ex["start"], float), np.array(ex["goal"], float), np.array(ex["rows"], float)
 

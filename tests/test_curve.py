@@ -1,4 +1,4 @@
-"""The curve core against the numpy reference and the exact properties of DESIGN §1."""
+"""The curve core against the numpy reference and the exact properties of docs/design.md §1."""
 
 from __future__ import annotations
 
@@ -90,7 +90,7 @@ def test_derivatives_against_finite_differences(lam, seed):
 
 @pytest.mark.parametrize("scale", [1e-2, 1.0, 1e3])
 def test_parity_with_numpy_reference(scale):
-    """Rust and the slow numpy reference agree to ≤ 1e-12 relative (DESIGN §6)."""
+    """Rust and the slow numpy reference agree to ≤ 1e-12 relative (docs/design.md §6)."""
     rng = np.random.default_rng(int(scale * 1000) + 7)
     t = np.linspace(0.0, 1.0, 33)
     for _ in range(25):

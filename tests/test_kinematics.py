@@ -7,7 +7,7 @@ import opah
 from opah.robot import Robot, URDFError, gen3
 
 PI = np.pi
-# DESIGN §5: (xyz, roll) of joints 1..7, all axes z, then the fixed tool.
+# docs/design.md §5: (xyz, roll) of joints 1..7, all axes z, then the fixed tool.
 GEN3_TABLE = [
     ((0, 0, 0.15643), PI),
     ((0, 0.005375, -0.12838), PI / 2),

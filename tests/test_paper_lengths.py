@@ -60,7 +60,7 @@ def test_table_lengths(table, paper_examples, paper_tables):
 
 
 def test_design_reference_values(paper_examples):
-    """The independently checked values of DESIGN §1, to the 4 printed decimals."""
+    """The independently checked values of docs/design.md §1, to the 4 printed decimals."""
     cases = [
         (1, 4, (0, 0, 0), 31.2615),
         (1, 4, (-1.2258, 0.2262, 0.3796), 30.1093),
@@ -77,7 +77,7 @@ def test_design_reference_values(paper_examples):
 
 
 def test_table_v_matches_example_1_not_example_3(paper_examples, paper_tables):
-    """DESIGN §1: Table V's lengths belong to Example 1's polygons."""
+    """docs/design.md §1: Table V's lengths belong to Example 1's polygons."""
     ex1 = ex3 = 0
     for curve, lam, printed in _rows(paper_tables, "V"):
         row = row_of(curve)

@@ -1,13 +1,11 @@
 """Inverse kinematics along paths: accuracy, limits, continuity, orientation, failures."""
 
-import json
-from importlib import resources
-
 import numpy as np
 import pytest
 
 import opah
 from opah import Curve
+from opah.paper import datafiles as paper_data
 from opah.robot import Placement, arc_length_points, gen3, paper_placement
 
 # The paper's optimal paths (Tables II, IV, VI): example -> (row, λ).
@@ -19,9 +17,7 @@ OPTIMAL = {
 
 
 def examples():
-    return json.loads(resources.files("opah").joinpath("data", "paper_examples.json").read_text())[
-        "examples"
-    ]
+    return paper_data.examples()["examples"]
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Ruled and developable surfaces (paper §5, DESIGN §3), checked against numpy written here.
+"""Ruled and developable surfaces (paper §5, docs/design.md §3), checked against numpy written here.
 
 Independent references used below:
 * ``r_np``: the curve from the basis of paper Eq. 1, written out in numpy (accepts complex t);
@@ -11,7 +11,6 @@ Independent references used below:
 from __future__ import annotations
 
 import json
-from importlib import resources
 
 import numpy as np
 import pytest
@@ -31,6 +30,7 @@ from opah import (
     developable_partner,
     surface_summary,
 )
+from opah.paper import datafiles as paper_data
 
 EPS = np.finfo(float).eps
 
@@ -73,9 +73,7 @@ def d2_5(f, t, h):
 
 # --- cases -----------------------------------------------------------------------------------
 
-EXAMPLES = json.loads(
-    resources.files("opah").joinpath("data/paper_examples.json").read_text(encoding="utf-8")
-)["examples"]
+EXAMPLES = paper_data.examples()["examples"]
 
 
 def paper_polygon(example: str, row: int) -> np.ndarray:

@@ -1,13 +1,13 @@
 """Time laws: trapezoidal segments (trapveltraj-like) and TOPP-RA, and path_motion."""
 
 import json
-from importlib import resources
 
 import numpy as np
 import pytest
 
 import opah
 from opah import Curve
+from opah.paper import datafiles as paper_data
 from opah.robot import (
     gen3,
     jerk_limited,
@@ -215,7 +215,7 @@ def test_csv_and_dict(tmp_path, waypoints):
 
 @pytest.fixture(scope="module")
 def example2_curve():
-    e = json.loads(resources.files("opah").joinpath("data", "paper_examples.json").read_text())
+    e = paper_data.examples()
     e = e["examples"]["2"]
     cp = np.array([e["start"], *e["rows"][4], e["goal"]], float)
     return Curve(cp, (-0.3504, -0.5651, 1.4121), domain="any")

@@ -1,4 +1,4 @@
-"""Certified clearance between curves and a scene of obstacles (DESIGN §4, paper Algorithm 3).
+"""Certified clearance between curves and a scene of obstacles (docs/design.md §4, paper Algorithm 3).
 
 The clearance of a curve is min over t ∈ [0, 1] of the distance from r(t) to the scene,
 minus the tool (end-effector ball) radius ρ; it is ≤ 0 when the curve (or the tool) enters

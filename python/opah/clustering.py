@@ -1,4 +1,4 @@
-"""Hierarchical clustering of candidate curves into pairs (paper §3, DESIGN §2 steps 4–5).
+"""Hierarchical clustering of candidate curves into pairs (paper §3, docs/design.md §2 steps 4–5).
 
 Each curve gets the feature vector F = [∫κ du, ∫|τ| du, L] (paper Eq. 6), standardised to
 z-scores so no feature dominates by its units. Agglomerative clustering (Ward by default)

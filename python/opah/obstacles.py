@@ -1,4 +1,4 @@
-"""Obstacles and scenes for the clearance check (DESIGN §4).
+"""Obstacles and scenes for the clearance check (docs/design.md §4).
 
 Every coordinate is in the units of the control points; points are (3,) and point sets
 (n, 3), C-contiguous float64. Solids (spheres, boxes, capsules, hulls, closed meshes) count

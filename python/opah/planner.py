@@ -1,4 +1,4 @@
-"""The OPA-H planner (paper Algorithms 1–3, DESIGN §2): :func:`plan` and its :class:`PlanResult`.
+"""The OPA-H planner (paper Algorithms 1–3, docs/design.md §2): :func:`plan` and its :class:`PlanResult`.
 
 For every candidate polygon, S pairs (λ, λ*) are drawn from the scenario's box. The Rust
 core certifies each curve's clearance (paper Algorithm 3: valid iff clearance ≥ margin,
@@ -565,7 +565,7 @@ def plan(
     method: str = "ward",
     sampling: str = "uniform",
 ) -> PlanResult:
-    """Plans the optimal path of a scenario with OPA-H (DESIGN §2).
+    """Plans the optimal path of a scenario with OPA-H (docs/design.md §2).
 
     Args:
         scenario: a :class:`Scenario`, a path to a TOML/JSON scenario, or a dict.

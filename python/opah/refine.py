@@ -1,4 +1,4 @@
-"""Continuous refinement of the optimal λ (beyond the paper, DESIGN §2).
+"""Continuous refinement of the optimal λ (beyond the paper, docs/design.md §2).
 
 Starting from the chosen curve's λ, scipy's SLSQP minimises OP(λ) over the sampling box
 subject to clearance(λ) ≥ margin. OP is evaluated with the single-curve metrics (tight

@@ -1,6 +1,6 @@
 """Shape parameters λ = (λ1, λ2, λ3): the boxes they live in and how sweeps sample them.
 
-Three boxes matter (DESIGN §1):
+Three boxes matter (docs/design.md §1):
 
 * :data:`PAPER_BOX` — λ1 ∈ (-2, 1), λ2 ∈ (-1, 2), λ3 ∈ (-1, 3), the paper's stated range and
   the default for sampling;

@@ -1,4 +1,4 @@
-"""Ruled and developable robot-pose surfaces from a pair of curves (paper §5, DESIGN §3).
+"""Ruled and developable robot-pose surfaces from a pair of curves (paper §5, docs/design.md §3).
 
 Two directrices r_A, r_B (cubic Bézier curves with shape parameters, same dimension) span the
 ruled surface
@@ -37,7 +37,7 @@ from .shape import PAPER_BOX, ShapeBox
 #: is_developable's default: max |Δ| ≤ RELATIVE_TOLERANCE × max||r_A'|| · max||d|| · max||d'||.
 RELATIVE_TOLERANCE = 1e-10
 
-# Power coefficients (t^0..t^4) of the weights w_k of the λ terms (DESIGN §1):
+# Power coefficients (t^0..t^4) of the weights w_k of the λ terms (docs/design.md §1):
 # r(t; λ) = CBC(t) + Σ_k λ_k w_k(t) E_k, E_1 = P1 - P0, E_2 = P2 - P1, E_3 = P3 - P2.
 _WEIGHTS = np.array(
     [
@@ -208,7 +208,7 @@ class RuledSurface:
     Numerics: both curves are taken relative to P0 of ``curve_a`` (Δ, K and the rulings do not
     depend on translation, and this keeps rounding relative to the polygon's size, not to its
     distance from the origin). When both curves share one control polygon, d is built from
-    the λ differences directly, d(t) = Σ_k (λ_B,k - λ_A,k) w_k(t) E_k (DESIGN §1), so a
+    the λ differences directly, d(t) = Σ_k (λ_B,k - λ_A,k) w_k(t) E_k (docs/design.md §1), so a
     one-parameter pair has d ∥ E_k to rounding and Δ ≈ 1e-16 × max||r_A'|| ||d|| ||d'||.
 
     Example:
@@ -593,7 +593,7 @@ def developable_partner(
     Returns:
         A Curve on the same control points.
 
-    Why the surface is developable (DESIGN §3): r is affine in λ,
+    Why the surface is developable (docs/design.md §3): r is affine in λ,
     r(t; λ) = CBC(t) + Σ_k λ_k w_k(t) E_k with E_1 = P1 - P0, E_2 = P2 - P1, E_3 = P3 - P2, so
     d(t) = r_B - r_A = Δλ_k w_k(t) E_k with one fixed vector E_k. Then d' = Δλ_k w_k' E_k is
     parallel to d, d × d' = 0 and Δ = det[r_A', d, d'] ≡ 0: every ruling is parallel to E_k

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..examples import paper
+from ..paper.examples import paper
 from ..planner import plan
 from ..scenario import Scenario
 from .common import Progress, add_command, lam_text

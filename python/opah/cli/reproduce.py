@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..reproduce import report
+from ..paper.reproduce import report
 from .common import add_command
 
 

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- Kinova Gen3 7-DOF kinematic chain (no gripper), written from the joint table of
-     opah DESIGN.md section 5, which follows Kinova's published URDF (ros_kortex, gen3 7dof).
+     docs/design.md §5 of opah, which follows Kinova's published URDF (ros_kortex, gen3 7dof).
      Kinematics only: no inertial, visual or collision elements. The acceleration limit
      (8.6 rad/s^2, Kinova's MoveIt configuration) is not a URDF field: opah.robot.gen3() adds it. -->
 <robot name="gen3">

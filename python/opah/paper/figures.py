@@ -13,7 +13,6 @@ import numpy as np
 
 from ..curve import Curve
 from ..errors import OpahError
-from ..examples import paper, tables
 from ..planner import plan
 from ..plot import (
     plot_basis,
@@ -27,8 +26,9 @@ from ..plot import (
     plot_surface,
 )
 from ..plot.plan import as_result
-from ..reproduce import polygon
 from ..surface import RuledSurface
+from .datafiles import tables
+from .examples import paper, polygon
 
 __all__ = ["FORMATS", "PAPER_SURFACES", "figures_main", "paper_comparison"]
 

@@ -216,7 +216,7 @@ def gen3(
     position_limits=None,
     home=None,
 ) -> Robot:
-    """The Kinova Gen3 7-DOF arm (no gripper) of DESIGN §5, loaded from ``opah/data/gen3.urdf``.
+    """The Kinova Gen3 7-DOF arm (no gripper) of docs/design.md §5, loaded from ``opah/data/gen3.urdf``.
 
     Limits: joints 2, 4, 6 revolute (±2.2497, ±2.5796, ±2.0996 rad), joints 1, 3, 5, 7
     continuous; velocity 1.3963 rad/s (joints 1–4) and 1.2218 rad/s (5–7); acceleration

@@ -11,8 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .curve import Curve
-from .examples import _data, tables
+from ..curve import Curve
+from .datafiles import tables
+from .examples import polygon
 
 TABLES_OF_EXAMPLE = {1: ("I", "II"), 2: ("III", "IV"), 3: ("V", "VI")}
 
@@ -45,14 +46,6 @@ class Row:
     @property
     def within(self) -> bool:
         return abs(self.difference) <= self.bound
-
-
-def polygon(example: int, curve: str) -> np.ndarray:
-    """(4, 3) control points of curve r_k (k = 1..20) of a paper example."""
-    ex = _data()["examples"][str(example)]
-    row = (int(curve.split("_")[1]) - 1) % 10
-    a, b = ex["rows"][row]
-    return np.array([ex["start"], a, b, ex["goal"]], dtype=float)
 
 
 def _bound(p, lam) -> tuple[float, float]:
