@@ -1,30 +1,14 @@
 """Type stubs of the Rust extension module. Arrays are C-contiguous float64.
 
 Checked against the built module by ``python -m mypy.stubtest opah._core`` (``make lint`` and
-tests/test_typing.py). The classes are PyO3 classes: final, with their constructor in
-``__new__``.
+tests/test_typing.py). The classes are PyO3 classes: final (not subclassable), with their
+constructor in ``__new__``.
 """
 
 from typing import Any, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
-
-__all__ = [
-    "ArrayShapeError",
-    "ChainCore",
-    "CurveCore",
-    "DegenerateError",
-    "DomainError",
-    "NonFiniteError",
-    "OpahError",
-    "SceneCore",
-    "__version__",
-    "basis",
-    "batch_clearance",
-    "batch_metrics",
-    "clearance",
-]
 
 __version__: str
 
@@ -33,6 +17,16 @@ class NonFiniteError(OpahError): ...
 class ArrayShapeError(OpahError): ...
 class DomainError(OpahError): ...
 class DegenerateError(OpahError): ...
+class Cancelled(Exception): ...
+
+@final
+class CancelToken:
+    """A cancellation flag shared with running batch calls (pass as ``cancel=``)."""
+
+    def __new__(cls) -> CancelToken: ...
+    def cancel(self) -> None: ...
+    @property
+    def is_cancelled(self) -> bool: ...
 
 _F64: TypeAlias = npt.NDArray[np.float64]
 
@@ -45,6 +39,7 @@ def batch_metrics(
     tool_radius: float = 0.0,
     margin: float | None = None,
     tolerance: float | None = None,
+    cancel: CancelToken | None = None,
 ) -> dict[str, _F64]: ...
 
 @final
@@ -66,6 +61,7 @@ def batch_clearance(
     tool_radius: float = 0.0,
     margin: float | None = None,
     tolerance: float | None = None,
+    cancel: CancelToken | None = None,
 ) -> _F64: ...
 
 @final
