@@ -10,6 +10,24 @@ from typing import Any, TypeAlias, final
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "ArrayShapeError",
+    "CancelToken",
+    "Cancelled",
+    "ChainCore",
+    "CurveCore",
+    "DegenerateError",
+    "DomainError",
+    "NonFiniteError",
+    "OpahError",
+    "SceneCore",
+    "__version__",
+    "basis",
+    "batch_clearance",
+    "batch_metrics",
+    "clearance",
+]
+
 __version__: str
 
 class OpahError(ValueError): ...

@@ -259,7 +259,7 @@ impl MetricsWorkspace {
     }
 }
 
-/// The integrated metrics of one curve (DESIGN §2.3–2.4), all in the curve's parameter u.
+/// The integrated metrics of one curve (docs/design.md §2 step 3), all in the curve's parameter u.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Metrics {
     /// L = ∫ ||r'|| du.

@@ -4,7 +4,7 @@
 //!
 //! is a polynomial of degree 4 in t whose power-form coefficients are affine in λ. A
 //! [`Polygon`] keeps the λ-free part and the three λ parts, so the coefficients of one sample
-//! cost 3 multiply-adds each (DESIGN §1).
+//! cost 3 multiply-adds each (docs/design.md §1).
 
 use crate::error::{check_finite, Error, Result};
 

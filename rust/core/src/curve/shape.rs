@@ -1,6 +1,6 @@
 //! Shape parameters λ = (λ1, λ2, λ3) and the boxes they may live in.
 //!
-//! Three boxes matter (DESIGN §1):
+//! Three boxes matter (docs/design.md §1):
 //! - the paper's stated box λ1 ∈ (-2, 1), λ2 ∈ (-1, 2), λ3 ∈ (-1, 3), the default for sampling;
 //! - the *non-negativity* box λ1 ∈ (-3, 1], λ2 ∈ [-2, 2], λ3 ∈ [-1, 3), where every basis
 //!   function stays ≥ 0, so the curve keeps the convex-hull property. Its ends λ1 = -3 and

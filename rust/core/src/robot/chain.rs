@@ -79,7 +79,7 @@ impl Frame {
     }
 }
 
-/// One joint as given by a URDF (or the DESIGN table), before fixed joints are folded.
+/// One joint as given by a URDF (or the table of docs/design.md §5), before fixed joints are folded.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointSpec {
     pub kind: JointKind,
@@ -206,7 +206,7 @@ fn reach_ball(joints: &[Joint], tool: &Frame) -> (Vector3<f64>, f64) {
     }
 }
 
-/// The Kinova Gen3 7-DOF chain of DESIGN §5 (Kinova's published URDF, also shipped as
+/// The Kinova Gen3 7-DOF chain of docs/design.md §5 (Kinova's published URDF, also shipped as
 /// `python/opah/data/gen3.urdf`): joint origins in m, all axes z, continuous joints 1, 3, 5, 7.
 pub fn gen3() -> Chain {
     use std::f64::consts::PI;

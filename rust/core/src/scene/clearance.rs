@@ -1,6 +1,6 @@
 //! Certified clearance: the minimum over t ∈ [0, 1] of the distance from a curve to a scene.
 //!
-//! Branch and bound on pieces [a, b] of the parameter range (DESIGN §4). On a piece the
+//! Branch and bound on pieces [a, b] of the parameter range (docs/design.md §4). On a piece the
 //! curve (a polynomial of degree 4) is rewritten in the Bernstein basis of [a, b]; it lies in
 //! the hull of those 5 control points, hence within δ of its chord r(a)–r(b), where δ is the
 //! smaller of
