@@ -9,6 +9,7 @@ from . import examples, obstacles, robot
 from ._core import CancelToken, __version__
 from .clearance import ClearanceResult, batch_clearance, check_obstacles, clearance
 from .curve import METRICS, Curve, basis, batch_metrics
+from .developable import DevelopablePartner, best_developable_partner, developable_partner
 from .errors import (
     ArrayShapeError,
     DegenerateError,
@@ -21,13 +22,7 @@ from .errors import (
 from .planner import Pair, PlanResult, plan
 from .scenario import Scenario
 from .shape import NONNEGATIVE_BOX, PAPER_BOX, ShapeBox, sample_shapes
-from .surface import (
-    DevelopablePartner,
-    RuledSurface,
-    best_developable_partner,
-    developable_partner,
-    surface_summary,
-)
+from .surface import RuledSurface, surface_summary
 
 __all__ = [
     "METRICS",

@@ -191,6 +191,16 @@ class Curve:
         """All integrated metrics, as in :func:`batch_metrics`, at tighter accuracy."""
         return {k: float(v) for k, v in self._core.metrics().items()}
 
+    def affine_parts(self) -> tuple[np.ndarray, np.ndarray]:
+        """The power form split by λ (docs/design.md §1), from the core.
+
+        Returns:
+            ``(base, terms)``: base (5, d) the coefficients c_0..c_4 of the CBC, terms
+            (3, 5, d) those of the three λ parts w_k(t) E_k (E_k = P_k - P_{k-1}), so that
+            r(t; λ) = Σ_j (base_j + Σ_k λ_k terms[k, j]) t^j for every λ on this polygon.
+        """
+        return self._core.affine_parts()
+
     def power_coefficients(self) -> np.ndarray:
         """(5, d) float64 c_0..c_4 with r(t) = Σ_k c_k t^k (the curve has degree 4)."""
         return self._core.power_coefficients()

@@ -167,7 +167,7 @@ class PlanResult:
         One λ of the optimal curve is changed; index and value minimise OP subject to the
         clearance constraint. Returns ``None`` when no such partner is clear.
         """
-        from .surface import best_developable_partner
+        from .developable import best_developable_partner
 
         self._need_pair()
         found = best_developable_partner(

@@ -1,7 +1,7 @@
 //! Curves, the basis and batch metrics for Python.
 
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArrayDyn};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArrayDyn};
 use opah_core::basis::basis as core_basis;
 use opah_core::curve::{check_ts, Curve, Metrics};
 use opah_core::metrics::batch_metrics_cancellable as core_batch;
@@ -159,6 +159,18 @@ impl CurveCore {
 
     fn power_coefficients<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         points_out(py, self.inner.power_coefficients(), self.dim())
+    }
+
+    /// The affine-in-λ parts of the power form: (base (5, dim), terms (3, 5, dim)) with
+    /// r(t; λ) = Σ_j (base_j + Σ_k λ_k terms_kj) t^j; terms_k = w_k ⊗ E_k.
+    #[allow(clippy::type_complexity)]
+    fn affine_parts<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray3<f64>>) {
+        let (base, terms) = self.inner.polygon().affine_parts();
+        let d = self.dim();
+        let flat: Vec<f64> =
+            terms.iter().flat_map(|t| t.iter().flat_map(move |r| r[..d].iter().copied())).collect();
+        let terms = Array3::from_shape_vec((3, 5, d), flat).expect("3 x 5 x dim");
+        (points_out(py, base, d), terms.into_pyarray(py))
     }
 
     fn jerk_matrix<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
