@@ -10,6 +10,7 @@ from ._core import CancelToken, __version__
 from .clearance import ClearanceResult, batch_clearance, check_obstacles, clearance
 from .curve import METRICS, Curve, basis, batch_metrics
 from .developable import DevelopablePartner, best_developable_partner, developable_partner
+from .engine import SweepResult, sweep
 from .errors import (
     ArrayShapeError,
     DegenerateError,
@@ -19,7 +20,7 @@ from .errors import (
     ScenarioError,
     UnreachableError,
 )
-from .planner import Pair, PlanResult, plan
+from .planning import Pair, PlanResult, plan
 from .scenario import Scenario
 from .shape import NONNEGATIVE_BOX, PAPER_BOX, ShapeBox, sample_shapes
 from .surface import RuledSurface, surface_summary
@@ -43,6 +44,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "ShapeBox",
+    "SweepResult",
     "UnreachableError",
     "__version__",
     "basis",
@@ -58,4 +60,5 @@ __all__ = [
     "robot",
     "sample_shapes",
     "surface_summary",
+    "sweep",
 ]
