@@ -30,8 +30,8 @@ test: ## Every test: the Rust core (cargo test), then pytest and the docstring e
 lint: ## cargo fmt --check, clippy -D warnings, ruff, stubtest of the binding's stubs
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets -- -D warnings
-	$(PYTHON) -m ruff check python tests benches examples docs
-	$(PYTHON) -m ruff format --check python tests benches examples docs
+	$(PYTHON) -m ruff check python tests benches examples docs/build.py
+	$(PYTHON) -m ruff format --check python tests benches examples docs/build.py
 	$(PYTHON) -m mypy.stubtest opah._core
 
 docs: ## API reference (pdoc) and the pages of docs/ into build/docs (offline: open index.html)
@@ -39,8 +39,8 @@ docs: ## API reference (pdoc) and the pages of docs/ into build/docs (offline: o
 
 fmt: ## Format Rust and Python sources
 	cargo fmt --all
-	$(PYTHON) -m ruff format python tests benches examples docs
-	$(PYTHON) -m ruff check --fix python tests benches examples docs
+	$(PYTHON) -m ruff format python tests benches examples docs/build.py
+	$(PYTHON) -m ruff check --fix python tests benches examples docs/build.py
 
 bench: ## Criterion benches of the core, then opah against its numpy reference side by side
 	cargo bench --bench curve

@@ -5,7 +5,8 @@ tests/test_typing.py). The classes are PyO3 classes: final (not subclassable), w
 constructor in ``__new__``.
 """
 
-from typing import Any, TypeAlias, final
+from collections.abc import Callable
+from typing import Any, TypeAlias, TypeVar, final
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +22,7 @@ __all__ = [
     "NonFiniteError",
     "OpahError",
     "SceneCore",
+    "ThreadPool",
     "__version__",
     "basis",
     "batch_clearance",
@@ -47,6 +49,7 @@ class CancelToken:
     def is_cancelled(self) -> bool: ...
 
 _F64: TypeAlias = npt.NDArray[np.float64]
+_T = TypeVar("_T")
 
 def basis(t: _F64, shape: _F64) -> _F64: ...
 def batch_metrics(
@@ -127,3 +130,12 @@ class CurveCore:
     def power_coefficients(self) -> _F64: ...
     def affine_parts(self) -> tuple[_F64, npt.NDArray[np.float64]]: ...
     def jerk_matrix(self) -> _F64: ...
+
+@final
+class ThreadPool:
+    """A rayon pool of a chosen size; ``install(f)`` runs ``f()`` on it (GIL released)."""
+
+    def __new__(cls, threads: int) -> ThreadPool: ...
+    @property
+    def threads(self) -> int: ...
+    def install(self, f: Callable[[], _T]) -> _T: ...
