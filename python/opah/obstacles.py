@@ -70,7 +70,7 @@ class Obstacle:
                 f"obstacle: expected a mapping with a 'type' key, got {type(d).__name__}"
             )
         kind = d.get("type")
-        cls = _TYPES.get(kind)
+        cls = _TYPES.get(kind) if isinstance(kind, str) else None
         if cls is None:
             raise OpahError(
                 f"type: unknown obstacle type {kind!r}; expected one of {sorted(_TYPES)}"
@@ -89,7 +89,7 @@ class Obstacle:
             return NotImplemented
         return self.to_dict() == other.to_dict()
 
-    __hash__ = None  # mutable-looking arrays inside: not hashable
+    __hash__ = None  # type: ignore[assignment]  # mutable-looking arrays inside: not hashable
 
     def __reduce__(self):
         # Pickles from the arrays (a mesh or cloud read from a file travels as its arrays,
@@ -507,7 +507,7 @@ class PointCloud(Obstacle):
 
                 if ext.lstrip(".") not in trimesh.available_formats():
                     raise OpahError(f"path: {p}: unknown point-cloud format {p.suffix!r}")
-                pts = np.asarray(trimesh.load(str(p)).vertices)
+                pts = np.asarray(trimesh.load(str(p)).vertices)  # type: ignore[attr-defined]
         except OpahError:
             raise
         except Exception as exc:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import html
 import json
+from typing import Any
 from pathlib import Path
 
 import numpy as np
@@ -204,7 +205,7 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
             )
         )
         ruled, dev = _surfaces(res, developable, _cache)
-        surfaces = [("ruled surface", ruled, "#9ecae1", True)]
+        surfaces: list[tuple[str, Any, str, bool | str]] = [("ruled surface", ruled, "#9ecae1", True)]
         if dev is not None:
             surfaces.append(("developable surface", dev, "#a1d99b", "legendonly"))
         for label, surf, color, visible in surfaces:

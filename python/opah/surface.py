@@ -249,7 +249,7 @@ class RuledSurface:
         self._delta = _triple(self._a1, self._d, self._d1)
         self._norms = (_max_norm(self._a1), _max_norm(self._d), _max_norm(self._d1))
         self._bound = self._norms[0] * self._norms[1] * self._norms[2]
-        self._max = None
+        self._max: tuple[float, float] | None = None
 
     # -- basic properties -------------------------------------------------------------------
 
@@ -323,7 +323,7 @@ class RuledSurface:
         vs, v_scalar = _params(v, "v")
         ts, t_scalar = _params(t, "t")
         if grid:
-            shape = (vs.size, ts.size)
+            shape: tuple[int, ...] = (vs.size, ts.size)
             return np.repeat(vs, ts.size), np.tile(ts, vs.size), shape
         try:
             (n,) = np.broadcast_shapes(vs.shape, ts.shape)
@@ -421,7 +421,7 @@ class RuledSurface:
         tol = self.default_tolerance if tol is None else positive(tol, "tol", allow_zero=True)
         return self.max_developability() <= tol
 
-    def gaussian_curvature(self, v, t, *, grid: bool = False) -> np.ndarray:
+    def gaussian_curvature(self, v, t, *, grid: bool = False) -> np.ndarray | float:
         """Gaussian curvature K(v, t) (1/length²) from the two fundamental forms.
 
         With R_v = d, R_t = r_A' + v d', R_vv = 0, R_vt = d', R_tt = r_A'' + v d'' and the unit

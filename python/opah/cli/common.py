@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 
 from ..errors import OpahError, UnreachableError
 
@@ -57,7 +58,7 @@ class Progress:
         self.label = label
         self.enabled = enabled and sys.stderr.isatty()
         self.curves = curves
-        self._bar = None
+        self._bar: Any = None  # a tqdm bar once started
 
     def __call__(self, done: int, total: int):
         if not self.enabled:
@@ -85,7 +86,7 @@ class Progress:
                 file=sys.stderr,
                 dynamic_ncols=True,
             )
-        self._bar.update(round(self.curves * done / max(total, 1)) - self._bar.n)
+        self._bar.update(round((self.curves or 0) * done / max(total, 1)) - self._bar.n)
         if done == total:
             self.close()
         return True

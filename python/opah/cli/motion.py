@@ -27,6 +27,7 @@ def run(args) -> int:
     law = "time_optimal" if args.time_optimal else "trapezoidal"
     best, partner = result.joint_trajectory(time_law=law, n_points=args.points)
     p = result.pair
+    assert p is not None  # an ok plan has its pair
     names = [
         result.curve_name(p.polygon, p.best is p.partner) + " (optimal)",
         result.curve_name(p.polygon, p.best is not p.partner) + " (its pair)",

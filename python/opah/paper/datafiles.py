@@ -18,7 +18,7 @@ __all__ = ["examples", "load", "tables"]
 def load(name: str) -> dict:
     """The parsed JSON file ``name`` of ``opah/paper/data/`` (e.g. "paper_examples.json")."""
     return json.loads(
-        resources.files("opah.paper").joinpath("data", name).read_text(encoding="utf-8")
+        resources.files("opah.paper").joinpath("data").joinpath(name).read_text(encoding="utf-8")
     )
 
 

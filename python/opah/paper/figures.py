@@ -160,7 +160,7 @@ def figures_main(
     save(plot_curvature_torsion(poly), "fig03_curvature_torsion")
     save(plot_candidates(res), "fig04_candidates")
     pr = res.pair
-    names = None
+    names: tuple[str, str] = ("", "")
     if pr is not None:
         bp = pr.best is pr.partner
         names = (res.curve_name(pr.polygon, bp), res.curve_name(pr.polygon, not bp))
@@ -196,7 +196,7 @@ def figures_main(
         save(plot_lengths(poly, shapes, **kw), f"fig{f_len:02d}_lengths_plan")
     if res.linkage is not None and len(res.linkage):
         save(plot_dendrogram(res), "dendrogram")
-    spec = PAPER_SURFACES[example]
+    spec: dict = PAPER_SURFACES[example]
     f_ruled, f_dev = spec["figures"]
     pp = polygon(example, spec["curves"][0])
     for kind, fnum in (("ruled", f_ruled), ("developable", f_dev)):

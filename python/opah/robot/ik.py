@@ -134,10 +134,11 @@ def solve_ik(
     )
     if index is not None:
         p = pts[index]
-        err = UnreachableError(
+        unreachable = UnreachableError(
             f"points[{index}] = ({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}) m is unreachable: {reason}"
         )
-        err.index, err.reason = int(index), reason  # for callers that map it back to t
-        raise err
+        # For callers that map it back to t.
+        unreachable.index, unreachable.reason = int(index), reason  # type: ignore[attr-defined]
+        raise unreachable
     opts = dict(tol=tol, rot_tol=rot_tol, max_iter=max_iter, max_jump=max_jump, orientation=mode)
     return IKSolution(q=q, error=err, rot_error=rerr, iterations=iters, options=opts)

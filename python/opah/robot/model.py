@@ -234,7 +234,7 @@ def gen3(
     continuous joint. ``home`` defaults to (0, 15, 180, -130, 0, 55, 90) degrees, where the
     tool is at ≈ (0.456, 0.001, 0.434) m.
     """
-    path = resources.files("opah").joinpath("data", "gen3.urdf")
+    path = resources.files("opah").joinpath("data").joinpath("gen3.urdf")
     with resources.as_file(path) as p:
         return Robot.from_urdf(
             p,

@@ -102,11 +102,11 @@ class Placement:
             and np.array_equal(self.rotation, other.rotation)
         )
 
-    __hash__ = None
+    __hash__ = None  # type: ignore[assignment]  # equality by value, so unhashable
 
 
 def _placements() -> dict:
-    path = resources.files("opah").joinpath("data", "paper_placements.json")
+    path = resources.files("opah").joinpath("data").joinpath("paper_placements.json")
     return json.loads(path.read_text())
 
 
