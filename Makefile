@@ -27,11 +27,12 @@ test: ## Every test: the Rust core (cargo test), then pytest and the docstring e
 	$(PYTHON) -m pytest -q
 	$(PYTHON) -m pytest -q --doctest-modules --pyargs opah
 
-lint: ## cargo fmt --check, clippy -D warnings, ruff, stubtest of the binding's stubs
+lint: ## cargo fmt --check, clippy -D warnings, ruff, mypy, stubtest of the binding's stubs
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets -- -D warnings
 	$(PYTHON) -m ruff check python tests benches examples docs/build.py
 	$(PYTHON) -m ruff format --check python tests benches examples docs/build.py
+	$(PYTHON) -m mypy -p opah
 	$(PYTHON) -m mypy.stubtest opah._core
 
 docs: ## API reference (pdoc) and the pages of docs/ into build/docs (offline: open index.html)
