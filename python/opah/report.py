@@ -20,14 +20,16 @@ from __future__ import annotations
 
 import html
 import json
-from typing import Any
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from .curve import Curve
 from .errors import OpahError
 from .plot.joints import trajectory_arrays
 from .plot.plan import as_result
+from .surface import surface_summary
 from .tessellation import obstacle_geometry
 
 __all__ = ["profiles_figure", "report_html", "scene_figure", "surface_figure", "write_report"]
@@ -119,8 +121,6 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
         curve traces hold Curve.evaluate(linspace(0, 1, n)), the ruled surface trace the
         vertices and faces of ``result.surface().to_mesh(*surface_grid)``.
     """
-    from .curve import Curve
-
     go = _go()
     res = as_result(result)
     sc = res.scenario
@@ -205,7 +205,9 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
             )
         )
         ruled, dev = _surfaces(res, developable, _cache)
-        surfaces: list[tuple[str, Any, str, bool | str]] = [("ruled surface", ruled, "#9ecae1", True)]
+        surfaces: list[tuple[str, Any, str, bool | str]] = [
+            ("ruled surface", ruled, "#9ecae1", True)
+        ]
         if dev is not None:
             surfaces.append(("developable surface", dev, "#a1d99b", "legendonly"))
         for label, surf, color, visible in surfaces:
@@ -491,8 +493,6 @@ def _cbc_table(res) -> str:
 def _surface_summary(res, cache) -> str:
     if res.pair is None:
         return ""
-    from .surface import surface_summary
-
     out = []
     ruled, dev = _surfaces(res, True, cache)
     for label, s in (("ruled", ruled), ("developable", dev)):

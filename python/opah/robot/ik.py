@@ -3,16 +3,26 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
+from .._core import ChainCore
 from .._validate import as_array, finite, positive
 from .._validate import points as _points
 from ..errors import ArrayShapeError, OpahError, UnreachableError
 
-if TYPE_CHECKING:
-    from .model import Robot
+
+class KinematicChain(Protocol):
+    """What :func:`solve_ik` needs of a robot; :class:`opah.robot.Robot` is one."""
+
+    @property
+    def dof(self) -> int: ...
+    @property
+    def home(self) -> np.ndarray: ...
+    @property
+    def chain(self) -> ChainCore: ...
+    def fk(self, q) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -43,7 +53,7 @@ class IKSolution:
 
 
 def solve_ik(
-    robot: Robot,
+    robot: KinematicChain,
     points,
     orientation=None,
     q0=None,
@@ -119,7 +129,7 @@ def solve_ik(
     positive(damping, "damping", allow_zero=True)
     if int(max_iter) < 1 or int(max_subdivision) < 0:
         raise OpahError("max_iter must be ≥ 1 and max_subdivision ≥ 0")
-    q, err, rerr, iters, index, reason = robot._core.ik(
+    q, err, rerr, iters, index, reason = robot.chain.ik(
         pts,
         np.ascontiguousarray(q0),
         mode,

@@ -158,6 +158,11 @@ class Robot:
         )
 
     @property
+    def chain(self) -> _core.ChainCore:
+        """The core's kinematic chain that FK, the Jacobians and IK run on."""
+        return self._core
+
+    @property
     def reach(self) -> tuple[np.ndarray, float]:
         return self._core.reach
 
