@@ -113,6 +113,28 @@ class ChainCore:
     ) -> tuple[_F64, _F64, _F64, npt.NDArray[np.uint32], int | None, str]: ...
 
 @final
+class ArmCore:
+    """A chain and the collision capsules of its links (frame, a, b, radius), for clearance."""
+
+    def __new__(
+        cls, chain: ChainCore, frames: list[int], a: _F64, b: _F64, radius: _F64
+    ) -> ArmCore: ...
+    def lever(self) -> _F64: ...
+    def segments(self, q: _F64) -> _F64: ...
+    def clearance(
+        self,
+        t: _F64,
+        q: _F64,
+        qdd_bound: _F64 | None,
+        scene: SceneCore,
+        rotation: _F64,
+        offset: _F64,
+        scale: float,
+        mode: str,
+        value: float,
+    ) -> list[tuple[float, float, float, int | None, bool | None, int]]: ...
+
+@final
 class CurveCore:
     """One curve: its power form, points, derivatives, metrics and arc length."""
 

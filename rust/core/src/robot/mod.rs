@@ -2,8 +2,10 @@
 //!
 //! - `chain` (re-exported here): joints, frames and the Gen3 chain;
 //! - [`kinematics`]: forward kinematics and the geometric Jacobian;
-//! - [`ik`]: path inverse kinematics.
+//! - [`ik`]: path inverse kinematics;
+//! - [`arm_clearance`]: continuous whole-arm clearance of link capsules against a scene.
 
+pub mod arm_clearance;
 mod chain;
 pub mod ik;
 pub mod kinematics;
