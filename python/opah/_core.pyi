@@ -1,9 +1,35 @@
-"""Type stubs of the Rust extension module. Arrays are C-contiguous float64."""
+"""Type stubs of the Rust extension module. Arrays are C-contiguous float64.
 
-from typing import Any
+Checked against the built module by ``python -m mypy.stubtest opah._core`` (``make lint`` and
+tests/test_typing.py). The classes are PyO3 classes: final (not subclassable), with their
+constructor in ``__new__``.
+"""
+
+from collections.abc import Callable
+from typing import Any, TypeAlias, TypeVar, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "ArmCore",
+    "ArrayShapeError",
+    "CancelToken",
+    "Cancelled",
+    "ChainCore",
+    "CurveCore",
+    "DegenerateError",
+    "DomainError",
+    "NonFiniteError",
+    "OpahError",
+    "SceneCore",
+    "ThreadPool",
+    "__version__",
+    "basis",
+    "batch_clearance",
+    "batch_metrics",
+    "clearance",
+]
 
 __version__: str
 
@@ -14,66 +40,70 @@ class DomainError(OpahError): ...
 class DegenerateError(OpahError): ...
 class Cancelled(Exception): ...
 
+@final
 class CancelToken:
     """A cancellation flag shared with running batch calls (pass as ``cancel=``)."""
 
-    def __init__(self) -> None: ...
+    def __new__(cls) -> CancelToken: ...
     def cancel(self) -> None: ...
     @property
     def is_cancelled(self) -> bool: ...
 
-F64 = npt.NDArray[np.float64]
+_F64: TypeAlias = npt.NDArray[np.float64]
+_T = TypeVar("_T")
 
-def basis(t: F64, shape: F64) -> F64: ...
+def basis(t: _F64, shape: _F64) -> _F64: ...
 def batch_metrics(
-    control_points: F64,
-    shapes: F64,
+    control_points: _F64,
+    shapes: _F64,
     domain: str,
     scene: SceneCore | None = None,
     tool_radius: float = 0.0,
     margin: float | None = None,
     tolerance: float | None = None,
     cancel: CancelToken | None = None,
-) -> dict[str, F64]: ...
+) -> dict[str, _F64]: ...
 
+@final
 class SceneCore:
     """Obstacles (dict specs from opah.obstacles) with parry's bounding-volume hierarchy."""
 
-    def __init__(self, specs: list[dict[str, Any]]) -> None: ...
+    def __new__(cls, specs: list[dict[str, Any]]) -> SceneCore: ...
     def __len__(self) -> int: ...
     def leaf_count(self) -> int: ...
 
 def clearance(
-    control_points: F64, shape: F64, scene: SceneCore, domain: str, tolerance: float | None = None
+    control_points: _F64, shape: _F64, scene: SceneCore, domain: str, tolerance: float | None = None
 ) -> tuple[float, float, float, tuple[float, float, float], int | None, float]: ...
 def batch_clearance(
-    control_points: F64,
-    shapes: F64,
+    control_points: _F64,
+    shapes: _F64,
     scene: SceneCore,
     domain: str,
     tool_radius: float = 0.0,
     margin: float | None = None,
     tolerance: float | None = None,
     cancel: CancelToken | None = None,
-) -> F64: ...
+) -> _F64: ...
 
+@final
 class ChainCore:
     """A serial chain (joint kinds, origins xyz/rpy, axes, limits) for FK, Jacobians and IK."""
 
-    def __init__(
-        self, kinds: list[str], xyz: F64, rpy: F64, axis: F64, lower: F64, upper: F64
-    ) -> None: ...
+    def __new__(
+        cls, kinds: list[str], xyz: _F64, rpy: _F64, axis: _F64, lower: _F64, upper: _F64
+    ) -> ChainCore: ...
     dof: int
-    reach: tuple[F64, float]
-    def fk(self, q: F64) -> F64: ...
-    def jacobian(self, q: F64) -> F64: ...
-    def jacobians(self, q: F64) -> F64: ...
+    reach: tuple[_F64, float]
+    def fk(self, q: _F64) -> _F64: ...
+    def jacobian(self, q: _F64) -> _F64: ...
+    def jacobians(self, q: _F64) -> _F64: ...
     def ik(
         self,
-        points: F64,
-        q0: F64,
+        points: _F64,
+        q0: _F64,
         mode: str,
-        rotations: F64 | None,
+        rotations: _F64 | None,
         tol: float,
         rot_tol: float,
         max_iter: int,
@@ -81,40 +111,54 @@ class ChainCore:
         max_subdivision: int,
         damping: float,
         max_step: float,
-    ) -> tuple[F64, F64, F64, npt.NDArray[np.uint32], int | None, str]: ...
+    ) -> tuple[_F64, _F64, _F64, npt.NDArray[np.uint32], int | None, str]: ...
 
+@final
 class ArmCore:
     """A chain and the collision capsules of its links (frame, a, b, radius), for clearance."""
 
-    def __init__(
-        self, chain: ChainCore, frames: list[int], a: F64, b: F64, radius: F64
-    ) -> None: ...
-    def lever(self) -> F64: ...
-    def segments(self, q: F64) -> F64: ...
+    def __new__(
+        cls, chain: ChainCore, frames: list[int], a: _F64, b: _F64, radius: _F64
+    ) -> ArmCore: ...
+    def lever(self) -> _F64: ...
+    def segments(self, q: _F64) -> _F64: ...
     def clearance(
         self,
-        t: F64,
-        q: F64,
-        qdd_bound: F64 | None,
+        t: _F64,
+        q: _F64,
+        qdd_bound: _F64 | None,
         scene: SceneCore,
-        rotation: F64,
-        offset: F64,
+        rotation: _F64,
+        offset: _F64,
         scale: float,
         mode: str,
         value: float,
     ) -> list[tuple[float, float, float, int | None, bool | None, int]]: ...
 
+@final
 class CurveCore:
-    def __init__(self, control_points: F64, shape: F64, domain: str) -> None: ...
+    """One curve: its power form, points, derivatives, metrics and arc length."""
+
+    def __new__(cls, control_points: _F64, shape: _F64, domain: str) -> CurveCore: ...
     def dim(self) -> int: ...
-    def evaluate(self, t: F64) -> F64: ...
-    def derivative(self, t: F64, order: int) -> F64: ...
-    def curvature(self, t: F64) -> F64: ...
-    def torsion(self, t: F64) -> F64: ...
-    def arc_length(self, t: F64) -> F64: ...
-    def parameter_at_length(self, s: F64) -> F64: ...
+    def evaluate(self, t: _F64) -> _F64: ...
+    def derivative(self, t: _F64, order: int) -> _F64: ...
+    def curvature(self, t: _F64) -> _F64: ...
+    def torsion(self, t: _F64) -> _F64: ...
+    def arc_length(self, t: _F64) -> _F64: ...
+    def parameter_at_length(self, s: _F64) -> _F64: ...
     def length(self) -> float: ...
     def jerk_energy(self) -> float: ...
     def metrics(self) -> dict[str, float]: ...
-    def power_coefficients(self) -> F64: ...
-    def jerk_matrix(self) -> F64: ...
+    def power_coefficients(self) -> _F64: ...
+    def affine_parts(self) -> tuple[_F64, npt.NDArray[np.float64]]: ...
+    def jerk_matrix(self) -> _F64: ...
+
+@final
+class ThreadPool:
+    """A rayon pool of a chosen size; ``install(f)`` runs ``f()`` on it (GIL released)."""
+
+    def __new__(cls, threads: int) -> ThreadPool: ...
+    @property
+    def threads(self) -> int: ...
+    def install(self, f: Callable[[], _T]) -> _T: ...

@@ -71,6 +71,7 @@ def run(args) -> int:
         )
     best, partner = result.joint_trajectory(robot=robot, time_law=law, **options)
     p = result.pair
+    assert p is not None  # an ok plan has its pair
     names = [
         result.curve_name(p.polygon, p.best is p.partner) + " (optimal)",
         result.curve_name(p.polygon, p.best is not p.partner) + " (its pair)",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..examples import paper
+from ..paper.examples import paper
 from ..planner import plan
 from ..scenario import Scenario
 from .common import (

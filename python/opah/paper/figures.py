@@ -14,7 +14,6 @@ import numpy as np
 from .. import _atomic
 from ..curve import Curve
 from ..errors import OpahError
-from ..examples import paper, tables
 from ..planner import plan
 from ..plot import (
     plot_basis,
@@ -29,8 +28,9 @@ from ..plot import (
 )
 from ..plot._base import tex
 from ..plot.plan import as_result
-from ..reproduce import polygon
 from ..surface import RuledSurface
+from .datafiles import tables
+from .examples import paper, polygon
 
 __all__ = ["FORMATS", "PAPER_SURFACES", "figures_main", "paper_comparison"]
 
@@ -169,7 +169,7 @@ def figures_main(
     save(plot_curvature_torsion(poly, name=poly_name), "fig03_curvature_torsion")
     save(plot_candidates(res), "fig04_candidates")
     pr = res.pair
-    names = None
+    names: tuple[str, str] = ("", "")
     if pr is not None:
         bp = pr.best is pr.partner
         names = (res.curve_name(pr.polygon, bp), res.curve_name(pr.polygon, not bp))
@@ -205,7 +205,7 @@ def figures_main(
         save(plot_lengths(poly, shapes, **kw), f"fig{f_len:02d}_lengths_plan")
     if res.linkage is not None and len(res.linkage):
         save(plot_dendrogram(res), "dendrogram")
-    spec = PAPER_SURFACES[example]
+    spec: dict = PAPER_SURFACES[example]
     f_ruled, f_dev = spec["figures"]
     pp = polygon(example, spec["curves"][0])
     for kind, fnum in (("ruled", f_ruled), ("developable", f_dev)):

@@ -183,6 +183,11 @@ class Robot:
         )
 
     @property
+    def chain(self) -> _core.ChainCore:
+        """The core's kinematic chain that FK, the Jacobians and IK run on."""
+        return self._core
+
+    @property
     def reach(self) -> tuple[np.ndarray, float]:
         return self._core.reach
 
@@ -250,7 +255,7 @@ def gen3(
     position_limits=None,
     home=None,
 ) -> Robot:
-    """The Kinova Gen3 7-DOF arm (no gripper) of DESIGN §5, loaded from ``opah/data/gen3.urdf``.
+    """The Kinova Gen3 7-DOF arm (no gripper) of docs/design.md §5, loaded from ``opah/data/gen3.urdf``.
 
     Limits: joints 2, 4, 6 revolute (±2.2497, ±2.5796, ±2.0996 rad), joints 1, 3, 5, 7
     continuous; velocity 1.3963 rad/s (joints 1–4) and 1.2218 rad/s (5–7); acceleration
@@ -262,7 +267,7 @@ def gen3(
     """
     from .collision import GEN3_COLLISION
 
-    path = resources.files("opah").joinpath("data", "gen3.urdf")
+    path = resources.files("opah").joinpath("data").joinpath("gen3.urdf")
     with resources.as_file(path) as p:
         name, joints = parse_urdf(p)
     return Robot(
