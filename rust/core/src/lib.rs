@@ -8,12 +8,14 @@
 //! - [`curve`]: basis, shape parameters, control polygons, one curve, quadrature, batch metrics;
 //! - [`scene`]: obstacles, exact primitive distances, certified clearance;
 //! - [`robot`]: serial chains (Kinova Gen3), kinematics, path IK;
+//! - [`evaluate`]: one batch over λ: metrics and, with a scene, clearance;
 //! - [`cancel`]: a cancellation token polled by the batch loops;
 //! - [`error`]: the error type.
 
 pub mod cancel;
 pub mod curve;
 pub mod error;
+pub mod evaluate;
 pub mod robot;
 pub mod scene;
 

@@ -14,8 +14,7 @@ use pyo3::types::{PyDict, PyList};
 use std::sync::Arc;
 
 use crate::cancel::{token, CancelToken};
-use crate::convert::{rows3, slice};
-use crate::curve::polygon_from;
+use crate::convert::{polygon_from, rows3, slice};
 use crate::errors::to_py;
 
 fn field<'py>(d: &Bound<'py, PyDict>, i: usize, key: &str) -> PyResult<Bound<'py, PyAny>> {

@@ -2,6 +2,7 @@
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use opah_core::polygon::Polygon;
 use opah_core::Error;
 use pyo3::prelude::*;
 
@@ -43,4 +44,13 @@ pub fn points_out<'py>(py: Python<'py>, rows: &[[f64; 3]], d: usize) -> Bound<'p
         flat.extend_from_slice(&r[..d]);
     }
     Array2::from_shape_vec((rows.len(), d), flat).expect("length matches").into_pyarray(py)
+}
+
+/// A (4, 3) or (4, 2) control polygon.
+pub fn polygon_from(arr: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<Polygon> {
+    let data = slice(arr, "control_points", "(4, 3) or (4, 2)", |s| {
+        s.len() == 2 && s[0] == 4 && (s[1] == 2 || s[1] == 3)
+    })?;
+    let dim = data.len() / 4;
+    Polygon::new(data, dim).map_err(to_py)
 }

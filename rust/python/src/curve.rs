@@ -4,24 +4,13 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArrayDyn};
 use opah_core::basis::basis as core_basis;
 use opah_core::curve::{check_ts, Curve, Metrics};
-use opah_core::metrics::batch_metrics_cancellable as core_batch;
-use opah_core::polygon::Polygon;
 use opah_core::shape::Domain;
 use opah_core::Error;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::cancel::{token, CancelToken};
-use crate::convert::{points_out, rows3, slice};
+use crate::convert::{points_out, polygon_from, slice};
 use crate::errors::to_py;
-
-pub fn polygon_from(arr: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<Polygon> {
-    let data = slice(arr, "control_points", "(4, 3) or (4, 2)", |s| {
-        s.len() == 2 && s[0] == 4 && (s[1] == 2 || s[1] == 3)
-    })?;
-    let dim = data.len() / 4;
-    Polygon::new(data, dim).map_err(to_py)
-}
 
 fn shape_from(arr: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<[f64; 3]> {
     let s = slice(arr, "shape", "(3,)", |s| s == [3])?;
@@ -171,7 +160,7 @@ impl CurveCore {
 pub const METRIC_NAMES: [&str; 6] =
     ["length", "curvature_energy", "jerk_energy", "mean_curvature", "mean_abs_torsion", "distance_objective"];
 
-fn metric_fields(m: &Metrics) -> [(&'static str, f64); 6] {
+pub fn metric_fields(m: &Metrics) -> [(&'static str, f64); 6] {
     [
         (METRIC_NAMES[0], m.length),
         (METRIC_NAMES[1], m.curvature_energy),
@@ -182,68 +171,8 @@ fn metric_fields(m: &Metrics) -> [(&'static str, f64); 6] {
     ]
 }
 
-/// batch_metrics(control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None,
-/// tolerance=None, cancel=None) -> dict of (S,) arrays. With a scene, adds "clearance" (as
-/// batch_clearance) and, with a margin, "valid" (clearance ≥ margin). Releases the GIL; a
-/// cancelled token raises Cancelled.
-#[pyfunction]
-#[pyo3(signature = (control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None, tolerance=None, cancel=None))]
-#[allow(clippy::too_many_arguments)]
-pub fn batch_metrics<'py>(
-    py: Python<'py>,
-    control_points: PyReadonlyArrayDyn<'py, f64>,
-    shapes: PyReadonlyArrayDyn<'py, f64>,
-    domain: &str,
-    scene: Option<&crate::clearance::SceneCore>,
-    tool_radius: f64,
-    margin: Option<f64>,
-    tolerance: Option<f64>,
-    cancel: Option<&CancelToken>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let cancel = token(cancel);
-    let polygon = polygon_from(&control_points)?;
-    let rows = rows3(&shapes, "shapes")?;
-    let opt = crate::clearance::options(domain, tool_radius, margin, tolerance)?;
-    let domain = domain_from(domain)?;
-    let scene = scene.map(|s| s.inner.clone());
-    let (out, clear) = py
-        .detach(|| -> Result<_, Error> {
-            let out = core_batch(&polygon, rows, domain, &cancel)?;
-            let clear = match &scene {
-                Some(s) => {
-                    Some(opah_core::clearance::batch_clearance_cancellable(&polygon, rows, s, opt, &cancel)?)
-                }
-                None => None,
-            };
-            Ok((out, clear))
-        })
-        .map_err(to_py)?;
-    let mut cols: [Vec<f64>; 6] = Default::default();
-    for c in cols.iter_mut() {
-        c.reserve_exact(out.len());
-    }
-    for m in &out {
-        for (c, (_, v)) in cols.iter_mut().zip(metric_fields(m)) {
-            c.push(v);
-        }
-    }
-    let d = PyDict::new(py);
-    for (name, col) in METRIC_NAMES.iter().zip(cols) {
-        d.set_item(*name, PyArray1::from_vec(py, col))?;
-    }
-    if let Some(clear) = clear {
-        if let Some(m) = margin {
-            let valid: Vec<bool> = clear.iter().map(|&c| c >= m).collect();
-            d.set_item("valid", PyArray1::from_vec(py, valid))?;
-        }
-        d.set_item("clearance", PyArray1::from_vec(py, clear))?;
-    }
-    Ok(d)
-}
-
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CurveCore>()?;
     m.add_function(wrap_pyfunction!(basis, m)?)?;
-    m.add_function(wrap_pyfunction!(batch_metrics, m)?)?;
     Ok(())
 }

@@ -4,6 +4,7 @@
 
 use pyo3::prelude::*;
 
+mod batch;
 mod cancel;
 mod clearance;
 mod convert;
@@ -19,5 +20,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     curve::register(m)?;
     robot::register(m)?;
     clearance::register(m)?;
+    batch::register(m)?;
     Ok(())
 }

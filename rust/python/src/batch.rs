@@ -1,0 +1,67 @@
+//! The batch over many λ for Python: metrics and, with a scene, clearance, in one core call.
+
+use numpy::{PyArray1, PyReadonlyArrayDyn};
+use opah_core::evaluate::{batch_evaluate, Evaluated};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::cancel::{token, CancelToken};
+use crate::clearance::{options, SceneCore};
+use crate::convert::{polygon_from, rows3};
+use crate::curve::{metric_fields, METRIC_NAMES};
+use crate::errors::to_py;
+
+/// batch_metrics(control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None,
+/// tolerance=None, cancel=None) -> dict of (S,) arrays. With a scene, adds "clearance" (as
+/// batch_clearance) and, with a margin, "valid" (clearance ≥ margin). Releases the GIL; a
+/// cancelled token raises Cancelled.
+#[pyfunction]
+#[pyo3(signature = (control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None, tolerance=None, cancel=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn batch_metrics<'py>(
+    py: Python<'py>,
+    control_points: PyReadonlyArrayDyn<'py, f64>,
+    shapes: PyReadonlyArrayDyn<'py, f64>,
+    domain: &str,
+    scene: Option<&SceneCore>,
+    tool_radius: f64,
+    margin: Option<f64>,
+    tolerance: Option<f64>,
+    cancel: Option<&CancelToken>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let cancel = token(cancel);
+    let polygon = polygon_from(&control_points)?;
+    let rows = rows3(&shapes, "shapes")?;
+    let opt = options(domain, tool_radius, margin, tolerance)?;
+    let domain = opt.domain;
+    let scene = scene.map(|s| s.inner.clone());
+    let Evaluated { metrics: out, clearance: clear } = py
+        .detach(|| batch_evaluate(&polygon, rows, domain, scene.as_deref().map(|s| (s, opt)), &cancel))
+        .map_err(to_py)?;
+    let mut cols: [Vec<f64>; 6] = Default::default();
+    for c in cols.iter_mut() {
+        c.reserve_exact(out.len());
+    }
+    for m in &out {
+        for (c, (_, v)) in cols.iter_mut().zip(metric_fields(m)) {
+            c.push(v);
+        }
+    }
+    let d = PyDict::new(py);
+    for (name, col) in METRIC_NAMES.iter().zip(cols) {
+        d.set_item(*name, PyArray1::from_vec(py, col))?;
+    }
+    if let Some(clear) = clear {
+        if let Some(m) = margin {
+            let valid: Vec<bool> = clear.iter().map(|&c| c >= m).collect();
+            d.set_item("valid", PyArray1::from_vec(py, valid))?;
+        }
+        d.set_item("clearance", PyArray1::from_vec(py, clear))?;
+    }
+    Ok(d)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(batch_metrics, m)?)?;
+    Ok(())
+}
