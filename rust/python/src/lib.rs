@@ -11,6 +11,7 @@ mod convert;
 mod curve;
 mod errors;
 mod robot;
+mod threads;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -21,5 +22,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     robot::register(m)?;
     clearance::register(m)?;
     batch::register(m)?;
+    threads::register(m)?;
     Ok(())
 }

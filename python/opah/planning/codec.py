@@ -1,0 +1,281 @@
+"""PlanResult ⇄ JSON (format ``"opah_result": 1``)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .. import _atomic
+from .._validate import first_non_finite
+from ..curve import Curve
+from ..errors import NonFiniteError, OpahError
+from ..scenario import Scenario
+from .pair import Pair
+
+
+def _curve(c: Curve | None):
+    return (
+        None if c is None else {"control_points": c.control_points.tolist(), "shape": list(c.shape)}
+    )
+
+
+def _read_curve(c):
+    return None if c is None else Curve(c["control_points"], c["shape"], domain="any")
+
+
+def to_dict(r) -> dict:
+    pair = None
+    if r.pair is not None:
+        p = r.pair
+        pair = {
+            "polygon": p.polygon,
+            "curve": _curve(p.curve),
+            "partner": _curve(p.partner),
+            "op": p.op,
+            "partner_op": p.partner_op,
+            "op_sum": p.op_sum,
+            "clearance": p.clearance,
+            "partner_clearance": p.partner_clearance,
+        }
+    return {
+        "opah_result": 1,
+        "status": r.status,
+        "reason": r.reason,
+        "best": _curve(r.best),
+        "pair": pair,
+        "candidates": {k: np.asarray(v).tolist() for k, v in r.candidates.items()},
+        "cbc": {k: np.asarray(v).tolist() for k, v in r.cbc.items()},
+        "linkage": None if r.linkage is None else r.linkage.tolist(),
+        "counts": {k: np.asarray(v).tolist() for k, v in r.counts.items()},
+        "refinement": None if r.refinement is None else r.refinement.to_dict(),
+        "timings": r.timings,
+        "settings": r.settings,
+        "scenario": r.scenario.to_dict(),
+    }
+
+
+def to_json(r, path=None, indent: int | None = None) -> str:
+    d = to_dict(r)
+    bad = first_non_finite(d)
+    if bad is not None:
+        # JSON has no NaN; a NaN in a result is a bug upstream, never written as success.
+        where, value = bad
+        raise NonFiniteError(f"result: {where} = {value} is not finite; nothing was written")
+    text = json.dumps(d, indent=indent, allow_nan=False)
+    if path is not None:
+        _atomic.write_text(path, text + "\n")
+    return text
+
+
+def from_json(text_or_path):
+    """Reads :func:`to_json` output (text, or a path to a file).
+
+    A damaged file raises OpahError naming the file and the field (``pair.op``,
+    ``candidates.shape[3]``), never a KeyError or TypeError.
+    """
+    from .result import PlanResult
+
+    text = str(text_or_path)
+    where = "result"
+    if not text.lstrip().startswith("{"):
+        p = Path(text_or_path)
+        where = str(p)
+        try:
+            raw = p.read_bytes()
+        except OSError as exc:
+            raise OpahError(f"{p}: cannot read the result file ({exc.strerror})") from None
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise OpahError(
+                f"{p}: not a result file (not UTF-8 text: byte 0x{raw[exc.start]:02x} at "
+                f"offset {exc.start})"
+            ) from None
+    try:
+        d = json.loads(text)
+    except RecursionError:
+        raise OpahError(f"{where}: not a result file (nested too deeply)") from None
+    except ValueError as exc:  # JSONDecodeError, or an integer too long to convert
+        raise OpahError(f"{where}: not valid JSON ({exc})") from None
+    if not isinstance(d, dict) or d.get("opah_result") != 1:
+        raise OpahError(f"{where}: not an opah plan result (no 'opah_result': 1 key)")
+    return _ResultReader(where).result(PlanResult, d)
+
+
+class _ResultReader:
+    """Reads the dict of :meth:`PlanResult.to_dict` back, checking every field it uses."""
+
+    def __init__(self, where: str):
+        self.where = where
+
+    def fail(self, fld: str, msg: str):
+        raise OpahError(f"{self.where}: {fld}: {msg}")
+
+    def get(self, d: dict, key: str, fld: str, required: bool = True):
+        if not isinstance(d, dict):
+            self.fail(fld.rsplit(".", 1)[0], f"expected a table, got {type(d).__name__}")
+        if key not in d:
+            if required:
+                self.fail(fld, "missing")
+            return None
+        return d[key]
+
+    def number(self, v, fld: str, integer: bool = False):
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, (int, float))
+            or (integer and not isinstance(v, int))
+        ):
+            self.fail(fld, f"expected {'an integer' if integer else 'a number'}, got {v!r}")
+        if not np.isfinite(v):
+            self.fail(fld, f"must be finite, got {v}")
+        return v
+
+    def array(self, v, fld: str, *, ndim=None, cols=None, rows=None, kind="iuf") -> np.ndarray:
+        try:
+            a = np.asarray(v)
+        except (ValueError, TypeError):
+            self.fail(fld, "expected a regular array of numbers")
+        if a.dtype.kind not in kind or (a.size == 0 and ndim not in (None, 1) and a.ndim != ndim):
+            if not (a.size == 0 and "f" in kind):
+                self.fail(fld, f"expected an array of numbers, got {str(v)[:60]}")
+            a = a.astype(float)
+        if a.dtype.kind == "b" and "b" not in kind:
+            self.fail(fld, "expected numbers, got true/false")
+        if ndim is not None and a.ndim != ndim:
+            self.fail(fld, f"expected a {ndim}-D array, got shape {a.shape}")
+        if cols is not None and (a.ndim < 2 or a.shape[1] != cols):
+            self.fail(fld, f"expected {cols} columns, got shape {a.shape}")
+        if rows is not None and len(a) != rows:
+            self.fail(fld, f"expected {rows} rows, got {len(a)}")
+        if a.dtype.kind == "f":
+            bad = first_non_finite(a, fld)
+            if bad is not None:
+                self.fail(bad[0], f"must be finite, got {bad[1]}")
+        return a
+
+    def curve(self, c, fld: str) -> Curve | None:
+        if c is None:
+            return None
+        cp = self.array(
+            self.get(c, "control_points", f"{fld}.control_points"), f"{fld}.control_points"
+        )
+        sh = self.array(self.get(c, "shape", f"{fld}.shape"), f"{fld}.shape", ndim=1, rows=3)
+        try:
+            return Curve(cp, sh, domain="any")
+        except OpahError as exc:
+            self.fail(fld, str(exc))
+
+    def table(self, t, fld: str, spec: dict, rows=None) -> dict:
+        if t is None:
+            return {}
+        if not isinstance(t, dict):
+            self.fail(fld, f"expected a table, got {type(t).__name__}")
+        out = {}
+        for k, v in t.items():
+            kind, ndim, cols = spec.get(k, ("iufb", None, None))
+            out[k] = self.array(v, f"{fld}.{k}", ndim=ndim, cols=cols, kind=kind)
+            if rows is None:
+                rows = len(out[k])
+            elif len(out[k]) != rows:
+                self.fail(
+                    f"{fld}.{k}", f"expected {rows} rows like the other columns, got {len(out[k])}"
+                )
+        return out
+
+    def result(self, cls, d: dict):
+        status = self.get(d, "status", "status")
+        if status not in ("ok", "infeasible"):
+            self.fail("status", f'expected "ok" or "infeasible", got {status!r}')
+        reason = self.get(d, "reason", "reason", required=False)
+        if reason is not None and not isinstance(reason, str):
+            self.fail("reason", f"expected text, got {reason!r}")
+        sd = self.get(d, "scenario", "scenario")
+        if not isinstance(sd, dict):
+            self.fail("scenario", f"expected a table, got {type(sd).__name__}")
+        try:
+            scenario = Scenario.from_dict(sd, source=f"{self.where}: scenario")
+        except OpahError as exc:
+            raise OpahError(str(exc)) from None
+        m = len(scenario.index_pairs())
+        pair = None
+        p = self.get(d, "pair", "pair", required=False)
+        if p:
+            polygon = self.number(self.get(p, "polygon", "pair.polygon"), "pair.polygon", True)
+            if not 0 <= polygon < m:
+                self.fail("pair.polygon", f"expected a polygon index in [0, {m}), got {polygon}")
+            nums = {
+                k: self.number(self.get(p, k, f"pair.{k}"), f"pair.{k}")
+                for k in ("op", "partner_op", "clearance", "partner_clearance")
+            }
+            pair = Pair(
+                polygon,
+                self.curve(self.get(p, "curve", "pair.curve"), "pair.curve"),
+                self.curve(self.get(p, "partner", "pair.partner"), "pair.partner"),
+                nums["op"],
+                nums["partner_op"],
+                nums["clearance"],
+                nums["partner_clearance"],
+            )
+            if pair.curve is None or pair.partner is None:
+                self.fail("pair", "both curves of the pair are needed")
+        elif status == "ok":
+            self.fail("pair", 'missing (a result with status "ok" has a chosen pair)')
+        ref = self.get(d, "refinement", "refinement", required=False)
+        if ref is not None:
+            if not isinstance(ref, dict):
+                self.fail("refinement", f"expected a table, got {type(ref).__name__}")
+            ref = dict(ref)
+            ref["curve"] = self.curve(ref.get("curve"), "refinement.curve")
+            for k in ("op", "length", "clearance"):
+                if k in ref:
+                    self.number(ref[k], f"refinement.{k}")
+            if "shape" in ref:
+                self.array(ref["shape"], "refinement.shape", ndim=1, rows=3)
+        spec = {
+            "shape": ("iuf", 2, 3),
+            "partner_shape": ("iuf", 2, 3),
+            "is_candidate": ("b", 1, None),
+            "polygon": ("iu", 1, None),
+            "cluster": ("iu", 1, None),
+            "partner_cluster": ("iu", 1, None),
+        }
+        candidates = self.table(self.get(d, "candidates", "candidates", False), "candidates", spec)
+        if "polygon" in candidates and len(candidates["polygon"]):
+            bad = (candidates["polygon"] < 0) | (candidates["polygon"] >= m)
+            if bad.any():
+                i = int(np.flatnonzero(bad)[0])
+                self.fail(f"candidates.polygon[{i}]", f"expected an index in [0, {m})")
+        cbc_spec = {"valid": ("b", 1, None), "polygon": ("iu", 1, None)}
+        cbc = self.table(
+            self.get(d, "cbc", "cbc", False), "cbc", cbc_spec, rows=m if d.get("cbc") else None
+        )
+        counts = self.table(
+            self.get(d, "counts", "counts", False),
+            "counts",
+            {},
+            rows=m if d.get("counts") else None,
+        )
+        link = self.get(d, "linkage", "linkage", required=False)
+        if link is not None:
+            link = self.array(link, "linkage", ndim=2, cols=4).astype(float)
+        timings = self.get(d, "timings", "timings", required=False) or {}
+        settings = self.get(d, "settings", "settings", required=False) or {}
+        for fld, v in (("timings", timings), ("settings", settings)):
+            if not isinstance(v, dict):
+                self.fail(fld, f"expected a table, got {type(v).__name__}")
+        return cls(
+            status=status,
+            scenario=scenario,
+            reason=reason,
+            pair=pair,
+            candidates=candidates,
+            cbc=cbc,
+            linkage=link,
+            counts=counts,
+            refinement=ref,
+            timings=timings,
+            settings=settings,
+        )
