@@ -51,7 +51,7 @@ mod tests {
     fn is_the_two_batches_side_by_side() {
         let p = Polygon::new(&[0., 0., 0., 1., 2., 0., 3., 2., 1., 4., 0., 0.], 3).unwrap();
         let scene = Scene::new(vec![Obstacle::Sphere { center: [2.0, 3.0, 0.5], radius: 0.5 }]).unwrap();
-        let shapes: Vec<[f64; 3]> = (0..300).map(|i| [0.01 * i as f64, 0.5, 0.002 * i as f64]).collect();
+        let shapes: Vec<[f64; 3]> = (0..300).map(|i| [0.003 * i as f64, 0.5, 0.002 * i as f64]).collect();
         let opt = BatchOptions { margin: Some(0.2), ..Default::default() };
         let got =
             batch_evaluate(&p, &shapes, Domain::Nonnegative, Some((&scene, opt)), &Cancel::new()).unwrap();
