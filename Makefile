@@ -27,16 +27,21 @@ test: ## Every test: the Rust core (cargo test), then pytest and the docstring e
 	$(PYTHON) -m pytest -q
 	$(PYTHON) -m pytest -q --doctest-modules --pyargs opah
 
-lint: ## cargo fmt --check, clippy -D warnings, ruff
+lint: ## cargo fmt --check, clippy -D warnings, ruff, mypy, stubtest of the binding's stubs
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets -- -D warnings
-	$(PYTHON) -m ruff check python tests benches 
-	$(PYTHON) -m ruff format --check python tests benches 
+	$(PYTHON) -m ruff check python tests benches examples docs/build.py
+	$(PYTHON) -m ruff format --check python tests benches examples docs/build.py
+	$(PYTHON) -m mypy -p opah
+	$(PYTHON) -m mypy.stubtest opah._core
+
+docs: ## API reference (pdoc) and the pages of docs/ into build/docs (offline: open index.html)
+	$(PYTHON) docs/build.py build/docs
 
 fmt: ## Format Rust and Python sources
 	cargo fmt --all
-	$(PYTHON) -m ruff format python tests benches 
-	$(PYTHON) -m ruff check --fix python tests benches 
+	$(PYTHON) -m ruff format python tests benches examples docs/build.py
+	$(PYTHON) -m ruff check --fix python tests benches examples docs/build.py
 
 bench: ## Criterion benches of the core, then opah against its numpy reference side by side
 	cargo bench --bench curve
@@ -45,4 +50,4 @@ bench: ## Criterion benches of the core, then opah against its numpy reference s
 plan: ## Plan the paper's Example 1 (the built-in example)
 	$(PYTHON) -m opah plan
 
-.PHONY: help install dev test lint fmt bench plan
+.PHONY: help install dev test lint docs fmt bench plan

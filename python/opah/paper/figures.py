@@ -13,7 +13,6 @@ import numpy as np
 
 from ..curve import Curve
 from ..errors import OpahError
-from ..examples import paper, tables
 from ..planner import plan
 from ..plot import (
     plot_basis,
@@ -26,9 +25,11 @@ from ..plot import (
     plot_shape_effect,
     plot_surface,
 )
+from ..plot._base import tex
 from ..plot.plan import as_result
-from ..reproduce import polygon
 from ..surface import RuledSurface
+from .datafiles import tables
+from .examples import paper, polygon
 
 __all__ = ["FORMATS", "PAPER_SURFACES", "figures_main", "paper_comparison"]
 
@@ -156,11 +157,17 @@ def figures_main(
     polys = res.scenario.polygons()
     poly = polys[res.pair.polygon] if res.pair is not None else polys[0]
     save(plot_basis(), "fig01_basis")
-    save(plot_shape_effect(poly), "fig02_shape_effect")
-    save(plot_curvature_torsion(poly), "fig03_curvature_torsion")
+    k_poly = res.pair.polygon if res.pair is not None else 0
+    i, j = res.scenario.index_pairs()[k_poly]
+    poly_name = (
+        f"{k_poly + 1} of {len(polys)} (that of {tex(res.curve_name(k_poly))}): $P_0$ = start, "
+        f"$P_1$ = waypoint {i + 1}, $P_2$ = waypoint {j + 1}, $P_3$ = goal"
+    )
+    save(plot_shape_effect(poly, name=poly_name), "fig02_shape_effect")
+    save(plot_curvature_torsion(poly, name=poly_name), "fig03_curvature_torsion")
     save(plot_candidates(res), "fig04_candidates")
     pr = res.pair
-    names = None
+    names: tuple[str, str] = ("", "")
     if pr is not None:
         bp = pr.best is pr.partner
         names = (res.curve_name(pr.polygon, bp), res.curve_name(pr.polygon, not bp))
@@ -196,7 +203,7 @@ def figures_main(
         save(plot_lengths(poly, shapes, **kw), f"fig{f_len:02d}_lengths_plan")
     if res.linkage is not None and len(res.linkage):
         save(plot_dendrogram(res), "dendrogram")
-    spec = PAPER_SURFACES[example]
+    spec: dict = PAPER_SURFACES[example]
     f_ruled, f_dev = spec["figures"]
     pp = polygon(example, spec["curves"][0])
     for kind, fnum in (("ruled", f_ruled), ("developable", f_dev)):

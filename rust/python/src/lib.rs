@@ -4,6 +4,7 @@
 
 use pyo3::prelude::*;
 
+mod arm;
 mod batch;
 mod cancel;
 mod clearance;
@@ -22,6 +23,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     robot::register(m)?;
     clearance::register(m)?;
     batch::register(m)?;
+    arm::register(m)?;
     threads::register(m)?;
     Ok(())
 }
