@@ -5,6 +5,7 @@
 use pyo3::prelude::*;
 
 mod arm;
+mod batch;
 mod cancel;
 mod clearance;
 mod convert;
@@ -21,6 +22,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     curve::register(m)?;
     robot::register(m)?;
     clearance::register(m)?;
+    batch::register(m)?;
     arm::register(m)?;
     threads::register(m)?;
     Ok(())
