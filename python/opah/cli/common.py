@@ -200,7 +200,7 @@ def trajectories_or_none(result, **options):
         return None
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 
