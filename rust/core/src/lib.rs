@@ -9,6 +9,7 @@
 //! - [`scene`]: obstacles, exact primitive distances, certified clearance;
 //! - [`robot`]: serial chains (Kinova Gen3), kinematics, path IK;
 //! - [`evaluate`]: one batch over λ: metrics and, with a scene, clearance;
+//! - [`geom`]: the one vector type and the one Horner evaluator;
 //! - [`cancel`]: a cancellation token polled by the batch loops;
 //! - [`error`]: the error type.
 
@@ -16,6 +17,7 @@ pub mod cancel;
 pub mod curve;
 pub mod error;
 pub mod evaluate;
+pub mod geom;
 pub mod robot;
 pub mod scene;
 

@@ -4,41 +4,13 @@ use crate::curve::polygon::{Coefficients, Polygon};
 use crate::curve::quadrature::{integrate, Integrand, Tolerance, Workspace, NP};
 use crate::curve::shape::Domain;
 use crate::error::{check_finite, Error, Result};
-
-pub(crate) type V3 = [f64; 3];
-
-#[inline(always)]
-pub(crate) fn cross(a: &V3, b: &V3) -> V3 {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
-#[inline(always)]
-pub(crate) fn dot(a: &V3, b: &V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline(always)]
-fn norm(a: &V3) -> f64 {
-    dot(a, a).sqrt()
-}
-
-#[inline(always)]
-fn dist(a: &V3, b: &V3) -> f64 {
-    norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])
-}
+use crate::geom::{cross, derivative_rows, dist, dot, horner, norm, V3};
 
 /// r, r', r'', r''' at t by Horner's rule on the power form.
 #[inline(always)]
 pub(crate) fn jet(c: &Coefficients, t: f64) -> [V3; 4] {
-    let mut out = [[0.0; 3]; 4];
-    for j in 0..3 {
-        let (c0, c1, c2, c3, c4) = (c[0][j], c[1][j], c[2][j], c[3][j], c[4][j]);
-        out[0][j] = (((c4 * t + c3) * t + c2) * t + c1) * t + c0;
-        out[1][j] = ((4.0 * c4 * t + 3.0 * c3) * t + 2.0 * c2) * t + c1;
-        out[2][j] = (12.0 * c4 * t + 6.0 * c3) * t + 2.0 * c2;
-        out[3][j] = 24.0 * c4 * t + 6.0 * c3;
-    }
-    out
+    let (e, f, g) = derivative_rows(c);
+    [horner(c, t), horner(&e, t), horner(&f, t), horner(&g, t)]
 }
 
 /// κ = ||r' × r''|| / ||r'||³; +inf at a stationary point (r' = 0), where it is unbounded.
@@ -99,27 +71,6 @@ fn check_t(t: f64) -> Result<()> {
     Ok(())
 }
 
-/// Derivative coefficients of the power form, hoisted out of the node loops:
-/// r' = Σ e_k t^k (k < 4), r'' = Σ f_k t^k (k < 3), r''' = Σ g_k t^k (k < 2).
-#[inline(always)]
-fn derivative_coefficients(c: &Coefficients) -> ([V3; 4], [V3; 3], [V3; 2]) {
-    let mut e = [[0.0; 3]; 4];
-    let mut f = [[0.0; 3]; 3];
-    let mut g = [[0.0; 3]; 2];
-    for k in 0..3 {
-        e[0][k] = c[1][k];
-        e[1][k] = 2.0 * c[2][k];
-        e[2][k] = 3.0 * c[3][k];
-        e[3][k] = 4.0 * c[4][k];
-        f[0][k] = 2.0 * c[2][k];
-        f[1][k] = 6.0 * c[3][k];
-        f[2][k] = 12.0 * c[4][k];
-        g[0][k] = 6.0 * c[3][k];
-        g[1][k] = 24.0 * c[4][k];
-    }
-    (e, f, g)
-}
-
 /// Σ||r - P_i||: smooth and square-root heavy (4 per node), so it is integrated on its own
 /// partition, which needs fewer intervals than the curvature terms.
 pub(crate) struct Distance<'a> {
@@ -135,11 +86,7 @@ impl Integrand<1> for Distance<'_> {
         let (c, pts) = (self.coef, self.points);
         // One fused, branch-free loop over the lanes: no scratch arrays, vectorised whole.
         for j in 0..NP {
-            let x = t[j];
-            let mut r = [0.0; 3];
-            for k in 0..3 {
-                r[k] = (((c[4][k] * x + c[3][k]) * x + c[2][k]) * x + c[1][k]) * x + c[0][k];
-            }
+            let r = horner(c, t[j]);
             let mut dsum = 0.0;
             for p in pts {
                 let (ex, ey, ez) = (r[0] - p[0], r[1] - p[1], r[2] - p[2]);
@@ -176,7 +123,7 @@ fn power_of_two_below(m: f64) -> f64 {
 impl Bending {
     #[inline(always)]
     pub(crate) fn new(coef: &Coefficients) -> Self {
-        let (mut e, mut f, mut g) = derivative_coefficients(coef);
+        let (mut e, mut f, mut g) = derivative_rows(coef);
         let mut m = 0.0f64;
         for v in &e {
             m = m.max(v[0].abs()).max(v[1].abs()).max(v[2].abs());
@@ -213,15 +160,7 @@ impl Integrand<4> for Bending {
     fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 4]) {
         let (e, f, g) = (&self.e, &self.f, &self.g);
         for j in 0..NP {
-            let x = t[j];
-            let mut a = [0.0; 3];
-            let mut b = [0.0; 3];
-            let mut d = [0.0; 3];
-            for k in 0..3 {
-                a[k] = ((e[3][k] * x + e[2][k]) * x + e[1][k]) * x + e[0][k];
-                b[k] = (f[2][k] * x + f[1][k]) * x + f[0][k];
-                d[k] = g[1][k] * x + g[0][k];
-            }
+            let (a, b, d) = (horner(e, t[j]), horner(f, t[j]), horner(g, t[j]));
             let s2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
             let (cx, cy, cz) =
                 (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);

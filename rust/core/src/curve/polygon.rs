@@ -7,10 +7,11 @@
 //! cost 3 multiply-adds each (docs/design.md §1).
 
 use crate::error::{check_coordinates, Error, Result};
+use crate::geom::{dot, norm, sub, V3};
 
 /// Power-form coefficients c_0..c_4 of a curve, r(t) = Σ c_k t^k, always stored in 3-D
 /// (a 2-D polygon has z = 0 throughout).
-pub type Coefficients = [[f64; 3]; 5];
+pub type Coefficients = [V3; 5];
 
 /// A validated control polygon with its affine decomposition.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,14 +21,6 @@ pub struct Polygon {
     base: Coefficients,
     terms: [Coefficients; 3],
     scale: f64,
-}
-
-fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn norm(a: &[f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }
 
 impl Polygon {
@@ -167,12 +160,11 @@ impl Polygon {
                 self.terms[i - 1][k]
             }
         };
-        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
         let mut m = [[0.0; 4]; 4];
         for (i, row) in m.iter_mut().enumerate() {
             for (j, v) in row.iter_mut().enumerate() {
                 let (a3, a4, b3, b4) = (part(i, 3), part(i, 4), part(j, 3), part(j, 4));
-                *v = 36.0 * dot(a3, b3) + 72.0 * (dot(a3, b4) + dot(a4, b3)) + 192.0 * dot(a4, b4);
+                *v = 36.0 * dot(&a3, &b3) + 72.0 * (dot(&a3, &b4) + dot(&a4, &b3)) + 192.0 * dot(&a4, &b4);
             }
         }
         m

@@ -23,11 +23,12 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
 use crate::error::{check_finite, Error, Result};
+use crate::geom::{box_distance, norm};
 use crate::robot::{Chain, Frame, JointKind};
 use crate::scene::obstacles::Scene;
 
 /// A point or vector (the scene's coordinate rows).
-pub type V3 = [f64; 3];
+pub use crate::geom::V3;
 
 /// Pieces narrower than 2^-MAX_DEPTH of an interval are not split further.
 const MAX_DEPTH: u32 = 40;
@@ -68,7 +69,7 @@ impl ArmModel {
             if !(cap.radius.is_finite() && cap.radius >= 0.0) {
                 return Err(Error::invalid(format!("{arg}.radius"), "must be finite and ≥ 0"));
             }
-            let reach = norm3(&cap.a).max(norm3(&cap.b)) + cap.radius;
+            let reach = norm(&cap.a).max(norm(&cap.b)) + cap.radius;
             let mut row = vec![0.0; n];
             // Distance bound from joint j's frame origin (on its axis) to the capsule: the
             // offsets of the moving joints j+1..=frame (and their prismatic travel) plus reach.
@@ -126,22 +127,6 @@ pub fn frame_of(chain: &Chain, q: &[f64], k: usize) -> Frame {
         f = f.compose(&j.origin).compose(&j.motion(qi));
     }
     f
-}
-
-/// The Euclidean distance between two boxes (0 if they overlap).
-#[inline]
-fn box_distance(lo1: &V3, hi1: &V3, lo2: &V3, hi2: &V3) -> f64 {
-    let mut s = 0.0;
-    for j in 0..3 {
-        let g = (lo2[j] - hi1[j]).max(lo1[j] - hi2[j]).max(0.0);
-        s += g * g;
-    }
-    s.sqrt()
-}
-
-#[inline]
-fn norm3(p: &V3) -> f64 {
-    (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt()
 }
 
 #[inline]
@@ -460,6 +445,7 @@ pub fn arm_clearance(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::sub;
     use crate::robot::gen3;
     use crate::scene::obstacles::Obstacle;
 
@@ -492,8 +478,7 @@ mod tests {
                 let mut qp = q;
                 qp[j] += h;
                 let (a1, b1) = m.capsule_at(c, &qp);
-                let sub = |x: &V3, y: &V3| [x[0] - y[0], x[1] - y[1], x[2] - y[2]];
-                let v = norm3(&sub(&a1, &a0)).max(norm3(&sub(&b1, &b0))) / h;
+                let v = norm(&sub(&a1, &a0)).max(norm(&sub(&b1, &b0))) / h;
                 assert!(v <= m.lever[c][j] * (1.0 + 1e-6), "capsule {c} joint {j}: {v} > {}", m.lever[c][j]);
             }
         }

@@ -30,7 +30,8 @@ use crate::curve::metrics::check_shapes;
 use crate::curve::polygon::{Coefficients, Polygon};
 use crate::curve::shape::Domain;
 use crate::error::{Error, Result};
-use crate::scene::distance::{norm, point_segment, V3};
+use crate::geom::{box_distance, horner, norm_robust, V3};
+use crate::scene::distance::point_segment;
 use crate::scene::obstacles::Scene;
 
 /// Default absolute tolerance, relative to the polygon's size (largest control-point distance).
@@ -143,15 +144,6 @@ struct Geo {
     hi: V3,
 }
 
-#[inline(always)]
-fn point_at(c: &Coefficients, t: f64) -> V3 {
-    let mut p = [0.0; 3];
-    for (j, pj) in p.iter_mut().enumerate() {
-        *pj = (((c[4][j] * t + c[3][j]) * t + c[2][j]) * t + c[1][j]) * t + c[0][j];
-    }
-    p
-}
-
 /// The Bernstein points of r on [a, b], the chord, its deviation bound and the piece's box.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // index arithmetic across rows k and k + 1
@@ -193,7 +185,7 @@ fn geo(c: &Coefficients, a: f64, b: f64, slack: f64) -> Geo {
     for bi in &bz[1..4] {
         hull_dev = hull_dev.max(point_segment(bi, &pa, &pb).0);
     }
-    let rss = norm(&dd[0]).max(norm(&dd[1])).max(norm(&dd[2]));
+    let rss = norm_robust(&dd[0]).max(norm_robust(&dd[1])).max(norm_robust(&dd[2]));
     let delta = hull_dev.min(0.125 * rss) + slack;
     let mut lo = pa;
     let mut hi = pa;
@@ -204,16 +196,6 @@ fn geo(c: &Coefficients, a: f64, b: f64, slack: f64) -> Geo {
         }
     }
     Geo { pa, pb, delta, lo, hi }
-}
-
-/// The Euclidean distance between two boxes (0 if they overlap).
-#[inline(always)]
-fn box_distance(lo1: &V3, hi1: &V3, lo2: &V3, hi2: &V3) -> f64 {
-    let mut g = [0.0; 3];
-    for j in 0..3 {
-        g[j] = (lo2[j] - hi1[j]).max(lo1[j] - hi2[j]).max(0.0);
-    }
-    norm(&g)
 }
 
 fn slack_of(c: &Coefficients) -> f64 {
@@ -298,7 +280,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
     if mode == Mode::Min {
         // A good first bound lets the box filter drop far leaves at once.
         for t in [0.0, 0.5, 1.0] {
-            let p = point_at(c, t);
+            let p = horner(c, t);
             let (d, k) = nearest_leaf(scene, &p);
             if d < best.upper {
                 best = Best { upper: d, t, point: p, obstacle: Some(scene.leaves[k].obstacle as usize) };
@@ -411,7 +393,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                 continue;
             }
             let t = p.a + u * h;
-            let pt = point_at(c, t);
+            let pt = horner(c, t);
             let up_k = scene.leaf_point_distance(k, &pt);
             match mode {
                 Mode::Min => {
@@ -649,7 +631,7 @@ mod tests {
     fn brute(c: &Coefficients, scene: &Scene) -> f64 {
         let f = |t: f64| {
             (0..scene.leaf_count())
-                .map(|k| scene.leaf_point_distance(k, &point_at(c, t)))
+                .map(|k| scene.leaf_point_distance(k, &horner(c, t)))
                 .fold(f64::INFINITY, f64::min)
         };
         let n = 4000;

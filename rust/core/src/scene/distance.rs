@@ -6,43 +6,7 @@
 //! Real-Time Collision Detection, §5.1), exact up to rounding. Each function returns the
 //! distance and the parameter u ∈ [0, 1] of the nearest segment point.
 
-pub(crate) type V3 = [f64; 3];
-
-#[inline(always)]
-pub(crate) fn sub(a: &V3, b: &V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-#[inline(always)]
-pub(crate) fn add_scaled(a: &V3, s: f64, d: &V3) -> V3 {
-    [a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2]]
-}
-
-#[inline(always)]
-pub(crate) fn dot(a: &V3, b: &V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-#[inline(always)]
-pub(crate) fn cross(a: &V3, b: &V3) -> V3 {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
-/// ||a||, without overflow or underflow (a scaled hypot): plain √(a·a) while the squares
-/// stay well inside float64's range, else scaled by the largest component first.
-#[inline(always)]
-pub(crate) fn norm(a: &V3) -> f64 {
-    let s = dot(a, a);
-    if s > 1e-290 && s < 1e290 {
-        return s.sqrt();
-    }
-    let m = a[0].abs().max(a[1].abs()).max(a[2].abs());
-    if m == 0.0 || !m.is_finite() {
-        return m;
-    }
-    let b = [a[0] / m, a[1] / m, a[2] / m];
-    m * dot(&b, &b).sqrt()
-}
+use crate::geom::{add_scaled, cross, dot, norm_robust, sub, V3};
 
 /// (distance from p to segment a–b, parameter u ∈ [0, 1] of the nearest segment point).
 #[inline(always)]
@@ -50,7 +14,7 @@ pub(crate) fn point_segment(p: &V3, a: &V3, b: &V3) -> (f64, f64) {
     let ab = sub(b, a);
     let l2 = dot(&ab, &ab);
     let u = if l2 > 0.0 { (dot(&sub(p, a), &ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    (norm(&sub(p, &add_scaled(a, u, &ab))), u)
+    (norm_robust(&sub(p, &add_scaled(a, u, &ab))), u)
 }
 
 /// (distance between segments p1–q1 and p2–q2, parameter s on the first).
@@ -85,7 +49,7 @@ pub(crate) fn segment_segment(p1: &V3, q1: &V3, p2: &V3, q2: &V3) -> (f64, f64) 
     }
     let c1 = add_scaled(p1, s, &d1);
     let c2 = add_scaled(p2, t, &d2);
-    (norm(&sub(&c1, &c2)), s)
+    (norm_robust(&sub(&c1, &c2)), s)
 }
 
 /// The point of triangle abc nearest to p (Ericson's Voronoi-region walk).
@@ -139,8 +103,8 @@ pub(crate) fn segment_triangle(p: &V3, q: &V3, a: &V3, b: &V3, c: &V3) -> (f64, 
             return (0.0, u);
         }
     }
-    let mut best = (norm(&sub(p, &closest_on_triangle(p, a, b, c))), 0.0);
-    let dq = norm(&sub(q, &closest_on_triangle(q, a, b, c)));
+    let mut best = (norm_robust(&sub(p, &closest_on_triangle(p, a, b, c))), 0.0);
+    let dq = norm_robust(&sub(q, &closest_on_triangle(q, a, b, c)));
     if dq < best.0 {
         best = (dq, 1.0);
     }
@@ -236,10 +200,10 @@ mod tests {
         let boxd = |x: &V3| {
             let g: V3 =
                 [(x[0].abs() - h[0]).max(0.0), (x[1].abs() - h[1]).max(0.0), (x[2].abs() - h[2]).max(0.0)];
-            norm(&g)
+            norm_robust(&g)
         };
         let (a, b, c) = ([0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 2.0, 1.0]);
-        let trid = |x: &V3| norm(&sub(x, &closest_on_triangle(x, &a, &b, &c)));
+        let trid = |x: &V3| norm_robust(&sub(x, &closest_on_triangle(x, &a, &b, &c)));
         let segs = [
             ([3.0, 2.0, -4.0], [-2.0, 1.5, 3.5]),
             ([1.5, -3.0, 0.3], [1.2, 3.0, 0.1]),

@@ -15,9 +15,8 @@ use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use parry3d_f64::transformation::try_convex_hull;
 
 use crate::error::{check_coordinates, check_finite, Error, Result, MAX_COORDINATE};
-use crate::scene::distance::{
-    cross, dot, norm, point_segment, segment_box, segment_segment, segment_triangle, sub, V3,
-};
+use crate::geom::{cross, dot, norm_robust, sub, V3};
+use crate::scene::distance::{point_segment, segment_box, segment_segment, segment_triangle};
 
 /// One obstacle, in the units of the control points.
 #[derive(Debug, Clone, PartialEq)]
@@ -231,14 +230,14 @@ fn is_flat(points: &[V3]) -> bool {
     let far = |from: &dyn Fn(&V3) -> f64| {
         points.iter().copied().fold((0.0, p0), |m, p| if from(&p) > m.0 { (from(&p), p) } else { m })
     };
-    let (size, p1) = far(&|p| norm(&sub(p, &p0)));
+    let (size, p1) = far(&|p| norm_robust(&sub(p, &p0)));
     if size == 0.0 {
         return true;
     }
     let e1 = sub(&p1, &p0);
-    let (_, p2) = far(&|p| norm(&cross(&e1, &sub(p, &p0))));
+    let (_, p2) = far(&|p| norm_robust(&cross(&e1, &sub(p, &p0))));
     let n = cross(&e1, &sub(&p2, &p0));
-    let nn = norm(&n);
+    let nn = norm_robust(&n);
     if nn <= 1e-12 * size * size {
         return true;
     }
@@ -331,7 +330,7 @@ impl Scene {
                     for f in &hf {
                         let (a, b, c) = (hv[f[0] as usize], hv[f[1] as usize], hv[f[2] as usize]);
                         let mut n = cross(&sub(&b, &a), &sub(&c, &a));
-                        let l = norm(&n);
+                        let l = norm_robust(&n);
                         if l == 0.0 {
                             continue;
                         }
@@ -407,7 +406,7 @@ impl Scene {
     #[inline]
     pub(crate) fn leaf_point_distance(&self, k: usize, p: &V3) -> f64 {
         match self.leaves[k].kind {
-            LeafKind::Ball { center, radius } => (norm(&sub(p, &center)) - radius).max(0.0),
+            LeafKind::Ball { center, radius } => (norm_robust(&sub(p, &center)) - radius).max(0.0),
             LeafKind::Shape(s) => match &self.shapes[s as usize] {
                 ShapeEntry::Box { center, rot, half } => {
                     let l = to_local(rot, &sub(p, center));
@@ -416,7 +415,7 @@ impl Scene {
                         (l[1].abs() - half[1]).max(0.0),
                         (l[2].abs() - half[2]).max(0.0),
                     ];
-                    norm(&g)
+                    norm_robust(&g)
                 }
                 ShapeEntry::Capsule { a, b, radius } => (point_segment(p, a, b).0 - radius).max(0.0),
                 // parry signs the distance of a point inside an oriented (solid) mesh; the
