@@ -3,7 +3,7 @@
 use crate::curve::polygon::{Coefficients, Polygon};
 use crate::curve::quadrature::{integrate, Integrand, Tolerance, Workspace, NP};
 use crate::curve::shape::Domain;
-use crate::error::{check_finite, Error, Result};
+use crate::error::{check_finite, Error, Index, Location, Result};
 use crate::geom::{cross, derivative_rows, dist, dot, horner, norm, V3};
 
 /// r, r', r'', r''' at t by Horner's rule on the power form.
@@ -63,10 +63,10 @@ pub struct Curve {
 
 fn check_t(t: f64) -> Result<()> {
     if !t.is_finite() {
-        return Err(Error::non_finite("t", format!("t = {t} is not finite")));
+        return Err(Error::non_finite("t", "is not finite").with_value(t));
     }
     if !(0.0..=1.0).contains(&t) {
-        return Err(Error::invalid("t", format!("t = {t} is outside [0, 1]")));
+        return Err(Error::invalid("t", "is outside [0, 1]").with_value(t));
     }
     Ok(())
 }
@@ -468,11 +468,11 @@ impl Curve {
     /// monotone arc length, to 1e-13 × L.
     pub fn parameter_at_length(&self, s: f64) -> Result<f64> {
         if !s.is_finite() {
-            return Err(Error::non_finite("s", format!("s = {s} is not finite")));
+            return Err(Error::non_finite("s", "is not finite").with_value(s));
         }
         let total = self.length();
         if s < 0.0 || s > total * (1.0 + 1e-12) {
-            return Err(Error::invalid("s", format!("s = {s} is outside [0, L = {total}]")));
+            return Err(Error::invalid("s", format!("is outside [0, L = {total}]")).with_value(s));
         }
         let s = s.min(total);
         let (mut lo, mut hi) = (0.0f64, 1.0f64);
@@ -515,7 +515,9 @@ impl Curve {
 pub fn check_ts(ts: &[f64]) -> Result<()> {
     check_finite("t", ts, 1)?;
     if let Some(i) = ts.iter().position(|t| !(0.0..=1.0).contains(t)) {
-        return Err(Error::invalid("t", format!("t[{i}] = {} is outside [0, 1]", ts[i])));
+        return Err(
+            Error::invalid(Location::new("t").at(Index::Item(i)), "is outside [0, 1]").with_value(ts[i])
+        );
     }
     Ok(())
 }

@@ -10,22 +10,12 @@ use crate::cancel::Cancel;
 use crate::curve::bezier::{jerk_energy_of, metrics_of, Accuracy, Metrics, MetricsWorkspace};
 use crate::curve::polygon::Polygon;
 use crate::curve::shape::Domain;
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// Checks every row of `shapes` against `domain`, naming the first bad row.
 pub fn check_shapes(shapes: &[[f64; 3]], domain: Domain) -> Result<()> {
     for (i, s) in shapes.iter().enumerate() {
-        if let Err(e) = domain.check("shapes", s) {
-            let detail = match &e {
-                Error::NonFinite { detail, .. } | Error::Domain { detail, .. } => detail.clone(),
-                other => other.to_string(),
-            };
-            let detail = format!("row {i}: {}", detail.trim_start_matches("shapes: "));
-            return Err(match e {
-                Error::NonFinite { .. } => Error::non_finite("shapes", detail),
-                _ => Error::domain("shapes", detail),
-            });
-        }
+        domain.check("shapes", s).map_err(|e| e.in_row(i))?;
     }
     Ok(())
 }
@@ -91,6 +81,7 @@ fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics]) {
 mod tests {
     use super::*;
     use crate::curve::bezier::{jet, torsion_breaks, Curve};
+    use crate::error::Error;
     use rand::{rngs::StdRng, Rng, SeedableRng};
 
     fn example1_r4() -> Polygon {

@@ -7,7 +7,7 @@
 //!   λ3 = 3 are left out because there the end speed vanishes and curvature is unbounded;
 //! - any finite λ (the paper's own tables use values outside its box).
 
-use crate::error::{Error, Result, MAX_ABS_SHAPE};
+use crate::error::{Error, Index, Location, Result, MAX_ABS_SHAPE};
 
 /// Which shape parameters a curve accepts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -70,21 +70,24 @@ impl Domain {
         }
     }
 
-    /// Checks one λ; `arg` names it in the error (e.g. "shape" or "shapes[17]").
-    pub fn check(self, arg: &str, shape: &[f64; 3]) -> Result<()> {
-        for (k, v) in shape.iter().enumerate() {
+    /// Checks one λ; `at` names it in the error (e.g. "shape"); the error's location is the
+    /// bad component (`shape λ2`), so a batch adds the row with [`Error::in_row`].
+    pub fn check(self, at: impl Into<Location>, shape: &[f64; 3]) -> Result<()> {
+        let at = at.into();
+        let lambda = |k: usize| at.clone().at(Index::Lambda { row: None, k });
+        for (k, &v) in shape.iter().enumerate() {
             if !v.is_finite() {
-                return Err(Error::non_finite(arg, format!("{arg}: λ{} = {v} is not finite", k + 1)));
+                return Err(Error::non_finite(lambda(k), "is not finite").with_value(v));
             }
             if v.abs() > MAX_ABS_SHAPE {
                 return Err(Error::domain(
-                    arg,
+                    lambda(k),
                     format!(
-                        "{arg}: λ{} = {v:e} exceeds {MAX_ABS_SHAPE:e} in magnitude: the curve's \
-                         coefficients and metrics would overflow float64",
-                        k + 1
+                        "exceeds {MAX_ABS_SHAPE:e} in magnitude: the curve's coefficients and \
+                         metrics would overflow float64"
                     ),
-                ));
+                )
+                .with_value(v));
             }
         }
         let Some(bounds) = self.bounds() else { return Ok(()) };
@@ -93,18 +96,18 @@ impl Domain {
             let below = if hi.closed { v <= hi.value } else { v < hi.value };
             if !(above && below) {
                 return Err(Error::domain(
-                    arg,
+                    lambda(k),
                     format!(
-                        "λ{} = {v} is outside {}{}, {}{} (domain \"{}\"); pass domain=\"any\" to \
-                         evaluate it anyway (the convex-hull property is then lost)",
-                        k + 1,
+                        "is outside {}{}, {}{} (domain \"{}\"); pass domain=\"any\" to evaluate it \
+                         anyway (the convex-hull property is then lost)",
                         if lo.closed { "[" } else { "(" },
                         lo.value,
                         hi.value,
                         if hi.closed { "]" } else { ")" },
                         self.name()
                     ),
-                ));
+                )
+                .with_value(v));
             }
         }
         Ok(())

@@ -520,7 +520,7 @@ pub fn margin_check(
 ) -> Result<MarginCheck> {
     check_tol(tolerance)?;
     if !threshold.is_finite() {
-        return Err(Error::non_finite("margin", format!("margin = {threshold} is not finite")));
+        return Err(Error::non_finite("margin", "is not finite").with_value(threshold));
     }
     Ok(match run(c, scene, Mode::Margin(threshold), tolerance, ws) {
         Outcome::Done { lower, .. } => MarginCheck { valid: true, value: lower, t: f64::NAN, obstacle: None },
@@ -585,7 +585,7 @@ pub fn batch_clearance_cancellable(
     check_tol(tol)?;
     if let Some(m) = opt.margin {
         if !m.is_finite() {
-            return Err(Error::non_finite("margin", format!("margin = {m} is not finite")));
+            return Err(Error::non_finite("margin", "is not finite").with_value(m));
         }
     }
     let one = |ws: &mut Workspace, shape: &[f64; 3]| {

@@ -14,7 +14,7 @@ use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{TriMesh, TriMeshFlags};
 use parry3d_f64::transformation::try_convex_hull;
 
-use crate::error::{check_coordinates, check_finite, Error, Result, MAX_COORDINATE};
+use crate::error::{check_coordinates, check_finite, Error, Index, Location, Result, MAX_COORDINATE};
 use crate::geom::{cross, dot, norm_robust, sub, V3};
 use crate::scene::distance::{point_segment, segment_box, segment_segment, segment_triangle};
 
@@ -117,23 +117,25 @@ fn arr(p: Vector) -> V3 {
     [p.x, p.y, p.z]
 }
 
-fn positive(arg: &str, x: f64) -> Result<()> {
+/// `x` (the field `at`) must be finite, > 0 and at most [`MAX_COORDINATE`].
+fn positive(at: Location, x: f64) -> Result<()> {
     if !x.is_finite() {
-        return Err(Error::non_finite(arg, format!("{arg} = {x} is not finite")));
+        return Err(Error::non_finite(at, "is not finite").with_value(x));
     }
     if x <= 0.0 {
-        return Err(Error::invalid(arg, format!("must be > 0, got {x}")));
+        return Err(Error::invalid(at, format!("must be > 0, got {x}")));
     }
-    check_coordinates(arg, &[x], 1).map_err(|_| {
-        Error::invalid(
-            arg,
-            format!("{arg} = {x:e} exceeds {MAX_COORDINATE:e}: distances would overflow float64"),
-        )
-    })
+    if x > MAX_COORDINATE {
+        let detail = format!("exceeds {MAX_COORDINATE:e}: distances would overflow float64");
+        return Err(Error::invalid(at, detail).with_value(x));
+    }
+    Ok(())
 }
 
+/// Every coordinate of the rows of field `arg` is finite and in range; one point is named
+/// by its component (`center[1]`), a list of points by row and column (`points[3, 0]`).
 fn finite_rows(arg: &str, rows: &[V3]) -> Result<()> {
-    check_coordinates(arg, rows.as_flattened(), 3)
+    check_coordinates(arg, rows.as_flattened(), if rows.len() == 1 { 1 } else { 3 })
 }
 
 fn rotation_of(m: &[[f64; 3]; 3]) -> Result<Rotation> {
@@ -166,19 +168,19 @@ impl Obstacle {
             Obstacle::Point(p) => finite_rows("at", std::slice::from_ref(p)),
             Obstacle::Sphere { center, radius } => {
                 finite_rows("center", std::slice::from_ref(center))?;
-                positive("radius", *radius)
+                positive(Location::new("radius"), *radius)
             }
             Obstacle::Box { center, half_extents, rotation } => {
                 finite_rows("center", std::slice::from_ref(center))?;
-                for h in half_extents {
-                    positive("half_extents", *h)?;
+                for (j, h) in half_extents.iter().enumerate() {
+                    positive(Location::new("half_extents").at(Index::Item(j)), *h)?;
                 }
                 rotation_of(rotation).map(|_| ())
             }
             Obstacle::Capsule { a, b, radius } => {
                 finite_rows("a", std::slice::from_ref(a))?;
                 finite_rows("b", std::slice::from_ref(b))?;
-                positive("radius", *radius)
+                positive(Location::new("radius"), *radius)
             }
             Obstacle::ConvexHull { points } => {
                 if points.len() < 4 {
@@ -207,8 +209,8 @@ impl Obstacle {
                 for (i, f) in faces.iter().enumerate() {
                     if f.iter().any(|&k| k as usize >= vertices.len()) {
                         return Err(Error::invalid(
-                            "faces",
-                            format!("row {i} = {f:?} refers to a vertex ≥ {}", vertices.len()),
+                            Location::new("faces").at(Index::Row(i)),
+                            format!("{f:?} refers to a vertex ≥ {}", vertices.len()),
                         ));
                     }
                 }
@@ -280,13 +282,13 @@ impl Scene {
     /// # Errors
     /// Non-positive or non-finite radii and half-extents, NaN coordinates, a non-rotation
     /// matrix, fewer than 4 or coplanar hull points, an empty or degenerate mesh, an empty
-    /// cloud: each error names the field. The message is prefixed by `obstacles[i]`.
+    /// cloud: each error names the field, located in its obstacle (`obstacles[i].radius`).
     pub fn new(obstacles: Vec<Obstacle>) -> Result<Scene> {
         let mut leaves = Vec::new();
         let mut shapes = Vec::new();
         let mut solid_meshes = Vec::new();
         for (i, ob) in obstacles.iter().enumerate() {
-            let at = |e: Error| prefix(e, i);
+            let at = |e: Error| e.in_obstacle(i);
             ob.validate().map_err(at)?;
             let oi = i as u32;
             match ob {
@@ -499,32 +501,6 @@ fn to_local(rot: &[[f64; 3]; 3], d: &V3) -> V3 {
     ]
 }
 
-fn prefix(e: Error, i: usize) -> Error {
-    let wrap = |arg: String, detail: String| (format!("obstacles[{i}].{arg}"), detail);
-    match e {
-        Error::NonFinite { arg, detail } => {
-            let (arg, detail) = wrap(arg, detail);
-            Error::NonFinite { arg, detail }
-        }
-        Error::Shape { arg, expected, got } => {
-            Error::Shape { arg: format!("obstacles[{i}].{arg}"), expected, got }
-        }
-        Error::Domain { arg, detail } => {
-            let (arg, detail) = wrap(arg, detail);
-            Error::Domain { arg, detail }
-        }
-        Error::Degenerate { arg, detail } => {
-            let (arg, detail) = wrap(arg, detail);
-            Error::Degenerate { arg, detail }
-        }
-        Error::Invalid { arg, detail } => {
-            let (arg, detail) = wrap(arg, detail);
-            Error::Invalid { arg, detail }
-        }
-        Error::Cancelled => Error::Cancelled,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -560,6 +536,32 @@ mod tests {
     }
 
     const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+    #[test]
+    fn errors_locate_the_obstacle_and_element() {
+        let at = |ob: Obstacle| {
+            let e = Scene::new(vec![Obstacle::Point([0.0; 3]), Obstacle::Point([1.0; 3]), ob]).unwrap_err();
+            (e.location().cloned().unwrap(), e.to_string())
+        };
+        let (loc, msg) = at(Obstacle::PointCloud { points: vec![[0.0; 3], [1.0, f64::NAN, 0.0]] });
+        assert_eq!((loc.obstacle, loc.arg.as_str(), loc.index), (Some(2), "points", Index::Cell(1, 1)));
+        assert_eq!(msg, "obstacles[2].points[1, 1] = NaN is not finite");
+        let (loc, msg) =
+            at(Obstacle::Box { center: [0.0; 3], half_extents: [1.0, 0.0, 1.0], rotation: IDENTITY });
+        assert_eq!((loc.obstacle, loc.index), (Some(2), Index::Item(1)));
+        assert_eq!(msg, "obstacles[2].half_extents[1]: must be > 0, got 0");
+        let (loc, msg) = at(Obstacle::Sphere { center: [0.0, f64::INFINITY, 0.0], radius: 1.0 });
+        assert_eq!(loc.index, Index::Item(1));
+        assert_eq!(msg, "obstacles[2].center[1] = inf is not finite");
+        let faces = vec![[0, 1, 2], [0, 1, 3]];
+        let (loc, msg) = at(Obstacle::Mesh {
+            vertices: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            faces,
+            solid: false,
+        });
+        assert_eq!(loc.index, Index::Row(1));
+        assert_eq!(msg, "obstacles[2].faces row 1: [0, 1, 3] refers to a vertex ≥ 3");
+    }
 
     #[test]
     fn segment_distances() {
