@@ -136,18 +136,46 @@ impl Workspace {
     }
 }
 
+/// A piece [a, b] of the curve in the Bernstein basis of the piece: its 5 control points,
+/// the 3 Bernstein coefficients of its second derivative, and the box of the control points.
+/// The chord deviation bound [`Geo::delta`] (3 point–segment distances and 3 norms) is computed
+/// only for pieces that have a leaf left to measure: most pieces are decided by their box.
+/// A piece [a, b] of the curve in the Bernstein basis of the piece: its 5 control points,
+/// the 3 Bernstein coefficients of its second derivative, and the box of the control points.
+/// The chord deviation bound [`Geo::delta`] (3 point–segment distances and 3 norms) is computed
+/// only for pieces that have a leaf left to measure: most pieces are decided by their box.
 struct Geo {
-    pa: V3,
-    pb: V3,
-    delta: f64,
+    bz: [V3; 5],
+    dd: [V3; 3],
     lo: V3,
     hi: V3,
 }
 
-/// The Bernstein points of r on [a, b], the chord, its deviation bound and the piece's box.
+impl Geo {
+    /// The chord's ends r(a), r(b).
+    #[inline(always)]
+    fn chord(&self) -> (&V3, &V3) {
+        (&self.bz[0], &self.bz[4])
+    }
+
+    /// δ: the curve on the piece lies within δ of its chord (see the module docs).
+    #[inline(always)]
+    fn delta(&self, slack: f64) -> f64 {
+        let (pa, pb) = self.chord();
+        let mut hull_dev: f64 = 0.0;
+        for bi in &self.bz[1..4] {
+            hull_dev = hull_dev.max(point_segment(bi, pa, pb).0);
+        }
+        let dd = &self.dd;
+        let rss = norm_robust(&dd[0]).max(norm_robust(&dd[1])).max(norm_robust(&dd[2]));
+        hull_dev.min(0.125 * rss) + slack
+    }
+}
+
+/// The Bernstein points of r on [a, b], its second derivative's and the piece's box.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // index arithmetic across rows k and k + 1
-fn geo(c: &Coefficients, a: f64, b: f64, slack: f64) -> Geo {
+fn geo(c: &Coefficients, a: f64, b: f64) -> Geo {
     let h = b - a;
     // Taylor shift to a (synthetic division), then scale: d_k = h^k r^(k)(a)/k!.
     let mut q = *c;
@@ -180,22 +208,80 @@ fn geo(c: &Coefficients, a: f64, b: f64, slack: f64) -> Geo {
         dd[1][j] = p0 + 0.5 * p1;
         dd[2][j] = p0 + p1 + p2;
     }
-    let (pa, pb) = (bz[0], bz[4]);
-    let mut hull_dev: f64 = 0.0;
-    for bi in &bz[1..4] {
-        hull_dev = hull_dev.max(point_segment(bi, &pa, &pb).0);
-    }
-    let rss = norm_robust(&dd[0]).max(norm_robust(&dd[1])).max(norm_robust(&dd[2]));
-    let delta = hull_dev.min(0.125 * rss) + slack;
-    let mut lo = pa;
-    let mut hi = pa;
+    let mut lo = bz[0];
+    let mut hi = bz[0];
     for bi in &bz[1..] {
         for j in 0..3 {
             lo[j] = lo[j].min(bi[j]);
             hi[j] = hi[j].max(bi[j]);
         }
     }
-    Geo { pa, pb, delta, lo, hi }
+    Geo { bz, dd, lo, hi }
+}
+
+/// The box filter `box_distance(lo1, hi1, lo2, hi2) >= thr`, without its square root in all
+/// but the closest calls, and the same verdict bit for bit.
+///
+/// The distance is √s of the squared gap s (when s is inside [`norm_robust`]'s plain range).
+/// √ is correctly rounded, hence monotone: s ≥ thr²(1 + 1e-14) implies √s ≥ thr, and
+/// s ≤ thr²(1 − 1e-14) implies √s < thr; only in between (or out of range) is √s taken.
+/// The far leaves' smallest s is kept, and √ of it is their smallest distance (monotone again).
+struct BoxFilter {
+    thr: f64,
+    above: f64,
+    below: f64,
+    /// The smallest squared gap of the far leaves decided without a root.
+    far2: f64,
+    /// The smallest distance of the far leaves whose root was taken.
+    far: f64,
+}
+
+impl BoxFilter {
+    #[inline(always)]
+    fn new(thr: f64) -> Self {
+        let t2 = thr * thr;
+        // thr ≤ 0: every distance passes; thr² out of range or not finite: always take the root.
+        let plain = thr > 0.0 && t2 > 1e-280 && t2 < 1e280;
+        let (above, below) =
+            if plain { (t2 * (1.0 + 1e-14), t2 * (1.0 - 1e-14)) } else { (f64::INFINITY, -1.0) };
+        BoxFilter { thr, above, below, far2: f64::INFINITY, far: f64::INFINITY }
+    }
+
+    /// True when the boxes are at least `thr` apart (the leaf is far).
+    #[inline(always)]
+    fn far(&mut self, lo1: &V3, hi1: &V3, lo2: &V3, hi2: &V3) -> bool {
+        if self.thr <= 0.0 {
+            // Every distance is ≥ 0 ≥ thr.
+            let d = box_distance(lo1, hi1, lo2, hi2);
+            self.far = self.far.min(d);
+            return true;
+        }
+        let mut g = [0.0; 3];
+        for j in 0..3 {
+            g[j] = (lo2[j] - hi1[j]).max(lo1[j] - hi2[j]).max(0.0);
+        }
+        let s = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+        let in_range = s > 1e-290 && s < 1e290;
+        if in_range && s >= self.above {
+            self.far2 = self.far2.min(s);
+            return true;
+        }
+        if in_range && s <= self.below {
+            return false;
+        }
+        let d = norm_robust(&g);
+        if d >= self.thr {
+            self.far = self.far.min(d);
+            return true;
+        }
+        false
+    }
+
+    /// The smallest distance of the far leaves (+inf if none).
+    #[inline(always)]
+    fn nearest_far(&self) -> f64 {
+        self.far.min(self.far2.sqrt())
+    }
 }
 
 fn slack_of(c: &Coefficients) -> f64 {
@@ -293,19 +379,18 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
     // root pieces scan only those.
     let mut root_len = 0;
     if scene.bvh.is_none() {
-        let g = geo(c, 0.0, 1.0, slack);
+        let g = geo(c, 0.0, 1.0);
         let thr = match mode {
             Mode::Min => best.upper - tol,
             Mode::Margin(thr) => thr,
         };
+        let mut filter = BoxFilter::new(thr);
         for (k, leaf) in scene.leaves.iter().enumerate() {
-            let d = box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi);
-            if d >= thr {
-                lower = lower.min(d);
-            } else {
+            if !filter.far(&g.lo, &g.hi, &leaf.lo, &leaf.hi) {
                 ws.buf.push(k as u32);
             }
         }
+        lower = lower.min(filter.nearest_far());
         root_len = ws.buf.len(); // at the start of the (cleared) buffer
         if root_len == 0 {
             return Outcome::Done { best, lower, tol, capped: false };
@@ -332,7 +417,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                 Mode::Margin(_) => Outcome::Invalid { value: lower, t: f64::NAN, obstacle: None },
             };
         }
-        let g = geo(c, p.a, p.b, slack);
+        let g = geo(c, p.a, p.b);
         if p.len == UNQUERIED {
             // A root piece: its candidate leaves, found only now so that a sample decided on
             // an earlier piece never pays for the later ones, and with the latest bound.
@@ -351,16 +436,15 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                 // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
                 lower = lower.min(thr);
             } else {
+                let mut filter = BoxFilter::new(thr);
                 for idx in 0..root_len {
                     let k = ws.buf[idx];
                     let leaf = &scene.leaves[k as usize];
-                    let d = box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi);
-                    if d >= thr {
-                        lower = lower.min(d);
-                    } else {
+                    if !filter.far(&g.lo, &g.hi, &leaf.lo, &leaf.hi) {
                         ws.buf.push(k);
                     }
                 }
+                lower = lower.min(filter.nearest_far());
             }
             let found = ws.buf.len() - start;
             let margin_mode = matches!(mode, Mode::Margin(_));
@@ -377,7 +461,12 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
             p.start = start as u32;
             p.len = found as u32;
         }
+        if p.len == 0 {
+            continue;
+        }
         let h = p.b - p.a;
+        let delta = g.delta(slack);
+        let (pa, pb) = g.chord();
         let start = ws.buf.len();
         for idx in p.start..p.start + p.len {
             let k = ws.buf[idx as usize] as usize;
@@ -385,9 +474,9 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                 Mode::Min => best.upper - tol,
                 Mode::Margin(thr) => thr,
             };
-            let cap = thr + g.delta;
-            let (dc, u) = scene.leaf_segment_distance(k, &g.pa, &g.pb, cap);
-            let lo_k = (dc - g.delta).max(0.0);
+            let cap = thr + delta;
+            let (dc, u) = scene.leaf_segment_distance(k, pa, pb, cap);
+            let lo_k = (dc - delta).max(0.0);
             if lo_k >= thr {
                 lower = lower.min(lo_k);
                 continue;
@@ -439,7 +528,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
 fn remaining_lower(c: &Coefficients, scene: &Scene, slack: f64, ws: &mut Workspace, root_len: usize) -> f64 {
     let mut lower = f64::INFINITY;
     while let Some(p) = ws.stack.pop() {
-        let g = geo(c, p.a, p.b, slack);
+        let g = geo(c, p.a, p.b);
         if p.len == UNQUERIED {
             let leaves: Box<dyn Iterator<Item = usize>> = if scene.bvh.is_some() {
                 Box::new(0..scene.leaves.len())
@@ -451,10 +540,12 @@ fn remaining_lower(c: &Coefficients, scene: &Scene, slack: f64, ws: &mut Workspa
                 lower = lower.min(box_distance(&g.lo, &g.hi, &leaf.lo, &leaf.hi));
             }
         } else {
+            let delta = g.delta(slack);
+            let (pa, pb) = g.chord();
             for idx in p.start..p.start + p.len {
                 let k = ws.buf[idx as usize] as usize;
-                let (dc, _) = scene.leaf_segment_distance(k, &g.pa, &g.pb, f64::INFINITY);
-                lower = lower.min((dc - g.delta).max(0.0));
+                let (dc, _) = scene.leaf_segment_distance(k, pa, pb, f64::INFINITY);
+                lower = lower.min((dc - delta).max(0.0));
             }
         }
     }
