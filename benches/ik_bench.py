@@ -13,7 +13,8 @@ import numpy as np
 
 from opah import Curve
 from opah.paper import datafiles as paper_data
-from opah.robot import arc_length_points, gen3, paper_placement
+from opah.paper import paper_placement
+from opah.robot import arc_length_points, gen3
 
 OPTIMAL = {
     1: (4, (-1.2134, 0.8085, 0.8449)),

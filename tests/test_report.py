@@ -242,8 +242,13 @@ def html_escape(text):
 def test_report_from_json_and_infeasible(result, tmp_path):
     src = tmp_path / "result.json"
     result.to_json(src)
-    p = report.write_report(src, tmp_path / "a.html")
+    # The report takes a PlanResult; the file is read once, by the caller (the CLI).
+    p = report.write_report(opah.PlanResult.from_json(src), tmp_path / "a.html")
     assert "Plotly.newPlot" in p.read_text(encoding="utf-8")
+    with pytest.raises(
+        opah.OpahError, match=r"result: expected an opah\.PlanResult, got PosixPath"
+    ):
+        report.write_report(src, tmp_path / "b.html")
     d = report.surface_figure(result, nt=21)
     np.testing.assert_array_equal(
         d.data[0].y, result.surface().developability(np.linspace(0, 1, 21))

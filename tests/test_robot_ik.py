@@ -6,7 +6,8 @@ import pytest
 import opah
 from opah import Curve
 from opah.paper import datafiles as paper_data
-from opah.robot import Placement, arc_length_points, gen3, paper_placement
+from opah.paper import paper_placement
+from opah.robot import Placement, arc_length_points, gen3
 
 # The paper's optimal paths (Tables II, IV, VI): example -> (row, λ).
 OPTIMAL = {

@@ -8,10 +8,10 @@ import pytest
 import opah
 from opah import Curve
 from opah.paper import datafiles as paper_data
+from opah.paper import paper_placement
 from opah.robot import (
     gen3,
     jerk_limited,
-    paper_placement,
     path_motion,
     time_optimal,
     trapezoidal,

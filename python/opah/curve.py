@@ -11,8 +11,9 @@ from collections.abc import Mapping
 import numpy as np
 
 from . import _core
-from ._validate import as_array
+from ._validate import as_array, positive
 from .errors import OpahError
+from .obstacles import as_scene
 from .shape import DOMAINS
 
 METRICS = (
@@ -268,9 +269,6 @@ def batch_metrics(
         if margin is not None:
             raise OpahError("margin: needs a scene")
         return _core.batch_metrics(cp, sh, _domain(domain), cancel=cancel)
-    from ._validate import positive
-    from .obstacles import as_scene
-
     rho = positive(tool_radius, "tool_radius", allow_zero=True)
     m = None if margin is None else positive(margin, "margin", allow_zero=True)
     tol = None if tolerance is None else positive(tolerance, "tolerance")

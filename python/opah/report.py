@@ -31,8 +31,8 @@ import numpy as np
 from . import _atomic
 from .curve import Curve
 from .errors import OpahError
+from .planning.result import as_result
 from .plot.joints import trajectory_arrays
-from .plot.plan import as_result
 from .surface import surface_summary
 from .tessellation import obstacle_geometry
 
@@ -74,10 +74,10 @@ def _name_html(name: str) -> str:
     return html.escape(name)
 
 
-def _names(res):
-    pr = res.pair
-    bp = pr.best is pr.partner
-    return res.curve_name(pr.polygon, bp), res.curve_name(pr.polygon, not bp)
+def _names(res) -> tuple[str, str]:
+    """The names (r_k) of the optimal curve and of its pair (the plan has a pair)."""
+    cmp_ = res.comparison()
+    return str(cmp_.optimal.name), str(cmp_.pair.name)
 
 
 _MISSING = object()
@@ -120,7 +120,7 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
     """The 3-D plotly figure of a plan (the report's scene).
 
     Args:
-        result: an :class:`opah.PlanResult` (or a path to its JSON).
+        result: an :class:`opah.PlanResult`.
         n: samples of t per curve.
         surface_grid: (nv, nt) of the surface meshes.
         developable: also add the best developable partner's surface (hidden at first).
@@ -529,78 +529,34 @@ def comparison_rows(result) -> list[dict]:
     """The rows of the CBC comparison (as the paper's Tables II/IV/VI) of a plan.
 
     Returns:
-        A list of dicts with label, shape (3,), length, op, clearance: the optimal curve,
-        its pair, the refined curve (if refinement ran) and the CBC of the same polygon.
-        Lengths are recomputed with Curve.length(); OP and clearance are the planner's.
+        A list of dicts with label, shape (3,), length, op, clearance: the rows of
+        :meth:`opah.PlanResult.comparison` (empty without a chosen pair).
     """
-    res = as_result(result)
-    pr = res.pair
-    if pr is None:
-        return []
-    name, other = _names(res)
-    bp = pr.best is pr.partner
-    rows = [
-        {
-            "label": f"{name} (optimal)",
-            "shape": pr.best.shape,
-            "length": pr.best.length(),
-            "op": min(pr.op, pr.partner_op),
-            "clearance": pr.partner_clearance if bp else pr.clearance,
-        },
-        {
-            "label": f"{other} (its pair)",
-            "shape": pr.other.shape,
-            "length": pr.other.length(),
-            "op": max(pr.op, pr.partner_op),
-            "clearance": pr.clearance if bp else pr.partner_clearance,
-        },
-    ]
-    ref = res.refinement
-    if ref is not None:
-        rows.append(
-            {
-                "label": "refined" + ("" if ref.get("improved") else " (no gain)"),
-                "shape": tuple(ref["shape"]),
-                "length": float(ref["length"]),
-                "op": float(ref["op"]),
-                "clearance": float(ref["clearance"]),
-            }
-        )
-    k = pr.polygon
-    cbc = res.cbc
-    rows.append(
-        {
-            "label": "CBC",
-            "shape": (0.0, 0.0, 0.0),
-            "length": float(cbc["length"][k]),
-            "op": float(cbc["op"][k]),
-            "clearance": float(cbc["clearance"][k]),
-        }
-    )
-    return rows
+    cmp_ = as_result(result).comparison()
+    return [] if cmp_ is None else [r.to_dict() for r in cmp_.rows]
 
 
 def _comparison_table(res) -> str:
-    rows = comparison_rows(res)
-    if not rows:
+    cmp_ = res.comparison()
+    if cmp_ is None:
         return ""
     head = (
         "<tr><th class='l'>curve</th><th>λ1</th><th>λ2</th><th>λ3</th><th>length</th>"
         "<th>OP</th><th>clearance</th></tr>"
     )
     body = []
-    for r in rows:
-        lab = r["label"]
-        first, _, rest = lab.partition(" ")
-        lab_html = _name_html(first) + (" " + html.escape(rest) if rest else "")
-        cls = " class='chosen'" if "(optimal)" in lab else ""
+    for r in cmp_.rows:
+        if r.name is not None:
+            lab_html = _name_html(r.name) + html.escape(r.label.removeprefix(r.name))
+        else:
+            lab_html = html.escape(r.label)
+        cls = " class='chosen'" if r is cmp_.optimal else ""
         body.append(
-            f"<tr{cls}><td class='l'>{lab_html}</td>{_lam_cells(r['shape'])}"
-            f"<td>{r['length']:.4f}</td><td>{r['op']:.4f}</td><td>{r['clearance']:.4f}</td></tr>"
+            f"<tr{cls}><td class='l'>{lab_html}</td>{_lam_cells(r.shape)}"
+            f"<td>{r.length:.4f}</td><td>{r.op:.4f}</td><td>{r.clearance:.4f}</td></tr>"
         )
-    k = res.pair.polygon
     note = ""
-    if not bool(res.cbc["valid"][k]):
+    if not cmp_.cbc_valid:
         note = "<p class='bad'>The CBC of this polygon violates the clearance margin.</p>"
     return f"<table id='comparison'>{head}{''.join(body)}</table>{note}"
 
@@ -778,7 +734,8 @@ def write_report(
     """Writes the offline HTML report of a plan.
 
     Args:
-        result: an :class:`opah.PlanResult`, or a path to the JSON ``opah plan --out`` wrote.
+        result: an :class:`opah.PlanResult` (read a file ``opah plan --out`` wrote with
+            :meth:`opah.PlanResult.from_json`).
         path: the HTML file to write (its directory must exist).
         trajectories: the chosen pair's joint trajectories, optional: a JointTrajectory (any
             object with ``t`` (m,), ``q``, ``qd``, ``qdd`` (m, n)) or a pair (the optimal

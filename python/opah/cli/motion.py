@@ -70,12 +70,9 @@ def run(args) -> int:
             ),
         )
     best, partner = result.joint_trajectory(robot=robot, time_law=law, **options)
-    p = result.pair
-    assert p is not None  # an ok plan has its pair
-    names = [
-        result.curve_name(p.polygon, p.best is p.partner) + " (optimal)",
-        result.curve_name(p.polygon, p.best is not p.partner) + " (its pair)",
-    ]
+    cmp_ = result.comparison()
+    assert cmp_ is not None  # an ok plan has its pair
+    names = [cmp_.optimal.label, cmp_.pair.label]
     print(
         f"{law.replace('_', '-')} joint motion of a Kinova Gen3, placement {best.info['placement']!r}"
     )

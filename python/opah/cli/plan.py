@@ -66,50 +66,20 @@ def format_plan(result, top: int = 10) -> str:
                 f"{c['op'][i]:9.4f} {c['partner_op'][i]:9.4f} {c['op_sum'][i]:9.4f}"
             )
         out.append("")
-    if result.pair is not None:
-        p = result.pair
-        best_is_partner = p.best is p.partner
-        name = result.curve_name(p.polygon, best_is_partner)
-        other = result.curve_name(p.polygon, not best_is_partner)
-        k = p.polygon
+    cmp_ = result.comparison()
+    if cmp_ is not None:
         out.append(
-            f"Optimal path {name} (polygon {k + 1}) against the CBC (as the paper's Tables II/IV/VI)"
+            f"Optimal path {cmp_.optimal.name} (polygon {cmp_.polygon + 1}) against the CBC "
+            "(as the paper's Tables II/IV/VI)"
         )
         out.append(
             f"  {'curve':22s} {'λ1':>8s} {'λ2':>8s} {'λ3':>8s} {'length':>10s} {'OP':>10s} {'clearance':>10s}"
         )
-        rows = [
-            (
-                f"{name} (optimal)",
-                p.best.shape,
-                p.best.length(),
-                min(p.op, p.partner_op),
-                p.clearance if not best_is_partner else p.partner_clearance,
-            ),
-            (
-                f"{other} (its pair)",
-                p.other.shape,
-                p.other.length(),
-                max(p.op, p.partner_op),
-                p.partner_clearance if not best_is_partner else p.clearance,
-            ),
-        ]
-        ref = result.refinement
-        if ref is not None:
-            rows.append(
-                (
-                    "refined" + ("" if ref["improved"] else " (no gain)"),
-                    ref["shape"],
-                    ref["length"],
-                    ref["op"],
-                    ref["clearance"],
-                )
+        for r in cmp_.rows:
+            out.append(
+                f"  {r.label:22s} {lam_text(r.shape)} {r.length:10.4f} {r.op:10.4f} {r.clearance:10.4f}"
             )
-        cbc = result.cbc
-        rows.append(("CBC", (0.0, 0.0, 0.0), cbc["length"][k], cbc["op"][k], cbc["clearance"][k]))
-        for label, lam, length, op, cl in rows:
-            out.append(f"  {label:22s} {lam_text(lam)} {length:10.4f} {op:10.4f} {cl:10.4f}")
-        if not cbc["valid"][k]:
+        if not cmp_.cbc_valid:
             out.append("  (the CBC of this polygon violates the margin)")
         out.append("")
     t = result.timings

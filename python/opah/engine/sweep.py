@@ -21,8 +21,10 @@ from ..errors import Cancelled, OpahError
 from ..scenario import Scenario
 from . import threads as _threads
 from .executors import backend
+from .parquet import ParquetSink
 from .reducers import BestPairs, MetricSummary, ParetoFront, Reducer, ValidCounts
 from .result import SweepResult
+from .rows import CurveRows
 from .spec import SweepSpec
 from .stream import BLOCK_SIZE, Stream, root_seed, seed_record
 
@@ -142,9 +144,6 @@ def sweep(
             spec, reds, executor=executor, threads=threads, progress=progress
         )
     else:
-        from .parquet import ParquetSink
-        from .rows import CurveRows
-
         meta = {
             "scenario": sc.to_dict(),
             "seed": seed_record(root),

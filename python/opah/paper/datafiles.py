@@ -2,7 +2,8 @@
 
 - ``paper_examples.json``: the start, goal and 10 rows of two obstacle points of each of the
   paper's Examples 1–3 (Eqs. 9–11) and its clearance margin;
-- ``paper_tables.json``: Tables I–VI as printed (λ to 4 decimals, lengths, OP values).
+- ``paper_tables.json``: Tables I–VI as printed (λ to 4 decimals, lengths, OP values);
+- ``paper_placements.json``: where each example sits in front of a Kinova Gen3.
 """
 
 from __future__ import annotations

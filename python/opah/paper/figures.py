@@ -15,6 +15,7 @@ from .. import _atomic
 from ..curve import Curve
 from ..errors import OpahError
 from ..planner import plan
+from ..planning.result import as_result
 from ..plot import (
     plot_basis,
     plot_candidates,
@@ -27,7 +28,6 @@ from ..plot import (
     plot_surface,
 )
 from ..plot._base import tex
-from ..plot.plan import as_result
 from ..surface import RuledSurface
 from .datafiles import tables
 from .examples import paper, polygon
@@ -169,10 +169,10 @@ def figures_main(
     save(plot_curvature_torsion(poly, name=poly_name), "fig03_curvature_torsion")
     save(plot_candidates(res), "fig04_candidates")
     pr = res.pair
+    comp = res.comparison()
     names: tuple[str, str] = ("", "")
-    if pr is not None:
-        bp = pr.best is pr.partner
-        names = (res.curve_name(pr.polygon, bp), res.curve_name(pr.polygon, not bp))
+    if comp is not None:
+        names = (str(comp.optimal.name), str(comp.pair.name))
     if trajectories is not None and pr is not None:
         tr = trajectories(res) if callable(trajectories) else trajectories
         if not isinstance(tr, (tuple, list)):
@@ -188,14 +188,12 @@ def figures_main(
         plot_lengths(cmp_["polygon"], cmp_["shapes"], reference=cmp_["lengths"], **kw),
         f"fig{f_len:02d}_lengths_paper",
     )
-    if pr is not None:
-        shapes = [pr.best.shape, pr.other.shape]
-        labels = [f"{names[0]} (optimal)", f"{names[1]} (its pair)"]
-        if res.refinement is not None and res.refinement.get("improved"):
-            shapes.append(res.refinement["shape"])
-            labels.append("refined")
-        shapes.append((0.0, 0.0, 0.0))
-        labels.append("CBC")
+    if comp is not None:
+        # The comparison's rows; a refinement that did not improve is not drawn.
+        improved = res.refinement is not None and bool(res.refinement.get("improved"))
+        rows = [r for r in comp.rows if r is not comp.refined or improved]
+        shapes = [r.shape for r in rows]
+        labels = [r.label for r in rows]
         colors = [*["r", "b", "g"][: len(shapes) - 1], "k"]
         kw = {"labels": labels, "name": names[0], "colors": colors}
         save(

@@ -2,13 +2,25 @@
 
 Stages, one module each: :mod:`~.screen`, :mod:`~.rank`, :mod:`~.certify`,
 :mod:`~.cluster`, :mod:`~.choose`; the result's parts: :mod:`~.pair`, :mod:`~.candidates`,
-:mod:`~.refinement`, :mod:`~.result`, and JSON in :mod:`~.codec`.
+:mod:`~.refinement`, :mod:`~.result`, :mod:`~.comparison` (the paper's Tables II/IV/VI)
+and JSON in :mod:`~.codec`.
 """
 
 from .candidates import PAIR_COLUMNS, Candidates
+from .comparison import Comparison, ComparisonRow, comparison
 from .pair import Pair
 from .plan import plan
 from .refinement import Refinement
 from .result import PlanResult
 
-__all__ = ["PAIR_COLUMNS", "Candidates", "Pair", "PlanResult", "Refinement", "plan"]
+__all__ = [
+    "PAIR_COLUMNS",
+    "Candidates",
+    "Comparison",
+    "ComparisonRow",
+    "Pair",
+    "PlanResult",
+    "Refinement",
+    "comparison",
+    "plan",
+]

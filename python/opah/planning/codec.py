@@ -1,4 +1,9 @@
-"""PlanResult ⇄ JSON (format ``"opah_result": 1``)."""
+"""PlanResult ⇄ JSON (format ``"opah_result": 1``).
+
+This module knows the file format only: :func:`to_dict` reads a result's attributes and
+:func:`read` returns the keyword arguments of :class:`~opah.planning.result.PlanResult`, so
+the result class imports this module and not the other way round.
+"""
 
 from __future__ import annotations
 
@@ -69,14 +74,12 @@ def to_json(r, path=None, indent: int | None = None) -> str:
     return text
 
 
-def from_json(text_or_path):
-    """Reads :func:`to_json` output (text, or a path to a file).
+def read(text_or_path) -> dict:
+    """The PlanResult fields (keyword arguments) of :func:`to_json` output (text, or a path).
 
     A damaged file raises OpahError naming the file and the field (``pair.op``,
     ``candidates.shape[3]``), never a KeyError or TypeError.
     """
-    from .result import PlanResult
-
     text = str(text_or_path)
     where = "result"
     if not text.lstrip().startswith("{"):
@@ -101,7 +104,7 @@ def from_json(text_or_path):
         raise OpahError(f"{where}: not valid JSON ({exc})") from None
     if not isinstance(d, dict) or d.get("opah_result") != 1:
         raise OpahError(f"{where}: not an opah plan result (no 'opah_result': 1 key)")
-    return _ResultReader(where).result(PlanResult, d)
+    return _ResultReader(where).fields(d)
 
 
 class _ResultReader:
@@ -185,7 +188,7 @@ class _ResultReader:
                 )
         return out
 
-    def result(self, cls, d: dict):
+    def fields(self, d: dict) -> dict:
         status = self.get(d, "status", "status")
         if status not in ("ok", "infeasible"):
             self.fail("status", f'expected "ok" or "infeasible", got {status!r}')
@@ -266,7 +269,7 @@ class _ResultReader:
         for fld, v in (("timings", timings), ("settings", settings)):
             if not isinstance(v, dict):
                 self.fail(fld, f"expected a table, got {type(v).__name__}")
-        return cls(
+        return dict(
             status=status,
             scenario=scenario,
             reason=reason,

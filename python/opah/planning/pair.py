@@ -30,24 +30,35 @@ class Pair:
     def op_sum(self) -> float:
         return self.op + self.partner_op
 
+    # The flip, decided here once: every "best"/"other" below and every front end that names
+    # the optimal curve (r_k or r_{k+m}) reads it.
+    @property
+    def best_is_partner(self) -> bool:
+        """Whether the optimal member (smaller OP, Eq. 8; a tie keeps r(λ)) is the partner."""
+        return self.partner_op < self.op
+
     @property
     def best(self) -> Curve:
         """The member with the smaller OP (Eq. 8)."""
-        return self.curve if self.op <= self.partner_op else self.partner
+        return self.partner if self.best_is_partner else self.curve
 
     @property
     def other(self) -> Curve:
         """The member that is not :attr:`best`."""
-        return self.partner if self.op <= self.partner_op else self.curve
+        return self.curve if self.best_is_partner else self.partner
 
     @property
     def best_op(self) -> float:
-        return min(self.op, self.partner_op)
+        return self.partner_op if self.best_is_partner else self.op
+
+    @property
+    def other_op(self) -> float:
+        return self.op if self.best_is_partner else self.partner_op
 
     @property
     def best_clearance(self) -> float:
-        return self.clearance if self.op <= self.partner_op else self.partner_clearance
+        return self.partner_clearance if self.best_is_partner else self.clearance
 
     @property
     def other_clearance(self) -> float:
-        return self.partner_clearance if self.op <= self.partner_op else self.clearance
+        return self.clearance if self.best_is_partner else self.partner_clearance

@@ -25,9 +25,12 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..curve import Curve
 from ..engine.stream import Stream, root_seed, seed_record
 from ..engine.sweep import as_scenario
 from ..errors import OpahError
+from ..robot import placement_for
+from ..robot.arm_stage import ArmCandidate, arm_clearance_stage
 from .baseline import cbc_table
 from .candidates import Candidates
 from .certify import certify
@@ -178,6 +181,8 @@ def plan(
         return result
     result.status = "ok"
     if refine:
+        # Lazy: opah.refine imports scipy.optimize (about 0.5 s on top of `import opah`),
+        # which only refine=True needs.
         from ..refine import refine as refine_fn
 
         t3 = time.perf_counter()
@@ -190,9 +195,6 @@ def plan(
 def _arm_stage(sc, result, margin, options: dict) -> int | None:
     """Runs the whole-arm stage on the candidate rows; the chosen row, or None (then the
     result says why)."""
-    from ..robot import placement_for
-    from ..robot.arm_stage import ArmCandidate, arm_clearance_stage
-
     table = result.candidates
     polys = sc.polygons()
 
@@ -201,8 +203,6 @@ def _arm_stage(sc, result, margin, options: dict) -> int | None:
             k = int(table.polygon[i])
             a, b = table.shape[i], table.partner_shape[i]
             best = a if table.op[i] <= table.partner_op[i] else b
-            from ..curve import Curve
-
             yield ArmCandidate(
                 int(i), k, float(table.op_sum[i]), Curve(polys[k], best, domain="any")
             )

@@ -17,10 +17,15 @@ import numpy as np
 from .. import _atomic
 from ..clearance import batch_clearance
 from ..curve import Curve
+from ..developable import best_developable_partner
 from ..errors import OpahError
 from ..objectives import op_value
+from ..robot import path_motion, placement_for
 from ..scenario import Scenario
+from ..surface import RuledSurface
+from . import codec
 from .candidates import Candidates
+from .comparison import Comparison, comparison
 from .pair import Pair
 from .refinement import Refinement
 
@@ -78,9 +83,18 @@ class PlanResult:
         return self.scenario.polygons()
 
     def curve_name(self, polygon: int, partner: bool = False) -> str:
-        """The paper's name of a curve: r_k for polygon k (1-based), r_{k+m} for its partner."""
+        """The paper's name of a curve: r_k for polygon k (1-based), r_{k+m} for its partner.
+
+        Which member of the chosen pair is the optimal one is :attr:`Pair.best_is_partner`;
+        :meth:`comparison` names both.
+        """
         m = len(self.scenario.index_pairs())
         return f"r_{polygon + 1 + (m if partner else 0)}"
+
+    def comparison(self) -> Comparison | None:
+        """The optimal curve against its pair, the refined curve and the CBC (the paper's
+        Tables II/IV/VI); None without a chosen pair. See :func:`opah.planning.comparison`."""
+        return comparison(self)
 
     def op(self, curve: Curve) -> float:
         """OP of any curve under this scenario's weights and normalisation."""
@@ -108,8 +122,6 @@ class PlanResult:
     # -- shortcuts to surfaces and motion ------------------------------------------------
     def surface(self):
         """The robot-pose ruled surface of the chosen pair (paper Figs. 15, 17, 19)."""
-        from ..surface import RuledSurface
-
         p = self._need_pair()
         return RuledSurface(p.best, p.other)
 
@@ -119,8 +131,6 @@ class PlanResult:
         One λ of the optimal curve is changed; index and value minimise OP subject to the
         clearance constraint. Returns ``None`` when no such partner is clear.
         """
-        from ..developable import best_developable_partner
-
         self._need_pair()
         found = best_developable_partner(
             self.best,
@@ -145,8 +155,6 @@ class PlanResult:
         :func:`opah.robot.path_motion`. Raises UnreachableError naming the first point the arm
         cannot reach.
         """
-        from ..robot import path_motion, placement_for
-
         p = self._need_pair()
         placement = placement or placement_for(self.scenario)
         best = path_motion(self.best, robot, placement, time_law, **options)
@@ -186,19 +194,29 @@ class PlanResult:
         return res, cand
 
     def to_dict(self) -> dict:
-        from .codec import to_dict
-
-        return to_dict(self)
+        return codec.to_dict(self)
 
     def to_json(self, path=None, indent: int | None = None) -> str:
         """The result as JSON text (and written to ``path``, atomically, if given)."""
-        from .codec import to_json
-
-        return to_json(self, path, indent)
+        return codec.to_json(self, path, indent)
 
     @classmethod
     def from_json(cls, text_or_path) -> PlanResult:
         """Reads :meth:`to_json` output (text, or a path to a file)."""
-        from .codec import from_json
+        return cls(**codec.read(text_or_path))
 
-        return from_json(text_or_path)
+
+def as_result(result) -> PlanResult:
+    """``result`` itself when it is a :class:`PlanResult`, else OpahError naming ``result``.
+
+    The figures and the report take a PlanResult only; reading a result file is
+    :meth:`PlanResult.from_json`'s job, done once by whoever holds the path (the CLI).
+    """
+    if not isinstance(result, PlanResult):
+        hint = (
+            " (read the file with opah.PlanResult.from_json first)"
+            if isinstance(result, (str, Path))
+            else ""
+        )
+        raise OpahError(f"result: expected an opah.PlanResult, got {type(result).__name__}{hint}")
+    return result

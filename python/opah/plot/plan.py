@@ -4,25 +4,15 @@ the planner's clustering.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 from scipy.cluster import hierarchy
 
 from ..curve import Curve
 from ..errors import OpahError
-from ..planner import PlanResult
+from ..planning.result import as_result
 from ._base import axes3d, draw_obstacles, equal_3d, new_figure, t_grid, tex, xyz_labels
 
 # --- Fig. 4 and the planner ----------------------------------------------------------------
-
-
-def as_result(result):
-    if isinstance(result, (str, Path)):
-        return PlanResult.from_json(result)
-    if not isinstance(result, PlanResult):
-        raise OpahError(f"result: expected an opah.PlanResult, got {type(result).__name__}")
-    return result
 
 
 def plot_candidates(result, *, max_pairs: int = 60, n: int = 101, elev=22, azim=-60):
@@ -34,7 +24,7 @@ def plot_candidates(result, *, max_pairs: int = 60, n: int = 101, elev=22, azim=
     names r_k.
 
     Args:
-        result: an :class:`opah.PlanResult` (or a path to its JSON).
+        result: an :class:`opah.PlanResult`.
         max_pairs: at most this many candidate pairs (by OP_sum) are drawn.
         n: samples of t per curve.
 
@@ -70,14 +60,14 @@ def plot_candidates(result, *, max_pairs: int = 60, n: int = 101, elev=22, azim=
                 r = Curve(polys[k], c[key][i], domain="any").evaluate(t)
                 (line,) = ax.plot(*r.T, color=f"C{k % 10}", lw=0.5, alpha=0.45)
                 line.set_gid(f"{tag}:{i}")
-    if res.pair is not None:
+    cmp_ = res.comparison()
+    if res.pair is not None and cmp_ is not None:
         pr = res.pair
-        best_is_partner = pr.best is pr.partner
-        for curve, gid, style, partner in (
-            (pr.best, "optimal", {"color": "r", "lw": 2.6}, best_is_partner),
-            (pr.other, "partner", {"color": "b", "lw": 2.0, "ls": "--"}, not best_is_partner),
+        for curve, gid, style, row in (
+            (pr.best, "optimal", {"color": "r", "lw": 2.6}, cmp_.optimal),
+            (pr.other, "partner", {"color": "b", "lw": 2.0, "ls": "--"}, cmp_.pair),
         ):
-            name = tex(res.curve_name(pr.polygon, partner))
+            name = tex(str(row.name))
             r = curve.evaluate(t)
             (line,) = ax.plot(*r.T, label=f"{name} ({gid})", **style)
             line.set_gid(gid)

@@ -2,7 +2,8 @@
 
 - :func:`gen3`, :class:`Robot` (``Robot.from_urdf``): kinematics in the Rust core: ``fk``,
   ``jacobian``, ``ik`` (damped least squares along a path, seeded, limits, no 2π jumps);
-- :class:`Placement`, :func:`paper_placement`: scenario coordinates → robot base frame;
+- :class:`Placement`, :func:`placement_for`: scenario coordinates → robot base frame (the
+  paper's examples' placements are in :mod:`opah.paper.placements`);
 - :func:`trapezoidal` (trapveltraj-shaped), :func:`jerk_limited` (Ruckig), :func:`time_optimal`
   (TOPP-RA) → :class:`JointTrajectory` (t, q, qd, qdd);
 - :func:`path_motion`: curve → joint trajectory in one call (what ``PlanResult`` uses);
@@ -19,7 +20,7 @@ from .collision import GEN3_COLLISION, CollisionCapsule
 from .ik import IKSolution, solve_ik
 from .model import GEN3_HOME, GEN3_MAX_ACCELERATION, Robot, gen3
 from .motion import TIME_LAWS, path_motion
-from .placement import Placement, find_placement, paper_placement, placement_for
+from .placement import Placement, find_placement, placement_for, register_placement
 from .trajectory import (
     JointTrajectory,
     arc_length_points,
@@ -49,10 +50,10 @@ __all__ = [
     "gen3",
     "jerk_limited",
     "link_segments",
-    "paper_placement",
     "parse_urdf",
     "path_motion",
     "placement_for",
+    "register_placement",
     "solve_ik",
     "time_optimal",
     "trapezoidal",

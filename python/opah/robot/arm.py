@@ -27,6 +27,8 @@ import numpy as np
 from .. import _core
 from .._validate import positive
 from ..errors import OpahError
+from ..obstacles import as_scene
+from .placement import Placement
 
 __all__ = ["ArmClearance", "LinkClearance", "arm_clearance", "link_segments"]
 
@@ -238,9 +240,6 @@ def arm_clearance(
         :class:`ArmClearance`: one :class:`LinkClearance` per link, ``ok``, ``violation``,
         ``nearest``, ``summary()``.
     """
-    from ..obstacles import as_scene
-    from .placement import Placement
-
     scene = as_scene(scene)
     if placement is None:
         placement = trajectory.info.get("placement") if trajectory.info else None

@@ -14,6 +14,9 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 from ..errors import OpahError, UnreachableError
+from .arm import arm_clearance
+from .model import gen3
+from .motion import path_motion
 
 
 @dataclass(frozen=True)
@@ -86,10 +89,6 @@ def arm_clearance_stage(
     Returns:
         :class:`ArmStageResult`; ``chosen`` is None when no candidate passes.
     """
-    from .arm import arm_clearance
-    from .model import gen3
-    from .motion import path_motion
-
     m = float(margin)
     if not m == m or m in (float("inf"), float("-inf")):
         raise OpahError(f"arm_clearance: expected a finite margin in metres, got {margin!r}")

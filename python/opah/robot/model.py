@@ -11,6 +11,7 @@ import numpy as np
 from .. import _core
 from .._validate import as_array, finite
 from ..errors import ArrayShapeError, OpahError
+from .collision import GEN3_COLLISION, CollisionCapsule
 from .ik import IKSolution, solve_ik
 from .urdf import URDFJoint, parse_collision, parse_urdf
 
@@ -129,8 +130,6 @@ class Robot:
         if home.shape != (n,):
             raise ArrayShapeError(f"home: expected shape ({n},), got {home.shape}")
         self.home = np.ascontiguousarray(home)
-        from .collision import CollisionCapsule
-
         caps = tuple(collision or ())
         for c in caps:
             if not isinstance(c, CollisionCapsule):
@@ -265,8 +264,6 @@ def gen3(
     tool is at ≈ (0.456, 0.001, 0.434) m. ``collision``: one capsule per link, containing
     Kinova's collision meshes (:data:`opah.robot.collision.GEN3_COLLISION`).
     """
-    from .collision import GEN3_COLLISION
-
     path = resources.files("opah").joinpath("data").joinpath("gen3.urdf")
     with resources.as_file(path) as p:
         name, joints = parse_urdf(p)

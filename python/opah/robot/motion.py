@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import OpahError
+from .model import gen3
 from .trajectory import (
     DEFAULT_ACCEL_FRACTION,
     JointTrajectory,
@@ -42,7 +43,7 @@ def path_motion(
     spacing (:func:`arc_length_points`: a tabulated inverse that agrees with
     ``curve.parameter_at_length`` to ~1e-14 in t and is ~1000x faster; ``exact_arc_length=True``
     calls ``parameter_at_length`` itself), mapped into the base frame by ``placement``
-    (default ``Placement()``: cm, no offset; see :func:`paper_placement`) and solved by seeded
+    (default ``Placement()``: cm, no offset; see :func:`placement_for`) and solved by seeded
     IK from ``q0`` (default ``robot.home``); then the time law:
 
     - ``"trapezoidal"``: :func:`trapezoidal` through ``n_waypoints`` of the IK solutions,
@@ -72,8 +73,6 @@ def path_motion(
         UnreachableError: a path point the arm cannot reach (its index among the n_points
             samples and why).
     """
-    from .model import gen3
-
     if time_law not in TIME_LAWS:
         raise OpahError(f"time_law: expected one of {TIME_LAWS}, got {time_law!r}")
     robot = gen3() if robot is None else robot

@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import json
-from importlib import resources
+from collections.abc import Callable
 
 import numpy as np
 
 from .._validate import as_array, finite, point
 from .._validate import points as _points
-from ..errors import ArrayShapeError, OpahError
+from ..errors import ArrayShapeError, OpahError, UnreachableError
+from .model import gen3
 
 #: Length of one scenario unit in metres, by name.
 UNITS = {"m": 1.0, "dm": 0.1, "cm": 0.01, "mm": 0.001}
@@ -105,26 +105,6 @@ class Placement:
     __hash__ = None  # type: ignore[assignment]  # equality by value, so unhashable
 
 
-def _placements() -> dict:
-    path = resources.files("opah").joinpath("data").joinpath("paper_placements.json")
-    return json.loads(path.read_text())
-
-
-def paper_placement(example) -> Placement:
-    """The shipped placement of paper example 1, 2 or 3 in front of a Kinova Gen3.
-
-    Under it, every point of the convex hull of the example's start, goal and obstacle points
-    (so every candidate curve with λ in the non-negativity box, in particular the paper's
-    optimal path) is reachable by :func:`opah.robot.gen3` within its joint limits by seeded IK
-    from the home pose. See ``opah/data/paper_placements.json`` for how it was chosen.
-    """
-    key = str(example)
-    data = _placements()["examples"]
-    if key not in data:
-        raise OpahError(f"example: expected one of {sorted(data)}, got {example!r}")
-    return Placement.from_dict(data[key])
-
-
 def _hull_samples(pts: np.ndarray, n: int, seed: int) -> np.ndarray:
     """The points, their pairwise midpoints and n random convex combinations (all in the hull)."""
     rng = np.random.default_rng(seed)
@@ -157,9 +137,6 @@ def find_placement(
     Raises:
         OpahError: when no candidate works (try other units).
     """
-    from ..errors import UnreachableError
-    from .model import gen3
-
     robot = gen3() if robot is None else robot
     pts = _points(points, "points")
     base = Placement(units=units, rotation=rotation)
@@ -189,15 +166,33 @@ def find_placement(
     raise OpahError("points: no candidate placement makes the hull reachable; try other units")
 
 
-def placement_for(scenario) -> Placement:
-    """The default placement of a scenario: the shipped one for a paper example (a scenario
-    named "paper example 1|2|3", as :func:`opah.examples.paper` makes), else ``Placement``
-    with the scenario's ``units`` (default "cm") and no offset."""
-    import re
+# Named placements: a scenario whose name is a key gets that placement by default. The paper
+# package registers its examples' here (robot must not import the paper: the dependency runs
+# one way, paper → robot).
+_NAMED: dict[str, Callable[[], Placement]] = {}
 
-    name = getattr(scenario, "name", None) or ""
-    m = re.fullmatch(r"paper example ([123])", str(name).strip())
-    if m:
-        return paper_placement(int(m.group(1)))
+
+def register_placement(name: str, placement: Placement | Callable[[], Placement]) -> None:
+    """Makes :func:`placement_for` return ``placement`` for a scenario named ``name``.
+
+    ``placement`` is a :class:`Placement` or a function of no arguments returning one (read
+    when it is first needed). :mod:`opah.paper` registers "paper example 1|2|3" this way.
+    """
+    if not isinstance(name, str) or not name.strip():
+        raise OpahError(f"name: expected a scenario name, got {name!r}")
+    if not (isinstance(placement, Placement) or callable(placement)):
+        raise OpahError(f"placement: expected a Placement, got {type(placement).__name__}")
+    fixed = placement
+    _NAMED[name.strip()] = (lambda: fixed) if isinstance(fixed, Placement) else fixed
+
+
+def placement_for(scenario) -> Placement:
+    """The default placement of a scenario: the registered one for its name (the shipped one
+    for a paper example, a scenario named "paper example 1|2|3" as :func:`opah.examples.paper`
+    makes; see :func:`register_placement`), else ``Placement`` with the scenario's ``units``
+    (default "cm") and no offset."""
+    name = str(getattr(scenario, "name", None) or "").strip()
+    if name in _NAMED:
+        return _NAMED[name]()
     units = getattr(scenario, "units", None) or "cm"
     return Placement(units=units)

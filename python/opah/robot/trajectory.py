@@ -17,7 +17,10 @@ import numpy as np
 
 from .. import _atomic
 from .._validate import as_array, finite, positive
+from ..curve import Curve
 from ..errors import ArrayShapeError, OpahError, UnreachableError
+from .model import gen3
+from .placement import Placement
 
 
 @dataclass(frozen=True)
@@ -478,9 +481,6 @@ def time_optimal(
     within the limits: TOPP-RA satisfies them at its grid points and the result is slowed
     uniformly by ``info["time_scale"]`` ≥ 1 (typically 1 + 1e-4) so that every sample does.
     """
-    from ..curve import Curve
-    from .model import gen3
-
     needs_robot = isinstance(path, Curve) or max_velocity is None or max_acceleration is None
     robot = gen3() if robot is None and needs_robot else robot
     info = {}
@@ -568,8 +568,6 @@ def arc_length_points(
 def _curve_joint_path(
     curve, robot, placement, n_points, orientation, q0, ik_options, exact_arc_length=False
 ):
-    from .placement import Placement
-
     placement = Placement() if placement is None else placement
     t, s_norm = arc_length_points(curve, n_points, exact=exact_arc_length)
     pts = curve.evaluate(t)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import OpahError
+from .collision import primitive_capsule
 
 SUPPORTED = ("revolute", "continuous", "prismatic", "fixed")
 
@@ -225,8 +226,6 @@ def parse_collision(source, joints: list[URDFJoint]) -> tuple[list, list[str]]:
     read). Spheres and capsules are exact, cylinders and boxes become enclosing capsules (see
     :mod:`opah.robot.collision`).
     """
-    from .collision import primitive_capsule
-
     where_file, root = _read(source)
     links = {el.get("name"): el for el in root.findall("link")}
     # Each chain link: (frame index, rotation and offset of the link frame in that frame).
