@@ -199,3 +199,62 @@ def test_hull_inside_and_cloud_scene_index():
     scene = Scene([Point([50, 50, 50]), PointCloud(rng.normal(size=(5000, 3)) + 20)])
     res = opah.clearance(opah.Curve([[0, 0, 0], [10, 1, 0], [12, 5, 1], [20, 20, 20]]), scene)
     assert res.obstacle_index == 1 and res.obstacle is scene[1]
+
+
+# --- the one declaration of each obstacle's fields ------------------------------------------
+
+
+def _one_of_each(tmp_path):
+    m = box_mesh()
+    path = tmp_path / "box.stl"
+    m.export(path)
+    np.save(tmp_path / "c.npy", np.random.default_rng(3).normal(size=(20, 3)))
+    return [
+        Point([1, 2, 3]),
+        Sphere([0, 0, 1], 0.5),
+        Box([1, 1, 1], [0.5, 0.2, 0.1]),
+        Capsule([0, 0, 0], [1, 1, 1], 0.2),
+        ConvexHull(np.random.default_rng(0).normal(size=(10, 3))),
+        Mesh(m.vertices, m.faces),
+        Mesh.from_file(path),
+        PointCloud.from_file(tmp_path / "c.npy"),
+    ]
+
+
+def test_fields_drive_dicts_specs_and_reading(tmp_path):
+    from opah.obstacles import OBSTACLE_KEYS
+
+    for ob in _one_of_each(tmp_path):
+        cls = type(ob)
+        keys = {f.name for f in cls.FIELDS}
+        assert OBSTACLE_KEYS[cls.TYPE] == keys
+        d = ob.to_dict()
+        assert d["type"] == cls.TYPE and set(d) - {"type"} <= keys
+        # The Rust scene gets exactly the core fields, as arrays and numbers.
+        spec = ob._spec()
+        assert set(spec) - {"type"} == {f.name for f in cls.FIELDS if f.core}
+        assert len(Scene([ob]).core) == 1
+        back = Obstacle.from_dict(d)
+        assert type(back) is cls and (back == ob or isinstance(ob, Mesh))
+        # Every declared key is read strictly, however the dict arrives.
+        first = next(f for f in cls.FIELDS if f.kind in ("numbers", "file") and f.name in d)
+        with pytest.raises(opah.OpahError, match=rf"{first.name}: expected"):
+            Obstacle.from_dict({**d, first.name: 5 if first.kind == "file" else "1, 2, 3"})
+        with pytest.raises(opah.OpahError, match="bogus: unknown key"):
+            Obstacle.from_dict({**d, "bogus": 1})
+
+
+def test_strict_types_without_a_scenario():
+    with pytest.raises(opah.OpahError, match=r"at\[0\]: expected a number, got True"):
+        Scene([{"type": "point", "at": [True, 0, 1]}])
+    with pytest.raises(opah.OpahError, match="solid: expected true or false"):
+        Obstacle.from_dict(
+            {"type": "mesh", "vertices": np.eye(3), "faces": [[0, 1, 2]], "solid": 1}
+        )
+    with pytest.raises(opah.OpahError, match=r"faces\[0\]\[0\]: expected an integer"):
+        Obstacle.from_dict({"type": "mesh", "vertices": np.eye(3).tolist(), "faces": [[0.0, 1, 2]]})
+    # An optional field given as None is absent (the identity rotation).
+    b = Obstacle.from_dict(
+        {"type": "box", "center": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": None}
+    )
+    assert np.array_equal(b.rotation, np.eye(3))

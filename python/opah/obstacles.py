@@ -22,18 +22,24 @@ from __future__ import annotations
 import os
 import warnings
 from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
 from . import _core
-from ._validate import as_array, finite, point, points, positive
+from ._reader import FieldReader
+from ._validate import as_array, finite, point, positive
+from ._validate import points as _points
 from .errors import ArrayShapeError, DegenerateError, OpahError, OpahWarning
 
 __all__ = [
+    "OBSTACLE_KEYS",
     "Box",
     "Capsule",
     "ConvexHull",
+    "Field",
     "Mesh",
     "Obstacle",
     "Point",
@@ -49,22 +55,85 @@ def _ro(arr: np.ndarray) -> np.ndarray:
     return arr
 
 
-class Obstacle:
-    """Base class of the obstacles. Subclasses set ``TYPE`` (the scenario-file type key)."""
+@dataclass(frozen=True)
+class Field:
+    """One field of an obstacle type: its key in scenario files and dicts, and how it is read.
 
-    TYPE = ""
+    The obstacle classes declare their fields once (``FIELDS``); that declaration drives
+    reading a scenario entry (:meth:`Obstacle.from_dict`: unknown and missing keys, strict
+    types), writing it (:meth:`Obstacle.to_dict`) and the spec the Rust scene is built from.
+    The constructors check the values (shapes, signs, degeneracy); Rust checks them again.
+
+    Attributes:
+        name: the key, also the constructor's argument and the attribute.
+        kind: "numbers" (a number or nested lists of numbers: coordinates, radii, matrices),
+            "indices" (nested lists of integers: mesh faces), "flag" (true or false) or
+            "file" (a path, relative to the scenario file).
+        required: whether an entry must give it.
+        core: whether the Rust scene takes it.
+        from_file: whether a "file" key gives it instead (the mesh's vertices and faces, the
+            cloud's points): then the entry need not give it, and :meth:`Obstacle.to_dict`
+            of an obstacle read from a file writes the file, not the arrays.
+    """
+
+    name: str
+    kind: str = "numbers"
+    required: bool = True
+    core: bool = True
+    from_file: bool = False
+
+    def read(self, reader: FieldReader, value, base: Path | None):
+        """The value of this field in an entry, strictly typed (see :class:`FieldReader`)."""
+        if self.kind == "flag":
+            return reader.flag(value, self.name)
+        if self.kind == "file":
+            name = reader.text(value, self.name, "a file name")
+            # A mesh or cloud file is relative to the scenario file that names it.
+            return name if base is None else str((base / name).resolve())
+        arr = reader.numbers(value, self.name, integer=self.kind == "indices")
+        return arr.item() if arr.ndim == 0 else arr
+
+
+def _plain(value):
+    return value.tolist() if isinstance(value, np.ndarray) else value
+
+
+class Obstacle:
+    """Base class of the obstacles. Subclasses set ``TYPE`` (the scenario-file type key) and
+    ``FIELDS`` (their :class:`Field` declaration, in the order the dicts list them)."""
+
+    TYPE: ClassVar[str] = ""
+    FIELDS: ClassVar[tuple[Field, ...]] = ()
     __slots__ = ()
+
+    def _source(self) -> str | None:
+        return getattr(self, "file", None)
 
     def to_dict(self) -> dict:
         """A dict of plain Python values (lists, floats) that :meth:`from_dict` reads back."""
-        raise NotImplementedError
+        d: dict = {"type": self.TYPE}
+        source = self._source()
+        for f in self.FIELDS:
+            if f.kind == "file":
+                if source is not None:
+                    d[f.name] = source
+            elif source is None or not f.from_file:
+                d[f.name] = _plain(getattr(self, f.name))
+        return d
 
     def _spec(self) -> dict:
-        raise NotImplementedError
+        """What the Rust scene (``_core.SceneCore``) is built from: the core fields as arrays."""
+        return {"type": self.TYPE, **{f.name: getattr(self, f.name) for f in self.FIELDS if f.core}}
 
     @staticmethod
-    def from_dict(d: Mapping) -> Obstacle:
-        """The obstacle a scenario-file entry describes; OpahError naming the bad key."""
+    def from_dict(d: Mapping, base=None) -> Obstacle:
+        """The obstacle a scenario-file entry describes; OpahError naming the bad key.
+
+        Args:
+            d: ``{"type": ..., fields}`` (see the module docstring).
+            base: the folder a relative ``file`` is read from (the scenario file's); default
+                the working directory.
+        """
         if not isinstance(d, Mapping):
             raise OpahError(
                 f"obstacle: expected a mapping with a 'type' key, got {type(d).__name__}"
@@ -75,10 +144,31 @@ class Obstacle:
             raise OpahError(
                 f"type: unknown obstacle type {kind!r}; expected one of {sorted(_TYPES)}"
             )
-        try:
-            return cls._from_fields(d)
-        except KeyError as exc:
-            raise OpahError(f"{exc.args[0]}: missing for an obstacle of type {kind!r}") from None
+        keys = [f.name for f in cls.FIELDS]
+        extra = sorted(set(d) - set(keys) - {"type"})
+        if extra:
+            raise OpahError(
+                f"{extra[0]}: unknown key for an obstacle of type {kind!r}; expected {sorted(keys)}"
+            )
+        reader = FieldReader()
+        folder = None if base is None else Path(os.fspath(base))
+        # An optional field given as None (JSON null) is absent.
+        given = [f for f in cls.FIELDS if f.name in d and (f.required or d[f.name] is not None)]
+        values = {f.name: f.read(reader, d[f.name], folder) for f in given}
+        from_file = "file" in values
+        for f in cls.FIELDS:
+            if f.required and f.name not in values and not (from_file and f.from_file):
+                raise OpahError(f"{f.name}: missing for an obstacle of type {kind!r}")
+        if from_file:
+            # The file gives these (arrays given beside it were checked, and are not used).
+            for f in cls.FIELDS:
+                if f.from_file:
+                    values.pop(f.name, None)
+            read = getattr(cls, "from_file", None)  # the types with a "file" field have it
+            if read is None:  # pragma: no cover - a declaration error, not an input error
+                raise TypeError(f"{cls.__name__} declares a file field but has no from_file")
+            return read(values.pop("file"), **values)
+        return cls(**values)
 
     def __repr__(self) -> str:
         fields = ", ".join(f"{k}={v!r}" for k, v in self.to_dict().items() if k != "type")
@@ -94,48 +184,30 @@ class Obstacle:
     def __reduce__(self):
         # Pickles from the arrays (a mesh or cloud read from a file travels as its arrays,
         # not as a path another machine may not have); unpickling validates again.
-        return (_rebuild, (type(self).TYPE, self._spec(), getattr(self, "file", None)))
+        return (_rebuild, (type(self).TYPE, self._spec(), self._source()))
 
 
 class Point(Obstacle):
     """A point obstacle (the paper's). ``at``: (3,)."""
 
     TYPE = "point"
+    FIELDS = (Field("at"),)
     __slots__ = ("at",)
 
     def __init__(self, at):
         self.at = _ro(point(at, "at"))
-
-    def to_dict(self) -> dict:
-        return {"type": self.TYPE, "at": self.at.tolist()}
-
-    def _spec(self) -> dict:
-        return {"type": self.TYPE, "at": self.at}
-
-    @classmethod
-    def _from_fields(cls, d):
-        return cls(d["at"])
 
 
 class Sphere(Obstacle):
     """A solid ball: ``center`` (3,), ``radius`` > 0."""
 
     TYPE = "sphere"
+    FIELDS = (Field("center"), Field("radius"))
     __slots__ = ("center", "radius")
 
     def __init__(self, center, radius: float):
         self.center = _ro(point(center, "center"))
         self.radius = positive(radius, "radius")
-
-    def to_dict(self) -> dict:
-        return {"type": self.TYPE, "center": self.center.tolist(), "radius": self.radius}
-
-    def _spec(self) -> dict:
-        return {"type": self.TYPE, "center": self.center, "radius": self.radius}
-
-    @classmethod
-    def _from_fields(cls, d):
-        return cls(d["center"], d["radius"])
 
 
 def _rotation(rotation) -> np.ndarray:
@@ -178,6 +250,7 @@ class Box(Obstacle):
     """
 
     TYPE = "box"
+    FIELDS = (Field("center"), Field("half_extents"), Field("rotation", required=False))
     __slots__ = ("center", "half_extents", "rotation")
 
     def __init__(self, center, half_extents, rotation=None):
@@ -188,31 +261,12 @@ class Box(Obstacle):
         self.half_extents = _ro(h)
         self.rotation = _ro(_rotation(rotation))
 
-    def to_dict(self) -> dict:
-        return {
-            "type": self.TYPE,
-            "center": self.center.tolist(),
-            "half_extents": self.half_extents.tolist(),
-            "rotation": self.rotation.tolist(),
-        }
-
-    def _spec(self) -> dict:
-        return {
-            "type": self.TYPE,
-            "center": self.center,
-            "half_extents": self.half_extents,
-            "rotation": self.rotation,
-        }
-
-    @classmethod
-    def _from_fields(cls, d):
-        return cls(d["center"], d["half_extents"], d.get("rotation"))
-
 
 class Capsule(Obstacle):
     """A solid capsule: the points within ``radius`` (> 0) of the segment ``a``–``b`` (3,)."""
 
     TYPE = "capsule"
+    FIELDS = (Field("a"), Field("b"), Field("radius"))
     __slots__ = ("a", "b", "radius")
 
     def __init__(self, a, b, radius: float):
@@ -220,45 +274,21 @@ class Capsule(Obstacle):
         self.b = _ro(point(b, "b"))
         self.radius = positive(radius, "radius")
 
-    def to_dict(self) -> dict:
-        return {
-            "type": self.TYPE,
-            "a": self.a.tolist(),
-            "b": self.b.tolist(),
-            "radius": self.radius,
-        }
-
-    def _spec(self) -> dict:
-        return {"type": self.TYPE, "a": self.a, "b": self.b, "radius": self.radius}
-
-    @classmethod
-    def _from_fields(cls, d):
-        return cls(d["a"], d["b"], d["radius"])
-
 
 class ConvexHull(Obstacle):
     """The solid convex hull of ``points`` (n, 3), n ≥ 4, not all coplanar."""
 
     TYPE = "hull"
+    FIELDS = (Field("points"),)
     __slots__ = ("points",)
 
-    def __init__(self, points_):
-        p = points(points_, "points")
+    def __init__(self, points):
+        p = _points(points, "points")
         if p.shape[0] < 4:
             raise DegenerateError(f"points: a convex hull needs ≥ 4 points, got {p.shape[0]}")
         if np.linalg.matrix_rank(p - p.mean(axis=0), tol=1e-12 * max(np.ptp(p), 1e-300)) < 3:
             raise DegenerateError("points: the hull points are coplanar: no solid")
         self.points = _ro(p)
-
-    def to_dict(self) -> dict:
-        return {"type": self.TYPE, "points": self.points.tolist()}
-
-    def _spec(self) -> dict:
-        return {"type": self.TYPE, "points": self.points}
-
-    @classmethod
-    def _from_fields(cls, d):
-        return cls(d["points"])
 
 
 def _closed_oriented(faces: np.ndarray) -> bool:
@@ -375,13 +405,19 @@ class Mesh(Obstacle):
     """
 
     TYPE = "mesh"
+    FIELDS = (
+        Field("file", "file", required=False, core=False),
+        Field("vertices", from_file=True),
+        Field("faces", "indices", from_file=True),
+        Field("solid", "flag", required=False),
+    )
     __slots__ = ("faces", "file", "solid", "vertices")
 
     def __init__(self, vertices, faces, *, solid: bool | None = None, file: str | None = None):
         v = as_array(vertices, "vertices")
         if v.size == 0:
             raise DegenerateError("vertices: the mesh has no vertices")
-        v = points(v, "vertices")
+        v = _points(v, "vertices")
         try:
             f = np.ascontiguousarray(np.asarray(faces), dtype=np.int64)
         except (TypeError, ValueError) as exc:
@@ -443,30 +479,6 @@ class Mesh(Obstacle):
         except OpahError as exc:
             raise type(exc)(f"path: {p}: {exc}") from None
 
-    def to_dict(self) -> dict:
-        if self.file is not None:
-            return {"type": self.TYPE, "file": self.file, "solid": self.solid}
-        return {
-            "type": self.TYPE,
-            "vertices": self.vertices.tolist(),
-            "faces": self.faces.tolist(),
-            "solid": self.solid,
-        }
-
-    def _spec(self) -> dict:
-        return {
-            "type": self.TYPE,
-            "vertices": self.vertices,
-            "faces": self.faces,
-            "solid": self.solid,
-        }
-
-    @classmethod
-    def _from_fields(cls, d):
-        if "file" in d:
-            return cls.from_file(d["file"], solid=d.get("solid"))
-        return cls(d["vertices"], d["faces"], solid=d.get("solid"))
-
     def __repr__(self) -> str:
         src = f"file={self.file!r}" if self.file else f"{len(self.vertices)} vertices"
         return f"Mesh({src}, {len(self.faces)} faces, solid={self.solid})"
@@ -479,13 +491,14 @@ class PointCloud(Obstacle):
     """
 
     TYPE = "cloud"
+    FIELDS = (Field("file", "file", required=False, core=False), Field("points", from_file=True))
     __slots__ = ("file", "points")
 
-    def __init__(self, points_, *, file: str | None = None):
-        p = as_array(points_, "points")
+    def __init__(self, points, *, file: str | None = None):
+        p = as_array(points, "points")
         if p.size == 0:
             raise DegenerateError("points: the point cloud is empty")
-        self.points = _ro(points(p, "points"))
+        self.points = _ro(_points(p, "points"))
         self.file = None if file is None else str(file)
 
     @classmethod
@@ -519,36 +532,26 @@ class PointCloud(Obstacle):
         except OpahError as exc:
             raise type(exc)(f"path: {p}: {exc}") from None
 
-    def to_dict(self) -> dict:
-        if self.file is not None:
-            return {"type": self.TYPE, "file": self.file}
-        return {"type": self.TYPE, "points": self.points.tolist()}
-
-    def _spec(self) -> dict:
-        return {"type": self.TYPE, "points": self.points}
-
-    @classmethod
-    def _from_fields(cls, d):
-        if "file" in d:
-            return cls.from_file(d["file"])
-        return cls(d["points"])
-
     def __repr__(self) -> str:
         src = f"file={self.file!r}" if self.file else f"{len(self.points)} points"
         return f"PointCloud({src})"
 
 
-_TYPES = {c.TYPE: c for c in (Point, Sphere, Box, Capsule, ConvexHull, Mesh, PointCloud)}
+_TYPES: dict[str, type[Obstacle]] = {
+    c.TYPE: c for c in (Point, Sphere, Box, Capsule, ConvexHull, Mesh, PointCloud)
+}
+
+#: The keys each obstacle type takes in a scenario file besides "type" (from the ``FIELDS``).
+OBSTACLE_KEYS: dict[str, set[str]] = {k: {f.name for f in c.FIELDS} for k, c in _TYPES.items()}
 
 
 def _rebuild(kind: str, spec: dict, file: str | None) -> Obstacle:
-    """Unpickles an obstacle from its array spec (see Obstacle.__reduce__)."""
+    """Unpickles an obstacle from its array spec (see Obstacle.__reduce__): a mesh or cloud
+    read from a file comes back from its arrays, keeping the file's name."""
     fields = {k: v for k, v in spec.items() if k != "type"}
-    if kind == "mesh":
-        return Mesh(fields["vertices"], fields["faces"], solid=fields["solid"], file=file)
-    if kind == "cloud":
-        return PointCloud(fields["points"], file=file)
-    return _TYPES[kind]._from_fields(fields)
+    if file is not None:
+        fields["file"] = file
+    return _TYPES[kind](**fields)
 
 
 class Scene:
@@ -567,7 +570,7 @@ class Scene:
 
     def __init__(self, obstacles: Iterable = ()):
         if isinstance(obstacles, np.ndarray):
-            obstacles = [Point(p) for p in points(obstacles, "obstacles")]
+            obstacles = [Point(p) for p in _points(obstacles, "obstacles")]
         items = []
         for i, ob in enumerate(obstacles):
             if isinstance(ob, Mapping):
@@ -587,7 +590,7 @@ class Scene:
     @classmethod
     def from_points(cls, pts) -> Scene:
         """A scene of point obstacles, one per row of ``pts`` (n, 3)."""
-        return cls([Point(p) for p in points(pts, "points")])
+        return cls([Point(p) for p in _points(pts, "points")])
 
     @property
     def obstacles(self) -> tuple[Obstacle, ...]:

@@ -645,7 +645,7 @@ def report_html(
         f"<h1>{html.escape(title)}</h1>",
     ]
     status = html.escape(res.status)
-    if res.ok:
+    if res.ok and res.pair is not None:
         name, other = _names(res)
         parts.append(
             f"<p>Status: <b>{status}</b>. Optimal path {_name_html(name)} (polygon "

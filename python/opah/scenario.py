@@ -31,11 +31,14 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
 from itertools import combinations, permutations
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
 from . import _atomic
+from ._reader import FieldReader
 from .errors import OpahError, ScenarioError
+from .obstacles import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
 from .obstacles import Obstacle, Point, Scene
 from .shape import PAPER_BOX, ShapeBox
 
@@ -63,21 +66,12 @@ KEYS = (
 )
 
 
-# The keys each obstacle type takes in a scenario file (besides "type").
-OBSTACLE_KEYS = {
-    "point": {"at"},
-    "sphere": {"center", "radius"},
-    "box": {"center", "half_extents", "rotation"},
-    "capsule": {"a", "b", "radius"},
-    "hull": {"points"},
-    "mesh": {"file", "vertices", "faces", "solid"},
-    "cloud": {"points", "file"},
-}
+def _reader(source: str | None) -> FieldReader:
+    return FieldReader(source, ScenarioError)
 
 
-def _fail(source: str | None, fld: str, msg: str):
-    where = f"{source}: " if source else ""
-    raise ScenarioError(f"{where}{fld}: {msg}")
+def _fail(source: str | None, fld: str, msg: str) -> NoReturn:
+    _reader(source).fail(fld, msg)
 
 
 # A (λ, λ*) pair per sample: the most a polygon may draw. Beyond it the planner would run
@@ -90,71 +84,13 @@ MAX_FILE_BYTES = 256 * 2**20
 _BYTES_PER_SAMPLE = 2 * 3 * 8 + 2 * 8
 
 
-def _is_number(x) -> bool:
-    # bool is an int subclass in Python: `true` in a scenario file is not a number.
-    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(
-        x, (bool, np.bool_)
-    )
-
-
-def _numbers(value, source, fld, *, shape=None, integer=False, want="numbers") -> np.ndarray:
-    """``value`` (nested lists of numbers, or a numeric array) as an array, strictly typed.
-
-    Booleans and strings are never numbers; with ``integer`` only int values count (a float
-    such as 1.0 or 0.7 is not an index). Errors name the first bad entry.
-    """
-    if isinstance(value, np.ndarray):
-        kind = value.dtype.kind
-        if kind not in ("iu" if integer else "iuf"):
-            _fail(source, fld, f"expected {want}, got an array of dtype {value.dtype}")
-        arr = value
-    else:
-
-        def walk(v, path):
-            if isinstance(v, (list, tuple)):
-                return [walk(x, f"{path}[{i}]") for i, x in enumerate(v)]
-            ok = _is_number(v) and (not integer or isinstance(v, (int, np.integer)))
-            if not ok:
-                _fail(
-                    source, path, f"expected {'an integer' if integer else 'a number'}, got {v!r}"
-                )
-            return v
-
-        nested = walk(value, fld)
-        try:
-            arr = np.array(nested, dtype=np.int64 if integer else np.float64)
-        except (ValueError, OverflowError):
-            _fail(source, fld, f"expected {want} (a regular array), got {value!r}")
-    if shape is not None and arr.shape != shape:
-        _fail(source, fld, f"expected {want}, got {value!r}")
-    if not integer and not np.all(np.isfinite(arr)):
-        _fail(source, fld, f"must be finite, got {arr.tolist()}")
-    return arr
-
-
 def _point3(value, source, fld) -> np.ndarray:
-    return _numbers(value, source, fld, shape=(3,), want="[x, y, z]")
+    return _reader(source).numbers(value, fld, shape=(3,), want="[x, y, z]")
 
 
-def _number(value, source, fld, *, minimum=None, maximum=None, integer=False):
-    if not _is_number(value):
-        _fail(source, fld, f"expected {'an integer' if integer else 'a number'}, got {value!r}")
-    if not math.isfinite(value):
-        _fail(source, fld, f"must be finite, got {value}")
-    if integer:
-        # An integral float (1e6 in TOML) is a count; 2.5 or 1e300 is not.
-        if isinstance(value, (float, np.floating)) and not (
-            float(value).is_integer() and abs(value) <= 2**53
-        ):
-            _fail(source, fld, f"expected an integer, got {value!r}")
-        x = int(value)
-    else:
-        x = float(value)
-    if minimum is not None and x < minimum:
-        _fail(source, fld, f"must be ≥ {minimum}, got {x}")
-    if maximum is not None and x > maximum:
-        _fail(source, fld, f"must be ≤ {maximum}, got {x}")
-    return x
+def _number(value, source, fld, *, minimum=None, integer=False):
+    # An integral float (1e6 in TOML) is a count; 2.5 or 1e300 is not.
+    return _reader(source).number(value, fld, minimum=minimum, integer=integer, integral_float=True)
 
 
 def _samples(value, source) -> int:
@@ -176,10 +112,6 @@ def _bytes(n: float) -> str:
             return f"{n:.1f} {unit}"
         n /= 1024
     return f"{n:.1f} PiB"  # pragma: no cover
-
-
-# Obstacle keys that are not numbers (checked by the obstacle itself).
-_NON_NUMERIC_KEYS = {"type", "file", "solid"}
 
 
 @dataclass(frozen=True)
@@ -221,8 +153,8 @@ class Scenario:
         set_(self, "margin", _number(self.margin, src, "margin", minimum=0.0))
         set_(self, "tool_radius", _number(self.tool_radius, src, "tool_radius", minimum=0.0))
         if not isinstance(self.shape_box, ShapeBox):
-            _numbers(
-                self.shape_box, src, "shape_box", want="[[low1, low2, low3], [high1, high2, high3]]"
+            _reader(src).numbers(
+                self.shape_box, "shape_box", want="[[low1, low2, low3], [high1, high2, high3]]"
             )
         try:
             set_(self, "shape_box", ShapeBox.coerce(self.shape_box))
@@ -260,39 +192,17 @@ class Scenario:
             obstacles = [Point(p) for p in obstacles]
         if not isinstance(obstacles, Sequence):
             _fail(self.source, "obstacles", "expected a list of obstacles")
+        # Mesh and cloud files are relative to the scenario file.
+        base = None if self.source is None else Path(self.source).parent
         items = []
         for i, ob in enumerate(obstacles):
+            if not isinstance(ob, (Obstacle, Mapping)):
+                _fail(self.source, f"obstacles[{i}]", f"expected a table with a 'type', got {ob!r}")
             try:
-                items.append(ob if isinstance(ob, Obstacle) else self._obstacle(ob))
+                items.append(ob if isinstance(ob, Obstacle) else Obstacle.from_dict(ob, base))
             except OpahError as exc:
                 _fail(self.source, f"obstacles[{i}]", str(exc))
         return Scene(items)
-
-    def _obstacle(self, d) -> Obstacle:
-        if not isinstance(d, Mapping):
-            raise OpahError(f"expected a table with a 'type', got {d!r}")
-        d = dict(d)
-        kind = d.get("type")
-        if kind not in OBSTACLE_KEYS:
-            raise OpahError(
-                f"type: unknown obstacle type {kind!r}; expected one of {sorted(OBSTACLE_KEYS)}"
-            )
-        extra = sorted(set(d) - OBSTACLE_KEYS[kind] - {"type"})
-        if extra:
-            raise OpahError(
-                f"{extra[0]}: unknown key for an obstacle of type {kind!r}; expected {sorted(OBSTACLE_KEYS[kind])}"
-            )
-        for key in sorted(set(d) - _NON_NUMERIC_KEYS):
-            # Strict types before the obstacle coerces: `at = [true, 0, 1]` is not a point.
-            _numbers(d[key], None, key, integer=key == "faces")
-        if "solid" in d and not isinstance(d["solid"], bool):
-            raise OpahError(f"solid: expected true or false, got {d['solid']!r}")
-        if "file" in d and not isinstance(d["file"], str):
-            raise OpahError(f"file: expected a file name, got {d['file']!r}")
-        if "file" in d and self.source is not None:
-            # Mesh and cloud files are relative to the scenario file.
-            d["file"] = str((Path(self.source).parent / d["file"]).resolve())
-        return Obstacle.from_dict(d)
 
     def _weights(self, w):
         src = self.source
@@ -322,7 +232,9 @@ class Scenario:
             _fail(self.source, "candidates", f"expected index pairs [[i, j], ...], got {c!r}")
         if len(c) == 0:
             _fail(self.source, "candidates", "the list of index pairs is empty")
-        arr = _numbers(c, self.source, "candidates", integer=True, want="index pairs [[i, j], ...]")
+        arr = _reader(self.source).numbers(
+            c, "candidates", integer=True, want="index pairs [[i, j], ...]"
+        )
         if arr.ndim != 2 or arr.shape[1] != 2:
             _fail(self.source, "candidates", f"expected index pairs [[i, j], ...], got {c!r}")
         rows = tuple((int(a), int(b)) for a, b in arr)

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _atomic
+from .._reader import FieldReader
 from .._validate import first_non_finite
 from ..curve import Curve
 from ..errors import NonFiniteError, OpahError
@@ -24,10 +25,6 @@ def _curve(c: Curve | None):
     return (
         None if c is None else {"control_points": c.control_points.tolist(), "shape": list(c.shape)}
     )
-
-
-def _read_curve(c):
-    return None if c is None else Curve(c["control_points"], c["shape"], domain="any")
 
 
 def to_dict(r) -> dict:
@@ -107,57 +104,8 @@ def read(text_or_path) -> dict:
     return _ResultReader(where).fields(d)
 
 
-class _ResultReader:
+class _ResultReader(FieldReader):
     """Reads the dict of :meth:`PlanResult.to_dict` back, checking every field it uses."""
-
-    def __init__(self, where: str):
-        self.where = where
-
-    def fail(self, fld: str, msg: str):
-        raise OpahError(f"{self.where}: {fld}: {msg}")
-
-    def get(self, d: dict, key: str, fld: str, required: bool = True):
-        if not isinstance(d, dict):
-            self.fail(fld.rsplit(".", 1)[0], f"expected a table, got {type(d).__name__}")
-        if key not in d:
-            if required:
-                self.fail(fld, "missing")
-            return None
-        return d[key]
-
-    def number(self, v, fld: str, integer: bool = False):
-        if (
-            isinstance(v, bool)
-            or not isinstance(v, (int, float))
-            or (integer and not isinstance(v, int))
-        ):
-            self.fail(fld, f"expected {'an integer' if integer else 'a number'}, got {v!r}")
-        if not np.isfinite(v):
-            self.fail(fld, f"must be finite, got {v}")
-        return v
-
-    def array(self, v, fld: str, *, ndim=None, cols=None, rows=None, kind="iuf") -> np.ndarray:
-        try:
-            a = np.asarray(v)
-        except (ValueError, TypeError):
-            self.fail(fld, "expected a regular array of numbers")
-        if a.dtype.kind not in kind or (a.size == 0 and ndim not in (None, 1) and a.ndim != ndim):
-            if not (a.size == 0 and "f" in kind):
-                self.fail(fld, f"expected an array of numbers, got {str(v)[:60]}")
-            a = a.astype(float)
-        if a.dtype.kind == "b" and "b" not in kind:
-            self.fail(fld, "expected numbers, got true/false")
-        if ndim is not None and a.ndim != ndim:
-            self.fail(fld, f"expected a {ndim}-D array, got shape {a.shape}")
-        if cols is not None and (a.ndim < 2 or a.shape[1] != cols):
-            self.fail(fld, f"expected {cols} columns, got shape {a.shape}")
-        if rows is not None and len(a) != rows:
-            self.fail(fld, f"expected {rows} rows, got {len(a)}")
-        if a.dtype.kind == "f":
-            bad = first_non_finite(a, fld)
-            if bad is not None:
-                self.fail(bad[0], f"must be finite, got {bad[1]}")
-        return a
 
     def curve(self, c, fld: str) -> Curve | None:
         if c is None:
@@ -206,7 +154,9 @@ class _ResultReader:
         pair = None
         p = self.get(d, "pair", "pair", required=False)
         if p:
-            polygon = self.number(self.get(p, "polygon", "pair.polygon"), "pair.polygon", True)
+            polygon = self.number(
+                self.get(p, "polygon", "pair.polygon"), "pair.polygon", integer=True
+            )
             if not 0 <= polygon < m:
                 self.fail("pair.polygon", f"expected a polygon index in [0, {m}), got {polygon}")
             nums = {
