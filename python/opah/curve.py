@@ -176,6 +176,20 @@ class Curve:
         out = self._core.parameter_at_length(ss)
         return float(out[0]) if scalar else out
 
+    def arc_length_points(self, n_points: int) -> tuple[np.ndarray, np.ndarray]:
+        """(t (n,), s (n,)): n points of constant arc-length spacing, s = i/(n−1) normalised.
+
+        t_0 = 0 and t_{n−1} = 1; every t_i has |s(t_i) − s_i L| ≤ 1e-13 L, as
+        :meth:`parameter_at_length`, but the core finds them in one increasing sweep, each
+        integral covering only the step from the previous point (about n short quadratures
+        instead of n from 0). OpahError for n < 2 or a curve of zero length.
+        """
+        if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)):
+            raise OpahError(f"n_points: expected an integer, got {n_points!r}")
+        if n_points < 2:
+            raise OpahError(f"n_points: at least 2, got {n_points}")
+        return self._core.arc_length_points(int(n_points))
+
     def jerk_energy(self) -> float:
         """O_J = ∫₀¹ ||r'''(u)||² du, exact (r''' is linear in u)."""
         return float(self._core.jerk_energy())

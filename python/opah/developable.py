@@ -214,6 +214,7 @@ def best_developable_partner(
 
 def _refine(k, xs, fs, lo, hi, own, gap, score, finite_f) -> list[tuple[float, int, float]]:
     """Bounded Brent around the best grid local minima of one index; feasible improvements."""
+    # Lazy: scipy.optimize adds about 0.5 s to `import opah`; only this search needs it.
     from scipy.optimize import minimize_scalar
 
     n = len(xs)

@@ -27,6 +27,8 @@ from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from . import _core
 from ._reader import FieldReader
@@ -363,9 +365,6 @@ def _mesh_solid(v: np.ndarray, f: np.ndarray, solid: bool | None, where: str):
 
 def _outward(v: np.ndarray, f: np.ndarray) -> bool:
     """Every connected body of an oriented closed mesh encloses a positive volume."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
-
     n = len(v)
     rows = np.concatenate([f[:, 0], f[:, 1], f[:, 2]])
     cols = np.concatenate([f[:, 1], f[:, 2], f[:, 0]])

@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
+import tomli_w
 
 from . import _atomic
 from ._reader import FieldReader
@@ -383,8 +384,6 @@ class Scenario:
         if p.suffix.lower() == ".json":
             _atomic.write_text(p, json.dumps(d, indent=2) + "\n")
         else:
-            import tomli_w
-
             _atomic.write_text(p, tomli_w.dumps(d))
         return p
 

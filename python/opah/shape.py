@@ -81,6 +81,7 @@ class ShapeBox:
         if method == "uniform":
             u = rng.random((n, 3))
         elif method == "sobol":
+            # Lazy: scipy.stats adds about 2 s to `import opah`; only these methods need it.
             from scipy.stats import qmc
 
             u = qmc.Sobol(3, scramble=True, seed=rng).random(n)

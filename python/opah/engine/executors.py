@@ -101,7 +101,7 @@ class Dask:
         )
 
     def wait(self, futures, timeout):
-        from distributed import wait
+        from distributed import wait  # the optional "dask" extra; only a dask executor gets here
 
         try:
             done, _ = wait(list(futures), timeout=timeout, return_when="FIRST_COMPLETED")

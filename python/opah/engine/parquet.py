@@ -32,6 +32,7 @@ class ParquetSink:
         self.rows = 0
 
     def __enter__(self):
+        # pyarrow is the optional "sweep" extra: only writing a Parquet file needs it.
         import pyarrow as pa
         import pyarrow.parquet as pq
 

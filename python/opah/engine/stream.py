@@ -99,6 +99,7 @@ class Stream:
         first, n = self.block_rows(block)
         if self.sampling == "uniform":
             return np.random.Generator(np.random.PCG64(self._key(polygon, block))).random((n, 6))
+        # Lazy: scipy.stats adds about 2 s to `import opah`; only Sobol/Halton draws need it.
         from scipy.stats import qmc
 
         rng = np.random.Generator(np.random.PCG64(self._key(polygon)))

@@ -110,7 +110,7 @@ class Candidates(Mapping):
 
     def to_pandas(self):
         """The table as a pandas DataFrame (pandas must be installed)."""
-        import pandas as pd
+        import pandas as pd  # optional (opah[all]); only this conversion needs it
 
         return pd.DataFrame(self.flat())
 

@@ -518,27 +518,14 @@ def time_optimal(
     )
 
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
-
-
-def _speed_integral(curve, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """∫_a^b ||r'(u)|| du for arrays a, b, by 8-point Gauss–Legendre on each [a, b]."""
-    mid, half = 0.5 * (a + b), 0.5 * (b - a)
-    u = (mid[:, None] + half[:, None] * _GL_X[None, :]).ravel()
-    speed = np.linalg.norm(curve.derivative(np.clip(u, 0.0, 1.0)), axis=1).reshape(len(a), -1)
-    return half * (speed @ _GL_W)
-
-
 def arc_length_points(
-    curve, n_points: int, *, exact: bool = False, grid: int = 2048
+    curve, n_points: int, *, exact: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """(t (n,), s (n,) normalised arc length) for n points of constant arc-length spacing.
 
-    ``exact=True`` calls ``curve.parameter_at_length`` (≈ 1e-14 relative, but it costs tens of
-    ms per point). The default tabulates s(t) on ``grid`` intervals with 8-point
-    Gauss–Legendre each (the speed is smooth: the rule is exact to rounding on intervals of
-    width 1/2048 unless the curve nearly stops) and refines each t by three Newton steps on
-    s(t) - s = 0 with the same rule, so both agree to ~1e-12 relative (tested).
+    The default is the core's one-sweep table (:meth:`opah.Curve.arc_length_points`: each
+    point to 1e-13 relative in s). ``exact=True`` calls ``curve.parameter_at_length`` for each
+    point instead (the same tolerance, one integral from 0 per Newton step).
     """
     n = int(n_points)
     if n < 2:
@@ -548,21 +535,7 @@ def arc_length_points(
         s = np.linspace(0.0, length, n)
         t = np.asarray(curve.parameter_at_length(s), dtype=float)
         return t, s / length
-    knots = np.linspace(0.0, 1.0, int(grid) + 1)
-    table = np.concatenate([[0.0], np.cumsum(_speed_integral(curve, knots[:-1], knots[1:]))])
-    length = table[-1]
-    if not length > 0:
-        raise OpahError("curve: zero length")
-    s = np.linspace(0.0, length, n)
-    t = np.interp(s, table, knots)
-    for _ in range(3):
-        k = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, len(knots) - 2)
-        f = table[k] + _speed_integral(curve, knots[k], t) - s
-        speed = np.linalg.norm(curve.derivative(t), axis=1)
-        step = np.where(speed > 0, f / np.maximum(speed, 1e-300), 0.0)
-        t = np.clip(t - step, 0.0, 1.0)
-    t[0], t[-1] = 0.0, 1.0
-    return t, s / length
+    return curve.arc_length_points(n)
 
 
 def _curve_joint_path(

@@ -3,6 +3,7 @@
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArrayDyn};
 use opah_core::basis::basis as core_basis;
+use opah_core::curve::arclength::arc_length_points;
 use opah_core::curve::{check_ts, Curve, Metrics};
 use opah_core::shape::Domain;
 use opah_core::Error;
@@ -11,6 +12,9 @@ use pyo3::types::PyDict;
 
 use crate::convert::{points_out, polygon_from, slice};
 use crate::errors::to_py;
+
+/// Two 1-D float64 arrays (t and s of a table).
+type Pair1<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 fn shape_from(arr: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<[f64; 3]> {
     let s = slice(arr, "shape", "(3,)", |s| s == [3])?;
@@ -131,6 +135,13 @@ impl CurveCore {
 
     fn length(&self) -> f64 {
         self.inner.length()
+    }
+
+    /// arc_length_points(n_points) -> (t (n,), s (n,)): n points of constant arc-length
+    /// spacing, s the normalised arc length i/(n-1).
+    fn arc_length_points<'py>(&self, py: Python<'py>, n_points: usize) -> PyResult<Pair1<'py>> {
+        let p = py.detach(|| arc_length_points(&self.inner, n_points)).map_err(to_py)?;
+        Ok((PyArray1::from_vec(py, p.t), PyArray1::from_vec(py, p.s)))
     }
 
     fn jerk_energy(&self) -> f64 {

@@ -430,7 +430,8 @@ pub(crate) fn jerk_energy_of(c: &Coefficients) -> f64 {
     36.0 * dot(&c[3], &c[3]) + 144.0 * dot(&c[3], &c[4]) + 192.0 * dot(&c[4], &c[4])
 }
 
-struct Speed<'a>(&'a Coefficients);
+/// ||r'(t)||, the arc-length integrand (also used by [`super::arclength`]).
+pub(crate) struct Speed<'a>(pub(crate) &'a Coefficients);
 
 impl Integrand<1> for Speed<'_> {
     fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 1]) {

@@ -5,8 +5,10 @@
 //! - [`polygon`]: control polygons and the affine-in-λ power form;
 //! - [`Curve`] (file `bezier.rs`): one curve: points, derivatives, κ, τ, length, energies;
 //! - [`quadrature`]: adaptive Gauss–Kronrod;
+//! - [`arclength`]: points of constant arc-length spacing, in one sweep;
 //! - [`metrics`]: batch metrics over many λ.
 
+pub mod arclength;
 pub mod basis;
 mod bezier;
 pub mod metrics;
