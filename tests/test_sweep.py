@@ -377,3 +377,23 @@ def test_everything_a_task_carries_pickles(tmp_path, reference):
     plan = opah.plan(paper(1), samples=200, keep=20)
     p2 = pickle.loads(pickle.dumps(plan))
     assert p2.to_json() == plan.to_json()
+
+
+def test_sobol_blocks_are_slices_of_one_sequence_per_polygon():
+    from scipy.stats import qmc
+
+    st_ = Stream(np.random.SeedSequence(5), 3 * 64 + 10, paper(1).shape_box, "sobol", block_size=64)
+    seq = qmc.Sobol(
+        6,
+        scramble=True,
+        seed=np.random.Generator(np.random.PCG64(np.random.SeedSequence(5, spawn_key=(2,)))),
+    ).random(256)
+    for b in range(4):
+        n = 64 if b < 3 else 10
+        np.testing.assert_array_equal(st_.unit(2, b), seq[64 * b : 64 * b + n])
+    sc = paper(1, candidates=[[0, 1]], samples=300)
+    a = opah.sweep(sc, sampling="sobol", reducers=("counts", "best"), keep=5, block_size=64)
+    b = opah.sweep(
+        sc, sampling="sobol", reducers=("counts", "best"), keep=5, block_size=64, threads=1
+    )
+    assert a == b and a.sampling == "sobol"
