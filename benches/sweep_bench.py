@@ -10,7 +10,7 @@ overhead ≤ 10 % at S ≥ 10^6, 2×10^8 curves within 3 minutes on 2 cores.
 
     python benches/sweep_bench.py                     # S = 1e5, 1e6, 1e7
     python benches/sweep_bench.py --sizes 1e5 1e6     # quicker
-    python benches/sweep_bench.py --summary 1e5       # also the full sweep (summary + front)
+    python benches/sweep_bench.py --summary 1e5       # also opah.sweep's default summary
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ def child(mode: str, samples: int) -> None:
         t = time.perf_counter()
         r = opah.sweep(sc, samples, seed=1, threads=2)
         wall = time.perf_counter() - t
-        print(json.dumps({"wall": wall, "curves": r.curves, "front": len(r.pareto)}))
+        print(json.dumps({"wall": wall, "curves": r.curves, "startup": 0.0}))
         return
     client = cluster = None
     startup = 0.0

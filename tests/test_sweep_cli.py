@@ -68,3 +68,17 @@ def test_plan_on_a_local_cluster_matches_in_process(tmp_path):
     assert da == db
     bad = _opah("plan", "--workers", "2", "--scheduler", "tcp://x:1", cwd=tmp_path)
     assert bad.returncode == 1 and bad.stderr.count("\n") == 1 and "give one" in bad.stderr
+
+
+def test_sweep_command_on_a_running_scheduler(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None
+    ) as cluster:
+        args = ("sweep", "--samples", "700", "--quiet", "--keep", "5")
+        remote = _opah(*args, "--scheduler", cluster.scheduler_address, cwd=tmp_path)
+    local = _opah(*args, cwd=tmp_path)
+    assert remote.returncode == 0 and local.returncode == 0, remote.stderr + local.stderr
+    # Everything but the last line (seconds and executor) is the same.
+    assert remote.stdout.splitlines()[:-1] == local.stdout.splitlines()[:-1]
+    assert "(dask," in remote.stdout.splitlines()[-1]
