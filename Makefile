@@ -50,8 +50,24 @@ bench: ## Criterion benches of the core, then opah against its numpy reference s
 plan: ## Plan the paper's Example 1 (the built-in example)
 	$(PYTHON) -m opah plan
 
-mutate: ## Mutation testing (mutmut) of the clustering and OP stages; lists the survivors
-	$(PYTHON) -m mutmut run --max-children 2 || true
-	$(PYTHON) -m mutmut results
+MUTATE_DIR ?= build/mutate
+mutate: ## Mutation testing (mutmut) of the planning stages and input checks; lists the survivors
+	@# mutmut imports the mutants only from a ./, src/ or source/ layout, and the package lives
+	@# in python/, so the run happens in a staged copy: $(MUTATE_DIR)/src/opah (with the built
+	@# core), tests/ and pyproject.toml ([tool.mutmut] there names src/ paths). The staged
+	@# mutants/ folder is kept between runs, so a second run only redoes what changed.
+	@set -e; py=$$($(PYTHON) -c 'import sys; print(sys.executable)'); \
+	core=$$(ls python/opah/_core.* 2>/dev/null | head -n 1); \
+	if [ -z "$$core" ]; then \
+	  core=$$(cd / && env -u PYTHONPATH $$py -c 'import opah._core as c; print(c.__file__)') || \
+	    { echo "make mutate: no built core; run make dev first"; exit 1; }; \
+	fi; \
+	rm -rf $(MUTATE_DIR)/src $(MUTATE_DIR)/tests; mkdir -p $(MUTATE_DIR)/src; \
+	cp -Rp python/opah $(MUTATE_DIR)/src/opah; cp -Rp tests pyproject.toml $(MUTATE_DIR)/; \
+	find $(MUTATE_DIR)/src $(MUTATE_DIR)/tests -name __pycache__ -prune -exec rm -rf {} +; \
+	ls $(MUTATE_DIR)/src/opah/_core.* >/dev/null 2>&1 || cp -p "$$core" $(MUTATE_DIR)/src/opah/; \
+	cd $(MUTATE_DIR); \
+	env -u PYTHONPATH nice -n 10 $$py -m mutmut run --max-children $(or $(JOBS),2) || true; \
+	env -u PYTHONPATH $$py -m mutmut results
 
 .PHONY: help install dev test lint docs fmt bench plan mutate

@@ -229,3 +229,89 @@ def test_binding_still_refuses_what_it_cannot_read():
 def test_booleans_are_not_numbers():
     with pytest.raises(OpahError, match="shapes: expected numbers, got booleans"):
         opah.batch_metrics(CP, np.zeros((2, 3), dtype=bool))
+
+
+# -- killed survivors of `make mutate` (opah/scenario.py) ------------------------------------
+
+
+def test_sizes_in_messages_are_binary_units():
+    from opah.scenario import _bytes
+
+    got = [_bytes(1024**k) for k in range(7)]
+    assert got == [
+        "1.0 B",
+        "1.0 KiB",
+        "1.0 MiB",
+        "1.0 GiB",
+        "1.0 TiB",
+        "1.0 PiB",
+        "1024.0 PiB",
+    ]
+    assert _bytes(1023) == "1023.0 B"
+
+
+def test_a_scenario_that_is_not_a_table_names_the_top_level():
+    with pytest.raises(ScenarioError) as e:
+        Scenario.from_dict([1, 2])
+    assert str(e.value) == "(top level): expected a table of scenario keys"
+    with pytest.raises(ScenarioError) as e:
+        Scenario.from_dict([1, 2], source="plant.toml")
+    assert str(e.value) == "plant.toml: (top level): expected a table of scenario keys"
+
+
+@pytest.mark.parametrize(
+    ("obstacle", "message"),
+    [
+        (5, "obstacles[0]: expected a table with a 'type', got 5"),
+        (
+            {"type": "mesh", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "faces": [[0.5, 1, 2]]},
+            "obstacles[0]: faces[0][0]: expected an integer, got 0.5",
+        ),
+        (
+            {"type": "mesh", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "faces": [[0, 1, 2]], "solid": 1},
+            "obstacles[0]: solid: expected true or false, got 1",
+        ),
+        ({"type": "mesh", "file": 3}, "obstacles[0]: file: expected a file name, got 3"),
+    ],
+)
+def test_obstacle_tables_are_checked_strictly(obstacle, message):
+    d = opah.examples.paper(1).to_dict()
+    d["obstacles"] = [obstacle]
+    with pytest.raises(ScenarioError) as e:
+        Scenario.from_dict(d, source="s.toml")
+    assert str(e.value) == f"s.toml: {message}"
+
+
+def test_to_dict_gives_plain_lists_and_the_hash_follows_the_content():
+    s = opah.examples.paper(1, candidates=[[0, 1], [2, 3]])
+    c = s.to_dict()["candidates"]
+    assert c == [[0, 1], [2, 3]] and type(c) is list and all(type(r) is list for r in c)
+    assert opah.examples.paper(1).to_dict()["candidates"] == "rows"
+    assert hash(s) == hash(opah.examples.paper(1, candidates=[[0, 1], [2, 3]]))
+    assert len({hash(opah.examples.paper(k)) for k in (1, 2, 3)} | {hash(s)}) == 4
+
+
+def test_scenario_file_size_limit_and_read_errors(tmp_path, monkeypatch):
+    import opah.scenario as scenario_module
+
+    p = tmp_path / "s.json"
+    opah.examples.paper(1).to_file(p)
+    size = p.stat().st_size
+    monkeypatch.setattr(scenario_module, "MAX_FILE_BYTES", size)
+    assert Scenario.from_file(p) == opah.examples.paper(1)  # at the limit: read
+    monkeypatch.setattr(scenario_module, "MAX_FILE_BYTES", size - 1)
+    with pytest.raises(ScenarioError) as e:
+        Scenario.from_file(p)
+    assert str(e.value) == (
+        f"{p}: {scenario_module._bytes(size)} is too large for a scenario file (at most "
+        f"{scenario_module._bytes(size - 1)}; put meshes and clouds in their own files)"
+    )
+    monkeypatch.undo()
+
+    def denied(self):
+        raise PermissionError(13, "Permission denied", str(self))
+
+    monkeypatch.setattr(type(p), "read_bytes", denied)
+    with pytest.raises(ScenarioError) as e:
+        Scenario.from_file(p)
+    assert str(e.value) == f"{p}: cannot read the scenario file (Permission denied)"

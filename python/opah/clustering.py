@@ -16,9 +16,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.cluster import hierarchy
 
 from .errors import OpahError
+
+# scipy.cluster is imported where it is used: it (and the scipy.spatial it loads) is most of
+# the import time of the command line, and `opah --help` or `opah check` never cluster.
 
 METHODS = ("ward", "average", "complete", "single", "centroid", "median", "weighted")
 VECTOR_THRESHOLD = 5000
@@ -51,6 +53,8 @@ def linkage(z: np.ndarray, method: str = "ward") -> np.ndarray:
             pass
         else:
             return fastcluster.linkage_vector(z, method=method)
+    from scipy.cluster import hierarchy
+
     return hierarchy.linkage(z, method=method)
 
 
@@ -61,6 +65,8 @@ def default_clusters(n_curves: int) -> int:
 
 def cut(link: np.ndarray, clusters: int | None = None, distance: float | None = None) -> np.ndarray:
     """Flat cluster labels (n,) from a linkage: ``clusters`` (max number) or ``distance``."""
+    from scipy.cluster import hierarchy
+
     if clusters is not None and distance is not None:
         raise OpahError("cut: give clusters or distance, not both")
     if distance is not None:

@@ -266,7 +266,10 @@ class Scenario:
                 items.append(ob if isinstance(ob, Obstacle) else self._obstacle(ob))
             except OpahError as exc:
                 _fail(self.source, f"obstacles[{i}]", str(exc))
-        return Scene(items)
+        try:
+            return Scene(items)
+        except OpahError as exc:  # the core's checks (magnitudes): it names obstacles[i].field
+            raise ScenarioError(f"{self.source}: {exc}" if self.source else str(exc)) from None
 
     def _obstacle(self, d) -> Obstacle:
         if not isinstance(d, Mapping):

@@ -12,19 +12,34 @@ internal error, 130 interrupted; see :mod:`opah.cli.common`.
 from __future__ import annotations
 
 import argparse
+import importlib
+import sys
+from typing import TYPE_CHECKING
 
-from .. import __version__
-from . import check, figures, motion, plan, report, reproduce, surface, sweep
-from .common import EXIT_CODES_HELP, HelpFormatter, Parser, run
-from .plan import format_plan
+from .common import EXIT_CODES_HELP, EXIT_INTERRUPTED, HelpFormatter, Parser, run
 
 __all__ = ["build_parser", "format_plan", "main"]
 
-# In the order `opah --help` lists them.
-_SUBCOMMANDS = (plan, sweep, reproduce, check, surface, motion, figures, report)
+# In the order `opah --help` lists them. They are imported by build_parser, not here: they
+# bring numpy, scipy and the core, which take seconds on a loaded machine, and a Ctrl-C in
+# that time must be caught by main() like any other (one line, exit 130).
+if TYPE_CHECKING:
+    from .plan import format_plan
+
+_SUBCOMMANDS = ("plan", "sweep", "reproduce", "check", "surface", "motion", "figures", "report")
+
+
+def __getattr__(name: str):
+    if name == "format_plan":
+        from .plan import format_plan
+
+        return format_plan
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .._core import __version__
+
     ap = Parser(
         prog="opah",
         description="Optimal end-effector paths (OPA-H) with Bézier curves with three shape parameters.",
@@ -33,18 +48,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ap.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
-    for module in _SUBCOMMANDS:
-        module.add_parser(sub)
+    for name in _SUBCOMMANDS:
+        importlib.import_module(f"{__name__}.{name}").add_parser(sub)
     return ap
 
 
 def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
-    except KeyboardInterrupt:  # pragma: no cover - Ctrl-C while parsing
-        return run(_interrupted, None)
+    except KeyboardInterrupt:  # Ctrl-C while the subcommands' modules load, or while parsing
+        print("opah: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return run(args.func, args)
-
-
-def _interrupted(_):  # pragma: no cover
-    raise KeyboardInterrupt

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from ..paper.figures import figures_main
 from .common import add_command, check_out_dir, count, trajectories_or_none
 
 
@@ -17,6 +16,8 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    from ..paper.figures import figures_main  # the plot stack: only when drawing
+
     check_out_dir(args.out)
     paths = figures_main(
         args.example,

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-from ..planner import PlanResult
-from ..report import write_report
-from ..robot import arm_clearance, gen3
 from .common import add_command, check_out_file, trajectories_or_none
 
 
@@ -16,6 +13,11 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    # The report's modules (the plot stack, the robot) only when writing one.
+    from ..planner import PlanResult
+    from ..report import write_report
+    from ..robot import arm_clearance, gen3
+
     check_out_file(args.out)
     result = PlanResult.from_json(args.result)
     traj = trajectories_or_none(result) if result.ok else None
