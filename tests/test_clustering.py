@@ -190,3 +190,73 @@ def test_op_value_weights_the_terms_and_is_a_float_for_one_curve():
     op = op_value(one, w, 2.0, "none")
     assert type(op) is float
     assert op == pytest.approx(sum(wi * one[k] for wi, k in zip(w, one, strict=True)))
+
+
+# -- the planning stages around the clustering: cluster (stage 4) and choose (stage 5) -------
+
+
+def _ranked(n, seed=5):
+    from opah.planning.rank import Ranked
+
+    rng = np.random.default_rng(seed)
+    fa, fb = _points(n, seed), _points(n, seed + 1)
+    return Ranked(
+        polygon=np.arange(n) % 3,
+        sample=np.arange(n),
+        shape=rng.uniform(-1, 1, (n, 3)),
+        partner_shape=rng.uniform(-1, 1, (n, 3)),
+        op=np.sort(rng.uniform(1, 2, n)),
+        partner_op=np.sort(rng.uniform(1, 2, n)),
+        features=_metrics(fa),
+        partner_features=_metrics(fb),
+    ), np.vstack([fa, fb])
+
+
+def test_cluster_stage_is_ward_at_the_default_cut_and_one_pair_is_its_own_cluster():
+    from opah.planning.cluster import cluster
+
+    for n in (2, 9):
+        ranked, f = _ranked(n)
+        la, lb, link = cluster(ranked)  # the defaults: Ward, √(2n/2) clusters
+        want = hierarchy.linkage(zscore(f, axis=0), method="ward")
+        np.testing.assert_allclose(link, want, rtol=1e-12)
+        labels = hierarchy.fcluster(want, t=clustering.default_clusters(2 * n), criterion="maxclust")
+        np.testing.assert_array_equal(np.concatenate([la, lb]), labels)
+    ranked, _ = _ranked(1)
+    la, lb, link = cluster(ranked)
+    np.testing.assert_array_equal(la, [1])
+    np.testing.assert_array_equal(lb, [1])
+    np.testing.assert_array_equal(link, [[0.0, 1.0, 0.0, 2.0]])
+
+
+def test_choose_takes_the_first_sharing_row_or_the_row_asked_for():
+    import opah
+    from opah.planning.candidates import Candidates
+    from opah.planning.choose import choose
+
+    sc = opah.examples.paper(1)
+    # λ outside the default (non-negative) domain: the pair's curves are built with "any".
+    shape = np.array([[-1.5, 0.5, 2.0], [0.25, -0.75, 1.0], [1.0, 1.0, -1.0]])
+    table = Candidates(
+        polygon=np.array([4, 2, 7]),
+        shape=shape,
+        partner_shape=-shape,
+        op=np.array([1.0, 2.0, 3.0]),
+        partner_op=np.array([1.5, 2.5, 3.5]),
+        clearance=np.array([0.6, 0.7, 0.8]),
+        partner_clearance=np.array([0.9, 1.0, 1.1]),
+        is_candidate=np.array([False, True, True]),
+    )
+    polys = sc.polygons()
+    for row, i in ((None, 1), (2, 2), (0, 0)):
+        p = choose(sc, table, row)
+        assert p.polygon == table.polygon[i]
+        np.testing.assert_array_equal(p.curve.control_points, polys[table.polygon[i]])
+        assert p.curve.shape == tuple(shape[i]) and p.partner.shape == tuple(-shape[i])
+        assert (p.op, p.partner_op) == (table.op[i], table.partner_op[i])
+        assert (p.clearance, p.partner_clearance) == (
+            table.clearance[i],
+            table.partner_clearance[i],
+        )
+        assert type(p.clearance) is float and type(p.partner_clearance) is float
+    assert choose(sc, table.replace(is_candidate=np.zeros(3, bool))) is None
