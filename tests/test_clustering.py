@@ -220,7 +220,9 @@ def test_cluster_stage_is_ward_at_the_default_cut_and_one_pair_is_its_own_cluste
         la, lb, link = cluster(ranked)  # the defaults: Ward, √(2n/2) clusters
         want = hierarchy.linkage(zscore(f, axis=0), method="ward")
         np.testing.assert_allclose(link, want, rtol=1e-12)
-        labels = hierarchy.fcluster(want, t=clustering.default_clusters(2 * n), criterion="maxclust")
+        labels = hierarchy.fcluster(
+            want, t=clustering.default_clusters(2 * n), criterion="maxclust"
+        )
         np.testing.assert_array_equal(np.concatenate([la, lb]), labels)
     ranked, _ = _ranked(1)
     la, lb, link = cluster(ranked)

@@ -103,7 +103,7 @@ def test_ctrl_c_while_the_command_line_imports_is_one_line_and_exit_130():
     try:
         assert proc.stdout.readline() == "importing numpy\n", proc.communicate()
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=60)
+        _, err = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()

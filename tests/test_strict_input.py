@@ -268,7 +268,12 @@ def test_a_scenario_that_is_not_a_table_names_the_top_level():
             "obstacles[0]: faces[0][0]: expected an integer, got 0.5",
         ),
         (
-            {"type": "mesh", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "faces": [[0, 1, 2]], "solid": 1},
+            {
+                "type": "mesh",
+                "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]],
+                "faces": [[0, 1, 2]],
+                "solid": 1,
+            },
             "obstacles[0]: solid: expected true or false, got 1",
         ),
         ({"type": "mesh", "file": 3}, "obstacles[0]: file: expected a file name, got 3"),
