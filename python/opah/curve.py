@@ -11,8 +11,9 @@ from collections.abc import Mapping
 import numpy as np
 
 from . import _core
-from ._validate import as_array
+from ._validate import as_array, positive
 from .errors import OpahError
+from .obstacles import as_scene
 from .shape import DOMAINS
 
 METRICS = (
@@ -175,6 +176,20 @@ class Curve:
         out = self._core.parameter_at_length(ss)
         return float(out[0]) if scalar else out
 
+    def arc_length_points(self, n_points: int) -> tuple[np.ndarray, np.ndarray]:
+        """(t (n,), s (n,)): n points of constant arc-length spacing, s = i/(n−1) normalised.
+
+        t_0 = 0 and t_{n−1} = 1; every t_i has |s(t_i) − s_i L| ≤ 1e-13 L, as
+        :meth:`parameter_at_length`, but the core finds them in one increasing sweep, each
+        integral covering only the step from the previous point (about n short quadratures
+        instead of n from 0). OpahError for n < 2 or a curve of zero length.
+        """
+        if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)):
+            raise OpahError(f"n_points: expected an integer, got {n_points!r}")
+        if n_points < 2:
+            raise OpahError(f"n_points: at least 2, got {n_points}")
+        return self._core.arc_length_points(int(n_points))
+
     def jerk_energy(self) -> float:
         """O_J = ∫₀¹ ||r'''(u)||² du, exact (r''' is linear in u)."""
         return float(self._core.jerk_energy())
@@ -268,9 +283,6 @@ def batch_metrics(
         if margin is not None:
             raise OpahError("margin: needs a scene")
         return _core.batch_metrics(cp, sh, _domain(domain), cancel=cancel)
-    from ._validate import positive
-    from .obstacles import as_scene
-
     rho = positive(tool_radius, "tool_radius", allow_zero=True)
     m = None if margin is None else positive(margin, "margin", allow_zero=True)
     tol = None if tolerance is None else positive(tolerance, "tolerance")
