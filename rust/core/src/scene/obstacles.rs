@@ -126,8 +126,9 @@ fn positive(at: Location, x: f64) -> Result<()> {
         return Err(Error::invalid(at, format!("must be > 0, got {x}")));
     }
     if x > MAX_COORDINATE {
-        let detail = format!("exceeds {MAX_COORDINATE:e}: distances would overflow float64");
-        return Err(Error::invalid(at, detail).with_value(x));
+        let detail =
+            format!("{} = {x:e} exceeds {MAX_COORDINATE:e}: distances would overflow float64", at.arg);
+        return Err(Error::invalid(at, detail));
     }
     Ok(())
 }
