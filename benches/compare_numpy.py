@@ -3,7 +3,8 @@
 Runs both on the same S shape samples of the paper's Example 1 polygon r_4 (λ uniform in the
 paper's box, seed 0) in one process and prints samples/s of each, their ratio, and the worst
 relative disagreement of the length (numpy's fixed rule has no error control, so it is only
-the yardstick for speed). Usage: ``python benches/compare_numpy.py [--samples 100000]``.
+the yardstick for speed). Both accuracy tiers of opah are timed (``accuracy="default"`` and
+``"fast"``, docs/accuracy.md). Usage: ``python benches/compare_numpy.py [--samples 100000]``.
 
 Medians of ``--repeat`` runs are quoted: the machines are shared and noisy.
 """
@@ -41,6 +42,9 @@ def main():
     s = opah.sample_shapes(args.samples, seed=0)
     opah.batch_metrics(P, s[:1000])  # warm up the thread pool
     rust_rate, rust_t = median_rate(lambda: opah.batch_metrics(P, s), len(s), args.repeat)
+    fast_rate, fast_t = median_rate(
+        lambda: opah.batch_metrics(P, s, accuracy="fast"), len(s), args.repeat
+    )
 
     # numpy in chunks so its (S, nodes, 3) temporaries stay in memory bounds.
     def numpy_all():
@@ -53,8 +57,9 @@ def main():
     err = np.abs(v["length"] - m["length"]) / m["length"]
     print(f"batch_metrics, Example 1 r_4, {len(s)} samples, {os.cpu_count()} CPUs")
     print(f"  opah (Rust, adaptive G15/K31): {rust_rate:12,.0f} samples/s  ({rust_t:.3f} s)")
+    print(f"  opah, accuracy='fast':         {fast_rate:12,.0f} samples/s  ({fast_t:.3f} s)")
     print(f"  numpy (fixed {args.nodes}-node G–L): {np_rate:12,.0f} samples/s  ({np_t:.3f} s)")
-    print(f"  ratio opah / numpy: {rust_rate / np_rate:.1f}x")
+    print(f"  ratio opah / numpy: {rust_rate / np_rate:.1f}x (fast: {fast_rate / np_rate:.1f}x)")
     print(f"  numpy length error vs opah: median {np.median(err):.1e}, max {err.max():.1e}")
 
 

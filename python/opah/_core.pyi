@@ -62,6 +62,7 @@ def batch_metrics(
     margin: float | None = None,
     tolerance: float | None = None,
     cancel: CancelToken | None = None,
+    accuracy: str = "default",
 ) -> dict[str, _F64]: ...
 
 @final

@@ -31,6 +31,16 @@ def _domain(domain: str) -> str:
     return domain
 
 
+#: The accuracy tiers of :func:`batch_metrics` (docs/accuracy.md).
+ACCURACIES = ("default", "fast")
+
+
+def _accuracy(accuracy) -> str:
+    if not isinstance(accuracy, str) or accuracy not in ACCURACIES:
+        raise OpahError(f"accuracy: unknown tier {accuracy!r}; expected one of {ACCURACIES}")
+    return accuracy
+
+
 def _ts(t, name: str = "t"):
     """(flat float64 array, scalar?) for a scalar or 1-D input."""
     arr = as_array(t, name)
@@ -235,6 +245,7 @@ def batch_metrics(
     tool_radius: float = 0.0,
     tolerance=None,
     cancel=None,
+    accuracy: str = "default",
 ) -> Mapping[str, np.ndarray]:
     """Metrics of every curve r(·; λ_s) on one polygon, in parallel, GIL released.
 
@@ -250,6 +261,10 @@ def batch_metrics(
         tolerance: absolute clearance tolerance; default 1e-9 × the polygon's size.
         cancel: optional :class:`opah.CancelToken`; once cancelled (from any thread), the
             call raises :class:`opah.errors.Cancelled` within a few hundred samples.
+        accuracy: ``"default"`` (length to 1e-11 relative; ∫κ², ∫κ and O_d to 1e-8; ∫|τ|
+            to 1e-6 requested) or ``"fast"`` (every integral to 1e-6 relative requested, for
+            ranking; about 1.2× faster on the paper's Example 1). See docs/accuracy.md for
+            the error control and the measured errors of both.
 
     Returns:
         A dict of (S,) float64 arrays, all integrals over the curve parameter u ∈ [0, 1]:
@@ -260,6 +275,7 @@ def batch_metrics(
         :func:`opah.batch_clearance`) and, with a margin, ``valid`` (bool, clearance ≥
         margin). Memory is O(S); the result is bitwise the same for any number of threads.
     """
+    acc = _accuracy(accuracy)
     cp = as_array(control_points, "control_points")
     sh = as_array(shapes, "shapes")
     if sh.ndim == 1 and sh.shape == (3,):
@@ -267,7 +283,7 @@ def batch_metrics(
     if scene is None:
         if margin is not None:
             raise OpahError("margin: needs a scene")
-        return _core.batch_metrics(cp, sh, _domain(domain), cancel=cancel)
+        return _core.batch_metrics(cp, sh, _domain(domain), cancel=cancel, accuracy=acc)
     from ._validate import positive
     from .obstacles import as_scene
 
@@ -275,5 +291,5 @@ def batch_metrics(
     m = None if margin is None else positive(margin, "margin", allow_zero=True)
     tol = None if tolerance is None else positive(tolerance, "tolerance")
     return _core.batch_metrics(
-        cp, sh, _domain(domain), as_scene(scene).core, rho, m, tol, cancel=cancel
+        cp, sh, _domain(domain), as_scene(scene).core, rho, m, tol, cancel=cancel, accuracy=acc
     )

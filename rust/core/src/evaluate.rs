@@ -5,7 +5,7 @@
 //! binding stays a thin conversion layer.
 
 use crate::cancel::Cancel;
-use crate::curve::metrics::batch_metrics_cancellable;
+use crate::curve::metrics::{batch_metrics_with, AccuracyTier};
 use crate::curve::polygon::Polygon;
 use crate::curve::shape::Domain;
 use crate::curve::Metrics;
@@ -21,17 +21,18 @@ pub struct Evaluated {
     pub clearance: Option<Vec<f64>>,
 }
 
-/// Metrics of every curve r(·; λ_s) on `polygon` and, given `scene` with its options, their
-/// clearance. Every λ is checked against `domain` (the options' domain is overridden by it).
+/// Metrics of every curve r(·; λ_s) on `polygon` at the accuracy `tier` and, given `scene`
+/// with its options, their clearance. Every λ is checked against `domain` (the options' domain is overridden by it).
 /// Bitwise the same for any number of threads; `cancel` is polled once per chunk of samples.
 pub fn batch_evaluate(
     polygon: &Polygon,
     shapes: &[[f64; 3]],
     domain: Domain,
+    tier: AccuracyTier,
     scene: Option<(&Scene, BatchOptions)>,
     cancel: &Cancel,
 ) -> Result<Evaluated> {
-    let metrics = batch_metrics_cancellable(polygon, shapes, domain, cancel)?;
+    let metrics = batch_metrics_with(polygon, shapes, domain, tier, cancel)?;
     let clearance = match scene {
         Some((s, opt)) => {
             Some(batch_clearance_cancellable(polygon, shapes, s, BatchOptions { domain, ..opt }, cancel)?)
@@ -53,14 +54,30 @@ mod tests {
         let scene = Scene::new(vec![Obstacle::Sphere { center: [2.0, 3.0, 0.5], radius: 0.5 }]).unwrap();
         let shapes: Vec<[f64; 3]> = (0..300).map(|i| [0.003 * i as f64, 0.5, 0.002 * i as f64]).collect();
         let opt = BatchOptions { margin: Some(0.2), ..Default::default() };
-        let got =
-            batch_evaluate(&p, &shapes, Domain::Nonnegative, Some((&scene, opt)), &Cancel::new()).unwrap();
+        let got = batch_evaluate(
+            &p,
+            &shapes,
+            Domain::Nonnegative,
+            AccuracyTier::Default,
+            Some((&scene, opt)),
+            &Cancel::new(),
+        )
+        .unwrap();
         assert_eq!(
             got.metrics,
             crate::curve::metrics::batch_metrics(&p, &shapes, Domain::Nonnegative).unwrap()
         );
         assert_eq!(got.clearance.unwrap(), batch_clearance(&p, &shapes, &scene, opt).unwrap());
-        let none = batch_evaluate(&p, &shapes, Domain::Nonnegative, None, &Cancel::new()).unwrap();
+        let none = batch_evaluate(&p, &shapes, Domain::Nonnegative, AccuracyTier::Fast, None, &Cancel::new())
+            .unwrap();
         assert!(none.clearance.is_none());
+        let fast = crate::curve::metrics::batch_metrics_with(
+            &p,
+            &shapes,
+            Domain::Nonnegative,
+            AccuracyTier::Fast,
+            &Cancel::new(),
+        );
+        assert_eq!(none.metrics, fast.unwrap());
     }
 }

@@ -2,6 +2,7 @@
 
 use numpy::{PyArray1, PyReadonlyArrayDyn};
 use opah_core::evaluate::{batch_evaluate, Evaluated};
+use opah_core::metrics::AccuracyTier;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -12,11 +13,12 @@ use crate::curve::{metric_fields, METRIC_NAMES};
 use crate::errors::to_py;
 
 /// batch_metrics(control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None,
-/// tolerance=None, cancel=None) -> dict of (S,) arrays. With a scene, adds "clearance" (as
-/// batch_clearance) and, with a margin, "valid" (clearance ≥ margin). Releases the GIL; a
-/// cancelled token raises Cancelled.
+/// tolerance=None, cancel=None, accuracy="default") -> dict of (S,) arrays. With a scene, adds
+/// "clearance" (as batch_clearance) and, with a margin, "valid" (clearance ≥ margin).
+/// `accuracy`: "default" or "fast" (the core's AccuracyTier). Releases the GIL; a cancelled
+/// token raises Cancelled.
 #[pyfunction]
-#[pyo3(signature = (control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None, tolerance=None, cancel=None))]
+#[pyo3(signature = (control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None, tolerance=None, cancel=None, accuracy="default"))]
 #[allow(clippy::too_many_arguments)]
 pub fn batch_metrics<'py>(
     py: Python<'py>,
@@ -28,7 +30,9 @@ pub fn batch_metrics<'py>(
     margin: Option<f64>,
     tolerance: Option<f64>,
     cancel: Option<&CancelToken>,
+    accuracy: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let tier = AccuracyTier::from_name(accuracy).map_err(to_py)?;
     let cancel = token(cancel);
     let polygon = polygon_from(&control_points)?;
     let rows = rows3(&shapes, "shapes")?;
@@ -36,7 +40,7 @@ pub fn batch_metrics<'py>(
     let domain = opt.domain;
     let scene = scene.map(|s| s.inner.clone());
     let Evaluated { metrics: out, clearance: clear } = py
-        .detach(|| batch_evaluate(&polygon, rows, domain, scene.as_deref().map(|s| (s, opt)), &cancel))
+        .detach(|| batch_evaluate(&polygon, rows, domain, tier, scene.as_deref().map(|s| (s, opt)), &cancel))
         .map_err(to_py)?;
     let mut cols: [Vec<f64>; 6] = Default::default();
     for c in cols.iter_mut() {

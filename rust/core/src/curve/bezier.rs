@@ -276,11 +276,19 @@ pub struct Metrics {
     pub distance_objective: f64,
 }
 
-/// Accuracy requested of the quadrature; see [`Accuracy::batch`] and [`Accuracy::single`].
+/// Accuracy requested of the quadrature; see [`Accuracy::batch`], [`Accuracy::fast`] and
+/// [`Accuracy::single`].
 #[derive(Debug, Clone, Copy)]
 pub struct Accuracy {
+    /// Relative (and absolute) tolerance of (length, ∫κ², ∫κ, ∫|τ|, O_d).
     pub tol: Tolerance<5>,
     pub max_intervals: usize,
+    /// Start O_d from the halves of [0, 1] (true) or from [0, 1] itself (false: at the fast
+    /// tier's tolerance one K31 rule on [0, 1] meets it for most samples).
+    pub distance_from_halves: bool,
+    /// Start (speed, κ², κ, |τ|) from the halves (true) or from [0, 1] (false; both are split
+    /// further at τ's sign changes and near an end whose speed is small).
+    pub bending_from_halves: bool,
 }
 
 impl Accuracy {
@@ -289,6 +297,17 @@ impl Accuracy {
         Accuracy {
             tol: Tolerance { rtol: [1e-11, 1e-8, 1e-8, 1e-6, 1e-8], atol: [0.0; 5] },
             max_intervals: 200,
+            distance_from_halves: true,
+            bending_from_halves: true,
+        }
+    }
+    /// The fast tier of the batches, for ranking: every integral to 1e-6 relative, O_d
+    /// started from [0, 1]; the same error estimate as [`Accuracy::batch`].
+    pub fn fast() -> Self {
+        Accuracy {
+            tol: Tolerance { rtol: [1e-6; 5], atol: [0.0; 5] },
+            distance_from_halves: false,
+            ..Accuracy::batch()
         }
     }
     /// Used for one curve: every integral to 1e-13 relative (length) or 1e-11 (the others).
@@ -296,8 +315,24 @@ impl Accuracy {
         Accuracy {
             tol: Tolerance { rtol: [1e-13, 1e-11, 1e-11, 1e-9, 1e-13], atol: [0.0; 5] },
             max_intervals: 2000,
+            distance_from_halves: true,
+            bending_from_halves: true,
         }
     }
+}
+
+/// Square roots and divisions per integrand lane of one rule evaluation: [`Bending`] takes
+/// √|r'|², √|r' × r''|² and one division; [`Distance`] the four √|r − P_i|².
+pub(crate) const BENDING_SQRT_DIV: [usize; 2] = [2, 1];
+pub(crate) const DISTANCE_SQRT_DIV: [usize; 2] = [4, 0];
+
+/// What [`metrics_of`] did: rule evaluations of each integrand group, and whether every
+/// component met its tolerance.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct Work {
+    pub(crate) bending_rules: usize,
+    pub(crate) distance_rules: usize,
+    pub(crate) converged: bool,
 }
 
 /// The sign changes of g = (r' × r'')·r''' on (0, 1): where |τ| has a kink. Returns the number
@@ -377,12 +412,15 @@ pub(crate) fn metrics_of(
     jerk_energy: f64,
     acc: &Accuracy,
     ws: &mut MetricsWorkspace,
-) -> (Metrics, bool) {
+) -> (Metrics, bool, Work) {
     let (rt, at) = (&acc.tol.rtol, &acc.tol.atol);
-    // Start from the halves (almost every sample needs them anyway); the bending terms are
-    // split further at the sign changes of τ, where |τ| has a kink.
+    // O_d is smooth on [0, 1] (its square roots vanish only at the ends, where |r − P_0| and
+    // |r − P_3| are t·√(…) and (1 − t)·√(…), analytic there).
     let tol = Tolerance { rtol: [rt[4]], atol: [at[4]] };
-    let di = integrate(&mut Distance { coef, points }, &[0.0, 0.5, 1.0], &tol, &mut ws.distance);
+    let halves: &[f64] = if acc.distance_from_halves { &[0.0, 0.5, 1.0] } else { &[0.0, 1.0] };
+    let di = integrate(&mut Distance { coef, points }, halves, &tol, &mut ws.distance);
+    // The bending terms start from the halves (almost every sample needs them anyway) and are
+    // split further at the sign changes of τ, where |τ| has a kink.
     let mut breaks = [0.0; 19];
     let n = torsion_breaks(coef, &mut breaks);
     let mut m = n + 2;
@@ -394,7 +432,8 @@ pub(crate) fn metrics_of(
     for (k, v) in end_speed.iter_mut().enumerate() {
         *v = coef[1][k] + 2.0 * coef[2][k] + 3.0 * coef[3][k] + 4.0 * coef[4][k];
     }
-    for (t, speed) in [(0.5, f64::NEG_INFINITY), (0.05, norm(&coef[1])), (0.95, norm(&end_speed))] {
+    let half = if acc.bending_from_halves { f64::NEG_INFINITY } else { f64::INFINITY };
+    for (t, speed) in [(0.5, half), (0.05, norm(&coef[1])), (0.95, norm(&end_speed))] {
         if speed < 0.25 * legs && !breaks[..m].contains(&t) {
             breaks[m] = t;
             m += 1;
@@ -421,6 +460,7 @@ pub(crate) fn metrics_of(
             distance_objective: di.value[0],
         },
         di.converged && be.converged,
+        Work { bending_rules: be.rules, distance_rules: di.rules, converged: di.converged && be.converged },
     )
 }
 

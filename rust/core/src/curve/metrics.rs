@@ -7,8 +7,11 @@ use multiversion::multiversion;
 use rayon::prelude::*;
 
 use crate::cancel::Cancel;
-use crate::curve::bezier::{jerk_energy_of, metrics_of, Accuracy, Metrics, MetricsWorkspace};
+use crate::curve::bezier::{
+    jerk_energy_of, metrics_of, Accuracy, Metrics, MetricsWorkspace, BENDING_SQRT_DIV, DISTANCE_SQRT_DIV,
+};
 use crate::curve::polygon::Polygon;
+use crate::curve::quadrature::NP;
 use crate::curve::shape::Domain;
 use crate::error::{Error, Result};
 
@@ -28,6 +31,42 @@ pub fn check_shapes(shapes: &[[f64; 3]], domain: Domain) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// How accurately a batch integrates: today's accuracy, or a faster tier for ranking.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum AccuracyTier {
+    /// Length to 1e-11 relative; ∫κ², ∫κ and O_d to 1e-8; ∫|τ| to 1e-6 ([`Accuracy::batch`]).
+    #[default]
+    Default,
+    /// Every integral to 1e-6 relative ([`Accuracy::fast`]): enough to rank curves whose
+    /// objectives differ in the sixth digit; not for reporting lengths to 11 digits.
+    Fast,
+}
+
+impl AccuracyTier {
+    /// The names the binding takes: `"default"` and `"fast"`.
+    pub const NAMES: [&'static str; 2] = ["default", "fast"];
+
+    /// The tier called `name` (one of [`AccuracyTier::NAMES`]).
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "default" => Ok(AccuracyTier::Default),
+            "fast" => Ok(AccuracyTier::Fast),
+            other => Err(Error::invalid(
+                "accuracy",
+                format!("unknown tier {other:?}; expected \"default\" or \"fast\""),
+            )),
+        }
+    }
+
+    /// The tolerances and error control of the tier.
+    pub fn accuracy(self) -> Accuracy {
+        match self {
+            AccuracyTier::Default => Accuracy::batch(),
+            AccuracyTier::Fast => Accuracy::fast(),
+        }
+    }
 }
 
 /// Metrics of the curves r(·; λ_s) on `polygon` for every row λ_s of `shapes`.
@@ -60,14 +99,80 @@ pub fn batch_metrics_cancellable(
     domain: Domain,
     cancel: &Cancel,
 ) -> Result<Vec<Metrics>> {
+    batch_metrics_with(polygon, shapes, domain, AccuracyTier::Default, cancel)
+}
+
+/// [`batch_metrics_cancellable`] at the accuracy `tier`. Bitwise the same for any number of
+/// threads, at either tier.
+pub fn batch_metrics_with(
+    polygon: &Polygon,
+    shapes: &[[f64; 3]],
+    domain: Domain,
+    tier: AccuracyTier,
+    cancel: &Cancel,
+) -> Result<Vec<Metrics>> {
     check_shapes(shapes, domain)?;
+    let acc = tier.accuracy();
     let mut out = vec![Metrics::default(); shapes.len()];
     out.par_chunks_mut(CHUNK).zip(shapes.par_chunks(CHUNK)).try_for_each(|(o, s)| {
         cancel.check()?;
-        metrics_chunk(polygon, s, o);
+        metrics_chunk(polygon, s, o, &acc);
         Ok(())
     })?;
     Ok(out)
+}
+
+/// The quadrature work of a batch: rule evaluations of each integrand group over all samples.
+/// Each rule evaluates its integrands on [`NP`] lanes; the counts of square roots and divisions
+/// follow from the integrands' own per-lane counts (what bounds the batch's speed: the bench's
+/// roofline line compares them with the machine's sqrt and div throughput).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BatchWork {
+    pub samples: usize,
+    pub bending_rules: usize,
+    pub distance_rules: usize,
+    /// Samples whose every integral met its tolerance (the rest stopped at the interval cap).
+    pub converged: usize,
+}
+
+impl BatchWork {
+    fn per_sample(&self, rules: usize) -> f64 {
+        rules as f64 / self.samples.max(1) as f64
+    }
+    pub fn bending_rules_per_sample(&self) -> f64 {
+        self.per_sample(self.bending_rules)
+    }
+    pub fn distance_rules_per_sample(&self) -> f64 {
+        self.per_sample(self.distance_rules)
+    }
+    /// Vector square roots per sample (lanes × per-lane count, the padding lane included).
+    pub fn sqrt_per_sample(&self) -> f64 {
+        self.per_sample(
+            NP * (self.bending_rules * BENDING_SQRT_DIV[0] + self.distance_rules * DISTANCE_SQRT_DIV[0]),
+        )
+    }
+    /// Vector divisions per sample.
+    pub fn div_per_sample(&self) -> f64 {
+        self.per_sample(
+            NP * (self.bending_rules * BENDING_SQRT_DIV[1] + self.distance_rules * DISTANCE_SQRT_DIV[1]),
+        )
+    }
+}
+
+/// The work [`batch_metrics_with`] does on `shapes` at `tier` (one thread, same computation;
+/// the shapes are not checked against a domain).
+pub fn batch_work(polygon: &Polygon, shapes: &[[f64; 3]], tier: AccuracyTier) -> BatchWork {
+    let acc = tier.accuracy();
+    let mut ws = MetricsWorkspace::new(acc.max_intervals);
+    let mut w = BatchWork { samples: shapes.len(), ..Default::default() };
+    for s in shapes {
+        let coef = polygon.coefficients(s);
+        let (_, _, work) = metrics_of(&coef, polygon.points(), jerk_energy_of(&coef), &acc, &mut ws);
+        w.bending_rules += work.bending_rules;
+        w.distance_rules += work.distance_rules;
+        w.converged += usize::from(work.converged);
+    }
+    w
 }
 
 /// Samples per parallel task: large enough to amortise scheduling, small enough to balance.
@@ -77,13 +182,12 @@ pub const CHUNK: usize = 512;
 /// node loops of the integrand vectorise (AVX2/AVX-512) where the CPU has them. IEEE results
 /// do not depend on the vector width: no reassociation is allowed, so the output is the same.
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
-fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics]) {
-    let acc = Accuracy::batch();
+fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics], acc: &Accuracy) {
     let mut ws = MetricsWorkspace::new(acc.max_intervals);
     let points = polygon.points();
     for (o, shape) in out.iter_mut().zip(shapes) {
         let coef = polygon.coefficients(shape);
-        *o = metrics_of(&coef, points, jerk_energy_of(&coef), &acc, &mut ws).0;
+        *o = metrics_of(&coef, points, jerk_energy_of(&coef), acc, &mut ws).0;
     }
 }
 
@@ -348,5 +452,142 @@ mod tests {
         });
         assert_eq!(batch_metrics_cancellable(&p, &many, Domain::Nonnegative, &cancel), Err(Error::Cancelled));
         t.join().unwrap();
+    }
+
+    fn sci(v: &[f64]) -> String {
+        v.iter().map(|x| format!("{x:.1e}")).collect::<Vec<_>>().join(", ")
+    }
+
+    /// Worst |batch − single| / request per component over `shapes` on `polygon` at `tier`
+    /// (length, κ², κ, |τ|, O_d), the reference being Curve::metrics at Accuracy::single.
+    fn worst_over_request(polygon: &Polygon, shapes: &[[f64; 3]], tier: AccuracyTier) -> [f64; 5] {
+        let rtol = tier.accuracy().tol.rtol;
+        let got = batch_metrics_with(polygon, shapes, Domain::Any, tier, &Cancel::new()).unwrap();
+        let mut worst = [0.0f64; 5];
+        for (m, s) in got.iter().zip(shapes) {
+            let r = Curve::new(polygon.clone(), *s, Domain::Any).unwrap().metrics();
+            let e = [
+                rel(m.length, r.length),
+                rel(m.curvature_energy, r.curvature_energy),
+                rel(m.mean_curvature, r.mean_curvature),
+                rel(m.mean_abs_torsion, r.mean_abs_torsion),
+                rel(m.distance_objective, r.distance_objective),
+            ];
+            for k in 0..5 {
+                assert!(e[k].is_finite(), "λ = {s:?}: {m:?}");
+                worst[k] = worst[k].max(e[k] / rtol[k]);
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn fast_tier_meets_its_documented_tolerance() {
+        // The fast tier requests 1e-6 relative for every integral (docs/accuracy.md) and is held
+        // to exactly that, on the sample sets of the default tier's test (uniform λ in the
+        // paper's box, and λ3 ∈ [2.99, 3) where κ spikes at t = 1), against the single-curve
+        // accuracy (≥ 1000× tighter).
+        let mut rng = StdRng::seed_from_u64(2023);
+        let polygons = [example1_r4(), random_polygon(&mut rng)];
+        for (pi, polygon) in polygons.iter().enumerate() {
+            let shapes = samples(&mut rng);
+            let worst = worst_over_request(polygon, &shapes, AccuracyTier::Fast);
+            println!("polygon {pi}: fast tier, worst error / request (L, κ², κ, |τ|, O_d): {}", sci(&worst));
+            assert!(worst.iter().all(|&w| w <= 1.0), "{worst:?}");
+            // And it is a different, cheaper computation than the default tier.
+            let (f, d) = (
+                batch_work(polygon, &shapes, AccuracyTier::Fast),
+                batch_work(polygon, &shapes, AccuracyTier::Default),
+            );
+            assert!(f.sqrt_per_sample() < d.sqrt_per_sample(), "{f:?} vs {d:?}");
+            assert_eq!((f.converged, d.converged), (shapes.len(), shapes.len()));
+        }
+    }
+
+    #[test]
+    fn fast_tier_is_bitwise_independent_of_the_thread_count() {
+        let mut rng = StdRng::seed_from_u64(12);
+        let polygon = random_polygon(&mut rng);
+        let shapes = samples(&mut rng);
+        let run = || batch_metrics_with(&polygon, &shapes, Domain::Paper, AccuracyTier::Fast, &Cancel::new());
+        let many = run().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        assert_eq!(many, pool.install(run).unwrap());
+    }
+
+    #[test]
+    fn accuracy_tiers_by_name() {
+        for (name, tier) in AccuracyTier::NAMES.iter().zip([AccuracyTier::Default, AccuracyTier::Fast]) {
+            assert_eq!(AccuracyTier::from_name(name), Ok(tier));
+        }
+        let e = AccuracyTier::from_name("exact").unwrap_err();
+        assert_eq!(e.arg(), "accuracy");
+        assert!(e.to_string().contains("\"exact\""), "{e}");
+    }
+
+    /// The survey behind docs/accuracy.md (run with `cargo test --release -- --ignored survey
+    /// --nocapture`): worst error / request of both tiers over 40 seeded random polygons ×
+    /// 1000 λ (a quarter of them near the singular corner λ3 → 3), and the work per sample.
+    #[test]
+    #[ignore]
+    fn survey_of_the_tiers_error_over_request() {
+        let mut rng = StdRng::seed_from_u64(99);
+        let sets: Vec<(Polygon, Vec<[f64; 3]>)> = (0..40)
+            .map(|_| {
+                let polygon = random_polygon(&mut rng);
+                let mut shapes: Vec<[f64; 3]> = (0..750)
+                    .map(|_| {
+                        [
+                            rng.random_range(-2.0..1.0),
+                            rng.random_range(-1.0..2.0),
+                            rng.random_range(-1.0..3.0),
+                        ]
+                    })
+                    .collect();
+                shapes.extend((0..250).map(|_| {
+                    [rng.random_range(-2.0..1.0), rng.random_range(-1.0..2.0), rng.random_range(2.99..3.0)]
+                }));
+                shapes.retain(|l| l[0] > -2.0 && l[1] > -1.0 && l[2] > -1.0);
+                (polygon, shapes)
+            })
+            .collect();
+        for tier in [AccuracyTier::Default, AccuracyTier::Fast] {
+            let mut worst = [0.0f64; 5];
+            let mut work = BatchWork::default();
+            for (polygon, shapes) in &sets {
+                let w = worst_over_request(polygon, shapes, tier);
+                for k in 0..5 {
+                    worst[k] = worst[k].max(w[k]);
+                }
+                let b = batch_work(polygon, shapes, tier);
+                work.samples += b.samples;
+                work.bending_rules += b.bending_rules;
+                work.distance_rules += b.distance_rules;
+                work.converged += b.converged;
+            }
+            println!(
+                "{tier:?}: worst error / request (L, κ², κ, |τ|, O_d) {}; {:.0} sqrt + {:.0} div per sample; {} of {} converged",
+                sci(&worst),
+                work.sqrt_per_sample(),
+                work.div_per_sample(),
+                work.converged,
+                work.samples
+            );
+        }
+        // The paper's r_4 over the bench's box: the work per sample of each tier.
+        let polygon = example1_r4();
+        let shapes: Vec<[f64; 3]> = (0..5000)
+            .map(|_| [rng.random_range(-2.0..1.0), rng.random_range(-1.0..2.0), rng.random_range(-1.0..3.0)])
+            .collect();
+        for tier in [AccuracyTier::Default, AccuracyTier::Fast] {
+            let w = batch_work(&polygon, &shapes, tier);
+            let worst = worst_over_request(&polygon, &shapes, tier);
+            println!(
+                "r_4 {tier:?}: worst error / request {}; {:.0} sqrt + {:.0} div per sample",
+                sci(&worst),
+                w.sqrt_per_sample(),
+                w.div_per_sample()
+            );
+        }
     }
 }

@@ -166,6 +166,8 @@ pub struct Estimate<const N: usize> {
     pub error: [f64; N],
     /// Number of intervals used in the end.
     pub intervals: usize,
+    /// Number of rule evaluations ([`NP`] integrand lanes each) it took.
+    pub rules: usize,
     /// Every component met its tolerance (false when `max_intervals` stopped the refinement).
     pub converged: bool,
 }
@@ -262,7 +264,8 @@ fn rule<const N: usize, F: Integrand<N>>(f: &mut F, a: f64, b: f64, fv: &mut [[f
 fn scaled_error(diff: f64, rasc: f64, rabs: f64) -> f64 {
     let mut err = diff.abs();
     if rasc != 0.0 && err != 0.0 {
-        // err = resasc · min(1, (200 err / resasc)^1.5).
+        // err = resasc · min(1, (200 err / resasc)^1.5). The factor 200 is not slack to trade
+        // for speed on the metrics' integrands: docs/accuracy.md measures smaller ones.
         let x = 200.0 * err / rasc;
         err = rasc * (x * x.sqrt()).min(1.0);
     }
@@ -271,7 +274,8 @@ fn scaled_error(diff: f64, rasc: f64, rabs: f64) -> f64 {
 }
 
 /// Integrates N functions over [breaks[0], breaks[last]], starting from the pieces between
-/// consecutive `breaks` (put known kinks there), bisecting adaptively.
+/// consecutive `breaks` (put known kinks there), bisecting adaptively. [`Estimate::rules`]
+/// counts the rule evaluations.
 #[inline(always)]
 pub fn integrate<const N: usize, F: Integrand<N>>(
     f: &mut F,
@@ -280,9 +284,11 @@ pub fn integrate<const N: usize, F: Integrand<N>>(
     ws: &mut Workspace<N>,
 ) -> Estimate<N> {
     ws.intervals.clear();
+    let mut rules = 0;
     for w in breaks.windows(2) {
         if w[1] > w[0] {
             ws.intervals.push(rule(f, w[0], w[1], &mut ws.values));
+            rules += 1;
         }
     }
     loop {
@@ -302,7 +308,7 @@ pub fn integrate<const N: usize, F: Integrand<N>>(
         }
         let n = ws.intervals.len();
         if done || n >= ws.max_intervals {
-            return Estimate { value, error, intervals: n, converged: done };
+            return Estimate { value, error, intervals: n, rules, converged: done };
         }
         // Bisect the interval that contributes most to the worst relative excess.
         let mut worst = 0;
@@ -323,11 +329,12 @@ pub fn integrate<const N: usize, F: Integrand<N>>(
         let m = 0.5 * (iv.a + iv.b);
         if !(m > iv.a && m < iv.b) {
             // The interval can no longer be split in floating point.
-            return Estimate { value, error, intervals: n, converged: false };
+            return Estimate { value, error, intervals: n, rules, converged: false };
         }
         ws.intervals[worst] = rule(f, iv.a, m, &mut ws.values);
         let right = rule(f, m, iv.b, &mut ws.values);
         ws.intervals.push(right);
+        rules += 2;
     }
 }
 
