@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
+import tomli_w
 
 from . import _atomic
 from ._reader import FieldReader
@@ -202,7 +203,10 @@ class Scenario:
                 items.append(ob if isinstance(ob, Obstacle) else Obstacle.from_dict(ob, base))
             except OpahError as exc:
                 _fail(self.source, f"obstacles[{i}]", str(exc))
-        return Scene(items)
+        try:
+            return Scene(items)
+        except OpahError as exc:  # the core's checks (magnitudes): it names obstacles[i].field
+            raise ScenarioError(f"{self.source}: {exc}" if self.source else str(exc)) from None
 
     def _weights(self, w):
         src = self.source
@@ -383,8 +387,6 @@ class Scenario:
         if p.suffix.lower() == ".json":
             _atomic.write_text(p, json.dumps(d, indent=2) + "\n")
         else:
-            import tomli_w
-
             _atomic.write_text(p, tomli_w.dumps(d))
         return p
 
