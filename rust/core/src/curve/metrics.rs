@@ -13,7 +13,7 @@ use crate::curve::bezier::{
 use crate::curve::polygon::Polygon;
 use crate::curve::quadrature::NP;
 use crate::curve::shape::Domain;
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// Checks every row of `shapes` against `domain`, naming the first bad row.
 pub fn check_shapes(shapes: &[[f64; 3]], domain: Domain) -> Result<()> {
@@ -185,7 +185,6 @@ fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics], ac
 mod tests {
     use super::*;
     use crate::curve::bezier::{jet, torsion_breaks, Curve};
-    use crate::error::Error;
     use rand::{rngs::StdRng, Rng, SeedableRng};
 
     fn example1_r4() -> Polygon {
