@@ -5,6 +5,8 @@ The OPA-H method of Bulut (Robotica, 2022) on a Rust core. Start with :func:`pla
 C-contiguous float64 and points are (n, 3).
 """
 
+import logging
+
 from . import examples, obstacles, robot
 from ._core import CancelToken, __version__
 from .clearance import ClearanceResult, batch_clearance, check_obstacles, clearance
@@ -24,6 +26,10 @@ from .planning import Pair, PlanResult, plan
 from .scenario import Scenario
 from .shape import NONNEGATIVE_BOX, PAPER_BOX, ShapeBox, sample_shapes
 from .surface import RuledSurface, surface_summary
+
+# The library logs (stage timings and counts at INFO, choices at DEBUG) through loggers named
+# after its modules and configures no output: the application does (`opah -v` for the CLI).
+logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 __all__ = [
     "METRICS",

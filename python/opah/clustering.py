@@ -5,14 +5,20 @@ z-scores so no feature dominates by its units. Agglomerative clustering (Ward by
 builds the dendrogram; a cut gives flat clusters; a pair (r_i, r_i*) is a *pair candidate*
 when both curves fall in the same cluster.
 
-scipy's ``linkage`` is O(n²) in memory; above :data:`VECTOR_THRESHOLD` points the
-memory-saving ``fastcluster.linkage_vector`` is used when fastcluster is installed (same
-merges for Ward on Euclidean features). The planner keeps only the best K pairs for
-clustering, so n stays in the thousands.
+For Ward (and centroid, median, single) linkage, ``fastcluster.linkage_vector`` is used
+whenever fastcluster is installed (the ``fast`` extra), else scipy's ``linkage``.
+``benches/cluster_bench.py`` measured it 3.5× faster than scipy at 500 curves, 4.4× at the
+default 2000 (K = 1000 pairs) and 11× at 5000, with O(n) memory instead of scipy's n²/2
+distances, and the same merge tree: the same pairs merged in the same order, heights equal to
+~1e-14, hence the same cut (``tests/test_clustering_backends.py`` checks it). Features that tie
+exactly (duplicate curves) are the exception: each library's tie-break gives a valid Ward tree,
+and the two can differ. The planner keeps only the best K pairs for clustering, so n stays in
+the thousands.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 
 import numpy as np
@@ -20,8 +26,11 @@ from scipy.cluster import hierarchy
 
 from .errors import OpahError
 
+log = logging.getLogger(__name__)
+
 METHODS = ("ward", "average", "complete", "single", "centroid", "median", "weighted")
-VECTOR_THRESHOLD = 5000
+#: The methods fastcluster computes from the feature vectors without a distance matrix.
+VECTOR_METHODS = ("ward", "centroid", "median", "single")
 FEATURES = ("mean_curvature", "mean_abs_torsion", "length")
 
 
@@ -38,19 +47,30 @@ def standardize(f: np.ndarray) -> np.ndarray:
     return (f - mu) / sd
 
 
-def linkage(z: np.ndarray, method: str = "ward") -> np.ndarray:
-    """The (n − 1, 4) linkage matrix of the rows of ``z`` (scipy's format)."""
+def linkage(z: np.ndarray, method: str = "ward", backend: str | None = None) -> np.ndarray:
+    """The (n − 1, 4) linkage matrix of the rows of ``z`` (n, d) (scipy's format).
+
+    ``backend``: "fastcluster" or "scipy"; default fastcluster's ``linkage_vector`` for the
+    :data:`VECTOR_METHODS` when it is installed, else scipy (see the module doc).
+    """
     if method not in METHODS:
         raise OpahError(f"method: expected one of {METHODS}, got {method!r}")
+    if backend not in (None, "fastcluster", "scipy"):
+        raise OpahError(f"backend: expected 'fastcluster' or 'scipy', got {backend!r}")
     if len(z) < 2:
         raise OpahError("clustering needs at least 2 curves")
-    if len(z) > VECTOR_THRESHOLD and method in ("ward", "centroid", "median", "single"):
+    if backend != "scipy" and method in VECTOR_METHODS:
         try:
             import fastcluster
         except ImportError:
-            pass
+            if backend == "fastcluster":
+                raise OpahError("backend: fastcluster is not installed") from None
         else:
+            log.debug("%s linkage of %d curves with fastcluster.linkage_vector", method, len(z))
             return fastcluster.linkage_vector(z, method=method)
+    elif backend == "fastcluster":
+        raise OpahError(f"backend: fastcluster's vector linkage has no method {method!r}")
+    log.debug("%s linkage of %d curves with scipy", method, len(z))
     return hierarchy.linkage(z, method=method)
 
 

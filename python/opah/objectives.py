@@ -15,14 +15,16 @@ O_J / D², O_κ · D², O_d / D, O_L / D — invariant under rigid motions and u
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import overload
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 TERMS = ("jerk", "curvature", "distance", "length")
 
 
 def objective_terms(
-    metrics: Mapping[str, np.ndarray], chord: float, normalize: str = "chord"
+    metrics: Mapping[str, ArrayLike], chord: float, normalize: str = "chord"
 ) -> np.ndarray:
     """(S, 4) objective terms (O_J, O_κ, O_d, O_L) from :func:`opah.batch_metrics` output."""
     terms = np.stack(
@@ -41,9 +43,20 @@ def objective_terms(
     return terms
 
 
+@overload
 def op_value(
-    metrics: Mapping[str, np.ndarray], weights, chord: float, normalize: str = "chord"
-) -> np.ndarray:
-    """OP per sample, (S,) (or a float for the metrics of one curve)."""
+    metrics: Mapping[str, float], weights: ArrayLike, chord: float, normalize: str = "chord"
+) -> float: ...
+@overload
+def op_value(
+    metrics: Mapping[str, np.ndarray], weights: ArrayLike, chord: float, normalize: str = "chord"
+) -> np.ndarray: ...
+def op_value(
+    metrics: Mapping[str, float] | Mapping[str, np.ndarray],
+    weights: ArrayLike,
+    chord: float,
+    normalize: str = "chord",
+) -> float | np.ndarray:
+    """OP per sample, (S,) (or a float for the metrics of one curve, as from ``Curve.metrics``)."""
     op = objective_terms(metrics, chord, normalize) @ np.asarray(weights, dtype=float)
     return float(op) if np.ndim(op) == 0 else op

@@ -9,12 +9,16 @@ certified (the same margin test as the sweep) and its OP is lower than the sampl
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 from scipy.optimize import minimize
 
 from .clearance import batch_clearance
 from .curve import Curve
 from .objectives import op_value
+
+log = logging.getLogger(__name__)
 
 
 def refine(result, *, maxiter: int = 100) -> dict:
@@ -59,6 +63,14 @@ def refine(result, *, maxiter: int = 100) -> dict:
     )
     f = op_of(x)
     improved = bool(certified and f < f0)
+    log.info(
+        "refine: SLSQP %s after %d iterations: OP %.9g -> %.9g (%s)",
+        "improved" if improved else "kept the sample",
+        int(res.nit),
+        f0,
+        f,
+        "certified clear" if certified else "not certified clear",
+    )
     best = Curve(p, x, domain="any") if improved else start
     cbc = Curve(p, (0.0, 0.0, 0.0))
     return {

@@ -15,7 +15,7 @@ import argparse
 
 from .. import __version__
 from . import check, figures, motion, plan, report, reproduce, surface, sweep
-from .common import EXIT_CODES_HELP, HelpFormatter, Parser, run
+from .common import EXIT_CODES_HELP, VERBOSE_HELP, HelpFormatter, Parser, log_to_stderr, run
 from .plan import format_plan
 
 __all__ = ["build_parser", "format_plan", "main"]
@@ -32,6 +32,7 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=HelpFormatter,
     )
     ap.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    ap.add_argument("-v", "--verbose", action="count", default=0, help=VERBOSE_HELP)
     sub = ap.add_subparsers(dest="command", required=True)
     for module in _SUBCOMMANDS:
         module.add_parser(sub)
@@ -43,7 +44,8 @@ def main(argv=None) -> int:
         args = build_parser().parse_args(argv)
     except KeyboardInterrupt:  # pragma: no cover - Ctrl-C while parsing
         return run(_interrupted, None)
-    return run(args.func, args)
+    with log_to_stderr(args.verbose + args.verbose_sub):
+        return run(args.func, args)
 
 
 def _interrupted(_):  # pragma: no cover

@@ -17,10 +17,13 @@ Every failure is one line on stderr.
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import sys
 import traceback
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -54,15 +57,61 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescript
         return super()._get_help_string(action)
 
 
+VERBOSE_HELP = "log the library's stages to stderr: -v their counts and times, -vv details"
+
+
 def add_command(sub, name: str, help: str, description: str | None = None):
     """A subcommand parser with the defaults and the exit codes in its ``--help``."""
-    return sub.add_parser(
+    p = sub.add_parser(
         name,
         help=help,
         description=description or help[0].upper() + help[1:] + ".",
         epilog=EXIT_CODES_HELP,
         formatter_class=HelpFormatter,
     )
+    # After the subcommand too (`opah plan -v`); counted with the one before it.
+    p.add_argument(
+        "-v", "--verbose", action="count", default=0, dest="verbose_sub", help=VERBOSE_HELP
+    )
+    return p
+
+
+class _LogFormat(logging.Formatter):
+    """``opah: info: message`` (``-vv`` adds the logger's name: ``[opah.planning.plan]``)."""
+
+    def __init__(self, names: bool):
+        super().__init__()
+        self.names = names
+
+    def format(self, record: logging.LogRecord) -> str:
+        text = f"opah: {record.levelname.lower()}: {record.getMessage()}"
+        if self.names:
+            text += f" [{record.name}]"
+        if record.exc_info:
+            text += "\n" + self.formatException(record.exc_info)
+        return text
+
+
+@contextmanager
+def log_to_stderr(verbosity: int) -> Iterator[None]:
+    """The ``opah`` loggers' records on stderr while the command runs: warnings and errors
+    always, INFO with ``-v``, DEBUG with ``-vv``. Other libraries' loggers are left alone.
+
+    The handler is removed afterwards, so the library called in the same process (tests, a
+    notebook) logs only where its caller says.
+    """
+    level = logging.WARNING if verbosity <= 0 else logging.INFO if verbosity == 1 else logging.DEBUG
+    logger = logging.getLogger("opah")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_LogFormat(names=verbosity >= 2))
+    old_level = logger.level
+    logger.addHandler(handler)
+    logger.setLevel(level)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(old_level)
 
 
 class UsageError(OpahError):

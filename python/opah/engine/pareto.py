@@ -24,11 +24,12 @@ _CELLS = 1 << 20  # (front × candidates) comparisons per vectorised step
 
 def _dominates(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(len(a), len(b)) bool: row i of ``a`` dominates row j of ``b``."""
-    le = lt = None
+    le = np.ones((len(a), len(b)), bool)
+    lt = np.zeros((len(a), len(b)), bool)
     for d in range(a.shape[1]):
         x, y = a[:, d, None], b[None, :, d]
-        le = (x <= y) if le is None else le & (x <= y)
-        lt = (x < y) if lt is None else lt | (x < y)
+        le &= x <= y
+        lt |= x < y
     return le & lt
 
 

@@ -71,7 +71,8 @@ class SweepResult:
             and all(_same(self.parts[k], other.parts[k]) for k in self.parts)
         )
 
-    __hash__ = None
+    # No __hash__: a class that defines __eq__ gets __hash__ = None, so a result (arrays
+    # inside) is unhashable, as dataclass(eq=False) leaves it.
 
     def format(self) -> str:
         """A text summary: counts per polygon, metric summaries, the front's size, best pairs."""
@@ -116,10 +117,10 @@ class SweepResult:
                     f"  polygon {b.polygon[i] + 1:3d} sample {b.sample[i]:10d}  OP_sum {b.op_sum[i]:.6f}"
                 )
             out.append("")
-        st = self.stats
+        run = self.stats
         out.append(
-            f"{self.curves:,} curves in {st.get('seconds', 0.0):.2f} s "
-            f"({st.get('executor', '?')}, {st.get('blocks', 0)} blocks of {self.block_size})"
+            f"{self.curves:,} curves in {run.get('seconds', 0.0):.2f} s "
+            f"({run.get('executor', '?')}, {run.get('blocks', 0)} blocks of {self.block_size})"
         )
         return "\n".join(out)
 

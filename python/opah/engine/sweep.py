@@ -13,6 +13,7 @@ count or completion order (``stats`` aside).
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -25,6 +26,8 @@ from .reducers import BestPairs, MetricSummary, ParetoFront, Reducer, ValidCount
 from .result import SweepResult
 from .spec import SweepSpec
 from .stream import BLOCK_SIZE, Stream, root_seed, seed_record
+
+log = logging.getLogger(__name__)
 
 #: "pareto" is not among the defaults: see :mod:`opah.engine.reducers.front` for why.
 DEFAULT_REDUCERS = ("counts", "summary", "best")
@@ -163,6 +166,13 @@ def sweep(
         parts = parts[: len(reds)]
         stats["rows"] = sink.rows
     stats["seconds"] = time.perf_counter() - t0
+    log.info(
+        "sweep: %s pairs in %d blocks on %s in %.2f s",
+        f"{sc.samples * len(sc.index_pairs()):,}",
+        stats["blocks"],
+        stats["executor"],
+        stats["seconds"],
+    )
     return SweepResult(
         sc,
         seed_record(root),
@@ -185,6 +195,15 @@ def reduce_sweep(
     be = backend(executor, spec, reducers, threads)
     blocks = spec.blocks()
     groups = _groups(blocks, be.workers, executor is None)
+    log.debug(
+        "sweep: %d blocks of %d pairs in %d tasks on %s (%d workers, window %d)",
+        len(blocks),
+        spec.stream.block_size,
+        len(groups),
+        be.name,
+        be.workers,
+        be.window,
+    )
     total = [r.empty(spec) for r in reducers]
     streaming = [i for i, r in enumerate(reducers) if getattr(r, "streams", False)]
     pending: dict = {}

@@ -9,12 +9,15 @@ from __future__ import annotations
 
 import os
 import threading
+from collections.abc import Callable
+from typing import TypeVar
 
 from .. import _core
 from ..errors import OpahError
 
-_pools: dict[int, object] = {}
+_pools: dict[int, _core.ThreadPool] = {}
 _lock = threading.Lock()
+_T = TypeVar("_T")
 
 
 def resolve(threads) -> int | None:
@@ -35,7 +38,7 @@ def resolve(threads) -> int | None:
     return threads
 
 
-def run(threads: int | None, fn):
+def run(threads: int | None, fn: Callable[[], _T]) -> _T:
     """``fn()`` with the core's parallel work on ``threads`` threads (None: the global pool)."""
     if threads is None:
         return fn()

@@ -11,7 +11,7 @@ from ..objectives import op_value
 
 def cbc_table(sc) -> dict:
     """{polygon, length, op, clearance, valid}: one entry per polygon."""
-    rows = {"polygon": [], "length": [], "op": [], "clearance": [], "valid": []}
+    rows: dict[str, list] = {"polygon": [], "length": [], "op": [], "clearance": [], "valid": []}
     zero = np.zeros((1, 3))
     for k, p in enumerate(sc.polygons()):
         met = batch_metrics(p, zero, domain="any")

@@ -91,7 +91,8 @@ class Candidates(Mapping):
             np.array_equal(self[k], np.asarray(other[k])) for k in self
         )
 
-    __hash__ = None
+    # No __hash__: a class that defines __eq__ gets __hash__ = None, so a table (mutable
+    # arrays inside) is unhashable, as dataclass(eq=False) leaves it.
 
     # -- tables ------------------------------------------------------------------------
     def flat(self) -> dict[str, np.ndarray]:

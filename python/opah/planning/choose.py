@@ -9,19 +9,21 @@ from .pair import Pair
 
 def choose(scenario, table: Candidates, row: int | None = None) -> Pair | None:
     """The first row whose two curves share a cluster (rows are sorted by OP_sum), or None;
-    ``row``: that row instead (a later stage's choice, e.g. the whole-arm check)."""
-    rows = [i for i, c in enumerate(table.is_candidate) if c]
+    ``row``: that row instead (a later stage's choice, e.g. the whole-arm check).
+
+    The table needs the clustered columns (``is_candidate``): a missing one is a KeyError."""
+    rows = [i for i, c in enumerate(table["is_candidate"]) if c]
     if not rows:
         return None
     i = rows[0] if row is None else int(row)
-    k = int(table.polygon[i])
+    k = int(table["polygon"][i])
     p = scenario.polygons()[k]
     return Pair(
         polygon=k,
-        curve=Curve(p, table.shape[i], domain="any"),
-        partner=Curve(p, table.partner_shape[i], domain="any"),
-        op=float(table.op[i]),
-        partner_op=float(table.partner_op[i]),
-        clearance=float(table.clearance[i]),
-        partner_clearance=float(table.partner_clearance[i]),
+        curve=Curve(p, table["shape"][i], domain="any"),
+        partner=Curve(p, table["partner_shape"][i], domain="any"),
+        op=float(table["op"][i]),
+        partner_op=float(table["partner_op"][i]),
+        clearance=float(table["clearance"][i]),
+        partner_clearance=float(table["partner_clearance"][i]),
     )

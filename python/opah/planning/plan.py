@@ -20,6 +20,7 @@ m the number of polygons.
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Callable
 
@@ -38,6 +39,8 @@ from .rank import rank
 from .refinement import Refinement
 from .result import PlanResult
 from .screen import screen
+
+log = logging.getLogger(__name__)
 
 
 def plan(
@@ -124,26 +127,44 @@ def plan(
     timings["sweep"] = time.perf_counter() - t0
     settings["evaluated_pairs"] = swept.stats["evaluated_pairs"]
     settings["block_size"] = swept.block_size
-    c = swept.counts
+    c, best = swept.counts, swept.best
+    if c is None or best is None:  # screen() always asks for both reducers
+        raise AssertionError("screen() returned no counts or no best pairs")
     counts = {"valid_curves": c.valid_curves.copy(), "valid_pairs": c.valid_pairs.copy()}
+    log.info(
+        "screen: %s curves, %s valid pairs, kept the best %d, in %.2f s",
+        f"{settings['curves']:,}",
+        f"{int(c.valid_pairs.sum()):,}",
+        len(best),
+        timings["sweep"],
+    )
     result = PlanResult(
         "infeasible", sc, cbc=cbc_table(sc), counts=counts, timings=timings, settings=settings
     )
-    if len(swept.best) == 0:
+    if len(best) == 0:
         result.reason = diagnose(sc, Stream(root, sc.samples, sc.shape_box, sampling))
         timings["total"] = time.perf_counter() - t_start
+        log.info("infeasible: %s", result.reason)
         return result
 
-    ranked = rank(swept.best)
+    ranked = rank(best)
     t1 = time.perf_counter()
     clear, partner_clear = certify(sc, ranked)
     t2 = time.perf_counter()
     timings["certify"] = t2 - t1
+    log.info("certify: the clearance of %d kept curves in %.2f s", 2 * len(ranked), t2 - t1)
     labels, partner_labels, link = cluster(
         ranked, method=method, clusters=clusters, distance=distance
     )
     timings["clustering"] = time.perf_counter() - t2
     is_cand = labels == partner_labels
+    log.info(
+        "cluster: %d curves into %d clusters, %d pair candidates, in %.2f s",
+        2 * len(ranked),
+        len(np.unique(np.concatenate([labels, partner_labels]))),
+        int(is_cand.sum()),
+        timings["clustering"],
+    )
     result.candidates = Candidates(
         polygon=ranked.polygon,
         sample=ranked.sample,
@@ -175,8 +196,16 @@ def plan(
             "use fewer clusters (--clusters) or a larger distance"
         )
         timings["total"] = time.perf_counter() - t_start
+        log.info("infeasible: %s", result.reason)
         return result
     result.status = "ok"
+    log.info(
+        "choose: polygon %d, OP_sum %.6g (OP %.6g and %.6g)",
+        result.pair.polygon + 1,
+        result.pair.op_sum,
+        result.pair.op,
+        result.pair.partner_op,
+    )
     if refine:
         from ..refine import refine as refine_fn
 
@@ -184,6 +213,7 @@ def plan(
         result.refinement = Refinement.from_mapping(refine_fn(result))
         timings["refinement"] = time.perf_counter() - t3
     timings["total"] = time.perf_counter() - t_start
+    log.info("plan: %s in %.2f s", result.status, timings["total"])
     return result
 
 

@@ -106,7 +106,7 @@ class ArmClearance:
     def reason(self) -> str:
         """One line: why the motion fails the margin, or its smallest clearance."""
         v = self.violation
-        if v is not None:
+        if v is not None and self.margin is not None:  # a violation implies a margin
             ob = "" if v.obstacle_index is None else f" obstacles[{v.obstacle_index}]"
             return (
                 f"{v.link} within {v.distance * 1e3:.1f} mm of{ob} at t = {v.time:.3f} s "

@@ -9,11 +9,15 @@ comes within what distance of which obstacle, and when).
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..errors import OpahError, UnreachableError
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -98,7 +102,11 @@ def arm_clearance_stage(
     for n, cand in enumerate(candidates):
         if max_candidates is not None and n >= max_candidates:
             break
-        entry = {"row": cand.row, "polygon": cand.polygon, "op_sum": float(cand.op_sum)}
+        entry: dict[str, Any] = {
+            "row": cand.row,
+            "polygon": cand.polygon,
+            "op_sum": float(cand.op_sum),
+        }
         t0 = time.perf_counter()
         try:
             traj = path_motion(cand.curve, robot, placement, time_law, **(motion_options or {}))
@@ -107,6 +115,7 @@ def arm_clearance_stage(
             out.timings["arm_motion"] += dt
             entry.update(status="unreachable", reason=f"unreachable: {exc}", seconds=dt)
             out.attempts.append(entry)
+            log.info("arm: row %d (polygon %d): %s", cand.row, cand.polygon + 1, entry["reason"])
             continue
         t1 = time.perf_counter()
         res = arm_clearance(robot, traj, scene, traj.info.get("placement"), margin=m)
@@ -120,6 +129,7 @@ def arm_clearance_stage(
             links=[lc.to_dict() for lc in res.links],
         )
         out.attempts.append(entry)
+        log.info("arm: row %d (polygon %d): %s", cand.row, cand.polygon + 1, entry["reason"])
         if res.ok:
             out.chosen = cand.row
             break

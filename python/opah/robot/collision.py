@@ -71,7 +71,9 @@ def primitive_capsule(link: str, frame: int, kind: str, dims: dict) -> Collision
         a = [0.0, 0.0, 0.0]
         b = [0.0, 0.0, 0.0]
         a[k], b[k] = -half[k], half[k]
-        return CollisionCapsule(link, frame, tuple(a), tuple(b), math.hypot(*others), "box")
+        return CollisionCapsule(
+            link, frame, (a[0], a[1], a[2]), (b[0], b[1], b[2]), math.hypot(*others), "box"
+        )
     raise OpahError(f"collision geometry of {link!r}: {kind!r} is not a primitive")
 
 

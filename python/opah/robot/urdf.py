@@ -52,6 +52,13 @@ def _floats(text: str | None, n: int, where: str, default: tuple[float, ...]) ->
     return vals
 
 
+def _vec3(
+    text: str | None, where: str, default: tuple[float, float, float]
+) -> tuple[float, float, float]:
+    x, y, z = _floats(text, 3, where, default)
+    return x, y, z
+
+
 def _limit(el: ET.Element, jtype: str, where: str) -> tuple[float, float, float]:
     lim = el.find("limit")
     if lim is None:
@@ -111,17 +118,20 @@ def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[st
     """
     where_file, root = _read(source)
 
-    by_child: dict[str, ET.Element] = {}
+    # child link -> (its joint, the parent link)
+    by_child: dict[str, tuple[ET.Element, str]] = {}
     parents: set[str] = set()
     for el in root.findall("joint"):
         name = el.get("name", "?")
         p, c = el.find("parent"), el.find("child")
-        if p is None or c is None or p.get("link") is None or c.get("link") is None:
+        parent = None if p is None else p.get("link")
+        child = None if c is None else c.get("link")
+        if parent is None or child is None:
             raise URDFError(
                 f"{where_file}: joint {name!r} needs <parent link=...> and <child link=...>"
             )
-        by_child[c.get("link")] = el
-        parents.add(p.get("link"))
+        by_child[child] = (el, parent)
+        parents.add(parent)
     if not by_child:
         raise URDFError(f"{where_file}: no <joint> elements")
     if tip is None:
@@ -132,19 +142,19 @@ def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[st
     if tip not in by_child:
         raise URDFError(f"{where_file}: tip link {tip!r} is not the child of any joint")
 
-    chain: list[ET.Element] = []
+    chain: list[tuple[ET.Element, str, str]] = []  # (joint, parent link, child link)
     link, seen = tip, set()
     while link in by_child:
         if link in seen:
             raise URDFError(f"{where_file}: the joints form a cycle through link {link!r}")
         seen.add(link)
-        el = by_child[link]
-        chain.append(el)
-        link = el.find("parent").get("link")
+        el, parent = by_child[link]
+        chain.append((el, parent, link))
+        link = parent
     chain.reverse()
 
     joints = []
-    for el in chain:
+    for el, parent, child in chain:
         name = el.get("name", "?")
         where = f"{where_file}: joint {name!r}"
         jtype = el.get("type")
@@ -155,16 +165,14 @@ def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[st
         if el.find("mimic") is not None:
             raise URDFError(f"{where}: mimic joints are not supported")
         origin = el.find("origin")
-        xyz = _floats(
-            None if origin is None else origin.get("xyz"), 3, f"{where}/origin xyz", (0.0,) * 3
+        xyz = _vec3(
+            None if origin is None else origin.get("xyz"), f"{where}/origin xyz", (0.0, 0.0, 0.0)
         )
-        rpy = _floats(
-            None if origin is None else origin.get("rpy"), 3, f"{where}/origin rpy", (0.0,) * 3
+        rpy = _vec3(
+            None if origin is None else origin.get("rpy"), f"{where}/origin rpy", (0.0, 0.0, 0.0)
         )
         ax_el = el.find("axis")
-        axis = _floats(
-            None if ax_el is None else ax_el.get("xyz"), 3, f"{where}/axis", (1.0, 0.0, 0.0)
-        )
+        axis = _vec3(None if ax_el is None else ax_el.get("xyz"), f"{where}/axis", (1.0, 0.0, 0.0))
         if jtype != "fixed" and math.hypot(*axis) < 1e-12:
             raise URDFError(f"{where}/axis: the axis is the zero vector")
         lower, upper, velocity = (
@@ -174,8 +182,8 @@ def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[st
             URDFJoint(
                 name=name,
                 type=jtype,
-                parent=el.find("parent").get("link"),
-                child=el.find("child").get("link"),
+                parent=parent,
+                child=child,
                 xyz=xyz,
                 rpy=rpy,
                 axis=axis,
@@ -263,7 +271,9 @@ def parse_collision(source, joints: list[URDFJoint]) -> tuple[list, list[str]]:
                 skipped.append(name)
                 continue
             if kind == "sphere":
-                dims = {"radius": _positive(shape, "radius", where)[0]}
+                dims: dict[str, float | tuple[float, ...]] = {
+                    "radius": _positive(shape, "radius", where)[0]
+                }
             elif kind in ("cylinder", "capsule"):
                 dims = {
                     "radius": _positive(shape, "radius", where)[0],

@@ -106,7 +106,7 @@ class MetricSummary(Reducer):
         return {}
 
     def block(self, data) -> dict:
-        vals = {n: [] for n in SUMMARY_METRICS}
+        vals: dict[str, list[np.ndarray]] = {n: [] for n in SUMMARY_METRICS}
         for side in (0, 1):
             rows = data.valid_rows(side)
             met = data.metrics(side, rows)
