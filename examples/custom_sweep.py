@@ -1,39 +1,52 @@
-"""A custom sweep: the metrics of many λ on one polygon, the best ones plotted.
+"""A custom sweep with opah.sweep: a scenario of your own, its statistics, the best curves plotted.
 
-Draws 50,000 shape vectors λ in the paper's box, computes every curve's metrics in the Rust
-core in one call, keeps the curves that clear an obstacle, ranks them by length and draws
-the five shortest against the classical Bézier curve (λ = 0).
+Two via points give one control polygon (start, A, B, goal); a sphere sits in the way.
+:func:`opah.sweep` draws 25,000 (λ, λ*) pairs in the paper's box (50,000 curves), checks
+each curve's certified clearance in the Rust core, and reduces the sweep to the valid counts,
+the five best pairs by OP_sum (here weighted towards short, smooth paths) and summary
+statistics of every valid curve's metrics. The best member of each of the five pairs is then
+drawn against the classical Bézier curve (λ = 0).
 
-    python examples/custom_sweep.py             # writes sweep.png to the current directory
+    python examples/custom_sweep.py     # writes sweep.png and sweep_lengths.png here
 """
 
 import numpy as np
 
 import opah
-from opah.obstacles import Scene, Sphere
+from opah.obstacles import Point, Sphere
 from opah.plot import plot_lengths, plot_paths
 
-polygon = np.array([[0.0, 0.0, 0.0], [2.0, 6.0, 1.0], [8.0, 6.0, -1.0], [10.0, 0.0, 0.0]])
-shapes = opah.sample_shapes(50_000, box=opah.PAPER_BOX, seed=7)  # (n, 3)
+scenario = opah.Scenario(
+    name="custom sweep",
+    start=(0.0, 0.0, 0.0),
+    goal=(10.0, 0.0, 0.0),
+    obstacles=[Point((2.0, 6.0, 1.0)), Point((8.0, 6.0, -1.0)), Sphere((5.0, 2.0, 0.0), 1.0)],
+    margin=0.25,  # every curve must keep 0.25 from every obstacle, via points included
+    weights=(0.1, 0.3, 0.1, 0.5),  # jerk, curvature, distance, length
+    samples=25_000,
+    seed=7,
+)
 
-metrics = opah.batch_metrics(polygon, shapes)  # dict of (n,) arrays, one entry per metric
-scene = Scene([Sphere((5.0, 4.0, 0.0), 1.0)])
-# Certified: value ≥ margin exactly when the curve keeps the margin from every obstacle.
-clear = opah.batch_clearance(polygon, shapes, scene, margin=0.25)  # (n,)
-valid = clear >= 0.25
+result = opah.sweep(scenario, reducers=("counts", "best", "summary"), keep=5)
+print(result.format())
 
-order = np.flatnonzero(valid)[np.argsort(metrics["length"][valid], kind="stable")]
-best = shapes[order[:5]]
-print(f"{valid.sum()} of {len(shapes)} curves keep 0.25 from the sphere")
-for lam, length in zip(best, metrics["length"][order[:5]], strict=True):
-    print(f"  λ = ({lam[0]:+.4f}, {lam[1]:+.4f}, {lam[2]:+.4f})  length {length:.4f}")
+counts = result.counts
+length = result.summary["all"]["length"].as_dict()
+print(
+    f"{counts.valid_curves.sum():,} of {result.curves:,} curves keep 0.25 from the obstacles; "
+    f"their median length is {length['median']:.4f} (CBC {opah.Curve(scenario.polygons()[0]).length():.4f})"
+)
 
-rows = np.vstack([best, np.zeros(3)])  # the last row λ = 0 is the CBC, drawn black
+best = result.best  # sorted by OP_sum; shape (5, 2, 3): λ and λ* of each pair
+side = np.argmin(best.op, axis=1)  # the pair's better member
+shapes = best.shape[np.arange(len(best)), side]  # (5, 3)
+for lam, op in zip(shapes, best.op.min(axis=1), strict=True):
+    print(f"  λ = ({lam[0]:+.4f}, {lam[1]:+.4f}, {lam[2]:+.4f})  OP {op:.4f}")
+
+polygon = scenario.polygons()[0]  # (4, 3) control points
+rows = np.vstack([shapes, np.zeros(3)])  # the last row, λ = 0, is the CBC, drawn black
 fig = plot_paths(
-    polygon,
-    rows,
-    obstacles=scene,
-    title="The five shortest curves clear of the sphere, and the CBC",
+    polygon, rows, obstacles=scenario.obstacles, title="The five best pairs' curves, and the CBC"
 )
 fig.savefig("sweep.png", dpi=80)
 plot_lengths(polygon, rows).savefig("sweep_lengths.png", dpi=80)

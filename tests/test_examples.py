@@ -45,7 +45,7 @@ def test_custom_sweep(tmp_path):
     out = run("custom_sweep.py", tmp_path)
     for name in ("sweep.png", "sweep_lengths.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "curves keep 0.25 from the sphere" in out
+    assert "curves keep 0.25 from the obstacles" in out and "Best pairs by OP_sum (5 kept)" in out
 
 
 def test_joint_motion_csv(tmp_path):

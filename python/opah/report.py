@@ -33,6 +33,7 @@ from .curve import Curve
 from .errors import OpahError
 from .plot.joints import trajectory_arrays
 from .plot.plan import as_result
+from .style import PALETTE, html_name
 from .surface import surface_summary
 from .tessellation import obstacle_geometry
 
@@ -65,13 +66,6 @@ def _go():
     except ImportError:  # pragma: no cover - plotly is the optional "plot" extra
         raise OpahError("opah.report needs plotly (pip install 'opah[plot]')") from None
     return go
-
-
-def _name_html(name: str) -> str:
-    """r_14 -> r<sub>14</sub>."""
-    if name.startswith("r_"):
-        return f"r<sub>{html.escape(name[2:])}</sub>"
-    return html.escape(name)
 
 
 def _names(res):
@@ -193,7 +187,7 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
                 go,
                 pr.best.evaluate(t),
                 line={"color": "#d62728", "width": 7},
-                name=f"optimal {_name_html(name)}",
+                name=f"optimal {html_name(name)}",
             )
         )
         traces.append(
@@ -201,7 +195,7 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
                 go,
                 pr.other.evaluate(t),
                 line={"color": "#1f77b4", "width": 5, "dash": "dash"},
-                name=f"partner {_name_html(other)}",
+                name=f"partner {html_name(other)}",
             )
         )
         cp = pr.best.control_points
@@ -337,7 +331,6 @@ def profiles_figure(trajectories, names=("path", "its pair")):
         vertical_spacing=0.05,
         subplot_titles=("position q (rad)", "velocity q̇ (rad/s)", "acceleration q̈ (rad/s²)"),
     )
-    palette = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2")
     for name, (t, *vals), dash in series:
         for row, arr in enumerate(vals, start=1):
             for j in range(arr.shape[1]):
@@ -346,7 +339,7 @@ def profiles_figure(trajectories, names=("path", "its pair")):
                         x=t,
                         y=arr[:, j],
                         mode="lines",
-                        line={"color": palette[j % len(palette)], "dash": dash},
+                        line={"color": PALETTE[j % len(PALETTE)], "dash": dash},
                         name=f"{name} joint {j + 1}",
                         legendgroup=f"{name}",
                         showlegend=row == 1,
@@ -508,8 +501,8 @@ def _pairs_table(res, top: int) -> str:
         k = int(c["polygon"][i])
         cls = " class='chosen'" if i == chosen else ""
         body.append(
-            f"<tr{cls}><td class='l'>{_name_html(res.curve_name(k))}</td>"
-            f"<td class='l'>{_name_html(res.curve_name(k, True))}</td>"
+            f"<tr{cls}><td class='l'>{html_name(res.curve_name(k))}</td>"
+            f"<td class='l'>{html_name(res.curve_name(k, True))}</td>"
             f"{_lam_cells(c['shape'][i])}{_lam_cells(c['partner_shape'][i])}"
             f"<td>{c['length'][i]:.4f}</td><td>{c['partner_length'][i]:.4f}</td>"
             f"<td>{c['op'][i]:.4f}</td><td>{c['partner_op'][i]:.4f}</td>"
@@ -591,8 +584,7 @@ def _comparison_table(res) -> str:
     body = []
     for r in rows:
         lab = r["label"]
-        first, _, rest = lab.partition(" ")
-        lab_html = _name_html(first) + (" " + html.escape(rest) if rest else "")
+        lab_html = html_name(lab)
         cls = " class='chosen'" if "(optimal)" in lab else ""
         body.append(
             f"<tr{cls}><td class='l'>{lab_html}</td>{_lam_cells(r['shape'])}"
@@ -620,8 +612,8 @@ def _cbc_table(res) -> str:
         vc = counts.get("valid_curves")
         vp = counts.get("valid_pairs")
         body.append(
-            f"<tr><td class='l'>{k + 1}</td><td class='l'>{_name_html(res.curve_name(k))}, "
-            f"{_name_html(res.curve_name(k, True))}</td><td>{cbc['length'][k]:.4f}</td>"
+            f"<tr><td class='l'>{k + 1}</td><td class='l'>{html_name(res.curve_name(k))}, "
+            f"{html_name(res.curve_name(k, True))}</td><td>{cbc['length'][k]:.4f}</td>"
             f"<td>{cbc['op'][k]:.4f}</td><td>{cbc['clearance'][k]:.4f}</td>"
             f"<td class='l'>{'yes' if cbc['valid'][k] else 'no'}</td>"
             f"<td>{'' if vc is None else int(vc[k])}</td><td>{'' if vp is None else int(vp[k])}</td></tr>"
@@ -692,8 +684,8 @@ def report_html(
     if res.ok:
         name, other = _names(res)
         parts.append(
-            f"<p>Status: <b>{status}</b>. Optimal path {_name_html(name)} (polygon "
-            f"{res.pair.polygon + 1}), its pair {_name_html(other)}; OP_sum = "
+            f"<p>Status: <b>{status}</b>. Optimal path {html_name(name)} (polygon "
+            f"{res.pair.polygon + 1}), its pair {html_name(other)}; OP_sum = "
             f"{res.pair.op_sum:.4f}.</p>"
         )
     else:

@@ -26,8 +26,8 @@ from ..plot import (
     plot_shape_effect,
     plot_surface,
 )
-from ..plot._base import tex
 from ..plot.plan import as_result
+from ..style import tex_name as tex
 from ..surface import RuledSurface
 from .datafiles import tables
 from .examples import paper, polygon

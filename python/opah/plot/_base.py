@@ -6,7 +6,6 @@ so drawing never switches the global backend nor leaks figures between calls.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 
 import numpy as np
@@ -44,12 +43,6 @@ def axes3d(fig, *args, **kw):
     import mpl_toolkits.mplot3d  # noqa: F401  (registers the "3d" projection)
 
     return fig.add_subplot(*args, projection="3d", **kw)
-
-
-def tex(name: str) -> str:
-    """r_14 -> mathtext $r_{14}$ (the paper's curve names); other text is kept."""
-    m = re.match(r"^r_(\d+)(.*)$", name)
-    return f"$r_{{{m.group(1)}}}${m.group(2)}" if m else name
 
 
 def lam_label(shape) -> str:

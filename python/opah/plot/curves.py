@@ -8,6 +8,7 @@ import numpy as np
 
 from ..curve import Curve, basis
 from ..errors import ArrayShapeError
+from ..style import tex_name as tex
 from ._base import (
     LINESTYLES,
     as_colors,
@@ -19,7 +20,6 @@ from ._base import (
     lam_label,
     new_figure,
     t_grid,
-    tex,
     xyz_labels,
 )
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ArrayShapeError, OpahError
-from ._base import new_figure, tex
+from ..style import tex_name as tex
+from ._base import new_figure
 
 # --- Figs. 6, 9, 12: joint profiles --------------------------------------------------------
 

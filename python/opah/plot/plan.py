@@ -12,7 +12,8 @@ from scipy.cluster import hierarchy
 from ..curve import Curve
 from ..errors import OpahError
 from ..planner import PlanResult
-from ._base import axes3d, draw_obstacles, equal_3d, new_figure, t_grid, tex, xyz_labels
+from ..style import tex_name as tex
+from ._base import axes3d, draw_obstacles, equal_3d, new_figure, t_grid, xyz_labels
 
 # --- Fig. 4 and the planner ----------------------------------------------------------------
 

@@ -6,7 +6,7 @@ their interpolation, and conservative advancement bounds how far any point of a 
 up to the link plus the capsule's reach). Each interval's lower bound is
 (d0 + d1 − Σ_j L_j |Δq_j|) / 2 from the distances d0, d1 at its ends; an interval whose bound
 does not settle the question is split at its midpoint, where the distance is measured, until it
-does (see ``rust/core/src/arm_clearance.rs``). The time law may leave the interpolation between
+does (see ``rust/core/src/robot/arm_clearance.rs``). The time law may leave the interpolation between
 samples by a_j Δt² / 8 per joint (a_j its acceleration bound), which widens every bound; the
 waypoint laws (trapezoidal, jerk_limited) move along straight joint segments, so with their
 waypoints inserted the interpolation is their exact path.
