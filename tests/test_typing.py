@@ -23,9 +23,15 @@ def test_core_stubs_match_the_extension():
 
 
 def test_package_type_checks():
-    # pyproject.toml's [tool.mypy] lists the untyped dependencies and the modules not yet clean.
+    # pyproject.toml's [tool.mypy] lists only the untyped dependencies: no opah module is
+    # exempt (ignore_errors), and every `# type: ignore` names its error code.
     pytest.importorskip("mypy")
     root = Path(__file__).resolve().parents[1]
+    assert "ignore_errors" not in (root / "pyproject.toml").read_text(encoding="utf-8")
+    for path in (root / "python" / "opah").rglob("*.py"):
+        for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+            if "type: ignore" in line:
+                assert "type: ignore[" in line, f"{path}:{n}: a bare type: ignore"
     r = subprocess.run(
         [sys.executable, "-m", "mypy", "-p", "opah"], capture_output=True, text=True, cwd=root
     )

@@ -16,6 +16,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import OpahError, UnreachableError
+from .arm import arm_clearance
+from .model import gen3
+from .motion import path_motion
 
 log = logging.getLogger(__name__)
 
@@ -90,10 +93,6 @@ def arm_clearance_stage(
     Returns:
         :class:`ArmStageResult`; ``chosen`` is None when no candidate passes.
     """
-    from .arm import arm_clearance
-    from .model import gen3
-    from .motion import path_motion
-
     m = float(margin)
     if not m == m or m in (float("inf"), float("-inf")):
         raise OpahError(f"arm_clearance: expected a finite margin in metres, got {margin!r}")

@@ -12,12 +12,16 @@ import io
 import math
 import os
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from .. import _atomic
 from .._validate import as_array, finite, positive
+from ..curve import Curve
 from ..errors import ArrayShapeError, OpahError, UnreachableError
+from .model import gen3
+from .placement import Placement
 
 
 @dataclass(frozen=True)
@@ -328,7 +332,7 @@ def jerk_limited(
     # and so on). This keeps the straight joint segment exactly; Ruckig's own multi-DOF phase
     # synchronisation falls back to time synchronisation (curved joint paths) on some inputs.
     otg = Ruckig(1)
-    segments = []
+    segments: list[Any] = []  # a ruckig Trajectory per segment; None where no joint moves
     for i in range(k - 1):
         d = np.abs(q[i + 1] - q[i])
         moving = d > 0
@@ -402,9 +406,6 @@ def _toppra_joint(
         import toppra.constraint as constraint
     except ImportError:  # pragma: no cover - toppra is in the `motion` extra
         raise OpahError("time_optimal needs toppra: pip install 'opah[motion]'") from None
-    import logging
-
-    logging.getLogger("toppra").setLevel(logging.WARNING)
     path = toppra.SplineInterpolator(ss, q_path)
     vlim = np.column_stack([-vmax, vmax])
     alim = np.column_stack([-amax, amax])
@@ -478,9 +479,6 @@ def time_optimal(
     within the limits: TOPP-RA satisfies them at its grid points and the result is slowed
     uniformly by ``info["time_scale"]`` ≥ 1 (typically 1 + 1e-4) so that every sample does.
     """
-    from ..curve import Curve
-    from .model import gen3
-
     needs_robot = isinstance(path, Curve) or max_velocity is None or max_acceleration is None
     robot = gen3() if robot is None and needs_robot else robot
     info = {}
@@ -568,8 +566,6 @@ def arc_length_points(
 def _curve_joint_path(
     curve, robot, placement, n_points, orientation, q0, ik_options, exact_arc_length=False
 ):
-    from .placement import Placement
-
     placement = Placement() if placement is None else placement
     t, s_norm = arc_length_points(curve, n_points, exact=exact_arc_length)
     pts = curve.evaluate(t)
