@@ -22,11 +22,13 @@ import logging
 import math
 
 import numpy as np
-from scipy.cluster import hierarchy
 
 from .errors import OpahError
 
 log = logging.getLogger(__name__)
+
+# scipy.cluster is imported where it is used: it (and the scipy.spatial it loads) is most of
+# the import time of the command line, and `opah --help` or `opah check` never cluster.
 
 METHODS = ("ward", "average", "complete", "single", "centroid", "median", "weighted")
 #: The methods fastcluster computes from the feature vectors without a distance matrix.
@@ -71,6 +73,8 @@ def linkage(z: np.ndarray, method: str = "ward", backend: str | None = None) -> 
     elif backend == "fastcluster":
         raise OpahError(f"backend: fastcluster's vector linkage has no method {method!r}")
     log.debug("%s linkage of %d curves with scipy", method, len(z))
+    from scipy.cluster import hierarchy
+
     return hierarchy.linkage(z, method=method)
 
 
@@ -81,6 +85,8 @@ def default_clusters(n_curves: int) -> int:
 
 def cut(link: np.ndarray, clusters: int | None = None, distance: float | None = None) -> np.ndarray:
     """Flat cluster labels (n,) from a linkage: ``clusters`` (max number) or ``distance``."""
+    from scipy.cluster import hierarchy
+
     if clusters is not None and distance is not None:
         raise OpahError("cut: give clusters or distance, not both")
     if distance is not None:
