@@ -2,7 +2,7 @@
 
 The planner-level pin (tests/test_clustering_pinned.py) covers the default path: Ward, the
 √K cut, the chosen pair. These cover what a plan with defaults never reaches: the distance
-cut, the error messages a user reads, the fastcluster branch above ``VECTOR_THRESHOLD``, a
+cut, the error messages a user reads, the dispatch to fastcluster (used whenever it is installed), a
 constant feature column, and OP's normalisations. Each one was added for a mutant that
 `make mutate` reported as surviving.
 """
@@ -49,9 +49,13 @@ def test_standardize_is_scipys_zscore_and_a_constant_column_becomes_zero():
 @pytest.mark.parametrize("method", clustering.METHODS)
 def test_linkage_is_scipys_for_every_method(method):
     z = clustering.standardize(_points(25))
-    np.testing.assert_array_equal(
-        clustering.linkage(z, method), hierarchy.linkage(z, method=method)
-    )
+    want = hierarchy.linkage(z, method=method)
+    np.testing.assert_array_equal(clustering.linkage(z, method, backend="scipy"), want)
+    # The default (fastcluster for its vector methods, when installed): the same merges,
+    # heights to rounding (fastcluster updates the distances in another order).
+    got = clustering.linkage(z, method)
+    np.testing.assert_array_equal(got[:, [0, 1, 3]], want[:, [0, 1, 3]])
+    np.testing.assert_allclose(got[:, 2], want[:, 2], rtol=1e-12)
 
 
 def test_linkage_of_two_curves_and_its_errors():
@@ -65,10 +69,10 @@ def test_linkage_of_two_curves_and_its_errors():
     assert str(e.value) == f"method: expected one of {clustering.METHODS}, got 'wards'"
 
 
-def test_the_fastcluster_branch_above_the_threshold(monkeypatch):
-    """Above VECTOR_THRESHOLD rows, the methods fastcluster's linkage_vector has go to it and
-    the rest to scipy; at the threshold everything goes to scipy. The backends are replaced
-    by recorders, so this runs at the real threshold in no time."""
+def test_the_fastcluster_branch_for_its_methods(monkeypatch):
+    """At any size, the methods fastcluster's linkage_vector has go to it and the rest to
+    scipy; ``backend="scipy"`` sends everything to scipy. The backends are replaced by
+    recorders, so this runs at large sizes in no time."""
     fastcluster = pytest.importorskip("fastcluster")
     calls = []
     monkeypatch.setattr(
@@ -77,25 +81,25 @@ def test_the_fastcluster_branch_above_the_threshold(monkeypatch):
     monkeypatch.setattr(
         hierarchy, "linkage", lambda z, method: calls.append(("scipy", len(z), method))
     )
-    t = clustering.VECTOR_THRESHOLD
     for method in clustering.METHODS:
-        clustering.linkage(np.zeros((t, 3)), method)
-        clustering.linkage(np.zeros((t + 1, 3)), method)
+        for n in (2, 2000, 20001):
+            clustering.linkage(np.zeros((n, 3)), method)
+        clustering.linkage(np.zeros((7, 3)), method, backend="scipy")
     vector = {"ward", "centroid", "median", "single"}
     want = []
     for method in clustering.METHODS:
-        want += [("scipy", t, method), ("fast" if method in vector else "scipy", t + 1, method)]
+        side = "fast" if method in vector else "scipy"
+        want += [(side, n, method) for n in (2, 2000, 20001)] + [("scipy", 7, method)]
     assert calls == want
 
 
 @pytest.mark.parametrize("method", ["ward", "centroid", "median", "single"])
-def test_fastcluster_gives_scipys_merges(monkeypatch, method):
+def test_fastcluster_gives_scipys_merges(method):
     """The claim that makes the branch safe: the same merges and heights as scipy."""
     pytest.importorskip("fastcluster")
     z = clustering.standardize(_points(60, seed=1))
     want = hierarchy.linkage(z, method=method)
-    monkeypatch.setattr(clustering, "VECTOR_THRESHOLD", 10)
-    got = clustering.linkage(z, method)
+    got = clustering.linkage(z, method)  # fastcluster's, as it is installed
     np.testing.assert_array_equal(got[:, [0, 1, 3]], want[:, [0, 1, 3]])
     np.testing.assert_allclose(got[:, 2], want[:, 2], rtol=1e-12)
 

@@ -12,6 +12,7 @@ C-contiguous float64 and points are (n, 3).
 from __future__ import annotations
 
 import importlib
+import logging
 import sys
 import types
 
@@ -52,6 +53,10 @@ _SOURCE = {
     "surface_summary": "surface",
 }
 _SUBMODULES = ("examples", "obstacles", "robot")
+
+# The library logs (stage timings and counts at INFO, choices at DEBUG) through loggers named
+# after its modules and configures no output: the application does (`opah -v` for the CLI).
+logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 __all__ = [
     "METRICS",

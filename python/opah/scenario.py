@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
 from itertools import combinations, permutations
@@ -43,9 +44,9 @@ from .obstacles import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was def
 from .obstacles import Obstacle, Point, Scene
 from .shape import PAPER_BOX, ShapeBox
 
-try:  # Python ≥ 3.11
+if sys.version_info >= (3, 11):
     import tomllib
-except ModuleNotFoundError:  # pragma: no cover - exercised on 3.10 only
+else:  # pragma: no cover - exercised on 3.10 only
     import tomli as tomllib
 
 CANDIDATE_MODES = ("rows", "pairs", "permutations")

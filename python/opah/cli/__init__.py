@@ -16,7 +16,15 @@ import importlib
 import sys
 from typing import TYPE_CHECKING
 
-from .common import EXIT_CODES_HELP, EXIT_INTERRUPTED, HelpFormatter, Parser, run
+from .common import (
+    EXIT_CODES_HELP,
+    EXIT_INTERRUPTED,
+    VERBOSE_HELP,
+    HelpFormatter,
+    Parser,
+    log_to_stderr,
+    run,
+)
 
 __all__ = ["build_parser", "format_plan", "main"]
 
@@ -47,6 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=HelpFormatter,
     )
     ap.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    ap.add_argument("-v", "--verbose", action="count", default=0, help=VERBOSE_HELP)
     sub = ap.add_subparsers(dest="command", required=True)
     for name in _SUBCOMMANDS:
         importlib.import_module(f"{__name__}.{name}").add_parser(sub)
@@ -59,4 +68,5 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:  # Ctrl-C while the subcommands' modules load, or while parsing
         print("opah: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    return run(args.func, args)
+    with log_to_stderr(args.verbose + args.verbose_sub):
+        return run(args.func, args)

@@ -163,17 +163,19 @@ class _ResultReader(FieldReader):
                 k: self.number(self.get(p, k, f"pair.{k}"), f"pair.{k}")
                 for k in ("op", "partner_op", "clearance", "partner_clearance")
             }
+            curve = self.curve(self.get(p, "curve", "pair.curve"), "pair.curve")
+            partner = self.curve(self.get(p, "partner", "pair.partner"), "pair.partner")
+            if curve is None or partner is None:
+                self.fail("pair", "both curves of the pair are needed")
             pair = Pair(
                 polygon,
-                self.curve(self.get(p, "curve", "pair.curve"), "pair.curve"),
-                self.curve(self.get(p, "partner", "pair.partner"), "pair.partner"),
+                curve,
+                partner,
                 nums["op"],
                 nums["partner_op"],
                 nums["clearance"],
                 nums["partner_clearance"],
             )
-            if pair.curve is None or pair.partner is None:
-                self.fail("pair", "both curves of the pair are needed")
         elif status == "ok":
             self.fail("pair", 'missing (a result with status "ok" has a chosen pair)')
         ref = self.get(d, "refinement", "refinement", required=False)

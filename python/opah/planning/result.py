@@ -131,9 +131,8 @@ class PlanResult:
         One λ of the optimal curve is changed; index and value minimise OP subject to the
         clearance constraint. Returns ``None`` when no such partner is clear.
         """
-        self._need_pair()
         found = best_developable_partner(
-            self.best,
+            self._need_pair().best,
             self.op,
             self.is_clear,
             box=self.scenario.shape_box,

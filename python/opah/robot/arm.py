@@ -6,7 +6,7 @@ their interpolation, and conservative advancement bounds how far any point of a 
 up to the link plus the capsule's reach). Each interval's lower bound is
 (d0 + d1 − Σ_j L_j |Δq_j|) / 2 from the distances d0, d1 at its ends; an interval whose bound
 does not settle the question is split at its midpoint, where the distance is measured, until it
-does (see ``rust/core/src/arm_clearance.rs``). The time law may leave the interpolation between
+does (see ``rust/core/src/robot/arm_clearance.rs``). The time law may leave the interpolation between
 samples by a_j Δt² / 8 per joint (a_j its acceleration bound), which widens every bound; the
 waypoint laws (trapezoidal, jerk_limited) move along straight joint segments, so with their
 waypoints inserted the interpolation is their exact path.
@@ -108,7 +108,7 @@ class ArmClearance:
     def reason(self) -> str:
         """One line: why the motion fails the margin, or its smallest clearance."""
         v = self.violation
-        if v is not None:
+        if v is not None and self.margin is not None:  # a violation implies a margin
             ob = "" if v.obstacle_index is None else f" obstacles[{v.obstacle_index}]"
             return (
                 f"{v.link} within {v.distance * 1e3:.1f} mm of{ob} at t = {v.time:.3f} s "

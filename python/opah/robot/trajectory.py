@@ -12,6 +12,7 @@ import io
 import math
 import os
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -331,7 +332,7 @@ def jerk_limited(
     # and so on). This keeps the straight joint segment exactly; Ruckig's own multi-DOF phase
     # synchronisation falls back to time synchronisation (curved joint paths) on some inputs.
     otg = Ruckig(1)
-    segments = []
+    segments: list[Any] = []  # a ruckig Trajectory per segment; None where no joint moves
     for i in range(k - 1):
         d = np.abs(q[i + 1] - q[i])
         moving = d > 0
@@ -405,9 +406,6 @@ def _toppra_joint(
         import toppra.constraint as constraint
     except ImportError:  # pragma: no cover - toppra is in the `motion` extra
         raise OpahError("time_optimal needs toppra: pip install 'opah[motion]'") from None
-    import logging
-
-    logging.getLogger("toppra").setLevel(logging.WARNING)
     path = toppra.SplineInterpolator(ss, q_path)
     vlim = np.column_stack([-vmax, vmax])
     alim = np.column_stack([-amax, amax])
