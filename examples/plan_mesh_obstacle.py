@@ -11,7 +11,7 @@ from pathlib import Path
 import trimesh
 
 import opah
-from opah.cli import format_plan
+from opah.cli.plan import format_plan
 
 # A box-shaped part centred between start and goal (scenario units).
 part = trimesh.creation.box(extents=(4.0, 4.0, 4.0))

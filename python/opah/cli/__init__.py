@@ -26,13 +26,15 @@ from .common import (
     run,
 )
 
-__all__ = ["build_parser", "format_plan", "main"]
+# `format_plan` stays reachable as `opah.cli.format_plan` (lazily, see __getattr__) but is
+# documented where it lives, in opah.cli.plan: the API docs cannot resolve lazy names.
+__all__ = ["build_parser", "main"]
 
 # In the order `opah --help` lists them. They are imported by build_parser, not here: they
 # bring numpy, scipy and the core, which take seconds on a loaded machine, and a Ctrl-C in
 # that time must be caught by main() like any other (one line, exit 130).
 if TYPE_CHECKING:
-    from .plan import format_plan
+    from .plan import format_plan as format_plan
 
 _SUBCOMMANDS = ("plan", "sweep", "reproduce", "check", "surface", "motion", "figures", "report")
 
