@@ -266,3 +266,25 @@ def test_choose_takes_the_first_sharing_row_or_the_row_asked_for():
         )
         assert type(p.clearance) is float and type(p.partner_clearance) is float
     assert choose(sc, table.replace(is_candidate=np.zeros(3, bool))) is None
+
+
+def test_choose_builds_curves_whose_lambda_lies_outside_the_default_domain():
+    """The chosen row's own curve (not only its partner) may have λ1 > 1: built with "any"."""
+    import opah
+    from opah.planning.candidates import Candidates
+    from opah.planning.choose import choose
+
+    sc = opah.examples.paper(1)
+    shape = np.array([[1.5, 0.5, 2.0]])
+    table = Candidates(
+        polygon=np.array([0]),
+        shape=shape,
+        partner_shape=np.array([[0.5, 0.5, 0.5]]),
+        op=np.array([1.0]),
+        partner_op=np.array([1.5]),
+        clearance=np.array([0.6]),
+        partner_clearance=np.array([0.9]),
+        is_candidate=np.array([True]),
+    )
+    p = choose(sc, table)
+    assert p.curve.shape == (1.5, 0.5, 2.0)

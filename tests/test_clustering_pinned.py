@@ -113,3 +113,26 @@ def test_kept_lengths_and_op_match_the_reference(planned):
             ]
         )
         assert c["op"][row] == pytest.approx(float(w @ terms), rel=1e-7)
+
+
+@pytest.mark.parametrize(
+    ("option", "cut"),
+    [
+        ({"method": "average", "clusters": 5}, {"t": 5, "criterion": "maxclust"}),
+        ({"method": "complete", "distance": 2.0}, {"t": 2.0, "criterion": "distance"}),
+    ],
+)
+def test_plan_passes_method_and_cut_to_the_cluster_stage(planned, option, cut):
+    """``plan(method=, clusters=, distance=)`` reach the cluster stage: the same kept pairs,
+    linked and cut as asked, give scipy's labels on the reference features."""
+    sc, res, _, feats = planned
+    other = opah.plan(sc, samples=150, seed=3, keep=K, **option)
+    c = other.candidates
+    np.testing.assert_array_equal(c["shape"], res.candidates["shape"])  # same kept set
+    link = hierarchy.linkage(_zscore(feats), method=option["method"])
+    np.testing.assert_array_equal(np.asarray(other.linkage)[:, :2], link[:, :2])
+    labels = hierarchy.fcluster(link, **cut)
+    np.testing.assert_array_equal(c["cluster"], labels[:K])
+    np.testing.assert_array_equal(c["partner_cluster"], labels[K:])
+    # And the cut differs from the default Ward one, so the assertion above has teeth.
+    assert not np.array_equal(c["cluster"], res.candidates["cluster"])

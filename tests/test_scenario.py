@@ -122,3 +122,21 @@ def test_unreadable_files(tmp_path):
         Scenario.from_file(write(tmp_path, "start = [1, 2"))
     with pytest.raises(ScenarioError, match="not valid JSON"):
         Scenario.from_file(write(tmp_path, "{", "s.json"))
+
+
+@pytest.mark.parametrize("key", ["start", "goal"])
+def test_a_missing_required_key_is_named(tmp_path, key):
+    lines = [ln for ln in BASE.splitlines() if not ln.startswith(key + " ")]
+    p = write(tmp_path, "\n".join(lines) + "\n")
+    with pytest.raises(ScenarioError) as info:
+        Scenario.from_file(p)
+    assert str(info.value) == f"{p}: {key}: missing (required)"
+
+
+def test_an_unknown_key_lists_the_known_ones(tmp_path):
+    from opah.scenario import KEYS
+
+    p = write(tmp_path, "colour = 3\n" + BASE)
+    with pytest.raises(ScenarioError) as info:
+        Scenario.from_file(p)
+    assert str(info.value) == f"{p}: colour: unknown key; expected one of {', '.join(KEYS)}"
