@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import signal
+
 import numpy as np
 import pytest
 from hypothesis import settings
@@ -36,3 +38,10 @@ def polygon(examples, example: int, row: int) -> np.ndarray:
 def row_of(curve_name: str) -> int:
     """'r_14' -> 4: r_k and r_{k+10} share obstacle row k."""
     return (int(curve_name.split("_")[1]) - 1) % 10 + 1
+
+
+def default_sigint() -> None:
+    """``preexec_fn`` for a child that a test sends SIGINT: Ctrl-C at a terminal always has the
+    default disposition, but a suite started in the background (``nohup``, ``&``) inherits SIGINT
+    ignored, and Python then installs no KeyboardInterrupt handler in the child."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

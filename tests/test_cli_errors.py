@@ -17,6 +17,7 @@ import time
 import pytest
 
 import opah
+from conftest import default_sigint
 from opah.cli import main
 
 SCENARIO = """
@@ -206,7 +207,7 @@ def test_clusters_larger_than_the_kept_set_is_a_clear_error():
     assert opah.plan(sc, samples=4, clusters=n - 1).status in ("ok", "infeasible")
 
 
-def _spawn(*args, preexec=None):
+def _spawn(*args, preexec=default_sigint):
     return subprocess.Popen(
         [sys.executable, "-m", "opah.cli", *map(str, args)],
         stdout=subprocess.PIPE,

@@ -10,6 +10,8 @@ import time
 
 import pytest
 
+from conftest import default_sigint
+
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 def test_sigint_stops_a_big_plan_quickly_and_leaves_no_file(tmp_path):
@@ -31,6 +33,7 @@ def test_sigint_stops_a_big_plan_quickly_and_leaves_no_file(tmp_path):
         stderr=subprocess.PIPE,
         text=True,
         env=env,
+        preexec_fn=default_sigint,
     )
     try:
         # Let it get past the imports and into the sweep (10^8 curves: minutes of work).

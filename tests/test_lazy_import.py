@@ -18,6 +18,7 @@ import textwrap
 from pathlib import Path
 
 import opah
+from conftest import default_sigint
 
 ROOT = Path(opah.__file__).parent
 
@@ -99,6 +100,7 @@ def test_ctrl_c_while_the_command_line_imports_is_one_line_and_exit_130():
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=default_sigint,
     )
     try:
         assert proc.stdout.readline() == "importing numpy\n", proc.communicate()
