@@ -129,6 +129,21 @@ pub enum Error {
     Cancelled,
 }
 
+/// The location of every located variant: the one match behind [`Error::location`] and
+/// `Error::location_mut` (the binding mode, `&` or `&mut`, follows the scrutinee).
+macro_rules! located {
+    ($e:expr) => {
+        match $e {
+            Error::NonFinite { at, .. }
+            | Error::Shape { at, .. }
+            | Error::Domain { at, .. }
+            | Error::Degenerate { at, .. }
+            | Error::Invalid { at, .. } => Some(at),
+            Error::Cancelled => None,
+        }
+    };
+}
+
 impl Error {
     pub fn non_finite(at: impl Into<Location>, detail: impl Into<String>) -> Self {
         Error::NonFinite { at: at.into(), value: None, detail: detail.into() }
@@ -160,25 +175,11 @@ impl Error {
 
     /// Where the error is (None for [`Error::Cancelled`]).
     pub fn location(&self) -> Option<&Location> {
-        match self {
-            Error::NonFinite { at, .. }
-            | Error::Shape { at, .. }
-            | Error::Domain { at, .. }
-            | Error::Degenerate { at, .. }
-            | Error::Invalid { at, .. } => Some(at),
-            Error::Cancelled => None,
-        }
+        located!(self)
     }
 
     fn location_mut(&mut self) -> Option<&mut Location> {
-        match self {
-            Error::NonFinite { at, .. }
-            | Error::Shape { at, .. }
-            | Error::Domain { at, .. }
-            | Error::Degenerate { at, .. }
-            | Error::Invalid { at, .. } => Some(at),
-            Error::Cancelled => None,
-        }
+        located!(self)
     }
 
     /// The argument's path, e.g. `obstacles[1].radius` (empty for [`Error::Cancelled`]).

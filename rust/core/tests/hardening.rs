@@ -16,6 +16,7 @@ use proptest::prelude::*;
 
 const README: [f64; 12] = [0., 0., 0., 1., 2., 0., 3., 2., 1., 4., 0., 0.];
 
+// Written out here, not taken from opah_core::geom: an independent reference for the checks.
 fn point_at(c: &Coefficients, t: f64) -> [f64; 3] {
     let mut p = [0.0; 3];
     for (j, pj) in p.iter_mut().enumerate() {
@@ -56,6 +57,7 @@ fn offset(flat: &[f64; 12], o: [f64; 3]) -> [f64; 12] {
     out
 }
 
+// Independent of opah_core::geom::norm on purpose (a reference, like point_at).
 fn norm(a: &[f64; 3]) -> f64 {
     (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
 }

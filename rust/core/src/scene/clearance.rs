@@ -31,6 +31,7 @@ use crate::curve::polygon::{Coefficients, Polygon};
 use crate::curve::shape::Domain;
 use crate::error::{Error, Result};
 use crate::geom::{box_distance, horner, norm_robust, V3};
+use crate::scene::boxes::BoxFilter;
 use crate::scene::distance::point_segment;
 use crate::scene::obstacles::Scene;
 
@@ -110,13 +111,15 @@ struct Piece {
 pub struct Workspace {
     stack: Vec<Piece>,
     buf: Vec<u32>,
+    /// The hierarchy query's stack.
+    query: Vec<u32>,
     /// The work cap; [`MAX_PIECES`] (a smaller one lets the tests reach it).
     max_pieces: usize,
 }
 
 impl Default for Workspace {
     fn default() -> Self {
-        Workspace { stack: Vec::new(), buf: Vec::new(), max_pieces: MAX_PIECES }
+        Workspace { stack: Vec::new(), buf: Vec::new(), query: Vec::new(), max_pieces: MAX_PIECES }
     }
 }
 
@@ -136,10 +139,6 @@ impl Workspace {
     }
 }
 
-/// A piece [a, b] of the curve in the Bernstein basis of the piece: its 5 control points,
-/// the 3 Bernstein coefficients of its second derivative, and the box of the control points.
-/// The chord deviation bound [`Geo::delta`] (3 point–segment distances and 3 norms) is computed
-/// only for pieces that have a leaf left to measure: most pieces are decided by their box.
 /// A piece [a, b] of the curve in the Bernstein basis of the piece: its 5 control points,
 /// the 3 Bernstein coefficients of its second derivative, and the box of the control points.
 /// The chord deviation bound [`Geo::delta`] (3 point–segment distances and 3 norms) is computed
@@ -219,71 +218,6 @@ fn geo(c: &Coefficients, a: f64, b: f64) -> Geo {
     Geo { bz, dd, lo, hi }
 }
 
-/// The box filter `box_distance(lo1, hi1, lo2, hi2) >= thr`, without its square root in all
-/// but the closest calls, and the same verdict bit for bit.
-///
-/// The distance is √s of the squared gap s (when s is inside [`norm_robust`]'s plain range).
-/// √ is correctly rounded, hence monotone: s ≥ thr²(1 + 1e-14) implies √s ≥ thr, and
-/// s ≤ thr²(1 − 1e-14) implies √s < thr; only in between (or out of range) is √s taken.
-/// The far leaves' smallest s is kept, and √ of it is their smallest distance (monotone again).
-struct BoxFilter {
-    thr: f64,
-    above: f64,
-    below: f64,
-    /// The smallest squared gap of the far leaves decided without a root.
-    far2: f64,
-    /// The smallest distance of the far leaves whose root was taken.
-    far: f64,
-}
-
-impl BoxFilter {
-    #[inline(always)]
-    fn new(thr: f64) -> Self {
-        let t2 = thr * thr;
-        // thr ≤ 0: every distance passes; thr² out of range or not finite: always take the root.
-        let plain = thr > 0.0 && t2 > 1e-280 && t2 < 1e280;
-        let (above, below) =
-            if plain { (t2 * (1.0 + 1e-14), t2 * (1.0 - 1e-14)) } else { (f64::INFINITY, -1.0) };
-        BoxFilter { thr, above, below, far2: f64::INFINITY, far: f64::INFINITY }
-    }
-
-    /// True when the boxes are at least `thr` apart (the leaf is far).
-    #[inline(always)]
-    fn far(&mut self, lo1: &V3, hi1: &V3, lo2: &V3, hi2: &V3) -> bool {
-        if self.thr <= 0.0 {
-            // Every distance is ≥ 0 ≥ thr.
-            let d = box_distance(lo1, hi1, lo2, hi2);
-            self.far = self.far.min(d);
-            return true;
-        }
-        let mut g = [0.0; 3];
-        for j in 0..3 {
-            g[j] = (lo2[j] - hi1[j]).max(lo1[j] - hi2[j]).max(0.0);
-        }
-        let s = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-        let in_range = s > 1e-290 && s < 1e290;
-        if in_range && s >= self.above {
-            self.far2 = self.far2.min(s);
-            return true;
-        }
-        if in_range && s <= self.below {
-            return false;
-        }
-        let d = norm_robust(&g);
-        if d >= self.thr {
-            self.far = self.far.min(d);
-            return true;
-        }
-        false
-    }
-
-    /// The smallest distance of the far leaves (+inf if none).
-    #[inline(always)]
-    fn nearest_far(&self) -> f64 {
-        self.far.min(self.far2.sqrt())
-    }
-}
-
 fn slack_of(c: &Coefficients) -> f64 {
     let mag: f64 = c.iter().map(|ck| ck.iter().fold(0.0f64, |m, x| m.max(x.abs()))).sum();
     64.0 * f64::EPSILON * mag
@@ -343,6 +277,7 @@ fn nearest_leaf(scene: &Scene, p: &V3) -> (f64, usize) {
     best
 }
 
+#[inline(always)]
 fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace) -> Outcome {
     let slack = slack_of(c);
     // float64 cannot certify a gap below a few roundings of the coefficients' size.
@@ -426,13 +361,11 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                 Mode::Margin(thr) => thr,
             };
             let start = ws.buf.len();
-            if let Some(bvh) = &scene.bvh {
+            if let Some(flat) = &scene.flat {
                 let r = thr.max(0.0);
-                let q = parry3d_f64::bounding_volume::Aabb::new(
-                    parry3d_f64::math::Vector::new(g.lo[0] - r, g.lo[1] - r, g.lo[2] - r),
-                    parry3d_f64::math::Vector::new(g.hi[0] + r, g.hi[1] + r, g.hi[2] + r),
-                );
-                ws.buf.extend(bvh.intersect_aabb(&q));
+                let qlo = [g.lo[0] - r, g.lo[1] - r, g.lo[2] - r];
+                let qhi = [g.hi[0] + r, g.hi[1] + r, g.hi[2] + r];
+                flat.intersect_into(&qlo, &qhi, &mut ws.query, &mut ws.buf);
                 // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
                 lower = lower.min(thr);
             } else {
@@ -655,6 +588,32 @@ pub fn batch_clearance(
     batch_clearance_cancellable(polygon, shapes, scene, opt, &Cancel::new())
 }
 
+/// The clearance of one sample (see [`batch_clearance`]).
+#[inline(always)]
+fn one(
+    polygon: &Polygon,
+    shape: &[f64; 3],
+    scene: &Scene,
+    margin: Option<f64>,
+    rho: f64,
+    tol: f64,
+    ws: &mut Workspace,
+) -> f64 {
+    let c = polygon.coefficients(shape);
+    match margin {
+        None => match run(&c, scene, Mode::Min, tol, ws) {
+            // Capped: the certified lower bound, so that a value ≥ m is never a false "clear".
+            Outcome::Done { best, lower, capped: true, .. } => lower.min(best.upper) - rho,
+            Outcome::Done { best, .. } => best.upper - rho,
+            Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
+        },
+        Some(m) => match run(&c, scene, Mode::Margin(m + rho), tol, ws) {
+            Outcome::Done { lower, .. } => lower - rho,
+            Outcome::Invalid { value, .. } => value - rho,
+        },
+    }
+}
+
 /// Samples per parallel task of [`batch_clearance`], and the polling period of its cancel token.
 pub const CHUNK: usize = 256;
 
@@ -679,28 +638,13 @@ pub fn batch_clearance_cancellable(
             return Err(Error::non_finite("margin", "is not finite").with_value(m));
         }
     }
-    let one = |ws: &mut Workspace, shape: &[f64; 3]| {
-        let c = polygon.coefficients(shape);
-        match opt.margin {
-            None => match run(&c, scene, Mode::Min, tol, ws) {
-                // Capped: the certified lower bound, so that a value ≥ m is never a false "clear".
-                Outcome::Done { best, lower, capped: true, .. } => lower.min(best.upper) - rho,
-                Outcome::Done { best, .. } => best.upper - rho,
-                Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
-            },
-            Some(m) => match run(&c, scene, Mode::Margin(m + rho), tol, ws) {
-                Outcome::Done { lower, .. } => lower - rho,
-                Outcome::Invalid { value, .. } => value - rho,
-            },
-        }
-    };
     let mut out = vec![0.0; shapes.len()];
     out.par_chunks_mut(CHUNK).zip(shapes.par_chunks(CHUNK)).try_for_each_init(
         Workspace::new,
         |ws, (o, s)| {
             cancel.check()?;
             for (v, shape) in o.iter_mut().zip(s) {
-                *v = one(ws, shape);
+                *v = one(polygon, shape, scene, opt.margin, rho, tol, ws);
             }
             Ok(())
         },

@@ -16,6 +16,7 @@ use parry3d_f64::transformation::try_convex_hull;
 
 use crate::error::{check_coordinates, check_finite, Error, Index, Location, Result, MAX_COORDINATE};
 use crate::geom::{cross, dot, norm_robust, sub, V3};
+use crate::scene::bvh::FlatBvh;
 use crate::scene::distance::{point_segment, segment_box, segment_segment, segment_triangle};
 
 /// One obstacle, in the units of the control points.
@@ -96,6 +97,8 @@ pub struct Scene {
     pub(crate) leaves: Vec<Leaf>,
     pub(crate) shapes: Vec<ShapeEntry>,
     pub(crate) bvh: Option<Bvh>,
+    /// The same hierarchy, flat and wide, for the clearance's box queries (same leaves, same order).
+    pub(crate) flat: Option<FlatBvh>,
     /// Indices of the shapes that are solid meshes (checked for "curve starts inside").
     pub(crate) solid_meshes: Vec<u32>,
 }
@@ -381,7 +384,11 @@ impl Scene {
             let aabbs: Vec<Aabb> = leaves.iter().map(|l| Aabb::new(v(&l.lo), v(&l.hi))).collect();
             Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs)
         });
-        Ok(Scene { obstacles, leaves, shapes, bvh, solid_meshes })
+        let flat = bvh.as_ref().map(|b| {
+            let boxes: Vec<(V3, V3)> = leaves.iter().map(|l| (l.lo, l.hi)).collect();
+            FlatBvh::new(b, &boxes)
+        });
+        Ok(Scene { obstacles, leaves, shapes, bvh, flat, solid_meshes })
     }
 
     /// The number of obstacles.
