@@ -6,7 +6,7 @@
 //! - [`Curve`] (file `bezier.rs`): one curve: points, derivatives, κ, τ, length, energies;
 //! - [`quadrature`]: adaptive Gauss–Kronrod;
 //! - [`arclength`]: points of constant arc-length spacing, in one sweep;
-//! - [`metrics`]: batch metrics over many λ.
+//! - [`metrics`]: the metrics engine (integrands, error control) and batch metrics over many λ.
 
 pub mod arclength;
 pub mod basis;
@@ -16,4 +16,5 @@ pub mod polygon;
 pub mod quadrature;
 pub mod shape;
 
-pub use bezier::{check_ts, Accuracy, Curve, Metrics};
+pub use bezier::{check_ts, Curve};
+pub use metrics::{Accuracy, Metrics};

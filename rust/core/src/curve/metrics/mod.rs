@@ -1,15 +1,25 @@
-//! Metrics of many shape samples on one polygon, in parallel.
+//! The integrated metrics of a curve, and of many shape samples on one polygon in parallel.
+//!
+//! - [`integrands`]: the two integrand groups (Σ‖r − P_i‖; speed, κ², κ, |τ|);
+//! - [`torsion`]: the sign changes of τ, where |τ| has a kink (breakpoints of the partition);
+//! - [`engine`]: [`Metrics`], [`Accuracy`] and the adaptive integration of one curve;
+//! - this file: the batch driver, the accuracy tiers and the work counters.
 //!
 //! Each sample's result depends only on its own λ, so the output is bitwise the same
 //! whatever the number of threads. Memory is O(S): one [`Metrics`] per sample.
+
+pub(crate) mod engine;
+pub(crate) mod integrands;
+pub(crate) mod torsion;
+
+pub use engine::{Accuracy, Metrics};
 
 use multiversion::multiversion;
 use rayon::prelude::*;
 
 use crate::cancel::Cancel;
-use crate::curve::bezier::{
-    jerk_energy_of, metrics_of, Accuracy, Metrics, MetricsWorkspace, BENDING_SQRT_DIV, DISTANCE_SQRT_DIV,
-};
+use engine::{jerk_energy_of, metrics_of, MetricsWorkspace};
+use integrands::{BENDING_SQRT_DIV, DISTANCE_SQRT_DIV};
 use crate::curve::polygon::Polygon;
 use crate::curve::quadrature::NP;
 use crate::curve::shape::Domain;
@@ -184,7 +194,8 @@ fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics], ac
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curve::bezier::{jet, torsion_breaks, Curve};
+    use super::torsion::torsion_breaks;
+    use crate::curve::bezier::{jet, Curve};
     use rand::{rngs::StdRng, Rng, SeedableRng};
 
     fn example1_r4() -> Polygon {
@@ -230,29 +241,12 @@ mod tests {
         let polygons = [example1_r4(), random_polygon(&mut rng)];
         for (pi, polygon) in polygons.iter().enumerate() {
             let shapes = samples(&mut rng);
-            let got = batch_metrics(polygon, &shapes, Domain::Paper).unwrap();
-            let mut worst = [0.0f64; 6];
-            for (m, s) in got.iter().zip(&shapes) {
-                let r = Curve::new(polygon.clone(), *s, Domain::Paper).unwrap().metrics();
-                let e = [
-                    rel(m.length, r.length),
-                    rel(m.curvature_energy, r.curvature_energy),
-                    rel(m.mean_curvature, r.mean_curvature),
-                    rel(m.mean_abs_torsion, r.mean_abs_torsion),
-                    rel(m.distance_objective, r.distance_objective),
-                    rel(m.jerk_energy, r.jerk_energy),
-                ];
-                let vals = [
-                    m.length,
-                    m.curvature_energy,
-                    m.mean_curvature,
-                    m.mean_abs_torsion,
-                    m.distance_objective,
-                ];
-                assert!(vals.iter().all(|v| v.is_finite()), "polygon {pi}, λ = {s:?}: {m:?}");
-                for (w, x) in worst.iter_mut().zip(e) {
-                    *w = w.max(x);
-                }
+            // Worst error / request per component (asserts every value finite and the closed-form
+            // jerk energy equal to the single curve's), turned back into relative errors.
+            let rtol = AccuracyTier::Default.accuracy().tol.rtol;
+            let mut worst = worst_over_request(polygon, &shapes, AccuracyTier::Default);
+            for (w, r) in worst.iter_mut().zip(rtol) {
+                *w *= r;
             }
             println!(
                 "polygon {pi}: worst relative errors: length {:.1e}, κ² {:.1e}, κ {:.1e}, |τ| {:.1e}, O_d {:.1e}",
@@ -263,7 +257,6 @@ mod tests {
             assert!(worst[2] <= 1e-8, "κ {:e}", worst[2]);
             assert!(worst[3] <= 1e-6, "|τ| {:e}", worst[3]);
             assert!(worst[4] <= 1e-8, "O_d {:e}", worst[4]);
-            assert_eq!(worst[5], 0.0, "jerk energy is closed form, the same code");
         }
     }
 
@@ -450,12 +443,18 @@ mod tests {
 
     /// Worst |batch − single| / request per component over `shapes` on `polygon` at `tier`
     /// (length, κ², κ, |τ|, O_d), the reference being Curve::metrics at Accuracy::single.
+    /// Asserts on the way that every batch value is finite and that the closed-form jerk
+    /// energy is the single curve's, bit for bit (the same code).
     fn worst_over_request(polygon: &Polygon, shapes: &[[f64; 3]], tier: AccuracyTier) -> [f64; 5] {
         let rtol = tier.accuracy().tol.rtol;
         let got = batch_metrics_with(polygon, shapes, Domain::Any, tier, &Cancel::new()).unwrap();
         let mut worst = [0.0f64; 5];
         for (m, s) in got.iter().zip(shapes) {
             let r = Curve::new(polygon.clone(), *s, Domain::Any).unwrap().metrics();
+            let vals =
+                [m.length, m.curvature_energy, m.mean_curvature, m.mean_abs_torsion, m.distance_objective];
+            assert!(vals.iter().all(|v| v.is_finite()), "λ = {s:?}: {m:?}");
+            assert_eq!(m.jerk_energy, r.jerk_energy, "jerk energy is closed form, the same code");
             let e = [
                 rel(m.length, r.length),
                 rel(m.curvature_energy, r.curvature_energy),
