@@ -18,12 +18,12 @@ use multiversion::multiversion;
 use rayon::prelude::*;
 
 use crate::cancel::Cancel;
-use engine::{jerk_energy_of, metrics_of, MetricsWorkspace};
-use integrands::{BENDING_SQRT_DIV, DISTANCE_SQRT_DIV};
 use crate::curve::polygon::Polygon;
 use crate::curve::quadrature::NP;
 use crate::curve::shape::Domain;
 use crate::error::{Error, Result};
+use engine::{jerk_energy_of, metrics_of, MetricsWorkspace};
+use integrands::{BENDING_SQRT_DIV, DISTANCE_SQRT_DIV};
 
 /// Checks every row of `shapes` against `domain`, naming the first bad row.
 pub fn check_shapes(shapes: &[[f64; 3]], domain: Domain) -> Result<()> {
@@ -193,8 +193,8 @@ fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics], ac
 
 #[cfg(test)]
 mod tests {
-    use super::*;
     use super::torsion::torsion_breaks;
+    use super::*;
     use crate::curve::bezier::{jet, Curve};
     use rand::{rngs::StdRng, Rng, SeedableRng};
 
