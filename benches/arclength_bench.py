@@ -15,33 +15,13 @@ import numpy as np
 
 from opah import Curve
 from opah.paper import datafiles as paper_data
+from opah.reference import arc_length_table
 
 OPTIMAL = {
     1: (4, (-1.2134, 0.8085, 0.8449)),
     2: (5, (-0.3504, -0.5651, 1.4121)),
     3: (5, (-1.7566, 1.7882, 1.1029)),
 }
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
-
-
-def numpy_table(curve: Curve, n: int, grid: int = 2048) -> np.ndarray:
-    """The former robot/trajectory.py table (8-point Gauss–Legendre on ``grid`` intervals)."""
-
-    def seg(a, b):
-        mid, half = 0.5 * (a + b), 0.5 * (b - a)
-        u = (mid[:, None] + half[:, None] * _GL_X[None, :]).ravel()
-        speed = np.linalg.norm(curve.derivative(np.clip(u, 0, 1), 1), axis=1).reshape(len(a), -1)
-        return half * (speed @ _GL_W)
-
-    knots = np.linspace(0.0, 1.0, grid + 1)
-    table = np.concatenate([[0.0], np.cumsum(seg(knots[:-1], knots[1:]))])
-    s = np.linspace(0.0, table[-1], n)
-    t = np.interp(s, table, knots)
-    for _ in range(3):
-        k = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, grid - 1)
-        f = table[k] + seg(knots[k], t) - s
-        t = np.clip(t - f / np.linalg.norm(curve.derivative(t, 1), axis=1), 0.0, 1.0)
-    return t
 
 
 def median_s(f, repeat: int) -> float:
@@ -65,9 +45,9 @@ def main() -> None:
         c = Curve(np.array([e["start"], *e["rows"][row - 1], e["goal"]], float), lam, domain="any")
         s = np.linspace(0.0, c.length(), n)
         core = median_s(lambda c=c: c.arc_length_points(n), args.repeat)
-        table = median_s(lambda c=c: numpy_table(c, n), args.repeat)
+        table = median_s(lambda c=c: arc_length_table(c, n), args.repeat)
         exact = median_s(lambda c=c, s=s: c.parameter_at_length(s), max(3, args.repeat // 10))
-        dt = np.abs(c.arc_length_points(n)[0] - numpy_table(c, n)).max()
+        dt = np.abs(c.arc_length_points(n)[0] - arc_length_table(c, n)).max()
         print(
             f"example {k}: {n} points  core {core * 1e3:.3f} ms  numpy table {table * 1e3:.3f} ms "
             f"({table / core:.1f}x)  parameter_at_length {exact * 1e3:.2f} ms ({exact / core:.0f}x)"

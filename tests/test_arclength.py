@@ -18,32 +18,8 @@ import numpy as np
 import pytest
 
 import opah
-from opah.reference import ReferenceCurve
+from opah.reference import ReferenceCurve, arc_length_table
 from opah.robot import arc_length_points
-
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(8)
-
-
-def _numpy_table(ref: ReferenceCurve, n: int, grid: int = 2048) -> np.ndarray:
-    """t of n points of constant arc-length spacing by the former numpy table."""
-
-    def seg(a, b):
-        mid, half = 0.5 * (a + b), 0.5 * (b - a)
-        u = (mid[:, None] + half[:, None] * _GL_X[None, :]).ravel()
-        speed = np.linalg.norm(ref.derivative(np.clip(u, 0, 1), 1), axis=1).reshape(len(a), -1)
-        return half * (speed @ _GL_W)
-
-    knots = np.linspace(0.0, 1.0, grid + 1)
-    table = np.concatenate([[0.0], np.cumsum(seg(knots[:-1], knots[1:]))])
-    s = np.linspace(0.0, table[-1], n)
-    t = np.interp(s, table, knots)
-    for _ in range(3):
-        k = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, grid - 1)
-        f = table[k] + seg(knots[k], t) - s
-        t = np.clip(t - f / np.linalg.norm(ref.derivative(t, 1), axis=1), 0.0, 1.0)
-    t[0], t[-1] = 0.0, 1.0
-    return t
-
 
 CASES = [
     ([[0, 0, 0], [1, 3, 0.5], [4, -1, 2], [5, 2, 1]], (0.0, 0.0, 0.0)),
@@ -68,7 +44,7 @@ def test_arc_length_table_against_quad_and_the_numpy_table(cp, shape):
     tt = np.linspace(0, 1, 2001)
     v_min = np.linalg.norm(ref.derivative(tt, 1), axis=1).min()
     # The numpy table was documented (and tested) to ~1e-12 relative in s: 2e-12 L in s.
-    np.testing.assert_allclose(t, _numpy_table(ref, n), rtol=0, atol=2e-12 * length / v_min)
+    np.testing.assert_allclose(t, arc_length_table(ref, n), rtol=0, atol=2e-12 * length / v_min)
     # robot's sampler is this table; exact=True inverts each point from 0 (same tolerance).
     t_robot, _ = arc_length_points(curve, n)
     np.testing.assert_array_equal(t_robot, t)

@@ -58,43 +58,11 @@ _SUBMODULES = ("examples", "obstacles", "robot")
 # after its modules and configures no output: the application does (`opah -v` for the CLI).
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
-__all__ = [
-    "METRICS",
-    "NONNEGATIVE_BOX",
-    "PAPER_BOX",
-    "ArrayShapeError",
-    "CancelToken",
-    "ClearanceResult",
-    "Curve",
-    "DegenerateError",
-    "DevelopablePartner",
-    "DomainError",
-    "NonFiniteError",
-    "OpahError",
-    "Pair",
-    "PlanResult",
-    "RuledSurface",
-    "Scenario",
-    "ScenarioError",
-    "ShapeBox",
-    "SweepResult",
-    "UnreachableError",
-    "__version__",
-    "basis",
-    "batch_clearance",
-    "batch_metrics",
-    "best_developable_partner",
-    "check_obstacles",
-    "clearance",
-    "developable_partner",
-    "examples",
-    "obstacles",
-    "plan",
-    "robot",
-    "sample_shapes",
-    "surface_summary",
-    "sweep",
-]
+# In ruff's order (constants, classes, the rest), the order of the stub's __all__.
+__all__ = sorted(
+    [*_SOURCE, *_SUBMODULES],
+    key=lambda n: (0 if n.isupper() else 1 if n[0].isupper() else 2, n),
+)
 
 
 def __getattr__(name: str):

@@ -125,6 +125,39 @@ class ReferenceCurve:
         }
 
 
+def arc_length_table(curve, n: int, grid: int = 2048) -> np.ndarray:
+    """Parameters t, shape (n,), of n points of constant arc-length spacing, by a numpy table.
+
+    The method opah's trajectory code used before the core had its own table: 8-point
+    Gauss–Legendre on ``grid`` equal intervals of t, inverted by linear interpolation and three
+    Newton steps on the arc length. ``curve`` is anything with ``derivative(t, order)``
+    returning shape (m, d) for t of shape (m,) (:class:`ReferenceCurve` or :class:`opah.Curve`).
+    The ends are exactly t = 0 and t = 1.
+
+    >>> t = arc_length_table(ReferenceCurve([[0, 0], [1, 0], [2, 0], [3, 0]], (0, 0, 0)), 3)
+    >>> t.shape, float(t[0]), float(t[-1])
+    ((3,), 0.0, 1.0)
+    """
+    x, w = np.polynomial.legendre.leggauss(8)
+
+    def seg(a, b):
+        mid, half = 0.5 * (a + b), 0.5 * (b - a)
+        u = (mid[:, None] + half[:, None] * x[None, :]).ravel()
+        speed = np.linalg.norm(curve.derivative(np.clip(u, 0, 1), 1), axis=1).reshape(len(a), -1)
+        return half * (speed @ w)
+
+    knots = np.linspace(0.0, 1.0, grid + 1)
+    table = np.concatenate([[0.0], np.cumsum(seg(knots[:-1], knots[1:]))])
+    s = np.linspace(0.0, table[-1], n)
+    t = np.interp(s, table, knots)
+    for _ in range(3):
+        k = np.clip(np.searchsorted(knots, t, side="right") - 1, 0, grid - 1)
+        f = table[k] + seg(knots[k], t) - s
+        t = np.clip(t - f / np.linalg.norm(curve.derivative(t, 1), axis=1), 0.0, 1.0)
+    t[0], t[-1] = 0.0, 1.0
+    return t
+
+
 def vectorized_metrics(control_points, shapes, nodes: int = 64) -> dict[str, np.ndarray]:
     """The metrics of many λ at once with fixed Gauss–Legendre nodes, vectorised over samples.
 
