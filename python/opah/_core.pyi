@@ -29,6 +29,9 @@ __all__ = [
     "batch_clearance",
     "batch_metrics",
     "clearance",
+    "stream_shapes",
+    "stream_unit",
+    "unit_shapes",
 ]
 
 __version__: str
@@ -85,6 +88,18 @@ def batch_clearance(
     margin: float | None = None,
     tolerance: float | None = None,
     cancel: CancelToken | None = None,
+) -> _F64: ...
+def stream_unit(entropy: list[int], spawn_key: list[int], pool_size: int, n: int) -> _F64: ...
+def stream_shapes(
+    entropy: list[int],
+    spawn_key: list[int],
+    pool_size: int,
+    n: int,
+    low: tuple[float, float, float],
+    high: tuple[float, float, float],
+) -> _F64: ...
+def unit_shapes(
+    u: _F64, low: tuple[float, float, float], high: tuple[float, float, float]
 ) -> _F64: ...
 
 @final

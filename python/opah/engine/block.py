@@ -40,11 +40,10 @@ class BlockData:
         self.hints = dict(hints or {})
         first, n = spec.stream.block_rows(block)
         self.samples = np.arange(first, first + n, dtype=np.int64)
-        a, b = spec.stream.shapes(polygon, block)
-        self.shapes = np.stack([a, b])
+        self.shapes = spec.stream.pair_shapes(polygon, block)
         sc = spec.scenario
         p = spec.polygons[polygon]
-        both = np.concatenate([a, b])
+        both = self.shapes.reshape(2 * n, 3)  # a view: λ rows, then λ* rows
         clear = batch_clearance(
             p, both, sc.obstacles, sc.tool_radius, sc.margin, domain="any", cancel=cancel
         )

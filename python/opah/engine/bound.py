@@ -39,8 +39,11 @@ class OpBound:
 
     def __call__(self, shapes: np.ndarray) -> np.ndarray:
         """(n,) the bound for λ rows ``shapes`` (n, 3)."""
-        x = np.concatenate([np.ones((len(shapes), 1)), shapes], axis=1)
-        jerk = np.einsum("ni,ij,nj->n", x, self.jerk, x)
+        x = np.empty((len(shapes), 4))
+        x[:, 0] = 1.0
+        x[:, 1:] = shapes
+        # x M x as a matrix product and a row sum: a three-operand einsum took 5 ms a block.
+        jerk = (x @ self.jerk * x).sum(axis=1)
         return (self.jerk_weight * jerk + self.constant) * (1.0 - 1e-6)
 
 

@@ -19,6 +19,11 @@ Block ``b`` of polygon ``k`` (0-based), for a root ``numpy.random.SeedSequence``
 
 Sample index s of polygon k lives in block s // BLOCK_SIZE at row s % BLOCK_SIZE. (A
 :class:`Stream` may be built with another block size; that defines another stream.)
+
+The uniform draws and the map into the box run in the Rust core (``opah._core.stream_shapes``),
+which reproduces numpy's SeedSequence, PCG64 and ``random()`` bit for bit; numpy stays the
+reference (:meth:`Stream.unit_numpy`, and the tests compare the two). Entropy numpy accepts but
+the core is not handed (a string) falls back to numpy.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _core
 from ..errors import OpahError
 from ..shape import ShapeBox
 
@@ -58,6 +64,37 @@ def seed_from_record(rec) -> np.random.SeedSequence:
     if isinstance(rec, dict):
         return np.random.SeedSequence(rec["entropy"], spawn_key=tuple(rec["spawn_key"]))
     return root_seed(rec)
+
+
+_MASK32 = 0xFFFFFFFF
+
+
+def seed_words(value) -> list[int] | None:
+    """numpy's 32-bit words of SeedSequence entropy or of a spawn key (its
+    ``_coerce_to_uint32_array``): an integer ≥ 0, least significant word first (0 is [0]); a
+    uint32 array as is; a sequence, each element's words in turn. None for what the core is not
+    handed (strings): the caller then draws with numpy."""
+    if isinstance(value, np.ndarray) and value.dtype == np.uint32:
+        return [int(v) for v in value.ravel()]
+    if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
+        n = int(value)
+        if n < 0:
+            return None
+        out = [n & _MASK32]
+        n >>= 32
+        while n:
+            out.append(n & _MASK32)
+            n >>= 32
+        return out
+    if isinstance(value, (str, bytes, float, bool)) or not hasattr(value, "__iter__"):
+        return None
+    out = []
+    for v in value:
+        w = seed_words(v)
+        if w is None:
+            return None
+        out.extend(w)
+    return out
 
 
 @dataclass(frozen=True)
@@ -94,11 +131,34 @@ class Stream:
             s.entropy, spawn_key=(*s.spawn_key, *key), pool_size=s.pool_size
         )
 
+    def _core_key(self, *key: int) -> tuple[list[int], list[int], int] | None:
+        """(entropy words, spawn key words, pool size) of a block's SeedSequence for the core,
+        or None (numpy draws)."""
+        s = self.seed
+        entropy = seed_words(s.entropy)
+        spawn = seed_words((*s.spawn_key, *key))
+        if entropy is None or spawn is None:
+            return None
+        return entropy, spawn, s.pool_size
+
+    def unit_numpy(self, polygon: int, block: int) -> np.ndarray:
+        """:meth:`unit` drawn by numpy: the definition the core reproduces."""
+        first, n = self.block_rows(block)
+        if self.sampling == "uniform":
+            return np.random.Generator(np.random.PCG64(self._key(polygon, block))).random((n, 6))
+        return self._sobol(polygon, first, n)
+
     def unit(self, polygon: int, block: int) -> np.ndarray:
         """(n, 6) the block's uniform variates in [0, 1): λ's three, then λ*'s."""
         first, n = self.block_rows(block)
         if self.sampling == "uniform":
-            return np.random.Generator(np.random.PCG64(self._key(polygon, block))).random((n, 6))
+            key = self._core_key(polygon, block)
+            if key is None:
+                return self.unit_numpy(polygon, block)
+            return _core.stream_unit(*key, n)
+        return self._sobol(polygon, first, n)
+
+    def _sobol(self, polygon: int, first: int, n: int) -> np.ndarray:
         # Lazy: scipy.stats adds about 2 s to `import opah`; only Sobol/Halton draws need it.
         from scipy.stats import qmc
 
@@ -110,11 +170,17 @@ class Stream:
             warnings.simplefilter("ignore", UserWarning)
             return eng.random(n)
 
+    def pair_shapes(self, polygon: int, block: int) -> np.ndarray:
+        """(2, n, 3) C-contiguous: the block's λ (side 0) and λ* (side 1)."""
+        box = self.box
+        if self.sampling == "uniform":
+            key = self._core_key(polygon, block)
+            if key is not None:
+                return _core.stream_shapes(*key, self.block_rows(block)[1], box.low, box.high)
+        u = np.ascontiguousarray(self.unit(polygon, block))
+        return _core.unit_shapes(u, box.low, box.high)
+
     def shapes(self, polygon: int, block: int) -> tuple[np.ndarray, np.ndarray]:
         """(λ (n, 3), λ* (n, 3)) of one block, C-contiguous."""
-        u = self.unit(polygon, block)
-        box = self.box
-        return (
-            np.ascontiguousarray(box.from_unit(u[:, :3])),
-            np.ascontiguousarray(box.from_unit(u[:, 3:])),
-        )
+        both = self.pair_shapes(polygon, block)
+        return both[0], both[1]

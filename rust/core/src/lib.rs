@@ -10,6 +10,7 @@
 //! - [`robot`]: serial chains (Kinova Gen3), kinematics, path IK;
 //! - [`evaluate`]: one batch over λ: metrics and, with a scene, clearance;
 //! - [`geom`]: the one vector type and the one Horner evaluator;
+//! - [`stream`]: the λ draws of a sweep block, bit for bit numpy's;
 //! - [`cancel`]: a cancellation token polled by the batch loops;
 //! - [`error`]: the error type.
 
@@ -20,6 +21,7 @@ pub mod evaluate;
 pub mod geom;
 pub mod robot;
 pub mod scene;
+pub mod stream;
 
 pub use cancel::Cancel;
 pub use error::{Error, Result};

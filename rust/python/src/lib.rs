@@ -12,6 +12,7 @@ mod convert;
 mod curve;
 mod errors;
 mod robot;
+mod stream;
 mod threads;
 
 #[pymodule]
@@ -25,5 +26,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     batch::register(m)?;
     arm::register(m)?;
     threads::register(m)?;
+    stream::register(m)?;
     Ok(())
 }
