@@ -35,6 +35,7 @@ struct Node {
 impl Node {
     /// Bit l set when child l meets [qlo, qhi] (closed boxes).
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // lanes l of three coordinate arrays at once
     fn meets(&self, qlo: &V3, qhi: &V3) -> u32 {
         let mut hit = [true; LANES];
         for j in 0..3 {
@@ -76,7 +77,7 @@ impl FlatBvh {
         });
         let mut bin: Vec<Bin> = vec![Bin::Inner(0, 0)];
         let (mut parent, mut stack) = (0usize, vec![]);
-        assert!(visits.len() >= 2 && visits.len() % 2 == 0, "a tree of at least 2 leaves");
+        assert!(visits.len() >= 2 && visits.len().is_multiple_of(2), "a tree of at least 2 leaves");
         for pair in visits.chunks(2) {
             let mut kid = |v: Option<u32>| {
                 bin.push(v.map_or(Bin::Inner(0, 0), Bin::Leaf));
