@@ -60,19 +60,36 @@ class BlockData:
     def control_points(self) -> np.ndarray:
         return self.spec.polygons[self.polygon]
 
+    def _compute(self, need: list[np.ndarray]) -> None:
+        """Computes the metrics of the rows ``need[side]`` of both sides in one core call."""
+        counts = [len(r) for r in need]
+        if not sum(counts):
+            return
+        shapes = np.concatenate([self.shapes[side, r] for side, r in enumerate(need)])
+        met = batch_metrics(self.control_points, shapes, domain="any", cancel=self.cancel)
+        cols = np.stack([met[name] for name in METRICS], axis=1)
+        self._metrics[0, need[0]] = cols[: counts[0]]
+        self._metrics[1, need[1]] = cols[counts[0] :]
+        for side, r in enumerate(need):
+            self._have[side, r] = True
+
+    def _missing(self, side: int, rows: np.ndarray) -> np.ndarray:
+        return rows[~self._have[side, rows]]
+
     def metrics(self, side: int, rows: np.ndarray) -> dict[str, np.ndarray]:
         """Metrics of the curves ``rows`` of one side, {name: (len(rows),)}."""
         rows = np.asarray(rows, dtype=np.int64)
-        need = rows[~self._have[side, rows]]
-        if len(need):
-            met = batch_metrics(
-                self.control_points, self.shapes[side, need], domain="any", cancel=self.cancel
-            )
-            for j, name in enumerate(METRICS):
-                self._metrics[side, need, j] = met[name]
-            self._have[side, need] = True
+        need = [np.zeros(0, np.int64), np.zeros(0, np.int64)]
+        need[side] = self._missing(side, rows)
+        self._compute(need)
         vals = self._metrics[side, rows]
         return {name: vals[:, j] for j, name in enumerate(METRICS)}
+
+    def pair_metrics(self, rows: np.ndarray) -> tuple[dict[str, np.ndarray], ...]:
+        """:meth:`metrics` of both curves of the pairs ``rows``, in one core call."""
+        rows = np.asarray(rows, dtype=np.int64)
+        self._compute([self._missing(side, rows) for side in SIDES])
+        return tuple(self.metrics(side, rows) for side in SIDES)
 
     def op(self, side: int, rows: np.ndarray) -> np.ndarray:
         """(len(rows),) OP of the curves ``rows`` of one side."""

@@ -110,7 +110,7 @@ class BestPairs(Reducer):
         return t if previous is None else min(t, previous)
 
     def _evaluate(self, data, rows: np.ndarray) -> PairTable:
-        met = [data.metrics(side, rows) for side in (0, 1)]
+        met = data.pair_metrics(rows)
         metrics = np.stack([np.stack([m[n] for n in METRICS], axis=1) for m in met], axis=1)
         op = np.stack([data.spec.op(m) for m in met], axis=1)
         return PairTable(
