@@ -196,29 +196,28 @@ const DIFF_P: [f64; NP] = {
     out
 };
 
-/// Σ_j p_j by a fixed pairwise tree over the 32 lanes: elementwise adds that vectorise, and the
-/// same bits whatever the SIMD width (the order of operations is fixed here, not by the compiler).
+/// Σ_j p[k][j] for every row k, each by the same fixed pairwise tree over the 32 lanes:
+/// elementwise adds that vectorise, and the same bits whatever the SIMD width (the order of
+/// operations is fixed here, not by the compiler). The rows are reduced side by side so that
+/// the last, horizontal steps of the N trees overlap instead of forming one serial chain.
 #[inline(always)]
-fn tree_sum(mut p: [f64; NP]) -> f64 {
-    for j in 0..16 {
-        p[j] += p[j + 16];
+fn tree_sums<const N: usize>(p: &mut [[f64; NP]; N]) -> [f64; N] {
+    for row in p.iter_mut() {
+        for j in 0..16 {
+            row[j] += row[j + 16];
+        }
+        for j in 0..8 {
+            row[j] += row[j + 8];
+        }
+        for j in 0..4 {
+            row[j] += row[j + 4];
+        }
     }
-    for j in 0..8 {
-        p[j] += p[j + 8];
+    let mut out = [0.0; N];
+    for k in 0..N {
+        out[k] = (p[k][0] + p[k][2]) + (p[k][1] + p[k][3]);
     }
-    for j in 0..4 {
-        p[j] += p[j + 4];
-    }
-    (p[0] + p[2]) + (p[1] + p[3])
-}
-
-#[inline(always)]
-fn wsum(w: &[f64; NP], x: &[f64; NP]) -> f64 {
-    let mut p = [0.0; NP];
-    for j in 0..NP {
-        p[j] = w[j] * x[j];
-    }
-    tree_sum(p)
+    out
 }
 
 #[inline(always)]
@@ -230,45 +229,55 @@ fn rule<const N: usize, F: Integrand<N>>(f: &mut F, a: f64, b: f64, fv: &mut [[f
         *tj = c + h * x;
     }
     f.eval(&t, fv);
+    // All N components at once, stage by stage (K31 sum, K31 − G15 sum, then the |f − mean|
+    // sum and the error estimate), so that the components' dependency chains run in parallel.
+    let mut pk = [[0.0; NP]; N];
+    let mut pd = [[0.0; NP]; N];
+    for k in 0..N {
+        for j in 0..NP {
+            pk[k][j] = KRONROD_P[j] * fv[k][j];
+            // K31 − G15 in one sum (weights differenced exactly in the constants' precision).
+            pd[k][j] = DIFF_P[j] * fv[k][j];
+        }
+    }
+    let rk = tree_sums(&mut pk);
+    let diff = tree_sums(&mut pd);
+    for k in 0..N {
+        let mean = 0.5 * rk[k];
+        for j in 0..NP {
+            pk[k][j] = KRONROD_P[j] * (fv[k][j] - mean).abs();
+        }
+    }
+    let dev = tree_sums(&mut pk);
+    let ah = h.abs();
+    let mut rabs = rk;
+    if !F::NONNEGATIVE {
+        for k in 0..N {
+            for j in 0..NP {
+                pd[k][j] = KRONROD_P[j] * fv[k][j].abs();
+            }
+        }
+        rabs = tree_sums(&mut pd);
+    }
     let mut value = [0.0; N];
     let mut error = [0.0; N];
     for k in 0..N {
-        let row = &fv[k];
-        let rk = wsum(&KRONROD_P, row);
-        // K31 − G15 in one sum (weights differenced exactly in the constants' precision).
-        let diff = wsum(&DIFF_P, row);
-        let mean = 0.5 * rk;
-        let mut dev = [0.0; NP];
-        for j in 0..NP {
-            dev[j] = KRONROD_P[j] * (row[j] - mean).abs();
-        }
-        let rasc = tree_sum(dev) * h.abs();
-        let rabs = if F::NONNEGATIVE {
-            rk * h.abs()
-        } else {
-            let mut abs = [0.0; NP];
-            for j in 0..NP {
-                abs[j] = KRONROD_P[j] * row[j].abs();
-            }
-            tree_sum(abs) * h.abs()
-        };
-        value[k] = rk * h;
-        error[k] = scaled_error(diff * h, rasc, rabs);
+        value[k] = rk[k] * h;
+        error[k] = scaled_error(diff[k] * h, dev[k] * ah, rabs[k] * ah);
     }
     Interval { a, b, value, error }
 }
 
-/// QUADPACK's error estimate from the rule difference, the rule's |f − mean| sum and its |f| sum
-/// (all already scaled by the half-width).
+/// QUADPACK's estimate from the rule difference, the rule's |f − mean| sum and its |f| sum (all
+/// already scaled by the half-width). Branch-free, so that the components' estimates vectorise.
 #[inline(always)]
 fn scaled_error(diff: f64, rasc: f64, rabs: f64) -> f64 {
-    let mut err = diff.abs();
-    if rasc != 0.0 && err != 0.0 {
-        // err = resasc · min(1, (200 err / resasc)^1.5). The factor 200 is not slack to trade
-        // for speed on the metrics' integrands: docs/accuracy.md measures smaller ones.
-        let x = 200.0 * err / rasc;
-        err = rasc * (x * x.sqrt()).min(1.0);
-    }
+    let err = diff.abs();
+    // err = resasc · min(1, (200 err / resasc)^1.5). The factor 200 is not slack to trade
+    // for speed on the metrics' integrands: docs/accuracy.md measures smaller ones.
+    let x = 200.0 * err / rasc;
+    let scaled = rasc * (x * x.sqrt()).min(1.0);
+    let err = if rasc != 0.0 && err != 0.0 { scaled } else { err };
     // Rounding floor: never claim more than ~50 ulps of the absolute integrand.
     err.max(50.0 * f64::EPSILON * rabs)
 }
