@@ -18,6 +18,8 @@ from opah.obstacles import Box, Capsule, ConvexHull, Point, PointCloud, Scene, S
 from opah.paper import datafiles as paper_data
 
 RNG_SEED = 20221
+# A fixed stream per obstacle kind (str hashes change from process to process).
+KIND_SEED = {"point": 0, "sphere": 1, "box": 2}
 
 
 def bezier_points(cp, lam, t):
@@ -104,7 +106,7 @@ def scene_and_brute(rng, kind):
 
 @pytest.mark.parametrize("kind", ["point", "sphere", "box"])
 def test_against_brute_force(kind):
-    rng = np.random.default_rng([RNG_SEED, hash(kind) % 1000])
+    rng = np.random.default_rng([RNG_SEED, KIND_SEED[kind]])
     for _ in range(25):
         cp = random_polygon(rng)
         lam = random_shape(rng)
@@ -128,7 +130,7 @@ def test_against_brute_force(kind):
 
 @pytest.mark.parametrize("kind", ["point", "sphere", "box"])
 def test_margin_never_false_clear(kind):
-    rng = np.random.default_rng([RNG_SEED, 7, hash(kind) % 1000])
+    rng = np.random.default_rng([RNG_SEED, 7, KIND_SEED[kind]])
     for _ in range(6):
         cp = random_polygon(rng)
         scene, dist = scene_and_brute(rng, kind)
@@ -141,7 +143,12 @@ def test_margin_never_false_clear(kind):
             for s, lam in enumerate(shapes):
                 f = lambda t, lam=lam, d=dist, c=cp: d(bezier_points(c, lam, t))  # noqa: E731
                 brute = brute_min(f, n=4001)
-                if brute < margin:
+                # The brute force and the core evaluate the same curve points in different
+                # arithmetic (numpy's basis, the core's power form): the same distance can
+                # differ by rounding, seen up to 2.4e-15 where the margin is the clearance
+                # many curves share at a common end point. 1e-12 is this file's rounding
+                # allowance elsewhere.
+                if brute < margin - 1e-12:
                     assert not valid[s]
                 if valid[s]:
                     # A certified lower bound: never above the clearance.
