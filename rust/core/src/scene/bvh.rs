@@ -18,7 +18,9 @@
 use parry3d_f64::partitioning::{Bvh, TraversalAction};
 
 use crate::geom::V3;
-use crate::scene::boxes::LANES;
+use wide::f64x4;
+
+use crate::scene::boxes::{LANES, W};
 
 /// A child reference with this bit set is a leaf index; without it, a node index.
 const LEAF: u32 = 1 << 31;
@@ -33,19 +35,19 @@ struct Node {
 }
 
 impl Node {
-    /// Bit l set when child l meets [qlo, qhi] (closed boxes).
+    /// Bit l set when child l meets [qlo, qhi] (closed boxes): plain compares, [`W`] lanes at
+    /// a time, reduced to bits once.
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)] // lanes l of three coordinate arrays at once
     fn meets(&self, qlo: &V3, qhi: &V3) -> u32 {
-        let mut hit = [true; LANES];
-        for j in 0..3 {
-            for l in 0..LANES {
-                hit[l] &= (self.lo[j][l] <= qhi[j]) & (self.hi[j][l] >= qlo[j]);
+        let mut m = 0;
+        for h in 0..LANES / W {
+            let mut hit = f64x4::splat(f64::from_bits(u64::MAX));
+            for j in 0..3 {
+                let lo = f64x4::new(self.lo[j][h * W..(h + 1) * W].try_into().expect("W lanes"));
+                let hi = f64x4::new(self.hi[j][h * W..(h + 1) * W].try_into().expect("W lanes"));
+                hit = hit & lo.simd_le(f64x4::splat(qhi[j])) & hi.simd_ge(f64x4::splat(qlo[j]));
             }
-        }
-        let mut m = 0u32;
-        for (l, h) in hit.iter().enumerate() {
-            m |= (*h as u32) << l;
+            m |= hit.to_bitmask() << (h * W);
         }
         m
     }
@@ -197,10 +199,7 @@ mod tests {
     use parry3d_f64::math::Vector;
     use parry3d_f64::partitioning::BvhBuildStrategy;
 
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 53) as f64
-    }
+    use crate::scene::test_rng::lcg;
 
     /// Same leaves in the same order as parry's own query, including boxes that only touch.
     #[test]

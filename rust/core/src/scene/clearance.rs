@@ -15,7 +15,10 @@
 //! bound. Pieces are refined only while their lower bound is below the running minimum minus
 //! the tolerance (or, in margin mode, while they straddle the margin). The Bernstein box of
 //! a piece skips every obstacle leaf farther than the bound without a query (with the
-//! scene's hierarchy when it has many leaves).
+//! scene's hierarchy when it has many leaves). A margin check's bound is fixed, so its root
+//! pieces are set up together: their Bernstein points as lanes of one Taylor shift and,
+//! without a hierarchy, their box filters as lanes of one pass over the leaves; each piece
+//! gets the same bits and leaves, in the same order, as set up alone.
 //!
 //! Guarantee (every segment distance is closed-form, see `distance.rs`; rounding is covered
 //! by the slack above): the returned `distance` is attained by the curve point `point = r(t)`, so
@@ -31,7 +34,7 @@ use crate::curve::polygon::{Coefficients, Polygon};
 use crate::curve::shape::Domain;
 use crate::error::{Error, Result};
 use crate::geom::{box_distance, horner, norm_robust, V3};
-use crate::scene::boxes::BoxFilter;
+use crate::scene::boxes::{BoxFilter, RootFilter, ROOTS};
 use crate::scene::distance::point_segment;
 use crate::scene::obstacles::Scene;
 
@@ -52,8 +55,12 @@ pub const MAX_PIECES: usize = 1 << 16;
 /// (the slack grows with the coordinates' magnitude, e.g. a plant 10^6 from the origin).
 pub const TOLERANCE_FLOOR: f64 = 4.0;
 
-/// `Piece::len` of a root piece whose candidate leaves are not yet known.
+/// `Piece::len` of a piece whose candidate leaves are not yet known (its `start` is then the
+/// buffer length to cut back to).
 const UNQUERIED: u32 = u32::MAX;
+/// `Piece::len` of a root piece of a margin check, whose candidate leaves were found with the
+/// other root pieces' (its `start` is then its index among them).
+const ROOT: u32 = u32::MAX - 1;
 
 /// In a margin check, a root piece with more candidate leaves than this is split before they
 /// are measured (down to 2^-MAX_QUERY_DEPTH of its width).
@@ -115,11 +122,21 @@ pub struct Workspace {
     query: Vec<u32>,
     /// The work cap; [`MAX_PIECES`] (a smaller one lets the tests reach it).
     max_pieces: usize,
+    /// A margin check's root pieces: their Bernstein data and candidate lists in `buf`.
+    geos: [Geo; ROOTS],
+    lists: [(u32, u32); ROOTS],
 }
 
 impl Default for Workspace {
     fn default() -> Self {
-        Workspace { stack: Vec::new(), buf: Vec::new(), query: Vec::new(), max_pieces: MAX_PIECES }
+        Workspace {
+            stack: Vec::new(),
+            buf: Vec::new(),
+            query: Vec::new(),
+            max_pieces: MAX_PIECES,
+            geos: [Geo { bz: [[0.0; 3]; 5], dd: [[0.0; 3]; 3], lo: [0.0; 3], hi: [0.0; 3] }; ROOTS],
+            lists: [(0, 0); ROOTS],
+        }
     }
 }
 
@@ -143,6 +160,7 @@ impl Workspace {
 /// the 3 Bernstein coefficients of its second derivative, and the box of the control points.
 /// The chord deviation bound [`Geo::delta`] (3 point–segment distances and 3 norms) is computed
 /// only for pieces that have a leaf left to measure: most pieces are decided by their box.
+#[derive(Clone, Copy)]
 struct Geo {
     bz: [V3; 5],
     dd: [V3; 3],
@@ -211,11 +229,74 @@ fn geo(c: &Coefficients, a: f64, b: f64) -> Geo {
     let mut hi = bz[0];
     for bi in &bz[1..] {
         for j in 0..3 {
-            lo[j] = lo[j].min(bi[j]);
-            hi[j] = hi[j].max(bi[j]);
+            // Plain compares, not the NaN-aware min and max (the points are finite): they can
+            // differ only in the sign of a zero bound, and every use of the box is
+            // insensitive to it (compares, and gaps that are squared or compared).
+            lo[j] = if bi[j] < lo[j] { bi[j] } else { lo[j] };
+            hi[j] = if bi[j] > hi[j] { bi[j] } else { hi[j] };
         }
     }
     Geo { bz, dd, lo, hi }
+}
+
+/// [`geo`] of the [`ROOTS`] root pieces [i/ROOTS, (i+1)/ROOTS], side by side: the same
+/// operations in the same order per piece (so the same bits), with the pieces as lanes.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // index arithmetic across rows k and k + 1, lanes l
+fn geo_roots(c: &Coefficients, out: &mut [Geo; ROOTS]) {
+    let n = ROOTS as f64;
+    let a: [f64; ROOTS] = std::array::from_fn(|i| i as f64 / n);
+    let b: [f64; ROOTS] = std::array::from_fn(|i| (i + 1) as f64 / n);
+    let mut q = [[[0.0; ROOTS]; 3]; 5];
+    for k in 0..5 {
+        for j in 0..3 {
+            q[k][j] = [c[k][j]; ROOTS];
+        }
+    }
+    for i in 0..4 {
+        for k in (i..4).rev() {
+            for j in 0..3 {
+                for l in 0..ROOTS {
+                    q[k][j][l] += a[l] * q[k + 1][j][l];
+                }
+            }
+        }
+    }
+    let mut hk = [1.0; ROOTS];
+    for qk in q.iter_mut() {
+        for x in qk.iter_mut() {
+            for l in 0..ROOTS {
+                x[l] *= hk[l];
+            }
+        }
+        for l in 0..ROOTS {
+            hk[l] *= b[l] - a[l];
+        }
+    }
+    for (l, geo) in out.iter_mut().enumerate() {
+        let Geo { bz, dd, lo, hi } = geo;
+        for j in 0..3 {
+            let (d0, d1, d2, d3, d4) = (q[0][j][l], q[1][j][l], q[2][j][l], q[3][j][l], q[4][j][l]);
+            bz[0][j] = d0;
+            bz[1][j] = d0 + 0.25 * d1;
+            bz[2][j] = d0 + 0.5 * d1 + d2 / 6.0;
+            bz[3][j] = d0 + 0.75 * d1 + 0.5 * d2 + 0.25 * d3;
+            bz[4][j] = d0 + d1 + d2 + d3 + d4;
+            let (p0, p1, p2) = (2.0 * d2, 6.0 * d3, 12.0 * d4);
+            dd[0][j] = p0;
+            dd[1][j] = p0 + 0.5 * p1;
+            dd[2][j] = p0 + p1 + p2;
+        }
+        *lo = bz[0];
+        *hi = bz[0];
+        for bi in &bz[1..] {
+            for j in 0..3 {
+                // Plain compares (see `geo`).
+                lo[j] = if bi[j] < lo[j] { bi[j] } else { lo[j] };
+                hi[j] = if bi[j] > hi[j] { bi[j] } else { hi[j] };
+            }
+        }
+    }
 }
 
 fn slack_of(c: &Coefficients) -> f64 {
@@ -248,7 +329,9 @@ enum Outcome {
 fn initial_pieces(scene: &Scene, mode: Mode) -> usize {
     match (mode, scene.bvh.is_some()) {
         (Mode::Min, true) => 16,
-        _ => 4,
+        // A margin check's root pieces are set up together (`geo_roots`, `root_lists`).
+        (Mode::Margin(_), _) => ROOTS,
+        (Mode::Min, false) => 4,
     }
 }
 
@@ -320,28 +403,52 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
             Mode::Margin(thr) => thr,
         };
         let mut filter = BoxFilter::new(thr);
-        for (k, leaf) in scene.leaves.iter().enumerate() {
-            if !filter.far(&g.lo, &g.hi, &leaf.lo, &leaf.hi) {
-                ws.buf.push(k as u32);
-            }
+        if let Some(lanes) = &scene.lanes {
+            filter.near_into(&g.lo, &g.hi, lanes, &mut ws.buf);
         }
-        lower = lower.min(filter.nearest_far());
         root_len = ws.buf.len(); // at the start of the (cleared) buffer
+        lower = lower.min(filter.nearest_far());
         if root_len == 0 {
             return Outcome::Done { best, lower, tol, capped: false };
         }
     }
+    let base = if scene.bvh.is_some() { 0 } else { root_len };
+    // A margin check's threshold is fixed, so the root pieces' candidates are found all at
+    // once, before any piece is measured (see `root_lists`); the exact minimum's bound falls
+    // as pieces are measured, so each root piece is queried only when it is reached.
+    let eager = match mode {
+        Mode::Margin(thr) => {
+            geo_roots(c, &mut ws.geos);
+            if scene.bvh.is_none() {
+                lower = lower.min(root_lists(scene, thr, ws, root_len));
+            }
+            true
+        }
+        Mode::Min => false,
+    };
     let n0 = initial_pieces(scene, mode);
     for i in (0..n0).rev() {
         let (a, b) = (i as f64 / n0 as f64, (i + 1) as f64 / n0 as f64);
-        ws.stack.push(Piece { a, b, depth: 0, start: 0, len: UNQUERIED });
+        let len = if eager { ROOT } else { UNQUERIED };
+        // An unqueried piece's `start` is where the buffer is cut back to; a root piece's, its
+        // index.
+        let start = if eager { i as u32 } else { base as u32 };
+        ws.stack.push(Piece { a, b, depth: 0, start, len });
     }
     // Depth first: when a piece is popped, the leaves listed after its own range belong to
     // finished subtrees, so the buffer is cut back to it and stays O(depth × leaves).
-    let base = if scene.bvh.is_some() { 0 } else { root_len };
     let mut pieces = 0usize;
     while let Some(mut p) = ws.stack.pop() {
-        ws.buf.truncate(if p.len == UNQUERIED { base } else { (p.start + p.len) as usize });
+        // A root piece of a margin check: its Bernstein data, and without a hierarchy its
+        // leaves, are known.
+        let root = p.len == ROOT;
+        let known = (root && scene.bvh.is_none()).then(|| ws.lists[p.start as usize]);
+        ws.buf.truncate(match (p.len, known) {
+            (_, Some((start, len))) => (start + len) as usize,
+            (ROOT, None) => base,
+            (UNQUERIED, _) => p.start as usize,
+            _ => (p.start + p.len) as usize,
+        });
         pieces += 1;
         if pieces > ws.max_pieces {
             ws.stack.push(p);
@@ -352,14 +459,23 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                 Mode::Margin(_) => Outcome::Invalid { value: lower, t: f64::NAN, obstacle: None },
             };
         }
-        let g = geo(c, p.a, p.b);
-        if p.len == UNQUERIED {
-            // A root piece: its candidate leaves, found only now so that a sample decided on
-            // an earlier piece never pays for the later ones, and with the latest bound.
+        if known.is_some_and(|(_, len)| len == 0) {
+            // Every leaf is far from it (most root pieces): nothing to measure.
+            continue;
+        }
+        let g = if root { ws.geos[p.start as usize] } else { geo(c, p.a, p.b) };
+        if let Some((start, found)) = known {
+            p.start = start;
+            p.len = found;
+        } else if p.len == UNQUERIED || p.len == ROOT {
+            // A root piece or a half of a crowded one: its candidate leaves, found only now so
+            // that a sample decided on an earlier piece never pays for the later ones, and
+            // with the latest bound.
             let thr = match mode {
                 Mode::Min => best.upper - tol,
                 Mode::Margin(thr) => thr,
             };
+            let cut = if root { base as u32 } else { p.start };
             let start = ws.buf.len();
             if let Some(flat) = &scene.flat {
                 let r = thr.max(0.0);
@@ -370,13 +486,15 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                 lower = lower.min(thr);
             } else {
                 let mut filter = BoxFilter::new(thr);
+                ws.buf.resize(start + root_len, 0);
+                let mut found = start;
                 for idx in 0..root_len {
                     let k = ws.buf[idx];
                     let leaf = &scene.leaves[k as usize];
-                    if !filter.far(&g.lo, &g.hi, &leaf.lo, &leaf.hi) {
-                        ws.buf.push(k);
-                    }
+                    ws.buf[found] = k;
+                    found += !filter.far(&g.lo, &g.hi, &leaf.lo, &leaf.hi) as usize;
                 }
+                ws.buf.truncate(found);
                 lower = lower.min(filter.nearest_far());
             }
             let found = ws.buf.len() - start;
@@ -387,8 +505,8 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                 ws.buf.truncate(start);
                 let m = 0.5 * (p.a + p.b);
                 let depth = p.depth + 1;
-                ws.stack.push(Piece { a: m, b: p.b, depth, start: 0, len: UNQUERIED });
-                ws.stack.push(Piece { a: p.a, b: m, depth, start: 0, len: UNQUERIED });
+                ws.stack.push(Piece { a: m, b: p.b, depth, start: cut, len: UNQUERIED });
+                ws.stack.push(Piece { a: p.a, b: m, depth, start: cut, len: UNQUERIED });
                 continue;
             }
             p.start = start as u32;
@@ -455,6 +573,47 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
     Outcome::Done { best, lower, tol, capped: false }
 }
 
+/// The root pieces of a margin check without a hierarchy, all at once: each one's candidate
+/// leaves (from the root leaves `ws.buf[..root_len]`, through [`RootFilter`]: the same lists
+/// in the same order as each piece's own [`BoxFilter`]) as (start, len) in `ws.buf`, into
+/// `ws.lists`; returns the smallest distance of the leaves they drop. `ws.geos` holds the
+/// pieces' Bernstein data.
+///
+/// The lists are laid out last piece first after the root leaves, so that cutting the buffer
+/// back to the end of piece i's list keeps the lists of the pieces after it.
+#[inline(always)]
+fn root_lists(scene: &Scene, thr: f64, ws: &mut Workspace, root_len: usize) -> f64 {
+    let n = root_len;
+    let boxes: [(&V3, &V3); ROOTS] = std::array::from_fn(|l| (&ws.geos[l].lo, &ws.geos[l].hi));
+    let mut filter = RootFilter::new(thr, boxes);
+    // Piece l's list is written at n (1 + ROOTS − 1 − l), advancing by its verdicts.
+    ws.buf.resize((ROOTS + 1) * n, 0);
+    let mut at = [0usize; ROOTS];
+    for (l, a) in at.iter_mut().enumerate() {
+        *a = n * (ROOTS - l);
+    }
+    for idx in 0..n {
+        let k = ws.buf[idx];
+        let leaf = &scene.leaves[k as usize];
+        let near = filter.near(&leaf.lo, &leaf.hi);
+        for (l, a) in at.iter_mut().enumerate() {
+            ws.buf[*a] = k;
+            *a += ((near >> l) & 1) as usize;
+        }
+    }
+    // Move them down, last piece first (each moves to at most its own start).
+    let mut end = n;
+    for l in (0..ROOTS).rev() {
+        let from = n * (ROOTS - l);
+        let len = at[l] - from;
+        ws.buf.copy_within(from..at[l], end);
+        ws.lists[l] = (end as u32, len as u32);
+        end += len;
+    }
+    ws.buf.truncate(end);
+    (0..ROOTS).map(|l| filter.nearest_far(l)).fold(f64::INFINITY, f64::min)
+}
+
 /// A certified lower bound of the distance over every piece still on the stack (drained):
 /// the chord distance minus δ for pieces whose leaves are known, the box distance to every
 /// leaf for the others. Bounded work: the stack holds at most a few pieces per depth.
@@ -462,7 +621,7 @@ fn remaining_lower(c: &Coefficients, scene: &Scene, slack: f64, ws: &mut Workspa
     let mut lower = f64::INFINITY;
     while let Some(p) = ws.stack.pop() {
         let g = geo(c, p.a, p.b);
-        if p.len == UNQUERIED {
+        if p.len == UNQUERIED || p.len == ROOT {
             let leaves: Box<dyn Iterator<Item = usize>> = if scene.bvh.is_some() {
                 Box::new(0..scene.leaves.len())
             } else {
@@ -656,11 +815,7 @@ pub fn batch_clearance_cancellable(
 mod tests {
     use super::*;
     use crate::scene::obstacles::Obstacle;
-
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (*seed >> 11) as f64 / (1u64 << 53) as f64
-    }
+    use crate::scene::test_rng::lcg;
 
     /// Dense sampling plus golden-section refinement around the best samples.
     fn brute(c: &Coefficients, scene: &Scene) -> f64 {
@@ -716,6 +871,75 @@ mod tests {
             assert!(got.lower_bound <= want && got.distance - got.lower_bound <= tol);
             if want > 0.0 {
                 assert!(want - got.distance <= 1e-7, "{} vs {}", got.distance, want);
+            }
+        }
+    }
+
+    /// A margin check's root pieces computed together give what each piece gives alone:
+    /// `geo_roots` is `geo` on each piece bit for bit, and `root_lists` keeps the leaves (in
+    /// order) and finds the nearest far distance of one `BoxFilter` per piece.
+    #[test]
+    fn root_pieces_together_match_each_alone() {
+        let mut seed = 17u64;
+        for case in 0..40 {
+            let mut flat = [0.0; 12];
+            for x in flat.iter_mut() {
+                *x = 10.0 * lcg(&mut seed);
+            }
+            let poly = Polygon::new(&flat, 3).unwrap();
+            let n = 1 + case % 40;
+            let obs: Vec<Obstacle> = (0..n)
+                .map(|i| {
+                    let c = [10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed)];
+                    if i % 2 == 0 {
+                        Obstacle::Point(c)
+                    } else {
+                        Obstacle::Sphere { center: c, radius: 0.1 + lcg(&mut seed) }
+                    }
+                })
+                .collect();
+            let scene = Scene::new(obs).unwrap();
+            assert!(scene.bvh.is_none());
+            let c = poly.coefficients(&[lcg(&mut seed) * 2.0 - 1.0, lcg(&mut seed), lcg(&mut seed)]);
+            let mut ws = Workspace::new();
+            geo_roots(&c, &mut ws.geos);
+            for (i, g) in ws.geos.iter().enumerate() {
+                let want = geo(&c, i as f64 / 4.0, (i + 1) as f64 / 4.0);
+                let bits = |g: &Geo| -> Vec<u64> {
+                    let mut v: Vec<f64> = g.bz.iter().chain(&g.dd).flatten().copied().collect();
+                    v.extend(g.lo.iter().chain(&g.hi));
+                    v.iter().map(|x| x.to_bits()).collect()
+                };
+                assert_eq!(bits(g), bits(&want), "case {case} piece {i}");
+            }
+            for thr in [0.5, 2.0, 0.0] {
+                let whole = geo(&c, 0.0, 1.0);
+                let mut filter = BoxFilter::new(thr);
+                ws.buf.clear();
+                filter.near_into(&whole.lo, &whole.hi, scene.lanes.as_ref().unwrap(), &mut ws.buf);
+                let root: Vec<u32> = ws.buf.clone();
+                let lower = root_lists(&scene, thr, &mut ws, root.len());
+                let mut want_lower = f64::INFINITY;
+                for (i, g) in ws.geos.iter().enumerate() {
+                    let mut one = BoxFilter::new(thr);
+                    let want: Vec<u32> = root
+                        .iter()
+                        .copied()
+                        .filter(|&k| {
+                            let leaf = &scene.leaves[k as usize];
+                            !one.far(&g.lo, &g.hi, &leaf.lo, &leaf.hi)
+                        })
+                        .collect();
+                    want_lower = want_lower.min(one.nearest_far());
+                    let (start, len) = ws.lists[i];
+                    assert_eq!(&ws.buf[start as usize..(start + len) as usize], &want[..], "case {case}");
+                }
+                assert_eq!(lower.to_bits(), want_lower.to_bits(), "case {case} thr {thr}");
+                // The lists follow the root leaves, last piece first.
+                assert_eq!(ws.lists[ROOTS - 1].0 as usize, root.len());
+                for i in 1..ROOTS {
+                    assert_eq!(ws.lists[i - 1].0, ws.lists[i].0 + ws.lists[i].1);
+                }
             }
         }
     }

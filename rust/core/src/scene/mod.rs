@@ -3,7 +3,7 @@
 //! - [`obstacles`]: obstacles and the scene (parry shapes, a BVH);
 //! - `distance`: exact primitive distances (segment–segment, segment–triangle, segment–box);
 //! - `bvh`: a flat, wide box hierarchy in parry's leaf order, for the clearance's queries;
-//! - `boxes`: leaf boxes as coordinate arrays and the clearance's box filter over them;
+//! - `boxes`: leaf boxes as coordinate arrays and the clearance's box filters over them;
 //! - [`clearance`]: certified curve–scene distance, batched.
 
 mod boxes;
@@ -11,3 +11,5 @@ mod bvh;
 pub mod clearance;
 mod distance;
 pub mod obstacles;
+#[cfg(test)]
+mod test_rng;

@@ -16,6 +16,7 @@ use parry3d_f64::transformation::try_convex_hull;
 
 use crate::error::{check_coordinates, check_finite, Error, Index, Location, Result, MAX_COORDINATE};
 use crate::geom::{cross, dot, norm_robust, sub, V3};
+use crate::scene::boxes::LeafLanes;
 use crate::scene::bvh::FlatBvh;
 use crate::scene::distance::{point_segment, segment_box, segment_segment, segment_triangle};
 
@@ -99,6 +100,8 @@ pub struct Scene {
     pub(crate) bvh: Option<Bvh>,
     /// The same hierarchy, flat and wide, for the clearance's box queries (same leaves, same order).
     pub(crate) flat: Option<FlatBvh>,
+    /// Without a hierarchy: the leaf boxes as coordinate arrays, for the clearance's filter.
+    pub(crate) lanes: Option<LeafLanes>,
     /// Indices of the shapes that are solid meshes (checked for "curve starts inside").
     pub(crate) solid_meshes: Vec<u32>,
 }
@@ -388,7 +391,11 @@ impl Scene {
             let boxes: Vec<(V3, V3)> = leaves.iter().map(|l| (l.lo, l.hi)).collect();
             FlatBvh::new(b, &boxes)
         });
-        Ok(Scene { obstacles, leaves, shapes, bvh, flat, solid_meshes })
+        let lanes = (bvh.is_none() && !leaves.is_empty()).then(|| {
+            let boxes: Vec<(V3, V3)> = leaves.iter().map(|l| (l.lo, l.hi)).collect();
+            LeafLanes::new(&boxes)
+        });
+        Ok(Scene { obstacles, leaves, shapes, bvh, flat, lanes, solid_meshes })
     }
 
     /// The number of obstacles.
