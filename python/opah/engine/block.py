@@ -1,6 +1,7 @@
 """One block of a sweep: its draws, the certified margin check, and metrics on demand.
 
-The margin check (paper Algorithm 3) runs on every curve of the block; metrics, the costly
+The margin check (paper Algorithm 3) decides every curve of the block: by its λ-cell when
+the cell is certified as a whole (see :mod:`opah.engine.cells`), else by its own check. Metrics, the costly
 part, are computed only for the curves a reducer asks for, and cached, so reducers that
 need the same curves share one core call. Both core calls are per curve, so a curve's
 values never depend on which other curves share its call.
@@ -12,6 +13,7 @@ import numpy as np
 
 from ..clearance import batch_clearance
 from ..curve import METRICS, batch_metrics
+from .cells import UNDECIDED
 from .spec import SweepSpec
 
 SIDES = (0, 1)  # 0: the curve r(λ), 1: its partner r(λ*)
@@ -24,7 +26,9 @@ class BlockData:
         shapes: (2, n, 3) λ (side 0) and λ* (side 1) of the block's n pairs.
         samples: (n,) the pairs' sample indices within the polygon.
         valid: (2, n) bool, clearance ≥ margin (certified).
-        margin_clearance: (2, n) the margin pass's values (see :func:`opah.batch_clearance`).
+        margin_clearance: (2, n) the margin pass's values (see :func:`opah.batch_clearance`);
+            for curves decided by their λ-cell, the cell's certified bound (a lower bound
+            ≥ margin when clear, an upper bound < margin when blocked).
         hints: {reducer name: hint} from the sweep so far (see Reducer.hint), e.g. the
             current K-th best OP_sum: pairs whose certified bound exceeds it cannot enter
             the best K.
@@ -44,12 +48,29 @@ class BlockData:
         sc = spec.scenario
         p = spec.polygons[polygon]
         both = self.shapes.reshape(2 * n, 3)  # a view: λ rows, then λ* rows
-        clear = batch_clearance(
-            p, both, sc.obstacles, sc.tool_radius, sc.margin, domain="any", cancel=cancel
-        )
+        cells = spec.cells(polygon, cancel=cancel)
+        if cells is None:
+            clear = batch_clearance(
+                p, both, sc.obstacles, sc.tool_radius, sc.margin, domain="any", cancel=cancel
+            )
+        else:
+            # Curves in a certified cell take the cell's bound; the rest are checked.
+            verdict, clear = cells.lookup(both)
+            rest = np.flatnonzero(verdict == UNDECIDED)
+            if len(rest):
+                clear[rest] = batch_clearance(
+                    p,
+                    both[rest],
+                    sc.obstacles,
+                    sc.tool_radius,
+                    sc.margin,
+                    domain="any",
+                    cancel=cancel,
+                )
         self.margin_clearance = clear.reshape(2, n)
         self.valid = self.margin_clearance >= sc.margin
-        self._metrics = np.full((2, n, len(METRICS)), np.nan)
+        # Only rows marked in _have are ever read: no need to fill (and fault in) the rest.
+        self._metrics = np.empty((2, n, len(METRICS)))
         self._have = np.zeros((2, n), bool)
 
     @property

@@ -39,11 +39,16 @@ class OpBound:
 
     def __call__(self, shapes: np.ndarray) -> np.ndarray:
         """(n,) the bound for λ rows ``shapes`` (n, 3)."""
-        x = np.empty((len(shapes), 4))
-        x[:, 0] = 1.0
-        x[:, 1:] = shapes
-        # x M x as a matrix product and a row sum: a three-operand einsum took 5 ms a block.
-        jerk = (x @ self.jerk * x).sum(axis=1)
+        M = self.jerk
+        # The quadratic form column by column: numpy is several times slower on rows of 4.
+        l1, l2, l3 = shapes[:, 0], shapes[:, 1], shapes[:, 2]
+        jerk = (M[0, 1] + M[1, 0]) * l1
+        jerk += (M[0, 2] + M[2, 0]) * l2
+        jerk += (M[0, 3] + M[3, 0]) * l3
+        jerk += (M[1, 1] * l1 + (M[1, 2] + M[2, 1]) * l2 + (M[1, 3] + M[3, 1]) * l3) * l1
+        jerk += (M[2, 2] * l2 + (M[2, 3] + M[3, 2]) * l3) * l2
+        jerk += M[3, 3] * l3 * l3
+        jerk += M[0, 0]
         return (self.jerk_weight * jerk + self.constant) * (1.0 - 1e-6)
 
 

@@ -6,6 +6,7 @@ arrays). Nothing in it depends on the executor.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -13,7 +14,9 @@ import numpy as np
 
 from ..objectives import op_value
 from ..scenario import Scenario
+from . import cells as _cells
 from .bound import OpBound, op_scale
+from .cells import ClearCells
 from .stream import Stream
 
 
@@ -45,6 +48,31 @@ class SweepSpec:
         sc = self.scenario
         scale = op_scale(sc.chord, sc.normalize)
         return tuple(OpBound.of(p, sc.weights, scale) for p in self.polygons)
+
+    def cells(self, polygon: int, cancel=None) -> ClearCells | None:
+        """The certified λ-cells of polygon ``polygon`` (built once per process, on demand).
+
+        None when they are off or not worth building (see :mod:`opah.engine.cells`).
+        """
+        if not _cells.ENABLED:
+            return None
+        cache = self.__dict__.setdefault("_cells", {})
+        lock = self.__dict__.setdefault("_cells_lock", threading.Lock())
+        with lock:  # threads of one process share one build per polygon
+            if polygon not in cache:
+                sc = self.scenario
+                box = self.stream.box
+                cache[polygon] = ClearCells.build(
+                    self.polygons[polygon],
+                    sc.obstacles,
+                    sc.tool_radius,
+                    sc.margin,
+                    box.low,
+                    box.high,
+                    2 * self.stream.samples,
+                    cancel=cancel,
+                )
+            return cache[polygon]
 
     def op(self, metrics) -> np.ndarray:
         """OP (Eq. 7) of metric arrays under the scenario's weights and normalisation."""
