@@ -28,6 +28,7 @@ __all__ = [
     "basis",
     "batch_clearance",
     "batch_metrics",
+    "cells_lookup",
     "clearance",
     "stream_shapes",
     "stream_unit",
@@ -90,6 +91,14 @@ def batch_clearance(
     cancel: CancelToken | None = None,
 ) -> _F64: ...
 def stream_unit(entropy: list[int], spawn_key: list[int], pool_size: int, n: int) -> _F64: ...
+def cells_lookup(
+    shapes: _F64,
+    low: tuple[float, float, float],
+    high: tuple[float, float, float],
+    verdict: npt.NDArray[np.int8],
+    bound: _F64,
+    outside: int,
+) -> tuple[npt.NDArray[np.int8], _F64]: ...
 def stream_shapes(
     entropy: list[int],
     spawn_key: list[int],

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _core
 from ..clearance import batch_clearance
 
 # The per-curve check's caps (rust/core/src/scene/clearance.rs: MAX_PIECES, MAX_DEPTH).
@@ -194,13 +195,18 @@ class ClearCells:
             checks += len(cells)
             clear = (v >= thr) & clear_ok
             blocked = v + gap < margin - d - gap
-            f = finest // n
-            for mask, code, value in ((clear, CLEAR, v - d), (blocked, BLOCKED, v + gap + d)):
-                for (i, j, k), b in zip(cells[mask], value[mask], strict=True):
-                    sl = np.s_[i * f : (i + 1) * f, j * f : (j + 1) * f, k * f : (k + 1) * f]
-                    verdict[sl] = code
-                    bound[sl] = b
-            rest = cells[~(clear | blocked)]
+            decided = clear | blocked
+            level = np.zeros((n,) * 3, np.int8)
+            level_bound = np.full((n,) * 3, np.nan)
+            at = tuple(cells[decided].T)
+            level[at] = np.where(clear, CLEAR, BLOCKED)[decided]
+            level_bound[at] = np.where(clear, v - d, v + gap + d)[decided]
+            f = finest // n  # each cell of this level covers f³ finest cells
+            up = level.repeat(f, 0).repeat(f, 1).repeat(f, 2)
+            hit = up != UNDECIDED  # finest cells of this level's decided cells (disjoint)
+            verdict[hit] = up[hit]
+            bound[hit] = level_bound.repeat(f, 0).repeat(f, 1).repeat(f, 2)[hit]
+            rest = cells[~decided]
             if n == finest:
                 break
             n *= 2
@@ -217,18 +223,6 @@ class ClearCells:
 
         Rows outside the box are UNDECIDED.
         """
-        n = self.resolution
-        scale = n / (self.high - self.low)
-        # Column by column: numpy's broadcasting over rows of 3 is several times slower.
-        flat = np.zeros(len(shapes), np.intp)
-        inside = np.ones(len(shapes), bool)
-        for j in range(3):
-            x = (shapes[:, j] - self.low[j]) * scale[j]
-            inside &= (x >= 0) & (x <= n)
-            i = x.astype(np.intp)  # truncation is floor where it matters (x ≥ 0)
-            np.clip(i, 0, n - 1, out=i)
-            flat *= n
-            flat += i
-        verdict = self.verdict.reshape(-1)[flat]
-        verdict[~inside] = UNDECIDED
-        return verdict, self.bound.reshape(-1)[flat]
+        sh = np.ascontiguousarray(shapes, dtype=np.float64)
+        low, high = tuple(self.low.tolist()), tuple(self.high.tolist())
+        return _core.cells_lookup(sh, low, high, self.verdict, self.bound, UNDECIDED)

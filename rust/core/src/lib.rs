@@ -11,10 +11,12 @@
 //! - [`evaluate`]: one batch over λ: metrics and, with a scene, clearance;
 //! - [`geom`]: the one vector type and the one Horner evaluator;
 //! - [`stream`]: the λ draws of a sweep block, bit for bit numpy's;
+//! - [`cells`]: a uniform grid of λ-cells and the lookup of a block's rows in it;
 //! - [`cancel`]: a cancellation token polled by the batch loops;
 //! - [`error`]: the error type.
 
 pub mod cancel;
+pub mod cells;
 pub mod curve;
 pub mod error;
 pub mod evaluate;

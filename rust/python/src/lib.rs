@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 mod arm;
 mod batch;
 mod cancel;
+mod cells;
 mod clearance;
 mod convert;
 mod curve;
@@ -27,5 +28,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     arm::register(m)?;
     threads::register(m)?;
     stream::register(m)?;
+    cells::register(m)?;
     Ok(())
 }
