@@ -81,6 +81,34 @@ def test_cell_verdicts_are_the_per_curve_verdicts(example, polygons):
     assert CLEAR in seen and (example != 2 or BLOCKED in seen)
 
 
+def test_cell_verdicts_on_solid_obstacles_with_a_tool_radius():
+    # Spheres, a rotated box, a capsule and a cloud around Example 1's polygon 0, ball tool.
+    from opah.obstacles import Box, Capsule, PointCloud, Scene, Sphere
+
+    sc = paper(1)
+    low, high = _box(sc)
+    cp = sc.polygons()[0]
+    rng = np.random.default_rng(0)  # a scene that both clears and blocks whole cells
+    lo, hi = cp.min(axis=0) - 3, cp.max(axis=0) + 3
+    scene = Scene(
+        [Sphere(rng.uniform(lo, hi), 0.5) for _ in range(2)]
+        + [Box(rng.uniform(lo, hi), [0.3, 0.6, 0.4], rng.normal(size=4))]
+        + [Capsule(rng.uniform(lo, hi), rng.uniform(lo, hi), 0.2)]
+        + [PointCloud(rng.uniform(lo, hi, (30, 3)))]
+    )
+    rho, margin = 0.2, 0.3
+    cells = ClearCells.build(cp, scene, rho, margin, low, high, curves=20000)
+    lam = low + rng.uniform(size=(3000, 3)) * (high - low)
+    verdict, bound = cells.lookup(lam)
+    decided = verdict != UNDECIDED
+    per_curve = opah.check_obstacles(cp, lam, scene, margin, rho, domain="any")
+    assert np.array_equal(per_curve[decided], verdict[decided] == CLEAR)
+    exact = opah.batch_clearance(cp, lam, scene, rho, domain="any")
+    assert np.all(exact[verdict == CLEAR] >= bound[verdict == CLEAR])
+    assert np.all(exact[verdict == BLOCKED] <= bound[verdict == BLOCKED])
+    assert 0.3 < decided.mean() and np.any(verdict == CLEAR) and np.any(verdict == BLOCKED)
+
+
 def test_rows_outside_the_box_and_small_sweeps_are_left_to_the_per_curve_check():
     sc = paper(1)
     low, high = _box(sc)
