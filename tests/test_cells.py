@@ -155,3 +155,19 @@ def test_a_plan_is_the_same_with_and_without_cells(seed, monkeypatch):
     assert np.array_equal(with_cells.counts["valid_curves"], without.counts["valid_curves"])
     assert with_cells.candidates_csv() == without.candidates_csv()
     assert len(with_cells.candidates_csv().splitlines()) > 10
+
+
+def test_a_process_keeps_the_cells_of_a_few_polygons_and_rebuilds_the_same():
+    from opah.engine.spec import CELL_CACHE, SweepSpec
+    from opah.engine.stream import Stream
+
+    sc = paper(1, samples=2000)
+    spec = SweepSpec(sc, Stream(np.random.SeedSequence(0), 2000, sc.shape_box))
+    first = spec.cells(0)
+    for k in range(1, 6):
+        spec.cells(k)
+    assert len(spec.__dict__["_cells"]) == CELL_CACHE
+    again = spec.cells(0)  # evicted, rebuilt
+    assert again is not first
+    assert np.array_equal(again.verdict, first.verdict)
+    assert np.array_equal(again.bound, first.bound, equal_nan=True)

@@ -7,6 +7,7 @@ arrays). Nothing in it depends on the executor.
 from __future__ import annotations
 
 import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -18,6 +19,9 @@ from . import cells as _cells
 from .bound import OpBound, op_scale
 from .cells import ClearCells
 from .stream import Stream
+
+#: Polygons whose λ-cells a process keeps (each up to 64³ cells: about 2.3 MiB).
+CELL_CACHE = 4
 
 
 @dataclass(frozen=True)
@@ -50,29 +54,36 @@ class SweepSpec:
         return tuple(OpBound.of(p, sc.weights, scale) for p in self.polygons)
 
     def cells(self, polygon: int, cancel=None) -> ClearCells | None:
-        """The certified λ-cells of polygon ``polygon`` (built once per process, on demand).
+        """The certified λ-cells of polygon ``polygon``, built on demand in each process.
 
-        None when they are off or not worth building (see :mod:`opah.engine.cells`).
+        None when they are off or not worth building (see :mod:`opah.engine.cells`). The
+        last :data:`CELL_CACHE` polygons' cells are kept (blocks come in polygon order), so
+        memory stays a few MiB however many polygons a scenario has.
         """
         if not _cells.ENABLED:
             return None
-        cache = self.__dict__.setdefault("_cells", {})
+        cache = self.__dict__.setdefault("_cells", OrderedDict())
         lock = self.__dict__.setdefault("_cells_lock", threading.Lock())
         with lock:  # threads of one process share one build per polygon
-            if polygon not in cache:
-                sc = self.scenario
-                box = self.stream.box
-                cache[polygon] = ClearCells.build(
-                    self.polygons[polygon],
-                    sc.obstacles,
-                    sc.tool_radius,
-                    sc.margin,
-                    box.low,
-                    box.high,
-                    2 * self.stream.samples,
-                    cancel=cancel,
-                )
-            return cache[polygon]
+            if polygon in cache:
+                cache.move_to_end(polygon)
+                return cache[polygon]
+            sc = self.scenario
+            box = self.stream.box
+            cells = ClearCells.build(
+                self.polygons[polygon],
+                sc.obstacles,
+                sc.tool_radius,
+                sc.margin,
+                box.low,
+                box.high,
+                2 * self.stream.samples,
+                cancel=cancel,
+            )
+            cache[polygon] = cells
+            while len(cache) > CELL_CACHE:
+                cache.popitem(last=False)
+            return cells
 
     def op(self, metrics) -> np.ndarray:
         """OP (Eq. 7) of metric arrays under the scenario's weights and normalisation."""
