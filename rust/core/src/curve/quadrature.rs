@@ -17,6 +17,9 @@ pub const NK: usize = 31;
 /// interval's centre), so that node loops and the weighted sums split evenly into SIMD lanes.
 pub const NP: usize = 32;
 
+/// Lanes of two rules evaluated together ([`Integrand::eval_pair`]): `NP` lanes each.
+pub const NP2: usize = 2 * NP;
+
 /// Kronrod nodes on [-1, 1], ascending; the odd positions (1, 3, ..., 29) are the 15 Gauss nodes.
 pub const NODES: [f64; NK] = [
     -0.9980022986933971,
@@ -127,6 +130,20 @@ pub trait Integrand<const N: usize> {
     /// Every component is ≥ 0 (or NaN) everywhere: then Σ w|f| = Σ w f and the rule skips that sum.
     const NONNEGATIVE: bool = false;
     fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; N]);
+    /// The lanes of two rules at once: lanes `i·NP..(i+1)·NP` of `t` and of each `out[c]` are
+    /// rule i's. Each lane must be computed exactly as [`Integrand::eval`] computes it (the same
+    /// operations in the same order), so pairing rules never changes a bit; it only gives the
+    /// CPU twice the independent work per loop. The default evaluates the two halves in turn.
+    fn eval_pair(&mut self, t: &[f64; NP2], out: &mut [[f64; NP2]; N]) {
+        let mut half = [[0.0; NP]; N];
+        for i in 0..2 {
+            let ti: &[f64; NP] = t[i * NP..(i + 1) * NP].try_into().expect("NP lanes");
+            self.eval(ti, &mut half);
+            for (o, h) in out.iter_mut().zip(&half) {
+                o[i * NP..(i + 1) * NP].copy_from_slice(h);
+            }
+        }
+    }
 }
 
 /// Per-component tolerances: component c is done when its error ≤ max(rtol[c]·|I_c|, atol[c]).
@@ -150,12 +167,18 @@ pub struct Workspace<const N: usize> {
     intervals: Vec<Interval<N>>,
     max_intervals: usize,
     values: [[f64; NP]; N],
+    pair_values: [[f64; NP2]; N],
 }
 
 impl<const N: usize> Workspace<N> {
     pub fn new(max_intervals: usize) -> Self {
         let max_intervals = max_intervals.max(1);
-        Workspace { intervals: Vec::with_capacity(max_intervals + 16), max_intervals, values: [[0.0; NP]; N] }
+        Workspace {
+            intervals: Vec::with_capacity(max_intervals + 16),
+            max_intervals,
+            values: [[0.0; NP]; N],
+            pair_values: [[0.0; NP2]; N],
+        }
     }
 }
 
@@ -220,15 +243,49 @@ fn tree_sums<const N: usize>(p: &mut [[f64; NP]; N]) -> [f64; N] {
     out
 }
 
+/// The rule's lanes on [a, b]: the 31 nodes, then the centre (the padding lane).
 #[inline(always)]
-fn rule<const N: usize, F: Integrand<N>>(f: &mut F, a: f64, b: f64, fv: &mut [[f64; NP]; N]) -> Interval<N> {
+fn lanes(a: f64, b: f64, t: &mut [f64]) {
     let c = 0.5 * (a + b);
     let h = 0.5 * (b - a);
-    let mut t = [0.0; NP];
     for (tj, x) in t.iter_mut().zip(NODES_P.iter()) {
         *tj = c + h * x;
     }
+}
+
+#[inline(always)]
+fn rule<const N: usize, F: Integrand<N>>(f: &mut F, a: f64, b: f64, fv: &mut [[f64; NP]; N]) -> Interval<N> {
+    let mut t = [0.0; NP];
+    lanes(a, b, &mut t);
     f.eval(&t, fv);
+    let rows: [&[f64; NP]; N] = std::array::from_fn(|k| &fv[k]);
+    finish::<N, F>(a, b, rows)
+}
+
+/// Two rules, on [a0, b0] and [a1, b1], from one [`Integrand::eval_pair`]: bitwise the two
+/// [`rule`]s, with twice the independent work in flight (the rule's sums end in short
+/// dependency chains that one rule alone leaves the CPU waiting on).
+#[inline(always)]
+fn rule_pair<const N: usize, F: Integrand<N>>(
+    f: &mut F,
+    (a0, b0): (f64, f64),
+    (a1, b1): (f64, f64),
+    fv: &mut [[f64; NP2]; N],
+) -> [Interval<N>; 2] {
+    let mut t = [0.0; NP2];
+    lanes(a0, b0, &mut t[..NP]);
+    lanes(a1, b1, &mut t[NP..]);
+    f.eval_pair(&t, fv);
+    let half = |i: usize| -> [&[f64; NP]; N] {
+        std::array::from_fn(|k| fv[k][i * NP..(i + 1) * NP].try_into().expect("NP lanes"))
+    };
+    [finish::<N, F>(a0, b0, half(0)), finish::<N, F>(a1, b1, half(1))]
+}
+
+/// The rule's value and error estimate on [a, b] from the integrand's values `fv` at its lanes.
+#[inline(always)]
+fn finish<const N: usize, F: Integrand<N>>(a: f64, b: f64, fv: [&[f64; NP]; N]) -> Interval<N> {
+    let h = 0.5 * (b - a);
     // All N components at once, stage by stage (K31 sum, K31 − G15 sum, then the |f − mean|
     // sum and the error estimate), so that the components' dependency chains run in parallel.
     let mut pk = [[0.0; NP]; N];
@@ -294,11 +351,24 @@ pub fn integrate<const N: usize, F: Integrand<N>>(
 ) -> Estimate<N> {
     ws.intervals.clear();
     let mut rules = 0;
+    // The starting pieces, two rules at a time (in order, so the partition is as before).
+    let mut pending: Option<(f64, f64)> = None;
     for w in breaks.windows(2) {
         if w[1] > w[0] {
-            ws.intervals.push(rule(f, w[0], w[1], &mut ws.values));
-            rules += 1;
+            match pending.take() {
+                None => pending = Some((w[0], w[1])),
+                Some(p) => {
+                    let [l, r] = rule_pair(f, p, (w[0], w[1]), &mut ws.pair_values);
+                    ws.intervals.push(l);
+                    ws.intervals.push(r);
+                    rules += 2;
+                }
+            }
         }
+    }
+    if let Some((a, b)) = pending {
+        ws.intervals.push(rule(f, a, b, &mut ws.values));
+        rules += 1;
     }
     loop {
         let mut value = [0.0; N];
@@ -340,8 +410,8 @@ pub fn integrate<const N: usize, F: Integrand<N>>(
             // The interval can no longer be split in floating point.
             return Estimate { value, error, intervals: n, rules, converged: false };
         }
-        ws.intervals[worst] = rule(f, iv.a, m, &mut ws.values);
-        let right = rule(f, m, iv.b, &mut ws.values);
+        let [left, right] = rule_pair(f, (iv.a, m), (m, iv.b), &mut ws.pair_values);
+        ws.intervals[worst] = left;
         ws.intervals.push(right);
         rules += 2;
     }
@@ -381,10 +451,60 @@ mod tests {
     }
 
     struct Peak;
+    impl Peak {
+        fn lanes<const L: usize>(t: &[f64; L], out: &mut [f64; L]) {
+            for j in 0..L {
+                out[j] = 1.0 / ((t[j] - 0.3).powi(2) + 1e-6);
+            }
+        }
+    }
     impl Integrand<1> for Peak {
         fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 1]) {
+            Peak::lanes(t, &mut out[0]);
+        }
+        fn eval_pair(&mut self, t: &[f64; NP2], out: &mut [[f64; NP2]; 1]) {
+            Peak::lanes(t, &mut out[0]);
+        }
+    }
+
+    /// Peak with the trait's default `eval_pair` (two `eval`s), and a sign change so that the
+    /// |f| sum of a signed integrand is exercised too.
+    struct SignedPeak;
+    impl Integrand<2> for SignedPeak {
+        fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 2]) {
             for j in 0..NP {
                 out[0][j] = 1.0 / ((t[j] - 0.3).powi(2) + 1e-6);
+                out[1][j] = (t[j] - 0.61).sin() * (3.0 * t[j]).exp();
+            }
+        }
+    }
+
+    #[test]
+    fn a_rule_pair_is_bitwise_the_two_rules() {
+        let bits = |iv: &Interval<2>| {
+            (iv.a.to_bits(), iv.b.to_bits(), iv.value.map(f64::to_bits), iv.error.map(f64::to_bits))
+        };
+        let pieces = [(0.0, 0.5), (0.5, 1.0), (0.25, 0.3125), (0.9, 0.95), (1.0 / 3.0, 0.7), (0.0, 1e-9)];
+        for p in pieces {
+            for q in pieces {
+                let [l, r] = rule_pair(&mut SignedPeak, p, q, &mut [[0.0; NP2]; 2]);
+                let mut fv = [[0.0; NP]; 2];
+                assert_eq!(bits(&l), bits(&rule(&mut SignedPeak, p.0, p.1, &mut fv)));
+                assert_eq!(bits(&r), bits(&rule(&mut SignedPeak, q.0, q.1, &mut fv)));
+                // And with an integrand's own 2·NP-lane loop.
+                let [l, r] = rule_pair(&mut Peak, p, q, &mut [[0.0; NP2]; 1]);
+                let (l1, r1) = (
+                    rule(&mut Peak, p.0, p.1, &mut [[0.0; NP]; 1]),
+                    rule(&mut Peak, q.0, q.1, &mut [[0.0; NP]; 1]),
+                );
+                assert_eq!(
+                    (l.value[0].to_bits(), l.error[0].to_bits()),
+                    (l1.value[0].to_bits(), l1.error[0].to_bits())
+                );
+                assert_eq!(
+                    (r.value[0].to_bits(), r.error[0].to_bits()),
+                    (r1.value[0].to_bits(), r1.error[0].to_bits())
+                );
             }
         }
     }

@@ -4,7 +4,7 @@
 //! [`Distance`] (Σ‖r − P_i‖) and [`Bending`] (speed, κ², κ, |τ|).
 
 use crate::curve::polygon::Coefficients;
-use crate::curve::quadrature::{Integrand, NP};
+use crate::curve::quadrature::{Integrand, NP, NP2};
 use crate::geom::{derivative_rows, horner, V3};
 
 /// Σ||r - P_i||: smooth and square-root heavy (4 per node), so it is integrated on its own
@@ -14,22 +14,34 @@ pub(crate) struct Distance<'a> {
     pub(crate) points: &'a [[f64; 3]; 4],
 }
 
-impl Integrand<1> for Distance<'_> {
-    const NONNEGATIVE: bool = true;
-
+impl Distance<'_> {
+    /// The integrand on L lanes: one fused, branch-free loop, no scratch arrays, vectorised whole.
     #[inline(always)]
-    fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 1]) {
+    fn lanes<const L: usize>(&self, t: &[f64; L], out: &mut [f64; L]) {
         let (c, pts) = (self.coef, self.points);
-        // One fused, branch-free loop over the lanes: no scratch arrays, vectorised whole.
-        for j in 0..NP {
+        for j in 0..L {
             let r = horner(c, t[j]);
             let mut dsum = 0.0;
             for p in pts {
                 let (ex, ey, ez) = (r[0] - p[0], r[1] - p[1], r[2] - p[2]);
                 dsum += (ex * ex + ey * ey + ez * ez).sqrt();
             }
-            out[0][j] = dsum;
+            out[j] = dsum;
         }
+    }
+}
+
+impl Integrand<1> for Distance<'_> {
+    const NONNEGATIVE: bool = true;
+
+    #[inline(always)]
+    fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 1]) {
+        self.lanes(t, &mut out[0]);
+    }
+
+    #[inline(always)]
+    fn eval_pair(&mut self, t: &[f64; NP2], out: &mut [[f64; NP2]; 1]) {
+        self.lanes(t, &mut out[0]);
     }
 }
 
@@ -87,15 +99,12 @@ impl Bending {
         let inv = 1.0 / self.sigma;
         [self.sigma, inv * inv, inv, inv]
     }
-}
 
-impl Integrand<4> for Bending {
-    const NONNEGATIVE: bool = true;
-
+    /// The integrand on L lanes (one loop over the lanes, vectorised whole).
     #[inline(always)]
-    fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 4]) {
+    fn lanes<const L: usize>(&self, t: &[f64; L], out: &mut [[f64; L]; 4]) {
         let (e, f, g) = (&self.e, &self.f, &self.g);
-        for j in 0..NP {
+        for j in 0..L {
             let (a, b, d) = (horner(e, t[j]), horner(f, t[j]), horner(g, t[j]));
             let s2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
             let (cx, cy, cz) =
@@ -121,7 +130,63 @@ impl Integrand<4> for Bending {
     }
 }
 
+impl Integrand<4> for Bending {
+    const NONNEGATIVE: bool = true;
+
+    #[inline(always)]
+    fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 4]) {
+        self.lanes(t, out);
+    }
+
+    #[inline(always)]
+    fn eval_pair(&mut self, t: &[f64; NP2], out: &mut [[f64; NP2]; 4]) {
+        self.lanes(t, out);
+    }
+}
+
 /// Square roots and divisions per integrand lane of one rule evaluation: [`Bending`] takes
 /// √|r'|², √|r' × r''|² and one division; [`Distance`] the four √|r − P_i|².
 pub(crate) const BENDING_SQRT_DIV: [usize; 2] = [2, 1];
 pub(crate) const DISTANCE_SQRT_DIV: [usize; 2] = [4, 0];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::curve::polygon::Polygon;
+    use rand::{rngs::StdRng, Rng, SeedableRng};
+
+    #[test]
+    fn paired_lanes_are_bitwise_the_single_rule_lanes() {
+        // Integrand::eval_pair must compute every lane exactly as eval does (the quadrature
+        // pairs rules on that promise). Lanes over all of [0, 1], the ends included.
+        let mut rng = StdRng::seed_from_u64(3);
+        for _ in 0..50 {
+            let flat: Vec<f64> = (0..12).map(|_| rng.random_range(-10.0..10.0)).collect();
+            let polygon = Polygon::new(&flat, 3).unwrap();
+            let lambda =
+                [rng.random_range(-2.0..1.0), rng.random_range(-1.0..2.0), rng.random_range(-1.0..3.0)];
+            let coef = polygon.coefficients(&lambda);
+            let mut t = [0.0; NP2];
+            for (j, tj) in t.iter_mut().enumerate() {
+                *tj = if j % 9 == 0 { (j % 2) as f64 } else { rng.random_range(0.0..1.0) };
+            }
+            let mut bending = Bending::new(&coef);
+            let mut distance = Distance { coef: &coef, points: polygon.points() };
+            let (mut b2, mut d2) = ([[0.0; NP2]; 4], [[0.0; NP2]; 1]);
+            bending.eval_pair(&t, &mut b2);
+            distance.eval_pair(&t, &mut d2);
+            for i in 0..2 {
+                let ti: &[f64; NP] = t[i * NP..(i + 1) * NP].try_into().unwrap();
+                let (mut b1, mut d1) = ([[0.0; NP]; 4], [[0.0; NP]; 1]);
+                bending.eval(ti, &mut b1);
+                distance.eval(ti, &mut d1);
+                for j in 0..NP {
+                    for c in 0..4 {
+                        assert_eq!(b2[c][i * NP + j].to_bits(), b1[c][j].to_bits(), "bending {c}, lane {j}");
+                    }
+                    assert_eq!(d2[0][i * NP + j].to_bits(), d1[0][j].to_bits(), "distance, lane {j}");
+                }
+            }
+        }
+    }
+}
