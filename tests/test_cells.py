@@ -61,7 +61,8 @@ def test_cell_verdicts_are_the_per_curve_verdicts(example, polygons):
         )
         assert cells is not None and cells.resolution == 16
         lam = low + rng.uniform(size=(4000, 3)) * (high - low)
-        verdict, bound = cells.lookup(lam)
+        verdict = cells.lookup(lam)
+        bound = np.where(verdict == UNDECIDED, np.nan, cells.values(verdict))
         per_curve = opah.check_obstacles(
             cp, lam, sc.obstacles, sc.margin, sc.tool_radius, domain="any"
         )
@@ -99,7 +100,8 @@ def test_cell_verdicts_on_solid_obstacles_with_a_tool_radius():
     rho, margin = 0.2, 0.3
     cells = ClearCells.build(cp, scene, rho, margin, low, high, curves=20000)
     lam = low + rng.uniform(size=(3000, 3)) * (high - low)
-    verdict, bound = cells.lookup(lam)
+    verdict = cells.lookup(lam)
+    bound = cells.values(verdict)
     decided = verdict != UNDECIDED
     per_curve = opah.check_obstacles(cp, lam, scene, margin, rho, domain="any")
     assert np.array_equal(per_curve[decided], verdict[decided] == CLEAR)
@@ -116,10 +118,10 @@ def test_rows_outside_the_box_and_small_sweeps_are_left_to_the_per_curve_check()
     assert ClearCells.build(cp, sc.obstacles, sc.tool_radius, sc.margin, low, high, 200) is None
     cells = ClearCells.build(cp, sc.obstacles, sc.tool_radius, sc.margin, low, high, 5000)
     outside = np.array([low - 0.1, high + 1e-9, [low[0], high[1], high[2] + 1]])
-    verdict, _ = cells.lookup(outside)
+    verdict = cells.lookup(outside)
     assert np.all(verdict == UNDECIDED)
     corners = np.array([low, high])
-    verdict, _ = cells.lookup(corners)  # the box is closed
+    verdict = cells.lookup(corners)  # the box is closed
     assert np.all(verdict == cells.verdict[(0, -1), (0, -1), (0, -1)])
     empty = opah.obstacles.Scene([])
     assert ClearCells.build(cp, empty, 0.0, 0.5, low, high, 10**6) is None
@@ -170,4 +172,4 @@ def test_a_process_keeps_the_cells_of_a_few_polygons_and_rebuilds_the_same():
     again = spec.cells(0)  # evicted, rebuilt
     assert again is not first
     assert np.array_equal(again.verdict, first.verdict)
-    assert np.array_equal(again.bound, first.bound, equal_nan=True)
+    assert again.clear_value == first.clear_value

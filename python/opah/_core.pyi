@@ -96,9 +96,8 @@ def cells_lookup(
     low: tuple[float, float, float],
     high: tuple[float, float, float],
     verdict: npt.NDArray[np.int8],
-    bound: _F64,
     outside: int,
-) -> tuple[npt.NDArray[np.int8], _F64]: ...
+) -> npt.NDArray[np.int8]: ...
 def stream_shapes(
     entropy: list[int],
     spawn_key: list[int],

@@ -27,8 +27,8 @@ class BlockData:
         samples: (n,) the pairs' sample indices within the polygon.
         valid: (2, n) bool, clearance ≥ margin (certified).
         margin_clearance: (2, n) the margin pass's values (see :func:`opah.batch_clearance`);
-            for curves decided by their λ-cell, the cell's certified bound (a lower bound
-            ≥ margin when clear, an upper bound < margin when blocked).
+            for curves decided by their λ-cell, margin + G when clear (a certified lower
+            bound) and margin − G when blocked (an upper bound); see ClearCells.
         hints: {reducer name: hint} from the sweep so far (see Reducer.hint), e.g. the
             current K-th best OP_sum: pairs whose certified bound exceeds it cannot enter
             the best K.
@@ -55,7 +55,8 @@ class BlockData:
             )
         else:
             # Curves in a certified cell take the cell's bound; the rest are checked.
-            verdict, clear = cells.lookup(both)
+            verdict = cells.lookup(both)
+            clear = cells.values(verdict)
             rest = np.flatnonzero(verdict == UNDECIDED)
             if len(rest):
                 clear[rest] = batch_clearance(

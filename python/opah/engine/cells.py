@@ -44,7 +44,7 @@ GAP = 1e-6  # G as a fraction of the polygon's size
 WIDTH_SLACK = 1e-9  # λ within this fraction of h outside a cell (rounding of its index)
 CURVES_PER_CELL = 4  # the finest cells hold about this many curves
 COARSE = 8  # cells per axis of the first grid
-FINEST = 64  # at most this many per axis (64³ cells: 2 MiB of bounds)
+FINEST = 64  # at most this many per axis (64³ cells: 256 KiB of verdicts)
 
 UNDECIDED, CLEAR, BLOCKED = 0, 1, 2
 
@@ -136,15 +136,17 @@ class ClearCells:
     Attributes:
         low, high: (3,) the box.
         verdict: (n, n, n) int8 per finest cell: CLEAR, BLOCKED or UNDECIDED.
-        bound: (n, n, n) float64: CLEAR cells a certified lower bound of every curve's
-            clearance (≥ margin); BLOCKED cells an upper bound (< margin); else NaN.
+        clear_value: margin + G, a certified lower bound of the clearance of every curve in
+            a CLEAR cell (scene units).
+        blocked_value: margin − G, a certified upper bound for every curve in a BLOCKED cell.
         checks: clearance checks spent building the cells.
     """
 
     low: np.ndarray
     high: np.ndarray
     verdict: np.ndarray
-    bound: np.ndarray
+    clear_value: float
+    blocked_value: float
     checks: int
 
     @classmethod
@@ -180,7 +182,6 @@ class ClearCells:
         gap = GAP * size
         clear_ok = _work_fits(cp, low, high, gap)
         verdict = np.zeros((finest,) * 3, np.int8)
-        bound = np.full((finest,) * 3, np.nan)
         n = min(COARSE, finest)
         cells = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 3)
         checks = 0
@@ -197,32 +198,30 @@ class ClearCells:
             blocked = v + gap < margin - d - gap
             decided = clear | blocked
             level = np.zeros((n,) * 3, np.int8)
-            level_bound = np.full((n,) * 3, np.nan)
             at = tuple(cells[decided].T)
             level[at] = np.where(clear, CLEAR, BLOCKED)[decided]
-            level_bound[at] = np.where(clear, v - d, v + gap + d)[decided]
             f = finest // n  # each cell of this level covers f³ finest cells
             up = level.repeat(f, 0).repeat(f, 1).repeat(f, 2)
             hit = up != UNDECIDED  # finest cells of this level's decided cells (disjoint)
             verdict[hit] = up[hit]
-            bound[hit] = level_bound.repeat(f, 0).repeat(f, 1).repeat(f, 2)[hit]
             rest = cells[~decided]
             if n == finest:
                 break
             n *= 2
             kids = np.stack(np.meshgrid(*[np.arange(2)] * 3, indexing="ij"), -1).reshape(-1, 3)
             cells = (2 * rest[:, None, :] + kids[None, :, :]).reshape(-1, 3)
-        return cls(low, high, verdict, bound, checks)
+        return cls(low, high, verdict, margin + gap, margin - gap, checks)
 
     @property
     def resolution(self) -> int:
         return self.verdict.shape[0]
 
-    def lookup(self, shapes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(verdict (S,) int8, bound (S,)) of the λ rows ``shapes`` (S, 3).
-
-        Rows outside the box are UNDECIDED.
-        """
+    def lookup(self, shapes: np.ndarray) -> np.ndarray:
+        """(S,) int8: the verdict of each λ row of ``shapes`` (S, 3); UNDECIDED off the box."""
         sh = np.ascontiguousarray(shapes, dtype=np.float64)
         low, high = tuple(self.low.tolist()), tuple(self.high.tolist())
-        return _core.cells_lookup(sh, low, high, self.verdict, self.bound, UNDECIDED)
+        return _core.cells_lookup(sh, low, high, self.verdict, UNDECIDED)
+
+    def values(self, verdict: np.ndarray) -> np.ndarray:
+        """(S,) the certified bound of each decided row (clear_value or blocked_value)."""
+        return np.where(verdict == CLEAR, self.clear_value, self.blocked_value)

@@ -61,35 +61,14 @@ impl CellGrid {
     }
 }
 
-/// For each row of `shapes`, `(verdict[cell], bound[cell])`; `(outside, NaN)` for rows outside
-/// the box. `verdict` and `bound` hold one value per cell (`n³` each).
-pub fn lookup(
-    grid: &CellGrid,
-    verdict: &[i8],
-    bound: &[f64],
-    outside: i8,
-    shapes: &[[f64; 3]],
-) -> Result<(Vec<i8>, Vec<f64>)> {
+/// For each row of `shapes`, `verdict[cell]`; `outside` for rows outside the box. `verdict`
+/// holds one value per cell (`n³`).
+pub fn lookup(grid: &CellGrid, verdict: &[i8], outside: i8, shapes: &[[f64; 3]]) -> Result<Vec<i8>> {
     let cells = grid.n.pow(3);
-    for (arg, len) in [("verdict", verdict.len()), ("bound", bound.len())] {
-        if len != cells {
-            return Err(Error::shape(arg, format!("({cells},)"), format!("({len},)")));
-        }
+    if verdict.len() != cells {
+        return Err(Error::shape("verdict", format!("({cells},)"), format!("({},)", verdict.len())));
     }
-    let (mut v, mut b) = (Vec::with_capacity(shapes.len()), Vec::with_capacity(shapes.len()));
-    for lam in shapes {
-        match grid.index(lam) {
-            Some(c) => {
-                v.push(verdict[c]);
-                b.push(bound[c]);
-            }
-            None => {
-                v.push(outside);
-                b.push(f64::NAN);
-            }
-        }
-    }
-    Ok((v, b))
+    Ok(shapes.iter().map(|lam| grid.index(lam).map_or(outside, |c| verdict[c])).collect())
 }
 
 #[cfg(test)]
@@ -120,10 +99,8 @@ mod tests {
         assert!(CellGrid::new([0.0; 3], [1.0, 0.0, 1.0], 4).is_err());
         assert!(CellGrid::new([0.0; 3], [1.0; 3], 0).is_err());
         let grid = CellGrid::new([0.0; 3], [1.0; 3], 2).unwrap();
-        assert!(lookup(&grid, &[0; 7], &[0.0; 8], 0, &[]).is_err());
-        let (v, b) = lookup(&grid, &[1, 2, 3, 4, 5, 6, 7, 8], &[0.5; 8], -1, &[[0.9; 3], [2.0; 3]]).unwrap();
-        assert_eq!(v, [8, -1]);
-        assert_eq!(b[0], 0.5);
-        assert!(b[1].is_nan());
+        assert!(lookup(&grid, &[0; 7], 0, &[]).is_err());
+        let v = lookup(&grid, &[1, 2, 3, 4, 5, 6, 7, 8], -1, &[[0.9; 3], [2.0; 3], [0.1; 3]]).unwrap();
+        assert_eq!(v, [8, -1, 1]);
     }
 }

@@ -8,11 +8,8 @@ use pyo3::prelude::*;
 use crate::convert::rows3;
 use crate::errors::to_py;
 
-/// Each row's (verdict, bound).
-type Looked<'py> = (Bound<'py, PyArray1<i8>>, Bound<'py, PyArray1<f64>>);
-
-/// cells_lookup(shapes (S, 3), low, high, verdict (n, n, n) int8, bound (n, n, n), outside)
-/// -> (verdict (S,) int8, bound (S,)): each row's cell values; `outside` and NaN off the box.
+/// cells_lookup(shapes (S, 3), low, high, verdict (n, n, n) int8, outside) -> (S,) int8: each
+/// row's cell verdict; `outside` off the box.
 #[pyfunction]
 pub fn cells_lookup<'py>(
     py: Python<'py>,
@@ -20,17 +17,15 @@ pub fn cells_lookup<'py>(
     low: [f64; 3],
     high: [f64; 3],
     verdict: PyReadonlyArrayDyn<'py, i8>,
-    bound: PyReadonlyArrayDyn<'py, f64>,
     outside: i8,
-) -> PyResult<Looked<'py>> {
+) -> PyResult<Bound<'py, PyArray1<i8>>> {
     let rows = rows3(&shapes, "shapes")?;
     let n = verdict.shape().first().copied().unwrap_or(0);
     let grid = CellGrid::new(low, high, n).map_err(to_py)?;
-    let contiguous = |arg: &str| to_py(Error::invalid(arg, "the array must be C-contiguous"));
-    let v = verdict.as_slice().map_err(|_| contiguous("verdict"))?;
-    let b = bound.as_slice().map_err(|_| contiguous("bound"))?;
-    let (vo, bo) = py.detach(|| lookup(&grid, v, b, outside, rows)).map_err(to_py)?;
-    Ok((vo.into_pyarray(py), bo.into_pyarray(py)))
+    let v =
+        verdict.as_slice().map_err(|_| to_py(Error::invalid("verdict", "the array must be C-contiguous")))?;
+    let out = py.detach(|| lookup(&grid, v, outside, rows)).map_err(to_py)?;
+    Ok(out.into_pyarray(py))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
