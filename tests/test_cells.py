@@ -61,7 +61,8 @@ def test_cell_verdicts_are_the_per_curve_verdicts(example, polygons):
         )
         assert cells is not None and cells.resolution == 16
         lam = low + rng.uniform(size=(4000, 3)) * (high - low)
-        verdict, bound = cells.lookup(lam)
+        verdict = cells.lookup(lam)
+        bound = np.where(verdict == UNDECIDED, np.nan, cells.values(verdict))
         per_curve = opah.check_obstacles(
             cp, lam, sc.obstacles, sc.margin, sc.tool_radius, domain="any"
         )
@@ -81,6 +82,35 @@ def test_cell_verdicts_are_the_per_curve_verdicts(example, polygons):
     assert CLEAR in seen and (example != 2 or BLOCKED in seen)
 
 
+def test_cell_verdicts_on_solid_obstacles_with_a_tool_radius():
+    # Spheres, a rotated box, a capsule and a cloud around Example 1's polygon 0, ball tool.
+    from opah.obstacles import Box, Capsule, PointCloud, Scene, Sphere
+
+    sc = paper(1)
+    low, high = _box(sc)
+    cp = sc.polygons()[0]
+    rng = np.random.default_rng(0)  # a scene that both clears and blocks whole cells
+    lo, hi = cp.min(axis=0) - 3, cp.max(axis=0) + 3
+    scene = Scene(
+        [Sphere(rng.uniform(lo, hi), 0.5) for _ in range(2)]
+        + [Box(rng.uniform(lo, hi), [0.3, 0.6, 0.4], rng.normal(size=4))]
+        + [Capsule(rng.uniform(lo, hi), rng.uniform(lo, hi), 0.2)]
+        + [PointCloud(rng.uniform(lo, hi, (30, 3)))]
+    )
+    rho, margin = 0.2, 0.3
+    cells = ClearCells.build(cp, scene, rho, margin, low, high, curves=20000)
+    lam = low + rng.uniform(size=(3000, 3)) * (high - low)
+    verdict = cells.lookup(lam)
+    bound = cells.values(verdict)
+    decided = verdict != UNDECIDED
+    per_curve = opah.check_obstacles(cp, lam, scene, margin, rho, domain="any")
+    assert np.array_equal(per_curve[decided], verdict[decided] == CLEAR)
+    exact = opah.batch_clearance(cp, lam, scene, rho, domain="any")
+    assert np.all(exact[verdict == CLEAR] >= bound[verdict == CLEAR])
+    assert np.all(exact[verdict == BLOCKED] <= bound[verdict == BLOCKED])
+    assert 0.3 < decided.mean() and np.any(verdict == CLEAR) and np.any(verdict == BLOCKED)
+
+
 def test_rows_outside_the_box_and_small_sweeps_are_left_to_the_per_curve_check():
     sc = paper(1)
     low, high = _box(sc)
@@ -88,10 +118,10 @@ def test_rows_outside_the_box_and_small_sweeps_are_left_to_the_per_curve_check()
     assert ClearCells.build(cp, sc.obstacles, sc.tool_radius, sc.margin, low, high, 200) is None
     cells = ClearCells.build(cp, sc.obstacles, sc.tool_radius, sc.margin, low, high, 5000)
     outside = np.array([low - 0.1, high + 1e-9, [low[0], high[1], high[2] + 1]])
-    verdict, _ = cells.lookup(outside)
+    verdict = cells.lookup(outside)
     assert np.all(verdict == UNDECIDED)
     corners = np.array([low, high])
-    verdict, _ = cells.lookup(corners)  # the box is closed
+    verdict = cells.lookup(corners)  # the box is closed
     assert np.all(verdict == cells.verdict[(0, -1), (0, -1), (0, -1)])
     empty = opah.obstacles.Scene([])
     assert ClearCells.build(cp, empty, 0.0, 0.5, low, high, 10**6) is None
@@ -127,3 +157,19 @@ def test_a_plan_is_the_same_with_and_without_cells(seed, monkeypatch):
     assert np.array_equal(with_cells.counts["valid_curves"], without.counts["valid_curves"])
     assert with_cells.candidates_csv() == without.candidates_csv()
     assert len(with_cells.candidates_csv().splitlines()) > 10
+
+
+def test_a_process_keeps_the_cells_of_a_few_polygons_and_rebuilds_the_same():
+    from opah.engine.spec import CELL_CACHE, SweepSpec
+    from opah.engine.stream import Stream
+
+    sc = paper(1, samples=2000)
+    spec = SweepSpec(sc, Stream(np.random.SeedSequence(0), 2000, sc.shape_box))
+    first = spec.cells(0)
+    for k in range(1, 6):
+        spec.cells(k)
+    assert len(spec.__dict__["_cells"]) == CELL_CACHE
+    again = spec.cells(0)  # evicted, rebuilt
+    assert again is not first
+    assert np.array_equal(again.verdict, first.verdict)
+    assert again.clear_value == first.clear_value
