@@ -141,9 +141,12 @@ def test_json_round_trip(example1, tmp_path):
 
 
 def _plan_json_in_subprocess(threads: int, seed: int) -> dict:
+    # Without the work counts: how many pairs got metrics depends on when the best-K
+    # threshold reached each block (docs/determinism.md), the result does not.
     code = (
         "import opah, json, sys; r = opah.plan(opah.examples.paper(1), samples=800, seed=%d); "
-        "d = r.to_dict(); d.pop('timings'); print(json.dumps(d))".replace("%d", str(seed))
+        "d = r.to_dict(); d.pop('timings'); d['settings'].pop('evaluated_pairs'); "
+        "print(json.dumps(d))".replace("%d", str(seed))
     )
     env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
     out = subprocess.run(
