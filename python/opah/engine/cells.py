@@ -35,6 +35,7 @@ import numpy as np
 
 from .. import _core
 from ..clearance import batch_clearance
+from ..curve import basis
 
 # The per-curve check's caps (rust/core/src/scene/clearance.rs: MAX_PIECES, MAX_DEPTH).
 MAX_PIECES = 1 << 16
@@ -93,17 +94,7 @@ def _second_derivative_bound(cp: np.ndarray, low: np.ndarray, high: np.ndarray) 
     vand = np.vander(t, 5, increasing=True)
 
     def coeffs(shape):
-        s = 1.0 - t
-        l1, l2, l3 = shape
-        b = np.stack(
-            [
-                s**3 * (1 - l1 * t),
-                3 * s**2 * t * (1 + l1 / 3 * s - l2 / 2 * t),
-                3 * s * t**2 * (1 + l2 / 2 * s - l3 / 3 * t),
-                t**3 * (1 + l3 * s),
-            ],
-            axis=1,
-        )
+        b = basis(t, np.asarray(shape, dtype=np.float64))  # (5, 4)
         return np.linalg.solve(vand, b @ cp)  # (5, 3) power coefficients
 
     base = coeffs((0.0, 0.0, 0.0))
