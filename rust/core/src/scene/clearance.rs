@@ -210,10 +210,18 @@ fn geo(c: &Coefficients, a: f64, b: f64) -> Geo {
         }
         hk *= h;
     }
-    let mut bz = [[0.0; 3]; 5];
-    let mut dd = [[0.0; 3]; 3];
+    let mut g = Geo { bz: [[0.0; 3]; 5], dd: [[0.0; 3]; 3], lo: [0.0; 3], hi: [0.0; 3] };
+    geo_from_shifted(&q, &mut g);
+    g
+}
+
+/// A piece's Bernstein points, its second derivative's Bernstein coefficients and its box,
+/// from the Taylor-shifted and scaled coefficients `d` (d_k = h^k r^(k)(a)/k!).
+#[inline(always)]
+fn geo_from_shifted(d: &[[f64; 3]; 5], geo: &mut Geo) {
+    let Geo { bz, dd, lo, hi } = geo;
     for j in 0..3 {
-        let (d0, d1, d2, d3, d4) = (q[0][j], q[1][j], q[2][j], q[3][j], q[4][j]);
+        let (d0, d1, d2, d3, d4) = (d[0][j], d[1][j], d[2][j], d[3][j], d[4][j]);
         bz[0][j] = d0;
         bz[1][j] = d0 + 0.25 * d1;
         bz[2][j] = d0 + 0.5 * d1 + d2 / 6.0;
@@ -225,8 +233,8 @@ fn geo(c: &Coefficients, a: f64, b: f64) -> Geo {
         dd[1][j] = p0 + 0.5 * p1;
         dd[2][j] = p0 + p1 + p2;
     }
-    let mut lo = bz[0];
-    let mut hi = bz[0];
+    *lo = bz[0];
+    *hi = bz[0];
     for bi in &bz[1..] {
         for j in 0..3 {
             // Plain compares, not the NaN-aware min and max (the points are finite): they can
@@ -236,7 +244,6 @@ fn geo(c: &Coefficients, a: f64, b: f64) -> Geo {
             hi[j] = if bi[j] > hi[j] { bi[j] } else { hi[j] };
         }
     }
-    Geo { bz, dd, lo, hi }
 }
 
 /// [`geo`] of the [`ROOTS`] root pieces [i/ROOTS, (i+1)/ROOTS], side by side: the same
@@ -274,28 +281,8 @@ fn geo_roots(c: &Coefficients, out: &mut [Geo; ROOTS]) {
         }
     }
     for (l, geo) in out.iter_mut().enumerate() {
-        let Geo { bz, dd, lo, hi } = geo;
-        for j in 0..3 {
-            let (d0, d1, d2, d3, d4) = (q[0][j][l], q[1][j][l], q[2][j][l], q[3][j][l], q[4][j][l]);
-            bz[0][j] = d0;
-            bz[1][j] = d0 + 0.25 * d1;
-            bz[2][j] = d0 + 0.5 * d1 + d2 / 6.0;
-            bz[3][j] = d0 + 0.75 * d1 + 0.5 * d2 + 0.25 * d3;
-            bz[4][j] = d0 + d1 + d2 + d3 + d4;
-            let (p0, p1, p2) = (2.0 * d2, 6.0 * d3, 12.0 * d4);
-            dd[0][j] = p0;
-            dd[1][j] = p0 + 0.5 * p1;
-            dd[2][j] = p0 + p1 + p2;
-        }
-        *lo = bz[0];
-        *hi = bz[0];
-        for bi in &bz[1..] {
-            for j in 0..3 {
-                // Plain compares (see `geo`).
-                lo[j] = if bi[j] < lo[j] { bi[j] } else { lo[j] };
-                hi[j] = if bi[j] > hi[j] { bi[j] } else { hi[j] };
-            }
-        }
+        let d: [[f64; 3]; 5] = std::array::from_fn(|k| std::array::from_fn(|j| q[k][j][l]));
+        geo_from_shifted(&d, geo);
     }
 }
 
