@@ -281,7 +281,12 @@ fn geo_roots(c: &Coefficients, out: &mut [Geo; ROOTS]) {
         }
     }
     for (l, geo) in out.iter_mut().enumerate() {
-        let d: [[f64; 3]; 5] = std::array::from_fn(|k| std::array::from_fn(|j| q[k][j][l]));
+        let mut d = [[0.0; 3]; 5];
+        for k in 0..5 {
+            for j in 0..3 {
+                d[k][j] = q[k][j][l];
+            }
+        }
         geo_from_shifted(&d, geo);
     }
 }
