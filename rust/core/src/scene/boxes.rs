@@ -143,19 +143,11 @@ pub(crate) struct RootFilter {
 pub(crate) const ROOTS: usize = 4;
 
 impl RootFilter {
-    /// Piece boxes `boxes[l] = (lo, hi)`, threshold `thr`.
+    /// Piece l's box is [(lo[j][l]), (hi[j][l])] (coordinate j), threshold `thr`.
     #[inline(always)]
-    pub(crate) fn new(thr: f64, boxes: [(&V3, &V3); ROOTS]) -> Self {
-        let mut lo = [[0.0; ROOTS]; 3];
-        let mut hi = [[0.0; ROOTS]; 3];
-        for (l, (bl, bh)) in boxes.iter().enumerate() {
-            for j in 0..3 {
-                lo[j][l] = bl[j];
-                hi[j][l] = bh[j];
-            }
-        }
+    pub(crate) fn new(thr: f64, lo: &[[f64; ROOTS]; 3], hi: &[[f64; ROOTS]; 3]) -> Self {
         let one = BoxFilter::new(thr);
-        RootFilter { one, lo, hi, far2: [f64::INFINITY; ROOTS], far: [f64::INFINITY; ROOTS] }
+        RootFilter { one, lo: *lo, hi: *hi, far2: [f64::INFINITY; ROOTS], far: [f64::INFINITY; ROOTS] }
     }
 
     /// The smallest distance of piece l's far leaves (+inf if none).
@@ -388,7 +380,12 @@ mod tests {
             ([3.0, 3.0, 3.0], [3.0, 3.0, 3.0]),
         ];
         for thr in thresholds(&pieces[0].0, &pieces[0].1, &boxes) {
-            let mut f = RootFilter::new(thr, std::array::from_fn(|l| (&pieces[l].0, &pieces[l].1)));
+            let lanes = |b: usize| {
+                std::array::from_fn(|j| {
+                    std::array::from_fn(|l| if b == 0 { pieces[l].0[j] } else { pieces[l].1[j] })
+                })
+            };
+            let mut f = RootFilter::new(thr, &lanes(0), &lanes(1));
             let mut one: Vec<BoxFilter> = (0..ROOTS).map(|_| BoxFilter::new(thr)).collect();
             for (lo2, hi2) in &boxes {
                 let near = f.near(lo2, hi2);

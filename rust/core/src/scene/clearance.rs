@@ -26,6 +26,7 @@
 //! (`lower_bound` is a certified lower bound with `distance − lower_bound ≤ tolerance`).
 //! The default tolerance is [`DEFAULT_RELATIVE_TOLERANCE`] × the polygon's size.
 
+use multiversion::multiversion;
 use rayon::prelude::*;
 
 use crate::cancel::Cancel;
@@ -66,6 +67,11 @@ const ROOT: u32 = u32::MAX - 1;
 /// are measured (down to 2^-MAX_QUERY_DEPTH of its width).
 const CROWDED: usize = 24;
 const MAX_QUERY_DEPTH: u32 = 8;
+
+/// Below this many leaves (and without a hierarchy) the whole curve's box filter tests one
+/// leaf at a time instead of [`crate::scene::boxes::W`] lanes: measured (instruction counts) on
+/// 10 far wall points, the lanes' fixed cost exceeds the tests they save.
+const SMALL_SCENE: usize = 16;
 
 /// The certified minimum distance of one curve to a scene (not minus any tool radius).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,7 +129,7 @@ pub struct Workspace {
     /// The work cap; [`MAX_PIECES`] (a smaller one lets the tests reach it).
     max_pieces: usize,
     /// A margin check's root pieces: their Bernstein data and candidate lists in `buf`.
-    geos: [Geo; ROOTS],
+    roots: RootGeos,
     lists: [(u32, u32); ROOTS],
 }
 
@@ -134,7 +140,12 @@ impl Default for Workspace {
             buf: Vec::new(),
             query: Vec::new(),
             max_pieces: MAX_PIECES,
-            geos: [Geo { bz: [[0.0; 3]; 5], dd: [[0.0; 3]; 3], lo: [0.0; 3], hi: [0.0; 3] }; ROOTS],
+            roots: RootGeos {
+                bz: [[[0.0; ROOTS]; 3]; 5],
+                dd: [[[0.0; ROOTS]; 3]; 3],
+                lo: [[0.0; ROOTS]; 3],
+                hi: [[0.0; ROOTS]; 3],
+            },
             lists: [(0, 0); ROOTS],
         }
     }
@@ -221,28 +232,75 @@ fn geo(c: &Coefficients, a: f64, b: f64) -> Geo {
 fn geo_from_shifted(d: &[[f64; 3]; 5], geo: &mut Geo) {
     let Geo { bz, dd, lo, hi } = geo;
     for j in 0..3 {
-        let (d0, d1, d2, d3, d4) = (d[0][j], d[1][j], d[2][j], d[3][j], d[4][j]);
-        bz[0][j] = d0;
-        bz[1][j] = d0 + 0.25 * d1;
-        bz[2][j] = d0 + 0.5 * d1 + d2 / 6.0;
-        bz[3][j] = d0 + 0.75 * d1 + 0.5 * d2 + 0.25 * d3;
-        bz[4][j] = d0 + d1 + d2 + d3 + d4;
-        // d²r/ds² = 2d2 + 6d3 s + 12d4 s², in the quadratic Bernstein basis of [0, 1].
-        let (p0, p1, p2) = (2.0 * d2, 6.0 * d3, 12.0 * d4);
-        dd[0][j] = p0;
-        dd[1][j] = p0 + 0.5 * p1;
-        dd[2][j] = p0 + p1 + p2;
+        let (b, e) = bernstein_of([d[0][j], d[1][j], d[2][j], d[3][j], d[4][j]]);
+        for i in 0..5 {
+            bz[i][j] = b[i];
+        }
+        for i in 0..3 {
+            dd[i][j] = e[i];
+        }
     }
     *lo = bz[0];
     *hi = bz[0];
     for bi in &bz[1..] {
         for j in 0..3 {
-            // Plain compares, not the NaN-aware min and max (the points are finite): they can
-            // differ only in the sign of a zero bound, and every use of the box is
-            // insensitive to it (compares, and gaps that are squared or compared).
-            lo[j] = if bi[j] < lo[j] { bi[j] } else { lo[j] };
-            hi[j] = if bi[j] > hi[j] { bi[j] } else { hi[j] };
+            (lo[j], hi[j]) = widen(lo[j], hi[j], bi[j]);
         }
+    }
+}
+
+/// One coordinate's Bernstein points and second-derivative Bernstein coefficients on the
+/// piece, from its shifted and scaled coefficients d_0..d_4.
+#[inline(always)]
+fn bernstein_of(d: [f64; 5]) -> ([f64; 5], [f64; 3]) {
+    let [d0, d1, d2, d3, d4] = d;
+    let b = [
+        d0,
+        d0 + 0.25 * d1,
+        d0 + 0.5 * d1 + d2 / 6.0,
+        d0 + 0.75 * d1 + 0.5 * d2 + 0.25 * d3,
+        d0 + d1 + d2 + d3 + d4,
+    ];
+    // d²r/ds² = 2d2 + 6d3 s + 12d4 s², in the quadratic Bernstein basis of [0, 1].
+    let (p0, p1, p2) = (2.0 * d2, 6.0 * d3, 12.0 * d4);
+    (b, [p0, p0 + 0.5 * p1, p0 + p1 + p2])
+}
+
+/// The bounds (lo, hi) widened to x. Plain compares, not the NaN-aware min and max (the
+/// points are finite): they can differ only in the sign of a zero bound, and every use of
+/// the box is insensitive to it (compares, and gaps that are squared or compared).
+#[inline(always)]
+fn widen(lo: f64, hi: f64, x: f64) -> (f64, f64) {
+    (if x < lo { x } else { lo }, if x > hi { x } else { hi })
+}
+
+/// A margin check's [`ROOTS`] root pieces in the layout of [`geo_roots`]'s lanes
+/// (`bz[i][j][l]` is coordinate j of Bernstein point i of piece l): [`RootFilter`] reads the
+/// boxes as they are, and a piece's [`Geo`] is gathered only when it has leaves to measure.
+#[derive(Clone, Copy)]
+struct RootGeos {
+    bz: [[[f64; ROOTS]; 3]; 5],
+    dd: [[[f64; ROOTS]; 3]; 3],
+    lo: [[f64; ROOTS]; 3],
+    hi: [[f64; ROOTS]; 3],
+}
+
+impl RootGeos {
+    /// Piece l's [`Geo`].
+    #[inline(always)]
+    fn geo(&self, l: usize) -> Geo {
+        let mut g = Geo { bz: [[0.0; 3]; 5], dd: [[0.0; 3]; 3], lo: [0.0; 3], hi: [0.0; 3] };
+        for j in 0..3 {
+            for i in 0..5 {
+                g.bz[i][j] = self.bz[i][j][l];
+            }
+            for i in 0..3 {
+                g.dd[i][j] = self.dd[i][j][l];
+            }
+            g.lo[j] = self.lo[j][l];
+            g.hi[j] = self.hi[j][l];
+        }
+        g
     }
 }
 
@@ -250,7 +308,7 @@ fn geo_from_shifted(d: &[[f64; 3]; 5], geo: &mut Geo) {
 /// operations in the same order per piece (so the same bits), with the pieces as lanes.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // index arithmetic across rows k and k + 1, lanes l
-fn geo_roots(c: &Coefficients, out: &mut [Geo; ROOTS]) {
+fn geo_roots(c: &Coefficients, out: &mut RootGeos) {
     let n = ROOTS as f64;
     let a: [f64; ROOTS] = std::array::from_fn(|i| i as f64 / n);
     let b: [f64; ROOTS] = std::array::from_fn(|i| (i + 1) as f64 / n);
@@ -280,14 +338,25 @@ fn geo_roots(c: &Coefficients, out: &mut [Geo; ROOTS]) {
             hk[l] *= b[l] - a[l];
         }
     }
-    for (l, geo) in out.iter_mut().enumerate() {
-        let mut d = [[0.0; 3]; 5];
-        for k in 0..5 {
-            for j in 0..3 {
-                d[k][j] = q[k][j][l];
+    // `geo_from_shifted`'s tail, lane by lane.
+    let RootGeos { bz, dd, lo, hi } = out;
+    for j in 0..3 {
+        for l in 0..ROOTS {
+            let (b, e) = bernstein_of([q[0][j][l], q[1][j][l], q[2][j][l], q[3][j][l], q[4][j][l]]);
+            for i in 0..5 {
+                bz[i][j][l] = b[i];
+            }
+            for i in 0..3 {
+                dd[i][j][l] = e[i];
             }
         }
-        geo_from_shifted(&d, geo);
+        lo[j] = bz[0][j];
+        hi[j] = bz[0][j];
+        for bi in &bz[1..] {
+            for l in 0..ROOTS {
+                (lo[j][l], hi[j][l]) = widen(lo[j][l], hi[j][l], bi[j][l]);
+            }
+        }
     }
 }
 
@@ -389,13 +458,24 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
     // root pieces scan only those.
     let mut root_len = 0;
     if scene.bvh.is_none() {
-        let g = geo(c, 0.0, 1.0);
+        // Only its box is used. On [0, 1] the Taylor shift (by 0) and the scaling (by 1) can
+        // change only the sign of a zero, which no use of a box sees: they are skipped.
+        let mut g = Geo { bz: [[0.0; 3]; 5], dd: [[0.0; 3]; 3], lo: [0.0; 3], hi: [0.0; 3] };
+        geo_from_shifted(c, &mut g);
         let thr = match mode {
             Mode::Min => best.upper - tol,
             Mode::Margin(thr) => thr,
         };
         let mut filter = BoxFilter::new(thr);
-        if let Some(lanes) = &scene.lanes {
+        if scene.leaves.len() < SMALL_SCENE {
+            // A few leaves, mostly far: one well-predicted test each costs less than the
+            // lanes' fixed overhead (the same verdicts, see `BoxFilter::near_into`).
+            for (k, leaf) in scene.leaves.iter().enumerate() {
+                if !filter.far(&g.lo, &g.hi, &leaf.lo, &leaf.hi) {
+                    ws.buf.push(k as u32);
+                }
+            }
+        } else if let Some(lanes) = &scene.lanes {
             filter.near_into(&g.lo, &g.hi, lanes, &mut ws.buf);
         }
         root_len = ws.buf.len(); // at the start of the (cleared) buffer
@@ -410,7 +490,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
     // as pieces are measured, so each root piece is queried only when it is reached.
     let eager = match mode {
         Mode::Margin(thr) => {
-            geo_roots(c, &mut ws.geos);
+            geo_roots(c, &mut ws.roots);
             if scene.bvh.is_none() {
                 lower = lower.min(root_lists(scene, thr, ws, root_len));
             }
@@ -455,7 +535,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
             // Every leaf is far from it (most root pieces): nothing to measure.
             continue;
         }
-        let g = if root { ws.geos[p.start as usize] } else { geo(c, p.a, p.b) };
+        let g = if root { ws.roots.geo(p.start as usize) } else { geo(c, p.a, p.b) };
         if let Some((start, found)) = known {
             p.start = start;
             p.len = found;
@@ -568,7 +648,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
 /// The root pieces of a margin check without a hierarchy, all at once: each one's candidate
 /// leaves (from the root leaves `ws.buf[..root_len]`, through [`RootFilter`]: the same lists
 /// in the same order as each piece's own [`BoxFilter`]) as (start, len) in `ws.buf`, into
-/// `ws.lists`; returns the smallest distance of the leaves they drop. `ws.geos` holds the
+/// `ws.lists`; returns the smallest distance of the leaves they drop. `ws.roots` holds the
 /// pieces' Bernstein data.
 ///
 /// The lists are laid out last piece first after the root leaves, so that cutting the buffer
@@ -576,8 +656,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
 #[inline(always)]
 fn root_lists(scene: &Scene, thr: f64, ws: &mut Workspace, root_len: usize) -> f64 {
     let n = root_len;
-    let boxes: [(&V3, &V3); ROOTS] = std::array::from_fn(|l| (&ws.geos[l].lo, &ws.geos[l].hi));
-    let mut filter = RootFilter::new(thr, boxes);
+    let mut filter = RootFilter::new(thr, &ws.roots.lo, &ws.roots.hi);
     // Piece l's list is written at n (1 + ROOTS − 1 − l), advancing by its verdicts.
     ws.buf.resize((ROOTS + 1) * n, 0);
     let mut at = [0usize; ROOTS];
@@ -765,6 +844,27 @@ fn one(
     }
 }
 
+/// The per-sample loop, compiled for several instruction sets and picked at run time (as the
+/// metrics' `metrics_chunk`): the box filters' lanes and the scalar code get the wider and
+/// three-operand instructions where the CPU has them. IEEE results do not depend on the
+/// instruction set (no reassociation or contraction is allowed), so the output is the same.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+#[allow(clippy::too_many_arguments)]
+fn clearance_chunk(
+    polygon: &Polygon,
+    shapes: &[[f64; 3]],
+    out: &mut [f64],
+    scene: &Scene,
+    margin: Option<f64>,
+    rho: f64,
+    tol: f64,
+    ws: &mut Workspace,
+) {
+    for (v, shape) in out.iter_mut().zip(shapes) {
+        *v = one(polygon, shape, scene, margin, rho, tol, ws);
+    }
+}
+
 /// Samples per parallel task of [`batch_clearance`], and the polling period of its cancel token.
 pub const CHUNK: usize = 256;
 
@@ -794,9 +894,7 @@ pub fn batch_clearance_cancellable(
         Workspace::new,
         |ws, (o, s)| {
             cancel.check()?;
-            for (v, shape) in o.iter_mut().zip(s) {
-                *v = one(polygon, shape, scene, opt.margin, rho, tol, ws);
-            }
+            clearance_chunk(polygon, s, o, scene, opt.margin, rho, tol, ws);
             Ok(())
         },
     )?;
@@ -894,15 +992,15 @@ mod tests {
             assert!(scene.bvh.is_none());
             let c = poly.coefficients(&[lcg(&mut seed) * 2.0 - 1.0, lcg(&mut seed), lcg(&mut seed)]);
             let mut ws = Workspace::new();
-            geo_roots(&c, &mut ws.geos);
-            for (i, g) in ws.geos.iter().enumerate() {
+            geo_roots(&c, &mut ws.roots);
+            for (i, g) in (0..ROOTS).map(|i| (i, ws.roots.geo(i))) {
                 let want = geo(&c, i as f64 / 4.0, (i + 1) as f64 / 4.0);
                 let bits = |g: &Geo| -> Vec<u64> {
                     let mut v: Vec<f64> = g.bz.iter().chain(&g.dd).flatten().copied().collect();
                     v.extend(g.lo.iter().chain(&g.hi));
                     v.iter().map(|x| x.to_bits()).collect()
                 };
-                assert_eq!(bits(g), bits(&want), "case {case} piece {i}");
+                assert_eq!(bits(&g), bits(&want), "case {case} piece {i}");
             }
             for thr in [0.5, 2.0, 0.0] {
                 let whole = geo(&c, 0.0, 1.0);
@@ -912,7 +1010,7 @@ mod tests {
                 let root: Vec<u32> = ws.buf.clone();
                 let lower = root_lists(&scene, thr, &mut ws, root.len());
                 let mut want_lower = f64::INFINITY;
-                for (i, g) in ws.geos.iter().enumerate() {
+                for (i, g) in (0..ROOTS).map(|i| (i, ws.roots.geo(i))) {
                     let mut one = BoxFilter::new(thr);
                     let want: Vec<u32> = root
                         .iter()
