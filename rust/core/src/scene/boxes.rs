@@ -4,12 +4,13 @@
 //! sample against 0.3 segment distances), so they avoid the square root and NaN handling while
 //! giving, bit for bit, the verdicts and the smallest far distance of
 //! [`crate::geom::box_distance`] (see [`BoxFilter`]). Two forms run [`W`] lanes at a time
-//! (with `wide`'s portable vectors: plain IEEE compares, min and max, so the same bits on
-//! every instruction set): one piece box against a scene's leaves ([`BoxFilter::near_into`]
-//! over [`LeafLanes`]), and a margin check's [`ROOTS`] root piece boxes against one leaf
-//! ([`RootFilter`]).
-
-use wide::f64x4;
+//! (plain per-lane loops of IEEE compares, min and max with no branch, which the compiler
+//! vectorises for the instruction set the clearance's chunk is compiled for: the same bits on
+//! every one): one piece box against a scene's leaves ([`BoxFilter::near_into`] over
+//! [`LeafLanes`]), and a margin check's [`ROOTS`] root piece boxes against one leaf
+//! ([`RootFilter`]). `wide`'s vectors did the same, but they are chosen when `wide` is
+//! compiled (SSE2 for a portable build), so in the AVX2/AVX-512 chunk they stayed 128-bit
+//! (valgrind on Example 1, AVX2 chunk: 2.86 K → 2.47 K instructions per sample).
 
 use crate::geom::{box_distance, norm_robust, V3};
 
@@ -158,20 +159,17 @@ impl RootFilter {
 
     /// Bit l set when the leaf box [lo2, hi2] is near piece l's box (not certainly ≥ thr).
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // lanes l across the rows j
     pub(crate) fn near(&mut self, lo2: &V3, hi2: &V3) -> u32 {
-        let mut g = [f64x4::ZERO; 3];
+        let mut g = [[0.0; ROOTS]; 3];
         for j in 0..3 {
-            let (lo1, hi1) = (f64x4::new(self.lo[j]), f64x4::new(self.hi[j]));
-            g[j] = gap4(lo1, hi1, f64x4::splat(lo2[j]), f64x4::splat(hi2[j]));
+            for l in 0..ROOTS {
+                g[j][l] = gap(self.lo[j][l], self.hi[j][l], lo2[j], hi2[j]);
+            }
         }
-        let s = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-        let (far, near) = self.one.classify4(s);
-        let far2 = f64x4::new(self.far2).fast_min(far.select(s, f64x4::splat(f64::INFINITY)));
-        self.far2 = far2.to_array();
-        let decided = (far | near).to_bitmask();
-        let near = near.to_bitmask();
-        if decided != ALL {
-            return self.near_slow(&s.to_array(), &g.map(|x| x.to_array()), near);
+        let (s, decided, near) = self.one.classify_lanes(&g, &mut self.far2);
+        if decided != (1 << ROOTS) - 1 {
+            return self.near_slow(&s, &g, near);
         }
         near
     }
@@ -234,25 +232,22 @@ impl BoxFilter {
     /// advancing). A padding lane repeats the last leaf: it changes no minimum, and its
     /// index is never kept.
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // lanes l across the rows j
     pub(crate) fn near_into(&mut self, lo1: &V3, hi1: &V3, lanes: &LeafLanes, out: &mut Vec<u32>) {
         out.resize(lanes.lo.len() * W, 0);
         let mut kept = 0;
-        let mut far2 = f64x4::splat(f64::INFINITY);
+        let mut far2 = [f64::INFINITY; W];
         let valid_last = (1u32 << (lanes.n - (lanes.lo.len() - 1) * W)) - 1;
         for (c, (clo, chi)) in lanes.lo.iter().zip(&lanes.hi).enumerate() {
-            let mut g = [f64x4::ZERO; 3];
+            let mut g = [[0.0; W]; 3];
             for j in 0..3 {
-                let (lo2, hi2) = (f64x4::new(clo[j]), f64x4::new(chi[j]));
-                g[j] = gap4(f64x4::splat(lo1[j]), f64x4::splat(hi1[j]), lo2, hi2);
+                for l in 0..W {
+                    g[j][l] = gap(lo1[j], hi1[j], clo[j][l], chi[j][l]);
+                }
             }
-            let s = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-            let (far, near) = self.classify4(s);
-            far2 = far2.fast_min(far.select(s, f64x4::splat(f64::INFINITY)));
-            let decided = (far | near).to_bitmask();
-            let mut near = near.to_bitmask();
+            let (s, decided, mut near) = self.classify_lanes(&g, &mut far2);
             if decided != ALL {
                 // The band and out-of-range squares (and thr ≤ 0): as `far` decides them.
-                let (s, g) = (s.to_array(), g.map(|x| x.to_array()));
                 for l in 0..W {
                     let (far, nr) = self.classify(s[l]);
                     if !(far | nr) && !self.far_by_root(&[g[0][l], g[1][l], g[2][l]]) {
@@ -269,28 +264,33 @@ impl BoxFilter {
             }
         }
         out.truncate(kept);
-        for f in far2.to_array() {
+        for f in far2 {
             self.far2 = fmin(self.far2, f);
         }
     }
 
-    /// [`BoxFilter::classify`] on [`W`] lanes, as masks.
+    /// [`BoxFilter::classify`] on N lanes of gaps `g[j][l]`: (the squared gaps, the
+    /// decided lanes' bits, the near lanes' bits), and `far2[l]` lowered to the far lanes'
+    /// squares. Plain per-lane loops with no branch, which the compiler turns into vector
+    /// instructions of the width at hand (the same IEEE operations, so the same bits).
     #[inline(always)]
-    fn classify4(&self, s: f64x4) -> (f64x4, f64x4) {
-        let far = s.simd_ge(f64x4::splat(self.above)) & s.simd_lt(f64x4::splat(1e290));
-        (far, s.simd_le(f64x4::splat(self.below)))
+    #[allow(clippy::needless_range_loop)] // lanes l across the rows j
+    fn classify_lanes<const N: usize>(&self, g: &[[f64; N]; 3], far2: &mut [f64; N]) -> ([f64; N], u32, u32) {
+        let mut s = [0.0; N];
+        let (mut decided, mut near) = (0, 0);
+        for l in 0..N {
+            s[l] = g[0][l] * g[0][l] + g[1][l] * g[1][l] + g[2][l] * g[2][l];
+            let (f, n) = self.classify(s[l]);
+            far2[l] = fmin(far2[l], if f { s[l] } else { f64::INFINITY });
+            decided |= ((f | n) as u32) << l;
+            near |= (n as u32) << l;
+        }
+        (s, decided, near)
     }
 }
 
 /// All [`W`] lanes' bits.
 const ALL: u32 = (1 << W) - 1;
-
-/// [`gap`] on [`W`] lanes: `fast_max` is `a > b ? a : b` per lane, as `fmax` (up to the sign of a
-/// zero on targets other than x86, which the squares remove).
-#[inline(always)]
-fn gap4(lo1: f64x4, hi1: f64x4, lo2: f64x4, hi2: f64x4) -> f64x4 {
-    (lo2 - hi1).fast_max(lo1 - hi2).fast_max(f64x4::ZERO)
-}
 
 #[cfg(test)]
 mod tests {
