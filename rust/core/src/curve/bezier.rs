@@ -1,7 +1,7 @@
 //! One curve: a control polygon with a fixed shape λ, evaluated through its power form.
 
-use crate::curve::metrics::engine::jerk_energy_of;
-use crate::curve::metrics::{metrics_single, Accuracy, Metrics};
+use crate::curve::metrics::engine::{jerk_energy_of, metrics_of, MetricsWorkspace};
+use crate::curve::metrics::{Accuracy, Metrics};
 use crate::curve::polygon::{Coefficients, Polygon};
 use crate::curve::quadrature::{integrate, Integrand, Tolerance, Workspace, NP};
 use crate::curve::shape::Domain;
@@ -210,7 +210,9 @@ impl Curve {
 
     /// All integrated metrics at the tight single-curve accuracy ([`Accuracy::single`]).
     pub fn metrics(&self) -> Metrics {
-        metrics_single(&self.coef, &self.coef_end, self.polygon.points(), &Accuracy::single())
+        let acc = Accuracy::single();
+        let mut ws = MetricsWorkspace::new(acc.max_intervals);
+        metrics_of(&self.coef, self.polygon.points(), self.jerk_energy(), &acc, &mut ws).0
     }
 }
 

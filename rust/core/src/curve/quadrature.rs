@@ -15,17 +15,9 @@ pub const NK: usize = 31;
 
 /// Lanes an integrand is evaluated on: the 31 nodes plus one padding lane of weight 0 (at the
 /// interval's centre), so that node loops and the weighted sums split evenly into SIMD lanes.
-///
-/// Lane order: lane m < 15 holds the node +X[m] and lane [`HALF`] + m the mirror node −X[m]
-/// (X = the 15 positive nodes, ascending); lane 15 holds the centre (x = 0) and lane 31 the
-/// centre again, as padding of weight 0. Mirror nodes sit [`HALF`] lanes apart, so an integrand
-/// can evaluate both from one even/odd split of its polynomials ([`Integrand::eval_rule`]).
 pub const NP: usize = 32;
 
-/// Half the lanes: lanes m and HALF + m are the nodes c + h·XP[m] and c − h·XP[m].
-pub const HALF: usize = NP / 2;
-
-/// Lanes of two rules evaluated together ([`Integrand::eval_rule_pair`]): `NP` lanes each.
+/// Lanes of two rules evaluated together ([`Integrand::eval_pair`]): `NP` lanes each.
 pub const NP2: usize = 2 * NP;
 
 /// Kronrod nodes on [-1, 1], ascending; the odd positions (1, 3, ..., 29) are the 15 Gauss nodes.
@@ -133,30 +125,20 @@ pub const GAUSS: [f64; NK] = [
     0.0,
 ];
 
-/// N integrands evaluated at the [`NP`] lanes of one rule; `out[c][j]` = f_c(t_j).
+/// N integrands evaluated at the [`NP`] lanes `t` of one interval; `out[c][j]` = f_c(t[j]).
 pub trait Integrand<const N: usize> {
     /// Every component is ≥ 0 (or NaN) everywhere: then Σ w|f| = Σ w f and the rule skips that sum.
     const NONNEGATIVE: bool = false;
-    /// The integrands at the points `t` (the rule's lanes, or any others).
     fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; N]);
-    /// The integrands at the lanes of the rule on the interval of centre `c` and half-width `h`
-    /// (lane j at c + h·x_j, in the lane order of [`NP`]). The default evaluates [`Integrand::eval`]
-    /// at the rounded points; an integrand may instead evaluate from its Taylor expansion at c
-    /// (both mirror nodes of a lane pair at once), which rounds differently.
-    fn eval_rule(&mut self, c: f64, h: f64, out: &mut [[f64; NP]; N]) {
-        let mut t = [0.0; NP];
-        lanes(c, h, &mut t);
-        self.eval(&t, out);
-    }
-    /// The lanes of two rules at once, `rules[i]` = (centre, half-width): lanes
-    /// `i·NP..(i+1)·NP` of each `out[c]` are rule i's. Each lane must be computed exactly as
-    /// [`Integrand::eval_rule`] computes it (the same operations in the same order), so pairing
-    /// rules never changes a bit; it only gives the CPU twice the independent work per loop.
-    /// The default evaluates the two rules in turn.
-    fn eval_rule_pair(&mut self, rules: [(f64, f64); 2], out: &mut [[f64; NP2]; N]) {
+    /// The lanes of two rules at once: lanes `i·NP..(i+1)·NP` of `t` and of each `out[c]` are
+    /// rule i's. Each lane must be computed exactly as [`Integrand::eval`] computes it (the same
+    /// operations in the same order), so pairing rules never changes a bit; it only gives the
+    /// CPU twice the independent work per loop. The default evaluates the two halves in turn.
+    fn eval_pair(&mut self, t: &[f64; NP2], out: &mut [[f64; NP2]; N]) {
         let mut half = [[0.0; NP]; N];
-        for (i, (c, h)) in rules.into_iter().enumerate() {
-            self.eval_rule(c, h, &mut half);
+        for i in 0..2 {
+            let ti: &[f64; NP] = t[i * NP..(i + 1) * NP].try_into().expect("NP lanes");
+            self.eval(ti, &mut half);
             for (o, h) in out.iter_mut().zip(&half) {
                 o[i * NP..(i + 1) * NP].copy_from_slice(h);
             }
@@ -213,48 +195,21 @@ pub struct Estimate<const N: usize> {
     pub converged: bool,
 }
 
-/// Per-node values `w` (in the ascending order of [`NODES`]) in the lane order of [`NP`], with
-/// 0 in the padding lane.
-const fn lane_order(w: &[f64; NK]) -> [f64; NP] {
+const fn padded(w: &[f64; NK]) -> [f64; NP] {
     let mut out = [0.0; NP];
-    let mut m = 0;
-    while m < NK / 2 {
-        out[m] = w[NK / 2 + 1 + m];
-        out[HALF + m] = w[NK / 2 - 1 - m];
-        m += 1;
+    let mut i = 0;
+    while i < NK {
+        out[i] = w[i];
+        i += 1;
     }
-    out[NK / 2] = w[NK / 2];
     out
 }
 
-/// The positive node x of lane pair m (lanes m and HALF + m), 0 for the centre pair m = 15.
-pub const XP: [f64; HALF] = {
-    let mut out = [0.0; HALF];
-    let mut m = 0;
-    while m < NK / 2 {
-        out[m] = NODES[NK / 2 + 1 + m];
-        m += 1;
-    }
-    out
-};
-
-/// x² of [`XP`].
-pub const X2P: [f64; HALF] = {
-    let mut out = [0.0; HALF];
-    let mut m = 0;
-    while m < HALF {
-        out[m] = XP[m] * XP[m];
-        m += 1;
-    }
-    out
-};
-
-/// The node of every lane (−1 ≤ x ≤ 1): +x in lanes m < 15, −x in lanes HALF + m.
-const NODES_P: [f64; NP] = lane_order(&NODES);
-const KRONROD_P: [f64; NP] = lane_order(&KRONROD);
+const NODES_P: [f64; NP] = padded(&NODES);
+const KRONROD_P: [f64; NP] = padded(&KRONROD);
 /// K31 − G15 weights: the difference of the two rules as one weighted sum.
 const DIFF_P: [f64; NP] = {
-    let (k, g) = (lane_order(&KRONROD), lane_order(&GAUSS));
+    let (k, g) = (padded(&KRONROD), padded(&GAUSS));
     let mut out = [0.0; NP];
     let mut i = 0;
     while i < NP {
@@ -288,15 +243,11 @@ fn tree_sums<const N: usize>(p: &mut [[f64; NP]; N]) -> [f64; N] {
     out
 }
 
-/// The centre and half-width of [a, b].
+/// The rule's lanes on [a, b]: the 31 nodes, then the centre (the padding lane).
 #[inline(always)]
-fn centre(a: f64, b: f64) -> (f64, f64) {
-    (0.5 * (a + b), 0.5 * (b - a))
-}
-
-/// The points c + h·x of the rule's lanes (in the lane order of [`NP`]).
-#[inline(always)]
-pub(crate) fn lanes(c: f64, h: f64, t: &mut [f64; NP]) {
+fn lanes(a: f64, b: f64, t: &mut [f64]) {
+    let c = 0.5 * (a + b);
+    let h = 0.5 * (b - a);
     for (tj, x) in t.iter_mut().zip(NODES_P.iter()) {
         *tj = c + h * x;
     }
@@ -304,14 +255,15 @@ pub(crate) fn lanes(c: f64, h: f64, t: &mut [f64; NP]) {
 
 #[inline(always)]
 fn rule<const N: usize, F: Integrand<N>>(f: &mut F, a: f64, b: f64, fv: &mut [[f64; NP]; N]) -> Interval<N> {
-    let (c, h) = centre(a, b);
-    f.eval_rule(c, h, fv);
+    let mut t = [0.0; NP];
+    lanes(a, b, &mut t);
+    f.eval(&t, fv);
     let rows: [&[f64; NP]; N] = std::array::from_fn(|k| &fv[k]);
     finish::<N, F>(a, b, rows)
 }
 
-/// Two rules, on [a0, b0] and [a1, b1], from one [`Integrand::eval_rule_pair`]: bitwise the
-/// two [`rule`]s, with twice the independent work in flight (the rule's sums end in short
+/// Two rules, on [a0, b0] and [a1, b1], from one [`Integrand::eval_pair`]: bitwise the two
+/// [`rule`]s, with twice the independent work in flight (the rule's sums end in short
 /// dependency chains that one rule alone leaves the CPU waiting on).
 #[inline(always)]
 fn rule_pair<const N: usize, F: Integrand<N>>(
@@ -320,7 +272,10 @@ fn rule_pair<const N: usize, F: Integrand<N>>(
     (a1, b1): (f64, f64),
     fv: &mut [[f64; NP2]; N],
 ) -> [Interval<N>; 2] {
-    f.eval_rule_pair([centre(a0, b0), centre(a1, b1)], fv);
+    let mut t = [0.0; NP2];
+    lanes(a0, b0, &mut t[..NP]);
+    lanes(a1, b1, &mut t[NP..]);
+    f.eval_pair(&t, fv);
     let half = |i: usize| -> [&[f64; NP]; N] {
         std::array::from_fn(|k| fv[k][i * NP..(i + 1) * NP].try_into().expect("NP lanes"))
     };
@@ -507,17 +462,12 @@ mod tests {
         fn eval(&mut self, t: &[f64; NP], out: &mut [[f64; NP]; 1]) {
             Peak::lanes(t, &mut out[0]);
         }
-        fn eval_rule_pair(&mut self, rules: [(f64, f64); 2], out: &mut [[f64; NP2]; 1]) {
-            let mut t = [0.0; NP2];
-            for (i, (c, h)) in rules.into_iter().enumerate() {
-                let ti: &mut [f64; NP] = (&mut t[i * NP..(i + 1) * NP]).try_into().unwrap();
-                lanes(c, h, ti);
-            }
-            Peak::lanes(&t, &mut out[0]);
+        fn eval_pair(&mut self, t: &[f64; NP2], out: &mut [[f64; NP2]; 1]) {
+            Peak::lanes(t, &mut out[0]);
         }
     }
 
-    /// Peak with the trait's default `eval_rule_pair` (two `eval_rule`s), and a sign change so that the
+    /// Peak with the trait's default `eval_pair` (two `eval`s), and a sign change so that the
     /// |f| sum of a signed integrand is exercised too.
     struct SignedPeak;
     impl Integrand<2> for SignedPeak {

@@ -91,15 +91,13 @@ pub(crate) struct Work {
     pub(crate) converged: bool,
 }
 
-/// All integrated metrics of the curve with power form `coef` in t (and `coef_end` in
-/// s = 1 − t: the reversed polygon's, for the rules on the upper half) over polygon `points`.
+/// All integrated metrics of the curve with coefficients `coef` over polygon `points`.
 ///
 /// Two integrand groups, each adaptive on its own partition of [0, 1] (every integral is
 /// still one rule summed over one partition): Σ||r − P_i||, and (speed, κ², κ, |τ|).
 #[inline(always)]
 pub(crate) fn metrics_of(
     coef: &Coefficients,
-    coef_end: &Coefficients,
     points: &[[f64; 3]; 4],
     jerk_energy: f64,
     acc: &Accuracy,
@@ -110,7 +108,7 @@ pub(crate) fn metrics_of(
     // |r − P_3| are t·√(…) and (1 − t)·√(…), analytic there).
     let tol = Tolerance { rtol: [rt[4]], atol: [at[4]] };
     let halves: &[f64] = if acc.distance_from_halves { &[0.0, 0.5, 1.0] } else { &[0.0, 1.0] };
-    let di = integrate(&mut Distance { coef, coef_end, points }, halves, &tol, &mut ws.distance);
+    let di = integrate(&mut Distance { coef, points }, halves, &tol, &mut ws.distance);
     // The bending terms start from the halves (almost every sample needs them anyway) and are
     // split further at the sign changes of τ, where |τ| has a kink.
     let mut breaks = [0.0; 19];
@@ -132,7 +130,7 @@ pub(crate) fn metrics_of(
         }
     }
     breaks[..m].sort_unstable_by(f64::total_cmp);
-    let mut bending = Bending::new(coef, coef_end);
+    let mut bending = Bending::new(coef);
     let unscale = bending.unscale();
     let tol = Tolerance {
         rtol: [rt[0], rt[1], rt[2], rt[3]],

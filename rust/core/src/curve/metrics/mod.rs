@@ -10,7 +10,6 @@
 
 pub(crate) mod engine;
 pub(crate) mod integrands;
-pub(crate) mod taylor;
 pub(crate) mod torsion;
 
 pub use engine::{Accuracy, Metrics};
@@ -19,7 +18,7 @@ use multiversion::multiversion;
 use rayon::prelude::*;
 
 use crate::cancel::Cancel;
-use crate::curve::polygon::{Coefficients, Polygon};
+use crate::curve::polygon::Polygon;
 use crate::curve::quadrature::NP;
 use crate::curve::shape::Domain;
 use crate::error::{Error, Result};
@@ -161,17 +160,14 @@ impl BatchWork {
 }
 
 /// The work [`batch_metrics_with`] does on `shapes` at `tier` (one thread, same computation;
-/// the shapes are not checked against a domain). Compiled like [`metrics_chunk`].
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+/// the shapes are not checked against a domain).
 pub fn batch_work(polygon: &Polygon, shapes: &[[f64; 3]], tier: AccuracyTier) -> BatchWork {
     let acc = tier.accuracy();
     let mut ws = MetricsWorkspace::new(acc.max_intervals);
-    let reversed = polygon.reversed();
     let mut w = BatchWork { samples: shapes.len(), ..Default::default() };
     for s in shapes {
-        let (coef, coef_end) = (polygon.coefficients(s), end_coefficients(&reversed, s));
-        let (_, _, work) =
-            metrics_of(&coef, &coef_end, polygon.points(), jerk_energy_of(&coef), &acc, &mut ws);
+        let coef = polygon.coefficients(s);
+        let (_, _, work) = metrics_of(&coef, polygon.points(), jerk_energy_of(&coef), &acc, &mut ws);
         w.bending_rules += work.bending_rules;
         w.distance_rules += work.distance_rules;
         w.converged += usize::from(work.converged);
@@ -183,39 +179,16 @@ pub fn batch_work(polygon: &Polygon, shapes: &[[f64; 3]], tier: AccuracyTier) ->
 pub const CHUNK: usize = 512;
 
 /// The per-sample loop, compiled for several instruction sets and picked at run time, so the
-/// node loops of the integrand vectorise (AVX2/AVX-512) and its fused multiply-adds are single
-/// instructions where the CPU has them (the baseline target calls libm's `fma` for each). IEEE
-/// results do not depend on the vector width or on FMA being an instruction or a call (no
-/// reassociation is allowed, and `mul_add` is exactly rounded), so the output is the same.
+/// node loops of the integrand vectorise (AVX2/AVX-512) where the CPU has them. IEEE results
+/// do not depend on the vector width: no reassociation is allowed, so the output is the same.
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics], acc: &Accuracy) {
     let mut ws = MetricsWorkspace::new(acc.max_intervals);
     let points = polygon.points();
-    let reversed = polygon.reversed();
     for (o, shape) in out.iter_mut().zip(shapes) {
-        let (coef, coef_end) = (polygon.coefficients(shape), end_coefficients(&reversed, shape));
-        *o = metrics_of(&coef, &coef_end, points, jerk_energy_of(&coef), acc, &mut ws).0;
+        let coef = polygon.coefficients(shape);
+        *o = metrics_of(&coef, points, jerk_energy_of(&coef), acc, &mut ws).0;
     }
-}
-
-/// The power form in s = 1 − t of the curve with shape λ, from the polygon reversed
-/// ([`Polygon::reversed`]: its curve with shape (−λ3, −λ2, −λ1) is this one traversed back).
-#[inline(always)]
-pub(crate) fn end_coefficients(reversed: &Polygon, shape: &[f64; 3]) -> Coefficients {
-    reversed.coefficients(&[-shape[2], -shape[1], -shape[0]])
-}
-
-/// One curve's metrics at `acc` (for [`crate::curve::bezier::Curve::metrics`]), compiled like
-/// [`metrics_chunk`] and bitwise the same as a batch sample at the same accuracy.
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
-pub(crate) fn metrics_single(
-    coef: &Coefficients,
-    coef_end: &Coefficients,
-    points: &[[f64; 3]; 4],
-    acc: &Accuracy,
-) -> Metrics {
-    let mut ws = MetricsWorkspace::new(acc.max_intervals);
-    metrics_of(coef, coef_end, points, jerk_energy_of(coef), acc, &mut ws).0
 }
 
 #[cfg(test)]
@@ -386,11 +359,9 @@ mod tests {
         // And the same as one curve at a time in the batch accuracy.
         let acc = Accuracy::batch();
         let mut ws = MetricsWorkspace::new(acc.max_intervals);
-        let reversed = polygon.reversed();
         for (m, s) in many.iter().zip(&shapes).step_by(97) {
-            let (coef, coef_end) = (polygon.coefficients(s), end_coefficients(&reversed, s));
-            let single =
-                metrics_of(&coef, &coef_end, polygon.points(), jerk_energy_of(&coef), &acc, &mut ws).0;
+            let coef = polygon.coefficients(s);
+            let single = metrics_of(&coef, polygon.points(), jerk_energy_of(&coef), &acc, &mut ws).0;
             assert_eq!(bits(m), bits(&single));
         }
     }
