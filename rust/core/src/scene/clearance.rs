@@ -140,12 +140,7 @@ impl Default for Workspace {
             buf: Vec::new(),
             query: Vec::new(),
             max_pieces: MAX_PIECES,
-            roots: RootGeos {
-                bz: [[[0.0; ROOTS]; 3]; 5],
-                dd: [[[0.0; ROOTS]; 3]; 3],
-                lo: [[0.0; ROOTS]; 3],
-                hi: [[0.0; ROOTS]; 3],
-            },
+            roots: RootGeos::default(),
             lists: [(0, 0); ROOTS],
         }
     }
@@ -171,7 +166,7 @@ impl Workspace {
 /// the 3 Bernstein coefficients of its second derivative, and the box of the control points.
 /// The chord deviation bound [`Geo::delta`] (3 point–segment distances and 3 norms) is computed
 /// only for pieces that have a leaf left to measure: most pieces are decided by their box.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 struct Geo {
     bz: [V3; 5],
     dd: [V3; 3],
@@ -221,7 +216,7 @@ fn geo(c: &Coefficients, a: f64, b: f64) -> Geo {
         }
         hk *= h;
     }
-    let mut g = Geo { bz: [[0.0; 3]; 5], dd: [[0.0; 3]; 3], lo: [0.0; 3], hi: [0.0; 3] };
+    let mut g = Geo::default();
     geo_from_shifted(&q, &mut g);
     g
 }
@@ -277,7 +272,7 @@ fn widen(lo: f64, hi: f64, x: f64) -> (f64, f64) {
 /// A margin check's [`ROOTS`] root pieces in the layout of [`geo_roots`]'s lanes
 /// (`bz[i][j][l]` is coordinate j of Bernstein point i of piece l): [`RootFilter`] reads the
 /// boxes as they are, and a piece's [`Geo`] is gathered only when it has leaves to measure.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 struct RootGeos {
     bz: [[[f64; ROOTS]; 3]; 5],
     dd: [[[f64; ROOTS]; 3]; 3],
@@ -289,7 +284,7 @@ impl RootGeos {
     /// Piece l's [`Geo`].
     #[inline(always)]
     fn geo(&self, l: usize) -> Geo {
-        let mut g = Geo { bz: [[0.0; 3]; 5], dd: [[0.0; 3]; 3], lo: [0.0; 3], hi: [0.0; 3] };
+        let mut g = Geo::default();
         for j in 0..3 {
             for i in 0..5 {
                 g.bz[i][j] = self.bz[i][j][l];
@@ -460,7 +455,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
     if scene.bvh.is_none() {
         // Only its box is used. On [0, 1] the Taylor shift (by 0) and the scaling (by 1) can
         // change only the sign of a zero, which no use of a box sees: they are skipped.
-        let mut g = Geo { bz: [[0.0; 3]; 5], dd: [[0.0; 3]; 3], lo: [0.0; 3], hi: [0.0; 3] };
+        let mut g = Geo::default();
         geo_from_shifted(c, &mut g);
         let thr = match mode {
             Mode::Min => best.upper - tol,
