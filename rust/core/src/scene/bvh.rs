@@ -14,6 +14,13 @@
 //!
 //! A child's box is the exact minimum and maximum of its leaves' boxes, so a leaf that meets
 //! the query is never pruned with its subtree.
+//!
+//! The node test is picked for the CPU when the hierarchy is built ([`NodeTest`]): AVX-512
+//! (one compare per row into a mask register, the met children packed by `vpcompressd`), AVX2
+//! (two compares per row, packed by a table and a permute) or `wide`'s portable vectors. All
+//! make the same IEEE compares, so the leaves and their order do not depend on the choice. The
+//! met children are pushed without a branch per child (valgrind on the 10⁴-point cloud, AVX2:
+//! 25 → 6 mispredicted branches per sample).
 
 use parry3d_f64::partitioning::{Bvh, TraversalAction};
 
@@ -25,31 +32,244 @@ use crate::scene::boxes::{LANES, W};
 /// A child reference with this bit set is a leaf index; without it, a node index.
 const LEAF: u32 = 1 << 31;
 
-/// One node: the boxes of its children as coordinate arrays (unused lanes hold the empty box
-/// lo = +inf, hi = −inf, which meets no query) and their references.
+/// One node: the boxes of its children as coordinate arrays and their references, the last
+/// child in lane 0 (so that pushing the met lanes in lane order pops the children in order).
+/// Unused lanes hold the empty box lo = +inf, hi = −inf, which meets no query. Aligned to a
+/// cache line, so that each coordinate row is one aligned 512-bit load.
 #[derive(Debug, Clone)]
+#[repr(C, align(64))]
 struct Node {
     lo: [[f64; LANES]; 3],
     hi: [[f64; LANES]; 3],
     child: [u32; LANES],
 }
 
-impl Node {
-    /// Bit l set when child l meets [qlo, qhi] (closed boxes): plain compares, [`W`] lanes at
-    /// a time, reduced to bits once.
+/// A node test: bit l of `meets` is set when lane l's box meets the query box (closed
+/// boxes). Every implementation makes the same IEEE compares (`lo ≤ qhi` and `hi ≥ qlo` per
+/// axis), so they give the same bits; they differ only in the vector width. `push` writes the
+/// met lanes' references, in lane order, to the first `m.count_ones()` slots of `dst`.
+trait Lanes {
+    /// The query box, prepared once per query (e.g. broadcast into registers).
+    type Query;
+    /// # Safety
+    /// The CPU must have the implementation's instruction set.
+    unsafe fn query(qlo: &V3, qhi: &V3) -> Self::Query;
+    /// # Safety
+    /// As [`Lanes::query`].
+    unsafe fn meets(n: &Node, q: &Self::Query) -> u32;
+    /// # Safety
+    /// As [`Lanes::query`].
+    unsafe fn push(n: &Node, m: u32, dst: &mut [u32; LANES]);
+}
+
+/// Any CPU: `wide`'s 4-lane vectors (SSE2 on x86_64).
+struct Portable;
+
+impl Lanes for Portable {
+    type Query = [f64x4; 6];
+
     #[inline(always)]
-    fn meets(&self, qlo: &V3, qhi: &V3) -> u32 {
+    unsafe fn query(qlo: &V3, qhi: &V3) -> Self::Query {
+        std::array::from_fn(|i| f64x4::splat(if i < 3 { qlo[i] } else { qhi[i - 3] }))
+    }
+
+    #[inline(always)]
+    unsafe fn meets(n: &Node, q: &Self::Query) -> u32 {
         let mut m = 0;
         for h in 0..LANES / W {
             let mut hit = f64x4::splat(f64::from_bits(u64::MAX));
             for j in 0..3 {
-                let lo = f64x4::new(self.lo[j][h * W..(h + 1) * W].try_into().expect("W lanes"));
-                let hi = f64x4::new(self.hi[j][h * W..(h + 1) * W].try_into().expect("W lanes"));
-                hit = hit & lo.simd_le(f64x4::splat(qhi[j])) & hi.simd_ge(f64x4::splat(qlo[j]));
+                let row = |r: &[f64; LANES]| f64x4::new(std::array::from_fn(|l| r[h * W + l]));
+                hit = hit & row(&n.lo[j]).simd_le(q[3 + j]) & row(&n.hi[j]).simd_ge(q[j]);
             }
             m |= hit.to_bitmask() << (h * W);
         }
         m
+    }
+
+    #[inline(always)]
+    unsafe fn push(n: &Node, mut m: u32, dst: &mut [u32; LANES]) {
+        let mut k = 0;
+        while m != 0 {
+            // k < m's bit count ≤ LANES, so the mask changes nothing.
+            dst[k & (LANES - 1)] = n.child[m.trailing_zeros() as usize];
+            m &= m - 1;
+            k += 1;
+        }
+    }
+}
+
+/// The node test picked for this CPU when the hierarchy is built (see [`FlatBvh::intersect_into`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum NodeTest {
+    Portable,
+    /// Two 256-bit compares per row; the met references packed by a table and a permute.
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    /// One 512-bit compare per row, into mask registers; the met references compressed.
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl NodeTest {
+    /// The widest test this CPU runs.
+    fn detect() -> NodeTest {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512vl") {
+                return NodeTest::Avx512;
+            }
+            if is_x86_feature_detected!("avx2") {
+                return NodeTest::Avx2;
+            }
+        }
+        NodeTest::Portable
+    }
+
+    /// Every test this CPU runs (for the tests).
+    #[cfg(test)]
+    fn available() -> Vec<NodeTest> {
+        let mut v = vec![NodeTest::Portable];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if is_x86_feature_detected!("avx2") {
+                v.push(NodeTest::Avx2);
+            }
+            if is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512vl") {
+                v.push(NodeTest::Avx512);
+            }
+        }
+        v
+    }
+}
+
+/// The x86_64 node tests, in `std::arch` intrinsics: `wide` fixes its width when it is
+/// compiled (SSE2 for a portable build), so inside the clearance's AVX2/AVX-512 chunk its
+/// vectors stayed 128-bit (about 1 K instructions per sample on the 10⁴-point cloud).
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use std::arch::x86_64::*;
+
+    use super::{FlatBvh, Lanes, Node, LANES};
+    use crate::geom::V3;
+
+    /// For each 8-bit mask, the positions of its set bits in increasing order, one per byte
+    /// (the permute indices that pack the met lanes to the front).
+    const PACK: [u64; 256] = {
+        let mut t = [0u64; 256];
+        let mut m = 0;
+        while m < 256 {
+            let (mut k, mut l) = (0, 0);
+            while l < 8 {
+                if m & (1 << l) != 0 {
+                    t[m] |= (l as u64) << (8 * k);
+                    k += 1;
+                }
+                l += 1;
+            }
+            m += 1;
+        }
+        t
+    };
+
+    pub(super) struct Avx2;
+
+    impl Lanes for Avx2 {
+        type Query = [__m256d; 6];
+
+        #[inline(always)]
+        unsafe fn query(qlo: &V3, qhi: &V3) -> Self::Query {
+            std::array::from_fn(|i| _mm256_set1_pd(if i < 3 { qlo[i] } else { qhi[i - 3] }))
+        }
+
+        #[inline(always)]
+        unsafe fn meets(n: &Node, q: &Self::Query) -> u32 {
+            let mut m = 0;
+            for h in 0..LANES / 4 {
+                // SAFETY: 4 of the row's LANES = 8 doubles, from lane 4h.
+                let row = |r: &[f64; LANES]| _mm256_loadu_pd(r.as_ptr().add(4 * h));
+                let axis = |j: usize| {
+                    _mm256_and_pd(
+                        _mm256_cmp_pd::<_CMP_LE_OQ>(row(&n.lo[j]), q[3 + j]),
+                        _mm256_cmp_pd::<_CMP_GE_OQ>(row(&n.hi[j]), q[j]),
+                    )
+                };
+                let hit = _mm256_and_pd(_mm256_and_pd(axis(0), axis(1)), axis(2));
+                m |= (_mm256_movemask_pd(hit) as u32) << (4 * h);
+            }
+            m
+        }
+
+        #[inline(always)]
+        unsafe fn push(n: &Node, m: u32, dst: &mut [u32; LANES]) {
+            let idx = _mm256_cvtepu8_epi32(_mm_cvtsi64_si128(PACK[(m & 0xff) as usize] as i64));
+            // SAFETY: 8 u32 read from `child` and written to `dst`, both [u32; 8].
+            let kids = _mm256_loadu_si256(n.child.as_ptr().cast());
+            _mm256_storeu_si256(dst.as_mut_ptr().cast(), _mm256_permutevar8x32_epi32(kids, idx));
+        }
+    }
+
+    pub(super) struct Avx512;
+
+    impl Lanes for Avx512 {
+        type Query = [__m512d; 6];
+
+        #[inline(always)]
+        unsafe fn query(qlo: &V3, qhi: &V3) -> Self::Query {
+            std::array::from_fn(|i| _mm512_set1_pd(if i < 3 { qlo[i] } else { qhi[i - 3] }))
+        }
+
+        #[inline(always)]
+        unsafe fn meets(n: &Node, q: &Self::Query) -> u32 {
+            // SAFETY: a row is LANES = 8 doubles, 64-byte aligned (`Node` is).
+            let row = |r: &[f64; LANES]| _mm512_load_pd(r.as_ptr());
+            let mut k = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(row(&n.lo[0]), q[3]);
+            k = _mm512_mask_cmp_pd_mask::<_CMP_GE_OQ>(k, row(&n.hi[0]), q[0]);
+            for j in 1..3 {
+                k = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(k, row(&n.lo[j]), q[3 + j]);
+                k = _mm512_mask_cmp_pd_mask::<_CMP_GE_OQ>(k, row(&n.hi[j]), q[j]);
+            }
+            k as u32
+        }
+
+        #[inline(always)]
+        unsafe fn push(n: &Node, m: u32, dst: &mut [u32; LANES]) {
+            // SAFETY: 8 u32 read from `child` and written to `dst`, both [u32; 8].
+            let kids = _mm256_loadu_si256(n.child.as_ptr().cast());
+            _mm256_storeu_si256(dst.as_mut_ptr().cast(), _mm256_maskz_compress_epi32(m as u8, kids));
+        }
+    }
+
+    /// [`FlatBvh::walk`] compiled for AVX2 (the node test's helpers are inlined into it).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2,popcnt")]
+    #[inline]
+    pub(super) unsafe fn walk_avx2(
+        bvh: &FlatBvh,
+        qlo: &V3,
+        qhi: &V3,
+        stack: &mut Vec<u32>,
+        out: &mut Vec<u32>,
+    ) {
+        bvh.walk::<Avx2>(qlo, qhi, stack, out)
+    }
+
+    /// [`FlatBvh::walk`] compiled for AVX-512F and VL.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F and AVX-512VL.
+    #[target_feature(enable = "avx512f,avx512vl,popcnt")]
+    #[inline]
+    pub(super) unsafe fn walk_avx512(
+        bvh: &FlatBvh,
+        qlo: &V3,
+        qhi: &V3,
+        stack: &mut Vec<u32>,
+        out: &mut Vec<u32>,
+    ) {
+        bvh.walk::<Avx512>(qlo, qhi, stack, out)
     }
 }
 
@@ -64,6 +284,10 @@ enum Bin {
 pub(crate) struct FlatBvh {
     /// nodes[0] is the root.
     nodes: Vec<Node>,
+    /// The query stack's length: enough for the deepest path (see [`FlatBvh::walk`]).
+    stack_len: usize,
+    /// The node test for this CPU.
+    test: NodeTest,
 }
 
 impl FlatBvh {
@@ -117,13 +341,17 @@ impl FlatBvh {
                 }
             };
         }
-        let mut flat = FlatBvh { nodes: vec![] };
-        flat.collapse(&bin, &bb, 0);
+        let mut flat = FlatBvh { nodes: vec![], stack_len: 0, test: NodeTest::detect() };
+        let depth = flat.collapse(&bin, &bb, 0);
+        // A node at depth d is visited with at most LANES − 1 siblings left on the stack per
+        // ancestor, and pushes at most LANES children.
+        flat.stack_len = LANES * (depth + 1);
         flat
     }
 
-    /// Appends the wide node of binary node `b` and its subtree.
-    fn collapse(&mut self, bin: &[Bin], bb: &[(V3, V3)], b: usize) {
+    /// Appends the wide node of binary node `b` and its subtree; returns the subtree's depth
+    /// in wide nodes below it (0 when its children are all leaves).
+    fn collapse(&mut self, bin: &[Bin], bb: &[(V3, V3)], b: usize) -> usize {
         let area = |i: usize| {
             let (lo, hi) = bb[i];
             let e = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
@@ -145,15 +373,17 @@ impl FlatBvh {
             hi: [[f64::NEG_INFINITY; LANES]; 3],
             child: [0; LANES],
         });
-        for (l, &k) in kids.iter().enumerate() {
+        let mut depth = 0;
+        for (i, &k) in kids.iter().enumerate() {
             let child = match bin[k] {
                 Bin::Leaf(leaf) => LEAF | leaf,
                 Bin::Inner(..) => {
                     let id = self.nodes.len() as u32;
-                    self.collapse(bin, bb, k);
+                    depth = depth.max(1 + self.collapse(bin, bb, k));
                     id
                 }
             };
+            let l = LANES - 1 - i;
             let node = &mut self.nodes[me];
             for j in 0..3 {
                 node.lo[j][l] = bb[k].0[j];
@@ -161,26 +391,57 @@ impl FlatBvh {
             }
             node.child[l] = child;
         }
+        depth
     }
 
     /// Appends to `out` the leaves whose box meets the closed box [qlo, qhi], in depth-first
     /// order (the order of parry's `Bvh::intersect_aabb` on the same tree). `stack` is scratch.
     #[inline(always)]
     pub(crate) fn intersect_into(&self, qlo: &V3, qhi: &V3, stack: &mut Vec<u32>, out: &mut Vec<u32>) {
-        // Leaves and nodes still to visit; children are pushed last to first, so they pop in order.
-        stack.clear();
-        let mut node = 0usize;
+        self.intersect_with(self.test, qlo, qhi, stack, out)
+    }
+
+    /// [`FlatBvh::intersect_into`] with the node test `test` (one this CPU runs).
+    #[inline(always)]
+    fn intersect_with(&self, test: NodeTest, qlo: &V3, qhi: &V3, stack: &mut Vec<u32>, out: &mut Vec<u32>) {
+        match test {
+            // SAFETY: `Portable` runs anywhere.
+            NodeTest::Portable => unsafe { self.walk::<Portable>(qlo, qhi, stack, out) },
+            // SAFETY (both): `NodeTest::detect` and `available` pick only what the CPU has.
+            #[cfg(target_arch = "x86_64")]
+            NodeTest::Avx2 => unsafe { x86::walk_avx2(self, qlo, qhi, stack, out) },
+            #[cfg(target_arch = "x86_64")]
+            NodeTest::Avx512 => unsafe { x86::walk_avx512(self, qlo, qhi, stack, out) },
+        }
+    }
+
+    /// The depth-first query with the node test `T`: a node pushes its met children, last
+    /// to first (its lane order), so they pop in order, without a branch per child where the
+    /// test packs them with vector instructions. The stack is a slice of
+    /// [`FlatBvh::stack_len`], never grown.
+    ///
+    /// # Safety
+    /// The CPU must have `T`'s instruction set.
+    #[inline(always)]
+    unsafe fn walk<T: Lanes>(&self, qlo: &V3, qhi: &V3, stack: &mut Vec<u32>, out: &mut Vec<u32>) {
+        let q = T::query(qlo, qhi);
+        stack.resize(self.stack_len, 0);
+        let stack = &mut stack[..];
+        let mut node = 0;
+        let mut sp = 0;
         loop {
             let n = &self.nodes[node];
-            let mut m = n.meets(qlo, qhi);
-            while m != 0 {
-                let l = 31 - m.leading_zeros() as usize;
-                m &= !(1 << l);
-                stack.push(n.child[l]);
-            }
+            let m = T::meets(n, &q);
+            let dst: &mut [u32; LANES] = (&mut stack[sp..sp + LANES]).try_into().expect("LANES slots");
+            T::push(n, m, dst);
+            sp += m.count_ones() as usize;
             // Emit leaves until a node is on top.
             loop {
-                let Some(c) = stack.pop() else { return };
+                if sp == 0 {
+                    return;
+                }
+                sp -= 1;
+                let c = stack[sp];
                 if c & LEAF != 0 {
                     out.push(c & !LEAF);
                 } else {
@@ -236,9 +497,11 @@ mod tests {
                         Vector::new(qhi[0], qhi[1], qhi[2]),
                     ))
                     .collect();
-                let mut got = vec![];
-                flat.intersect_into(&qlo, &qhi, &mut vec![], &mut got);
-                assert_eq!(got, want, "n {n} query {q}");
+                for test in NodeTest::available() {
+                    let mut got = vec![];
+                    flat.intersect_with(test, &qlo, &qhi, &mut vec![], &mut got);
+                    assert_eq!(got, want, "n {n} query {q} {test:?}");
+                }
             }
         }
     }
