@@ -4,7 +4,7 @@
 //! that binary tree collapsed into nodes of up to [`LANES`] children (each node takes the
 //! children of its biggest inner children until it has [`LANES`]), kept in the tree's
 //! depth-first order and stored as coordinate arrays. A query tests a node's [`LANES`] child
-//! boxes at once with plain compares (one vector instruction per axis and bound on AVX-512)
+//! boxes at once with plain compares (two 256-bit compares per axis and bound with AVX2)
 //! and visits the children it meets in order. So it reports exactly the leaves whose box
 //! meets the query box, in parry's depth-first order, which is what parry's `intersect_aabb`
 //! reports, at a fraction of its cost: parry's tree is binary (three times as deep), tests one
@@ -15,12 +15,14 @@
 //! A child's box is the exact minimum and maximum of its leaves' boxes, so a leaf that meets
 //! the query is never pruned with its subtree.
 //!
-//! The node test is picked for the CPU when the hierarchy is built ([`NodeTest`]): AVX-512
-//! (one compare per row into a mask register, the met children packed by `vpcompressd`), AVX2
-//! (two compares per row, packed by a table and a permute) or `wide`'s portable vectors. All
-//! make the same IEEE compares, so the leaves and their order do not depend on the choice. The
-//! met children are pushed without a branch per child (valgrind on the 10⁴-point cloud, AVX2:
-//! 25 → 6 mispredicted branches per sample).
+//! The node test is picked for the CPU when the hierarchy is built ([`NodeTest`]): AVX2 (two
+//! compares per row, the met children packed by a table and a permute) or `wide`'s portable
+//! vectors. Both make the same IEEE compares, so the leaves and their order do not depend on
+//! the choice. The met children are pushed without a branch per child (valgrind on the
+//! 10⁴-point cloud: 25 → 6 mispredicted branches per sample). An AVX-512 test (one compare per
+//! row into a mask register, `vpcompressd`) measured slower here than the AVX2 one inlined
+//! into the clearance's AVX2 chunk (single-thread CPU time on the cloud, 1.05 against 0.95 µs
+//! per sample), like the AVX-512 build of the chunk itself (see `clearance_chunk`).
 
 use parry3d_f64::partitioning::{Bvh, TraversalAction};
 
@@ -35,7 +37,7 @@ const LEAF: u32 = 1 << 31;
 /// One node: the boxes of its children as coordinate arrays and their references, the last
 /// child in lane 0 (so that pushing the met lanes in lane order pops the children in order).
 /// Unused lanes hold the empty box lo = +inf, hi = −inf, which meets no query. Aligned to a
-/// cache line, so that each coordinate row is one aligned 512-bit load.
+/// cache line, so that no coordinate row straddles two.
 #[derive(Debug, Clone)]
 #[repr(C, align(64))]
 struct Node {
@@ -106,9 +108,6 @@ pub(crate) enum NodeTest {
     /// Two 256-bit compares per row; the met references packed by a table and a permute.
     #[cfg(target_arch = "x86_64")]
     Avx2,
-    /// One 512-bit compare per row, into mask registers; the met references compressed.
-    #[cfg(target_arch = "x86_64")]
-    Avx512,
 }
 
 impl NodeTest {
@@ -116,9 +115,6 @@ impl NodeTest {
     fn detect() -> NodeTest {
         #[cfg(target_arch = "x86_64")]
         {
-            if is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512vl") {
-                return NodeTest::Avx512;
-            }
             if is_x86_feature_detected!("avx2") {
                 return NodeTest::Avx2;
             }
@@ -135,16 +131,13 @@ impl NodeTest {
             if is_x86_feature_detected!("avx2") {
                 v.push(NodeTest::Avx2);
             }
-            if is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512vl") {
-                v.push(NodeTest::Avx512);
-            }
         }
         v
     }
 }
 
-/// The x86_64 node tests, in `std::arch` intrinsics: `wide` fixes its width when it is
-/// compiled (SSE2 for a portable build), so inside the clearance's AVX2/AVX-512 chunk its
+/// The x86_64 node test, in `std::arch` intrinsics: `wide` fixes its width when it is
+/// compiled (SSE2 for a portable build), so inside the clearance's AVX2 chunk its
 /// vectors stayed 128-bit (about 1 K instructions per sample on the 10⁴-point cloud).
 #[cfg(target_arch = "x86_64")]
 mod x86 {
@@ -209,37 +202,6 @@ mod x86 {
         }
     }
 
-    pub(super) struct Avx512;
-
-    impl Lanes for Avx512 {
-        type Query = [__m512d; 6];
-
-        #[inline(always)]
-        unsafe fn query(qlo: &V3, qhi: &V3) -> Self::Query {
-            std::array::from_fn(|i| _mm512_set1_pd(if i < 3 { qlo[i] } else { qhi[i - 3] }))
-        }
-
-        #[inline(always)]
-        unsafe fn meets(n: &Node, q: &Self::Query) -> u32 {
-            // SAFETY: a row is LANES = 8 doubles, 64-byte aligned (`Node` is).
-            let row = |r: &[f64; LANES]| _mm512_load_pd(r.as_ptr());
-            let mut k = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(row(&n.lo[0]), q[3]);
-            k = _mm512_mask_cmp_pd_mask::<_CMP_GE_OQ>(k, row(&n.hi[0]), q[0]);
-            for j in 1..3 {
-                k = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(k, row(&n.lo[j]), q[3 + j]);
-                k = _mm512_mask_cmp_pd_mask::<_CMP_GE_OQ>(k, row(&n.hi[j]), q[j]);
-            }
-            k as u32
-        }
-
-        #[inline(always)]
-        unsafe fn push(n: &Node, m: u32, dst: &mut [u32; LANES]) {
-            // SAFETY: 8 u32 read from `child` and written to `dst`, both [u32; 8].
-            let kids = _mm256_loadu_si256(n.child.as_ptr().cast());
-            _mm256_storeu_si256(dst.as_mut_ptr().cast(), _mm256_maskz_compress_epi32(m as u8, kids));
-        }
-    }
-
     /// [`FlatBvh::walk`] compiled for AVX2 (the node test's helpers are inlined into it).
     ///
     /// # Safety
@@ -254,22 +216,6 @@ mod x86 {
         out: &mut Vec<u32>,
     ) {
         bvh.walk::<Avx2>(qlo, qhi, stack, out)
-    }
-
-    /// [`FlatBvh::walk`] compiled for AVX-512F and VL.
-    ///
-    /// # Safety
-    /// The CPU must have AVX-512F and AVX-512VL.
-    #[target_feature(enable = "avx512f,avx512vl,popcnt")]
-    #[inline]
-    pub(super) unsafe fn walk_avx512(
-        bvh: &FlatBvh,
-        qlo: &V3,
-        qhi: &V3,
-        stack: &mut Vec<u32>,
-        out: &mut Vec<u32>,
-    ) {
-        bvh.walk::<Avx512>(qlo, qhi, stack, out)
     }
 }
 
@@ -407,11 +353,9 @@ impl FlatBvh {
         match test {
             // SAFETY: `Portable` runs anywhere.
             NodeTest::Portable => unsafe { self.walk::<Portable>(qlo, qhi, stack, out) },
-            // SAFETY (both): `NodeTest::detect` and `available` pick only what the CPU has.
+            // SAFETY: `NodeTest::detect` and `available` pick it only when the CPU has AVX2.
             #[cfg(target_arch = "x86_64")]
             NodeTest::Avx2 => unsafe { x86::walk_avx2(self, qlo, qhi, stack, out) },
-            #[cfg(target_arch = "x86_64")]
-            NodeTest::Avx512 => unsafe { x86::walk_avx512(self, qlo, qhi, stack, out) },
         }
     }
 

@@ -839,11 +839,13 @@ fn one(
     }
 }
 
-/// The per-sample loop, compiled for several instruction sets and picked at run time (as the
-/// metrics' `metrics_chunk`): the box filters' lanes and the scalar code get the wider and
-/// three-operand instructions where the CPU has them. IEEE results do not depend on the
-/// instruction set (no reassociation or contraction is allowed), so the output is the same.
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+/// The per-sample loop, compiled for AVX2 and baseline and picked at run time: the box
+/// filters' lanes and the scalar code get the wider and three-operand instructions where the
+/// CPU has them. IEEE results do not depend on the instruction set (no reassociation or
+/// contraction is allowed), so the output is the same. No AVX-512 build: on an AVX-512 CPU
+/// it was about 1.5× slower than the AVX2 one (single-thread CPU time, Example 1 r_4 margin
+/// 0.5, 0.5 against 0.8 µs per sample, alternated runs; the same bits).
+#[multiversion(targets("x86_64+avx2+fma"))]
 #[allow(clippy::too_many_arguments)]
 fn clearance_chunk(
     polygon: &Polygon,
