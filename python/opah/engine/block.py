@@ -73,6 +73,7 @@ class BlockData:
         # Only rows marked in _have are ever read: no need to fill (and fault in) the rest.
         self._metrics = np.empty((2, n, len(METRICS)))
         self._have = np.zeros((2, n), bool)
+        self._bound: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -109,9 +110,15 @@ class BlockData:
 
     def pair_metrics(self, rows: np.ndarray) -> tuple[dict[str, np.ndarray], ...]:
         """:meth:`metrics` of both curves of the pairs ``rows``, in one core call."""
+        vals = self.pair_metric_array(rows)
+        return tuple({name: vals[:, side, j] for j, name in enumerate(METRICS)} for side in SIDES)
+
+    def pair_metric_array(self, rows: np.ndarray) -> np.ndarray:
+        """(len(rows), 2, 6) the metrics of both curves of the pairs ``rows`` (columns as
+        :data:`opah.METRICS`), computed in one core call where missing."""
         rows = np.asarray(rows, dtype=np.int64)
         self._compute([self._missing(side, rows) for side in SIDES])
-        return tuple(self.metrics(side, rows) for side in SIDES)
+        return self._metrics[:, rows].transpose(1, 0, 2).copy()
 
     def op(self, side: int, rows: np.ndarray) -> np.ndarray:
         """(len(rows),) OP of the curves ``rows`` of one side."""
@@ -126,5 +133,9 @@ class BlockData:
 
     def op_lower_bound(self, rows: np.ndarray) -> np.ndarray:
         """(len(rows),) certified lower bound of OP_sum of the pairs ``rows``."""
-        bound = self.spec.bounds[self.polygon]
-        return bound(self.shapes[0, rows]) + bound(self.shapes[1, rows])
+        if self._bound is None:
+            # Over the whole block once: cheaper than gathering the rows' λ first, and each
+            # value is the same elementwise arithmetic either way.
+            bound = self.spec.bounds[self.polygon]
+            self._bound = bound(self.shapes[0]) + bound(self.shapes[1])
+        return self._bound[rows]

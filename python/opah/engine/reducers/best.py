@@ -110,9 +110,14 @@ class BestPairs(Reducer):
         return t if previous is None else min(t, previous)
 
     def _evaluate(self, data, rows: np.ndarray) -> PairTable:
-        met = data.pair_metrics(rows)
-        metrics = np.stack([np.stack([m[n] for n in METRICS], axis=1) for m in met], axis=1)
-        op = np.stack([data.spec.op(m) for m in met], axis=1)
+        metrics = data.pair_metric_array(rows)
+        op = np.stack(
+            [
+                data.spec.op({n: metrics[:, side, j] for j, n in enumerate(METRICS)})
+                for side in (0, 1)
+            ],
+            axis=1,
+        )
         return PairTable(
             np.full(len(rows), data.polygon, np.int64),
             data.samples[rows],
