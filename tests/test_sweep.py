@@ -139,6 +139,40 @@ def test_pruning_with_any_hint_keeps_the_same_best_k(scenario, reference):
     assert tight < loose
 
 
+class _ReversedBest(BestPairs):
+    """Visits the polygons in the opposite of the order BestPairs prefers."""
+
+    def polygon_order(self, spec):
+        return super().polygon_order(spec)[::-1]
+
+
+def test_polygon_order_changes_the_work_not_the_result(scenario, reference):
+    # The sweep visits polygons best-first for the threshold; any other order merges to the
+    # same partials, bit for bit.
+    reducers = (ValidCounts(), MetricSummary(), ParetoFront(), _ReversedBest(25))
+    assert _sweep(scenario, threads=1, reducers=reducers) == reference
+
+
+def test_best_pairs_order_polygons_by_the_centre_curve_op(scenario):
+    from opah.objectives import op_value
+
+    spec = SweepSpec(
+        scenario, Stream(np.random.SeedSequence(7), 600, scenario.shape_box, block_size=BLOCK)
+    )
+    box = scenario.shape_box
+    centre = tuple((np.asarray(box.low, float) + np.asarray(box.high, float)) / 2)
+    op = [
+        op_value(
+            opah.Curve(p, centre, domain="any").metrics(),
+            scenario.weights,
+            scenario.chord,
+            scenario.normalize,
+        )
+        for p in scenario.polygons()
+    ]
+    assert BestPairs(25).polygon_order(spec) == sorted(range(len(op)), key=lambda k: op[k])
+
+
 def test_threads_do_not_change_the_result(scenario, reference):
     assert _sweep(scenario, threads=2) == reference
 

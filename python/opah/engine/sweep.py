@@ -193,6 +193,12 @@ def reduce_sweep(
     """
     be = backend(executor, spec, reducers, threads)
     blocks = spec.blocks()
+    streaming = [i for i, r in enumerate(reducers) if getattr(r, "streams", False)]
+    if not streaming:  # streamed partials must come in canonical order; merged ones need not
+        order = next((o for o in (r.polygon_order(spec) for r in reducers) if o is not None), None)
+        if order is not None:
+            rank = {k: i for i, k in enumerate(order)}
+            blocks.sort(key=lambda kb: rank[kb[0]])  # stable: blocks stay in order within one
     groups = _groups(blocks, be.workers, executor is None)
     log.debug(
         "sweep: %d blocks of %d pairs in %d tasks on %s (%d workers, window %d)",
@@ -204,7 +210,6 @@ def reduce_sweep(
         be.window,
     )
     total = [r.empty(spec) for r in reducers]
-    streaming = [i for i, r in enumerate(reducers) if getattr(r, "streams", False)]
     pending: dict = {}
     ready: dict = {}  # group index -> streamed items, waiting for their turn
     next_out = 0

@@ -40,5 +40,11 @@ class Reducer:
         result, e.g. the best-K threshold or known front points."""
         return None
 
+    def polygon_order(self, spec) -> list[int] | None:
+        """The polygons in the order in which this reducer's hints tighten fastest (None: no
+        preference). The engine follows it when no reducer streams; since merges are exact,
+        the result never depends on it, only the work does."""
+        return None
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...curve import METRICS
+from ...curve import METRICS, batch_metrics
 from .base import Reducer
 
 
@@ -109,6 +109,15 @@ class BestPairs(Reducer):
         t = self.threshold(partial)
         return t if previous is None else min(t, previous)
 
+    def polygon_order(self, spec) -> list[int]:
+        """Polygons by the OP of the curve at the λ box's centre, best first: the threshold
+        then comes from a good polygon's pairs early, and the other polygons' blocks evaluate
+        only the pairs whose bound is below it."""
+        box = spec.stream.box
+        centre = ((np.asarray(box.low, float) + np.asarray(box.high, float)) / 2)[None]
+        op = [float(spec.op(batch_metrics(p, centre, domain="any"))[0]) for p in spec.polygons]
+        return sorted(range(len(op)), key=lambda k: (op[k], k))
+
     def _evaluate(self, data, rows: np.ndarray) -> PairTable:
         metrics = data.pair_metric_array(rows)
         op = np.stack(
@@ -138,11 +147,13 @@ class BestPairs(Reducer):
         order = np.lexsort((rows, lb))
         rows, lb = rows[order], lb[order]
         table = PairTable()
+        # The first K give a threshold; after that, small chunks stop close to where the
+        # bound passes it (doubling chunks overshot by up to 2x).
         done, chunk = 0, max(self.k, self.chunk)
         while done < len(rows):
             idx = rows[done : done + chunk]
             done += len(idx)
-            chunk *= 2
+            chunk = self.chunk
             table = PairTable.concat(table, self._evaluate(data, idx)).top(self.k)
             t = min(t, self.threshold(table))
             if done < len(rows) and lb[done] > t:
