@@ -297,6 +297,12 @@ impl RootGeos {
         }
         g
     }
+
+    /// Piece l's box (lo, hi): [`RootGeos::geo`]'s, without gathering the rest.
+    #[inline(always)]
+    fn bounds(&self, l: usize) -> (V3, V3) {
+        (std::array::from_fn(|j| self.lo[j][l]), std::array::from_fn(|j| self.hi[j][l]))
+    }
 }
 
 /// [`geo`] of the [`ROOTS`] root pieces [i/ROOTS, (i+1)/ROOTS], side by side: the same
@@ -530,7 +536,14 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
             // Every leaf is far from it (most root pieces): nothing to measure.
             continue;
         }
-        let g = if root { ws.roots.geo(p.start as usize) } else { geo(c, p.a, p.b) };
+        // A root piece's data stay in their lanes until a leaf is left near it (with a
+        // hierarchy, most root pieces' queries find none).
+        let root_index = p.start as usize;
+        let own = if root { None } else { Some(geo(c, p.a, p.b)) };
+        let (blo, bhi) = match &own {
+            Some(g) => (g.lo, g.hi),
+            None => ws.roots.bounds(root_index),
+        };
         if let Some((start, found)) = known {
             p.start = start;
             p.len = found;
@@ -546,8 +559,8 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
             let start = ws.buf.len();
             if let Some(flat) = &scene.flat {
                 let r = thr.max(0.0);
-                let qlo = [g.lo[0] - r, g.lo[1] - r, g.lo[2] - r];
-                let qhi = [g.hi[0] + r, g.hi[1] + r, g.hi[2] + r];
+                let qlo = [blo[0] - r, blo[1] - r, blo[2] - r];
+                let qhi = [bhi[0] + r, bhi[1] + r, bhi[2] + r];
                 flat.intersect_into(&qlo, &qhi, &mut ws.query, &mut ws.buf);
                 // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
                 lower = lower.min(thr);
@@ -559,7 +572,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                     let k = ws.buf[idx];
                     let leaf = &scene.leaves[k as usize];
                     ws.buf[found] = k;
-                    found += !filter.far(&g.lo, &g.hi, &leaf.lo, &leaf.hi) as usize;
+                    found += !filter.far(&blo, &bhi, &leaf.lo, &leaf.hi) as usize;
                 }
                 ws.buf.truncate(found);
                 lower = lower.min(filter.nearest_far());
@@ -582,6 +595,10 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
         if p.len == 0 {
             continue;
         }
+        let g = match own {
+            Some(g) => g,
+            None => ws.roots.geo(root_index),
+        };
         let h = p.b - p.a;
         let delta = g.delta(slack);
         let (pa, pb) = g.chord();
