@@ -37,7 +37,7 @@ use crate::error::{Error, Result};
 use crate::geom::{box_distance, horner, norm_robust, V3};
 use crate::scene::boxes::{BoxFilter, RootFilter, ROOTS};
 use crate::scene::distance::point_segment;
-use crate::scene::obstacles::Scene;
+use crate::scene::obstacles::{Scene, LINEAR_MAX};
 
 /// Default absolute tolerance, relative to the polygon's size (largest control-point distance).
 pub const DEFAULT_RELATIVE_TOLERANCE: f64 = 1e-9;
@@ -72,6 +72,10 @@ const MAX_QUERY_DEPTH: u32 = 8;
 /// leaf at a time instead of [`crate::scene::boxes::W`] lanes: measured (instruction counts) on
 /// 10 far wall points, the lanes' fixed cost exceeds the tests they save.
 const SMALL_SCENE: usize = 16;
+
+/// The most root leaves of a scene without a hierarchy (at most [`LINEAR_MAX`] leaves), rounded
+/// up to a power of two: `root_lists` indexes its per-piece lists with a mask.
+const ROOT_LIST: usize = LINEAR_MAX.next_power_of_two();
 
 /// The certified minimum distance of one curve to a scene (not minus any tool radius).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,6 +135,8 @@ pub struct Workspace {
     /// A margin check's root pieces: their Bernstein data and candidate lists in `buf`.
     roots: RootGeos,
     lists: [(u32, u32); ROOTS],
+    /// `root_lists`' per-piece lists before they are appended to `buf`.
+    root_scratch: [[u32; ROOT_LIST]; ROOTS],
 }
 
 impl Default for Workspace {
@@ -142,6 +148,7 @@ impl Default for Workspace {
             max_pieces: MAX_PIECES,
             roots: RootGeos::default(),
             lists: [(0, 0); ROOTS],
+            root_scratch: [[0; ROOT_LIST]; ROOTS],
         }
     }
 }
@@ -664,36 +671,32 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
 /// pieces' Bernstein data.
 ///
 /// The lists are laid out last piece first after the root leaves, so that cutting the buffer
-/// back to the end of piece i's list keeps the lists of the pieces after it.
+/// back to the end of piece i's list keeps the lists of the pieces after it. Each is first
+/// written to `ws.root_scratch` (a leaf's index at every piece, kept by advancing), whose
+/// fixed size needs no bounds check per write.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // pieces l across `at` and the scratch lists
 fn root_lists(scene: &Scene, thr: f64, ws: &mut Workspace, root_len: usize) -> f64 {
     let n = root_len;
+    // Without a hierarchy a scene has at most LINEAR_MAX ≤ ROOT_LIST leaves.
+    assert!(n <= ROOT_LIST, "root leaves of a scene without a hierarchy");
     let mut filter = RootFilter::new(thr, &ws.roots.lo, &ws.roots.hi);
-    // Piece l's list is written at n (1 + ROOTS − 1 − l), advancing by its verdicts.
-    ws.buf.resize((ROOTS + 1) * n, 0);
+    let lists = &mut ws.root_scratch;
     let mut at = [0usize; ROOTS];
-    for (l, a) in at.iter_mut().enumerate() {
-        *a = n * (ROOTS - l);
-    }
-    for idx in 0..n {
-        let k = ws.buf[idx];
+    for &k in &ws.buf[..n] {
         let leaf = &scene.leaves[k as usize];
         let near = filter.near(&leaf.lo, &leaf.hi);
-        for (l, a) in at.iter_mut().enumerate() {
-            ws.buf[*a] = k;
-            *a += ((near >> l) & 1) as usize;
+        for l in 0..ROOTS {
+            // at[l] ≤ the leaves so far < n ≤ ROOT_LIST: the mask changes nothing.
+            lists[l][at[l] & (ROOT_LIST - 1)] = k;
+            at[l] += ((near >> l) & 1) as usize;
         }
     }
-    // Move them down, last piece first (each moves to at most its own start).
-    let mut end = n;
+    ws.buf.truncate(n);
     for l in (0..ROOTS).rev() {
-        let from = n * (ROOTS - l);
-        let len = at[l] - from;
-        ws.buf.copy_within(from..at[l], end);
-        ws.lists[l] = (end as u32, len as u32);
-        end += len;
+        ws.lists[l] = (ws.buf.len() as u32, at[l] as u32);
+        ws.buf.extend_from_slice(&lists[l][..at[l]]);
     }
-    ws.buf.truncate(end);
     (0..ROOTS).map(|l| filter.nearest_far(l)).fold(f64::INFINITY, f64::min)
 }
 
