@@ -108,11 +108,6 @@ class BlockData:
         vals = self._metrics[side, rows]
         return {name: vals[:, j] for j, name in enumerate(METRICS)}
 
-    def pair_metrics(self, rows: np.ndarray) -> tuple[dict[str, np.ndarray], ...]:
-        """:meth:`metrics` of both curves of the pairs ``rows``, in one core call."""
-        vals = self.pair_metric_array(rows)
-        return tuple({name: vals[:, side, j] for j, name in enumerate(METRICS)} for side in SIDES)
-
     def pair_metric_array(self, rows: np.ndarray) -> np.ndarray:
         """(len(rows), 2, 6) the metrics of both curves of the pairs ``rows`` (columns as
         :data:`opah.METRICS`), computed in one core call where missing."""

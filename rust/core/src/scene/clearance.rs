@@ -547,10 +547,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
         // hierarchy, most root pieces' queries find none).
         let root_index = p.start as usize;
         let own = if root { None } else { Some(geo(c, p.a, p.b)) };
-        let (blo, bhi) = match &own {
-            Some(g) => (g.lo, g.hi),
-            None => ws.roots.bounds(root_index),
-        };
+        let (blo, bhi) = own.as_ref().map_or_else(|| ws.roots.bounds(root_index), |g| (g.lo, g.hi));
         if let Some((start, found)) = known {
             p.start = start;
             p.len = found;
@@ -602,10 +599,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
         if p.len == 0 {
             continue;
         }
-        let g = match own {
-            Some(g) => g,
-            None => ws.roots.geo(root_index),
-        };
+        let g = own.unwrap_or_else(|| ws.roots.geo(root_index));
         let h = p.b - p.a;
         let delta = g.delta(slack);
         let (pa, pb) = g.chord();
