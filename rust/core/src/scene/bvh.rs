@@ -29,7 +29,7 @@ use parry3d_f64::partitioning::{Bvh, TraversalAction};
 use crate::geom::V3;
 use wide::f64x4;
 
-use crate::scene::boxes::{LANES, W};
+use crate::scene::boxes::{LANES, ROOTS, W};
 
 /// A child reference with this bit set is a leaf index; without it, a node index.
 const LEAF: u32 = 1 << 31;
@@ -143,7 +143,7 @@ impl NodeTest {
 mod x86 {
     use std::arch::x86_64::*;
 
-    use super::{FlatBvh, Lanes, Node, LANES};
+    use super::{FlatBvh, Lanes, Node, LANES, ROOTS};
     use crate::geom::V3;
 
     /// For each 8-bit mask, the positions of its set bits in increasing order, one per byte
@@ -217,6 +217,21 @@ mod x86 {
     ) {
         bvh.walk::<Avx2>(qlo, qhi, stack, out)
     }
+
+    /// [`FlatBvh::walk_roots`] compiled for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2,popcnt")]
+    #[inline]
+    pub(super) unsafe fn walk_roots_avx2(
+        bvh: &FlatBvh,
+        boxes: &[(V3, V3); ROOTS],
+        stack: &mut Vec<u32>,
+        out: [&mut Vec<u32>; ROOTS],
+    ) {
+        bvh.walk_roots::<Avx2>(boxes, stack, out)
+    }
 }
 
 /// The binary tree read back from parry: leaves and inner nodes with their boxes.
@@ -232,6 +247,8 @@ pub(crate) struct FlatBvh {
     nodes: Vec<Node>,
     /// The query stack's length: enough for the deepest path (see [`FlatBvh::walk`]).
     stack_len: usize,
+    /// The number of leaves: the most a query reports.
+    leaves: usize,
     /// The node test for this CPU.
     test: NodeTest,
 }
@@ -287,7 +304,7 @@ impl FlatBvh {
                 }
             };
         }
-        let mut flat = FlatBvh { nodes: vec![], stack_len: 0, test: NodeTest::detect() };
+        let mut flat = FlatBvh { nodes: vec![], stack_len: 0, leaves: boxes.len(), test: NodeTest::detect() };
         let depth = flat.collapse(&bin, &bb, 0);
         // A node at depth d is visited with at most LANES − 1 siblings left on the stack per
         // ancestor, and pushes at most LANES children.
@@ -359,41 +376,175 @@ impl FlatBvh {
         }
     }
 
-    /// The depth-first query with the node test `T`: a node pushes its met children, last
-    /// to first (its lane order), so they pop in order, without a branch per child where the
-    /// test packs them with vector instructions. The stack is a slice of
-    /// [`FlatBvh::stack_len`], never grown.
+    /// [`FlatBvh::intersect_into`] for [`ROOTS`] boxes `boxes[j] = (qlo, qhi)` at once, box
+    /// j's leaves appended to `out[j]`: each list is the one its own query gives, in its
+    /// order. The queries' steps are interleaved, so that one query's node loads and compares
+    /// run while another's wait (a single query is a chain of dependent loads).
+    #[inline(always)]
+    pub(crate) fn intersect_roots_into(
+        &self,
+        boxes: &[(V3, V3); ROOTS],
+        stack: &mut Vec<u32>,
+        out: [&mut Vec<u32>; ROOTS],
+    ) {
+        self.intersect_roots_with(self.test, boxes, stack, out)
+    }
+
+    /// [`FlatBvh::intersect_roots_into`] with the node test `test` (one this CPU runs).
+    #[inline(always)]
+    fn intersect_roots_with(
+        &self,
+        test: NodeTest,
+        boxes: &[(V3, V3); ROOTS],
+        stack: &mut Vec<u32>,
+        out: [&mut Vec<u32>; ROOTS],
+    ) {
+        match test {
+            // SAFETY: `Portable` runs anywhere.
+            NodeTest::Portable => unsafe { self.walk_roots::<Portable>(boxes, stack, out) },
+            // SAFETY: `NodeTest::detect` and `available` pick it only when the CPU has AVX2.
+            #[cfg(target_arch = "x86_64")]
+            NodeTest::Avx2 => unsafe { x86::walk_roots_avx2(self, boxes, stack, out) },
+        }
+    }
+
+    /// [`FlatBvh::intersect_with`] for the node test `T`.
     ///
     /// # Safety
     /// The CPU must have `T`'s instruction set.
     #[inline(always)]
     unsafe fn walk<T: Lanes>(&self, qlo: &V3, qhi: &V3, stack: &mut Vec<u32>, out: &mut Vec<u32>) {
         let q = T::query(qlo, qhi);
-        stack.resize(self.stack_len, 0);
-        let stack = &mut stack[..];
-        let mut node = 0;
-        let mut sp = 0;
-        loop {
-            let n = &self.nodes[node];
-            let m = T::meets(n, &q);
-            let dst: &mut [u32; LANES] = (&mut stack[sp..sp + LANES]).try_into().expect("LANES slots");
-            T::push(n, m, dst);
-            sp += m.count_ones() as usize;
-            // Emit leaves until a node is on top.
-            loop {
-                if sp == 0 {
-                    return;
-                }
-                sp -= 1;
-                let c = stack[sp];
-                if c & LEAF != 0 {
-                    out.push(c & !LEAF);
-                } else {
-                    node = c as usize;
-                    break;
-                }
+        let stacks = self.stacks(stack, 1);
+        let mut c = self.cursor(stacks, 0, out);
+        while self.step::<T>(&q, &mut c) {}
+        c.finish(out);
+    }
+
+    /// [`FlatBvh::intersect_roots_with`] for the node test `T`: a step of each live query in
+    /// turn.
+    ///
+    /// # Safety
+    /// The CPU must have `T`'s instruction set.
+    #[inline(always)]
+    unsafe fn walk_roots<T: Lanes>(
+        &self,
+        boxes: &[(V3, V3); ROOTS],
+        stack: &mut Vec<u32>,
+        out: [&mut Vec<u32>; ROOTS],
+    ) {
+        let [q0, q1, q2, q3] = std::array::from_fn(|j| T::query(&boxes[j].0, &boxes[j].1));
+        let [o0, o1, o2, o3] = out;
+        let stacks = self.stacks(stack, ROOTS);
+        let mut c0 = self.cursor(stacks, 0, o0);
+        let mut c1 = self.cursor(stacks, 1, o1);
+        let mut c2 = self.cursor(stacks, 2, o2);
+        let mut c3 = self.cursor(stacks, 3, o3);
+        let (mut l0, mut l1, mut l2, mut l3) = (true, true, true, true);
+        while l0 | l1 | l2 | l3 {
+            if l0 {
+                l0 = self.step::<T>(&q0, &mut c0);
+            }
+            if l1 {
+                l1 = self.step::<T>(&q1, &mut c1);
+            }
+            if l2 {
+                l2 = self.step::<T>(&q2, &mut c2);
+            }
+            if l3 {
+                l3 = self.step::<T>(&q3, &mut c3);
             }
         }
+        c0.finish(o0);
+        c1.finish(o1);
+        c2.finish(o2);
+        c3.finish(o3);
+    }
+
+    /// `n` query stacks of [`FlatBvh::stack_len`] in `stack`, grown if needed.
+    #[inline(always)]
+    fn stacks(&self, stack: &mut Vec<u32>, n: usize) -> *mut u32 {
+        if stack.len() < n * self.stack_len {
+            stack.resize(n * self.stack_len, 0);
+        }
+        stack.as_mut_ptr()
+    }
+
+    /// Query j's cursor: its stack is the j-th of `stacks` (from [`FlatBvh::stacks`]), its
+    /// list the end of `out`, with room for every leaf (a query reports each leaf at most
+    /// once), so that the walk makes no call: a call would spill the query registers.
+    ///
+    /// # Safety
+    /// `stacks` holds more than j stacks and is not moved while the cursor is used.
+    #[inline(always)]
+    unsafe fn cursor(&self, stacks: *mut u32, j: usize, out: &mut Vec<u32>) -> Cursor {
+        out.reserve(self.leaves);
+        Cursor { node: 0, sp: 0, stack: stacks.add(j * self.stack_len), end: out.as_mut_ptr().add(out.len()) }
+    }
+
+    /// One step of a query: visits its node (pushes the met children, last to first, so
+    /// that they pop in order, without a branch per child where the test packs them with
+    /// vector instructions), then emits leaves until a node is on top. False once the
+    /// query is finished.
+    ///
+    /// # Safety
+    /// The CPU must have `T`'s instruction set; `c` is a cursor of this hierarchy whose
+    /// `out` was not touched since.
+    #[inline(always)]
+    unsafe fn step<T: Lanes>(&self, q: &T::Query, c: &mut Cursor) -> bool {
+        // SAFETY: node references are node indices by construction, and a stack holds at
+        // most `stack_len` entries: sp + LANES ≤ stack_len (see `FlatBvh::new`).
+        let n = self.nodes.get_unchecked(c.node as usize);
+        let m = T::meets(n, q);
+        T::push(n, m, &mut *c.stack.add(c.sp).cast::<[u32; LANES]>());
+        if m != 0 {
+            // Pop the top without waiting for the store just made: it is the highest met
+            // lane's child, read from the node.
+            c.sp += m.count_ones() as usize - 1;
+            let top = *n.child.get_unchecked((31 - m.leading_zeros()) as usize);
+            if top & LEAF == 0 {
+                c.node = top;
+                return true;
+            }
+            *c.end = top & !LEAF;
+            c.end = c.end.add(1);
+        }
+        loop {
+            if c.sp == 0 {
+                return false;
+            }
+            c.sp -= 1;
+            let r = *c.stack.add(c.sp);
+            if r & LEAF != 0 {
+                // SAFETY: fewer leaves than `self.leaves` written: the room reserved.
+                *c.end = r & !LEAF;
+                c.end = c.end.add(1);
+            } else {
+                c.node = r;
+                return true;
+            }
+        }
+    }
+}
+
+/// A query in progress (see [`FlatBvh::step`]): the node to visit next, the query's stack and
+/// its depth, and the end of the leaves it reported.
+struct Cursor {
+    node: u32,
+    sp: usize,
+    stack: *mut u32,
+    end: *mut u32,
+}
+
+impl Cursor {
+    /// Sets the length of `out`, the list this cursor was made for, to the leaves reported.
+    ///
+    /// # Safety
+    /// `out` is the list given to [`FlatBvh::cursor`], untouched since.
+    #[inline(always)]
+    unsafe fn finish(&self, out: &mut Vec<u32>) {
+        let n = self.end.offset_from(out.as_ptr()) as usize;
+        out.set_len(n);
     }
 }
 
@@ -445,6 +596,55 @@ mod tests {
                     let mut got = vec![];
                     flat.intersect_with(test, &qlo, &qhi, &mut vec![], &mut got);
                     assert_eq!(got, want, "n {n} query {q} {test:?}");
+                }
+            }
+        }
+    }
+
+    /// The root pieces' queries run together give each box the list parry's own query gives.
+    #[test]
+    fn queries_together_report_what_parry_reports() {
+        let mut seed = 23u64;
+        for n in [49usize, 300, 3000] {
+            let boxes: Vec<(V3, V3)> = (0..n)
+                .map(|i| {
+                    let c = [10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed)];
+                    let r = if i % 2 == 0 { 0.0 } else { 0.2 * lcg(&mut seed) };
+                    ([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r])
+                })
+                .collect();
+            let aabbs: Vec<Aabb> = boxes
+                .iter()
+                .map(|(l, h)| Aabb::new(Vector::new(l[0], l[1], l[2]), Vector::new(h[0], h[1], h[2])))
+                .collect();
+            let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
+            let flat = FlatBvh::new(&bvh, &boxes);
+            let mut stack = vec![];
+            for round in 0..100 {
+                // Four boxes of mixed sizes (some meet nothing, some overlap), one of them
+                // touching a leaf's box exactly.
+                let queries: [(V3, V3); ROOTS] = std::array::from_fn(|j| {
+                    if j == round % ROOTS {
+                        let h = boxes[(7 * round) % n].1;
+                        (h, [h[0] + 0.5, h[1] + 0.5, h[2] + 0.5])
+                    } else {
+                        let c = [10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed)];
+                        let r = [0.01, 0.5, 2.0, 6.0][(round + j) % 4] * lcg(&mut seed);
+                        ([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + 0.5 * r, c[2] + r])
+                    }
+                });
+                for test in NodeTest::available() {
+                    // Lists that already hold leaves: the query appends.
+                    let mut got: [Vec<u32>; ROOTS] = std::array::from_fn(|j| vec![u32::MAX; j]);
+                    flat.intersect_roots_with(test, &queries, &mut stack, got.each_mut());
+                    for (j, (qlo, qhi)) in queries.iter().enumerate() {
+                        let mut want = vec![u32::MAX; j];
+                        want.extend(bvh.intersect_aabb(&Aabb::new(
+                            Vector::new(qlo[0], qlo[1], qlo[2]),
+                            Vector::new(qhi[0], qhi[1], qhi[2]),
+                        )));
+                        assert_eq!(got[j], want, "n {n} round {round} box {j} {test:?}");
+                    }
                 }
             }
         }

@@ -36,6 +36,7 @@ use crate::curve::shape::Domain;
 use crate::error::{Error, Result};
 use crate::geom::{box_distance, horner, norm_robust, V3};
 use crate::scene::boxes::{BoxFilter, RootFilter, ROOTS};
+use crate::scene::bvh::FlatBvh;
 use crate::scene::distance::point_segment;
 use crate::scene::obstacles::{Scene, LINEAR_MAX};
 
@@ -137,6 +138,13 @@ pub struct Workspace {
     lists: [(u32, u32); ROOTS],
     /// `root_lists`' per-piece lists before they are appended to `buf`.
     root_scratch: [[u32; ROOT_LIST]; ROOTS],
+    /// With a hierarchy, the root pieces' leaves (`root_queries`), copied to `buf` when the
+    /// piece is reached; `roots_found` says whether this sample's are there.
+    root_found: [Vec<u32>; ROOTS],
+    roots_found: bool,
+    /// Whether the last margin check with a hierarchy reached its last root piece: then the
+    /// next one queries its root pieces together (see `root_queries`).
+    reached_last_root: bool,
 }
 
 impl Default for Workspace {
@@ -149,6 +157,9 @@ impl Default for Workspace {
             roots: RootGeos::default(),
             lists: [(0, 0); ROOTS],
             root_scratch: [[0; ROOT_LIST]; ROOTS],
+            root_found: Default::default(),
+            roots_found: false,
+            reached_last_root: true,
         }
     }
 }
@@ -499,8 +510,18 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
     let eager = match mode {
         Mode::Margin(thr) => {
             geo_roots(c, &mut ws.roots);
-            if scene.bvh.is_none() {
-                lower = lower.min(root_lists(scene, thr, ws, root_len));
+            match &scene.flat {
+                Some(flat) => {
+                    // Together only when the last sample needed all of them: a sample decided
+                    // on an early piece (a cluttered scene) would pay for the later ones.
+                    // Either way each piece gets the same leaves in the same order.
+                    ws.roots_found = ws.reached_last_root;
+                    ws.reached_last_root = false;
+                    if ws.roots_found {
+                        root_queries(flat, thr, ws);
+                    }
+                }
+                None => lower = lower.min(root_lists(scene, thr, ws, root_len)),
             }
             true
         }
@@ -554,7 +575,8 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
         } else if p.len == UNQUERIED || p.len == ROOT {
             // A root piece or a half of a crowded one: its candidate leaves, found only now so
             // that a sample decided on an earlier piece never pays for the later ones, and
-            // with the latest bound.
+            // with the latest bound (or, for a margin check's root pieces, found together
+            // beforehand with the same box: see `root_queries`).
             let thr = match mode {
                 Mode::Min => best.upper - tol,
                 Mode::Margin(thr) => thr,
@@ -562,10 +584,15 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
             let cut = if root { base as u32 } else { p.start };
             let start = ws.buf.len();
             if let Some(flat) = &scene.flat {
-                let r = thr.max(0.0);
-                let qlo = [blo[0] - r, blo[1] - r, blo[2] - r];
-                let qhi = [bhi[0] + r, bhi[1] + r, bhi[2] + r];
-                flat.intersect_into(&qlo, &qhi, &mut ws.query, &mut ws.buf);
+                if root && root_index == ROOTS - 1 {
+                    ws.reached_last_root = true;
+                }
+                if root && ws.roots_found {
+                    ws.buf.extend_from_slice(&ws.root_found[root_index]);
+                } else {
+                    let (qlo, qhi) = inflate(&blo, &bhi, thr);
+                    flat.intersect_into(&qlo, &qhi, &mut ws.query, &mut ws.buf);
+                }
                 // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
                 lower = lower.min(thr);
             } else {
@@ -656,6 +683,30 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
         }
     }
     Outcome::Done { best, lower, tol, capped: false }
+}
+
+/// The box [lo, hi] grown by `thr` (by 0 if negative) on every side: a hierarchy query's box.
+#[inline(always)]
+fn inflate(lo: &V3, hi: &V3, thr: f64) -> (V3, V3) {
+    let r = thr.max(0.0);
+    ([lo[0] - r, lo[1] - r, lo[2] - r], [hi[0] + r, hi[1] + r, hi[2] + r])
+}
+
+/// The root pieces of a margin check with a hierarchy, all at once: each one's leaves near
+/// it (the query its own piece would make, with the same box) into `ws.root_found`. The
+/// margin is fixed, so nothing a piece learns changes a later one's query; the queries run
+/// interleaved ([`FlatBvh::intersect_roots_into`]), which hides most of each one's load
+/// latency. `ws.roots` holds the pieces' boxes.
+#[inline(always)]
+fn root_queries(flat: &FlatBvh, thr: f64, ws: &mut Workspace) {
+    let boxes: [(V3, V3); ROOTS] = std::array::from_fn(|l| {
+        let (lo, hi) = ws.roots.bounds(l);
+        inflate(&lo, &hi, thr)
+    });
+    for f in &mut ws.root_found {
+        f.clear();
+    }
+    flat.intersect_roots_into(&boxes, &mut ws.query, ws.root_found.each_mut());
 }
 
 /// The root pieces of a margin check without a hierarchy, all at once: each one's candidate
@@ -1043,6 +1094,36 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A margin check with a hierarchy gives the same bits whether its root pieces are
+    /// queried together beforehand or each when it is reached.
+    #[test]
+    fn root_queries_together_or_alone_agree() {
+        let poly = Polygon::new(&[0., 0., 0., 1., 2., 0., 3., 2., 1., 4., 0., 0.], 3).unwrap();
+        let mut seed = 5u64;
+        let pts: Vec<V3> = (0..400)
+            .map(|_| [5.0 * lcg(&mut seed) - 0.5, 3.0 * lcg(&mut seed) - 0.5, 2.0 * lcg(&mut seed) - 0.5])
+            .collect();
+        let scene = Scene::new(vec![Obstacle::PointCloud { points: pts }]).unwrap();
+        assert!(scene.flat.is_some());
+        let tol = 1e-9 * poly.scale();
+        let (mut ws, mut valid) = (Workspace::new(), [0; 2]);
+        for i in 0..300 {
+            let c = poly.coefficients(&[lcg(&mut seed) * 2.0 - 1.0, lcg(&mut seed), lcg(&mut seed)]);
+            let thr = [0.02, 0.1, 0.3][i % 3];
+            let mut got = [None; 2];
+            for (together, g) in got.iter_mut().enumerate() {
+                ws.reached_last_root = together == 1;
+                let r = margin_check(&c, &scene, thr, tol, &mut ws).unwrap();
+                assert_eq!(ws.roots_found, together == 1);
+                *g = Some((r.valid, r.value.to_bits(), r.t.to_bits(), r.obstacle));
+            }
+            assert_eq!(got[0], got[1], "sample {i}");
+            valid[got[0].unwrap().0 as usize] += 1;
+        }
+        // Both verdicts occur.
+        assert!(valid[0] > 30 && valid[1] > 30, "{valid:?}");
     }
 
     #[test]
