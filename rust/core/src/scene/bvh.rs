@@ -15,6 +15,11 @@
 //! A child's box is the exact minimum and maximum of its leaves' boxes, so a leaf that meets
 //! the query is never pruned with its subtree.
 //!
+//! A query is a chain of dependent steps (a node's boxes, the compares, the mask, the next
+//! node), so its cost is latency more than instructions. A margin check's 4 root queries
+//! therefore run together ([`FlatBvh::intersect_roots_into`]): one step of each in turn, each
+//! on its own stack into its own list, so each list is the one its query gives alone.
+//!
 //! The node test is picked for the CPU when the hierarchy is built ([`NodeTest`]): AVX2 (two
 //! compares per row, the met children packed by a table and a permute) or `wide`'s portable
 //! vectors. Both make the same IEEE compares, so the leaves and their order do not depend on

@@ -584,9 +584,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
             let cut = if root { base as u32 } else { p.start };
             let start = ws.buf.len();
             if let Some(flat) = &scene.flat {
-                if root && root_index == ROOTS - 1 {
-                    ws.reached_last_root = true;
-                }
+                ws.reached_last_root |= root && root_index == ROOTS - 1;
                 if root && ws.roots_found {
                     ws.buf.extend_from_slice(&ws.root_found[root_index]);
                 } else {
