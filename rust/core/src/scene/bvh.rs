@@ -562,25 +562,31 @@ mod tests {
 
     use crate::scene::test_rng::lcg;
 
+    /// `n` seeded leaves in [0, 10]³, as a scene's: every `every`-th a point (a zero box), the
+    /// others balls of radius up to `rmax`; with parry's hierarchy of them and its flat copy.
+    fn leaves(seed: &mut u64, n: usize, every: usize, rmax: f64) -> (Vec<(V3, V3)>, Bvh, FlatBvh) {
+        let boxes: Vec<(V3, V3)> = (0..n)
+            .map(|i| {
+                let c = [10.0 * lcg(seed), 10.0 * lcg(seed), 10.0 * lcg(seed)];
+                let r = if i % every == 0 { 0.0 } else { rmax * lcg(seed) };
+                ([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r])
+            })
+            .collect();
+        let aabbs: Vec<Aabb> = boxes
+            .iter()
+            .map(|(l, h)| Aabb::new(Vector::new(l[0], l[1], l[2]), Vector::new(h[0], h[1], h[2])))
+            .collect();
+        let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
+        let flat = FlatBvh::new(&bvh, &boxes);
+        (boxes, bvh, flat)
+    }
+
     /// Same leaves in the same order as parry's own query, including boxes that only touch.
     #[test]
     fn reports_what_parry_reports_in_its_order() {
         let mut seed = 11u64;
         for n in [49usize, 64, 65, 500, 3000] {
-            let boxes: Vec<(V3, V3)> = (0..n)
-                .map(|i| {
-                    let c = [10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed)];
-                    // Points (zero boxes) and small balls, as the scene's leaves.
-                    let r = if i % 3 == 0 { 0.0 } else { 0.3 * lcg(&mut seed) };
-                    ([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r])
-                })
-                .collect();
-            let aabbs: Vec<Aabb> = boxes
-                .iter()
-                .map(|(l, h)| Aabb::new(Vector::new(l[0], l[1], l[2]), Vector::new(h[0], h[1], h[2])))
-                .collect();
-            let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
-            let flat = FlatBvh::new(&bvh, &boxes);
+            let (boxes, bvh, flat) = leaves(&mut seed, n, 3, 0.3);
             for q in 0..200 {
                 let (qlo, qhi) = if q % 10 == 0 {
                     // A query box touching a leaf's box exactly.
@@ -611,19 +617,7 @@ mod tests {
     fn queries_together_report_what_parry_reports() {
         let mut seed = 23u64;
         for n in [49usize, 300, 3000] {
-            let boxes: Vec<(V3, V3)> = (0..n)
-                .map(|i| {
-                    let c = [10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed), 10.0 * lcg(&mut seed)];
-                    let r = if i % 2 == 0 { 0.0 } else { 0.2 * lcg(&mut seed) };
-                    ([c[0] - r, c[1] - r, c[2] - r], [c[0] + r, c[1] + r, c[2] + r])
-                })
-                .collect();
-            let aabbs: Vec<Aabb> = boxes
-                .iter()
-                .map(|(l, h)| Aabb::new(Vector::new(l[0], l[1], l[2]), Vector::new(h[0], h[1], h[2])))
-                .collect();
-            let bvh = Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs);
-            let flat = FlatBvh::new(&bvh, &boxes);
+            let (boxes, bvh, flat) = leaves(&mut seed, n, 2, 0.2);
             let mut stack = vec![];
             for round in 0..100 {
                 // Four boxes of mixed sizes (some meet nothing, some overlap), one of them
