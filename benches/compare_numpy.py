@@ -19,6 +19,7 @@ import time
 import numpy as np
 
 import opah
+from opah import _core
 from opah.reference import vectorized_metrics
 
 P = np.array([[27.25, 9, 14], [22, 15, 12], [22, 14, 22], [37.25, 29, 29]], dtype=float)
@@ -61,6 +62,13 @@ def main():
     print(f"  numpy (fixed {args.nodes}-node G–L): {np_rate:12,.0f} samples/s  ({np_t:.3f} s)")
     print(f"  ratio opah / numpy: {rust_rate / np_rate:.1f}x (fast: {fast_rate / np_rate:.1f}x)")
     print(f"  numpy length error vs opah: median {np.median(err):.1e}, max {err.max():.1e}")
+    for acc in ("default", "fast"):
+        w = _core.batch_metrics_work(P, s[:20_000], "nonnegative", accuracy=acc)
+        print(
+            f"  opah {acc} work per sample: {w['sqrt_per_sample']:.0f} sqrt + {w['div_per_sample']:.0f}"
+            f" div ({w['bending_rules'] / w['samples']:.2f} + {w['distance_rules'] / w['samples']:.2f}"
+            " rules of 32 lanes; numpy's fixed rule: 32 nodes)"
+        )
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import opah
+from opah import _core, errors
 from opah.errors import OpahError
 from opah.reference import ReferenceCurve
 
@@ -85,3 +86,34 @@ def test_fast_tier_with_a_scene_keeps_the_clearance():
 def test_unknown_accuracy_is_an_input_error(bad):
     with pytest.raises(OpahError, match="accuracy"):
         opah.batch_metrics(P, _shapes(5, seed=6), domain="any", accuracy=bad)
+
+
+def test_work_counters_add_up_and_follow_the_tiers():
+    # The benches' counters (opah._core.batch_metrics_work): rule evaluations of 32 lanes,
+    # 2 square roots + 1 division per bending lane and 4 square roots per distance lane.
+    s = _shapes(5000, seed=5)  # two of the binding's 4096-row chunks
+    w = _core.batch_metrics_work(P, s, "nonnegative")
+    n, b, d = w["samples"], w["bending_rules"], w["distance_rules"]
+    assert n == w["converged"] == len(s)
+    assert b >= 2 * n and d >= 2 * n  # the default tier starts both groups from the halves
+    assert w["sqrt_per_sample"] == pytest.approx(32 * (2 * b + 4 * d) / n, rel=1e-15)
+    assert w["div_per_sample"] == pytest.approx(32 * b / n, rel=1e-15)
+    head = _core.batch_metrics_work(P, s[:1234], "nonnegative")
+    tail = _core.batch_metrics_work(P, s[1234:], "nonnegative")
+    for k in ("samples", "bending_rules", "distance_rules", "converged"):
+        assert head[k] + tail[k] == w[k], k
+    fast = _core.batch_metrics_work(P, s, "nonnegative", accuracy="fast")
+    assert n <= fast["distance_rules"] < d and fast["bending_rules"] <= b
+
+
+@pytest.mark.parametrize(
+    ("shapes", "error", "match"),
+    [
+        ([[0.0, 0.0, 3.5]], "DomainError", r"shapes row 0, λ3"),
+        ([[0.0, 0.0]], "ArrayShapeError", "shapes"),
+        ([[0.0, np.nan, 0.0]], "NonFiniteError", "shapes"),
+    ],
+)
+def test_work_counters_reject_bad_shapes(shapes, error, match):
+    with pytest.raises(getattr(errors, error), match=match):
+        _core.batch_metrics_work(P, np.array(shapes, dtype=float), "nonnegative")

@@ -28,6 +28,7 @@ __all__ = [
     "basis",
     "batch_clearance",
     "batch_metrics",
+    "batch_metrics_work",
     "cells_lookup",
     "clearance",
     "stream_shapes",
@@ -68,6 +69,9 @@ def batch_metrics(
     cancel: CancelToken | None = None,
     accuracy: str = "default",
 ) -> dict[str, _F64]: ...
+def batch_metrics_work(
+    control_points: _F64, shapes: _F64, domain: str, accuracy: str = "default"
+) -> dict[str, float]: ...
 
 @final
 class SceneCore:

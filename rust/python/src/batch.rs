@@ -2,7 +2,8 @@
 
 use numpy::{PyArray1, PyReadonlyArrayDyn};
 use opah_core::evaluate::{batch_evaluate, Evaluated};
-use opah_core::metrics::AccuracyTier;
+use opah_core::metrics::{batch_work, check_shapes, AccuracyTier, BatchWork};
+use opah_core::shape::Domain;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -65,7 +66,41 @@ pub fn batch_metrics<'py>(
     Ok(d)
 }
 
+/// batch_metrics_work(control_points, shapes, domain, accuracy="default") -> dict: the
+/// quadrature work batch_metrics does on these samples, counted on one thread (for the
+/// benches): "samples", "bending_rules" and "distance_rules" (rule evaluations of 32 lanes
+/// each), "converged" (samples whose every integral met its tolerance), and the vector
+/// "sqrt_per_sample" and "div_per_sample" those rules take. Checks Ctrl-C between chunks.
+#[pyfunction]
+#[pyo3(signature = (control_points, shapes, domain, accuracy="default"))]
+pub fn batch_metrics_work<'py>(
+    py: Python<'py>,
+    control_points: PyReadonlyArrayDyn<'py, f64>,
+    shapes: PyReadonlyArrayDyn<'py, f64>,
+    domain: &str,
+    accuracy: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let tier = AccuracyTier::from_name(accuracy).map_err(to_py)?;
+    let polygon = polygon_from(&control_points)?;
+    let rows = rows3(&shapes, "shapes")?;
+    check_shapes(rows, Domain::parse(domain).map_err(to_py)?).map_err(to_py)?;
+    let mut work = BatchWork::default();
+    for chunk in rows.chunks(4096) {
+        work.add(&py.detach(|| batch_work(&polygon, chunk, tier)));
+        py.check_signals()?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("samples", work.samples)?;
+    d.set_item("bending_rules", work.bending_rules)?;
+    d.set_item("distance_rules", work.distance_rules)?;
+    d.set_item("converged", work.converged)?;
+    d.set_item("sqrt_per_sample", work.sqrt_per_sample())?;
+    d.set_item("div_per_sample", work.div_per_sample())?;
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch_metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(batch_metrics_work, m)?)?;
     Ok(())
 }

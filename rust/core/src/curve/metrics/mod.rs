@@ -136,6 +136,13 @@ pub struct BatchWork {
 }
 
 impl BatchWork {
+    /// Adds the counts of another batch (the work of several batches as one).
+    pub fn add(&mut self, other: &BatchWork) {
+        self.samples += other.samples;
+        self.bending_rules += other.bending_rules;
+        self.distance_rules += other.distance_rules;
+        self.converged += other.converged;
+    }
     fn per_sample(&self, rules: usize) -> f64 {
         rules as f64 / self.samples.max(1) as f64
     }
@@ -548,11 +555,7 @@ mod tests {
                 for k in 0..5 {
                     worst[k] = worst[k].max(w[k]);
                 }
-                let b = batch_work(polygon, shapes, tier);
-                work.samples += b.samples;
-                work.bending_rules += b.bending_rules;
-                work.distance_rules += b.distance_rules;
-                work.converged += b.converged;
+                work.add(&batch_work(polygon, shapes, tier));
             }
             println!(
                 "{tier:?}: worst error / request (L, κ², κ, |τ|, O_d) {}; {:.0} sqrt + {:.0} div per sample; {} of {} converged",
