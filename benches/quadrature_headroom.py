@@ -17,7 +17,7 @@ paper's box, seed 0), this prints:
 
 today / oracle bounds what any sharper error control could save in nodes at today's accuracy
 (the oracle knows the answer; a real error estimate must find n without it, and with a margin).
-Usage: ``python benches/quadrature_headroom.py [--samples 50]``. Takes about a minute per 50
+Usage: ``python benches/quadrature_headroom.py [--samples 50]``. Takes a few minutes at the
 samples (the reference is scalar scipy).
 """
 
