@@ -13,17 +13,28 @@ paper's box, seed 0), this prints:
   group; the shares sum to it), a piece that no n ≤ 64 meets being halved, each half with half
   its share. The bending group starts from the core's pieces (0.5, τ's sign changes, 0.05 and
   0.95 near a slow end); the distance group from the better of [0, 1] and its halves. Lanes
-  are n rounded up to a multiple of 8 (one AVX-512 vector) per piece.
+  are n rounded up to a multiple of 8 (one AVX-512 vector) per piece;
+- bound: the same, but n chosen by an a-priori error bound instead of the true error. For f
+  analytic in the Bernstein ellipse E_ρ of the piece [a, b] with |f| ≤ M there, n-point
+  Gauss–Legendre errs by at most h · 64/15 · M ρ^(−2(n−1)) / (ρ² − 1), h = (b − a)/2
+  (Trefethen, *Approximation Theory and Approximation Practice*, Thm. 19.3). The integrands'
+  singularities are the complex zeros of r′·r′, of (r′ × r″)·(r′ × r″) and of (r − P_i)·(r − P_i)
+  (numpy's roots); ρ is tried at fractions of the nearest one's ellipse and M is the maximum
+  of |f| over 256 points of the ellipse. What a real kernel would need beyond this (zeros or
+  lower bounds of those polynomials per sample, a rigorous M) is not counted. A sample whose
+  bound certifies nothing (such a zero on the real segment, as near a cusp) keeps today's
+  lanes for that group ("fallback" counts them).
 
-today / oracle bounds what any sharper error control could save in nodes at today's accuracy
-(the oracle knows the answer; a real error estimate must find n without it, and with a margin).
-Usage: ``python benches/quadrature_headroom.py [--samples 50]``. Takes a few minutes at the
-samples (the reference is scalar scipy).
+today / oracle caps what any sharper error control could save in nodes at today's accuracy
+(the oracle knows the answer); today / bound is what this bound would save.
+Usage: ``python benches/quadrature_headroom.py [--samples 50]``; a few minutes at 50 samples
+(the reference is scalar scipy).
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 import itertools
 import math
 import warnings
@@ -142,6 +153,107 @@ def oracle(f, breaks, request, components) -> tuple[float, np.ndarray]:
     return lanes, total
 
 
+def _square_sum(columns) -> np.ndarray:
+    return functools.reduce(npoly.polyadd, [npoly.polymul(x, x) for x in columns])
+
+
+def singular_polynomials(c, points):
+    """Coefficients of q = r′·r′, n2 = (r′ × r″)·(r′ × r″), g = (r′ × r″)·r‴ and the four
+    e_i = (r − P_i)·(r − P_i), e_0 and e_3 with their double zero at t = 0 and t = 1 divided out
+    (‖r − P_0‖ = t √e_0 is analytic there)."""
+    d1 = npoly.polyder(c, axis=0)
+    d2 = npoly.polyder(d1, axis=0)
+    d3 = npoly.polyder(d2, axis=0)
+    cross = [
+        npoly.polysub(npoly.polymul(d1[:, j], d2[:, k]), npoly.polymul(d1[:, k], d2[:, j]))
+        for j, k in ((1, 2), (2, 0), (0, 1))
+    ]
+    q = _square_sum(d1.T)
+    n2 = _square_sum(cross)
+    g = functools.reduce(npoly.polyadd, [npoly.polymul(cross[i], d3[:, i]) for i in range(3)])
+    e = [_square_sum([npoly.polysub(c[:, k], [p[k]]) for k in range(3)]) for p in points]
+    e[0] = npoly.polydiv(e[0], [0.0, 0.0, 1.0])[0]
+    e[3] = npoly.polydiv(e[3], [1.0, -2.0, 1.0])[0]
+    return q, n2, g, e
+
+
+def zeros(p) -> np.ndarray:
+    p = np.trim_zeros(np.asarray(p, dtype=float), "b")
+    return npoly.polyroots(p) if len(p) > 1 else np.array([])
+
+
+def bending_modulus(q, n2, g, z) -> np.ndarray:
+    """(4, m) |speed|, |κ²|, |κ|, |τ| of the continued integrands at complex points z."""
+    aq, an2, ag = (np.abs(npoly.polyval(z, p)) for p in (q, n2, g))
+    return np.stack([np.sqrt(aq), an2 / aq**3, np.sqrt(an2) / aq**1.5, ag / an2])
+
+
+def distance_modulus(e, z) -> np.ndarray:
+    """(1, m) bound of |Σ‖r − P_i‖| continued to complex points z."""
+    root = [np.sqrt(np.abs(npoly.polyval(z, ei))) for ei in e]
+    return (root[0] * np.abs(z) + root[1] + root[2] + root[3] * np.abs(1 - z))[None]
+
+
+UNIT_CIRCLE = np.exp(2j * np.pi * np.arange(256) / 256)
+RHO_FRACTIONS = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95)
+
+
+def ellipse_rho(z, a, b) -> np.ndarray:
+    """ρ of the Bernstein ellipse of [a, b] through each point z."""
+    u = (np.asarray(z, dtype=complex) - 0.5 * (a + b)) / (0.5 * (b - a))
+    s = np.sqrt(u - 1) * np.sqrt(u + 1)
+    return np.maximum(np.abs(u + s), np.abs(u - s))
+
+
+def bound_nodes(modulus, singular, a, b, budget) -> float:
+    """Fewest Gauss–Legendre nodes the ellipse bound certifies within budget on [a, b]."""
+    nearest = min(float(ellipse_rho(singular, a, b).min()) if len(singular) else 50.0, 50.0)
+    if nearest <= 1.0 + 1e-9:
+        return math.inf
+    c, h = 0.5 * (a + b), 0.5 * (b - a)
+    best = math.inf
+    for fraction in RHO_FRACTIONS:
+        rho = 1 + fraction * (nearest - 1)
+        w = rho * UNIT_CIRCLE
+        big = modulus(c + h * 0.5 * (w + 1 / w)).max(axis=1)
+        with np.errstate(divide="ignore"):
+            n = 1 + np.log(h * 64 / 15 * big / ((rho**2 - 1) * budget)) / (2 * np.log(rho))
+        best = min(best, max(1, math.ceil(float(np.max(n)))))
+    return best
+
+
+def bound_lanes(modulus, singular, a, b, budget, depth=12) -> float:
+    n = bound_nodes(modulus, singular, a, b, budget)
+    if n <= 64:
+        return 8 * math.ceil(n / 8)
+    if depth == 0:
+        return math.inf
+    m = 0.5 * (a + b)
+    return sum(
+        bound_lanes(modulus, singular, u, v, budget / 2, depth - 1) for u, v in ((a, m), (m, b))
+    )
+
+
+def bound(c, points, breaks, total_b, total_d) -> np.ndarray:
+    """The ellipse bound's lanes (bending, distance), with the oracle's shares of the request."""
+    q, n2, g, e = singular_polynomials(c, points)
+    near_b = np.concatenate([zeros(q), zeros(n2)])
+    near_d = np.concatenate([zeros(ei) for ei in e])
+
+    def bend(z):
+        return bending_modulus(q, n2, g, z)
+
+    def dist(z):
+        return distance_modulus(e, z)
+
+    share_b = REQUEST[:4] / 4 * np.abs(total_b) / (len(breaks) - 1)
+    lanes_b = sum(bound_lanes(bend, near_b, a, b, share_b) for a, b in itertools.pairwise(breaks))
+    share_d = REQUEST[4:] / 4 * np.abs(total_d)
+    whole = bound_lanes(dist, near_d, 0.0, 1.0, share_d)
+    halves = sum(bound_lanes(dist, near_d, a, b, share_d / 2) for a, b in ((0.0, 0.5), (0.5, 1.0)))
+    return np.array([lanes_b, min(whole, halves)])
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=50)
@@ -149,37 +261,52 @@ def main():
     warnings.simplefilter("ignore", IntegrationWarning)  # quad's roundoff note at 2e-14
     shapes = opah.sample_shapes(args.samples, seed=0)
     print(f"lanes per sample over {args.samples} λ (bending + distance), and opah's worst error")
-    totals = np.zeros(4)
+    totals = np.zeros((3, 2))
     for k in range(1, 11):
         points = polygon(1, f"r_{k}")
         got = opah.batch_metrics(points, shapes)
         work = _core.batch_metrics_work(points, shapes, "nonnegative")
-        today = 32 * np.array([work["bending_rules"], work["distance_rules"]]) / work["samples"]
-        best = np.zeros(2)
+        lanes = np.zeros((3, 2))  # today, bound, oracle
+        lanes[0] = 32 * np.array([work["bending_rules"], work["distance_rules"]]) / work["samples"]
         worst = np.zeros(5)
+        fallback = 0
         for s, lam in enumerate(shapes):
             c = power_coefficients(points, lam)
             bending, distance = integrands(c, points)
-            lanes_b, rb = oracle(bending, starting_pieces(c, points), REQUEST[:4], 4)
+            breaks = starting_pieces(c, points)
+            lanes_b, rb = oracle(bending, breaks, REQUEST[:4], 4)
             lanes_d, rd = min(
                 (oracle(distance, br, REQUEST[4:], 1) for br in ([0.0, 1.0], [0.0, 0.5, 1.0])),
                 key=lambda lr: lr[0],
             )
-            best += np.array([lanes_b, lanes_d]) / len(shapes)
+            lanes[2] += np.array([lanes_b, lanes_d]) / len(shapes)
+            # Where the bound certifies nothing (a zero of r′·r′ or of (r′ × r″)·(r′ × r″) on the
+            # real segment, as near a cusp), the sample falls back to today's adaptive rule.
+            ellipse = bound(c, points, breaks, rb, rd)
+            if not np.all(np.isfinite(ellipse)):
+                one = _core.batch_metrics_work(points, shapes[s : s + 1], "nonnegative")
+                alone = 32 * np.array([one["bending_rules"], one["distance_rules"]])
+                ellipse = np.where(np.isfinite(ellipse), ellipse, alone)
+                fallback += 1
+            lanes[1] += ellipse / len(shapes)
             ref = np.concatenate([rb, rd])
             err = np.abs(np.array([got[name][s] for name in NAMES]) - ref) / np.abs(ref) / REQUEST
             worst = np.maximum(worst, err)
-        totals += np.concatenate([today, best]) / 10
+        totals += lanes / 10
         print(
-            f"  r_{k:<2}  today {today[0]:6.1f} + {today[1]:5.1f}   oracle {best[0]:6.1f} + {best[1]:5.1f}"
-            f"   today/oracle {today.sum() / best.sum():4.2f}   worst error/request "
+            f"  r_{k:<2} "
+            + row(lanes)
+            + f"   fallback {fallback}   worst error/request "
             + " ".join(f"{e:.0e}" for e in worst)
         )
-    print(
-        f"  mean  today {totals[0]:6.1f} + {totals[1]:5.1f}   oracle {totals[2]:6.1f} + {totals[3]:5.1f}"
-        f"   today/oracle {totals[:2].sum() / totals[2:].sum():4.2f}"
-    )
+    print("  mean " + row(totals))
     print(f"  (worst error/request per integral: {', '.join(NAMES)})")
+
+
+def row(lanes) -> str:
+    today, ellipse, best = (f"{a:6.1f} + {b:5.1f}" for a, b in lanes)
+    ratios = lanes[0].sum() / lanes[1].sum(), lanes[0].sum() / lanes[2].sum()
+    return f" today {today}   bound {ellipse}   oracle {best}   today/bound {ratios[0]:4.2f}  today/oracle {ratios[1]:4.2f}"
 
 
 if __name__ == "__main__":
