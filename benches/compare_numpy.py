@@ -1,10 +1,12 @@
 """opah's batch metrics against a vectorised numpy implementation, on the same samples.
 
-Runs both on the same S shape samples of the paper's Example 1 polygon r_4 (λ uniform in the
-paper's box, seed 0) in one process and prints samples/s of each, their ratio, and the worst
-relative disagreement of the length (numpy's fixed rule has no error control, so it is only
-the yardstick for speed). Both accuracy tiers of opah are timed (``accuracy="default"`` and
-``"fast"``, docs/accuracy.md). Usage: ``python benches/compare_numpy.py [--samples 100000]``.
+Runs both on shape samples of the paper's Example 1 polygon r_4 (λ uniform in the paper's box,
+seed 0) in one process: opah on S of them, numpy on the first S_np (numpy is about 30× slower,
+and opah's calls must be long enough to time on a noisy machine). Prints samples/s of each,
+their ratio, and the worst relative disagreement of the length (numpy's fixed rule has no
+error control, so it is only the yardstick for speed). Both accuracy tiers of opah are timed
+(``accuracy="default"`` and ``"fast"``, docs/accuracy.md), and the work per sample of each.
+Usage: ``python benches/compare_numpy.py [--samples 1000000] [--numpy-samples 100000]``.
 
 Medians of ``--repeat`` runs are quoted: the machines are shared and noisy.
 """
@@ -36,7 +38,8 @@ def median_rate(fn, n, repeat):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=100_000)
+    ap.add_argument("--samples", type=int, default=1_000_000, help="samples for opah")
+    ap.add_argument("--numpy-samples", type=int, default=100_000, help="samples for numpy")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--nodes", type=int, default=32, help="Gauss–Legendre nodes for numpy")
     args = ap.parse_args()
@@ -48,15 +51,19 @@ def main():
     )
 
     # numpy in chunks so its (S, nodes, 3) temporaries stay in memory bounds.
-    def numpy_all():
-        for i in range(0, len(s), 20_000):
-            vectorized_metrics(P, s[i : i + 20_000], nodes=args.nodes)
+    ns = s[: min(args.numpy_samples, len(s))]
 
-    np_rate, np_t = median_rate(numpy_all, len(s), max(1, args.repeat // 2))
+    def numpy_all():
+        for i in range(0, len(ns), 20_000):
+            vectorized_metrics(P, ns[i : i + 20_000], nodes=args.nodes)
+
+    np_rate, np_t = median_rate(numpy_all, len(ns), max(1, args.repeat // 2))
     m = opah.batch_metrics(P, s[:20_000])
     v = vectorized_metrics(P, s[:20_000], nodes=args.nodes)
     err = np.abs(v["length"] - m["length"]) / m["length"]
-    print(f"batch_metrics, Example 1 r_4, {len(s)} samples, {os.cpu_count()} CPUs")
+    print(
+        f"batch_metrics, Example 1 r_4, {len(s)} samples (numpy: {len(ns)}), {os.cpu_count()} CPUs"
+    )
     print(f"  opah (Rust, adaptive G15/K31): {rust_rate:12,.0f} samples/s  ({rust_t:.3f} s)")
     print(f"  opah, accuracy='fast':         {fast_rate:12,.0f} samples/s  ({fast_t:.3f} s)")
     print(f"  numpy (fixed {args.nodes}-node G–L): {np_rate:12,.0f} samples/s  ({np_t:.3f} s)")
