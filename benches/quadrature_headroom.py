@@ -63,10 +63,30 @@ def power_coefficients(points, lam) -> np.ndarray:
     return c
 
 
-def integrands(c, points):
+def derivatives(c) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(4, 3), (3, 3) and (2, 3) power-form coefficients of r′, r″ and r‴."""
     d1 = npoly.polyder(c, axis=0)
     d2 = npoly.polyder(d1, axis=0)
-    d3 = npoly.polyder(d2, axis=0)
+    return d1, d2, npoly.polyder(d2, axis=0)
+
+
+def cross_and_triple(d1, d2, d3) -> tuple[list[np.ndarray], np.ndarray]:
+    """The components of r′ × r″ and g = (r′ × r″)·r‴, as coefficient arrays."""
+    cross = [
+        npoly.polysub(npoly.polymul(d1[:, j], d2[:, k]), npoly.polymul(d1[:, k], d2[:, j]))
+        for j, k in ((1, 2), (2, 0), (0, 1))
+    ]
+    g = functools.reduce(npoly.polyadd, [npoly.polymul(cross[i], d3[:, i]) for i in range(3)])
+    return cross, g
+
+
+def zeros(p) -> np.ndarray:
+    p = np.trim_zeros(np.asarray(p, dtype=float), "b")
+    return npoly.polyroots(p) if len(p) > 1 else np.array([])
+
+
+def integrands(c, points):
+    d1, d2, d3 = derivatives(c)
 
     def bending(t):
         a, b, g = (npoly.polyval(t, d).T for d in (d1, d2, d3))
@@ -87,15 +107,8 @@ def integrands(c, points):
 
 def starting_pieces(c, points) -> list[float]:
     """The core's starting breaks of the bending group: 0.5, τ's sign changes, slow ends."""
-    d1 = npoly.polyder(c, axis=0)
-    d2 = npoly.polyder(d1, axis=0)
-    d3 = npoly.polyder(d2, axis=0)
-    triple = np.zeros(1)
-    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
-        cross = npoly.polysub(npoly.polymul(d1[:, j], d2[:, k]), npoly.polymul(d1[:, k], d2[:, j]))
-        triple = npoly.polyadd(triple, npoly.polymul(cross, d3[:, i]))
-    triple = np.trim_zeros(triple, "b")
-    roots = npoly.polyroots(triple) if len(triple) > 1 else np.array([])
+    d1, d2, d3 = derivatives(c)
+    roots = zeros(cross_and_triple(d1, d2, d3)[1])
     breaks = {0.0, 0.5, 1.0} | {
         float(r.real) for r in roots if abs(r.imag) < 1e-9 and 0 < r.real < 1
     }
@@ -161,25 +174,14 @@ def singular_polynomials(c, points):
     """Coefficients of q = r′·r′, n2 = (r′ × r″)·(r′ × r″), g = (r′ × r″)·r‴ and the four
     e_i = (r − P_i)·(r − P_i), e_0 and e_3 with their double zero at t = 0 and t = 1 divided out
     (‖r − P_0‖ = t √e_0 is analytic there)."""
-    d1 = npoly.polyder(c, axis=0)
-    d2 = npoly.polyder(d1, axis=0)
-    d3 = npoly.polyder(d2, axis=0)
-    cross = [
-        npoly.polysub(npoly.polymul(d1[:, j], d2[:, k]), npoly.polymul(d1[:, k], d2[:, j]))
-        for j, k in ((1, 2), (2, 0), (0, 1))
-    ]
+    d1, d2, d3 = derivatives(c)
+    cross, g = cross_and_triple(d1, d2, d3)
     q = _square_sum(d1.T)
     n2 = _square_sum(cross)
-    g = functools.reduce(npoly.polyadd, [npoly.polymul(cross[i], d3[:, i]) for i in range(3)])
     e = [_square_sum([npoly.polysub(c[:, k], [p[k]]) for k in range(3)]) for p in points]
     e[0] = npoly.polydiv(e[0], [0.0, 0.0, 1.0])[0]
     e[3] = npoly.polydiv(e[3], [1.0, -2.0, 1.0])[0]
     return q, n2, g, e
-
-
-def zeros(p) -> np.ndarray:
-    p = np.trim_zeros(np.asarray(p, dtype=float), "b")
-    return npoly.polyroots(p) if len(p) > 1 else np.array([])
 
 
 def bending_modulus(q, n2, g, z) -> np.ndarray:
