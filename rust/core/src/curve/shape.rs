@@ -70,46 +70,104 @@ impl Domain {
         }
     }
 
+    /// Whether `shape` passes [`Domain::check`], without building an error: a batch scans its
+    /// rows with this and builds the error only for the first bad one (a row's error names
+    /// its argument in an owned string, an allocation that cost more than the clearance
+    /// kernel's own work per sample).
+    #[inline]
+    pub fn accepts(self, shape: &[f64; 3]) -> bool {
+        self.first_problem(shape).is_none()
+    }
+
     /// Checks one λ; `at` names it in the error (e.g. "shape"); the error's location is the
     /// bad component (`shape λ2`), so a batch adds the row with [`Error::in_row`].
     pub fn check(self, at: impl Into<Location>, shape: &[f64; 3]) -> Result<()> {
-        let at = at.into();
-        let lambda = |k: usize| at.clone().at(Index::Lambda { row: None, k });
+        let Some((k, problem)) = self.first_problem(shape) else { return Ok(()) };
+        let v = shape[k];
+        let lambda = at.into().at(Index::Lambda { row: None, k });
+        Err(match problem {
+            Problem::NonFinite => Error::non_finite(lambda, "is not finite"),
+            Problem::Huge => Error::domain(
+                lambda,
+                format!(
+                    "exceeds {MAX_ABS_SHAPE:e} in magnitude: the curve's coefficients and \
+                     metrics would overflow float64"
+                ),
+            ),
+            Problem::Outside(lo, hi) => Error::domain(
+                lambda,
+                format!(
+                    "is outside {}{}, {}{} (domain \"{}\"); pass domain=\"any\" to evaluate it \
+                     anyway (the convex-hull property is then lost)",
+                    if lo.closed { "[" } else { "(" },
+                    lo.value,
+                    hi.value,
+                    if hi.closed { "]" } else { ")" },
+                    self.name()
+                ),
+            ),
+        }
+        .with_value(v))
+    }
+
+    /// The first bad component of `shape` and what is wrong with it: every component is
+    /// checked for finiteness and magnitude before any is checked against the box.
+    #[inline]
+    fn first_problem(self, shape: &[f64; 3]) -> Option<(usize, Problem)> {
         for (k, &v) in shape.iter().enumerate() {
             if !v.is_finite() {
-                return Err(Error::non_finite(lambda(k), "is not finite").with_value(v));
+                return Some((k, Problem::NonFinite));
             }
             if v.abs() > MAX_ABS_SHAPE {
-                return Err(Error::domain(
-                    lambda(k),
-                    format!(
-                        "exceeds {MAX_ABS_SHAPE:e} in magnitude: the curve's coefficients and \
-                         metrics would overflow float64"
-                    ),
-                )
-                .with_value(v));
+                return Some((k, Problem::Huge));
             }
         }
-        let Some(bounds) = self.bounds() else { return Ok(()) };
-        for (k, (&v, (lo, hi))) in shape.iter().zip(bounds.iter()).enumerate() {
+        let bounds = self.bounds()?;
+        for (k, (&v, &(lo, hi))) in shape.iter().zip(bounds.iter()).enumerate() {
             let above = if lo.closed { v >= lo.value } else { v > lo.value };
             let below = if hi.closed { v <= hi.value } else { v < hi.value };
             if !(above && below) {
-                return Err(Error::domain(
-                    lambda(k),
-                    format!(
-                        "is outside {}{}, {}{} (domain \"{}\"); pass domain=\"any\" to evaluate it \
-                         anyway (the convex-hull property is then lost)",
-                        if lo.closed { "[" } else { "(" },
-                        lo.value,
-                        hi.value,
-                        if hi.closed { "]" } else { ")" },
-                        self.name()
-                    ),
-                )
-                .with_value(v));
+                return Some((k, Problem::Outside(lo, hi)));
             }
         }
-        Ok(())
+        None
+    }
+}
+
+/// What [`Domain::first_problem`] found wrong with a component.
+#[derive(Debug, Clone, Copy)]
+enum Problem {
+    NonFinite,
+    Huge,
+    Outside(Bound, Bound),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `accepts` (a batch's scan) and `check` (the error) agree on every kind of value: the
+    /// boxes' ends, just inside and outside them, the magnitude cap, inf and NaN.
+    #[test]
+    fn accepts_agrees_with_check() {
+        let mut values = vec![0.0, -0.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        for v in [-3.0, -2.0, -1.0, 1.0, 2.0, 3.0, MAX_ABS_SHAPE, -MAX_ABS_SHAPE] {
+            values.extend([v, v.next_up(), v.next_down()]);
+        }
+        for domain in [Domain::Nonnegative, Domain::Paper, Domain::Any] {
+            let mut rejected = 0;
+            for &x in &values {
+                for &y in &values {
+                    for &z in &values {
+                        let s = [x, y, z];
+                        let ok = domain.check("shape", &s).is_ok();
+                        assert_eq!(domain.accepts(&s), ok, "{domain:?} {s:?}");
+                        rejected += !ok as usize;
+                    }
+                }
+            }
+            // Each domain rejects some of these rows and accepts some.
+            assert!(rejected > 0 && rejected < values.len().pow(3), "{domain:?}");
+        }
     }
 }

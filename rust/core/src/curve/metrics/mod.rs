@@ -27,10 +27,10 @@ use integrands::{BENDING_SQRT_DIV, DISTANCE_SQRT_DIV};
 
 /// Checks every row of `shapes` against `domain`, naming the first bad row.
 pub fn check_shapes(shapes: &[[f64; 3]], domain: Domain) -> Result<()> {
-    for (i, s) in shapes.iter().enumerate() {
-        domain.check("shapes", s).map_err(|e| e.in_row(i))?;
+    match shapes.iter().position(|s| !domain.accepts(s)) {
+        Some(i) => domain.check("shapes", &shapes[i]).map_err(|e| e.in_row(i)),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// How accurately a batch integrates: today's accuracy, or a faster tier for ranking.
