@@ -76,7 +76,19 @@ impl Domain {
     /// kernel's own work per sample).
     #[inline]
     pub fn accepts(self, shape: &[f64; 3]) -> bool {
-        self.first_problem(shape).is_none()
+        self.accepted_box().contains(shape)
+    }
+
+    /// The closed box of the λ [`Domain::check`] accepts: an open end is the next float
+    /// inside it, and a box's ends are far inside the magnitude cap (NaN meets no bound).
+    pub fn accepted_box(self) -> AcceptedBox {
+        match self.bounds() {
+            None => AcceptedBox { lo: [-MAX_ABS_SHAPE; 3], hi: [MAX_ABS_SHAPE; 3] },
+            Some(b) => AcceptedBox {
+                lo: b.map(|(lo, _)| if lo.closed { lo.value } else { lo.value.next_up() }),
+                hi: b.map(|(_, hi)| if hi.closed { hi.value } else { hi.value.next_down() }),
+            },
+        }
     }
 
     /// Checks one λ; `at` names it in the error (e.g. "shape"); the error's location is the
@@ -131,6 +143,25 @@ impl Domain {
             }
         }
         None
+    }
+}
+
+/// The λ a domain accepts as a closed box ([`Domain::accepted_box`]): six compares a row.
+#[derive(Debug, Clone, Copy)]
+pub struct AcceptedBox {
+    lo: [f64; 3],
+    hi: [f64; 3],
+}
+
+impl AcceptedBox {
+    #[inline(always)]
+    pub fn contains(&self, s: &[f64; 3]) -> bool {
+        (self.lo[0] <= s[0])
+            & (s[0] <= self.hi[0])
+            & (self.lo[1] <= s[1])
+            & (s[1] <= self.hi[1])
+            & (self.lo[2] <= s[2])
+            & (s[2] <= self.hi[2])
     }
 }
 

@@ -27,7 +27,8 @@ use integrands::{BENDING_SQRT_DIV, DISTANCE_SQRT_DIV};
 
 /// Checks every row of `shapes` against `domain`, naming the first bad row.
 pub fn check_shapes(shapes: &[[f64; 3]], domain: Domain) -> Result<()> {
-    match shapes.iter().position(|s| !domain.accepts(s)) {
+    let accepted = domain.accepted_box();
+    match shapes.iter().position(|s| !accepted.contains(s)) {
         Some(i) => domain.check("shapes", &shapes[i]).map_err(|e| e.in_row(i)),
         None => Ok(()),
     }
