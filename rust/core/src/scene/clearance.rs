@@ -38,6 +38,7 @@ use crate::geom::{box_distance, horner, norm_robust, V3};
 use crate::scene::boxes::{BoxFilter, RootFilter, ROOTS};
 use crate::scene::bvh::FlatBvh;
 use crate::scene::distance::point_segment;
+use crate::scene::nearby::Nearby;
 use crate::scene::obstacles::{Scene, LINEAR_MAX};
 
 /// Default absolute tolerance, relative to the polygon's size (largest control-point distance).
@@ -379,6 +380,48 @@ fn geo_roots(c: &Coefficients, out: &mut RootGeos) {
     }
 }
 
+/// A box holding every curve of `polygon` with λ in the smallest box holding `shapes`' rows,
+/// and every box a margin check makes of a piece of one (a piece's Bernstein points lie in the
+/// hull of the curve's, and the curve's are affine in λ); None if not finite.
+///
+/// The bounds are those of each Bernstein point over the λ box (interval arithmetic on the
+/// affine parts), widened by 1e-9 × the coefficients' magnitude: far more than the rounding
+/// of either computation (a few ε of it), so that a piece's computed box stays inside.
+fn family_box(polygon: &Polygon, shapes: &[[f64; 3]]) -> Option<(V3, V3)> {
+    let mut lam = [(f64::INFINITY, f64::NEG_INFINITY); 3];
+    for s in shapes {
+        for (r, &v) in lam.iter_mut().zip(s) {
+            *r = widen(r.0, r.1, v);
+        }
+    }
+    let (base, terms) = polygon.affine_parts();
+    let column = |c: &Coefficients, j: usize| std::array::from_fn(|k| c[k][j]);
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    let mut mag = [0.0f64; 5];
+    for j in 0..3 {
+        let (b, _) = bernstein_of(column(base, j));
+        let t: [[f64; 5]; 3] = std::array::from_fn(|s| bernstein_of(column(&terms[s], j)).0);
+        for i in 0..5 {
+            let (mut l, mut h) = (b[i], b[i]);
+            for s in 0..3 {
+                let (x, y) = (lam[s].0 * t[s][i], lam[s].1 * t[s][i]);
+                l += x.min(y);
+                h += x.max(y);
+            }
+            (lo[j], hi[j]) = (lo[j].min(l), hi[j].max(h));
+        }
+        for (k, m) in mag.iter_mut().enumerate() {
+            let reach =
+                (0..3).map(|s| lam[s].0.abs().max(lam[s].1.abs()) * terms[s][k][j].abs()).sum::<f64>();
+            *m = m.max(base[k][j].abs() + reach);
+        }
+    }
+    let pad = 1e-9 * mag.iter().sum::<f64>();
+    let lo = lo.map(|x| x - pad);
+    let hi = hi.map(|x| x + pad);
+    (lo.iter().chain(&hi).all(|x| x.is_finite())).then_some((lo, hi))
+}
+
 fn slack_of(c: &Coefficients) -> f64 {
     let mag: f64 = c.iter().map(|ck| ck.iter().fold(0.0f64, |m, x| m.max(x.abs()))).sum();
     64.0 * f64::EPSILON * mag
@@ -441,7 +484,17 @@ fn nearest_leaf(scene: &Scene, p: &V3) -> (f64, usize) {
 }
 
 #[inline(always)]
-fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace) -> Outcome {
+///
+/// `near`: the leaves near every curve of this sample's chunk (a margin check with a
+/// hierarchy), filtered instead of walking the hierarchy, with the same lists.
+fn run(
+    c: &Coefficients,
+    scene: &Scene,
+    mode: Mode,
+    tol: f64,
+    ws: &mut Workspace,
+    near: Option<&Nearby>,
+) -> Outcome {
     let slack = slack_of(c);
     // float64 cannot certify a gap below a few roundings of the coefficients' size.
     let tol = tol.max(TOLERANCE_FLOOR * slack);
@@ -518,7 +571,7 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                     ws.roots_found = ws.reached_last_root;
                     ws.reached_last_root = false;
                     if ws.roots_found {
-                        root_queries(flat, thr, ws);
+                        root_queries(flat, near, thr, ws);
                     }
                 }
                 None => lower = lower.min(root_lists(scene, thr, ws, root_len)),
@@ -589,7 +642,10 @@ fn run(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64, ws: &mut Workspace
                     ws.buf.extend_from_slice(&ws.root_found[root_index]);
                 } else {
                     let (qlo, qhi) = inflate(&blo, &bhi, thr);
-                    flat.intersect_into(&qlo, &qhi, &mut ws.query, &mut ws.buf);
+                    match near {
+                        Some(near) => near.intersect_into(&qlo, &qhi, &mut ws.buf),
+                        None => flat.intersect_into(&qlo, &qhi, &mut ws.query, &mut ws.buf),
+                    }
                 }
                 // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
                 lower = lower.min(thr);
@@ -696,7 +752,7 @@ fn inflate(lo: &V3, hi: &V3, thr: f64) -> (V3, V3) {
 /// interleaved ([`FlatBvh::intersect_roots_into`]), which hides most of each one's load
 /// latency. `ws.roots` holds the pieces' boxes.
 #[inline(always)]
-fn root_queries(flat: &FlatBvh, thr: f64, ws: &mut Workspace) {
+fn root_queries(flat: &FlatBvh, near: Option<&Nearby>, thr: f64, ws: &mut Workspace) {
     let boxes: [(V3, V3); ROOTS] = std::array::from_fn(|l| {
         let (lo, hi) = ws.roots.bounds(l);
         inflate(&lo, &hi, thr)
@@ -704,7 +760,10 @@ fn root_queries(flat: &FlatBvh, thr: f64, ws: &mut Workspace) {
     for f in &mut ws.root_found {
         f.clear();
     }
-    flat.intersect_roots_into(&boxes, &mut ws.query, ws.root_found.each_mut());
+    match near {
+        Some(near) => near.intersect_roots_into(&boxes, ws.root_found.each_mut()),
+        None => flat.intersect_roots_into(&boxes, &mut ws.query, ws.root_found.each_mut()),
+    }
 }
 
 /// The root pieces of a margin check without a hierarchy, all at once: each one's candidate
@@ -803,7 +862,7 @@ pub fn min_distance(
     ws: &mut Workspace,
 ) -> Result<Clearance> {
     check_tol(tolerance)?;
-    match run(c, scene, Mode::Min, tolerance, ws) {
+    match run(c, scene, Mode::Min, tolerance, ws, None) {
         Outcome::Done { best, lower, tol, capped } => {
             let lower_bound = lower.min(best.upper);
             let tolerance = if capped { tol.max(best.upper - lower_bound) } else { tol };
@@ -834,7 +893,7 @@ pub fn margin_check(
     if !threshold.is_finite() {
         return Err(Error::non_finite("margin", "is not finite").with_value(threshold));
     }
-    Ok(match run(c, scene, Mode::Margin(threshold), tolerance, ws) {
+    Ok(match run(c, scene, Mode::Margin(threshold), tolerance, ws, None) {
         Outcome::Done { lower, .. } => MarginCheck { valid: true, value: lower, t: f64::NAN, obstacle: None },
         Outcome::Invalid { value, t, obstacle } => MarginCheck { valid: false, value, t, obstacle },
     })
@@ -886,16 +945,17 @@ fn one(
     rho: f64,
     tol: f64,
     ws: &mut Workspace,
+    near: Option<&Nearby>,
 ) -> f64 {
     let c = polygon.coefficients(shape);
     match margin {
-        None => match run(&c, scene, Mode::Min, tol, ws) {
+        None => match run(&c, scene, Mode::Min, tol, ws, None) {
             // Capped: the certified lower bound, so that a value ≥ m is never a false "clear".
             Outcome::Done { best, lower, capped: true, .. } => lower.min(best.upper) - rho,
             Outcome::Done { best, .. } => best.upper - rho,
             Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
         },
-        Some(m) => match run(&c, scene, Mode::Margin(m + rho), tol, ws) {
+        Some(m) => match run(&c, scene, Mode::Margin(m + rho), tol, ws, near) {
             Outcome::Done { lower, .. } => lower - rho,
             Outcome::Invalid { value, .. } => value - rho,
         },
@@ -919,9 +979,10 @@ fn clearance_chunk(
     rho: f64,
     tol: f64,
     ws: &mut Workspace,
+    near: Option<&Nearby>,
 ) {
     for (v, shape) in out.iter_mut().zip(shapes) {
-        *v = one(polygon, shape, scene, margin, rho, tol, ws);
+        *v = one(polygon, shape, scene, margin, rho, tol, ws, near);
     }
 }
 
@@ -951,10 +1012,18 @@ pub fn batch_clearance_cancellable(
     }
     let mut out = vec![0.0; shapes.len()];
     out.par_chunks_mut(CHUNK).zip(shapes.par_chunks(CHUNK)).try_for_each_init(
-        Workspace::new,
-        |ws, (o, s)| {
+        || (Workspace::new(), Nearby::new()),
+        |(ws, nearby), (o, s)| {
             cancel.check()?;
-            clearance_chunk(polygon, s, o, scene, opt.margin, rho, tol, ws);
+            // A margin check with a hierarchy: the few leaves near the chunk's curves, if few.
+            let near = match (opt.margin, &scene.flat) {
+                (Some(m), Some(flat)) => family_box(polygon, s).and_then(|(lo, hi)| {
+                    let (qlo, qhi) = inflate(&lo, &hi, m + rho);
+                    nearby.gather(flat, scene, &qlo, &qhi, &mut ws.query).then_some(&*nearby)
+                }),
+                _ => None,
+            };
+            clearance_chunk(polygon, s, o, scene, opt.margin, rho, tol, ws, near);
             Ok(())
         },
     )?;
@@ -1122,6 +1191,72 @@ mod tests {
         }
         // Both verdicts occur.
         assert!(valid[0] > 30 && valid[1] > 30, "{valid:?}");
+    }
+
+    /// A batch's chunks filter the few leaves near their curves instead of walking the
+    /// hierarchy: the same bits as each sample checked alone, with the chunk's leaves few (a
+    /// far cloud and points among the curves) or many (the walk is kept), and every box a
+    /// piece makes lies in the chunk's.
+    #[test]
+    fn chunk_leaves_give_each_samples_bits() {
+        let poly = Polygon::new(&[0., 0., 0., 1., 2., 0., 3., 2., 1., 4., 0., 0.], 3).unwrap();
+        let mut seed = 11u64;
+        let mut near: Vec<V3> = (0..30)
+            .map(|_| [5.0 * lcg(&mut seed) - 0.5, 3.0 * lcg(&mut seed) - 0.5, 2.0 * lcg(&mut seed) - 0.5])
+            .collect();
+        // A far wall of 2000 points, and (second scene) 400 more points among the curves.
+        let wall: Vec<V3> = (0..2000).map(|_| [40.0, 30.0 * lcg(&mut seed), 30.0 * lcg(&mut seed)]).collect();
+        let few = Scene::new(vec![
+            Obstacle::PointCloud { points: near.clone() },
+            Obstacle::PointCloud { points: wall.clone() },
+        ])
+        .unwrap();
+        near.extend(
+            (0..400).map(|_| {
+                [5.0 * lcg(&mut seed) - 0.5, 3.0 * lcg(&mut seed) - 0.5, 2.0 * lcg(&mut seed) - 0.5]
+            }),
+        );
+        let many =
+            Scene::new(vec![Obstacle::PointCloud { points: near }, Obstacle::PointCloud { points: wall }])
+                .unwrap();
+        let shapes: Vec<[f64; 3]> = (0..2 * CHUNK + 37)
+            .map(|_| [3.0 * lcg(&mut seed) - 2.0, 3.0 * lcg(&mut seed) - 1.0, 4.0 * lcg(&mut seed) - 1.0])
+            .collect();
+        let tol = DEFAULT_RELATIVE_TOLERANCE * poly.scale();
+        let mut valid = [0; 2];
+        for (scene, filtered) in [(&few, true), (&many, false)] {
+            let flat = scene.flat.as_ref().unwrap();
+            let (lo, hi) = family_box(&poly, &shapes[..CHUNK]).unwrap();
+            for (m, rho) in [(0.02, 0.0), (0.05, 0.02)] {
+                let (qlo, qhi) = inflate(&lo, &hi, m + rho);
+                let mut nearby = Nearby::new();
+                assert_eq!(nearby.gather(flat, scene, &qlo, &qhi, &mut vec![]), filtered);
+                let opt = BatchOptions {
+                    margin: Some(m),
+                    tool_radius: rho,
+                    domain: Domain::Paper,
+                    ..Default::default()
+                };
+                let got = batch_clearance(&poly, &shapes, scene, opt).unwrap();
+                for (s, g) in shapes.iter().zip(&got) {
+                    let c = poly.coefficients(s);
+                    let r = margin_check(&c, scene, m + rho, tol, &mut Workspace::new()).unwrap();
+                    assert_eq!(g.to_bits(), (r.value - rho).to_bits(), "{s:?} margin {m}");
+                    valid[r.valid as usize] += 1;
+                }
+            }
+        }
+        // Both verdicts occur.
+        assert!(valid[0] > 100 && valid[1] > 100, "{valid:?}");
+        // Every piece's box, down to a 2^-8 piece, lies in the chunk's box.
+        let (lo, hi) = family_box(&poly, &shapes[..CHUNK]).unwrap();
+        for s in &shapes[..CHUNK] {
+            let c = poly.coefficients(s);
+            for i in 0..256 {
+                let g = geo(&c, i as f64 / 256.0, (i + 1) as f64 / 256.0);
+                assert!((0..3).all(|j| lo[j] <= g.lo[j] && g.hi[j] <= hi[j]), "{s:?} piece {i}");
+            }
+        }
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! - [`obstacles`]: obstacles and the scene (parry shapes, a BVH);
 //! - `distance`: exact primitive distances (segment–segment, segment–triangle, segment–box);
 //! - `bvh`: a flat, wide box hierarchy in parry's leaf order, for the clearance's queries;
+//! - `nearby`: the few leaves near a whole chunk of a batch's curves, filtered instead of a walk;
 //! - `boxes`: leaf boxes as coordinate arrays and the clearance's box filters over them;
 //! - [`clearance`]: certified curve–scene distance, batched.
 
@@ -10,6 +11,7 @@ mod boxes;
 mod bvh;
 pub mod clearance;
 mod distance;
+mod nearby;
 pub mod obstacles;
 #[cfg(test)]
 mod test_rng;
