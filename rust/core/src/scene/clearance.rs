@@ -19,6 +19,8 @@
 //! pieces are set up together: their Bernstein points as lanes of one Taylor shift and,
 //! without a hierarchy, their box filters as lanes of one pass over the leaves; each piece
 //! gets the same bits and leaves, in the same order, as set up alone.
+//! In a batch, a chunk's margin checks with a hierarchy filter the few leaves near all of the
+//! chunk's curves instead of walking the hierarchy (`nearby`), with the same lists again.
 //!
 //! Guarantee (every segment distance is closed-form, see `distance.rs`; rounding is covered
 //! by the slack above): the returned `distance` is attained by the curve point `point = r(t)`, so
@@ -937,6 +939,7 @@ pub fn batch_clearance(
 
 /// The clearance of one sample (see [`batch_clearance`]).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn one(
     polygon: &Polygon,
     shape: &[f64; 3],
