@@ -215,6 +215,22 @@ def test_op_lower_bound_is_below_op():
         assert np.median(lb / op) > 0.5  # and not vacuous: jerk dominates OP here
 
 
+def test_bound_jerk_is_the_metrics_own():
+    """The screening bound's O_J is the core's closed form: bit for bit the metrics' jerk."""
+    from opah import _core
+
+    p = paper(1).polygons()[3]
+    s = opah.sample_shapes(500, seed=2)
+    m = opah.batch_metrics(p, s, domain="any")
+    np.testing.assert_array_equal(_core.batch_jerk_energy(p, s, "any"), m["jerk_energy"])
+    bad = s.copy()
+    bad[7, 1] = np.nan
+    with pytest.raises(opah.NonFiniteError, match=r"shapes.*7"):
+        _core.batch_jerk_energy(p, bad, "any")
+    with pytest.raises(opah.DomainError, match=r"shapes.*0"):
+        _core.batch_jerk_energy(p, s + 5.0, "paper")
+
+
 def test_pruned_ranking_equals_evaluating_every_pair():
     """The bound-ordered evaluation keeps exactly the best K pairs of the full ranking."""
     from opah.objectives import op_value

@@ -27,6 +27,7 @@ __all__ = [
     "__version__",
     "basis",
     "batch_clearance",
+    "batch_jerk_energy",
     "batch_metrics",
     "batch_metrics_work",
     "cells_lookup",
@@ -69,6 +70,7 @@ def batch_metrics(
     cancel: CancelToken | None = None,
     accuracy: str = "default",
 ) -> dict[str, _F64]: ...
+def batch_jerk_energy(control_points: _F64, shapes: _F64, domain: str) -> _F64: ...
 def batch_metrics_work(
     control_points: _F64, shapes: _F64, domain: str, accuracy: str = "default"
 ) -> dict[str, float]: ...

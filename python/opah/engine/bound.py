@@ -1,6 +1,6 @@
 """A certified lower bound of OP (Eq. 7) per curve, cheap enough to screen before metrics.
 
-O_J is exact (the quadratic form [1, λ] M [1, λ] of the polygon's jerk matrix); O_κ ≥ 0;
+O_J is exact (the core's closed-form jerk energy, the same bits as the metrics' own); O_κ ≥ 0;
 L ≥ ||P3 − P0||; and by the triangle inequality Σ_i ||r − P_i|| ≥ ||P3 − P0|| + ||P2 − P1||
 pointwise, so O_d is at least that. A relative 1e-6 is taken off to cover rounding and
 quadrature error.
@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..curve import Curve
+from .. import _core
 
 
 def op_scale(chord: float, normalize: str) -> np.ndarray:
@@ -23,32 +23,24 @@ def op_scale(chord: float, normalize: str) -> np.ndarray:
 
 @dataclass(frozen=True)
 class OpBound:
-    """The bound's constants for one polygon: jerk matrix (4, 4) and the constant part."""
+    """The bound's constants for one polygon: its control points (4, 3) and the constant part."""
 
-    jerk: np.ndarray
+    control_points: np.ndarray
     constant: float
     jerk_weight: float
 
     @classmethod
     def of(cls, p: np.ndarray, weights, scale: np.ndarray) -> OpBound:
-        M = Curve(p, (0.0, 0.0, 0.0)).jerk_matrix()
+        p = np.ascontiguousarray(p, dtype=np.float64)
         chord = float(np.linalg.norm(p[3] - p[0]))
         inner = float(np.linalg.norm(p[2] - p[1]))
         w = np.asarray(weights, dtype=float) * scale
-        return cls(M, float(w[2] * (chord + inner) + w[3] * chord), float(w[0]))
+        return cls(p, float(w[2] * (chord + inner) + w[3] * chord), float(w[0]))
 
     def __call__(self, shapes: np.ndarray) -> np.ndarray:
         """(n,) the bound for λ rows ``shapes`` (n, 3)."""
-        M = self.jerk
-        # The quadratic form column by column: numpy is several times slower on rows of 4.
-        l1, l2, l3 = shapes[:, 0], shapes[:, 1], shapes[:, 2]
-        jerk = (M[0, 1] + M[1, 0]) * l1
-        jerk += (M[0, 2] + M[2, 0]) * l2
-        jerk += (M[0, 3] + M[3, 0]) * l3
-        jerk += (M[1, 1] * l1 + (M[1, 2] + M[2, 1]) * l2 + (M[1, 3] + M[3, 1]) * l3) * l1
-        jerk += (M[2, 2] * l2 + (M[2, 3] + M[3, 2]) * l3) * l2
-        jerk += M[3, 3] * l3 * l3
-        jerk += M[0, 0]
+        # In the core: numpy's quadratic form, column by column, was 14 % of a plan's sweep.
+        jerk = _core.batch_jerk_energy(self.control_points, np.ascontiguousarray(shapes), "any")
         return (self.jerk_weight * jerk + self.constant) * (1.0 - 1e-6)
 
 

@@ -2,6 +2,7 @@
 
 use numpy::{PyArray1, PyReadonlyArrayDyn};
 use opah_core::evaluate::{batch_evaluate, Evaluated};
+use opah_core::metrics::batch_jerk_energy as core_jerk_energy;
 use opah_core::metrics::{batch_work, check_shapes, AccuracyTier, BatchWork};
 use opah_core::shape::Domain;
 use pyo3::prelude::*;
@@ -99,8 +100,25 @@ pub fn batch_metrics_work<'py>(
     Ok(d)
 }
 
+/// batch_jerk_energy(control_points, shapes, domain) -> (S,) array: the jerk energy of each
+/// curve, the same bits as batch_metrics' "jerk_energy" (closed form). Releases the GIL.
+#[pyfunction]
+pub fn batch_jerk_energy<'py>(
+    py: Python<'py>,
+    control_points: PyReadonlyArrayDyn<'py, f64>,
+    shapes: PyReadonlyArrayDyn<'py, f64>,
+    domain: &str,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let polygon = polygon_from(&control_points)?;
+    let rows = rows3(&shapes, "shapes")?;
+    let domain = Domain::parse(domain).map_err(to_py)?;
+    let out = py.detach(|| core_jerk_energy(&polygon, rows, domain)).map_err(to_py)?;
+    Ok(PyArray1::from_vec(py, out))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(batch_metrics_work, m)?)?;
+    m.add_function(wrap_pyfunction!(batch_jerk_energy, m)?)?;
     Ok(())
 }

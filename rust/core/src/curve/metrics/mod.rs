@@ -92,6 +92,24 @@ pub fn batch_metrics(polygon: &Polygon, shapes: &[[f64; 3]], domain: Domain) -> 
     batch_metrics_cancellable(polygon, shapes, domain, &Cancel::new())
 }
 
+/// The jerk energy ∫₀¹ ‖r‴‖² dt of every curve r(·; λ_s) on `polygon`: closed form, the
+/// same bits as [`batch_metrics`]'s `jerk_energy`, for a bound that needs only it (a plan's
+/// screening bound of OP). One thread: a few dozen operations per row.
+///
+/// # Example
+/// ```
+/// use opah_core::{metrics::{batch_jerk_energy, batch_metrics}, polygon::Polygon, shape::Domain};
+/// let p = Polygon::new(&[0., 0., 0., 1., 1., 0., 2., 1., 0., 3., 0., 0.], 3).unwrap();
+/// let s = [[0.0; 3], [0.5, -0.5, 1.5]];
+/// let j = batch_jerk_energy(&p, &s, Domain::Nonnegative).unwrap();
+/// let m = batch_metrics(&p, &s, Domain::Nonnegative).unwrap();
+/// assert_eq!(j, [m[0].jerk_energy, m[1].jerk_energy]);
+/// ```
+pub fn batch_jerk_energy(polygon: &Polygon, shapes: &[[f64; 3]], domain: Domain) -> Result<Vec<f64>> {
+    check_shapes(shapes, domain)?;
+    Ok(shapes.iter().map(|s| jerk_energy_of(&polygon.coefficients(s))).collect())
+}
+
 /// [`batch_metrics`] that stops with [`Error::Cancelled`] once `cancel` is cancelled. The
 /// token is polled once per chunk of [`CHUNK`] samples.
 pub fn batch_metrics_cancellable(
