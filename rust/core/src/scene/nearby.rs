@@ -18,9 +18,9 @@ use crate::scene::boxes::ROOTS;
 use crate::scene::bvh::FlatBvh;
 use crate::scene::obstacles::Scene;
 
-/// The most leaves filtered one by one; a chunk with more near it walks the hierarchy.
-/// Measured on the 10⁴-point cloud (benches/compare_clearance.py): a walk of its hierarchy
-/// costs about 400 instructions a query, a leaf's box test a few.
+/// The most leaves filtered one by one; a chunk with more near it walks the hierarchy. On the
+/// 10⁴-point cloud of benches/compare_clearance.py a walk cost about 400 instructions a query
+/// (valgrind) and a leaf's box test about ten; the limit itself was not tuned.
 pub(crate) const NEARBY_MAX: usize = 64;
 
 /// The leaves near a chunk's curves, in the hierarchy's order, with their boxes as
