@@ -70,17 +70,11 @@ impl Domain {
         }
     }
 
-    /// Whether `shape` passes [`Domain::check`], without building an error: a batch scans its
-    /// rows with this and builds the error only for the first bad one (a row's error names
-    /// its argument in an owned string, an allocation that cost more than the clearance
-    /// kernel's own work per sample).
-    #[inline]
-    pub fn accepts(self, shape: &[f64; 3]) -> bool {
-        self.accepted_box().contains(shape)
-    }
-
     /// The closed box of the λ [`Domain::check`] accepts: an open end is the next float
     /// inside it, and a box's ends are far inside the magnitude cap (NaN meets no bound).
+    /// A batch scans its rows with it and calls `check` only for the first bad row, whose
+    /// error names its argument in an owned string (per row, that allocation cost more than
+    /// the clearance kernel's own work per sample).
     pub fn accepted_box(self) -> AcceptedBox {
         match self.bounds() {
             None => AcceptedBox { lo: [-MAX_ABS_SHAPE; 3], hi: [MAX_ABS_SHAPE; 3] },
@@ -177,7 +171,7 @@ enum Problem {
 mod tests {
     use super::*;
 
-    /// `accepts` (a batch's scan) and `check` (the error) agree on every kind of value: the
+    /// `accepted_box` (a batch's scan) and `check` (the error) agree on every kind of value: the
     /// boxes' ends, just inside and outside them, the magnitude cap, inf and NaN.
     #[test]
     fn accepts_agrees_with_check() {
@@ -186,13 +180,14 @@ mod tests {
             values.extend([v, v.next_up(), v.next_down()]);
         }
         for domain in [Domain::Nonnegative, Domain::Paper, Domain::Any] {
+            let accepted = domain.accepted_box();
             let mut rejected = 0;
             for &x in &values {
                 for &y in &values {
                     for &z in &values {
                         let s = [x, y, z];
                         let ok = domain.check("shape", &s).is_ok();
-                        assert_eq!(domain.accepts(&s), ok, "{domain:?} {s:?}");
+                        assert_eq!(accepted.contains(&s), ok, "{domain:?} {s:?}");
                         rejected += !ok as usize;
                     }
                 }

@@ -485,10 +485,10 @@ fn nearest_leaf(scene: &Scene, p: &V3) -> (f64, usize) {
     best
 }
 
+/// One curve's branch and bound, in either mode. `near`: the leaves near every curve of this
+/// sample's chunk (a margin check with a hierarchy), filtered instead of walking the
+/// hierarchy, with the same lists.
 #[inline(always)]
-///
-/// `near`: the leaves near every curve of this sample's chunk (a margin check with a
-/// hierarchy), filtered instead of walking the hierarchy, with the same lists.
 fn run(
     c: &Coefficients,
     scene: &Scene,
