@@ -219,28 +219,25 @@ const DIFF_P: [f64; NP] = {
     out
 };
 
-/// Σ_j p[k][j] for every row k, each by the same fixed pairwise tree over the 32 lanes:
-/// elementwise adds that vectorise, and the same bits whatever the SIMD width (the order of
-/// operations is fixed here, not by the compiler). The rows are reduced side by side so that
-/// the last, horizontal steps of the N trees overlap instead of forming one serial chain.
+/// Σ_j w[j]·f[j] by a fixed pairwise tree over the 32 lanes: lane j is added to lane j + 16,
+/// then j + 8, then j + 4, and the last four as (0 + 2) + (1 + 3). Elementwise adds that
+/// vectorise along the lanes, and the same bits whatever the SIMD width (the order of
+/// operations is fixed here, not by the compiler). `f` is given as a function of the lane so
+/// that the products feed the first adds directly: a row of products built first and summed
+/// after made the compiler shuffle whole rows between registers.
 #[inline(always)]
-fn tree_sums<const N: usize>(p: &mut [[f64; NP]; N]) -> [f64; N] {
-    for row in p.iter_mut() {
-        for j in 0..16 {
-            row[j] += row[j + 16];
-        }
-        for j in 0..8 {
-            row[j] += row[j + 8];
-        }
-        for j in 0..4 {
-            row[j] += row[j + 4];
-        }
+fn tree_sum(w: &[f64; NP], f: impl Fn(usize) -> f64) -> f64 {
+    let mut s = [0.0; 16];
+    for j in 0..16 {
+        s[j] = w[j] * f(j) + w[j + 16] * f(j + 16);
     }
-    let mut out = [0.0; N];
-    for k in 0..N {
-        out[k] = (p[k][0] + p[k][2]) + (p[k][1] + p[k][3]);
+    for j in 0..8 {
+        s[j] += s[j + 8];
     }
-    out
+    for j in 0..4 {
+        s[j] += s[j + 4];
+    }
+    (s[0] + s[2]) + (s[1] + s[3])
 }
 
 /// The rule's lanes on [a, b]: the 31 nodes, then the centre (the padding lane).
@@ -286,41 +283,19 @@ fn rule_pair<const N: usize, F: Integrand<N>>(
 #[inline(always)]
 fn finish<const N: usize, F: Integrand<N>>(a: f64, b: f64, fv: [&[f64; NP]; N]) -> Interval<N> {
     let h = 0.5 * (b - a);
-    // All N components at once, stage by stage (K31 sum, K31 − G15 sum, then the |f − mean|
-    // sum and the error estimate), so that the components' dependency chains run in parallel.
-    let mut pk = [[0.0; NP]; N];
-    let mut pd = [[0.0; NP]; N];
-    for k in 0..N {
-        for j in 0..NP {
-            pk[k][j] = KRONROD_P[j] * fv[k][j];
-            // K31 − G15 in one sum (weights differenced exactly in the constants' precision).
-            pd[k][j] = DIFF_P[j] * fv[k][j];
-        }
-    }
-    let rk = tree_sums(&mut pk);
-    let diff = tree_sums(&mut pd);
-    for k in 0..N {
-        let mean = 0.5 * rk[k];
-        for j in 0..NP {
-            pk[k][j] = KRONROD_P[j] * (fv[k][j] - mean).abs();
-        }
-    }
-    let dev = tree_sums(&mut pk);
     let ah = h.abs();
-    let mut rabs = rk;
-    if !F::NONNEGATIVE {
-        for k in 0..N {
-            for j in 0..NP {
-                pd[k][j] = KRONROD_P[j] * fv[k][j].abs();
-            }
-        }
-        rabs = tree_sums(&mut pd);
-    }
     let mut value = [0.0; N];
     let mut error = [0.0; N];
     for k in 0..N {
-        value[k] = rk[k] * h;
-        error[k] = scaled_error(diff[k] * h, dev[k] * ah, rabs[k] * ah);
+        let f = fv[k];
+        let rk = tree_sum(&KRONROD_P, |j| f[j]);
+        // K31 − G15 in one sum (weights differenced exactly in the constants' precision).
+        let diff = tree_sum(&DIFF_P, |j| f[j]);
+        let mean = 0.5 * rk;
+        let dev = tree_sum(&KRONROD_P, |j| (f[j] - mean).abs());
+        let rabs = if F::NONNEGATIVE { rk } else { tree_sum(&KRONROD_P, |j| f[j].abs()) };
+        value[k] = rk * h;
+        error[k] = scaled_error(diff * h, dev * ah, rabs * ah);
     }
     Interval { a, b, value, error }
 }
