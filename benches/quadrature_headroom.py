@@ -29,6 +29,14 @@ today / oracle caps what any sharper error control could save in nodes at today'
 (the oracle knows the answer); today / bound is what this bound would save.
 Usage: ``python benches/quadrature_headroom.py [--samples 50]``; a few minutes at 50 samples
 (the reference is scalar scipy).
+
+``--cells G`` asks instead what a bound shared by a cell of λ could allow on r_4: the paper's
+box cut into G³ cells, ``--samples`` λ drawn in each, and for each cell the largest of those
+λ's bound nodes per half of [0, 1] (the bound above; optimistic, since a bound that holds for
+the whole cell can only be larger). A cell with a λ whose τ changes sign inside (0, 1), or
+whose bound certifies nothing with n ≤ 64, gets no certificate. Printed: those cells, and the
+lanes per sample of the others, as the two groups' own rules and as one rule shared by all
+five integrals (its n the larger of the two groups', per half).
 """
 
 from __future__ import annotations
@@ -256,10 +264,70 @@ def bound(c, points, breaks, total_b, total_d) -> np.ndarray:
     return np.array([lanes_b, min(whole, halves)])
 
 
+def cell_lanes(cells: int, per_cell: int) -> None:
+    """The ``--cells`` report (see the module docstring)."""
+    points = polygon(1, "r_4")
+    lo, hi = np.array([-2.0, -1.0, -1.0]), np.array([1.0, 2.0, 3.0])
+    rng = np.random.default_rng(0)
+    x, w = GL[32]
+    halves = ((0.0, 0.5), (0.5, 1.0))
+    separate, shared, refused, total = 0.0, 0.0, 0, 0
+    for idx in itertools.product(range(cells), repeat=3):
+        total += 1
+        cell_lo = lo + (hi - lo) * np.array(idx) / cells
+        lams = cell_lo + (hi - lo) / cells * rng.uniform(1e-6, 1 - 1e-6, size=(per_cell, 3))
+        nb, nd = np.zeros(2), np.zeros(2)
+        kink = False
+        for lam in lams:
+            c = power_coefficients(points, lam)
+            bending, distance = integrands(c, points)
+            q, n2, g, e = singular_polynomials(c, points)
+            if any(abs(r.imag) < 1e-9 and 0 < r.real < 1 for r in zeros(g)):
+                kink = True
+                break
+            near_b = np.concatenate([zeros(q), zeros(n2)])
+            near_d = np.concatenate([zeros(ei) for ei in e])
+            total_b = bending(0.5 + 0.5 * x) @ w * 0.5
+            total_d = distance(0.5 + 0.5 * x) @ w * 0.5
+            for i, (a, b) in enumerate(halves):
+                share_b = REQUEST[:4] / 4 * np.abs(total_b) / 2
+                share_d = REQUEST[4:] / 4 * np.abs(total_d) / 2
+                nb[i] = max(
+                    nb[i],
+                    bound_nodes(
+                        functools.partial(bending_modulus, q, n2, g), near_b, a, b, share_b
+                    ),
+                )
+                nd[i] = max(
+                    nd[i],
+                    bound_nodes(functools.partial(distance_modulus, e), near_d, a, b, share_d),
+                )
+        if kink or max(nb.max(), nd.max()) > 64:
+            refused += 1
+            continue
+        separate += sum(8 * math.ceil(n / 8) for n in (*nb, *nd))
+        shared += sum(8 * math.ceil(max(u, v) / 8) for u, v in zip(nb, nd, strict=True))
+    kept = total - refused
+    work = _core.batch_metrics_work(points, opah.sample_shapes(20_000, seed=0), "nonnegative")
+    today = 32 * (work["bending_rules"] + work["distance_rules"]) / work["samples"]
+    print(
+        f"r_4, {cells}³ cells of the paper's box, {per_cell} λ each: {refused} of {total} without a certificate"
+    )
+    if kept:
+        print(
+            f"  the others: {separate / kept:.1f} lanes per sample as two groups, {shared / kept:.1f}"
+            f" as one shared rule (today: {today:.1f})"
+        )
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=50)
+    ap.add_argument("--cells", type=int, default=0, help="G: the λ-cell report on r_4 (G³ cells)")
     args = ap.parse_args()
+    if args.cells:
+        cell_lanes(args.cells, args.samples)
+        return
     warnings.simplefilter("ignore", IntegrationWarning)  # quad's roundoff note at 2e-14
     shapes = opah.sample_shapes(args.samples, seed=0)
     print(f"lanes per sample over {args.samples} λ (bending + distance), and opah's worst error")
