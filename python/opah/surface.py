@@ -65,7 +65,7 @@ def _deriv(c: np.ndarray) -> np.ndarray:
 
 def _vec_dot(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Scalar polynomial p · q from vector polynomials p, q (k, 3)."""
-    out = np.zeros(1)
+    out: np.ndarray = np.zeros(1)
     for i in range(3):
         out = npoly.polyadd(out, npoly.polymul(p[:, i], q[:, i]))
     return out
@@ -73,10 +73,12 @@ def _vec_dot(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 def _triple(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Scalar polynomial a · (b × c) from vector polynomials (k, 3)."""
-    out = np.zeros(1)
+    out: np.ndarray = np.zeros(1)
     for i in range(3):
         j, k = (i + 1) % 3, (i + 2) % 3
-        cross_i = npoly.polysub(npoly.polymul(b[:, j], c[:, k]), npoly.polymul(b[:, k], c[:, j]))
+        cross_i: np.ndarray = npoly.polysub(
+            npoly.polymul(b[:, j], c[:, k]), npoly.polymul(b[:, k], c[:, j])
+        )
         out = npoly.polyadd(out, npoly.polymul(a[:, i], cross_i))
     return out
 
