@@ -32,8 +32,8 @@ fixed rule (against ``opah.Curve.metrics()``, whose own error is ~1e-13 relative
 error is divided by the larger of the bound and 1e-13 of the integral: above 1 is a bug). A cell is certified or not as a whole here;
 a kernel would also send every sample whose τ changes sign inside (0, 1) to the adaptive rule.
 
-Usage: ``python benches/cell_certificate.py [--cells 8] [--limit 40] [--nodes 32]
-[--patches 8 128]``; about a second per cell (numpy).
+Usage: ``python benches/cell_certificate.py [--polygon r_4] [--cells 8] [--limit 40]
+[--nodes 32] [--patches 8 128]``; about a second per cell (numpy).
 """
 
 from __future__ import annotations
@@ -234,8 +234,9 @@ def main():
     ap.add_argument("--limit", type=int, default=40, help="cells examined (a seeded random subset)")
     ap.add_argument("--nodes", type=int, default=32, help="Gauss–Legendre nodes per half")
     ap.add_argument("--patches", type=int, nargs=2, default=(8, 128), metavar=("RADIAL", "ANGULAR"))
+    ap.add_argument("--polygon", default="r_4", help="one of Example 1's r_1 .. r_10")
     args = ap.parse_args()
-    points = polygon(1, "r_4")
+    points = polygon(1, args.polygon)
     base = power_coefficients(points, (0.0, 0.0, 0.0))
     terms = [power_coefficients(points, e) - base for e in np.eye(3)]
     lo, hi = np.array([-2.0, -1.0, -1.0]), np.array([1.0, 2.0, 3.0])
@@ -243,7 +244,7 @@ def main():
     cells = list(itertools.product(range(args.cells), repeat=3))
     rng.shuffle(cells)
     certified, worst_ratio = 0, 0.0
-    print(f"r_4, {args.cells}³ cells of the paper's box, {args.nodes} nodes per half")
+    print(f"{args.polygon}, {args.cells}³ cells of the paper's box, {args.nodes} nodes per half")
     print(
         "cell         certified  bound / request (length, κ², κ, |τ|, O_d)     true error / bound"
     )
