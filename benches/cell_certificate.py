@@ -48,19 +48,9 @@ from scipy.special import roots_legendre
 
 import opah
 from opah.paper import polygon
-from opah.reference import basis_polynomials
+from quadrature_headroom import NAMES, REQUEST, power_coefficients  # benches/, beside this
 
-REQUEST = np.array([1e-11, 1e-8, 1e-8, 1e-6, 1e-8])  # length, κ², κ, |τ|, O_d (default tier)
-NAMES = ("length", "curvature_energy", "mean_curvature", "mean_abs_torsion", "distance_objective")
 RHOS = (1.1, 1.15, 1.2, 1.3, 1.4, 1.6, 1.8, 2.0, 2.5, 3.0, 4.0)
-
-
-def power_coefficients(points, lam) -> np.ndarray:
-    """(5, 3) power-form coefficients of r(t; λ) from the numpy reference's basis."""
-    c = np.zeros((5, 3))
-    for b, p in zip(basis_polynomials(lam), points, strict=True):
-        c[: len(b.coef)] += np.outer(b.coef, p)
-    return c
 
 
 def vder(v: np.ndarray) -> np.ndarray:
@@ -154,10 +144,9 @@ def piece_bound(points, base, terms, centre, half, a, b, nodes, patches) -> np.n
     cross_c = vcross(d1, d2)
     cross_1 = [vadd(vcross(b1[i], d2), vcross(d1, b2[i])) for i in range(3)]
     cross_2 = [[vcross(b1[i], b2[j]) for j in range(3)] for i in range(3)]
-    shifted = [cc.copy() for _ in range(4)]
-    for i in (1, 2):
-        shifted[i][0] = shifted[i][0] - points[i]
-    shifted[3][0] = shifted[3][0] - points[3]
+    shifted = {i: cc.copy() for i in (1, 2, 3)}  # r − P_i
+    for i, v in shifted.items():
+        v[0] = v[0] - points[i]
     distance_parts = [
         (cc[1:], [t[1:] for t in terms], "z"),  # (r − P0) / z
         (shifted[1], terms, None),

@@ -289,9 +289,9 @@ def cell_lanes(cells: int, per_cell: int) -> None:
             near_d = np.concatenate([zeros(ei) for ei in e])
             total_b = bending(0.5 + 0.5 * x) @ w * 0.5
             total_d = distance(0.5 + 0.5 * x) @ w * 0.5
+            share_b = REQUEST[:4] / 4 * np.abs(total_b) / 2
+            share_d = REQUEST[4:] / 4 * np.abs(total_d) / 2
             for i, (a, b) in enumerate(halves):
-                share_b = REQUEST[:4] / 4 * np.abs(total_b) / 2
-                share_d = REQUEST[4:] / 4 * np.abs(total_d) / 2
                 nb[i] = max(
                     nb[i],
                     bound_nodes(
