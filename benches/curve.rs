@@ -5,11 +5,12 @@
 //! box), so runs are comparable. `cargo bench --bench curve`; `cargo bench --bench curve -- batch_metrics`
 //! for the batch groups only (all threads, and one thread; the default and the fast tier).
 //!
-//! The roofline line (printed last, whatever the filter): the batch kernel is bound by the
-//! square roots and divisions of its integrands, so this run measures the machine's own
+//! The roofline line (printed last, whatever the filter): the square roots and divisions of the
+//! integrands are the kernel's slowest operations, so this run measures the machine's own
 //! vectorised sqrt and div throughput on one core (the same instruction sets as the kernel),
-//! counts the kernel's sqrt and div per sample, and prints the rate that bound allows and the
-//! fraction of it the kernel reaches.
+//! counts the kernel's sqrt and div per sample, and prints the rate they alone would allow and
+//! the fraction of it the kernel reaches. It is an upper bound: where the divider shares a pipe
+//! with the multiplies (AMD Zen 3), `benches/port_pressure.py` gives the tighter one.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use multiversion::multiversion;
