@@ -63,14 +63,7 @@ fn main() {
         // FNV-1a over the bits of every metric of every sample, in order.
         let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
         for m in batch() {
-            for v in [
-                m.length,
-                m.curvature_energy,
-                m.jerk_energy,
-                m.mean_curvature,
-                m.mean_abs_torsion,
-                m.distance_objective,
-            ] {
+            for v in m.values() {
                 for byte in v.to_bits().to_le_bytes() {
                     hash = (hash ^ u64::from(byte)).wrapping_mul(0x100_0000_01b3);
                 }

@@ -137,14 +137,7 @@ fn large_shape_parameters_are_bounded_work_or_an_error() {
         assert!(!got.capped, "{lam}: {got:?}");
         assert_certified(&got, dense_min(&c, &|q| norm(&[q[0] - 2.0, q[1] - 3.0, q[2]])), 1e-9 * lam);
         let m = &batch_metrics(&p, &[s], Domain::Any).unwrap()[0];
-        for v in [
-            m.length,
-            m.jerk_energy,
-            m.curvature_energy,
-            m.mean_curvature,
-            m.mean_abs_torsion,
-            m.distance_objective,
-        ] {
+        for v in m.values() {
             assert!(v.is_finite(), "{lam}: {m:?}");
         }
     }
@@ -347,7 +340,7 @@ proptest! {
             Ok(m) => {
                 prop_assert!(exp <= 20);
                 let m = &m[0];
-                for x in [m.length, m.jerk_energy, m.curvature_energy, m.mean_curvature, m.mean_abs_torsion, m.distance_objective] {
+                for x in m.values() {
                     prop_assert!(x.is_finite(), "{:?}", m);
                 }
             }

@@ -37,6 +37,26 @@ pub struct Metrics {
     pub distance_objective: f64,
 }
 
+impl Metrics {
+    /// The six values in the order of the fields above (length, ∫κ², O_J, ∫κ, ∫|τ|, O_d).
+    ///
+    /// ```
+    /// use opah_core::metrics::Metrics;
+    /// let m = Metrics { length: 1.0, distance_objective: 6.0, ..Metrics::default() };
+    /// assert_eq!(m.values(), [1.0, 0.0, 0.0, 0.0, 0.0, 6.0]);
+    /// ```
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.length,
+            self.curvature_energy,
+            self.jerk_energy,
+            self.mean_curvature,
+            self.mean_abs_torsion,
+            self.distance_objective,
+        ]
+    }
+}
+
 /// Accuracy requested of the quadrature; see [`Accuracy::batch`], [`Accuracy::fast`] and
 /// [`Accuracy::single`].
 #[derive(Debug, Clone, Copy)]

@@ -370,17 +370,7 @@ mod tests {
         let many = batch_metrics(&polygon, &shapes, Domain::Paper).unwrap();
         let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
         let one = pool.install(|| batch_metrics(&polygon, &shapes, Domain::Paper).unwrap());
-        let bits = |m: &Metrics| {
-            [
-                m.length,
-                m.curvature_energy,
-                m.jerk_energy,
-                m.mean_curvature,
-                m.mean_abs_torsion,
-                m.distance_objective,
-            ]
-            .map(f64::to_bits)
-        };
+        let bits = |m: &Metrics| m.values().map(f64::to_bits);
         assert!(many.iter().zip(&one).all(|(a, b)| bits(a) == bits(b)));
         // And the same as one curve at a time in the batch accuracy.
         let acc = Accuracy::batch();
