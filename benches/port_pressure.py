@@ -37,6 +37,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CHUNK = "metrics_chunk"
+MCA = ("llvm-mca", "llvm-mca-14", "llvm-mca-15", "llvm-mca-16")
 
 
 def tool(*names: str) -> str:
@@ -146,30 +147,24 @@ def symbol_range(binary: Path, name: str) -> tuple[int, int]:
 
 def pipe_cycles(code: list[str], weights: list[float], mcpu: str) -> dict[str, float]:
     """Busy cycles of each of the CPU's resources, Σ weight × llvm-mca's per-instruction use."""
-    with tempfile.NamedTemporaryFile("w", suffix=".s", delete=False) as f:
-        # Control flow is the branch unit's; llvm-mca reads the block as straight-line code.
-        f.write(
-            "\n".join("nop" if is_branch(c) else re.sub(r"<[^>]*>", "", c) for c in code) + "\n"
-        )
-        path = f.name
-    try:
-        out = subprocess.run(
-            [
-                tool("llvm-mca", "llvm-mca-14", "llvm-mca-15", "llvm-mca-16"),
-                f"-mcpu={mcpu}",
-                "-iterations=1",
-                "-resource-pressure",
-                "-instruction-info=false",
-                "-timeline=false",
-                "-dispatch-stats=false",
-                path,
-            ],
-            check=True,
-            capture_output=True,
-            text=True,
-        ).stdout.splitlines()
-    finally:
-        os.unlink(path)
+    # Control flow is the branch unit's; llvm-mca reads the block as straight-line code.
+    asm = "\n".join("nop" if is_branch(c) else re.sub(r"<[^>]*>", "", c) for c in code)
+    out = subprocess.run(
+        [
+            tool(*MCA),
+            f"-mcpu={mcpu}",
+            "-iterations=1",
+            "-resource-pressure",
+            "-instruction-info=false",
+            "-timeline=false",
+            "-dispatch-stats=false",
+            "-",
+        ],
+        input=asm + "\n",
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.splitlines()
     legend = dict(re.findall(r"^(\[[\d.]+\])\s+-\s+(\S+)", "\n".join(out), re.M))
     i = next(k for k, line in enumerate(out) if line.startswith("Resource pressure by instruction"))
     header = out[i + 1].split()[:-1]
@@ -205,7 +200,7 @@ def simulated_cycles(
             cur = [a]
     blocks.append(cur)
     total = 0.0
-    mca = tool("llvm-mca", "llvm-mca-14", "llvm-mca-15", "llvm-mca-16")
+    mca = tool(*MCA)
     for block in blocks:
         body = [re.sub(r"<[^>]*>", "", code[a]) for a in block if not is_branch(code[a])]
         if not body:
