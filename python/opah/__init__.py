@@ -13,25 +13,23 @@ from __future__ import annotations
 
 import importlib
 import logging
-import sys
-import types
 
 # Where each public name is defined; __init__.pyi imports them the same way, for the type
 # checkers (tests/test_lazy_import.py checks that the two agree).
 _SOURCE = {
     "CancelToken": "_core",
     "__version__": "_core",
-    "ClearanceResult": "clearance",
-    "batch_clearance": "clearance",
-    "check_obstacles": "clearance",
-    "clearance": "clearance",
-    "METRICS": "curve",
-    "Curve": "curve",
-    "basis": "curve",
-    "batch_metrics": "curve",
-    "DevelopablePartner": "developable",
-    "best_developable_partner": "developable",
-    "developable_partner": "developable",
+    "ClearanceResult": "scene.clearance",
+    "batch_clearance": "scene.clearance",
+    "check_obstacles": "scene.clearance",
+    "clearance": "scene.clearance",
+    "METRICS": "curve.bezier",
+    "Curve": "curve.bezier",
+    "basis": "curve.bezier",
+    "batch_metrics": "evaluate",
+    "DevelopablePartner": "curve.developable",
+    "best_developable_partner": "curve.developable",
+    "developable_partner": "curve.developable",
     "SweepResult": "engine",
     "sweep": "engine",
     "ArrayShapeError": "errors",
@@ -45,14 +43,16 @@ _SOURCE = {
     "PlanResult": "planning",
     "plan": "planning",
     "Scenario": "scenario",
-    "NONNEGATIVE_BOX": "shape",
-    "PAPER_BOX": "shape",
-    "ShapeBox": "shape",
-    "sample_shapes": "shape",
-    "RuledSurface": "surface",
-    "surface_summary": "surface",
+    "NONNEGATIVE_BOX": "curve.shape",
+    "PAPER_BOX": "curve.shape",
+    "ShapeBox": "curve.shape",
+    "sample_shapes": "curve.shape",
+    "RuledSurface": "curve.surface",
+    "surface_summary": "curve.surface",
 }
-_SUBMODULES = ("examples", "obstacles", "robot")
+# The public submodules, and where each lives: the paper's examples under their short name,
+# the obstacles under the name they had before the scene became a package.
+_SUBMODULES = {"examples": "paper.examples", "obstacles": "scene", "robot": "robot"}
 
 # The library logs (stage timings and counts at INFO, choices at DEBUG) through loggers named
 # after its modules and configures no output: the application does (`opah -v` for the CLI).
@@ -69,8 +69,10 @@ def __getattr__(name: str):
     source = _SOURCE.get(name)
     if source is not None:
         value = getattr(importlib.import_module(f"{__name__}.{source}"), name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f"{__name__}.{_SUBMODULES[name]}")
     elif not name.startswith("__"):
-        # Any submodule (opah.examples, opah.planning, ...), as an eager import made them
+        # Any submodule (opah.planning, opah.curve, ...), as an eager import made them
         # attributes; a name that is neither raises AttributeError as usual.
         try:
             value = importlib.import_module(f"{__name__}.{name}")
@@ -87,14 +89,3 @@ def __getattr__(name: str):
 def __dir__():
     return sorted(set(globals()) | set(__all__))
 
-
-class _Package(types.ModuleType):
-    # Importing the submodule opah.clearance makes the import system set the attribute
-    # `clearance` of the package to that module; the public opah.clearance is the function.
-    def __setattr__(self, name, value):
-        if name in _SOURCE and isinstance(value, types.ModuleType):
-            return
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package

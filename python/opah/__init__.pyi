@@ -1,10 +1,12 @@
 """Types of the names opah imports on first use (see __init__.py)."""
 
-from . import examples, obstacles, robot
+from . import robot
+from . import scene as obstacles
 from ._core import CancelToken, __version__
-from .clearance import ClearanceResult, batch_clearance, check_obstacles, clearance
-from .curve import METRICS, Curve, basis, batch_metrics
-from .developable import DevelopablePartner, best_developable_partner, developable_partner
+from .curve.bezier import METRICS, Curve, basis
+from .curve.developable import DevelopablePartner, best_developable_partner, developable_partner
+from .curve.shape import NONNEGATIVE_BOX, PAPER_BOX, ShapeBox, sample_shapes
+from .curve.surface import RuledSurface, surface_summary
 from .engine import SweepResult, sweep
 from .errors import (
     ArrayShapeError,
@@ -15,10 +17,11 @@ from .errors import (
     ScenarioError,
     UnreachableError,
 )
+from .evaluate import batch_metrics
+from .paper import examples
 from .planning import Pair, PlanResult, plan
 from .scenario import Scenario
-from .shape import NONNEGATIVE_BOX, PAPER_BOX, ShapeBox, sample_shapes
-from .surface import RuledSurface, surface_summary
+from .scene.clearance import ClearanceResult, batch_clearance, check_obstacles, clearance
 
 __all__ = [
     "METRICS",

@@ -39,10 +39,11 @@ import tomli_w
 
 from . import _atomic
 from ._reader import FieldReader
+from .curve.shape import PAPER_BOX, ShapeBox
 from .errors import OpahError, ScenarioError
-from .obstacles import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
-from .obstacles import Obstacle, Point, Scene
-from .shape import PAPER_BOX, ShapeBox
+from .scene.kinds import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
+from .scene.kinds import Obstacle, Point
+from .scene.scene import Scene
 
 if sys.version_info >= (3, 11):
     import tomllib

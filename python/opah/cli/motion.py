@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import OpahError
-from ..planner import PlanResult
+from ..planning import PlanResult
 from ..robot import gen3
 from ..robot.export import FORMATS, KORTEX_LIMITS, atomic_write_text, render
 from .common import add_command, check_out_file, count

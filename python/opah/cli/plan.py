@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..paper.examples import paper
-from ..planner import plan
+from ..planning import plan
 from ..scenario import Scenario
 from .common import (
     EXIT_INFEASIBLE,

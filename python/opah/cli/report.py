@@ -14,7 +14,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     # The report's modules (the plot stack, the robot) only when writing one.
-    from ..planner import PlanResult
+    from ..planning import PlanResult
     from ..report import write_report
     from ..robot import arm_clearance, gen3
 

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
+from ..curve.surface import surface_summary
 from ..errors import OpahError
 from ..mesh_io import FORMATS
-from ..planner import PlanResult
-from ..surface import surface_summary
+from ..planning import PlanResult
 from .common import EXIT_INFEASIBLE, add_command, check_out_file, lam_text
 
 

@@ -4,7 +4,7 @@ one Parquet row per curve (``--out sweep.parquet``)."""
 from __future__ import annotations
 
 from ..engine import sweep
-from ..examples import paper
+from ..paper.examples import paper
 from ..scenario import Scenario
 from .common import Progress, add_command
 from .executor import add_arguments, executor_from

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..clearance import batch_clearance
-from ..curve import METRICS, batch_metrics
+from ..curve.bezier import METRICS
+from ..evaluate import batch_metrics
+from ..scene.clearance import batch_clearance
 from .cells import UNDECIDED
 from .spec import SweepSpec
 
@@ -70,9 +71,9 @@ class BlockData:
                 )
         self.margin_clearance = clear.reshape(2, n)
         self.valid = self.margin_clearance >= sc.margin
-        # Only rows marked in _have are ever read: no need to fill (and fault in) the rest.
+        # Only rows marked in have are ever read: no need to fill (and fault in) the rest.
         self._metrics = np.empty((2, n, len(METRICS)))
-        self._have = np.zeros((2, n), bool)
+        self.have = np.zeros((2, n), bool)
         self._bound: np.ndarray | None = None
 
     @property
@@ -94,10 +95,10 @@ class BlockData:
         self._metrics[0, need[0]] = cols[: counts[0]]
         self._metrics[1, need[1]] = cols[counts[0] :]
         for side, r in enumerate(need):
-            self._have[side, r] = True
+            self.have[side, r] = True
 
     def _missing(self, side: int, rows: np.ndarray) -> np.ndarray:
-        return rows[~self._have[side, rows]]
+        return rows[~self.have[side, rows]]
 
     def metrics(self, side: int, rows: np.ndarray) -> dict[str, np.ndarray]:
         """Metrics of the curves ``rows`` of one side, {name: (len(rows),)}."""

@@ -34,8 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _core
-from ..clearance import batch_clearance
-from ..curve import basis
+from ..curve.bezier import basis
+from ..scene.clearance import batch_clearance
 
 # The per-curve check's caps (rust/core/src/scene/clearance.rs: MAX_PIECES, MAX_DEPTH).
 MAX_PIECES = 1 << 16

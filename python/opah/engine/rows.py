@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..clearance import batch_clearance
-from ..curve import METRICS
+from ..curve.bezier import METRICS
+from ..scene.clearance import batch_clearance
 from .reducers.base import Reducer
 
 COLUMNS = (

@@ -35,8 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _core
+from ..curve.shape import ShapeBox
 from ..errors import OpahError
-from ..shape import ShapeBox
 
 #: Pairs (λ, λ*) per block. Part of the stream's definition: changing it changes the draws.
 BLOCK_SIZE = 8192

@@ -13,8 +13,8 @@ import re
 import numpy as np
 
 from ..errors import OpahError
-from ..obstacles import Point
 from ..scenario import Scenario
+from ..scene.kinds import Point
 from .datafiles import examples, tables
 
 __all__ = ["curve_number", "paper", "polygon", "tables"]

@@ -12,9 +12,10 @@ from pathlib import Path
 import numpy as np
 
 from .. import _atomic
-from ..curve import Curve
+from ..curve.bezier import Curve
+from ..curve.surface import RuledSurface
 from ..errors import OpahError
-from ..planner import plan
+from ..planning import plan
 from ..planning.result import as_result
 from ..plot import (
     plot_basis,
@@ -28,7 +29,6 @@ from ..plot import (
     plot_surface,
 )
 from ..style import tex_name as tex
-from ..surface import RuledSurface
 from .datafiles import tables
 from .examples import paper, polygon
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..curve import Curve
+from ..curve.bezier import Curve
 from .datafiles import tables
 from .examples import polygon
 

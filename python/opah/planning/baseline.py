@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..clearance import batch_clearance
-from ..curve import batch_metrics
+from ..evaluate import batch_metrics
 from ..objectives import op_value
+from ..scene.clearance import batch_clearance
 
 
 def cbc_table(sc) -> dict:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..clearance import batch_clearance
+from ..scene.clearance import batch_clearance
 from .rank import Ranked
 
 

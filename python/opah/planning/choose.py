@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..curve import Curve
+from ..curve.bezier import Curve
 from .candidates import Candidates
 from .pair import Pair
 

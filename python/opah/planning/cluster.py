@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import clustering
+from . import clustering
 from .rank import Ranked
 
 

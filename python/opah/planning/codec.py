@@ -15,7 +15,7 @@ import numpy as np
 from .. import _atomic
 from .._reader import FieldReader
 from .._validate import first_non_finite
-from ..curve import Curve
+from ..curve.bezier import Curve
 from ..errors import NonFiniteError, OpahError
 from ..scenario import Scenario
 from .pair import Pair

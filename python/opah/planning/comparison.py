@@ -8,10 +8,9 @@ figures' labels and the HTML report all read :func:`comparison`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
-if TYPE_CHECKING:  # only for the annotation: result.py imports this module
-    from .result import PlanResult
+from .pair import Pair
 
 __all__ = ["Comparison", "ComparisonRow", "comparison"]
 
@@ -66,7 +65,19 @@ class Comparison:
         return tuple(r for r in rows if r is not None)
 
 
-def comparison(result: PlanResult) -> Comparison | None:
+class ComparedPlan(Protocol):
+    """What :func:`comparison` reads of a plan (an :class:`opah.PlanResult` has it all)."""
+
+    @property
+    def pair(self) -> Pair | None: ...
+    @property
+    def refinement(self) -> Any: ...
+    @property
+    def cbc(self) -> Any: ...
+    def curve_name(self, polygon: int, partner: bool = False) -> str: ...
+
+
+def comparison(result: ComparedPlan) -> Comparison | None:
     """The comparison of a plan's chosen pair (None when the plan has no pair).
 
     Lengths are recomputed with :meth:`opah.Curve.length`; OP and clearance are the

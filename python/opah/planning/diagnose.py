@@ -6,9 +6,9 @@ from collections import Counter
 
 import numpy as np
 
-from ..clearance import clearance
-from ..curve import Curve
+from ..curve.bezier import Curve
 from ..engine import Stream
+from ..scene.clearance import clearance
 
 
 def diagnose(sc, stream: Stream, per_polygon: int = 64) -> str:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..curve import Curve
+from ..curve.bezier import Curve
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..curve import Curve
+from ..curve.bezier import Curve
 from ..engine.stream import Stream, root_seed, seed_record
 from ..engine.sweep import as_scenario
 from ..errors import OpahError
@@ -212,7 +212,7 @@ def plan(
     if refine:
         # Lazy: opah.refine imports scipy.optimize (about 0.5 s on top of `import opah`),
         # which only refine=True needs.
-        from ..refine import refine as refine_fn
+        from .refine import refine as refine_fn
 
         t3 = time.perf_counter()
         result.refinement = Refinement.from_mapping(refine_fn(result))

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..clustering import FEATURES
 from ..engine import PairTable
+from .clustering import FEATURES
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, fields
 
-from ..curve import Curve
+from ..curve.bezier import Curve
 
 
 @dataclass(frozen=True)

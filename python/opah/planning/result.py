@@ -15,14 +15,14 @@ from pathlib import Path
 import numpy as np
 
 from .. import _atomic
-from ..clearance import batch_clearance
-from ..curve import Curve
-from ..developable import best_developable_partner
+from ..curve.bezier import Curve
+from ..curve.developable import best_developable_partner
+from ..curve.surface import RuledSurface
 from ..errors import OpahError
 from ..objectives import op_value
 from ..robot import path_motion, placement_for
 from ..scenario import Scenario
-from ..surface import RuledSurface
+from ..scene.clearance import batch_clearance
 from . import codec
 from .candidates import Candidates
 from .comparison import Comparison, comparison
@@ -164,9 +164,6 @@ class PlanResult:
     def to_pandas(self):
         """The candidates table as a pandas DataFrame (pandas must be installed)."""
         return self.candidates.to_pandas()
-
-    def _flat_candidates(self) -> dict:
-        return self.candidates.flat()
 
     def candidates_csv(self) -> str:
         """The candidates table (one row per kept pair) as CSV text."""

@@ -25,7 +25,7 @@ The paper's own figure set (which λ, which polygon, which figure number) and th
 time in s.
 """
 
-from ..tessellation import obstacle_geometry
+from ..scene.tessellation import obstacle_geometry
 from .curves import (
     PAPER_FIG1_SHAPES,
     plot_basis,

@@ -11,7 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import ArrayShapeError, OpahError
-from ..tessellation import obstacle_geometry
+from ..scene.tessellation import obstacle_geometry
 
 NAMED_COLORS = {
     "magenta": "m",

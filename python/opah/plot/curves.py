@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..curve import Curve, basis
+from ..curve.bezier import Curve, basis
 from ..errors import ArrayShapeError
 from ..style import tex_name as tex
 from ._base import (

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.cluster import hierarchy
 
-from ..curve import Curve
+from ..curve.bezier import Curve
 from ..errors import OpahError
 from ..planning.result import as_result
 from ..style import tex_name as tex

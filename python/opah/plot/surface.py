@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..curve.surface import RuledSurface
 from ..errors import OpahError
 from ..style import tex_name as tex
-from ..surface import RuledSurface
 from ._base import axes3d, equal_3d, lam_label, new_figure, t_grid, xyz_labels
 
 # --- Figs. 15–20: surfaces -----------------------------------------------------------------

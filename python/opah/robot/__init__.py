@@ -18,16 +18,12 @@ Units: m, rad, s. Arrays: C-contiguous float64, points (n, 3).
 from .arm import ArmClearance, LinkClearance, arm_clearance, link_segments
 from .collision import GEN3_COLLISION, CollisionCapsule
 from .ik import IKSolution, solve_ik
+from .joint_path import arc_length_points
+from .joint_trajectory import JointTrajectory
 from .model import GEN3_HOME, GEN3_MAX_ACCELERATION, Robot, gen3
 from .motion import TIME_LAWS, path_motion
 from .placement import Placement, find_placement, placement_for, register_placement
-from .trajectory import (
-    JointTrajectory,
-    arc_length_points,
-    jerk_limited,
-    time_optimal,
-    trapezoidal,
-)
+from .timing import jerk_limited, time_optimal, trapezoidal
 from .urdf import URDFError, URDFJoint, parse_urdf
 
 __all__ = [

@@ -27,7 +27,7 @@ import numpy as np
 from .. import _core
 from .._validate import positive
 from ..errors import OpahError
-from ..obstacles import as_scene
+from ..scene.scene import as_scene
 from .placement import Placement
 
 __all__ = ["ArmClearance", "LinkClearance", "arm_clearance", "link_segments"]
@@ -174,7 +174,7 @@ def _arm_core(robot):
 def link_segments(robot, q) -> np.ndarray:
     """(n, k, 2, 3): the end points of the robot's k collision capsules (base frame, m) for
     joint positions q (n, dof) — for plots and checks."""
-    q2, _ = robot._q(q)
+    q2, _ = robot.joint_rows(q)
     out = _arm_core(robot).segments(q2)
     return out.reshape(q2.shape[0], len(robot.collision), 2, 3)
 

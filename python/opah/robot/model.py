@@ -190,7 +190,8 @@ class Robot:
     def reach(self) -> tuple[np.ndarray, float]:
         return self._core.reach
 
-    def _q(self, q) -> tuple[np.ndarray, bool]:
+    def joint_rows(self, q) -> tuple[np.ndarray, bool]:
+        """(q as C-contiguous (n, dof) rows, was it one (dof,) row?); checks shape and finiteness."""
         arr = finite(as_array(q, "q"), "q")
         single = arr.ndim == 1
         arr2 = arr[None, :] if single else arr
@@ -202,7 +203,7 @@ class Robot:
 
     def fk(self, q) -> np.ndarray:
         """Tool pose(s) in the base frame: (4, 4) for q of shape (dof,), (n, 4, 4) for (n, dof)."""
-        q2, single = self._q(q)
+        q2, single = self.joint_rows(q)
         out = self._core.fk(q2)
         return out[0] if single else out
 
@@ -216,7 +217,7 @@ class Robot:
         Rows 0–2: linear velocity of the tool origin (m/s per joint rate); rows 3–5: angular
         velocity (rad/s per joint rate). ``jacobian(q)[:3]`` is the position Jacobian.
         """
-        q2, single = self._q(q)
+        q2, single = self.joint_rows(q)
         return self._core.jacobian(q2[0]) if single else self._core.jacobians(q2)
 
     def ik(self, points, orientation=None, q0=None, **options) -> IKSolution:
@@ -231,7 +232,7 @@ class Robot:
 
     def within_limits(self, q, slack: float = 0.0) -> bool:
         """True when every row of q (n, dof) or (dof,) lies within the position limits."""
-        q2, _ = self._q(q)
+        q2, _ = self.joint_rows(q)
         return bool(((q2 >= self.lower - slack) & (q2 <= self.upper + slack)).all())
 
     def __repr__(self) -> str:

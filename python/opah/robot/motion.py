@@ -5,15 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import OpahError
+from .joint_path import curve_joint_path
+from .joint_trajectory import JointTrajectory
 from .model import gen3
-from .trajectory import (
-    DEFAULT_ACCEL_FRACTION,
-    JointTrajectory,
-    _curve_joint_path,
-    jerk_limited,
-    time_optimal,
-    trapezoidal,
-)
+from .timing import DEFAULT_ACCEL_FRACTION, jerk_limited, time_optimal, trapezoidal
 
 TIME_LAWS = ("trapezoidal", "jerk_limited", "time_optimal")
 
@@ -76,7 +71,7 @@ def path_motion(
     if time_law not in TIME_LAWS:
         raise OpahError(f"time_law: expected one of {TIME_LAWS}, got {time_law!r}")
     robot = gen3() if robot is None else robot
-    q_path, s_norm, info = _curve_joint_path(
+    q_path, s_norm, info = curve_joint_path(
         curve, robot, placement, n_points, orientation, q0, ik_options, exact_arc_length
     )
     if time_law == "time_optimal":

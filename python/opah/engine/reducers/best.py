@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...curve import METRICS, batch_metrics
+from ...curve.bezier import METRICS
+from ...evaluate import batch_metrics
 from .base import Reducer
 
 
@@ -138,7 +139,7 @@ class BestPairs(Reducer):
 
     def block(self, data) -> PairTable:
         rows = data.valid_pairs()
-        if data._have[0, rows].all() and data._have[1, rows].all():
+        if data.have[0, rows].all() and data.have[1, rows].all():
             return self._evaluate(data, rows).top(self.k)
         lb = data.op_lower_bound(rows)
         t = data.hints.get(self.name, math.inf)

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...curve import METRICS
+from ...curve.bezier import METRICS
 from .. import exact
 from ..histogram import LogHistogram
 from .base import Reducer

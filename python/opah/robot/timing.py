@@ -7,100 +7,17 @@ rad/s, rad/s² (m, m/s, m/s² for prismatic joints).
 
 from __future__ import annotations
 
-import csv
-import io
 import math
-import os
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from .. import _atomic
 from .._validate import as_array, finite, positive
-from ..curve import Curve
-from ..errors import ArrayShapeError, OpahError, UnreachableError
+from ..curve.bezier import Curve
+from ..errors import ArrayShapeError, OpahError
+from .joint_path import curve_joint_path
+from .joint_trajectory import JointTrajectory
 from .model import gen3
-from .placement import Placement
-
-
-@dataclass(frozen=True)
-class JointTrajectory:
-    """A sampled joint trajectory.
-
-    Attributes:
-        t: (m,) times (s), increasing from 0.
-        q, qd, qdd: (m, dof) positions, velocities, accelerations.
-        joint_names: names of the dof columns.
-        law: "trapezoidal", "jerk_limited" or "time_optimal".
-        waypoint_times: (k,) times at which the waypoints are reached (the waypoint laws),
-            or None.
-        info: extra data (e.g. ``points`` (n, 3) path in the base frame, ``ik`` IKSolution,
-            ``time_scale`` applied to keep sampled limits).
-    """
-
-    t: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
-    joint_names: list[str]
-    law: str
-    waypoint_times: np.ndarray | None = None
-    info: dict = field(default_factory=dict, repr=False)
-
-    @property
-    def duration(self) -> float:
-        return float(self.t[-1] - self.t[0])
-
-    @property
-    def dof(self) -> int:
-        return self.q.shape[1]
-
-    def __len__(self) -> int:
-        return self.t.shape[0]
-
-    def peak_velocity(self) -> np.ndarray:
-        """(dof,) max |qd| over the samples."""
-        return np.abs(self.qd).max(axis=0)
-
-    def peak_acceleration(self) -> np.ndarray:
-        """(dof,) max |qdd| over the samples."""
-        return np.abs(self.qdd).max(axis=0)
-
-    def to_dict(self) -> dict:
-        """Plain lists (JSON-ready): law, duration, joint_names, t, q, qd, qdd, waypoint_times."""
-        return {
-            "law": self.law,
-            "duration": self.duration,
-            "joint_names": list(self.joint_names),
-            "t": self.t.tolist(),
-            "q": self.q.tolist(),
-            "qd": self.qd.tolist(),
-            "qdd": self.qdd.tolist(),
-            "waypoint_times": None if self.waypoint_times is None else self.waypoint_times.tolist(),
-        }
-
-    def to_csv(self, path: str | os.PathLike | None = None) -> str:
-        """Columns t, q_<joint>…, qd_<joint>…, qdd_<joint>… (SI units); one row per sample.
-
-        Writes to ``path`` when given; returns the CSV text either way.
-        """
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        names = self.joint_names
-        w.writerow(
-            ["t"]
-            + [f"q_{n}" for n in names]
-            + [f"qd_{n}" for n in names]
-            + [f"qdd_{n}" for n in names]
-        )
-        data = np.column_stack([self.t, self.q, self.qd, self.qdd])
-        for row in data:
-            w.writerow([repr(float(v)) for v in row])
-        text = buf.getvalue()
-        if path is not None:
-            _atomic.write_text(path, text)
-        return text
 
 
 def _limits(value, robot, attr: str, dof: int, name: str) -> np.ndarray:
@@ -200,6 +117,41 @@ def _waypoints(q_waypoints) -> np.ndarray:
     return q
 
 
+def _along_segments(q: np.ndarray, law_t: np.ndarray, starts, durations, profile):
+    """(Q, QD, QDD) (m, dof) of the straight joint segments q_i → q_{i+1} timed by ``profile``.
+
+    ``law_t`` (m,) are the law's sample times, ``starts`` (k,) and ``durations`` (k-1,) its
+    segments'; ``profile(i, tau)`` gives the normalised (s, ṡ, s̈) of segment i at the times
+    tau (n,) since its start, each (n,). A segment of zero duration (no joint moves) holds its
+    end; the last sample is the goal exactly, at rest.
+    """
+    k, dof = q.shape
+    Q = np.empty((len(law_t), dof))
+    QD = np.zeros((len(law_t), dof))
+    QDD = np.zeros((len(law_t), dof))
+    # Segment of each sample: the last one starting at or before t (zero-length ones skipped).
+    seg_of = np.clip(np.searchsorted(starts, law_t, side="right") - 1, 0, k - 2)
+    for i in range(k - 1):
+        idx = np.nonzero(seg_of == i)[0]
+        if idx.size == 0:
+            continue
+        if durations[i] == 0.0:
+            Q[idx] = q[i + 1]
+            continue
+        dq = q[i + 1] - q[i]
+        s, sd, sdd = profile(i, law_t[idx] - starts[i])
+        Q[idx] = q[i] + s[:, None] * dq
+        QD[idx] = sd[:, None] * dq
+        QDD[idx] = sdd[:, None] * dq
+    Q[-1], QD[-1], QDD[-1] = q[-1], 0.0, 0.0
+    return Q, QD, QDD
+
+
+def _waypoint_trajectory(t, qs, robot, **kw) -> JointTrajectory:
+    Q, QD, QDD = qs
+    return JointTrajectory(t=t, q=Q, qd=QD, qdd=QDD, joint_names=_names(robot, Q.shape[1]), **kw)
+
+
 def trapezoidal(
     q_waypoints,
     max_velocity=None,
@@ -238,7 +190,7 @@ def trapezoidal(
         ``q_waypoints``, ``segment_durations``, ``time_scale``.
     """
     q = _waypoints(q_waypoints)
-    k, dof = q.shape
+    dof = q.shape[1]
     vmax = _limits(max_velocity, robot, "max_velocity", dof, "max_velocity")
     amax = _limits(max_acceleration, robot, "max_acceleration", dof, "max_acceleration")
     f = float(accel_fraction)
@@ -250,30 +202,13 @@ def trapezoidal(
     durations = durations * c  # slowing uniformly: every segment by the same factor
     starts = np.concatenate([[0.0], np.cumsum(durations)])
     starts[-1] = t[-1]  # the same number, without the rounding of the sum
-    Q = np.empty((len(t), dof))
-    QD = np.zeros((len(t), dof))
-    QDD = np.zeros((len(t), dof))
-    # Segment of each sample: the last one starting at or before t (zero-length ones skipped).
-    seg_of = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, k - 2)
-    for i in range(k - 1):
-        idx = np.nonzero(seg_of == i)[0]
-        if idx.size == 0:
-            continue
-        dq = q[i + 1] - q[i]
-        if durations[i] == 0.0:
-            Q[idx] = q[i + 1]
-            continue
-        s, sd, sdd = _trapezoid_profile(t[idx] - starts[i], durations[i], f)
-        Q[idx] = q[i] + s[:, None] * dq
-        QD[idx] = sd[:, None] * dq
-        QDD[idx] = sdd[:, None] * dq
-    Q[-1], QD[-1], QDD[-1] = q[-1], 0.0, 0.0  # the goal exactly, at rest
-    return JointTrajectory(
-        t=t,
-        q=Q,
-        qd=QD,
-        qdd=QDD,
-        joint_names=_names(robot, dof),
+    Q, QD, QDD = _along_segments(
+        q, t, starts, durations, lambda i, tau: _trapezoid_profile(tau, durations[i], f)
+    )
+    return _waypoint_trajectory(
+        t,
+        (Q, QD, QDD),
+        robot,
         law="trapezoidal",
         waypoint_times=starts,
         info={
@@ -353,27 +288,18 @@ def jerk_limited(
     durations = np.array([0.0 if s is None else float(s.duration) for s in segments])
     t, c = _time_grid(float(durations.sum()), n_samples, dt)
     starts = np.concatenate([[0.0], np.cumsum(durations)])
-    law_t = t / c
-    seg_of = np.clip(np.searchsorted(starts, law_t, side="right") - 1, 0, k - 2)
-    Q = np.empty((len(t), dof))
-    QD = np.zeros((len(t), dof))
-    QDD = np.zeros((len(t), dof))
-    for n, (tt, i) in enumerate(zip(law_t, seg_of, strict=True)):
-        if segments[i] is None:
-            Q[n] = q[i + 1]
-            continue
-        p, v, a = segments[i].at_time(min(tt - starts[i], durations[i]))
-        dq = q[i + 1] - q[i]
-        Q[n], QD[n], QDD[n] = q[i] + p[0] * dq, v[0] * dq, a[0] * dq
+
+    def profile(i, tau):
+        pva = [segments[i].at_time(min(x, durations[i])) for x in tau]
+        return tuple(np.array([s[j][0] for s in pva]) for j in range(3))
+
+    Q, QD, QDD = _along_segments(q, t / c, starts, durations, profile)
     QD /= c
     QDD /= c * c
-    Q[-1], QD[-1], QDD[-1] = q[-1], 0.0, 0.0
-    return JointTrajectory(
-        t=t,
-        q=Q,
-        qd=QD,
-        qdd=QDD,
-        joint_names=_names(robot, dof),
+    return _waypoint_trajectory(
+        t,
+        (Q, QD, QDD),
+        robot,
         law="jerk_limited",
         waypoint_times=starts * c,
         info={
@@ -483,7 +409,7 @@ def time_optimal(
     robot = gen3() if robot is None and needs_robot else robot
     info = {}
     if isinstance(path, Curve):
-        q_path, s_norm, info = _curve_joint_path(
+        q_path, s_norm, info = curve_joint_path(
             path, robot, placement, n_points, orientation, q0, ik_options
         )
         ss = s_norm
@@ -514,47 +440,3 @@ def time_optimal(
     return JointTrajectory(
         t=t, q=q, qd=qd, qdd=qdd, joint_names=_names(robot, dof), law="time_optimal", info=info
     )
-
-
-def arc_length_points(
-    curve, n_points: int, *, exact: bool = False
-) -> tuple[np.ndarray, np.ndarray]:
-    """(t (n,), s (n,) normalised arc length) for n points of constant arc-length spacing.
-
-    The default is the core's one-sweep table (:meth:`opah.Curve.arc_length_points`: each
-    point to 1e-13 relative in s). ``exact=True`` calls ``curve.parameter_at_length`` for each
-    point instead (the same tolerance, one integral from 0 per Newton step).
-    """
-    n = int(n_points)
-    if n < 2:
-        raise OpahError(f"n_points: at least 2, got {n_points}")
-    if exact:
-        length = curve.length()
-        s = np.linspace(0.0, length, n)
-        t = np.asarray(curve.parameter_at_length(s), dtype=float)
-        return t, s / length
-    return curve.arc_length_points(n)
-
-
-def _curve_joint_path(
-    curve, robot, placement, n_points, orientation, q0, ik_options, exact_arc_length=False
-):
-    placement = Placement() if placement is None else placement
-    t, s_norm = arc_length_points(curve, n_points, exact=exact_arc_length)
-    pts = curve.evaluate(t)
-    if pts.shape[1] == 2:  # a planar scenario lies in z = 0
-        pts = np.column_stack([pts, np.zeros(len(pts))])
-    base = placement.apply(pts)
-    try:
-        sol = robot.ik(base, orientation, q0, **(ik_options or {}))
-    except UnreachableError as exc:
-        # Say where on the curve: the index alone means little to a caller holding a Curve.
-        i = exc.index
-        p = pts[i]
-        err = UnreachableError(
-            f"path point {i} of {len(pts)} (curve t = {t[i]:.6f}, scenario point "
-            f"({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}), {placement!r}): {exc}"
-        )
-        err.index, err.reason, err.t = i, exc.reason, float(t[i])
-        raise err from None
-    return sol.q, s_norm, {"points": base, "ik": sol, "t_curve": t, "placement": placement}

@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import positive
-from .curve import Curve
-from .errors import NonFiniteError, OpahError
+from .._validate import positive
+from ..errors import NonFiniteError, OpahError
+from .bezier import Curve
 from .shape import PAPER_BOX, ShapeBox
 from .surface import RuledSurface
 

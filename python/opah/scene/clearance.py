@@ -29,11 +29,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _core
-from ._validate import as_array, positive
-from .curve import Curve, _domain
-from .errors import OpahError
-from .obstacles import Obstacle, Scene, as_scene
+from .. import _core
+from .._validate import as_array, positive
+from ..curve.bezier import Curve, check_domain
+from ..errors import OpahError
+from .kinds import Obstacle
+from .scene import as_scene
 
 __all__ = ["ClearanceResult", "batch_clearance", "check_obstacles", "clearance"]
 
@@ -153,7 +154,7 @@ def batch_clearance(
     rho = positive(tool_radius, "tool_radius", allow_zero=True)
     m = None if margin is None else positive(margin, "margin", allow_zero=True)
     return _core.batch_clearance(
-        cp, sh, as_scene(scene).core, _domain(domain), rho, m, _tolerance(tolerance), cancel=cancel
+        cp, sh, as_scene(scene).core, check_domain(domain), rho, m, _tolerance(tolerance), cancel=cancel
     )
 
 
@@ -179,6 +180,3 @@ def check_obstacles(
     )
     return v >= margin
 
-
-def _unused(_: Scene) -> None:  # keeps the Scene import for type checkers
-    return None

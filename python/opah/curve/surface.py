@@ -23,116 +23,17 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from numpy.polynomial import polynomial as npoly
 
-from . import mesh_io
-from ._validate import as_array, finite, positive
-from .curve import Curve
-from .errors import ArrayShapeError, DegenerateError, OpahError
+from .. import mesh_io
+from .._validate import as_array, finite, positive
+from ..errors import ArrayShapeError, DegenerateError, OpahError
+from .bezier import Curve
+from .polynomial import candidates, deriv, horner, max_norm, pad3, triple, weights
 
 #: is_developable's default: max |Δ| ≤ RELATIVE_TOLERANCE × max||r_A'|| · max||d|| · max||d'||.
 RELATIVE_TOLERANCE = 1e-10
 
 _MAX_GRID = 10**8  # vertices; a larger mesh is almost surely a typo and would exhaust memory
-
-
-# --- small polynomial helpers (power basis, coefficients low → high) -----------------------
-
-
-def _pad3(a: np.ndarray) -> np.ndarray:
-    """(k, d) → (k, 3), zero z for planar input."""
-    if a.shape[1] == 3:
-        return np.ascontiguousarray(a, dtype=np.float64)
-    out = np.zeros((a.shape[0], 3))
-    out[:, : a.shape[1]] = a
-    return out
-
-
-def _horner(c: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Σ_k c_k t^k for vector coefficients c (k, 3) at t (n,) → (n, 3)."""
-    out = np.tile(c[-1], (t.size, 1))
-    for ck in c[-2::-1]:
-        out = out * t[:, None] + ck
-    return out
-
-
-def _deriv(c: np.ndarray) -> np.ndarray:
-    """Coefficients of the derivative of a vector polynomial (k, 3) → (max(k-1, 1), 3)."""
-    if len(c) == 1:
-        return np.zeros((1, 3))
-    return c[1:] * np.arange(1, len(c))[:, None]
-
-
-def _vec_dot(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Scalar polynomial p · q from vector polynomials p, q (k, 3)."""
-    out: np.ndarray = np.zeros(1)
-    for i in range(3):
-        out = npoly.polyadd(out, npoly.polymul(p[:, i], q[:, i]))
-    return out
-
-
-def _triple(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Scalar polynomial a · (b × c) from vector polynomials (k, 3)."""
-    out: np.ndarray = np.zeros(1)
-    for i in range(3):
-        j, k = (i + 1) % 3, (i + 2) % 3
-        cross_i: np.ndarray = npoly.polysub(
-            npoly.polymul(b[:, j], c[:, k]), npoly.polymul(b[:, k], c[:, j])
-        )
-        out = npoly.polyadd(out, npoly.polymul(a[:, i], cross_i))
-    return out
-
-
-def _candidates(p: np.ndarray, n_grid: int = 65) -> np.ndarray:
-    """Parameters in [0, 1] that contain the maximiser of |p| for a scalar polynomial p.
-
-    The ends, every real stationary point (roots of p' from the companion matrix, each then
-    polished by Newton steps on p') and, as a guard against a root finder failure, a grid.
-    Extra candidates can never overstate the maximum: each is a real point of [0, 1].
-    """
-    cand = [np.linspace(0.0, 1.0, n_grid)]
-    dp = npoly.polyder(p) if len(p) > 1 else np.zeros(1)
-    big = float(np.max(np.abs(dp)))
-    if big > 0.0:
-        # Drop leading coefficients at rounding level: they only add huge spurious roots and
-        # worsen the companion matrix; the Newton polish below uses the full p'.
-        keep = np.nonzero(np.abs(dp) > 1e-14 * big)[0]
-        trimmed = dp[: keep[-1] + 1]
-        if len(trimmed) > 1:
-            x = np.clip(npoly.polyroots(trimmed).real, 0.0, 1.0)
-            ddp = npoly.polyder(dp) if len(dp) > 1 else np.zeros(1)
-            y = x.copy()
-            with np.errstate(all="ignore"):
-                for _ in range(4):
-                    step = npoly.polyval(y, dp) / npoly.polyval(y, ddp)
-                    y = np.where(np.isfinite(step), np.clip(y - step, 0.0, 1.0), y)
-            cand += [x, y]
-    return np.unique(np.concatenate(cand))
-
-
-def _weights(t: np.ndarray, order: int) -> np.ndarray:
-    """(3, n) values of w_k^(order)(t), k = 1, 2, 3, in factored form.
-
-    Factored, they keep full relative accuracy near t = 0 and t = 1, where the power form
-    cancels (w_1 = t - 3t² + 3t³ - t⁴ has a triple root at 1): that keeps d ∥ E_k to
-    rounding everywhere for a one-parameter pair.
-    """
-    s = 1.0 - t
-    if order == 0:
-        return np.stack([t * s**3, 1.5 * t**2 * s**2, t**3 * s])
-    if order == 1:
-        return np.stack(
-            [s**2 * (1.0 - 4.0 * t), 3.0 * t * s * (1.0 - 2.0 * t), t**2 * (3.0 - 4.0 * t)]
-        )
-    return np.stack(
-        [6.0 * s * (2.0 * t - 1.0), 3.0 * (1.0 - 6.0 * t + 6.0 * t**2), 6.0 * t * (1.0 - 2.0 * t)]
-    )
-
-
-def _max_norm(c: np.ndarray) -> float:
-    """max_{t ∈ [0,1]} ||Σ c_k t^k|| of a vector polynomial c (k, 3), via its stationary points."""
-    t = _candidates(_vec_dot(c, c))
-    return float(np.max(np.linalg.norm(_horner(c, t), axis=1)))
 
 
 # --- argument checks -------------------------------------------------------------------------
@@ -228,28 +129,28 @@ class RuledSurface:
         pa, pb = ca.control_points, cb.control_points
         o = pa[0].copy()
         self._curve_a, self._curve_b = ca, cb
-        self._origin = _pad3(o[None, :])[0]
-        self._a = _pad3(Curve(pa - o, ca.shape, domain="any").power_coefficients())
-        self._b = _pad3(Curve(pb - o, cb.shape, domain="any").power_coefficients())
+        self._origin = pad3(o[None, :])[0]
+        self._a = pad3(Curve(pa - o, ca.shape, domain="any").power_coefficients())
+        self._b = pad3(Curve(pb - o, cb.shape, domain="any").power_coefficients())
         self._same = bool(np.array_equal(pa, pb))
         self._dl = np.subtract(cb.shape, ca.shape)
-        self._edges = _pad3(np.diff(pa, axis=0))  # rows E_1, E_2, E_3
+        self._edges = pad3(np.diff(pa, axis=0))  # rows E_1, E_2, E_3
         if self._same:
             # The core's λ parts w_k ⊗ E_k (translation-free), weighted by Δλ: one changed λ
             # gives coefficients that are exact multiples of one edge.
-            self._d = _pad3(np.einsum("k,kjd->jd", self._dl, ca.affine_parts()[1]))
+            self._d = pad3(np.einsum("k,kjd->jd", self._dl, ca.affine_parts()[1]))
         else:
             self._d = self._b - self._a
         if not np.any(self._d):
             raise DegenerateError(
                 "curve_b: coincides with curve_a (d = r_B - r_A ≡ 0): the ruled surface is a curve"
             )
-        self._a1 = _deriv(self._a)
-        self._a2 = _deriv(self._a1)
-        self._d1 = _deriv(self._d)
-        self._d2 = _deriv(self._d1)
-        self._delta = _triple(self._a1, self._d, self._d1)
-        self._norms = (_max_norm(self._a1), _max_norm(self._d), _max_norm(self._d1))
+        self._a1 = deriv(self._a)
+        self._a2 = deriv(self._a1)
+        self._d1 = deriv(self._d)
+        self._d2 = deriv(self._d1)
+        self._delta = triple(self._a1, self._d, self._d1)
+        self._norms = (max_norm(self._a1), max_norm(self._d), max_norm(self._d1))
         self._bound = self._norms[0] * self._norms[1] * self._norms[2]
         self._max: tuple[float, float] | None = None
 
@@ -317,8 +218,8 @@ class RuledSurface:
     def _dvec(self, ts: np.ndarray, order: int) -> np.ndarray:
         """d^(order)(t), (n, 3): Σ_k Δλ_k w_k^(order)(t) E_k on a shared polygon, else Horner."""
         if self._same:
-            return (self._dl[:, None] * _weights(ts, order)).T @ self._edges
-        return _horner((self._d, self._d1, self._d2)[order], ts)
+            return (self._dl[:, None] * weights(ts, order)).T @ self._edges
+        return horner((self._d, self._d1, self._d2)[order], ts)
 
     def _pairs(self, v, t, grid: bool):
         """Flat (v, t) arrays and the output leading shape."""
@@ -349,7 +250,7 @@ class RuledSurface:
             (n, 3) float64 (grid: (nv, nt, 3); both numbers: (3,)), length units.
         """
         vs, ts, shape = self._pairs(v, t, grid)
-        pts = self._origin + _horner(self._a, ts) + vs[:, None] * self._dvec(ts, 0)
+        pts = self._origin + horner(self._a, ts) + vs[:, None] * self._dvec(ts, 0)
         return pts.reshape((*shape, 3))
 
     __call__ = evaluate
@@ -358,7 +259,7 @@ class RuledSurface:
         """The ruling segments [r_A(t), r_B(t)]: (n, 2, 3) float64 ((2, 3) for a number t)."""
         ts, scalar = _params(t, "t")
         out = np.stack(
-            [self._origin + _horner(self._a, ts), self._origin + _horner(self._b, ts)], axis=1
+            [self._origin + horner(self._a, ts), self._origin + horner(self._b, ts)], axis=1
         )
         return out[0] if scalar else out
 
@@ -379,7 +280,7 @@ class RuledSurface:
             (n,) float64, or a float for a number t.
         """
         ts, scalar = _params(t, "t")
-        a1, d, d1 = _horner(self._a1, ts), self._dvec(ts, 0), self._dvec(ts, 1)
+        a1, d, d1 = horner(self._a1, ts), self._dvec(ts, 0), self._dvec(ts, 1)
         out = np.einsum("ij,ij->i", a1, np.cross(d, d1))
         if normalized:
             den = (
@@ -395,7 +296,7 @@ class RuledSurface:
 
     def _extremum(self) -> tuple[float, float]:
         if self._max is None:
-            t = _candidates(self._delta)
+            t = candidates(self._delta)
             vals = np.abs(self.developability(t))
             i = int(np.argmax(vals))
             self._max = (float(t[i]), float(vals[i]))
@@ -442,7 +343,7 @@ class RuledSurface:
         """
         vs, ts, shape = self._pairs(v, t, grid)
         d, d1, d2 = (self._dvec(ts, k) for k in range(3))
-        a1, a2 = _horner(self._a1, ts), _horner(self._a2, ts)
+        a1, a2 = horner(self._a1, ts), horner(self._a2, ts)
         r_v, r_t = d, a1 + vs[:, None] * d1
         r_vv = np.zeros_like(r_v)
         r_vt, r_tt = d1, a2 + vs[:, None] * d2

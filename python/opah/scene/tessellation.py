@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from . import obstacles as ob
-from .errors import OpahError
+from ..errors import OpahError
+from . import kinds as ob
 
 __all__ = ["obstacle_geometry"]
 

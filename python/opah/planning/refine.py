@@ -14,9 +14,9 @@ import logging
 import numpy as np
 from scipy.optimize import minimize
 
-from .clearance import batch_clearance
-from .curve import Curve
-from .objectives import op_value
+from ..curve.bezier import Curve
+from ..objectives import op_value
+from ..scene.clearance import batch_clearance
 
 log = logging.getLogger(__name__)
 

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from .errors import OpahError
+from ..errors import OpahError
 
 log = logging.getLogger(__name__)
 

@@ -1,4 +1,4 @@
-"""Obstacles and scenes for the clearance check (docs/design.md §4).
+"""The obstacle types of a scene (docs/design.md §4).
 
 Every coordinate is in the units of the control points; points are (3,) and point sets
 (n, 3), C-contiguous float64. Solids (spheres, boxes, capsules, hulls, closed meshes) count
@@ -9,95 +9,35 @@ file: ``type = "point"`` (``at``), ``"sphere"`` (``center``, ``radius``), ``"box
 (``center``, ``half_extents``, ``rotation``), ``"capsule"`` (``a``, ``b``, ``radius``),
 ``"hull"`` (``points``), ``"mesh"`` (``file`` or ``vertices``/``faces``, optional ``solid``),
 ``"cloud"`` (``points`` or ``file``).
-
-Example:
-    >>> from opah.obstacles import Point, Sphere, Scene
-    >>> scene = Scene([Point([1, 2, 3]), Sphere([0, 0, 0], 0.5)])
-    >>> len(scene)
-    2
 """
 
 from __future__ import annotations
 
 import os
-import warnings
-from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping
 from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
-from . import _core
-from ._reader import FieldReader
-from ._validate import as_array, finite, point, positive
-from ._validate import points as _points
-from .errors import ArrayShapeError, DegenerateError, OpahError, OpahWarning
+from .._reader import FieldReader
+from .._validate import as_array, finite, point, positive
+from .._validate import points as _points
+from ..errors import ArrayShapeError, DegenerateError, OpahError
+from .mesh_repair import mesh_solid
+from .schema import Field, check_file, plain, read_only
 
 __all__ = [
     "OBSTACLE_KEYS",
     "Box",
     "Capsule",
     "ConvexHull",
-    "Field",
     "Mesh",
     "Obstacle",
     "Point",
     "PointCloud",
-    "Scene",
     "Sphere",
 ]
-
-
-def _ro(arr: np.ndarray) -> np.ndarray:
-    arr = np.ascontiguousarray(arr, dtype=np.float64).copy()
-    arr.flags.writeable = False
-    return arr
-
-
-@dataclass(frozen=True)
-class Field:
-    """One field of an obstacle type: its key in scenario files and dicts, and how it is read.
-
-    The obstacle classes declare their fields once (``FIELDS``); that declaration drives
-    reading a scenario entry (:meth:`Obstacle.from_dict`: unknown and missing keys, strict
-    types), writing it (:meth:`Obstacle.to_dict`) and the spec the Rust scene is built from.
-    The constructors check the values (shapes, signs, degeneracy); Rust checks them again.
-
-    Attributes:
-        name: the key, also the constructor's argument and the attribute.
-        kind: "numbers" (a number or nested lists of numbers: coordinates, radii, matrices),
-            "indices" (nested lists of integers: mesh faces), "flag" (true or false) or
-            "file" (a path, relative to the scenario file).
-        required: whether an entry must give it.
-        core: whether the Rust scene takes it.
-        from_file: whether a "file" key gives it instead (the mesh's vertices and faces, the
-            cloud's points): then the entry need not give it, and :meth:`Obstacle.to_dict`
-            of an obstacle read from a file writes the file, not the arrays.
-    """
-
-    name: str
-    kind: str = "numbers"
-    required: bool = True
-    core: bool = True
-    from_file: bool = False
-
-    def read(self, reader: FieldReader, value, base: Path | None):
-        """The value of this field in an entry, strictly typed (see :class:`FieldReader`)."""
-        if self.kind == "flag":
-            return reader.flag(value, self.name)
-        if self.kind == "file":
-            name = reader.text(value, self.name, "a file name")
-            # A mesh or cloud file is relative to the scenario file that names it.
-            return name if base is None else str((base / name).resolve())
-        arr = reader.numbers(value, self.name, integer=self.kind == "indices")
-        return arr.item() if arr.ndim == 0 else arr
-
-
-def _plain(value):
-    return value.tolist() if isinstance(value, np.ndarray) else value
 
 
 class Obstacle:
@@ -120,7 +60,7 @@ class Obstacle:
                 if source is not None:
                     d[f.name] = source
             elif source is None or not f.from_file:
-                d[f.name] = _plain(getattr(self, f.name))
+                d[f.name] = plain(getattr(self, f.name))
         return d
 
     def _spec(self) -> dict:
@@ -197,7 +137,7 @@ class Point(Obstacle):
     __slots__ = ("at",)
 
     def __init__(self, at):
-        self.at = _ro(point(at, "at"))
+        self.at = read_only(point(at, "at"))
 
 
 class Sphere(Obstacle):
@@ -208,7 +148,7 @@ class Sphere(Obstacle):
     __slots__ = ("center", "radius")
 
     def __init__(self, center, radius: float):
-        self.center = _ro(point(center, "center"))
+        self.center = read_only(point(center, "center"))
         self.radius = positive(radius, "radius")
 
 
@@ -256,12 +196,12 @@ class Box(Obstacle):
     __slots__ = ("center", "half_extents", "rotation")
 
     def __init__(self, center, half_extents, rotation=None):
-        self.center = _ro(point(center, "center"))
+        self.center = read_only(point(center, "center"))
         h = point(half_extents, "half_extents")
         for v in h:
             positive(v, "half_extents")
-        self.half_extents = _ro(h)
-        self.rotation = _ro(_rotation(rotation))
+        self.half_extents = read_only(h)
+        self.rotation = read_only(_rotation(rotation))
 
 
 class Capsule(Obstacle):
@@ -272,8 +212,8 @@ class Capsule(Obstacle):
     __slots__ = ("a", "b", "radius")
 
     def __init__(self, a, b, radius: float):
-        self.a = _ro(point(a, "a"))
-        self.b = _ro(point(b, "b"))
+        self.a = read_only(point(a, "a"))
+        self.b = read_only(point(b, "b"))
         self.radius = positive(radius, "radius")
 
 
@@ -290,105 +230,8 @@ class ConvexHull(Obstacle):
             raise DegenerateError(f"points: a convex hull needs ≥ 4 points, got {p.shape[0]}")
         if np.linalg.matrix_rank(p - p.mean(axis=0), tol=1e-12 * max(np.ptp(p), 1e-300)) < 3:
             raise DegenerateError("points: the hull points are coplanar: no solid")
-        self.points = _ro(p)
+        self.points = read_only(p)
 
-
-def _closed_oriented(faces: np.ndarray) -> bool:
-    """Every directed edge appears once and its reverse once: closed, consistently oriented."""
-    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
-    n = int(faces.max()) + 1
-    fwd = e[:, 0].astype(np.int64) * n + e[:, 1]
-    rev = e[:, 1].astype(np.int64) * n + e[:, 0]
-    fwd_sorted = np.sort(fwd)
-    if np.any(fwd_sorted[1:] == fwd_sorted[:-1]):
-        return False
-    return bool(np.array_equal(fwd_sorted, np.sort(rev)))
-
-
-def _mesh_solid(v: np.ndarray, f: np.ndarray, solid: bool | None, where: str):
-    """(faces, solid) after checking the mesh's closedness and winding.
-
-    A mesh is closed when every edge bounds exactly two faces. A closed mesh whose faces are
-    wound inconsistently or inside out is repaired with trimesh (``fix_normals`` per body:
-    the orientation of a closed 2-manifold is determined by any one face, so the repair is
-    unambiguous) and a warning says how many faces changed. ``solid=None`` makes a closed
-    mesh solid and an open one a surface (with a warning naming the open edges);
-    ``solid=True`` on an open mesh is an error: it has no inside.
-    """
-    if solid is False:
-        return f, False
-    e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
-    _, counts = np.unique(e, axis=0, return_counts=True)
-    open_edges, shared = int(np.sum(counts == 1)), int(np.sum(counts > 2))
-    if open_edges or shared:
-        what = []
-        if open_edges:
-            what.append(f"{open_edges} edges bound only one face")
-        if shared:
-            what.append(f"{shared} edges are shared by more than two faces")
-        detail = f"the mesh is not closed ({' and '.join(what)})"
-        if solid:
-            raise OpahError(f"solid: {where}{detail}, so it has no inside")
-        warnings.warn(
-            f"{where}{detail}: only its surface is an obstacle (pass solid=False to say so)",
-            OpahWarning,
-            stacklevel=4,
-        )
-        return f, False
-    if _closed_oriented(f) and _outward(v, f):
-        return f, True
-    try:
-        import trimesh
-    except ImportError:  # pragma: no cover - trimesh is an optional extra
-        raise OpahError(
-            f"faces: {where}the closed mesh's faces are wound inconsistently or inside out; "
-            "repairing it needs trimesh (pip install 'opah[mesh]')"
-        ) from None
-    # Copies: trimesh may reorder the arrays it is given in place.
-    t = trimesh.Trimesh(vertices=v.copy(), faces=f.copy(), process=False)
-    trimesh.repair.fix_normals(t, multibody=True)
-    fixed = np.ascontiguousarray(t.faces, dtype=np.int64)
-    if not (_closed_oriented(fixed) and _outward(v, fixed)):
-        raise OpahError(
-            f"faces: {where}the closed mesh's faces are wound inconsistently and trimesh "
-            "cannot repair them"
-        )
-    flipped = int(np.sum(np.any(fixed != f, axis=1)))  # fix_normals reverses faces in place
-    warnings.warn(
-        f"{where}{flipped} of the {len(f)} faces of the closed mesh were wound against "
-        "their neighbours or inside out; repaired (faces reoriented with trimesh)",
-        OpahWarning,
-        stacklevel=4,
-    )
-    return fixed, True
-
-
-def _outward(v: np.ndarray, f: np.ndarray) -> bool:
-    """Every connected body of an oriented closed mesh encloses a positive volume."""
-    n = len(v)
-    rows = np.concatenate([f[:, 0], f[:, 1], f[:, 2]])
-    cols = np.concatenate([f[:, 1], f[:, 2], f[:, 0]])
-    g = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
-    _, label = connected_components(g, directed=False)
-    # Signed volume by the divergence theorem, relative to each body's own centre so that
-    # far-off coordinates do not cancel it away.
-    body = label[f[:, 0]]
-    ok = True
-    for b in np.unique(body):
-        fb = f[body == b]
-        c = v[np.unique(fb)].mean(axis=0)
-        a, bb, cc = v[fb[:, 0]] - c, v[fb[:, 1]] - c, v[fb[:, 2]] - c
-        ok &= bool(np.einsum("ij,ij->i", a, np.cross(bb, cc)).sum() > 0)
-    return ok
-
-
-def _check_file(path, name: str) -> Path:
-    p = Path(os.fspath(path))
-    if not p.exists():
-        raise FileNotFoundError(f"{name}: no such file: {p}")
-    if not p.is_file():
-        raise OpahError(f"{name}: {p} is not a file")
-    return p
 
 
 class Mesh(Obstacle):
@@ -434,11 +277,11 @@ class Mesh(Obstacle):
         area = np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1)
         if not np.any(area > 0):
             raise DegenerateError("faces: every face of the mesh has zero area")
-        self.vertices = _ro(v)
+        self.vertices = read_only(v)
         if solid is not None and not isinstance(solid, (bool, np.bool_)):
             raise OpahError(f"solid: expected True, False or None, got {solid!r}")
         where = "" if file is None else f"{file}: "
-        f, self.solid = _mesh_solid(v, f, None if solid is None else bool(solid), where)
+        f, self.solid = mesh_solid(v, f, None if solid is None else bool(solid), where)
         f = f.copy()
         f.flags.writeable = False
         self.faces = f
@@ -453,7 +296,7 @@ class Mesh(Obstacle):
             OpahError (a ValueError): an unknown format, an unreadable or empty mesh; the
                 message names the file.
         """
-        p = _check_file(path, "path")
+        p = check_file(path, "path")
         try:
             import trimesh
         except ImportError:  # pragma: no cover - trimesh is an optional extra
@@ -497,7 +340,7 @@ class PointCloud(Obstacle):
         p = as_array(points, "points")
         if p.size == 0:
             raise DegenerateError("points: the point cloud is empty")
-        self.points = _ro(_points(p, "points"))
+        self.points = read_only(_points(p, "points"))
         self.file = None if file is None else str(file)
 
     @classmethod
@@ -505,7 +348,7 @@ class PointCloud(Obstacle):
         """Points from a .npy file ((n, 3) array), a text file (.xyz/.txt/.csv: x y z per
         line; commas or whitespace) or any point/mesh format trimesh reads (its vertices).
         FileNotFoundError for a missing file, OpahError naming the file otherwise."""
-        p = _check_file(path, "path")
+        p = check_file(path, "path")
         ext = p.suffix.lower()
         try:
             if ext == ".npy":
@@ -551,86 +394,3 @@ def _rebuild(kind: str, spec: dict, file: str | None) -> Obstacle:
     if file is not None:
         fields["file"] = file
     return _TYPES[kind](**fields)
-
-
-class Scene:
-    """A fixed collection of obstacles with a bounding-volume hierarchy (parry's BVH).
-
-    Args:
-        obstacles: any mix of :class:`Obstacle` objects (or their dicts), or an (n, 3)
-            array of points (each a :class:`Point`). An obstacle's index in this list is
-            the ``obstacle_index`` that clearance results report.
-
-    The hierarchy is built once, here; a query costs about log(#leaves) per curve piece,
-    not #leaves (scenes of ≤ 48 leaves are scanned directly, which is faster).
-    """
-
-    __slots__ = ("_core", "_obstacles")
-
-    def __init__(self, obstacles: Iterable = ()):
-        if isinstance(obstacles, np.ndarray):
-            obstacles = [Point(p) for p in _points(obstacles, "obstacles")]
-        items = []
-        for i, ob in enumerate(obstacles):
-            if isinstance(ob, Mapping):
-                try:
-                    ob = Obstacle.from_dict(ob)
-                except OpahError as exc:
-                    raise type(exc)(f"obstacles[{i}].{exc}") from None
-            if not isinstance(ob, Obstacle):
-                raise OpahError(
-                    f"obstacles[{i}]: expected an Obstacle or a dict, got {type(ob).__name__}"
-                )
-            items.append(ob)
-        self._obstacles = tuple(items)
-        # Built now so a bad scene fails here, not at its first query.
-        self._core = _core.SceneCore([ob._spec() for ob in self._obstacles])
-
-    @classmethod
-    def from_points(cls, pts) -> Scene:
-        """A scene of point obstacles, one per row of ``pts`` (n, 3)."""
-        return cls([Point(p) for p in _points(pts, "points")])
-
-    @property
-    def obstacles(self) -> tuple[Obstacle, ...]:
-        return self._obstacles
-
-    @property
-    def core(self) -> _core.SceneCore:
-        """The Rust scene with its hierarchy."""
-        return self._core
-
-    def __len__(self) -> int:
-        return len(self._obstacles)
-
-    def __iter__(self) -> Iterator[Obstacle]:
-        return iter(self._obstacles)
-
-    def __getitem__(self, i) -> Obstacle:
-        return self._obstacles[i]
-
-    def to_dict(self) -> dict:
-        """``{"obstacles": [obstacle.to_dict(), ...]}``."""
-        return {"obstacles": [ob.to_dict() for ob in self._obstacles]}
-
-    @classmethod
-    def from_dict(cls, d: Mapping) -> Scene:
-        """The inverse of :meth:`to_dict`; also accepts a bare list of obstacle dicts."""
-        obs = d.get("obstacles", []) if isinstance(d, Mapping) else d
-        return cls(obs)
-
-    def __repr__(self) -> str:
-        return f"Scene({list(self._obstacles)!r})"
-
-    def __reduce__(self):
-        # The Rust hierarchy is rebuilt from the obstacles on unpickling.
-        return (Scene, (self._obstacles,))
-
-
-def as_scene(scene) -> Scene:
-    """``scene`` as a :class:`Scene` (also accepts one obstacle, a list or an (n, 3) array)."""
-    if isinstance(scene, Scene):
-        return scene
-    if isinstance(scene, Obstacle):
-        return Scene([scene])
-    return Scene(scene)

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import as_array, finite
-from .errors import ArrayShapeError, OpahError
+from .._validate import as_array, finite
+from ..errors import ArrayShapeError, OpahError
 
 DOMAINS = ("nonnegative", "paper", "any")
 

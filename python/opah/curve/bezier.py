@@ -6,14 +6,11 @@ curves); parameters ``t`` lie in [0, 1]; lengths are in the units of the control
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-
 import numpy as np
 
-from . import _core
-from ._validate import as_array, positive
-from .errors import OpahError
-from .obstacles import as_scene
+from .. import _core
+from .._validate import as_array
+from ..errors import OpahError
 from .shape import DOMAINS
 
 METRICS = (
@@ -26,7 +23,7 @@ METRICS = (
 )
 
 
-def _domain(domain: str) -> str:
+def check_domain(domain: str) -> str:
     if domain not in DOMAINS:
         raise OpahError(f"domain: unknown domain {domain!r}; expected one of {DOMAINS}")
     return domain
@@ -36,7 +33,7 @@ def _domain(domain: str) -> str:
 ACCURACIES = ("default", "fast")
 
 
-def _accuracy(accuracy) -> str:
+def check_accuracy(accuracy) -> str:
     if not isinstance(accuracy, str) or accuracy not in ACCURACIES:
         raise OpahError(f"accuracy: unknown tier {accuracy!r}; expected one of {ACCURACIES}")
     return accuracy
@@ -92,7 +89,7 @@ class Curve:
     def __init__(self, control_points, shape=(0.0, 0.0, 0.0), *, domain: str = "nonnegative"):
         cp = as_array(control_points, "control_points")
         lam = as_array(shape, "shape")
-        self._core = _core.CurveCore(cp, lam, _domain(domain))
+        self._core = _core.CurveCore(cp, lam, check_domain(domain))
         self._cp = cp.copy()
         self._cp.flags.writeable = False
         self._shape = (float(lam[0]), float(lam[1]), float(lam[2]))
@@ -248,60 +245,3 @@ class Curve:
 
 def _rebuild(cp, shape, domain):
     return Curve(cp, shape, domain=domain)
-
-
-def batch_metrics(
-    control_points,
-    shapes,
-    *,
-    domain: str = "nonnegative",
-    scene=None,
-    margin: float | None = None,
-    tool_radius: float = 0.0,
-    tolerance=None,
-    cancel=None,
-    accuracy: str = "default",
-) -> Mapping[str, np.ndarray]:
-    """Metrics of every curve r(·; λ_s) on one polygon, in parallel, GIL released.
-
-    Args:
-        control_points: (4, 3) or (4, 2) float64.
-        shapes: (S, 3) float64, one λ per row, each inside ``domain``.
-        domain: as for :class:`Curve`.
-        scene: optional obstacles (an :class:`opah.obstacles.Scene`, or anything
-            :func:`opah.clearance` accepts): adds the ``clearance`` column.
-        margin: with a scene, the clearance a valid curve needs: adds ``valid`` and lets
-            each sample stop once decided (see :func:`opah.batch_clearance`).
-        tool_radius: ρ ≥ 0, subtracted from every distance.
-        tolerance: absolute clearance tolerance; default 1e-9 × the polygon's size.
-        cancel: optional :class:`opah.CancelToken`; once cancelled (from any thread), the
-            call raises :class:`opah.errors.Cancelled` within a few hundred samples.
-        accuracy: ``"default"`` (length to 1e-11 relative; ∫κ², ∫κ and O_d to 1e-8; ∫|τ|
-            to 1e-6 requested) or ``"fast"`` (every integral to 1e-6 relative requested, for
-            ranking; about 1.2× faster on the paper's Example 1). See docs/accuracy.md for
-            the error control and the measured errors of both.
-
-    Returns:
-        A dict of (S,) float64 arrays, all integrals over the curve parameter u ∈ [0, 1]:
-        ``length`` (∫||r'||, 1e-11 relative requested, ≤ 1e-10 tested), ``curvature_energy``
-        (∫κ²), ``jerk_energy`` (∫||r'''||², exact), ``mean_curvature`` (∫κ),
-        ``mean_abs_torsion`` (∫|τ|, split at the sign changes of τ), ``distance_objective``
-        (∫Σ_i ||r - P_i||, the paper's O_d). With a scene also ``clearance`` (as
-        :func:`opah.batch_clearance`) and, with a margin, ``valid`` (bool, clearance ≥
-        margin). Memory is O(S); the result is bitwise the same for any number of threads.
-    """
-    acc = _accuracy(accuracy)
-    cp = as_array(control_points, "control_points")
-    sh = as_array(shapes, "shapes")
-    if sh.ndim == 1 and sh.shape == (3,):
-        sh = sh[None, :]
-    if scene is None:
-        if margin is not None:
-            raise OpahError("margin: needs a scene")
-        return _core.batch_metrics(cp, sh, _domain(domain), cancel=cancel, accuracy=acc)
-    rho = positive(tool_radius, "tool_radius", allow_zero=True)
-    m = None if margin is None else positive(margin, "margin", allow_zero=True)
-    tol = None if tolerance is None else positive(tolerance, "tolerance")
-    return _core.batch_metrics(
-        cp, sh, _domain(domain), as_scene(scene).core, rho, m, tol, cancel=cancel, accuracy=acc
-    )

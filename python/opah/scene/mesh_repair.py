@@ -1,0 +1,104 @@
+"""The closedness and winding checks of a triangle mesh, and its repair with trimesh.
+
+Vertices are (n, 3) float64, faces (m, 3) integer vertex indices.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from ..errors import OpahError, OpahWarning
+
+
+def closed_oriented(faces: np.ndarray) -> bool:
+    """Every directed edge appears once and its reverse once: closed, consistently oriented."""
+    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    n = int(faces.max()) + 1
+    fwd = e[:, 0].astype(np.int64) * n + e[:, 1]
+    rev = e[:, 1].astype(np.int64) * n + e[:, 0]
+    fwd_sorted = np.sort(fwd)
+    if np.any(fwd_sorted[1:] == fwd_sorted[:-1]):
+        return False
+    return bool(np.array_equal(fwd_sorted, np.sort(rev)))
+
+
+def mesh_solid(v: np.ndarray, f: np.ndarray, solid: bool | None, where: str):
+    """(faces, solid) after checking the mesh's closedness and winding.
+
+    A mesh is closed when every edge bounds exactly two faces. A closed mesh whose faces are
+    wound inconsistently or inside out is repaired with trimesh (``fix_normals`` per body:
+    the orientation of a closed 2-manifold is determined by any one face, so the repair is
+    unambiguous) and a warning says how many faces changed. ``solid=None`` makes a closed
+    mesh solid and an open one a surface (with a warning naming the open edges);
+    ``solid=True`` on an open mesh is an error: it has no inside.
+    """
+    if solid is False:
+        return f, False
+    e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    open_edges, shared = int(np.sum(counts == 1)), int(np.sum(counts > 2))
+    if open_edges or shared:
+        what = []
+        if open_edges:
+            what.append(f"{open_edges} edges bound only one face")
+        if shared:
+            what.append(f"{shared} edges are shared by more than two faces")
+        detail = f"the mesh is not closed ({' and '.join(what)})"
+        if solid:
+            raise OpahError(f"solid: {where}{detail}, so it has no inside")
+        warnings.warn(
+            f"{where}{detail}: only its surface is an obstacle (pass solid=False to say so)",
+            OpahWarning,
+            stacklevel=4,
+        )
+        return f, False
+    if closed_oriented(f) and outward(v, f):
+        return f, True
+    try:
+        import trimesh
+    except ImportError:  # pragma: no cover - trimesh is an optional extra
+        raise OpahError(
+            f"faces: {where}the closed mesh's faces are wound inconsistently or inside out; "
+            "repairing it needs trimesh (pip install 'opah[mesh]')"
+        ) from None
+    # Copies: trimesh may reorder the arrays it is given in place.
+    t = trimesh.Trimesh(vertices=v.copy(), faces=f.copy(), process=False)
+    trimesh.repair.fix_normals(t, multibody=True)
+    fixed = np.ascontiguousarray(t.faces, dtype=np.int64)
+    if not (closed_oriented(fixed) and outward(v, fixed)):
+        raise OpahError(
+            f"faces: {where}the closed mesh's faces are wound inconsistently and trimesh "
+            "cannot repair them"
+        )
+    flipped = int(np.sum(np.any(fixed != f, axis=1)))  # fix_normals reverses faces in place
+    warnings.warn(
+        f"{where}{flipped} of the {len(f)} faces of the closed mesh were wound against "
+        "their neighbours or inside out; repaired (faces reoriented with trimesh)",
+        OpahWarning,
+        stacklevel=4,
+    )
+    return fixed, True
+
+
+def outward(v: np.ndarray, f: np.ndarray) -> bool:
+    """Every connected body of an oriented closed mesh encloses a positive volume."""
+    n = len(v)
+    rows = np.concatenate([f[:, 0], f[:, 1], f[:, 2]])
+    cols = np.concatenate([f[:, 1], f[:, 2], f[:, 0]])
+    g = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    _, label = connected_components(g, directed=False)
+    # Signed volume by the divergence theorem, relative to each body's own centre so that
+    # far-off coordinates do not cancel it away.
+    body = label[f[:, 0]]
+    ok = True
+    for b in np.unique(body):
+        fb = f[body == b]
+        c = v[np.unique(fb)].mean(axis=0)
+        a, bb, cc = v[fb[:, 0]] - c, v[fb[:, 1]] - c, v[fb[:, 2]] - c
+        ok &= bool(np.einsum("ij,ij->i", a, np.cross(bb, cc)).sum() > 0)
+    return ok
+
