@@ -14,8 +14,8 @@ import time
 import numpy as np
 
 from opah import Curve
+from opah.curve.reference import arc_length_table
 from opah.paper import datafiles as paper_data
-from opah.reference import arc_length_table
 
 OPTIMAL = {
     1: (4, (-1.2134, 0.8085, 0.8449)),

@@ -26,9 +26,9 @@ import numpy as np
 from scipy.cluster import hierarchy
 
 from opah import batch_metrics, sample_shapes
-from opah.clustering import cut, default_clusters, features, standardize
 from opah.objectives import op_value
 from opah.paper import examples
+from opah.planning.clustering import cut, default_clusters, features, standardize
 
 
 def planner_like_features(n: int, seed: int = 0) -> np.ndarray:

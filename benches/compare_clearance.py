@@ -22,8 +22,8 @@ import time
 import numpy as np
 
 import opah
-from opah.obstacles import Point, PointCloud, Scene
 from opah.paper import datafiles as paper_data
+from opah.scene import Point, PointCloud, Scene
 
 
 def example1():

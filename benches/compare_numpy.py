@@ -22,7 +22,7 @@ import numpy as np
 
 import opah
 from opah import _core
-from opah.reference import vectorized_metrics
+from opah.curve.reference import vectorized_metrics
 
 P = np.array([[27.25, 9, 14], [22, 15, 12], [22, 14, 22], [37.25, 29, 29]], dtype=float)
 

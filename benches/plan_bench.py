@@ -1,7 +1,7 @@
 """Wall time and peak memory of ``opah.plan`` on the paper's Example 1.
 
-Target (issue 4): 100,000 (λ, λ*) pairs per polygon — 10 polygons, 2,000,000 curves — in
-≤ 5 s wall on a 2-core machine, clustering included, peak memory ≤ 1 GiB (issue 11: ≤ 0.6 s).
+Target: 100,000 (λ, λ*) pairs per polygon — 10 polygons, 2,000,000 curves — in
+≤ 5 s wall on a 2-core machine, clustering included, peak memory ≤ 1 GiB; since tightened to ≤ 0.6 s wall.
 The CPU seconds (user + system, all threads) are printed beside the wall time: on a shared
 machine they say how much work a run did when the wall time says mostly how loaded it was.
 Usage: ``python benches/plan_bench.py [--samples 100000] [--repeat 3]``.

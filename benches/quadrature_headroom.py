@@ -54,8 +54,8 @@ from scipy.special import roots_legendre
 
 import opah
 from opah import _core
+from opah.curve.reference import basis_polynomials
 from opah.paper import polygon
-from opah.reference import basis_polynomials
 
 REQUEST = np.array([1e-11, 1e-8, 1e-8, 1e-6, 1e-8])  # length, κ², κ, |τ|, O_d (default tier)
 NAMES = ("length", "curvature_energy", "mean_curvature", "mean_abs_torsion", "distance_objective")

@@ -25,7 +25,7 @@ import time
 
 def child(mode: str, samples: int) -> None:
     import opah
-    from opah.examples import paper
+    from opah.paper.examples import paper
 
     sc = paper(1)
     if mode == "summary":

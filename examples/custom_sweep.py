@@ -13,8 +13,8 @@ drawn against the classical Bézier curve (λ = 0).
 import numpy as np
 
 import opah
-from opah.obstacles import Point, Sphere
 from opah.plot import plot_lengths, plot_paths
+from opah.scene import Point, Sphere
 
 scenario = opah.Scenario(
     name="custom sweep",

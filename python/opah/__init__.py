@@ -15,7 +15,7 @@ import importlib
 import logging
 
 # Where each public name is defined; __init__.pyi imports them the same way, for the type
-# checkers (tests/test_lazy_import.py checks that the two agree).
+# checkers (tests/package/test_lazy_import.py checks that the two agree).
 _SOURCE = {
     "CancelToken": "_core",
     "__version__": "_core",
@@ -88,4 +88,3 @@ def __getattr__(name: str):
 
 def __dir__():
     return sorted(set(globals()) | set(__all__))
-

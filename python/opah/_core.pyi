@@ -77,7 +77,7 @@ def batch_metrics_work(
 
 @final
 class SceneCore:
-    """Obstacles (dict specs from opah.obstacles) with parry's bounding-volume hierarchy."""
+    """Obstacles (dict specs from opah.scene) with parry's bounding-volume hierarchy."""
 
     def __new__(cls, specs: list[dict[str, Any]]) -> SceneCore: ...
     def __len__(self) -> int: ...

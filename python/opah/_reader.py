@@ -1,7 +1,7 @@
 """The strict, typed reader of values from files (scenarios, obstacles, plan results).
 
 One reader for every file format: TOML/JSON scenarios and their obstacles
-(:mod:`opah.scenario`, :mod:`opah.obstacles`) and result files (:mod:`opah.planning.codec`).
+(:mod:`opah.scenario`, :mod:`opah.scene`) and result files (:mod:`opah.planning.codec`).
 Every error names the file (``where``, when known) and the field path (``obstacles[2].at[0]``,
 ``pair.op``): ``"{where}: {field}: {message}"``. A boolean is never a number, a string never
 a number, and only int values are indices.

@@ -37,7 +37,7 @@ def batch_metrics(
         control_points: (4, 3) or (4, 2) float64.
         shapes: (S, 3) float64, one λ per row, each inside ``domain``.
         domain: as for :class:`Curve`.
-        scene: optional obstacles (an :class:`opah.obstacles.Scene`, or anything
+        scene: optional obstacles (an :class:`opah.scene.Scene`, or anything
             :func:`opah.clearance` accepts): adds the ``clearance`` column.
         margin: with a scene, the clearance a valid curve needs: adds ``valid`` and lets
             each sample stop once decided (see :func:`opah.batch_clearance`).

@@ -123,7 +123,7 @@ class Scenario:
 
     Coordinates are in scenario units (the paper's are unitless; ``units`` records what
     they are, e.g. "cm", for mapping onto a robot). ``obstacles`` may be a
-    :class:`opah.obstacles.Scene`, a list of obstacles or dicts, or an (n, 3) array of
+    :class:`opah.scene.Scene`, a list of obstacles or dicts, or an (n, 3) array of
     points. Every field is validated here; errors name the field (and the file, when read
     from one).
     """

@@ -156,7 +156,7 @@ class ClearCells:
 
         Args:
             control_points: (4, 3) the polygon.
-            scene: an :class:`opah.obstacles.Scene`.
+            scene: an :class:`opah.scene.Scene`.
             tool_radius, margin: as for :func:`opah.batch_clearance` (scene units).
             low, high: (3,) the λ box.
             curves: how many curves the sweep draws in the box (both sides of each pair).

@@ -9,7 +9,7 @@ from .rank import Ranked
 
 
 def cluster(ranked: Ranked, *, method="ward", clusters=None, distance=None):
-    """(labels (K,), partner labels (K,), linkage (2K − 1, 4)); see opah.clustering."""
+    """(labels (K,), partner labels (K,), linkage (2K − 1, 4)); see opah.planning.clustering."""
     if len(ranked) == 1:
         # A single valid pair: nothing to cluster, the pair is its own cluster.
         return np.array([1]), np.array([1]), np.array([[0.0, 1.0, 0.0, 2.0]])

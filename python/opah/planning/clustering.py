@@ -10,7 +10,7 @@ whenever fastcluster is installed (the ``fast`` extra), else scipy's ``linkage``
 ``benches/cluster_bench.py`` measured it 3–3.5× faster than scipy at 500 curves, 4–7× at the
 default 2000 (K = 1000 pairs), 11× at 5000 and 13× at 20000 (two runs on a loaded 2-core
 machine), with O(n) memory instead of scipy's n²/2 distances, and the same merge tree: the same pairs merged in the same order, heights equal to
-~1e-14, hence the same cut (``tests/test_clustering_backends.py`` checks it). Features that tie
+~1e-14, hence the same cut (``tests/planning/test_clustering_backends.py`` checks it). Features that tie
 exactly (duplicate curves) are the exception: each library's tie-break gives a valid Ward tree,
 and the two can differ. The planner keeps only the best K pairs for clustering, so n stays in
 the thousands.

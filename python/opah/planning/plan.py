@@ -31,7 +31,7 @@ from ..engine.stream import Stream, root_seed, seed_record
 from ..engine.sweep import as_scenario
 from ..errors import OpahError
 from ..robot import placement_for
-from ..robot.arm_stage import ArmCandidate, arm_clearance_stage
+from .arm_stage import ArmCandidate, arm_clearance_stage
 from .baseline import cbc_table
 from .candidates import Candidates
 from .certify import certify
@@ -71,11 +71,11 @@ def plan(
         seed: an int or a ``numpy.random.SeedSequence``; overrides the scenario's seed. The
             draws depend only on the seed, the polygon and the block
             (:mod:`opah.engine.stream`), never on threads, workers or executor.
-        refine: continuous refinement of the optimal λ with scipy (see :mod:`opah.refine`).
+        refine: continuous refinement of the optimal λ with scipy (see :mod:`opah.planning.refine`).
         progress: called as ``progress(blocks_done, blocks_total)`` as blocks complete.
         keep: the best K valid pairs by OP_sum that are clustered (clustering is O(K²)).
         clusters: the cut, as a number of clusters (default √K, see
-            :func:`opah.clustering.default_clusters`); or ``distance``, a linkage height.
+            :func:`opah.planning.clustering.default_clusters`); or ``distance``, a linkage height.
         method: the linkage method (Ward by default).
         sampling: "uniform" (i.i.d.) or "sobol" (scrambled low-discrepancy) draws of λ.
         executor: None (this process), a ``concurrent.futures.Executor`` or a
@@ -83,7 +83,7 @@ def plan(
         threads: core threads (see :func:`opah.sweep`).
         arm_clearance: a margin (m): walk the pair candidates in OP_sum order, solve the Kinova
             Gen3's motion along each one's optimal curve and keep the first whose every link
-            stays that far from the obstacles (:func:`opah.robot.arm_stage.arm_clearance_stage`,
+            stays that far from the obstacles (:func:`opah.planning.arm_stage.arm_clearance_stage`,
             continuous whole-arm clearance). The candidates tried and why they failed are in
             ``settings["arm_clearance"]``, its cost in ``timings["arm_motion"]`` and
             ``timings["arm_clearance"]``; no candidate passing makes the plan infeasible.
@@ -210,7 +210,7 @@ def plan(
         result.pair.partner_op,
     )
     if refine:
-        # Lazy: opah.refine imports scipy.optimize (about 0.5 s on top of `import opah`),
+        # Lazy: opah.planning.refine imports scipy.optimize (about 0.5 s on top of `import opah`),
         # which only refine=True needs.
         from .refine import refine as refine_fn
 

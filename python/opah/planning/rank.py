@@ -19,7 +19,7 @@ class Ranked:
     """The kept pairs in order of (OP_sum, polygon, sample).
 
     Attributes: polygon, sample (K,); shape, partner_shape (K, 3); op, partner_op (K,);
-    features, partner_features: {name: (K,)} for ``opah.clustering.FEATURES``.
+    features, partner_features: {name: (K,)} for ``opah.planning.clustering.FEATURES``.
     """
 
     polygon: np.ndarray

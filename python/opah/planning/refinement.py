@@ -1,4 +1,4 @@
-"""The record of a continuous refinement of the chosen λ (see :mod:`opah.refine`)."""
+"""The record of a continuous refinement of the chosen λ (see :mod:`opah.planning.refine`)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from ..curve.bezier import Curve
 
 @dataclass(frozen=True)
 class Refinement(Mapping):
-    """What :func:`opah.refine.refine` found; also a read-only mapping of its fields.
+    """What :func:`opah.planning.refine.refine` found; also a read-only mapping of its fields.
 
     Attributes:
         shape, op, length, clearance: the refined curve (the sample's when not improved).

@@ -3,7 +3,7 @@
 The parts: the chosen :class:`~opah.planning.pair.Pair`, the
 :class:`~opah.planning.candidates.Candidates` table, the CBC table, the linkage, the counts
 and an optional :class:`~opah.planning.refinement.Refinement`. JSON lives in
-:mod:`opah.planning.codec`; surfaces and motion in :mod:`opah.surface` and
+:mod:`opah.planning.codec`; surfaces and motion in :mod:`opah.curve.surface` and
 :mod:`opah.robot` (the methods here are shortcuts).
 """
 

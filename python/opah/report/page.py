@@ -34,7 +34,6 @@ pre { background: #f7f7f7; padding: 0.6em; font-size: 0.8em; overflow-x: auto; }
 """
 
 
-
 def report_html(
     result,
     trajectories=None,

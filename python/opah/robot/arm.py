@@ -226,7 +226,7 @@ def arm_clearance(
         robot: a :class:`~opah.robot.Robot` with ``collision`` capsules (:func:`gen3` has
             Kinova-derived ones).
         trajectory: a :class:`~opah.robot.JointTrajectory` (t (m,) s, q (m, dof)).
-        scene: an :class:`opah.obstacles.Scene` (or what :func:`opah.obstacles.as_scene`
+        scene: an :class:`opah.scene.Scene` (or what :func:`opah.scene.as_scene`
             takes), in scenario coordinates.
         placement: scenario → base frame (default the trajectory's ``info["placement"]``, else
             ``Placement()``).

@@ -77,7 +77,7 @@ def clearance(curve: Curve, scene, tool_radius: float = 0.0, *, tolerance=None) 
 
     Args:
         curve: an :class:`opah.Curve`.
-        scene: an :class:`opah.obstacles.Scene` (or an obstacle, a list of them, or an
+        scene: an :class:`opah.scene.Scene` (or an obstacle, a list of them, or an
             (n, 3) array of points).
         tool_radius: ρ ≥ 0, the radius of the ball swept along the curve.
         tolerance: absolute tolerance > 0; default 1e-9 × the polygon's size.
@@ -154,7 +154,14 @@ def batch_clearance(
     rho = positive(tool_radius, "tool_radius", allow_zero=True)
     m = None if margin is None else positive(margin, "margin", allow_zero=True)
     return _core.batch_clearance(
-        cp, sh, as_scene(scene).core, check_domain(domain), rho, m, _tolerance(tolerance), cancel=cancel
+        cp,
+        sh,
+        as_scene(scene).core,
+        check_domain(domain),
+        rho,
+        m,
+        _tolerance(tolerance),
+        cancel=cancel,
     )
 
 
@@ -179,4 +186,3 @@ def check_obstacles(
         control_points, shapes, scene, tool_radius, margin, tolerance=tolerance, domain=domain
     )
     return v >= margin
-

@@ -233,7 +233,6 @@ class ConvexHull(Obstacle):
         self.points = read_only(p)
 
 
-
 class Mesh(Obstacle):
     """A triangle mesh: ``vertices`` (n, 3) float64, ``faces`` (m, 3) integer indices.
 

@@ -101,4 +101,3 @@ def outward(v: np.ndarray, f: np.ndarray) -> bool:
         a, bb, cc = v[fb[:, 0]] - c, v[fb[:, 1]] - c, v[fb[:, 2]] - c
         ok &= bool(np.einsum("ij,ij->i", a, np.cross(bb, cc)).sum() > 0)
     return ok
-

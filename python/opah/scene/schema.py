@@ -72,4 +72,3 @@ def check_file(path, name: str) -> Path:
     if not p.is_file():
         raise OpahError(f"{name}: {p} is not a file")
     return p
-

@@ -72,7 +72,7 @@ def _box(center, half, rotation):
 
 
 def obstacle_geometry(obstacle, max_points: int = 20_000) -> tuple:
-    """Something to draw for one obstacle of :mod:`opah.obstacles`.
+    """Something to draw for one obstacle of :mod:`opah.scene`.
 
     Returns:
         ``("points", pts)`` with pts (n, 3) for a Point or a PointCloud (a cloud is thinned

@@ -1,5 +1,5 @@
-//! Issue 13: bounded work and memory for every input, finite outputs, certified answers at any
-//! offset and scale. Each crash or hang the issue lists is a test here (they used to abort
+//! Bounded work and memory for every input, finite outputs, certified answers at any
+//! offset and scale. Each input that once crashed or hung is a test here (they used to abort
 //! with a 4 GiB allocation or run for minutes), and proptests check the certificate against a
 //! dense-sampling reference on far-offset, multi-scale curves.
 

@@ -85,7 +85,7 @@ fn obstacle_from(i: usize, d: &Bound<'_, PyDict>) -> PyResult<Obstacle> {
     })
 }
 
-/// The Rust half of opah.obstacles.Scene: validated obstacles and their hierarchy.
+/// The Rust half of opah.scene.Scene: validated obstacles and their hierarchy.
 #[pyclass(module = "opah._core", frozen)]
 pub struct SceneCore {
     pub inner: Arc<Scene>,

@@ -1,0 +1,135 @@
+"""The planner's whole-arm stage: the first pair candidate whose arm motion stays clear.
+
+:func:`arm_clearance_stage` takes the pair candidates in OP_sum order (the order the planner
+ranks them in), solves the arm's motion along each one's optimal curve, checks every link
+against the scene with :func:`opah.robot.arm_clearance` and stops at the first that keeps the
+margin. Earlier candidates are kept with the reason they failed (unreachable, or which link
+comes within what distance of which obstacle, and when).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..errors import OpahError, UnreachableError
+from ..robot.arm import arm_clearance
+from ..robot.model import gen3
+from ..robot.motion import path_motion
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class ArmCandidate:
+    """One pair candidate, as the planner ranks them: its row in the candidates table, the
+    polygon, OP_sum and the curve the arm would follow (the pair's optimal member)."""
+
+    row: int
+    polygon: int
+    op_sum: float
+    curve: object
+
+
+@dataclass
+class ArmStageResult:
+    """What the stage found.
+
+    Attributes:
+        chosen: the row of the first candidate whose arm stays clear, or None.
+        attempts: per candidate tried, in order: row, polygon, op_sum, status ("clear",
+            "collides", "unreachable"), reason, seconds, and for the checked ones the
+            per-link clearance (``links``).
+        timings: seconds spent solving motions (``arm_motion``) and checking them
+            (``arm_clearance``).
+    """
+
+    margin: float
+    chosen: int | None = None
+    attempts: list = field(default_factory=list)
+    timings: dict = field(default_factory=lambda: {"arm_motion": 0.0, "arm_clearance": 0.0})
+
+    def reason(self) -> str:
+        """Why no candidate was kept (one line per candidate tried)."""
+        lines = [f"row {a['row']} (OP_sum {a['op_sum']:.6g}): {a['reason']}" for a in self.attempts]
+        return f"no pair candidate keeps the arm {self.margin * 1e3:.1f} mm clear: " + "; ".join(
+            lines
+        )
+
+    def to_dict(self) -> dict:
+        return {
+            "margin": self.margin,
+            "chosen": self.chosen,
+            "attempts": self.attempts,
+            "timings": dict(self.timings),
+        }
+
+
+def arm_clearance_stage(
+    candidates: Iterable[ArmCandidate],
+    scene,
+    margin: float,
+    *,
+    robot=None,
+    placement=None,
+    time_law: str = "trapezoidal",
+    max_candidates: int | None = None,
+    motion_options: dict | None = None,
+) -> ArmStageResult:
+    """Walks ``candidates`` (in OP_sum order) and keeps the first whose arm stays clear.
+
+    Args:
+        candidates: :class:`ArmCandidate` objects, best first.
+        scene: the scenario's obstacles (scenario coordinates).
+        margin: the clearance every link must keep (m).
+        robot: default :func:`opah.robot.gen3`; placement: scenario → base frame (default
+            ``Placement()``).
+        time_law, motion_options: passed to :func:`opah.robot.path_motion`.
+        max_candidates: stop after this many (default all).
+
+    Returns:
+        :class:`ArmStageResult`; ``chosen`` is None when no candidate passes.
+    """
+    m = float(margin)
+    if not m == m or m in (float("inf"), float("-inf")):
+        raise OpahError(f"arm_clearance: expected a finite margin in metres, got {margin!r}")
+    robot = gen3() if robot is None else robot
+    out = ArmStageResult(margin=m)
+    for n, cand in enumerate(candidates):
+        if max_candidates is not None and n >= max_candidates:
+            break
+        entry: dict[str, Any] = {
+            "row": cand.row,
+            "polygon": cand.polygon,
+            "op_sum": float(cand.op_sum),
+        }
+        t0 = time.perf_counter()
+        try:
+            traj = path_motion(cand.curve, robot, placement, time_law, **(motion_options or {}))
+        except UnreachableError as exc:
+            dt = time.perf_counter() - t0
+            out.timings["arm_motion"] += dt
+            entry.update(status="unreachable", reason=f"unreachable: {exc}", seconds=dt)
+            out.attempts.append(entry)
+            log.info("arm: row %d (polygon %d): %s", cand.row, cand.polygon + 1, entry["reason"])
+            continue
+        t1 = time.perf_counter()
+        res = arm_clearance(robot, traj, scene, traj.info.get("placement"), margin=m)
+        t2 = time.perf_counter()
+        out.timings["arm_motion"] += t1 - t0
+        out.timings["arm_clearance"] += t2 - t1
+        entry.update(
+            status="clear" if res.ok else "collides",
+            reason=res.reason(),
+            seconds=t2 - t0,
+            links=[lc.to_dict() for lc in res.links],
+        )
+        out.attempts.append(entry)
+        log.info("arm: row %d (polygon %d): %s", cand.row, cand.polygon + 1, entry["reason"])
+        if res.ok:
+            out.chosen = cand.row
+            break
+    return out

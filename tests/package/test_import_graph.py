@@ -1,0 +1,121 @@
+"""The package's import graph, read from the source: no module inside opah imports a shim,
+and no import circle runs through its modules (imports inside functions count).
+
+A shim is a module other than a package's ``__init__`` that defines nothing: only a docstring,
+imports and ``__all__`` (a deprecated alias of a name that moved). Users may import one; the
+package's own modules import the module that defines the name.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import opah
+
+ROOT = Path(opah.__file__).parent
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(ROOT.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+MODULES = {_module_name(p): p for p in sorted(ROOT.rglob("*.py"))}
+
+
+def _imports(name: str, path: Path) -> set[str]:
+    """The opah modules ``name`` imports anywhere in its file (a package means its __init__)."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    out: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                source = ".".join(base + ([node.module] if node.module else []))
+            else:
+                source = node.module or ""
+            # `from pkg import sub` imports the submodule pkg.sub when there is one (and pkg
+            # only as every submodule does: that edge would make each package a circle).
+            subs = {f"{source}.{a.name}" for a in node.names} & MODULES.keys()
+            out |= subs if len(subs) == len(node.names) else subs | {source}
+    return {m for m in out if m in MODULES and m != name}
+
+
+GRAPH = {name: _imports(name, path) for name, path in MODULES.items()}
+
+
+def _is_shim(path: Path) -> bool:
+    if path.name == "__init__.py":
+        return False
+    body = ast.parse(path.read_text(encoding="utf-8")).body
+    for node in body:
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            continue
+        if isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant):
+            continue  # the docstring
+        if isinstance(node, ast.Assign) and [getattr(t, "id", None) for t in node.targets] == [
+            "__all__"
+        ]:
+            continue
+        return False
+    return True
+
+
+def test_the_graph_is_read():
+    # The reader sees the package's real edges (a broken reader would pass every test below).
+    assert "opah.curve.bezier" in GRAPH["opah.curve.surface"]
+    assert "opah.scene.scene" in GRAPH["opah.evaluate"]
+    assert "opah.planning.refine" in GRAPH["opah.planning.plan"]  # imported inside a function
+
+
+def test_nothing_inside_the_package_imports_a_shim():
+    shims = {name for name, path in MODULES.items() if _is_shim(path)}
+    users = {(a, b) for a, deps in GRAPH.items() for b in deps if b in shims}
+    assert not users, f"modules importing a shim (import the defining module): {sorted(users)}"
+
+
+def test_the_import_graph_has_no_circle():
+    # Tarjan's strongly connected components; any with more than one module is a circle.
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    circles: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(GRAPH[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                circles.append(sorted(comp))
+
+    for v in sorted(GRAPH):
+        if v not in index:
+            visit(v)
+    assert not circles, f"import circles: {circles}"
+
+
+def test_no_module_is_over_500_lines():
+    long = {
+        name: n
+        for name, path in MODULES.items()
+        if (n := len(path.read_text(encoding="utf-8").splitlines())) > 500
+    }
+    assert not long, long
