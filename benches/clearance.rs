@@ -2,10 +2,8 @@
 //! margin 0.5) and a point cloud of 10^4 points, per batch of 10^4 shape samples.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use opah_core::clearance::{batch_clearance, BatchOptions};
-use opah_core::obstacles::{Obstacle, Scene};
-use opah_core::polygon::Polygon;
-use opah_core::shape::Domain;
+use opah_core::curve::{Domain, Polygon};
+use opah_core::scene::{batch_clearance, BatchOptions, Obstacle, Scene};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 
 // Example 1 of the paper: start, goal and the 10 rows of inner control points.

@@ -15,10 +15,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use multiversion::multiversion;
 use opah_core::cancel::Cancel;
-use opah_core::curve::Curve;
-use opah_core::metrics::{batch_metrics_with, batch_work, AccuracyTier};
-use opah_core::polygon::Polygon;
-use opah_core::shape::Domain;
+use opah_core::curve::{batch_metrics_with, batch_work, AccuracyTier, Curve, Domain, Polygon};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 use std::hint::black_box;
 use std::time::Instant;

@@ -5,9 +5,7 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Matrix6xX;
-use opah_core::ik::{solve_path, IkOptions, Orientation};
-use opah_core::kinematics::{fk_jacobian_unchecked, fk_unchecked};
-use opah_core::robot::gen3;
+use opah_core::robot::{fk_jacobian_unchecked, fk_unchecked, gen3, solve_path, IkOptions, Orientation};
 
 /// A 500-point cubic Bézier in front of the arm (about the size of the paper's Example 1 at cm).
 fn path() -> Vec<[f64; 3]> {

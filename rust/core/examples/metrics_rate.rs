@@ -9,8 +9,8 @@
 //! The clock is measured, not read: a chain of dependent integer adds takes one cycle each on
 //! any x86-64 core, so its rate is the core's clock at that moment (turbo included).
 
-use opah_core::metrics::{batch_metrics_with, AccuracyTier};
-use opah_core::{polygon::Polygon, shape::Domain, Cancel};
+use opah_core::curve::{batch_metrics_with, AccuracyTier, Domain, Polygon};
+use opah_core::Cancel;
 use rand::{rngs::StdRng, Rng, SeedableRng};
 use std::time::Instant;
 

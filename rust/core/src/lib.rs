@@ -29,9 +29,3 @@ pub use cancel::Cancel;
 pub use error::{Error, Result};
 /// Re-exported so the binding crate uses the same nalgebra version.
 pub use nalgebra;
-
-// The flat paths of the first layout (`opah_core::polygon`, `opah_core::clearance`, ...), kept
-// so code written against them keeps compiling.
-pub use curve::{basis, metrics, polygon, quadrature, shape};
-pub use robot::{ik, kinematics};
-pub use scene::{clearance, obstacles};

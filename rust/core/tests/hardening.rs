@@ -3,68 +3,20 @@
 //! with a 4 GiB allocation or run for minutes), and proptests check the certificate against a
 //! dense-sampling reference on far-offset, multi-scale curves.
 
-use opah_core::clearance::{
-    batch_clearance, margin_check, min_distance, BatchOptions, Workspace, MAX_PIECES,
+use opah_core::curve::{batch_metrics, Curve, Domain, Polygon};
+use opah_core::scene::{
+    batch_clearance, margin_check, min_distance, BatchOptions, Obstacle, Scene, Workspace, MAX_PIECES,
 };
-use opah_core::curve::Curve;
-use opah_core::metrics::batch_metrics;
-use opah_core::obstacles::{Obstacle, Scene};
-use opah_core::polygon::{Coefficients, Polygon};
-use opah_core::shape::Domain;
 use opah_core::Error;
 use proptest::prelude::*;
 
-const README: [f64; 12] = [0., 0., 0., 1., 2., 0., 3., 2., 1., 4., 0., 0.];
+mod common;
 
-// Written out here, not taken from opah_core::geom: an independent reference for the checks.
-fn point_at(c: &Coefficients, t: f64) -> [f64; 3] {
-    let mut p = [0.0; 3];
-    for (j, pj) in p.iter_mut().enumerate() {
-        *pj = (((c[4][j] * t + c[3][j]) * t + c[2][j]) * t + c[1][j]) * t + c[0][j];
-    }
-    p
-}
-
-/// min over t of `dist(r(t))`: 4001 samples, then golden-section search around the best five
-/// (an upper bound of the true minimum, within ~1e-12 relative of it for these smooth curves).
-fn dense_min(c: &Coefficients, dist: &dyn Fn(&[f64; 3]) -> f64) -> f64 {
-    let n = 4000;
-    let f = |t: f64| dist(&point_at(c, t));
-    let mut vals: Vec<(f64, usize)> = (0..=n).map(|i| (f(i as f64 / n as f64), i)).collect();
-    vals.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut best = vals[0].0;
-    for &(_, i) in vals.iter().take(5) {
-        let (mut lo, mut hi) =
-            (((i as f64) - 1.0).max(0.0) / n as f64, ((i as f64) + 1.0).min(n as f64) / n as f64);
-        for _ in 0..80 {
-            let (m1, m2) = (lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo));
-            if f(m1) < f(m2) {
-                hi = m2;
-            } else {
-                lo = m1;
-            }
-        }
-        best = best.min(f(0.5 * (lo + hi)));
-    }
-    best
-}
-
-fn offset(flat: &[f64; 12], o: [f64; 3]) -> [f64; 12] {
-    let mut out = *flat;
-    for (i, v) in out.iter_mut().enumerate() {
-        *v += o[i % 3];
-    }
-    out
-}
-
-// Independent of opah_core::geom::norm on purpose (a reference, like point_at).
-fn norm(a: &[f64; 3]) -> f64 {
-    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
-}
+use common::{dense_min, norm, offset, point_at, README};
 
 /// The certificate: lower ≤ truth ≤ distance ≤ truth + tolerance, with the dense minimum as
 /// the (upper-bound) stand-in for the truth; `slop` covers its rounding at this magnitude.
-fn assert_certified(c: &opah_core::clearance::Clearance, want: f64, slop: f64) {
+fn assert_certified(c: &opah_core::scene::Clearance, want: f64, slop: f64) {
     assert!(c.distance.is_finite() && c.lower_bound.is_finite() && c.tolerance.is_finite());
     assert!(c.lower_bound <= want + slop, "lower {} > dense {want}", c.lower_bound);
     assert!(

@@ -1,28 +1,15 @@
 //! Properties of the basis and the curve that hold exactly (up to rounding), on seeded random
 //! polygons and shape parameters. Tolerances are a few ulps of the quantities' magnitude.
 
-use opah_core::basis::basis;
-use opah_core::curve::Curve;
-use opah_core::metrics::batch_metrics;
-use opah_core::polygon::Polygon;
-use opah_core::shape::Domain;
+use opah_core::curve::{basis, batch_metrics, Curve, Domain, Polygon};
 use opah_core::Error;
 use rand::{rngs::StdRng, Rng, SeedableRng};
 
+mod common;
+
+use common::{random_polygon, random_shape};
+
 const EPS: f64 = f64::EPSILON;
-
-fn random_shape(rng: &mut StdRng) -> [f64; 3] {
-    // The non-negativity box, ends included where the domain includes them.
-    [rng.random_range(-2.999..=1.0), rng.random_range(-2.0..=2.0), rng.random_range(-1.0..2.999)]
-}
-
-fn random_polygon(rng: &mut StdRng, scale: f64) -> Polygon {
-    let mut flat = [0.0; 12];
-    for v in flat.iter_mut() {
-        *v = scale * rng.random_range(-1.0..1.0);
-    }
-    Polygon::new(&flat, 3).expect("random polygon is valid")
-}
 
 #[test]
 fn basis_is_a_partition_of_unity_and_nonnegative_on_the_box() {

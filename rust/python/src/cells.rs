@@ -6,7 +6,7 @@ use opah_core::Error;
 use pyo3::prelude::*;
 
 use crate::convert::rows3;
-use crate::errors::to_py;
+use crate::error::to_py;
 
 /// cells_lookup(shapes (S, 3), low, high, verdict (n, n, n) int8, outside) -> (S,) int8: each
 /// row's cell verdict; `outside` off the box.

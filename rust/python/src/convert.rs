@@ -2,11 +2,11 @@
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use opah_core::polygon::Polygon;
+use opah_core::curve::Polygon;
 use opah_core::Error;
 use pyo3::prelude::*;
 
-use crate::errors::to_py;
+use crate::error::to_py;
 
 fn shape_str(shape: &[usize]) -> String {
     let parts: Vec<String> = shape.iter().map(|s| s.to_string()).collect();

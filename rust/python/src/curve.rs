@@ -2,16 +2,14 @@
 
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArrayDyn};
-use opah_core::basis::basis as core_basis;
 use opah_core::curve::arclength::arc_length_points;
-use opah_core::curve::{check_ts, Curve, Metrics};
-use opah_core::shape::Domain;
+use opah_core::curve::{basis as core_basis, check_ts, Curve, Domain, Metrics};
 use opah_core::Error;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{points_out, polygon_from, slice};
-use crate::errors::to_py;
+use crate::error::to_py;
 
 /// Two 1-D float64 arrays (t and s of a table).
 type Pair1<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);

@@ -4,28 +4,28 @@
 
 use pyo3::prelude::*;
 
-mod arm;
-mod batch;
+mod arm_clearance;
 mod cancel;
 mod cells;
-mod clearance;
 mod convert;
 mod curve;
-mod errors;
+mod error;
+mod evaluate;
 mod robot;
+mod scene;
 mod stream;
 mod threads;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    errors::register(m)?;
+    error::register(m)?;
     cancel::register(m)?;
     curve::register(m)?;
     robot::register(m)?;
-    clearance::register(m)?;
-    batch::register(m)?;
-    arm::register(m)?;
+    scene::register(m)?;
+    evaluate::register(m)?;
+    arm_clearance::register(m)?;
     threads::register(m)?;
     stream::register(m)?;
     cells::register(m)?;

@@ -3,15 +3,16 @@
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArrayDyn};
 use opah_core::error::check_finite;
-use opah_core::ik::{solve_path, IkOptions, Orientation};
-use opah_core::kinematics::{fk_jacobian_unchecked, fk_unchecked, jacobian};
 use opah_core::nalgebra;
-use opah_core::robot::{Chain, JointKind, JointSpec};
+use opah_core::robot::{
+    fk_jacobian_unchecked, fk_unchecked, jacobian, solve_path, Chain, IkOptions, JointKind, JointSpec,
+    Orientation,
+};
 use opah_core::Error;
 use pyo3::prelude::*;
 
 use crate::convert::{rows3, slice};
-use crate::errors::to_py;
+use crate::error::to_py;
 
 /// The Rust half of opah.robot.Robot: a serial chain with fixed joints folded.
 #[pyclass(module = "opah._core", frozen)]

@@ -6,7 +6,7 @@ use opah_core::stream::{block_shapes, block_unit, SeedSequence, UnitMap};
 use pyo3::prelude::*;
 
 use crate::convert::slice;
-use crate::errors::to_py;
+use crate::error::to_py;
 
 fn seed(entropy: Vec<u32>, spawn_key: Vec<u32>, pool_size: usize) -> PyResult<SeedSequence> {
     SeedSequence::new(&entropy, &spawn_key, pool_size).map_err(to_py)

@@ -6,7 +6,7 @@
 
 use pyo3::prelude::*;
 
-use crate::errors::OpahError;
+use crate::error::OpahError;
 
 #[pyclass(frozen, module = "opah._core")]
 pub struct ThreadPool {

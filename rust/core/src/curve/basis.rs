@@ -5,7 +5,7 @@
 ///
 /// # Example
 /// ```
-/// let b = opah_core::basis::basis(0.5, &[0.0, 0.0, 0.0]);
+/// let b = opah_core::curve::basis(0.5, &[0.0, 0.0, 0.0]);
 /// assert_eq!(b, [0.125, 0.375, 0.375, 0.125]);
 /// ```
 pub fn basis(t: f64, shape: &[f64; 3]) -> [f64; 4] {

@@ -45,7 +45,7 @@ pub(crate) fn torsion_of(d1: &V3, d2: &V3, d3: &V3) -> f64 {
 ///
 /// # Example
 /// ```
-/// use opah_core::{curve::Curve, polygon::Polygon, shape::Domain};
+/// use opah_core::curve::{Curve, Domain, Polygon};
 /// let p = Polygon::new(&[0., 0., 0., 1., 1., 0., 2., 1., 0., 3., 0., 0.], 3).unwrap();
 /// let c = Curve::new(p, [0.5, -0.2, 1.0], Domain::Nonnegative).unwrap();
 /// assert_eq!(c.point(0.0).unwrap(), [0., 0., 0.]);

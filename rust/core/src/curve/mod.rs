@@ -16,5 +16,11 @@ pub mod polygon;
 pub mod quadrature;
 pub mod shape;
 
+pub use basis::basis;
 pub use bezier::{check_ts, Curve};
-pub use metrics::{Accuracy, Metrics};
+pub use metrics::{
+    batch_jerk_energy, batch_metrics, batch_metrics_cancellable, batch_metrics_with, batch_work,
+    check_shapes, Accuracy, AccuracyTier, BatchWork, Metrics,
+};
+pub use polygon::{Coefficients, Polygon};
+pub use shape::Domain;

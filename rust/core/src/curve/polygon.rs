@@ -35,7 +35,7 @@ impl Polygon {
     ///
     /// # Example
     /// ```
-    /// use opah_core::polygon::Polygon;
+    /// use opah_core::curve::Polygon;
     /// let p = Polygon::new(&[0., 0., 0., 1., 1., 0., 2., 1., 0., 3., 0., 0.], 3).unwrap();
     /// assert_eq!(p.points()[3], [3., 0., 0.]);
     /// assert!(Polygon::new(&[0., 0., 1., 1., 2., 2., 0., 0.], 2).is_err()); // P0 = P3

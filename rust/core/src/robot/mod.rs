@@ -11,3 +11,5 @@ pub mod ik;
 pub mod kinematics;
 
 pub use chain::{gen3, Chain, Frame, Joint, JointKind, JointSpec};
+pub use ik::{solve_path, IkOptions, IkPath, Orientation, Reason};
+pub use kinematics::{fk, fk_jacobian_unchecked, fk_unchecked, jacobian};

@@ -850,7 +850,8 @@ fn check_tol(tol: f64) -> Result<()> {
 ///
 /// # Example
 /// ```
-/// use opah_core::{clearance::{min_distance, Workspace}, obstacles::{Obstacle, Scene}, polygon::Polygon};
+/// use opah_core::curve::Polygon;
+/// use opah_core::scene::{min_distance, Obstacle, Scene, Workspace};
 /// let p = Polygon::new(&[0., 0., 0., 1., 1., 0., 2., 1., 0., 3., 0., 0.], 3).unwrap();
 /// let scene = Scene::new(vec![Obstacle::Point([1.5, 2.0, 0.0])]).unwrap();
 /// let c = min_distance(&p.coefficients(&[0.0; 3]), &scene, 1e-12, &mut Workspace::new()).unwrap();

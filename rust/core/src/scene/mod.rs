@@ -15,3 +15,9 @@ mod nearby;
 pub mod obstacles;
 #[cfg(test)]
 mod test_rng;
+
+pub use clearance::{
+    batch_clearance, batch_clearance_cancellable, margin_check, min_distance, BatchOptions, Clearance,
+    MarginCheck, Workspace, DEFAULT_RELATIVE_TOLERANCE, MAX_PIECES,
+};
+pub use obstacles::{Obstacle, Scene};

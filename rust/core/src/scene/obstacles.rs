@@ -87,7 +87,7 @@ pub(crate) const LINEAR_MAX: usize = 48;
 ///
 /// # Example
 /// ```
-/// use opah_core::obstacles::{Obstacle, Scene};
+/// use opah_core::scene::{Obstacle, Scene};
 /// let s = Scene::new(vec![Obstacle::Point([1., 2., 3.]),
 ///                         Obstacle::Sphere { center: [0.; 3], radius: 1.0 }]).unwrap();
 /// assert_eq!(s.len(), 2);

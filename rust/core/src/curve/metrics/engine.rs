@@ -41,7 +41,7 @@ impl Metrics {
     /// The six values in the order of the fields above (length, ∫κ², O_J, ∫κ, ∫|τ|, O_d).
     ///
     /// ```
-    /// use opah_core::metrics::Metrics;
+    /// use opah_core::curve::Metrics;
     /// let m = Metrics { length: 1.0, distance_objective: 6.0, ..Metrics::default() };
     /// assert_eq!(m.values(), [1.0, 0.0, 0.0, 0.0, 0.0, 6.0]);
     /// ```

@@ -82,7 +82,7 @@ impl AccuracyTier {
 ///
 /// # Example
 /// ```
-/// use opah_core::{metrics::batch_metrics, polygon::Polygon, shape::Domain};
+/// use opah_core::curve::{batch_metrics, Domain, Polygon};
 /// let p = Polygon::new(&[0., 0., 0., 1., 1., 0., 2., 1., 0., 3., 0., 0.], 3).unwrap();
 /// let m = batch_metrics(&p, &[[0.0; 3], [0.5, 0.5, 0.5]], Domain::Nonnegative).unwrap();
 /// assert_eq!(m.len(), 2);
@@ -98,7 +98,7 @@ pub fn batch_metrics(polygon: &Polygon, shapes: &[[f64; 3]], domain: Domain) -> 
 ///
 /// # Example
 /// ```
-/// use opah_core::{metrics::{batch_jerk_energy, batch_metrics}, polygon::Polygon, shape::Domain};
+/// use opah_core::curve::{batch_jerk_energy, batch_metrics, Domain, Polygon};
 /// let p = Polygon::new(&[0., 0., 0., 1., 1., 0., 2., 1., 0., 3., 0., 0.], 3).unwrap();
 /// let s = [[0.0; 3], [0.5, -0.5, 1.5]];
 /// let j = batch_jerk_energy(&p, &s, Domain::Nonnegative).unwrap();

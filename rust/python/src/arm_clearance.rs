@@ -7,10 +7,10 @@ use opah_core::robot::arm_clearance::{arm_clearance, ArmMode, ArmModel, LinkCaps
 use opah_core::Error;
 use pyo3::prelude::*;
 
-use crate::clearance::SceneCore;
 use crate::convert::{rows3, slice};
-use crate::errors::to_py;
+use crate::error::to_py;
 use crate::robot::ChainCore;
+use crate::scene::SceneCore;
 
 /// ArmCore(chain, frames (k,), a (k, 3), b (k, 3), radius (k,)): a chain and its link capsules.
 #[pyclass(module = "opah._core", frozen)]

@@ -1,18 +1,18 @@
 //! The batch over many λ for Python: metrics and, with a scene, clearance, in one core call.
 
 use numpy::{PyArray1, PyReadonlyArrayDyn};
+use opah_core::curve::{
+    batch_jerk_energy as core_jerk_energy, batch_work, check_shapes, AccuracyTier, BatchWork, Domain,
+};
 use opah_core::evaluate::{batch_evaluate, Evaluated};
-use opah_core::metrics::batch_jerk_energy as core_jerk_energy;
-use opah_core::metrics::{batch_work, check_shapes, AccuracyTier, BatchWork};
-use opah_core::shape::Domain;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::cancel::{token, CancelToken};
-use crate::clearance::{options, SceneCore};
 use crate::convert::{polygon_from, rows3};
 use crate::curve::{metric_fields, METRIC_NAMES};
-use crate::errors::to_py;
+use crate::error::to_py;
+use crate::scene::{options, SceneCore};
 
 /// batch_metrics(control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None,
 /// tolerance=None, cancel=None, accuracy="default") -> dict of (S,) arrays. With a scene, adds

@@ -1,13 +1,11 @@
 //! Obstacles, scenes and certified clearance for Python.
 
 use numpy::{PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use opah_core::clearance::{
-    batch_clearance_cancellable as core_batch, min_distance, BatchOptions, Workspace,
+use opah_core::curve::{Curve, Domain};
+use opah_core::scene::{
+    batch_clearance_cancellable as core_batch, min_distance, BatchOptions, Obstacle, Scene, Workspace,
     DEFAULT_RELATIVE_TOLERANCE,
 };
-use opah_core::curve::Curve;
-use opah_core::obstacles::{Obstacle, Scene};
-use opah_core::shape::Domain;
 use opah_core::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -15,7 +13,7 @@ use std::sync::Arc;
 
 use crate::cancel::{token, CancelToken};
 use crate::convert::{polygon_from, rows3, slice};
-use crate::errors::to_py;
+use crate::error::to_py;
 
 fn field<'py>(d: &Bound<'py, PyDict>, i: usize, key: &str) -> PyResult<Bound<'py, PyAny>> {
     d.get_item(key)?.ok_or_else(|| to_py(Error::invalid(format!("obstacles[{i}].{key}"), "missing field")))
