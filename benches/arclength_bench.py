@@ -1,5 +1,5 @@
 """Points of constant arc-length spacing: the core's one-sweep table against the numpy table
-robot/trajectory.py used before and against n calls of ``parameter_at_length``.
+opah.robot used before and against n calls of ``parameter_at_length``.
 
 The curves are the paper's three optimal paths. Prints the median of ``--repeat`` runs per
 method and the ratios. Run: python benches/arclength_bench.py [--points 200] [--repeat 30]

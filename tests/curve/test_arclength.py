@@ -3,7 +3,7 @@
 References, none of which uses the core:
 - ``opah.curve.reference.ReferenceCurve.arc_length``: scipy's adaptive ``quad`` of ||r'|| with the
   numpy polynomial derivative, epsrel 2e-14;
-- the numpy table robot/trajectory.py used before the core had one (8-point Gauss–Legendre
+- the numpy table opah.robot used before the core had one (8-point Gauss–Legendre
   on 2048 intervals, inverted by interpolation and three Newton steps), here on the numpy
   reference curve.
 

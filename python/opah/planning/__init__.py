@@ -1,7 +1,8 @@
 """The planner on the sweep engine: :func:`plan` and its :class:`PlanResult`.
 
 Stages, one module each: :mod:`~.screen`, :mod:`~.rank`, :mod:`~.certify`,
-:mod:`~.cluster`, :mod:`~.choose`; the result's parts: :mod:`~.pair`, :mod:`~.candidates`,
+:mod:`~.cluster` (on :mod:`~.clustering`), :mod:`~.choose`, :mod:`~.arm_stage`, and the
+continuous refinement :mod:`~.refine`; the result's parts: :mod:`~.pair`, :mod:`~.candidates`,
 :mod:`~.refinement`, :mod:`~.result`, :mod:`~.comparison` (the paper's Tables II/IV/VI)
 and JSON in :mod:`~.codec`.
 """

@@ -5,7 +5,8 @@
 - :class:`Placement`, :func:`placement_for`: scenario coordinates → robot base frame (the
   paper's examples' placements are in :mod:`opah.paper.placements`);
 - :func:`trapezoidal` (trapveltraj-shaped), :func:`jerk_limited` (Ruckig), :func:`time_optimal`
-  (TOPP-RA) → :class:`JointTrajectory` (t, q, qd, qdd);
+  (TOPP-RA) → :class:`JointTrajectory` (t, q, qd, qdd), in :mod:`opah.robot.timing`; the
+  curve → IK → joint path they time is :mod:`opah.robot.joint_path`;
 - :func:`path_motion`: curve → joint trajectory in one call (what ``PlanResult`` uses);
 - :func:`arm_clearance`: continuous clearance of every link's collision capsules from a scene
   over a motion (:mod:`opah.robot.collision` for the geometry; Gen3 capsules from Kinova's
