@@ -6,6 +6,21 @@ import numpy as np
 
 from .errors import ArrayShapeError, NonFiniteError, OpahError
 
+# The core's largest coordinate, radius or distance (rust/core/src/error.rs MAX_COORDINATE);
+# tests/test_strict_input.py pins the two equal.
+MAX_COORDINATE = 1e50
+
+
+def magnitude_message(value: float) -> str:
+    """The core's words for a coordinate, radius or margin beyond :data:`MAX_COORDINATE`."""
+    def show(v: float) -> str:  # as the core prints it: 1e100, 2.5e60
+        return repr(float(v)).replace("e+", "e")
+
+    return (
+        f"= {show(value)} exceeds {show(MAX_COORDINATE)} in magnitude: distances would "
+        "overflow float64 (rescale the scene's units)"
+    )
+
 
 def as_array(value, name: str, *, ndim: int | None = None) -> np.ndarray:
     """``value`` as a C-contiguous, aligned float64 array, or an OpahError naming ``name``.
@@ -62,16 +77,21 @@ def point(value, name: str, dim: int = 3) -> np.ndarray:
     return finite(arr, name)
 
 
-def positive(value, name: str, *, allow_zero: bool = False) -> float:
-    """A finite float > 0 (or ≥ 0 with ``allow_zero``)."""
+def positive(value, name: str, *, allow_zero: bool = False, distance: bool = False) -> float:
+    """A finite float > 0 (or ≥ 0 with ``allow_zero``); a ``distance`` (a margin, a radius)
+    is also at most :data:`MAX_COORDINATE`. Complex numbers and booleans are refused."""
+    if isinstance(value, (complex, np.complexfloating, bool, np.bool_)):
+        raise OpahError(f"{name}: expected a real number, got {value!r}")
     try:
         x = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise OpahError(f"{name}: expected a number, got {value!r}") from None
     if not np.isfinite(x):
         raise NonFiniteError(f"{name}: {x} is not finite")
     if x < 0 or (x == 0 and not allow_zero):
         raise OpahError(f"{name}: must be {'≥' if allow_zero else '>'} 0, got {x}")
+    if distance and x > MAX_COORDINATE:
+        raise OpahError(f"{name} {magnitude_message(x)}")
     return x
 
 

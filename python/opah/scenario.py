@@ -39,6 +39,7 @@ import tomli_w
 
 from . import _atomic
 from ._reader import FieldReader
+from ._validate import MAX_COORDINATE, magnitude_message
 from .curve.shape import PAPER_BOX, ShapeBox
 from .errors import OpahError, ScenarioError
 from .scene.kinds import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
@@ -52,6 +53,8 @@ else:  # pragma: no cover - exercised on 3.10 only
 
 CANDIDATE_MODES = ("rows", "pairs", "permutations")
 NORMALIZE_MODES = ("chord", "none")
+# What a scenario unit may be: the lengths a robot placement can map (opah.robot.placement).
+UNITS = ("m", "dm", "cm", "mm")
 KEYS = (
     "name",
     "start",
@@ -109,6 +112,30 @@ def _samples(value, source) -> int:
     return n
 
 
+def _distance(value, source, fld) -> float:
+    # A margin or radius: ≥ 0 and, like a coordinate, at most MAX_COORDINATE.
+    x = _number(value, source, fld, minimum=0.0)
+    if x > MAX_COORDINATE:
+        _fail(source, fld, magnitude_message(x).removeprefix("= "))
+    return x
+
+
+def _check_chord(start: np.ndarray, goal: np.ndarray, source) -> None:
+    """Start and goal distinct, and far enough apart to resolve at their magnitude."""
+    chord = float(np.linalg.norm(goal - start))
+    size = float(max(np.abs(start).max(), np.abs(goal).max()))
+    if chord <= 16 * np.spacing(size):  # equal up to the rounding of their coordinates
+        _fail(source, "goal", "start and goal coincide: the path goes nowhere")
+    if chord <= 1e-12 * max(1.0, size):
+        _fail(
+            source,
+            "goal",
+            f"start and goal are {chord:.3g} apart at coordinates of magnitude {size:.3g}: "
+            "float64 cannot resolve a path that short there (move the scene towards the "
+            "origin or rescale its units)",
+        )
+
+
 def _bytes(n: float) -> str:
     for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
         if n < 1024 or unit == "PiB":
@@ -147,14 +174,13 @@ class Scenario:
         src = self.source
         start = _point3(self.start, src, "start")
         goal = _point3(self.goal, src, "goal")
-        if np.linalg.norm(goal - start) <= 1e-12 * max(1.0, np.abs(start).max()):
-            _fail(src, "goal", "start and goal coincide: the path goes nowhere")
+        _check_chord(start, goal, src)
         set_ = object.__setattr__
         set_(self, "start", start)
         set_(self, "goal", goal)
         set_(self, "obstacles", self._scene(self.obstacles))
-        set_(self, "margin", _number(self.margin, src, "margin", minimum=0.0))
-        set_(self, "tool_radius", _number(self.tool_radius, src, "tool_radius", minimum=0.0))
+        set_(self, "margin", _distance(self.margin, src, "margin"))
+        set_(self, "tool_radius", _distance(self.tool_radius, src, "tool_radius"))
         if not isinstance(self.shape_box, ShapeBox):
             _reader(src).numbers(
                 self.shape_box, "shape_box", want="[[low1, low2, low3], [high1, high2, high3]]"
@@ -168,8 +194,8 @@ class Scenario:
             _fail(src, "normalize", f"expected one of {NORMALIZE_MODES}, got {self.normalize!r}")
         set_(self, "samples", _samples(self.samples, src))
         set_(self, "seed", _number(self.seed, src, "seed", minimum=0, integer=True))
-        if self.units is not None and not isinstance(self.units, str):
-            _fail(src, "units", f"expected a string such as 'cm', got {self.units!r}")
+        if self.units is not None and self.units not in UNITS:
+            _fail(src, "units", f"expected one of {', '.join(UNITS)}, got {self.units!r}")
         set_(self, "candidates", self._candidates(self.candidates))
         self.polygons()  # fails now if there are too few point obstacles
 

@@ -13,7 +13,10 @@ margin − D − G, every curve misses the margin by at least G. A sweep then ne
 its own for the curves in such a box.
 
 Same verdicts as the per-curve check. G = 1e-6 × the polygon's size, 1000 × the per-curve
-check's tolerance. A curve clear by margin + G is always reported valid by the per-curve
+check's tolerance, raised to :data:`ULPS` units in the last place of the largest quantity
+compared (margin + ρ + D): at a margin of 1e15 on a 10-unit polygon, 1e-6 × 10 is below half
+an ulp of the margin, so margin − G would round to the margin and a blocked cell would read
+as clear. With G that large, every sum and difference below keeps its sign after rounding. A curve clear by margin + G is always reported valid by the per-curve
 check: on a piece of width w its lower bound is within w²·max||r''||/4 (plus rounding) of
 the truth, so no piece narrower than w* = √(4G / max||r''||) is split, and the check visits
 fewer than 4 / w* pieces — the cells are used only on polygons where that is within the
@@ -42,6 +45,7 @@ MAX_PIECES = 1 << 16
 MAX_DEPTH = 52
 
 GAP = 1e-6  # G as a fraction of the polygon's size
+ULPS = 16  # G is at least this many ulps of the largest quantity compared
 WIDTH_SLACK = 1e-9  # λ within this fraction of h outside a cell (rounding of its index)
 CURVES_PER_CELL = 4  # the finest cells hold about this many curves
 COARSE = 8  # cells per axis of the first grid
@@ -120,6 +124,23 @@ def _work_fits(cp: np.ndarray, low: np.ndarray, high: np.ndarray, gap: float) ->
     return 4.0 / w < MAX_PIECES and depth < MAX_DEPTH
 
 
+def certified_gap(size: float, margin: float, tool_radius: float, offset: float) -> float:
+    """G: ``GAP × size``, raised to :data:`ULPS` ulps of margin + ρ + D + size.
+
+    Every comparison of a cell's check (v ≥ margin + D + 2G, v + G < margin − D − G) and
+    the values margin ± G then differ from the margin by far more than their rounding, so
+    margin − G < margin and margin + G > margin hold in floating point as in the reals.
+
+    >>> certified_gap(10.0, 0.5, 0.0, 1.0)  # the polygon's scale decides
+    1e-05
+    >>> g = certified_gap(10.0, 1e15, 0.0, 1.0)  # half an ulp of 1e15 is 0.0625
+    >>> g, 1e15 - g < 1e15
+    (2.0, True)
+    """
+    scale = abs(margin) + abs(tool_radius) + abs(offset) + abs(size)
+    return max(GAP * size, ULPS * float(np.spacing(scale)))
+
+
 @dataclass(frozen=True)
 class ClearCells:
     """The certified cells of one polygon's λ box at the finest resolution.
@@ -170,7 +191,9 @@ class ClearCells:
         if finest < 4 or len(scene) == 0:
             return None
         size = max(np.linalg.norm(a - b) for a in cp for b in cp)
-        gap = GAP * size
+        # D is largest on the coarsest grid; G is fixed for the build (clear/blocked values).
+        d_max = offset_bound(cp, (high - low) / (2 * min(COARSE, finest)))
+        gap = certified_gap(size, margin, tool_radius, d_max)
         clear_ok = _work_fits(cp, low, high, gap)
         verdict = np.zeros((finest,) * 3, np.int8)
         n = min(COARSE, finest)

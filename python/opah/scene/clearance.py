@@ -88,7 +88,7 @@ def clearance(curve: Curve, scene, tool_radius: float = 0.0, *, tolerance=None) 
     if not isinstance(curve, Curve):
         raise OpahError(f"curve: expected an opah.Curve, got {type(curve).__name__}")
     sc = as_scene(scene)
-    rho = positive(tool_radius, "tool_radius", allow_zero=True)
+    rho = positive(tool_radius, "tool_radius", allow_zero=True, distance=True)
     d, lo, t, p, ob, tol = _core.clearance(
         curve.control_points,
         np.asarray(curve.shape, dtype=np.float64),
@@ -151,8 +151,8 @@ def batch_clearance(
     sh = as_array(shapes, "shapes")
     if sh.ndim == 1 and sh.shape == (3,):
         sh = sh[None, :]
-    rho = positive(tool_radius, "tool_radius", allow_zero=True)
-    m = None if margin is None else positive(margin, "margin", allow_zero=True)
+    rho = positive(tool_radius, "tool_radius", allow_zero=True, distance=True)
+    m = None if margin is None else positive(margin, "margin", allow_zero=True, distance=True)
     return _core.batch_clearance(
         cp,
         sh,

@@ -266,6 +266,22 @@ pub fn check_coordinates(arg: &str, values: &[f64], width: usize) -> Result<()> 
     }
 }
 
+/// Checks that one scalar (a margin, a tool radius) is at most [`MAX_COORDINATE`] in
+/// magnitude, with the message [`check_coordinates`] gives.
+pub fn check_magnitude(arg: &str, value: f64) -> Result<()> {
+    if value.abs() > MAX_COORDINATE {
+        return Err(Error::invalid(
+            arg,
+            format!(
+                "exceeds {MAX_COORDINATE:e} in magnitude: distances would overflow float64 (rescale \
+                 the scene's units)"
+            ),
+        )
+        .with_value(value));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -286,6 +302,13 @@ mod tests {
         let e = Error::invalid("radius", "must be > 0, got 0").in_obstacle(1);
         assert_eq!(e.to_string(), "obstacles[1].radius: must be > 0, got 0");
         assert_eq!(Error::Cancelled.arg(), "");
+        let e = check_magnitude("margin", 1e100).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "margin = 1e100 exceeds 1e50 in magnitude: distances would overflow float64 (rescale the \
+             scene's units)"
+        );
+        assert!(check_magnitude("tool_radius", MAX_COORDINATE).is_ok());
     }
 
     #[test]

@@ -35,7 +35,7 @@ use crate::cancel::Cancel;
 use crate::curve::metrics::check_shapes;
 use crate::curve::polygon::{Coefficients, Polygon};
 use crate::curve::shape::Domain;
-use crate::error::{Error, Result};
+use crate::error::{check_magnitude, Error, Result};
 use crate::geom::{box_distance, horner, norm_robust, V3};
 use crate::scene::boxes::{BoxFilter, RootFilter, ROOTS};
 use crate::scene::bvh::FlatBvh;
@@ -1007,12 +1007,16 @@ pub fn batch_clearance_cancellable(
     if !(rho.is_finite() && rho >= 0.0) {
         return Err(Error::invalid("tool_radius", format!("must be a finite number ≥ 0, got {rho}")));
     }
+    // A distance is at most a few coordinates' worth: a larger radius or margin is a unit
+    // mistake, and margin + ρ + the certificate's allowances would overflow near 1e308.
+    check_magnitude("tool_radius", rho)?;
     let tol = opt.tolerance.unwrap_or(DEFAULT_RELATIVE_TOLERANCE * polygon.scale());
     check_tol(tol)?;
     if let Some(m) = opt.margin {
         if !m.is_finite() {
             return Err(Error::non_finite("margin", "is not finite").with_value(m));
         }
+        check_magnitude("margin", m)?;
     }
     let mut out = vec![0.0; shapes.len()];
     out.par_chunks_mut(CHUNK).zip(shapes.par_chunks(CHUNK)).try_for_each_init(
