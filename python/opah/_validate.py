@@ -13,6 +13,7 @@ MAX_COORDINATE = 1e50
 
 def magnitude_message(value: float) -> str:
     """The core's words for a coordinate, radius or margin beyond :data:`MAX_COORDINATE`."""
+
     def show(v: float) -> str:  # as the core prints it: 1e100, 2.5e60
         return repr(float(v)).replace("e+", "e")
 
