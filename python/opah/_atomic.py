@@ -19,7 +19,7 @@ import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-__all__ = ["atomic_path", "replacing", "write_bytes", "write_text"]
+__all__ = ["atomic_path", "check_target", "probe_folder", "replacing", "write_bytes", "write_text"]
 
 
 # mkstemp creates files readable by the owner only; the result should have the permissions
@@ -65,6 +65,54 @@ def _discard(path: Path) -> None:
         path.unlink()
 
 
+def probe_folder(folder: Path) -> None:
+    """Creates and removes a temporary file in ``folder``: OSError if files cannot be made
+    there. Permission bits alone do not tell (root may "write" in /proc, a read-only mount)."""
+    fd, name = tempfile.mkstemp(dir=folder, prefix=".opah-probe.")
+    os.close(fd)
+    _discard(Path(name))
+
+
+def check_target(path, name: str = "out", suffixes: tuple[str, ...] | None = None) -> Path:
+    """``path`` as a Path once a file can be written there, else OpahError naming ``name``.
+
+    Checked before any work: the suffix (one of ``suffixes``, lower case, when given), not a
+    folder, an existing folder above it in which a file can really be created.
+    """
+    from .errors import OpahError
+
+    try:
+        p = Path(os.fspath(path))
+    except TypeError:
+        raise OpahError(f"{name}: expected a file path, got {path!r}") from None
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        got = f"not {p.suffix!r}" if p.suffix else "it has no suffix"
+        raise OpahError(
+            f"{name}: {p}: the file is written as {suffixes[0]}; name it *{suffixes[0]} ({got})"
+        )
+    if p.is_dir():
+        raise OpahError(f"{name}: {p} is a folder, not a file")
+    folder = p.parent
+    if not folder.is_dir():
+        raise OpahError(f"{name}: {p}: the folder {folder} does not exist")
+    try:
+        probe_folder(folder)
+    except OSError as exc:
+        raise OpahError(f"{name}: {p}: cannot write in {folder} ({exc.strerror or exc})") from None
+    return p
+
+
+def _named(exc: OSError, staged: list[tuple[Path, Path]]) -> OSError:
+    """``exc`` naming the final file instead of its temporary name (or of no file)."""
+    finals = [final for tmp, final in staged if str(tmp) == str(exc.filename)]
+    if not finals and len(staged) == 1:
+        finals = [staged[0][1]]
+    if not finals:
+        return exc
+    new = type(exc)(exc.errno, exc.strerror or str(exc), str(finals[0]))
+    return new
+
+
 @contextlib.contextmanager
 def replacing() -> Iterator[Callable[[str | os.PathLike], Path]]:
     """Context manager: ``temp = stage(final)`` gives a temporary path for each final one.
@@ -77,7 +125,10 @@ def replacing() -> Iterator[Callable[[str | os.PathLike], Path]]:
 
     def stage(final) -> Path:
         p = Path(os.fspath(final))
-        tmp = _temp_for(p)
+        try:
+            tmp = _temp_for(p)
+        except OSError as exc:  # not the temporary name: the caller never chose it
+            raise type(exc)(exc.errno, exc.strerror or str(exc), str(p)) from None
         staged.append((tmp, p))
         return tmp
 
@@ -85,6 +136,10 @@ def replacing() -> Iterator[Callable[[str | os.PathLike], Path]]:
         yield stage
         for tmp, _ in staged:
             _fsync_file(tmp)
+    except OSError as exc:  # a full disk: name the file the caller asked for
+        for tmp, _ in staged:
+            _discard(tmp)
+        raise _named(exc, staged) from None
     except BaseException:
         for tmp, _ in staged:
             _discard(tmp)
@@ -92,9 +147,11 @@ def replacing() -> Iterator[Callable[[str | os.PathLike], Path]]:
     for i, (tmp, final) in enumerate(staged):
         try:
             os.replace(tmp, final)
-        except BaseException:
+        except BaseException as exc:
             for t, _ in staged[i:]:
                 _discard(t)
+            if isinstance(exc, OSError):
+                raise _named(exc, staged[i : i + 1]) from None
             raise
     for folder in {final.parent for _, final in staged}:
         _fsync_dir(folder)

@@ -17,7 +17,7 @@ import numpy as np
 from ._validate import first_non_finite
 from .errors import OpahError
 
-__all__ = ["FieldReader", "is_number"]
+__all__ = ["FieldReader", "is_number", "show_number"]
 
 
 def is_number(x) -> bool:
@@ -25,6 +25,12 @@ def is_number(x) -> bool:
     return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(
         x, (bool, np.bool_)
     )
+
+
+def show_number(x) -> str:
+    """A number for a message; an integer of hundreds of digits by its size only."""
+    text = str(x)
+    return text if len(text) <= 24 else f"an integer of {len(text.lstrip('-'))} digits"
 
 
 class FieldReader:
@@ -71,7 +77,15 @@ class FieldReader:
         want = "an integer" if integer else "a number"
         if not is_number(v):
             self.fail(fld, f"expected {want}, got {v!r}")
-        if not math.isfinite(v):
+        if isinstance(v, (int, np.integer)):
+            if not integer:
+                try:  # a Python int may exceed float64 (JSON reads 10**400 exactly)
+                    float(v)
+                except OverflowError:
+                    self.fail(
+                        fld, f"an integer of {len(str(abs(v)))} digits does not fit a float64"
+                    )
+        elif not math.isfinite(v):
             self.fail(fld, f"must be finite, got {v}")
         if integer:
             if isinstance(v, (float, np.floating)) and not (
@@ -82,9 +96,9 @@ class FieldReader:
         else:
             x = float(v)
         if minimum is not None and x < minimum:
-            self.fail(fld, f"must be ≥ {minimum}, got {x}")
+            self.fail(fld, f"must be ≥ {minimum}, got {show_number(x)}")
         if maximum is not None and x > maximum:
-            self.fail(fld, f"must be ≤ {maximum}, got {x}")
+            self.fail(fld, f"must be ≤ {maximum}, got {show_number(x)}")
         return x
 
     def numbers(

@@ -9,7 +9,8 @@ Exit codes (also in ``opah --help`` and the README):
 * 2 — infeasible: the input is fine but no pair of curves clears the obstacles;
 * 3 — an internal error (a bug in opah: please report it; ``OPAH_DEBUG=1`` shows the
   traceback);
-* 130 — interrupted (Ctrl-C).
+* 130 — interrupted (Ctrl-C);
+* 141 — stdout was closed by its reader (``opah surface … | head``): no message.
 
 Every failure is one line on stderr.
 """
@@ -27,6 +28,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from .. import _atomic
 from ..errors import Cancelled, OpahError, OpahWarning, UnreachableError
 
 EXIT_OK = 0
@@ -34,6 +36,7 @@ EXIT_BAD_INPUT = 1
 EXIT_INFEASIBLE = 2
 EXIT_INTERNAL = 3
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: stdout's reader closed it (`| head`), no message
 
 EXIT_CODES_HELP = """exit codes:
   0  success
@@ -41,7 +44,8 @@ EXIT_CODES_HELP = """exit codes:
      (usage errors, scenario and result files, an unwritable --out, not enough memory)
   2  infeasible: no pair of curves clears the obstacles (the result is still written)
   3  internal error: a bug in opah (OPAH_DEBUG=1 shows the traceback)
-  130 interrupted (Ctrl-C)"""
+  130 interrupted (Ctrl-C)
+  141 stdout closed by its reader (e.g. | head): no message"""
 
 
 class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
@@ -159,6 +163,11 @@ def _writable_folder(folder: Path, option: str) -> None:
         raise UsageError(f"{option} {folder}: {probe} is not a folder")
     if not os.access(probe, os.W_OK | os.X_OK):
         raise UsageError(f"{option} {folder}: cannot write in {probe} (permission denied)")
+    if probe == folder:  # it exists: can a file really be made there (/proc, read-only)?
+        try:
+            _atomic.probe_folder(folder)
+        except OSError as exc:
+            raise UsageError(f"{option} {folder}: cannot write in it ({exc.strerror})") from None
 
 
 def check_out_dir(path, option: str = "--out", files=()) -> Path:
@@ -257,13 +266,24 @@ def _error(msg: str) -> None:
     print(f"opah: error: {_one_line(msg)}", file=sys.stderr)
 
 
+def _silence_stdout() -> None:
+    # Python would flush stdout again at exit and print "Exception ignored … BrokenPipeError".
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # pragma: no cover - stdout without a file descriptor
+        pass
+
+
 def run(func, args) -> int:
     """Runs one subcommand: every failure becomes one line on stderr and an exit code."""
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("default")
             try:
-                return func(args)
+                code = func(args)
+                sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+                return code
             finally:
                 # Warnings (a repaired mesh, a clamped cut) as one-line notes, once each.
                 seen = set()
@@ -296,6 +316,9 @@ def run(func, args) -> int:
             msg = str(exc)
         _error(msg)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:  # `opah surface … | head`: the reader has gone, say nothing
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
     except OSError as exc:
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         _error(f"{where}{exc.strerror or exc}")

@@ -18,7 +18,7 @@ def run(args) -> int:
     from ..report import write_report
     from ..robot import arm_clearance, gen3
 
-    check_out_file(args.out)
+    check_out_file(args.out, suffixes=(".html", ".htm"))
     result = PlanResult.from_json(args.result)
     traj = trajectories_or_none(result) if result.ok else None
     fast = arm = None

@@ -6,7 +6,7 @@ from __future__ import annotations
 from ..engine import sweep
 from ..paper.examples import paper
 from ..scenario import Scenario
-from .common import Progress, add_command
+from .common import Progress, add_command, check_out_file
 from .executor import add_arguments, executor_from
 
 
@@ -34,6 +34,8 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    if args.out is not None:
+        check_out_file(args.out, suffixes=(".parquet",))
     sc = Scenario.from_file(args.scenario) if args.scenario else paper(1)
     if args.samples is not None:
         sc = sc.replace(samples=args.samples)

@@ -18,6 +18,7 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from .. import _atomic
 from ..errors import Cancelled, OpahError
 from ..scenario import Scenario
 from . import threads as _threads
@@ -142,6 +143,8 @@ def sweep(
     reds = make_reducers(reducers, keep)
     threads = _threads.resolve(threads)
     spec = SweepSpec(sc, Stream(root, sc.samples, sc.shape_box, sampling, block_size))
+    if out is not None:  # before any work: a Parquet file, in a folder we can write
+        out = _atomic.check_target(out, "out", (".parquet",))
     if out is None:
         parts, stats = reduce_sweep(
             spec, reds, executor=executor, threads=threads, progress=progress

@@ -2,7 +2,8 @@
 
 ``threads=None`` means ``OPAH_NUM_THREADS`` if set, else rayon's global pool (all cores, or
 ``RAYON_NUM_THREADS``). A number n runs the work on a cached pool of n threads
-(``opah._core.ThreadPool``). Results never depend on it: the batch calls are per curve.
+(``opah._core.ThreadPool``), 1 ≤ n ≤ :data:`MAX_THREADS`. Results never depend on it: the
+batch calls are per curve.
 """
 
 from __future__ import annotations
@@ -14,6 +15,10 @@ from typing import TypeVar
 
 from .. import _core
 from ..errors import OpahError
+
+# More threads than this is a typo (10**6 would spend tens of seconds starting them, then
+# fail); the results never depend on the count, so nothing is lost by refusing.
+MAX_THREADS = 1024
 
 _pools: dict[int, _core.ThreadPool] = {}
 _lock = threading.Lock()
@@ -35,6 +40,8 @@ def resolve(threads) -> int | None:
         name = "threads"
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise OpahError(f"{name}: expected an integer ≥ 1, got {threads!r}")
+    if threads > MAX_THREADS:
+        raise OpahError(f"{name}: at most {MAX_THREADS} threads, got {threads}")
     return threads
 
 

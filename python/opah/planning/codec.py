@@ -8,16 +8,19 @@ the result class imports this module and not the other way round.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
 
 from .. import _atomic
-from .._reader import FieldReader
+from .._reader import FieldReader, show_number
 from .._validate import first_non_finite
 from ..curve.bezier import Curve
 from ..errors import NonFiniteError, OpahError
+from ..objectives import op_value
 from ..scenario import Scenario
+from ..scene.clearance import batch_clearance
 from .pair import Pair
 
 
@@ -79,7 +82,8 @@ def read(text_or_path) -> dict:
     """
     text = str(text_or_path)
     where = "result"
-    if not text.lstrip().startswith("{"):
+    # JSON text starts with an object or an array ("[]" is a wrong result, not a file name).
+    if not (isinstance(text_or_path, str) and text.lstrip()[:1] in ("{", "[")):
         p = Path(text_or_path)
         where = str(p)
         try:
@@ -105,19 +109,79 @@ def read(text_or_path) -> dict:
 
 
 class _ResultReader(FieldReader):
-    """Reads the dict of :meth:`PlanResult.to_dict` back, checking every field it uses."""
+    """Reads the dict of :meth:`PlanResult.to_dict` back, checking every field it uses as
+    strictly as a scenario: λ inside the scenario's shape box, the pair's curves on their
+    polygon with their own OP and certified clearance, the stored best curve the pair's."""
 
-    def curve(self, c, fld: str) -> Curve | None:
+    def best(self, d: dict, pair: Pair | None, ref: dict | None) -> None:
+        """The stored ``best`` (derived on reading) must be what the pair and refinement give."""
+        stored = self.curve(self.get(d, "best", "best", required=False), "best")
+        if ref is not None and ref.get("improved"):
+            want = ref.get("curve")
+        else:
+            want = None if pair is None else pair.best
+        if stored is None and want is None:
+            return
+        if (
+            stored is None
+            or want is None
+            or not np.array_equal(stored.control_points, want.control_points)
+            or not np.array_equal(stored.shape, want.shape)
+        ):
+            self.fail("best", "is not the chosen pair's (or the refinement's) optimal curve")
+
+    def curve(self, c, fld: str, scenario: Scenario | None = None, polygon=None) -> Curve | None:
+        """A stored curve; with a scenario its λ must lie in the scenario's shape box and,
+        with a polygon index, its control points must be that polygon's."""
         if c is None:
             return None
         cp = self.array(
             self.get(c, "control_points", f"{fld}.control_points"), f"{fld}.control_points"
         )
         sh = self.array(self.get(c, "shape", f"{fld}.shape"), f"{fld}.shape", ndim=1, rows=3)
+        if np.iscomplexobj(sh) or np.iscomplexobj(cp):  # pragma: no cover - JSON has none
+            self.fail(fld, "expected real numbers")
         try:
-            return Curve(cp, sh, domain="any")
+            curve = Curve(cp, sh, domain="any")
         except OpahError as exc:
             self.fail(fld, str(exc))
+        if scenario is not None:
+            lo, hi = np.array(scenario.shape_box.low), np.array(scenario.shape_box.high)
+            out = np.flatnonzero((sh < lo) | (sh > hi))
+            if len(out):
+                k = int(out[0])
+                self.fail(
+                    f"{fld}.shape[{k}]",
+                    f"λ{k + 1} = {float(sh[k])!r} is outside the scenario's shape_box "
+                    f"[{lo[k]:g}, {hi[k]:g}]",
+                )
+        if polygon is not None:
+            want = scenario.polygons()[polygon] if scenario is not None else None
+            if want is not None and (
+                cp.shape != want.shape or not np.allclose(cp, want, rtol=1e-12, atol=0.0)
+            ):
+                self.fail(
+                    f"{fld}.control_points",
+                    f"not the control points of the scenario's polygon {polygon}",
+                )
+        return curve
+
+    def consistent(self, curve: Curve, scenario: Scenario, fld: str, op, clearance) -> None:
+        """The stored OP and certified clearance must be this curve's (recomputed here)."""
+        sc = scenario
+        true_op = float(op_value(curve.metrics(), sc.weights, sc.chord, sc.normalize))
+        if not math.isclose(op, true_op, rel_tol=1e-9, abs_tol=1e-12):
+            self.fail(f"{fld}op", f"{op!r} is not the OP of its curve ({true_op!r})")
+        cp = curve.control_points
+        shape = np.array([curve.shape])
+        true_c = float(batch_clearance(cp, shape, sc.obstacles, sc.tool_radius, domain="any")[0])
+        size = float(np.ptp(cp, axis=0).max())
+        # The certificate's tolerance is 1e-9 × the polygon's size; an edit is far larger.
+        if not math.isclose(clearance, true_c, rel_tol=1e-9, abs_tol=1e-6 * size):
+            self.fail(
+                f"{fld}clearance",
+                f"{clearance!r} is not the certified clearance of its curve ({true_c!r})",
+            )
 
     def table(self, t, fld: str, spec: dict, rows=None) -> dict:
         if t is None:
@@ -158,15 +222,24 @@ class _ResultReader(FieldReader):
                 self.get(p, "polygon", "pair.polygon"), "pair.polygon", integer=True
             )
             if not 0 <= polygon < m:
-                self.fail("pair.polygon", f"expected a polygon index in [0, {m}), got {polygon}")
+                self.fail(
+                    "pair.polygon",
+                    f"expected a polygon index in [0, {m}), got {show_number(polygon)}",
+                )
             nums = {
                 k: self.number(self.get(p, k, f"pair.{k}"), f"pair.{k}")
                 for k in ("op", "partner_op", "clearance", "partner_clearance")
             }
-            curve = self.curve(self.get(p, "curve", "pair.curve"), "pair.curve")
-            partner = self.curve(self.get(p, "partner", "pair.partner"), "pair.partner")
+            curve = self.curve(self.get(p, "curve", "pair.curve"), "pair.curve", scenario, polygon)
+            partner = self.curve(
+                self.get(p, "partner", "pair.partner"), "pair.partner", scenario, polygon
+            )
             if curve is None or partner is None:
                 self.fail("pair", "both curves of the pair are needed")
+            self.consistent(curve, scenario, "pair.", nums["op"], nums["clearance"])
+            self.consistent(
+                partner, scenario, "pair.partner_", nums["partner_op"], nums["partner_clearance"]
+            )
             pair = Pair(
                 polygon,
                 curve,
@@ -183,7 +256,11 @@ class _ResultReader(FieldReader):
             if not isinstance(ref, dict):
                 self.fail("refinement", f"expected a table, got {type(ref).__name__}")
             ref = dict(ref)
-            ref["curve"] = self.curve(ref.get("curve"), "refinement.curve")
+            ref["curve"] = self.curve(
+                ref.get("curve"), "refinement.curve", scenario, pair and pair.polygon
+            )
+            if "improved" in ref:
+                self.flag(ref["improved"], "refinement.improved")
             for k in ("op", "length", "clearance"):
                 if k in ref:
                     self.number(ref[k], f"refinement.{k}")
@@ -221,6 +298,7 @@ class _ResultReader(FieldReader):
         for fld, v in (("timings", timings), ("settings", settings)):
             if not isinstance(v, dict):
                 self.fail(fld, f"expected a table, got {type(v).__name__}")
+        self.best(d, pair, ref)
         return dict(
             status=status,
             scenario=scenario,
