@@ -91,7 +91,12 @@ _BYTES_PER_SAMPLE = 2 * 3 * 8 + 2 * 8
 
 
 def _point3(value, source, fld) -> np.ndarray:
-    return _reader(source).numbers(value, fld, shape=(3,), want="[x, y, z]")
+    p = _reader(source).numbers(value, fld, shape=(3,), want="[x, y, z]")
+    big = np.flatnonzero(np.abs(p) > MAX_COORDINATE)
+    if len(big):  # as the core says it of a polygon's control points
+        k = int(big[0])
+        _fail(source, f"{fld}[{k}]", magnitude_message(float(p[k])).removeprefix("= "))
+    return p
 
 
 def _number(value, source, fld, *, minimum=None, integer=False):

@@ -163,11 +163,10 @@ def _writable_folder(folder: Path, option: str) -> None:
         raise UsageError(f"{option} {folder}: {probe} is not a folder")
     if not os.access(probe, os.W_OK | os.X_OK):
         raise UsageError(f"{option} {folder}: cannot write in {probe} (permission denied)")
-    if probe == folder:  # it exists: can a file really be made there (/proc, read-only)?
-        try:
-            _atomic.probe_folder(folder)
-        except OSError as exc:
-            raise UsageError(f"{option} {folder}: cannot write in it ({exc.strerror})") from None
+    try:  # can an entry really be made there (root in /proc, a read-only mount)?
+        _atomic.probe_folder(probe)
+    except OSError as exc:
+        raise UsageError(f"{option} {folder}: cannot write in {probe} ({exc.strerror})") from None
 
 
 def check_out_dir(path, option: str = "--out", files=()) -> Path:

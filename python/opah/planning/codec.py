@@ -192,6 +192,8 @@ class _ResultReader(FieldReader):
         for k, v in t.items():
             kind, ndim, cols = spec.get(k, ("iufb", None, None))
             out[k] = self.array(v, f"{fld}.{k}", ndim=ndim, cols=cols, kind=kind)
+            if out[k].ndim == 0:
+                self.fail(f"{fld}.{k}", f"expected a column (a list), got {v!r}")
             if rows is None:
                 rows = len(out[k])
             elif len(out[k]) != rows:
