@@ -1,0 +1,118 @@
+"""The OP lower bound that prunes the sweep (opah.engine.bound) never exceeds a curve's OP,
+over polygons of every size, both normalisations and any weights; and pruning with it
+changes no plan."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import example, given
+from hypothesis import strategies as st
+
+import opah
+from opah.engine import bound as B
+from opah.engine.bound import op_lower_bound, op_scale
+from opah.examples import paper
+from opah.objectives import op_value
+
+ONE_HOT = [tuple(float(i == k) for i in range(4)) for k in range(4)]
+
+
+def _polygon(rng: np.random.Generator, chord: float) -> np.ndarray:
+    """A random polygon with ||P3 − P0|| = chord, inner points within a few chords; now and
+    then collinear (the straight curves, where the distance and length bounds are tight)."""
+    p0 = rng.normal(size=3) * chord * rng.uniform(0, 5)
+    u = rng.normal(size=3)
+    u /= np.linalg.norm(u)
+    p3 = p0 + chord * u
+    if rng.uniform() < 0.25:
+        a, b = np.sort(rng.uniform(0, 1, 2))
+        inner = [p0 + a * chord * u, p0 + b * chord * u]
+    else:
+        inner = [p0 + chord * rng.normal(size=3) * rng.uniform(0.05, 3) for _ in range(2)]
+    return np.array([p0, *inner, p3])
+
+
+def _true_op(p, lam, weights, chord, normalize):
+    met = opah.batch_metrics(p, lam, domain="any")
+    return op_value(met, weights, chord, normalize)
+
+
+weights_st = st.one_of(
+    st.sampled_from(ONE_HOT),
+    st.lists(st.floats(0.0, 1.0), min_size=4, max_size=4)
+    .filter(lambda w: sum(w) > 1e-3)
+    .map(lambda w: tuple(np.asarray(w) / sum(w))),
+)
+
+
+@given(
+    log_chord=st.floats(-3.0, 3.0),
+    normalize=st.sampled_from(["chord", "none"]),
+    weights=weights_st,
+    seed=st.integers(0, 2**32 - 1),
+)
+@example(log_chord=-3.0, normalize="chord", weights=ONE_HOT[3], seed=1)  # length, chord < 1
+@example(log_chord=0.5, normalize="chord", weights=ONE_HOT[0], seed=2)  # jerk only: tight
+@example(log_chord=2.0, normalize="none", weights=ONE_HOT[0], seed=3)
+@example(log_chord=-2.0, normalize="none", weights=ONE_HOT[2], seed=4)
+def test_the_bound_is_below_every_curves_op(log_chord, normalize, weights, seed):
+    rng = np.random.default_rng(seed)
+    chord = 10.0**log_chord
+    p = _polygon(rng, chord)
+    box = paper(1).shape_box
+    lam = np.asarray(box.low) + rng.uniform(size=(200, 3)) * (
+        np.asarray(box.high) - np.asarray(box.low)
+    )
+    lam[:4] = 0.0  # the classical curve, on a straight polygon a straight line
+    lam[4:8] *= 1e-3
+    chord_true = float(np.linalg.norm(p[3] - p[0]))
+    lb = op_lower_bound(p, lam, weights, op_scale(chord_true, normalize))
+    op = _true_op(p, lam, weights, chord_true, normalize)
+    assert np.all(np.isfinite(lb)) and np.all(lb <= op), (lb - op).max()
+
+
+@pytest.mark.parametrize("normalize", ["chord", "none"])
+def test_the_jerk_only_bound_is_the_jerk_less_its_rounding_allowance(normalize):
+    # O_J is exact in the bound: with all weight on jerk the bound is OP × (1 − 1e-6), so any
+    # loosening of the allowance (a factor above 1) would put it above the true OP.
+    rng = np.random.default_rng(5)
+    p = _polygon(rng, 7.0)
+    lam = rng.uniform(-1, 1, (50, 3))
+    chord = float(np.linalg.norm(p[3] - p[0]))
+    lb = op_lower_bound(p, lam, ONE_HOT[0], op_scale(chord, normalize))
+    op = _true_op(p, lam, ONE_HOT[0], chord, normalize)
+    np.testing.assert_allclose(lb / op, 1 - 1e-6, rtol=1e-9)
+
+
+def test_the_length_bound_is_tight_on_a_straight_polygon():
+    # P0..P3 evenly on a line, λ = 0: the curve is the segment, L = D exactly, so the bound
+    # with all weight on length is 1 − 1e-6 of the OP at any chord (a 1/D² scale is not).
+    for chord in (1e-3, 1.0, 1e3):
+        p = np.outer(np.array([0.0, 1 / 3, 2 / 3, 1.0]) * chord, [0.6, 0.8, 0.0])
+        lam = np.zeros((1, 3))
+        for normalize in ("chord", "none"):
+            lb = op_lower_bound(p, lam, ONE_HOT[3], op_scale(chord, normalize))
+            op = _true_op(p, lam, ONE_HOT[3], chord, normalize)
+            np.testing.assert_allclose(lb / op, 1 - 1e-6, rtol=1e-9)
+
+
+def _plan_dict(sc):
+    d = opah.plan(sc, keep=30).to_dict()
+    d.pop("timings")
+    d.pop("settings")
+    return d
+
+
+@pytest.mark.parametrize("weights", [(0.25, 0.25, 0.25, 0.25), (0.7, 0.0, 0.1, 0.2)])
+@pytest.mark.parametrize("normalize", ["chord", "none"])
+def test_a_plan_without_pruning_is_the_pruned_plan(weights, normalize, monkeypatch):
+    sc = paper(1, samples=3000, weights=weights, normalize=normalize)
+    pruned = _plan_dict(sc)
+
+    # A bound of −inf prunes nothing: every valid pair's metrics are computed.
+    def no_bound(self, shapes):
+        return np.full(len(shapes), -np.inf)
+
+    monkeypatch.setattr(B.OpBound, "__call__", no_bound)
+    assert _plan_dict(sc) == pruned
