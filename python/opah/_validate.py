@@ -27,7 +27,8 @@ def as_array(value, name: str, *, ndim: int | None = None) -> np.ndarray:
     """``value`` as a C-contiguous, aligned float64 array, or an OpahError naming ``name``.
 
     Anything numpy can view as float64 is accepted (lists, other float and integer dtypes,
-    strided or unaligned arrays: copied). Booleans are not numbers and are rejected.
+    strided or unaligned arrays: copied). Booleans are not numbers and complex numbers are
+    not real: both are rejected.
     """
     try:
         raw = np.asarray(value)
@@ -35,6 +36,8 @@ def as_array(value, name: str, *, ndim: int | None = None) -> np.ndarray:
         raise OpahError(f"{name}: cannot be read as an array of numbers ({exc})") from None
     if raw.dtype.kind == "b":
         raise OpahError(f"{name}: expected numbers, got booleans")
+    if raw.dtype.kind == "c":  # float64 would drop the imaginary part silently
+        raise OpahError(f"{name}: expected real numbers, got complex values")
     try:
         arr = np.asarray(raw, dtype=np.float64)
         if arr.ndim:

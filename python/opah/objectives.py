@@ -20,6 +20,8 @@ from typing import overload
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .errors import OpahError
+
 TERMS = ("jerk", "curvature", "distance", "length")
 
 
@@ -39,7 +41,7 @@ def objective_terms(
     if normalize == "chord":
         terms = terms * np.array([chord**-2, chord**2, 1.0 / chord, 1.0 / chord])
     elif normalize != "none":
-        raise ValueError(f"normalize: expected 'chord' or 'none', got {normalize!r}")
+        raise OpahError(f"normalize: expected 'chord' or 'none', got {normalize!r}")
     return terms
 
 

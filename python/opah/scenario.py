@@ -107,7 +107,7 @@ def _number(value, source, fld, *, minimum=None, integer=False):
 def _samples(value, source) -> int:
     n = _number(value, source, "samples", minimum=1, integer=True)
     if n > MAX_SAMPLES:
-        need = 2 * n * _BYTES_PER_SAMPLE
+        need = 2 * float(min(n, 10**300)) * _BYTES_PER_SAMPLE  # an int beyond float64 too
         _fail(
             source,
             "samples",
@@ -199,7 +199,7 @@ class Scenario:
             _fail(src, "normalize", f"expected one of {NORMALIZE_MODES}, got {self.normalize!r}")
         set_(self, "samples", _samples(self.samples, src))
         set_(self, "seed", _number(self.seed, src, "seed", minimum=0, integer=True))
-        if self.units is not None and self.units not in UNITS:
+        if self.units is not None and not (isinstance(self.units, str) and self.units in UNITS):
             _fail(src, "units", f"expected one of {', '.join(UNITS)}, got {self.units!r}")
         set_(self, "candidates", self._candidates(self.candidates))
         self.polygons()  # fails now if there are too few point obstacles

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -80,6 +81,10 @@ def read(text_or_path) -> dict:
     A damaged file raises OpahError naming the file and the field (``pair.op``,
     ``candidates.shape[3]``), never a KeyError or TypeError.
     """
+    if not isinstance(text_or_path, (str, os.PathLike)):
+        raise OpahError(
+            f"text_or_path: expected JSON text or a file path, got {type(text_or_path).__name__}"
+        )
     text = str(text_or_path)
     where = "result"
     # JSON text starts with an object or an array ("[]" is a wrong result, not a file name).
