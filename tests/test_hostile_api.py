@@ -155,3 +155,12 @@ def test_every_hostile_value_on_every_argument(name, arg):
         except Exception as exc:
             bad.append(f"{arg}={value!r}: {type(exc).__name__}: {exc}")
     assert not bad, f"{name}: " + "; ".join(bad)
+
+
+def test_arm_clearance_names_a_missing_robot_or_trajectory():
+    from opah.robot import arm_clearance, gen3
+
+    with pytest.raises(opah.OpahError, match="robot: expected an opah"):
+        arm_clearance(None, None, SC.obstacles)
+    with pytest.raises(opah.OpahError, match="trajectory: expected an opah"):
+        arm_clearance(gen3(), None, SC.obstacles)

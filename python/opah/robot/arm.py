@@ -240,6 +240,13 @@ def arm_clearance(
         :class:`ArmClearance`: one :class:`LinkClearance` per link, ``ok``, ``violation``,
         ``nearest``, ``summary()``.
     """
+    # By what they offer (a Robot's dof, a trajectory's t and q), so subclasses and stand-ins work.
+    if not all(hasattr(robot, a) for a in ("dof", "collision")):
+        raise OpahError(f"robot: expected an opah.robot.Robot, got {type(robot).__name__}")
+    if not all(hasattr(trajectory, a) for a in ("t", "q", "info")):
+        raise OpahError(
+            f"trajectory: expected an opah.robot.JointTrajectory, got {type(trajectory).__name__}"
+        )
     scene = as_scene(scene)
     if placement is None:
         placement = trajectory.info.get("placement") if trajectory.info else None
