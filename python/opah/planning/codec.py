@@ -171,6 +171,21 @@ class _ResultReader(FieldReader):
                 )
         return curve
 
+    def clear(self, curve: Curve, partner: Curve, scenario: Scenario) -> None:
+        """Both curves of a chosen pair keep the scenario's margin (paper Algorithm 3)."""
+        sc = scenario
+        for fld, c in (("pair.curve", curve), ("pair.partner", partner)):
+            v = batch_clearance(
+                c.control_points,
+                np.array([c.shape]),
+                sc.obstacles,
+                sc.tool_radius,
+                sc.margin,
+                domain="any",
+            )[0]
+            if not v >= sc.margin:
+                self.fail(fld, f"does not keep the scenario's margin {sc.margin:g}")
+
     def consistent(self, curve: Curve, scenario: Scenario, fld: str, op, clearance) -> None:
         """The stored OP and certified clearance must be this curve's (recomputed here)."""
         sc = scenario
@@ -247,6 +262,8 @@ class _ResultReader(FieldReader):
             self.consistent(
                 partner, scenario, "pair.partner_", nums["partner_op"], nums["partner_clearance"]
             )
+            if status == "ok":
+                self.clear(curve, partner, scenario)
             pair = Pair(
                 polygon,
                 curve,
