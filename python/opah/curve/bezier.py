@@ -24,7 +24,7 @@ METRICS = (
 
 
 def check_domain(domain: str) -> str:
-    if domain not in DOMAINS:
+    if not isinstance(domain, str) or domain not in DOMAINS:
         raise OpahError(f"domain: unknown domain {domain!r}; expected one of {DOMAINS}")
     return domain
 
@@ -135,6 +135,8 @@ class Curve:
         """d^k r / dt^k for ``order`` k in 1..4: (n, d), or (d,) for a scalar t."""
         if not isinstance(order, (int, np.integer)) or isinstance(order, bool):
             raise OpahError(f"order: expected an integer 1..4, got {order!r}")
+        if not 1 <= order <= 4:  # before the core, which takes an unsigned byte
+            raise OpahError(f"order: expected an integer 1..4, got {order}")
         ts, scalar = _ts(t)
         out = self._core.derivative(ts, int(order))
         return out[0] if scalar else out

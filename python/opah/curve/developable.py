@@ -69,8 +69,8 @@ def developable_partner(
     k = _index(index)
     try:
         x = float(value)
-    except (TypeError, ValueError):
-        raise OpahError(f"value: expected a number, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):
+        raise OpahError(f"value: expected a float64 number, got {value!r}") from None
     if not math.isfinite(x):
         raise NonFiniteError(f"value: {x} is not finite")
     shape = list(c.shape)

@@ -107,5 +107,15 @@ def sample_shapes(
     """``n`` shape parameters drawn from ``box`` with ``seed``, shape (n, 3), float64.
 
     The same seed gives the same samples on every machine and thread count.
+
+    Args:
+        n: how many, an integer ≥ 0 (at most 10⁹: an (n, 3) float64 array).
+        seed: None (fresh entropy), an integer ≥ 0, a ``numpy.random.SeedSequence`` or a
+            ``numpy.random.Generator``.
     """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 0 <= n <= 10**9:
+        raise OpahError(f"n: expected an integer in [0, 1e9], got {n!r}")
+    if seed is not None and not isinstance(seed, (np.random.SeedSequence, np.random.Generator)):
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise OpahError(f"seed: expected None or an integer ≥ 0, got {seed!r}")
     return ShapeBox.coerce(box).sample(int(n), np.random.default_rng(seed), method)

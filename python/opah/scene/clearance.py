@@ -182,6 +182,7 @@ def check_obstacles(
     curve passing within the margin of them is invalid). The margin defaults to the
     paper's 0.5. A clearance within the tolerance of the margin counts as invalid.
     """
+    margin = positive(margin, "margin", allow_zero=True, distance=True)
     v = batch_clearance(
         control_points, shapes, scene, tool_radius, margin, tolerance=tolerance, domain=domain
     )
