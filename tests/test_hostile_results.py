@@ -126,6 +126,8 @@ def test_json_text_that_is_not_an_object_is_read_as_json():
         (["plan", "--samples", "10", "--out", "/proc/plan"], ["--out", "/proc"]),
         (["plan", "--samples", "10", "--threads", "1000000"], ["threads", "1024"]),
         (["figures", "--out", "/proc/figs"], ["--out", "/proc"]),
+        (["motion", "{result}", "--points", "1000000000000"], ["--points", "100_000"]),
+        (["plan", "{tmp}"], ["a folder, not a file"]),
     ],
 )
 def test_bad_options_and_outputs_fail_before_the_work(tmp_path, capsys, result_dict, argv, words):

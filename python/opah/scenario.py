@@ -378,7 +378,8 @@ class Scenario:
         """Reads a ``.toml`` or ``.json`` scenario; errors name the file and the field."""
         p = Path(path)
         if not p.is_file():
-            raise ScenarioError(f"{p}: cannot read the scenario file (no such file)")
+            why = "a folder, not a file" if p.is_dir() else "no such file"
+            raise ScenarioError(f"{p}: cannot read the scenario file ({why})")
         try:
             size = p.stat().st_size
             if size > MAX_FILE_BYTES:

@@ -130,8 +130,9 @@ class Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_BAD_INPUT)
 
 
-def count(minimum: int = 1):
-    """An argparse type: an integer ≥ ``minimum`` (``1e6`` and ``100_000`` are accepted)."""
+def count(minimum: int = 1, maximum: int | None = None):
+    """An argparse type: an integer ≥ ``minimum`` (``1e6`` and ``100_000`` are accepted),
+    at most ``maximum`` when given."""
 
     def parse(text: str) -> int:
         try:
@@ -146,6 +147,8 @@ def count(minimum: int = 1):
             v = int(f)
         if v < minimum:
             raise argparse.ArgumentTypeError(f"must be ≥ {minimum}, got {v}")
+        if maximum is not None and v > maximum:
+            raise argparse.ArgumentTypeError(f"must be ≤ {maximum:_}, got {v:_}")
         return v
 
     parse.__name__ = "integer"

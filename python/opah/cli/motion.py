@@ -13,6 +13,9 @@ from ..robot.export import FORMATS, KORTEX_LIMITS, atomic_write_text, render
 from .common import add_command, check_out_file, count
 
 LAWS = ("trapezoidal", "jerk-limited", "time-optimal")
+# IK per point takes tens of µs and the samples of a trajectory grow with it: 10⁵ is minutes,
+# 10¹² would exhaust memory (the core aborts on a failed allocation).
+MAX_POINTS = 100_000
 
 
 def add_parser(sub) -> None:
@@ -31,7 +34,9 @@ def add_parser(sub) -> None:
         default=1 / 3,
         help="trapezoid: acceleration time per segment time (default 1/3, as trapveltraj)",
     )
-    p.add_argument("--points", type=count(2), default=200, help="path points solved by IK")
+    p.add_argument(
+        "--points", type=count(2, MAX_POINTS), default=200, help="path points solved by IK"
+    )
     p.add_argument(
         "--format",
         choices=FORMATS,
