@@ -12,8 +12,8 @@ import pytest
 import opah
 from opah.engine import cells as C
 from opah.engine.cells import BLOCKED, CLEAR, UNDECIDED, ClearCells, certified_gap
-from opah.examples import paper
-from opah.obstacles import Scene, Sphere
+from opah.paper.examples import paper
+from opah.scene import Scene, Sphere
 
 HUGE = (1e100, 1e308)
 

@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 import opah
 from opah.engine import bound as B
 from opah.engine.bound import op_lower_bound, op_scale
-from opah.examples import paper
 from opah.objectives import op_value
+from opah.paper.examples import paper
 
 ONE_HOT = [tuple(float(i == k) for i in range(4)) for k in range(4)]
 

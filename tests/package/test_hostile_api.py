@@ -18,7 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import opah
-from opah.examples import paper
+from opah.paper.examples import paper
 
 SC = paper(1, samples=20)
 CP = SC.polygons()[0]

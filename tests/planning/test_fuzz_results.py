@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import opah
-from opah.examples import paper
+from opah.paper.examples import paper
 
 FAST = settings(deadline=20_000, suppress_health_check=[HealthCheck.too_slow], max_examples=150)
 

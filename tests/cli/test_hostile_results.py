@@ -15,7 +15,7 @@ import pytest
 
 import opah
 from opah.cli import main
-from opah.examples import paper
+from opah.paper.examples import paper
 
 EXIT_INTERNAL = 3
 
