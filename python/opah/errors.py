@@ -20,6 +20,11 @@ class OpahWarning(UserWarning):
     """Input opah accepted but had to interpret or repair (the message says exactly how)."""
 
 
+class MissingFileError(OpahError, FileNotFoundError):
+    """An input file (a mesh, a point cloud) that does not exist; the message names it and,
+    read from a scenario, the scenario file and the obstacle. Also a FileNotFoundError."""
+
+
 class UnreachableError(OpahError):
     """A pose the robot cannot reach; the message names the index of the first one and why."""
 
@@ -29,6 +34,7 @@ __all__ = [
     "Cancelled",
     "DegenerateError",
     "DomainError",
+    "MissingFileError",
     "NonFiniteError",
     "OpahError",
     "OpahWarning",

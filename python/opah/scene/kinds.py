@@ -14,6 +14,7 @@ file: ``type = "point"`` (``at``), ``"sphere"`` (``center``, ``radius``), ``"box
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import ClassVar
@@ -102,14 +103,21 @@ class Obstacle:
             if f.required and f.name not in values and not (from_file and f.from_file):
                 raise OpahError(f"{f.name}: missing for an obstacle of type {kind!r}")
         if from_file:
-            # The file gives these (arrays given beside it were checked, and are not used).
-            for f in cls.FIELDS:
-                if f.from_file:
-                    values.pop(f.name, None)
+            # Exactly one source: which one would be used is not for a reader to guess.
+            inline = [f.name for f in cls.FIELDS if f.from_file]
+            both = [n for n in inline if n in values]
+            if both:
+                raise OpahError(
+                    f"{both[0]}: give either 'file' or {' and '.join(map(repr, inline))}, not both"
+                )
             read = getattr(cls, "from_file", None)  # the types with a "file" field have it
             if read is None:  # pragma: no cover - a declaration error, not an input error
                 raise TypeError(f"{cls.__name__} declares a file field but has no from_file")
-            return read(values.pop("file"), **values)
+            try:
+                return read(values.pop("file"), **values)
+            except OpahError as exc:  # the entry's key is "file", the reader's argument "path"
+                text = str(exc)
+                raise type(exc)("file" + text[4:] if text.startswith("path:") else text) from None
         return cls(**values)
 
     def __repr__(self) -> str:
@@ -290,10 +298,15 @@ class Mesh(Obstacle):
     def from_file(cls, path, *, solid: bool | None = None) -> Mesh:
         """A mesh read with trimesh from an STL, OBJ or PLY file (or any format trimesh reads).
 
+        The file is checked like inline arrays (a NaN vertex is refused, not dropped), its
+        duplicate vertices merged (STL stores none), then the mesh is checked as
+        :class:`Mesh` checks it: faces of zero area dropped when the mesh is closed without
+        them, a closed mesh solid.
+
         Raises:
-            FileNotFoundError (an OSError): no such file.
-            OpahError (a ValueError): an unknown format, an unreadable or empty mesh; the
-                message names the file.
+            MissingFileError (an OpahError and a FileNotFoundError): no such file.
+            OpahError (a ValueError): an unknown format, an unreadable, corrupt or empty
+                mesh, a non-finite vertex; the message names the file.
         """
         p = check_file(path, "path")
         try:
@@ -305,16 +318,29 @@ class Mesh(Obstacle):
         ext = p.suffix.lower().lstrip(".")
         if ext not in trimesh.available_formats():
             raise OpahError(f"path: {p}: unknown mesh format {p.suffix!r} (use STL, OBJ or PLY)")
+        if ext == "stl":
+            check_stl(p)
         try:
-            mesh = trimesh.load(str(p), force="mesh", process=True)
+            # Unprocessed: trimesh's processing drops NaN vertices silently; a file is
+            # checked like inline arrays, then its duplicate vertices are merged.
+            mesh = trimesh.load(str(p), force="mesh", process=False)
         except Exception as exc:
+            # An ImportError here is trimesh guessing a text encoding, not a missing extra.
+            why = "" if isinstance(exc, ImportError) else f": {type(exc).__name__}: {exc}"
             raise OpahError(
-                f"path: {p}: cannot read the mesh ({type(exc).__name__}: {exc})"
+                f"path: {p}: cannot read the mesh (not a valid {ext.upper()} file{why})"
             ) from None
         verts = np.asarray(getattr(mesh, "vertices", np.empty((0, 3))), dtype=np.float64)
         faces = np.asarray(getattr(mesh, "faces", np.empty((0, 3))), dtype=np.int64)
         if verts.size == 0 or faces.size == 0:
             raise DegenerateError(f"path: {p}: the file holds no triangles")
+        try:
+            finite(verts, "vertices")
+        except OpahError as exc:
+            raise type(exc)(f"path: {p}: {exc}") from None
+        mesh.merge_vertices()
+        verts = np.asarray(mesh.vertices, dtype=np.float64)
+        faces = np.asarray(mesh.faces, dtype=np.int64)
         try:
             return cls(verts, faces, solid=solid, file=str(p))
         except OpahError as exc:
@@ -323,6 +349,24 @@ class Mesh(Obstacle):
     def __repr__(self) -> str:
         src = f"file={self.file!r}" if self.file else f"{len(self.vertices)} vertices"
         return f"Mesh({src}, {len(self.faces)} faces, solid={self.solid})"
+
+
+def check_stl(p: Path) -> None:
+    """OpahError unless ``p`` looks like an STL file: ASCII ("solid" and text) or binary
+    (80-byte header, a triangle count n, then exactly 50 n bytes)."""
+    size = p.stat().st_size
+    with open(p, "rb") as fh:
+        head = fh.read(84)
+    if head[:5].lower() == b"solid" and all(b < 128 for b in head):
+        return  # ASCII: trimesh's parser says what is wrong inside
+    if size < 84:
+        raise OpahError(f"path: {p}: not an STL file ({size} bytes; a binary STL has at least 84)")
+    n = int.from_bytes(head[80:84], "little")
+    if 84 + 50 * n != size:
+        raise OpahError(
+            f"path: {p}: not an STL file (a binary STL of {n} triangles has {84 + 50 * n} "
+            f"bytes, this file {size}; an ASCII STL starts with 'solid')"
+        )
 
 
 class PointCloud(Obstacle):
@@ -346,7 +390,8 @@ class PointCloud(Obstacle):
     def from_file(cls, path) -> PointCloud:
         """Points from a .npy file ((n, 3) array), a text file (.xyz/.txt/.csv: x y z per
         line; commas or whitespace) or any point/mesh format trimesh reads (its vertices).
-        FileNotFoundError for a missing file, OpahError naming the file otherwise."""
+        MissingFileError (also a FileNotFoundError) for a missing file, OpahError naming
+        the file otherwise."""
         p = check_file(path, "path")
         ext = p.suffix.lower()
         try:
@@ -355,13 +400,16 @@ class PointCloud(Obstacle):
             elif ext in (".xyz", ".txt", ".csv"):
                 with open(p) as fh:
                     text = fh.read().replace(",", " ")
-                pts = np.loadtxt(text.splitlines(), dtype=np.float64, ndmin=2)
+                with warnings.catch_warnings():  # an empty file: the error below says it
+                    warnings.simplefilter("ignore", UserWarning)
+                    pts = np.loadtxt(text.splitlines(), dtype=np.float64, ndmin=2)
             else:
                 import trimesh
 
                 if ext.lstrip(".") not in trimesh.available_formats():
                     raise OpahError(f"path: {p}: unknown point-cloud format {p.suffix!r}")
-                pts = np.asarray(trimesh.load(str(p)).vertices)  # type: ignore[attr-defined]
+                # Unprocessed: processing would drop NaN vertices instead of refusing them.
+                pts = np.asarray(trimesh.load(str(p), process=False).vertices)  # type: ignore[attr-defined]
         except OpahError:
             raise
         except Exception as exc:

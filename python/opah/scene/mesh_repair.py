@@ -26,8 +26,79 @@ def closed_oriented(faces: np.ndarray) -> bool:
     return bool(np.array_equal(fwd_sorted, np.sort(rev)))
 
 
+def degenerate_faces(v: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """(m,) bool: faces of zero area — a repeated vertex index, or vertices that coincide
+    or lie on one line (their cross product is exactly zero)."""
+    repeated = (f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 0] == f[:, 2])
+    cross = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    return repeated | ~np.any(cross != 0, axis=1)
+
+
+def _covered(v: np.ndarray, face: np.ndarray, kept: np.ndarray) -> bool:
+    """Whether a zero-area face (a point or a segment) lies on the kept faces' vertices and
+    edges, so that dropping it loses no geometry."""
+    used = set(np.unique(kept).tolist())
+    edges = {
+        tuple(sorted(e))
+        for e in np.concatenate([kept[:, [0, 1]], kept[:, [1, 2]], kept[:, [2, 0]]]).tolist()
+    }
+    ids = list(dict.fromkeys(face.tolist()))
+    if not all(i in used for i in ids):
+        return False
+    pts = v[ids]
+    span = [(a, b) for a in range(len(ids)) for b in range(a + 1, len(ids))]
+    if not span:  # one point: a vertex of the kept surface
+        return True
+    far = max(span, key=lambda ab: float(np.linalg.norm(pts[ab[0]] - pts[ab[1]])))
+    if float(np.linalg.norm(pts[far[0]] - pts[far[1]])) == 0.0:
+        return True  # every vertex at one point, which the kept surface has
+    a, b = ids[far[0]], ids[far[1]]
+    if tuple(sorted((a, b))) in edges:
+        return True
+    mid = [i for i in ids if i not in (a, b)]  # a T-junction: a–c and c–b both kept edges
+    return bool(mid) and all(tuple(sorted(e)) in edges for e in ((a, mid[0]), (mid[0], b)))
+
+
+def _convex(v: np.ndarray, f: np.ndarray) -> bool:
+    try:
+        import trimesh
+    except ImportError:  # pragma: no cover - trimesh is an optional extra
+        return False
+    return bool(trimesh.Trimesh(vertices=v.copy(), faces=f.copy(), process=False).is_convex)
+
+
+def drop_degenerate(v: np.ndarray, f: np.ndarray) -> np.ndarray | None:
+    """The faces without the zero-area ones, when there are some and the rest is closed and
+    dropping them loses nothing: each is a point or segment on the other faces' vertices
+    and edges, or the rest is convex (a segment between two of its vertices is inside).
+    None otherwise.
+
+    Exported STL and OBJ files often hold such faces; left in, they make a closed mesh
+    look open (their edges pair with nothing), so its inside would not count.
+    """
+    bad = degenerate_faces(v, f)
+    if not bad.any() or bad.all():
+        return None
+    kept = f[~bad]
+    if not closed_oriented_or_flipped(kept):
+        return None
+    if any(not _covered(v, f[i], kept) for i in np.flatnonzero(bad)) and not _convex(v, kept):
+        return None  # a segment joining two far vertices may pass outside a concave solid
+    return kept
+
+
+def closed_oriented_or_flipped(faces: np.ndarray) -> bool:
+    """Every edge bounds exactly two faces (however they are wound)."""
+    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    return bool(np.all(counts == 2))
+
+
 def mesh_solid(v: np.ndarray, f: np.ndarray, solid: bool | None, where: str):
     """(faces, solid) after checking the mesh's closedness and winding.
+
+    Faces of zero area are dropped first when that loses no geometry
+    (:func:`drop_degenerate`): a mesh closed without them is solid.
 
     A mesh is closed when every edge bounds exactly two faces. A closed mesh whose faces are
     wound inconsistently or inside out is repaired with trimesh (``fix_normals`` per body:
@@ -38,6 +109,16 @@ def mesh_solid(v: np.ndarray, f: np.ndarray, solid: bool | None, where: str):
     """
     if solid is False:
         return f, False
+    kept = drop_degenerate(v, f)
+    if kept is not None:
+        first = f[degenerate_faces(v, f)][0].tolist()
+        warnings.warn(
+            f"{where}dropped {len(f) - len(kept)} faces of zero area (repeated or collinear "
+            f"vertices, e.g. {first}); the mesh is closed without them, so it is solid",
+            OpahWarning,
+            stacklevel=4,
+        )
+        f = kept
     e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
     _, counts = np.unique(e, axis=0, return_counts=True)
     open_edges, shared = int(np.sum(counts == 1)), int(np.sum(counts > 2))

@@ -94,4 +94,9 @@ def as_scene(scene) -> Scene:
         return scene
     if isinstance(scene, Obstacle):
         return Scene([scene])
+    if isinstance(scene, (str, bytes, Mapping)) or not isinstance(scene, (Iterable, np.ndarray)):
+        raise OpahError(
+            "scene: expected a Scene, an obstacle, a list of obstacles or an (n, 3) array of "
+            f"points, got {type(scene).__name__}"
+        )
     return Scene(scene)

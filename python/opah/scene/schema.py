@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .._reader import FieldReader
-from ..errors import OpahError
+from ..errors import MissingFileError, OpahError
 
 __all__ = ["Field"]
 
@@ -68,7 +68,7 @@ def plain(value):
 def check_file(path, name: str) -> Path:
     p = Path(os.fspath(path))
     if not p.exists():
-        raise FileNotFoundError(f"{name}: no such file: {p}")
+        raise MissingFileError(f"{name}: no such file: {p}")
     if not p.is_file():
         raise OpahError(f"{name}: {p} is not a file")
     return p
