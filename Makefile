@@ -51,7 +51,7 @@ plan: ## Plan the paper's Example 1 (the built-in example)
 	$(PYTHON) -m opah plan
 
 MUTATE_DIR ?= build/mutate
-mutate: ## Mutation testing (mutmut) of the planning stages and input checks; lists the survivors
+mutate: ## Mutation testing (mutmut) of planning/, scene/, the engine's cells, bound and reducers, and input checks; lists the survivors
 	@# mutmut imports the mutants only from a ./, src/ or source/ layout, and the package lives
 	@# in python/, so the run happens in a staged copy: $(MUTATE_DIR)/src/opah (with the built
 	@# core), tests/ and pyproject.toml ([tool.mutmut] there names src/ paths). The staged
