@@ -164,3 +164,16 @@ def test_arm_clearance_names_a_missing_robot_or_trajectory():
         arm_clearance(None, None, SC.obstacles)
     with pytest.raises(opah.OpahError, match="trajectory: expected an opah"):
         arm_clearance(gen3(), None, SC.obstacles)
+
+
+def test_a_trajectory_without_samples_and_a_path_of_10_12_points_are_refused():
+    from opah.robot import JointTrajectory
+    from opah.robot.joint_path import arc_length_points
+
+    z = np.zeros((0, 7))
+    with pytest.raises(opah.OpahError, match="t: expected"):
+        JointTrajectory(np.zeros(0), z, z, z, ["j"] * 7, "trapezoidal")
+    with pytest.raises(opah.OpahError, match="qd: expected shape"):
+        JointTrajectory(np.zeros(2), np.zeros((2, 7)), z, z, ["j"] * 7, "trapezoidal")
+    with pytest.raises(opah.OpahError, match="n_points: at most 1_000_000"):
+        arc_length_points(CURVE, 10**12)

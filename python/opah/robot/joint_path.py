@@ -14,6 +14,10 @@ from .placement import Placement
 __all__ = ["arc_length_points", "curve_joint_path"]
 
 
+#: The most path points a motion samples (each is an IK solve and a trajectory sample).
+MAX_POINTS = 1_000_000
+
+
 def arc_length_points(
     curve, n_points: int, *, exact: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -23,9 +27,13 @@ def arc_length_points(
     point to 1e-13 relative in s). ``exact=True`` calls ``curve.parameter_at_length`` for each
     point instead (the same tolerance, one integral from 0 per Newton step).
     """
+    if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)):
+        raise OpahError(f"n_points: expected an integer, got {n_points!r}")
     n = int(n_points)
     if n < 2:
         raise OpahError(f"n_points: at least 2, got {n_points}")
+    if n > MAX_POINTS:  # 10¹² would make the core abort on a failed allocation
+        raise OpahError(f"n_points: at most {MAX_POINTS:_}, got {n:_}")
     if exact:
         length = curve.length()
         s = np.linspace(0.0, length, n)

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _atomic
+from ..errors import OpahError
 
 __all__ = ["JointTrajectory"]
 
@@ -41,6 +42,17 @@ class JointTrajectory:
     law: str
     waypoint_times: np.ndarray | None = None
     info: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        # Shapes only (the laws build valid ones): a hand-made trajectory with no samples, or
+        # with q, qd, qdd of other lengths, fails here instead of deep inside numpy.
+        m = np.shape(self.t)
+        if len(m) != 1 or m[0] < 1:
+            raise OpahError(f"t: expected (m,) times with m ≥ 1 samples, got shape {m}")
+        for name in ("q", "qd", "qdd"):
+            shape = np.shape(getattr(self, name))
+            if len(shape) != 2 or shape[0] != m[0]:
+                raise OpahError(f"{name}: expected shape ({m[0]}, dof), got {shape}")
 
     @property
     def duration(self) -> float:
