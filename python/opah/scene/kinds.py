@@ -22,7 +22,7 @@ from typing import ClassVar
 import numpy as np
 
 from .._reader import FieldReader
-from .._validate import as_array, finite, point, positive
+from .._validate import MAX_COORDINATE, as_array, finite, magnitude_message, point, positive
 from .._validate import points as _points
 from ..errors import ArrayShapeError, DegenerateError, OpahError
 from .mesh_repair import mesh_solid
@@ -267,6 +267,10 @@ class Mesh(Obstacle):
         if v.size == 0:
             raise DegenerateError("vertices: the mesh has no vertices")
         v = _points(v, "vertices")
+        big = np.argwhere(np.abs(v) > MAX_COORDINATE)
+        if len(big):  # the core's check, here so that a mesh file's error names the file
+            i, j = (int(x) for x in big[0])
+            raise OpahError(f"vertices[{i}, {j}] {magnitude_message(float(v[i, j]))}")
         try:
             f = np.ascontiguousarray(np.asarray(faces), dtype=np.int64)
         except (TypeError, ValueError) as exc:
