@@ -190,7 +190,7 @@ class ClearCells:
             finest *= 2
         if finest < 4 or len(scene) == 0:
             return None
-        size = max(np.linalg.norm(a - b) for a in cp for b in cp)
+        size = float(max(np.linalg.norm(a - b) for a in cp for b in cp))
         # D is largest on the coarsest grid; G is fixed for the build (clear/blocked values).
         d_max = offset_bound(cp, (high - low) / (2 * min(COARSE, finest)))
         gap = certified_gap(size, margin, tool_radius, d_max)

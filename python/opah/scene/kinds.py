@@ -342,9 +342,9 @@ class Mesh(Obstacle):
             finite(verts, "vertices")
         except OpahError as exc:
             raise type(exc)(f"path: {p}: {exc}") from None
-        mesh.merge_vertices()
-        verts = np.asarray(mesh.vertices, dtype=np.float64)
-        faces = np.asarray(mesh.faces, dtype=np.int64)
+        merged = trimesh.Trimesh(vertices=verts, faces=faces, process=True)  # merges vertices
+        verts = np.asarray(merged.vertices, dtype=np.float64)
+        faces = np.asarray(merged.faces, dtype=np.int64)
         try:
             return cls(verts, faces, solid=solid, file=str(p))
         except OpahError as exc:
