@@ -30,6 +30,7 @@ __all__ = [
     "batch_jerk_energy",
     "batch_metrics",
     "batch_metrics_work",
+    "batch_nearest",
     "cells_lookup",
     "clearance",
     "stream_shapes",
@@ -86,6 +87,14 @@ class SceneCore:
 def clearance(
     control_points: _F64, shape: _F64, scene: SceneCore, domain: str, tolerance: float | None = None
 ) -> tuple[float, float, float, tuple[float, float, float], int | None, float]: ...
+def batch_nearest(
+    control_points: _F64,
+    shapes: _F64,
+    scene: SceneCore,
+    domain: str,
+    tolerance: float | None = None,
+    cancel: CancelToken | None = None,
+) -> tuple[_F64, npt.NDArray[np.int64]]: ...
 def batch_clearance(
     control_points: _F64,
     shapes: _F64,

@@ -155,8 +155,8 @@ def test_a_plan_is_the_same_with_and_without_cells(seed, monkeypatch):
     assert with_cells.status == without.status
     assert np.array_equal(with_cells.counts["valid_pairs"], without.counts["valid_pairs"])
     assert np.array_equal(with_cells.counts["valid_curves"], without.counts["valid_curves"])
-    assert with_cells.candidates_csv() == without.candidates_csv()
-    assert len(with_cells.candidates_csv().splitlines()) > 10
+    assert with_cells.candidates.csv() == without.candidates.csv()
+    assert len(with_cells.candidates.csv().splitlines()) > 10
 
 
 def test_a_process_keeps_the_cells_of_a_few_polygons_and_rebuilds_the_same():

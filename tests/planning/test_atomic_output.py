@@ -7,6 +7,7 @@ file may be left behind.
 
 from __future__ import annotations
 
+import dataclasses
 import errno
 import os
 import stat
@@ -92,8 +93,8 @@ def test_result_and_candidates_fail_together(tmp_path, result, monkeypatch):
     monkeypatch.undo()
 
     # A NaN in the result: refused before either file is touched.
-    other.candidates = dict(other.candidates)
-    other.candidates["op"] = np.full(len(other.candidates["op"]), np.nan)
+    nan = np.full(other.candidates.rows, np.nan)
+    other = dataclasses.replace(other, candidates=other.candidates.replace(op=nan))
     with pytest.raises(opah.NonFiniteError):
         other.write(tmp_path)
     assert (res.read_bytes(), cand.read_bytes()) == before
@@ -107,7 +108,7 @@ def test_result_json_survives_full_disk(tmp_path, result, monkeypatch):
     with pytest.raises(OSError):
         result.to_json(p)
     with pytest.raises(OSError):
-        result.write_candidates_csv(tmp_path / "candidates.csv")
+        result.candidates.write_csv(tmp_path / "candidates.csv")
     assert p.read_bytes() == good
     _only(tmp_path, "result.json")
 

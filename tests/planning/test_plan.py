@@ -68,7 +68,7 @@ def test_example1_plans_ok_and_the_choice_checks_out(example1):
     assert reference_op(best, sc) == pytest.approx(op_best, rel=1e-6)
     # No worse than the CBC of its polygon (Tables II/IV/VI).
     k = r.pair.polygon
-    cbc = opah.Curve.classical(r.polygons[k])
+    cbc = opah.Curve.classical(r.scenario.polygons()[k])
     assert op_best <= reference_op(cbc, sc)
     assert r.cbc["op"][k] == pytest.approx(reference_op(cbc, sc), rel=1e-6)
     # The chosen pair is the least OP_sum among pair candidates, and the best member wins.
@@ -86,7 +86,7 @@ def test_every_kept_pair_is_valid_and_ranked(example1):
     assert np.all(c["clearance"] >= sc.margin) and np.all(c["partner_clearance"] >= sc.margin)
     # OP_sum of a few rows against single-curve evaluation.
     for i in (0, 5, 17):
-        p = example1.polygons[c["polygon"][i]]
+        p = example1.scenario.polygons()[c["polygon"][i]]
         a = example1.op(opah.Curve(p, c["shape"][i], domain="any"))
         b = example1.op(opah.Curve(p, c["partner_shape"][i], domain="any"))
         assert a + b == pytest.approx(c["op_sum"][i], rel=1e-7)
@@ -117,7 +117,7 @@ def documented_draws(sc, polygon: int, seed: int) -> np.ndarray:
 
 def test_counts_match_an_independent_validity_check(example1):
     sc = example1.scenario
-    polys = example1.polygons
+    polys = example1.scenario.polygons()
     # Re-draw polygon 1's samples (some of them invalid) and check validity independently.
     shapes = documented_draws(sc, 0, 1)
     valid = opah.check_obstacles(polys[0], shapes, sc.obstacles, sc.margin, domain="any")
@@ -136,7 +136,7 @@ def test_json_round_trip(example1, tmp_path):
     np.testing.assert_array_equal(back.candidates["op_sum"], example1.candidates["op_sum"])
     np.testing.assert_array_equal(back.linkage, example1.linkage)
     assert back.scenario.to_dict() == example1.scenario.to_dict()
-    df = example1.to_pandas()
+    df = example1.candidates.to_pandas()
     assert len(df) == len(example1.candidates["op_sum"]) and "shape_1" in df
 
 

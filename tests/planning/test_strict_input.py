@@ -174,13 +174,11 @@ def test_result_round_trips(tmp_path, result):
 def test_nan_result_is_never_written(tmp_path, result):
     p = tmp_path / "result.json"
     p.write_text("previous\n")
-    import copy
+    import dataclasses
 
-    bad = copy.copy(result)
-    bad.candidates = dict(result.candidates)
-    op = np.array(result.candidates["op"], dtype=float)
+    op = np.array(result.candidates.op, dtype=float)
     op[3] = np.nan
-    bad.candidates["op"] = op
+    bad = dataclasses.replace(result, candidates=result.candidates.replace(op=op))
     with pytest.raises(opah.NonFiniteError, match=r"candidates\.op\[3\] = nan"):
         bad.to_json(p)
     assert p.read_text() == "previous\n"

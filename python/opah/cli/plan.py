@@ -48,22 +48,22 @@ def format_plan(result, top: int = 10) -> str:
     sc = result.scenario
     out = [sc.summary(), ""]
     c = result.candidates
-    if len(c.get("op_sum", [])):
-        cand = np.flatnonzero(c["is_candidate"])[:top]
+    if c.rows:
+        cand = np.flatnonzero(c.is_candidate)[:top]
         out.append(
-            f"Best pair candidates (as the paper's Table I; {int(c['is_candidate'].sum())} of the "
-            f"{len(c['op_sum'])} best valid pairs share a cluster)"
+            f"Best pair candidates (as the paper's Table I; {int(c.is_candidate.sum())} of the "
+            f"{len(c.op_sum)} best valid pairs share a cluster)"
         )
         out.append(
             f"  {'R':5s} {'R*':5s} {'λ1':>8s} {'λ2':>8s} {'λ3':>8s} {'λ1*':>8s} {'λ2*':>8s} {'λ3*':>8s}"
             f" {'L(R)':>9s} {'L(R*)':>9s} {'OP(R)':>9s} {'OP(R*)':>9s} {'OP_sum':>9s}"
         )
         for i in cand:
-            k = int(c["polygon"][i])
+            k = int(c.polygon[i])
             out.append(
-                f"  {result.curve_name(k):5s} {result.curve_name(k, True):5s} {lam_text(c['shape'][i])} "
-                f"{lam_text(c['partner_shape'][i])} {c['length'][i]:9.4f} {c['partner_length'][i]:9.4f} "
-                f"{c['op'][i]:9.4f} {c['partner_op'][i]:9.4f} {c['op_sum'][i]:9.4f}"
+                f"  {result.curve_name(k):5s} {result.curve_name(k, True):5s} {lam_text(c.shape[i])} "
+                f"{lam_text(c.partner_shape[i])} {c.length[i]:9.4f} {c.partner_length[i]:9.4f} "
+                f"{c.op[i]:9.4f} {c.partner_op[i]:9.4f} {c.op_sum[i]:9.4f}"
             )
         out.append("")
     cmp_ = result.comparison()

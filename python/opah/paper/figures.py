@@ -190,7 +190,7 @@ def figures_main(
     )
     if comp is not None:
         # The comparison's rows; a refinement that did not improve is not drawn.
-        improved = res.refinement is not None and bool(res.refinement.get("improved"))
+        improved = res.refinement is not None and res.refinement.improved
         rows = [r for r in comp.rows if r is not comp.refined or improved]
         shapes = [r.shape for r in rows]
         labels = [r.label for r in rows]

@@ -4,20 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..evaluate import batch_metrics
+from .. import _core
 from ..objectives import op_value
-from ..scene.clearance import batch_clearance
 
 
 def cbc_table(sc) -> dict:
-    """{polygon, length, op, clearance, valid}: one entry per polygon."""
+    """{polygon, length, op, clearance, valid}: one entry per polygon.
+
+    The scenario is already validated, so its values go to the core as they are."""
     rows: dict[str, list] = {"polygon": [], "length": [], "op": [], "clearance": [], "valid": []}
     zero = np.zeros((1, 3))
+    scene, rho = sc.obstacles.core, sc.tool_radius
     for k, p in enumerate(sc.polygons()):
-        met = batch_metrics(p, zero, domain="any")
-        cl = float(batch_clearance(p, zero, sc.obstacles, sc.tool_radius, domain="any")[0])
+        met = _core.batch_metrics(p, zero, "any")
+        cl = float(_core.batch_clearance(p, zero, scene, "any", rho)[0])
         # Validity from the margin pass: a clearance within the tolerance of the margin fails.
-        ok = batch_clearance(p, zero, sc.obstacles, sc.tool_radius, sc.margin, domain="any")[0]
+        ok = _core.batch_clearance(p, zero, scene, "any", rho, sc.margin)[0]
         rows["polygon"].append(k)
         rows["length"].append(float(met["length"][0]))
         rows["op"].append(float(op_value(met, sc.weights, sc.chord, sc.normalize)[0]))

@@ -1,14 +1,15 @@
 """Stage 3, certify: the certified clearance of every kept curve.
 
 The sweep's margin pass stops once a curve is decided; the kept curves get the full
-certified clearance (:func:`opah.batch_clearance` without a margin), for the table.
+certified clearance (as :func:`opah.batch_clearance` without a margin), for the table. The
+scenario is already validated, so each polygon's curves go to the core as one batch.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..scene.clearance import batch_clearance
+from .. import _core
 from .rank import Ranked
 
 
@@ -20,7 +21,7 @@ def certify(scenario, ranked: Ranked) -> tuple[np.ndarray, np.ndarray]:
     for k in np.unique(ranked.polygon):
         sel = ranked.polygon == k
         for dst, shapes in zip(out, (ranked.shape, ranked.partner_shape), strict=True):
-            dst[sel] = batch_clearance(
-                polys[k], shapes[sel], sc.obstacles, sc.tool_radius, domain="any"
+            dst[sel] = _core.batch_clearance(
+                polys[k], shapes[sel], sc.obstacles.core, "any", sc.tool_radius
             )
     return out

@@ -110,12 +110,12 @@ def comparison(result: ComparedPlan) -> Comparison | None:
     ref = result.refinement
     if ref is not None:
         refined = ComparisonRow(
-            "refined" + ("" if ref.get("improved") else " (no gain)"),
+            "refined" + ("" if ref.improved else " (no gain)"),
             None,
-            _shape(ref["shape"]),
-            float(ref["length"]),
-            float(ref["op"]),
-            float(ref["clearance"]),
+            _shape(ref.shape),
+            float(ref.length),
+            float(ref.op),
+            float(ref.clearance),
         )
     cbc = result.cbc
     cbc_row = ComparisonRow(

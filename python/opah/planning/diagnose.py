@@ -6,19 +6,23 @@ from collections import Counter
 
 import numpy as np
 
-from ..curve.bezier import Curve
+from .. import _core
 from ..engine import Stream
-from ..scene.clearance import clearance
 
 
 def diagnose(sc, stream: Stream, per_polygon: int = 64) -> str:
+    """One line naming the obstacle that blocked most of ``per_polygon`` curves per polygon
+    (the first of the stream's block 0), and the polygon blocked most often by one obstacle.
+
+    The scenario is already validated: each polygon's curves are one batch of the core."""
     blocked: Counter = Counter()
     for k, p in enumerate(sc.polygons()):
         a, b = stream.shapes(k, 0)
-        for lam in np.concatenate([a, b])[:per_polygon]:
-            c = clearance(Curve(p, lam, domain="any"), sc.obstacles, sc.tool_radius)
-            if c.distance < sc.margin and c.obstacle_index is not None:
-                blocked[(k, c.obstacle_index)] += 1
+        shapes = np.ascontiguousarray(np.concatenate([a, b])[:per_polygon])
+        distance, nearest = _core.batch_nearest(p, shapes, sc.obstacles.core, "any")
+        for d, ob in zip(distance - sc.tool_radius, nearest.tolist(), strict=True):
+            if d < sc.margin and ob >= 0:
+                blocked[(k, ob)] += 1
     if not blocked:
         return "no pair of curves cleared every obstacle"
     (k, ob), n = blocked.most_common(1)[0]

@@ -31,15 +31,14 @@ from ..engine.stream import Stream, root_seed, seed_record
 from ..engine.sweep import as_scenario
 from ..errors import OpahError
 from ..robot import placement_for
-from .arm_stage import ArmCandidate, arm_clearance_stage
+from .arm_stage import ArmCandidate, ArmStageResult, arm_clearance_stage
 from .baseline import cbc_table
 from .candidates import Candidates
 from .certify import certify
 from .choose import choose
 from .cluster import cluster
 from .diagnose import diagnose
-from .rank import rank
-from .refinement import Refinement
+from .rank import Ranked, rank
 from .result import PlanResult
 from .screen import screen
 
@@ -133,7 +132,6 @@ def plan(
     c, best = swept.counts, swept.best
     if c is None or best is None:  # screen() always asks for both reducers
         raise AssertionError("screen() returned no counts or no best pairs")
-    counts = {"valid_curves": c.valid_curves.copy(), "valid_pairs": c.valid_pairs.copy()}
     log.info(
         "screen: %s curves, %s valid pairs, kept the best %d, in %.2f s",
         f"{settings['curves']:,}",
@@ -141,14 +139,22 @@ def plan(
         len(best),
         timings["sweep"],
     )
-    result = PlanResult(
-        "infeasible", sc, cbc=cbc_table(sc), counts=counts, timings=timings, settings=settings
-    )
-    if len(best) == 0:
-        result.reason = diagnose(sc, Stream(root, sc.samples, sc.shape_box, sampling))
+    cbc = cbc_table(sc)
+    counts = {"valid_curves": c.valid_curves.copy(), "valid_pairs": c.valid_pairs.copy()}
+
+    def finish(status: str, reason: str | None = None, **parts) -> PlanResult:
+        """The one PlanResult of this plan, built at its exit."""
         timings["total"] = time.perf_counter() - t_start
-        log.info("infeasible: %s", result.reason)
-        return result
+        if reason is None:
+            log.info("plan: %s in %.2f s", status, timings["total"])
+        else:
+            log.info("%s: %s", status, reason)
+        return PlanResult(
+            status, sc, reason, cbc=cbc, counts=counts, timings=timings, settings=settings, **parts
+        )
+
+    if len(best) == 0:
+        return finish("infeasible", diagnose(sc, Stream(root, sc.samples, sc.shape_box, sampling)))
 
     ranked = rank(best)
     t1 = time.perf_counter()
@@ -161,6 +167,7 @@ def plan(
     )
     timings["clustering"] = time.perf_counter() - t2
     is_cand = labels == partner_labels
+    table = _table(ranked, clear, partner_clear, labels, partner_labels, is_cand)
     log.info(
         "cluster: %d curves into %d clusters, %d pair candidates, in %.2f s",
         2 * len(ranked),
@@ -168,7 +175,48 @@ def plan(
         int(is_cand.sum()),
         timings["clustering"],
     )
-    result.candidates = Candidates(
+    row = None
+    if arm_clearance is not None:
+        stage = _arm_stage(sc, table, arm_clearance, arm_options or {})
+        timings.update(stage.timings)
+        settings["arm_clearance"] = stage.to_dict()
+        if stage.chosen is None:
+            why = (
+                stage.reason()
+                if stage.attempts
+                else "no pair candidate to check for whole-arm clearance"
+            )
+            return finish("infeasible", why, candidates=table, linkage=link)
+        row = stage.chosen
+    pair = choose(sc, table, row=row)
+    if pair is None:
+        why = (
+            f"none of the {len(ranked)} best valid pairs has both curves in one cluster at the cut; "
+            "use fewer clusters (--clusters) or a larger distance"
+        )
+        return finish("infeasible", why, candidates=table, linkage=link)
+    log.info(
+        "choose: polygon %d, OP_sum %.6g (OP %.6g and %.6g)",
+        pair.polygon + 1,
+        pair.op_sum,
+        pair.op,
+        pair.partner_op,
+    )
+    refinement = None
+    if refine:
+        # Lazy: opah.planning.refine imports scipy.optimize (about 0.5 s on top of `import opah`),
+        # which only refine=True needs.
+        from .refine import refine as refine_fn
+
+        t3 = time.perf_counter()
+        refinement = refine_fn(sc, pair.best)
+        timings["refinement"] = time.perf_counter() - t3
+    return finish("ok", pair=pair, candidates=table, linkage=link, refinement=refinement)
+
+
+def _table(ranked: Ranked, clear, partner_clear, labels, partner_labels, is_cand) -> Candidates:
+    """The candidates table from the stages' outputs: one row per kept pair."""
+    return Candidates(
         polygon=ranked.polygon,
         sample=ranked.sample,
         shape=ranked.shape,
@@ -184,48 +232,10 @@ def plan(
         partner_cluster=partner_labels,
         is_candidate=is_cand,
     )
-    result.linkage = link
-    if arm_clearance is not None:
-        row = _arm_stage(sc, result, arm_clearance, arm_options or {})
-        if row is None:
-            timings["total"] = time.perf_counter() - t_start
-            return result
-        result.pair = choose(sc, result.candidates, row=row)
-    else:
-        result.pair = choose(sc, result.candidates)
-    if result.pair is None:
-        result.reason = (
-            f"none of the {len(ranked)} best valid pairs has both curves in one cluster at the cut; "
-            "use fewer clusters (--clusters) or a larger distance"
-        )
-        timings["total"] = time.perf_counter() - t_start
-        log.info("infeasible: %s", result.reason)
-        return result
-    result.status = "ok"
-    log.info(
-        "choose: polygon %d, OP_sum %.6g (OP %.6g and %.6g)",
-        result.pair.polygon + 1,
-        result.pair.op_sum,
-        result.pair.op,
-        result.pair.partner_op,
-    )
-    if refine:
-        # Lazy: opah.planning.refine imports scipy.optimize (about 0.5 s on top of `import opah`),
-        # which only refine=True needs.
-        from .refine import refine as refine_fn
-
-        t3 = time.perf_counter()
-        result.refinement = Refinement.from_mapping(refine_fn(result))
-        timings["refinement"] = time.perf_counter() - t3
-    timings["total"] = time.perf_counter() - t_start
-    log.info("plan: %s in %.2f s", result.status, timings["total"])
-    return result
 
 
-def _arm_stage(sc, result, margin, options: dict) -> int | None:
-    """Runs the whole-arm stage on the candidate rows; the chosen row, or None (then the
-    result says why)."""
-    table = result.candidates
+def _arm_stage(sc, table, margin, options: dict) -> ArmStageResult:
+    """Runs the whole-arm stage on the pair candidates of ``table``, in OP_sum order."""
     polys = sc.polygons()
 
     def candidates():
@@ -239,13 +249,4 @@ def _arm_stage(sc, result, margin, options: dict) -> int | None:
 
     options = dict(options)
     options.setdefault("placement", placement_for(sc))
-    stage = arm_clearance_stage(candidates(), sc.obstacles, margin, **options)
-    result.timings.update(stage.timings)
-    result.settings["arm_clearance"] = stage.to_dict()
-    if stage.chosen is None:
-        result.reason = (
-            stage.reason()
-            if stage.attempts
-            else ("no pair candidate to check for whole-arm clearance")
-        )
-    return stage.chosen
+    return arm_clearance_stage(candidates(), sc.obstacles, margin, **options)

@@ -14,23 +14,23 @@ import logging
 import numpy as np
 from scipy.optimize import minimize
 
+from .. import _core
 from ..curve.bezier import Curve
 from ..objectives import op_value
-from ..scene.clearance import batch_clearance
+from ..scenario import Scenario
+from .refinement import Refinement
 
 log = logging.getLogger(__name__)
 
 
-def refine(result, *, maxiter: int = 100) -> dict:
-    """Refines ``result.best``; returns a dict comparing refined, best sample and CBC.
+def refine(scenario: Scenario, start: Curve, *, maxiter: int = 100) -> Refinement:
+    """Refines the curve ``start`` (the chosen pair's optimal one) under ``scenario``.
 
-    Keys: ``shape``, ``op``, ``length``, ``clearance`` of the refined curve; ``sample_op``,
-    ``sample_length`` of the best sample; ``cbc_op``, ``cbc_length`` of the polygon's CBC;
-    ``improved`` (bool), ``iterations``, ``message``, ``curve`` (the refined
-    :class:`opah.Curve`, or the sample when not improved).
+    Returns:
+        A :class:`~opah.planning.refinement.Refinement` comparing the refined curve, the
+        sample it started from and the polygon's CBC (λ = 0).
     """
-    sc = result.scenario
-    start = result.pair.best
+    sc = scenario
     p = start.control_points
     lo = np.array(sc.shape_box.low)
     hi = np.array(sc.shape_box.high)
@@ -41,10 +41,12 @@ def refine(result, *, maxiter: int = 100) -> dict:
     def op_of(lam):
         return op_value(Curve(p, lam, domain="any").metrics(), sc.weights, sc.chord, sc.normalize)
 
-    def clear_of(lam):
-        return float(
-            batch_clearance(p, np.asarray([lam]), sc.obstacles, sc.tool_radius, domain="any")[0]
-        )
+    scene, rho = sc.obstacles.core, sc.tool_radius
+
+    def clear_of(lam, margin=None):
+        # The scenario is validated and λ stays inside its box: straight to the core.
+        one = np.array([lam], dtype=np.float64)
+        return float(_core.batch_clearance(p, one, scene, "any", rho, margin)[0])
 
     x0 = np.asarray(start.shape)
     f0 = op_of(x0)
@@ -57,10 +59,7 @@ def refine(result, *, maxiter: int = 100) -> dict:
         options={"maxiter": maxiter, "ftol": 1e-12},
     )
     x = np.clip(res.x, [b[0] for b in bounds], [b[1] for b in bounds])
-    certified = (
-        batch_clearance(p, x[None, :], sc.obstacles, sc.tool_radius, sc.margin, domain="any")[0]
-        >= sc.margin
-    )
+    certified = clear_of(x, sc.margin) >= sc.margin
     f = op_of(x)
     improved = bool(certified and f < f0)
     log.info(
@@ -73,18 +72,18 @@ def refine(result, *, maxiter: int = 100) -> dict:
     )
     best = Curve(p, x, domain="any") if improved else start
     cbc = Curve(p, (0.0, 0.0, 0.0))
-    return {
-        "shape": list(map(float, best.shape)),
-        "op": float(f if improved else f0),
-        "length": best.length(),
-        "clearance": clear_of(best.shape),
-        "sample_shape": list(map(float, start.shape)),
-        "sample_op": float(f0),
-        "sample_length": start.length(),
-        "cbc_op": float(op_of(np.zeros(3))),
-        "cbc_length": cbc.length(),
-        "improved": improved,
-        "iterations": int(res.nit),
-        "message": str(res.message),
-        "curve": best,
-    }
+    return Refinement(
+        shape=list(map(float, best.shape)),
+        op=float(f if improved else f0),
+        length=best.length(),
+        clearance=clear_of(best.shape),
+        sample_shape=list(map(float, start.shape)),
+        sample_op=float(f0),
+        sample_length=start.length(),
+        cbc_op=float(op_of(np.zeros(3))),
+        cbc_length=cbc.length(),
+        improved=improved,
+        iterations=int(res.nit),
+        message=str(res.message),
+        curve=best,
+    )

@@ -30,7 +30,7 @@ from .pair import Pair
 from .refinement import Refinement
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class PlanResult:
     """What :func:`opah.plan` found. ``status`` is "ok" or "infeasible" (then ``reason`` says why).
 
@@ -48,6 +48,8 @@ class PlanResult:
         timings: seconds per stage.
         settings: the planner's settings; ``evaluated_pairs`` counts pairs whose metrics were
             computed (work, which depends on the executor; the result does not).
+
+    A result is frozen: :func:`opah.plan` builds it once, when it knows its status.
     """
 
     status: str
@@ -63,10 +65,11 @@ class PlanResult:
     settings: dict = field(default_factory=dict)
 
     def __post_init__(self):
+        # A mapping (as read from JSON) becomes the typed part; frozen, so set it in place once.
         if not isinstance(self.candidates, Candidates):
-            self.candidates = Candidates.from_mapping(self.candidates)
+            object.__setattr__(self, "candidates", Candidates.from_mapping(self.candidates))
         if self.refinement is not None and not isinstance(self.refinement, Refinement):
-            self.refinement = Refinement.from_mapping(self.refinement)
+            object.__setattr__(self, "refinement", Refinement.from_mapping(self.refinement))
 
     @property
     def ok(self) -> bool:
@@ -74,13 +77,9 @@ class PlanResult:
 
     @property
     def best(self) -> Curve | None:
-        if self.refinement and self.refinement.get("improved"):
-            return self.refinement["curve"]
+        if self.refinement is not None and self.refinement.improved:
+            return self.refinement.curve
         return None if self.pair is None else self.pair.best
-
-    @property
-    def polygons(self) -> np.ndarray:
-        return self.scenario.polygons()
 
     def curve_name(self, polygon: int, partner: bool = False) -> str:
         """The paper's name of a curve: r_k for polygon k (1-based), r_{k+m} for its partner.
@@ -160,19 +159,7 @@ class PlanResult:
         partner = path_motion(p.other, robot, placement, time_law, **options)
         return best, partner
 
-    # -- shortcuts to the table and JSON ---------------------------------------------------
-    def to_pandas(self):
-        """The candidates table as a pandas DataFrame (pandas must be installed)."""
-        return self.candidates.to_pandas()
-
-    def candidates_csv(self) -> str:
-        """The candidates table (one row per kept pair) as CSV text."""
-        return self.candidates.csv()
-
-    def write_candidates_csv(self, path) -> Path:
-        """Writes the candidates table (one row per kept pair) as CSV (atomically)."""
-        return self.candidates.write_csv(path)
-
+    # -- files ---------------------------------------------------------------------------
     def write(self, folder) -> tuple[Path, Path]:
         """Writes ``result.json`` and ``candidates.csv`` into ``folder`` together.
 
@@ -183,7 +170,7 @@ class PlanResult:
         out.mkdir(parents=True, exist_ok=True)
         res, cand = out / "result.json", out / "candidates.csv"
         text = self.to_json()  # raises on a non-finite value before any file is touched
-        csv_text = self.candidates_csv()
+        csv_text = self.candidates.csv()
         with _atomic.replacing() as stage:
             stage(res).write_text(text + "\n", encoding="utf-8")
             stage(cand).write_text(csv_text, encoding="utf-8")

@@ -53,7 +53,7 @@ def plot_candidates(result, *, max_pairs: int = 60, n: int = 101, elev=22, azim=
         line.set_gid(f"cbc:{k}")
         extent.append(r)
     c = res.candidates
-    if len(c.get("op_sum", [])):
+    if c.rows:
         rows = np.flatnonzero(c["is_candidate"])[: int(max_pairs)]
         for i in rows:
             k = int(c["polygon"][i])
@@ -106,7 +106,7 @@ def plot_dendrogram(result, *, truncate: int | None = None, cut: bool = True):
     k = None
     c = res.candidates
     if len(c.get("cluster", [])):
-        k = len(np.unique(np.concatenate([c["cluster"], c["partner_cluster"]])))
+        k = len(np.unique(np.concatenate([c.cluster, c.partner_cluster])))
     if truncate is None:
         truncate = k if k is not None and 2 <= k <= 80 else 30
     p = max(2, min(int(truncate), len(z) + 1))

@@ -90,9 +90,9 @@ def _lam_cells(lam) -> str:
 
 def pairs_table(res, top: int) -> str:
     c = res.candidates
-    if not len(c.get("op_sum", [])):
+    if not c.rows:
         return "<p class='note'>No valid pair was kept.</p>"
-    rows = np.flatnonzero(c["is_candidate"])[:top]
+    rows = np.flatnonzero(c.is_candidate)[:top]
     chosen = None
     if res.pair is not None and len(rows):
         chosen = int(rows[0])
@@ -103,21 +103,21 @@ def pairs_table(res, top: int) -> str:
     )
     body = []
     for i in rows:
-        k = int(c["polygon"][i])
+        k = int(c.polygon[i])
         cls = " class='chosen'" if i == chosen else ""
         body.append(
             f"<tr{cls}><td class='l'>{html_name(res.curve_name(k))}</td>"
             f"<td class='l'>{html_name(res.curve_name(k, True))}</td>"
-            f"{_lam_cells(c['shape'][i])}{_lam_cells(c['partner_shape'][i])}"
-            f"<td>{c['length'][i]:.4f}</td><td>{c['partner_length'][i]:.4f}</td>"
-            f"<td>{c['op'][i]:.4f}</td><td>{c['partner_op'][i]:.4f}</td>"
-            f"<td>{c['op_sum'][i]:.4f}</td><td>{c['clearance'][i]:.4f}</td>"
-            f"<td>{c['partner_clearance'][i]:.4f}</td></tr>"
+            f"{_lam_cells(c.shape[i])}{_lam_cells(c.partner_shape[i])}"
+            f"<td>{c.length[i]:.4f}</td><td>{c.partner_length[i]:.4f}</td>"
+            f"<td>{c.op[i]:.4f}</td><td>{c.partner_op[i]:.4f}</td>"
+            f"<td>{c.op_sum[i]:.4f}</td><td>{c.clearance[i]:.4f}</td>"
+            f"<td>{c.partner_clearance[i]:.4f}</td></tr>"
         )
-    n_cand = int(np.sum(c["is_candidate"]))
+    n_cand = int(np.sum(c.is_candidate))
     caption = (
         f"<p class='note'>The {len(rows)} best of the {n_cand} pair candidates (both curves in "
-        f"one cluster) among the {len(c['op_sum'])} best valid pairs by OP_sum; the chosen "
+        f"one cluster) among the {len(c.op_sum)} best valid pairs by OP_sum; the chosen "
         "pair is highlighted.</p>"
     )
     return caption + f"<table id='pairs'>{head}{''.join(body)}</table>"

@@ -9,6 +9,7 @@ use opah_core::scene::{
 use opah_core::Error;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use rayon::prelude::*;
 use std::sync::Arc;
 
 use crate::cancel::{token, CancelToken};
@@ -143,6 +144,43 @@ pub fn clearance(
     Ok((c.distance, c.lower_bound, c.t, c.point, c.obstacle, c.tolerance))
 }
 
+/// batch_nearest(control_points, shapes, scene, domain, tolerance=None, cancel=None)
+///   -> ((S,) raw distance, (S,) int64 nearest obstacle, -1 for an empty scene): the
+/// distance and obstacle of [`clearance`] for every curve, in parallel, GIL released.
+#[pyfunction]
+#[pyo3(signature = (control_points, shapes, scene, domain, tolerance=None, cancel=None))]
+#[allow(clippy::type_complexity)]
+pub fn batch_nearest<'py>(
+    py: Python<'py>,
+    control_points: PyReadonlyArrayDyn<'py, f64>,
+    shapes: PyReadonlyArrayDyn<'py, f64>,
+    scene: &SceneCore,
+    domain: &str,
+    tolerance: Option<f64>,
+    cancel: Option<&CancelToken>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i64>>)> {
+    let cancel = token(cancel);
+    let polygon = polygon_from(&control_points)?;
+    let rows = rows3(&shapes, "shapes")?;
+    let domain = Domain::parse(domain).map_err(to_py)?;
+    let tol = tolerance_or(tolerance, polygon.scale());
+    let scene = scene.inner.clone();
+    let found = py
+        .detach(|| {
+            rows.par_iter()
+                .map_init(Workspace::new, |ws, s| {
+                    cancel.check()?;
+                    let curve = Curve::new(polygon.clone(), *s, domain)?;
+                    let c = min_distance(curve.power_coefficients(), &scene, tol, ws)?;
+                    Ok((c.distance, c.obstacle.map_or(-1, |o| o as i64)))
+                })
+                .collect::<Result<Vec<(f64, i64)>, Error>>()
+        })
+        .map_err(to_py)?;
+    let (distance, obstacle): (Vec<f64>, Vec<i64>) = found.into_iter().unzip();
+    Ok((PyArray1::from_vec(py, distance), PyArray1::from_vec(py, obstacle)))
+}
+
 pub fn options(
     domain: &str,
     tool_radius: f64,
@@ -181,5 +219,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<SceneCore>()?;
     m.add_function(wrap_pyfunction!(clearance, m)?)?;
     m.add_function(wrap_pyfunction!(batch_clearance, m)?)?;
+    m.add_function(wrap_pyfunction!(batch_nearest, m)?)?;
     Ok(())
 }
