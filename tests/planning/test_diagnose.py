@@ -43,8 +43,8 @@ def test_infeasible_plan_names_the_obstacle_that_blocked_most():
     sc = opah.examples.paper(1).replace(margin=6.0, samples=200)
     result = opah.plan(sc, keep=20)
     assert result.status == "infeasible" and result.pair is None
+    assert result.reason == diagnose(sc, root_seed(sc.seed), "uniform")
     stream = Stream(root_seed(sc.seed), sc.samples, sc.shape_box, "uniform")
-    assert result.reason == diagnose(sc, stream)
     blocked = _blocked_one_by_one(sc, stream)
     assert sum(blocked.values()) > 0
     by_ob: Counter = Counter()

@@ -10,11 +10,13 @@ from .. import _core
 from ..engine import Stream
 
 
-def diagnose(sc, stream: Stream, per_polygon: int = 64) -> str:
+def diagnose(sc, seed: np.random.SeedSequence, sampling: str, per_polygon: int = 64) -> str:
     """One line naming the obstacle that blocked most of ``per_polygon`` curves per polygon
-    (the first of the stream's block 0), and the polygon blocked most often by one obstacle.
+    (the first of block 0 of the sweep's stream: ``seed``, ``sampling``), and the polygon
+    blocked most often by one obstacle.
 
     The scenario is already validated: each polygon's curves are one batch of the core."""
+    stream = Stream(seed, sc.samples, sc.shape_box, sampling)
     blocked: Counter = Counter()
     for k, p in enumerate(sc.polygons()):
         a, b = stream.shapes(k, 0)

@@ -27,7 +27,6 @@ from collections.abc import Callable
 import numpy as np
 
 from ..curve.bezier import Curve
-from ..engine.stream import Stream, root_seed, seed_record
 from ..engine.sweep import as_scenario
 from ..errors import OpahError
 from ..robot import placement_for
@@ -100,20 +99,11 @@ def plan(
         sc = sc.replace(samples=samples)
     if seed is not None and not isinstance(seed, np.random.SeedSequence):
         sc = sc.replace(seed=seed)
-    root = root_seed(sc.seed if seed is None else seed)
+    # The scenario's seed is validated; a SeedSequence given is the root as it is.
+    root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(sc.seed)
     if isinstance(keep, bool) or not isinstance(keep, (int, np.integer)) or int(keep) < 1:
         raise OpahError(f"keep: must be an integer ≥ 1, got {keep!r}")
     keep = int(keep)
-    settings = {
-        "samples": sc.samples,
-        "seed": seed_record(root),
-        "keep": keep,
-        "clusters": clusters,
-        "distance": distance,
-        "method": method,
-        "sampling": sampling,
-        "curves": 2 * sc.samples * len(sc.index_pairs()),
-    }
     timings: dict = {}
 
     t0 = time.perf_counter()
@@ -127,8 +117,18 @@ def plan(
         seed=root,
     )
     timings["sweep"] = time.perf_counter() - t0
-    settings["evaluated_pairs"] = swept.stats["evaluated_pairs"]
-    settings["block_size"] = swept.block_size
+    settings = {
+        "samples": sc.samples,
+        "seed": swept.seed,
+        "keep": keep,
+        "clusters": clusters,
+        "distance": distance,
+        "method": method,
+        "sampling": sampling,
+        "curves": 2 * sc.samples * len(sc.index_pairs()),
+        "evaluated_pairs": swept.stats["evaluated_pairs"],
+        "block_size": swept.block_size,
+    }
     c, best = swept.counts, swept.best
     if c is None or best is None:  # screen() always asks for both reducers
         raise AssertionError("screen() returned no counts or no best pairs")
@@ -154,7 +154,7 @@ def plan(
         )
 
     if len(best) == 0:
-        return finish("infeasible", diagnose(sc, Stream(root, sc.samples, sc.shape_box, sampling)))
+        return finish("infeasible", diagnose(sc, root, sampling))
 
     ranked = rank(best)
     t1 = time.perf_counter()
