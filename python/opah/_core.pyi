@@ -172,7 +172,8 @@ class ArmCore:
         scale: float,
         mode: str,
         value: float,
-    ) -> list[tuple[float, float, float, int | None, bool | None, int]]: ...
+        max_evaluations: int | None = None,
+    ) -> list[dict[str, Any]]: ...
 
 @final
 class CurveCore:

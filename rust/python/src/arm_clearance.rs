@@ -3,9 +3,12 @@
 use numpy::ndarray::Array3;
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArrayDyn};
 use opah_core::nalgebra::{Matrix3, Vector3};
-use opah_core::robot::arm_clearance::{arm_clearance, ArmMode, ArmModel, LinkCapsule, Motion, SceneFrame};
+use opah_core::robot::arm_clearance::{
+    arm_clearance, default_max_evaluations, ArmMode, ArmModel, LinkCapsule, Motion, SceneFrame,
+};
 use opah_core::Error;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::convert::{rows3, slice};
 use crate::error::to_py;
@@ -17,9 +20,6 @@ use crate::scene::SceneCore;
 pub struct ArmCore {
     inner: ArmModel,
 }
-
-/// One capsule's result: (distance, lower_bound, time, obstacle, valid, evaluations).
-type CapsuleOut = (f64, f64, f64, Option<usize>, Option<bool>, usize);
 
 #[pymethods]
 impl ArmCore {
@@ -72,13 +72,15 @@ impl ArmCore {
     }
 
     /// clearance(t (m,), q (m, dof), qdd_bound (dof,) or None, scene, rotation (3, 3),
-    /// offset (3,), scale, mode "min" | "margin", value) -> one tuple per capsule. Releases the
-    /// GIL. Base → scene: x_scene = (rotation x + offset) / scale.
+    /// offset (3,), scale, mode "min" | "margin", value, max_evaluations=None) -> one dict per
+    /// capsule (distance, time, obstacle, lower_bound, bound_time, valid, capped, exact,
+    /// evaluations; signed metres, seconds). Releases the GIL. Base → scene:
+    /// x_scene = (rotation x + offset) / scale. max_evaluations: per capsule (default 4 m + 4096).
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (t, q, qdd_bound, scene, rotation, offset, scale, mode, value))]
-    fn clearance(
+    #[pyo3(signature = (t, q, qdd_bound, scene, rotation, offset, scale, mode, value, max_evaluations=None))]
+    fn clearance<'py>(
         &self,
-        py: Python<'_>,
+        py: Python<'py>,
         t: PyReadonlyArrayDyn<'_, f64>,
         q: PyReadonlyArrayDyn<'_, f64>,
         qdd_bound: Option<PyReadonlyArrayDyn<'_, f64>>,
@@ -88,7 +90,8 @@ impl ArmCore {
         scale: f64,
         mode: &str,
         value: f64,
-    ) -> PyResult<Vec<CapsuleOut>> {
+        max_evaluations: Option<usize>,
+    ) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let dof = self.inner.chain().dof();
         let t = slice(&t, "t", "(m,)", |s| s.len() == 1)?;
         let q = slice(&q, "q", &format!("({}, {dof})", t.len()), |s| s == [t.len(), dof])?;
@@ -111,11 +114,24 @@ impl ArmCore {
         };
         let scene = scene.inner.clone();
         let motion = Motion { t, q, qdd_bound: acc };
-        let out = py.detach(|| arm_clearance(&self.inner, &motion, &scene, &frame, mode)).map_err(to_py)?;
-        Ok(out
-            .into_iter()
-            .map(|c| (c.distance, c.lower_bound, c.time, c.obstacle, c.valid, c.evaluations))
-            .collect())
+        let cap = max_evaluations.unwrap_or_else(|| default_max_evaluations(t.len()));
+        let out =
+            py.detach(|| arm_clearance(&self.inner, &motion, &scene, &frame, mode, cap)).map_err(to_py)?;
+        out.into_iter()
+            .map(|c| {
+                let d = PyDict::new(py);
+                d.set_item("distance", c.distance)?;
+                d.set_item("time", c.time)?;
+                d.set_item("obstacle", c.obstacle)?;
+                d.set_item("lower_bound", c.lower_bound)?;
+                d.set_item("bound_time", c.bound_time)?;
+                d.set_item("valid", c.valid)?;
+                d.set_item("capped", c.capped)?;
+                d.set_item("exact", c.exact)?;
+                d.set_item("evaluations", c.evaluations)?;
+                Ok(d)
+            })
+            .collect()
     }
 }
 

@@ -1,29 +1,39 @@
 //! Continuous whole-arm clearance: capsules on the links of a [`Chain`] against a [`Scene`],
 //! over a sampled joint motion, certified between the samples.
 //!
+//! Distances are signed (see `crate::robot::capsule_distance`): a capsule that enters an
+//! obstacle has a negative distance, minus its penetration depth, so "distance ≥ margin"
+//! decides touching and entering too (a margin holds when the bound is ≥ margin and > 0).
+//!
 //! The motion between two samples q_i, q_{i+1} is their joint-space interpolation q(s),
-//! s ∈ [0, 1]; the time law may leave it by at most ε_j = a_j Δt² / 8 per joint when its
-//! accelerations are bounded by a_j (the interpolation error of a C¹ curve with bounded second
-//! derivative), which is added to every bound below.
+//! s ∈ [0, 1]. When the time law's accelerations are bounded by a_j it may leave the
+//! interpolation by at most a_j Δt² s (1 − s) / 2 per joint at s (the interpolation error of a
+//! C¹ curve with bounded second derivative): a piece [s0, s1] carries the largest of that over
+//! the piece (a_j Δt² / 8 only for pieces holding the middle of their interval). Without a
+//! bound the interpolation is the path itself (the waypoint laws, with their waypoints).
 //!
 //! Conservative advancement (Schwarzer, Saha & Latombe 2005): a point of link k moves by at
 //! most Σ_j L_jk |Δq_j| when the joints move by Δq, where L_jk bounds the distance from joint
 //! j's axis to any point of the capsule in any configuration — the sum of the joint offsets
 //! from joint j to link k plus the capsule's farthest point from its frame origin (1 for a
-//! prismatic joint). Distances are 1-Lipschitz in the moving point, so on a piece [s0, s1]
-//! of an interval, with the distances d0, d1 measured at its ends,
+//! prismatic joint). Signed distances are 1-Lipschitz in the moving point, so on a piece
+//! [s0, s1] of an interval, with the distances d0, d1 measured at its ends,
 //! d(s) ≥ max(d0 − B (s − s0), d1 − B (s1 − s)) ≥ (d0 + d1 − B (s1 − s0)) / 2, B = Σ_j L_jk |Δq_j|.
-//! A piece whose bound clears the threshold needs no further look; otherwise it is split at its
-//! midpoint, where the distance is measured (that configuration is an upper bound).
+//! A piece whose bound settles the question needs no further look; otherwise it is split at
+//! its midpoint, where the distance is measured. In min mode a piece is split only while the
+//! interpolation's part of its bound can still rise by more than the tolerance (the deviation
+//! part does not shrink by splitting the interpolation), so the search ends. A cap on the
+//! evaluations per capsule bounds the work in every case: pieces left when it is reached keep
+//! their (certified, looser) bounds and the result is flagged `capped`.
 //!
-//! Capsule–obstacle distances are the scene's closed-form segment distances (see
-//! `crate::scene::distance`) minus the capsule radius, so the bounds hold up to rounding.
+//! Capsule–obstacle distances are the scene's closed-form segment distances minus the capsule
+//! radius, so the bounds hold up to rounding.
 
 use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 
-use crate::error::{check_finite, Error, Result};
-use crate::geom::{box_distance, norm};
+use crate::error::{check_finite, Error, Location, Result};
+use crate::geom::norm;
 use crate::robot::{Chain, Frame, JointKind};
 use crate::scene::obstacles::Scene;
 
@@ -170,74 +180,52 @@ pub struct Motion<'a> {
 pub enum ArmMode {
     /// The certified minimum over the motion, to an absolute tolerance (m).
     Min { tolerance: f64 },
-    /// Decide distance ≥ margin (m), stopping at the first configuration closer than it.
+    /// Decide whether the signed distance stays ≥ margin (m, ≥ 0) and > 0, stopping at the
+    /// first configuration or piece that fails.
     Margin { margin: f64 },
 }
 
-/// The clearance of one capsule over the motion. Metres and seconds.
+/// The largest |joint value| accepted (rad or m): 10⁶ rad is 159 155 turns, beyond any
+/// unwrapped joint; larger values lose the precision of sin/cos and of the lever bounds.
+pub const MAX_JOINT_MAGNITUDE: f64 = 1e6;
+
+/// The largest |time| accepted (s): 10⁹ s is 31 years; time steps stay far above rounding.
+pub const MAX_TIME_MAGNITUDE: f64 = 1e9;
+
+/// The default cap on distance evaluations per capsule for `m` samples: the samples, three
+/// subdivisions per interval on average, and 4096 more for a few hard near misses.
+pub fn default_max_evaluations(m: usize) -> usize {
+    m.saturating_mul(4).saturating_add(4096)
+}
+
+/// The clearance of one capsule over the motion. Metres and seconds; distances are signed
+/// (negative: the capsule enters an obstacle by that depth).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CapsuleClearance {
-    /// The smallest distance measured (at the interpolated configuration at `time`); in min
-    /// mode within tolerance + the time-law deviation of the true minimum. +inf for an empty
-    /// scene. In margin mode: the first distance found below the margin, or, when the margin
-    /// holds, the smallest distance measured.
+    /// The smallest signed distance measured at a configuration the motion visits (the
+    /// samples, and the subdivision points when the path between samples is exact), at
+    /// `time`; in margin mode, the first one below the margin (or ≤ 0) when one was found.
+    /// +inf for an empty scene.
     pub distance: f64,
-    /// A certified lower bound over the whole motion (margin mode: over the part examined).
-    pub lower_bound: f64,
     /// Time of `distance`.
     pub time: f64,
     /// The nearest obstacle (index in the scene) at `time`.
     pub obstacle: Option<usize>,
-    /// Margin mode: whether the margin is certified; min mode: None.
+    /// A certified lower bound of the signed distance over the motion — in margin mode,
+    /// when `valid` is false, over the motion up to the first failure only.
+    pub lower_bound: f64,
+    /// Where the search's lowest piece bound lies (the middle of that piece).
+    pub bound_time: f64,
+    /// Margin mode: `lower_bound` ≥ margin and > 0 (proved clear); min mode: None.
     pub valid: Option<bool>,
+    /// The evaluation cap stopped the subdivision: `lower_bound` is certified but may be
+    /// further below the minimum than the tolerance (margin mode: `valid` is false).
+    pub capped: bool,
+    /// False when a depth inside a solid mesh or hull was bounded rather than measured (see
+    /// `crate::robot::capsule_distance`).
+    pub exact: bool,
     /// Distance evaluations made (samples plus subdivisions).
     pub evaluations: usize,
-}
-
-/// The distance (scene units) of segment a–b to the scene and the nearest obstacle; 0 when
-/// a is inside a solid mesh or hull.
-fn segment_scene_distance(scene: &Scene, a: &V3, b: &V3) -> (f64, Option<usize>) {
-    if scene.leaves.is_empty() {
-        return (f64::INFINITY, None);
-    }
-    if let Some(ob) = scene.inside_solid_mesh(a) {
-        return (0.0, Some(ob as usize));
-    }
-    let (lo, hi) = seg_box(a, b);
-    if let Some(bvh) = &scene.bvh {
-        let found = bvh.find_best(
-            f64::MAX,
-            |node, _| {
-                let (l, h) = (node.mins(), node.maxs());
-                box_distance(&lo, &hi, &[l.x, l.y, l.z], &[h.x, h.y, h.z])
-            },
-            |leaf, best| Some(scene.leaf_segment_distance(leaf as usize, a, b, best).0),
-        );
-        if let Some((leaf, d)) = found {
-            return (d, Some(scene.leaves[leaf as usize].obstacle as usize));
-        }
-    }
-    let mut best = (f64::INFINITY, None);
-    for (k, leaf) in scene.leaves.iter().enumerate() {
-        if box_distance(&lo, &hi, &leaf.lo, &leaf.hi) >= best.0 {
-            continue;
-        }
-        let d = scene.leaf_segment_distance(k, a, b, best.0).0;
-        if d < best.0 {
-            best = (d, Some(leaf.obstacle as usize));
-        }
-    }
-    best
-}
-
-fn seg_box(a: &V3, b: &V3) -> (V3, V3) {
-    let mut lo = *a;
-    let mut hi = *a;
-    for j in 0..3 {
-        lo[j] = lo[j].min(b[j]);
-        hi[j] = hi[j].max(b[j]);
-    }
-    (lo, hi)
 }
 
 struct Ctx<'a> {
@@ -246,15 +234,17 @@ struct Ctx<'a> {
     to_scene: &'a SceneFrame,
     q_buf: Vec<f64>,
     evaluations: usize,
+    exact: bool,
 }
 
 impl Ctx<'_> {
-    /// Distance (m) of capsule c at q, and its nearest obstacle.
+    /// Signed distance (m) of capsule c at q, and its nearest obstacle.
     fn distance(&mut self, c: usize, q: &[f64]) -> (f64, Option<usize>) {
         self.evaluations += 1;
         let (a, b) = self.model.capsule_at(c, q);
-        let (d, ob) = segment_scene_distance(self.scene, &self.to_scene.map(&a), &self.to_scene.map(&b));
-        ((d * self.to_scene.scale - self.model.capsules[c].radius).max(0.0), ob)
+        let sd = self.scene.segment_signed_distance(&self.to_scene.map(&a), &self.to_scene.map(&b));
+        self.exact &= sd.exact;
+        (sd.value * self.to_scene.scale - self.model.capsules[c].radius, sd.obstacle)
     }
 
     fn distance_lerp(&mut self, c: usize, q0: &[f64], q1: &[f64], s: f64) -> (f64, Option<usize>) {
@@ -275,161 +265,222 @@ struct Piece {
     depth: u32,
 }
 
+/// The largest s (1 − s) over [s0, s1]: the deviation of the time law from the interpolation
+/// at s is at most a Δt² s (1 − s) / 2 per joint, so a piece away from the middle of its
+/// interval carries less of it.
+fn deviation_weight(s0: f64, s1: f64) -> f64 {
+    if s0 <= 0.5 && 0.5 <= s1 {
+        0.25
+    } else {
+        (s0 * (1.0 - s0)).max(s1 * (1.0 - s1))
+    }
+}
+
+/// What the search has found so far for one capsule.
+struct Search {
+    /// Smallest measured distance at a visited configuration: (d, time, obstacle).
+    best: (f64, f64, Option<usize>),
+    /// Smallest distance measured on the interpolation (samples included), for min mode.
+    best_lerp: f64,
+    /// Smallest settled piece bound, and the middle of its piece.
+    lower: (f64, f64),
+    capped: bool,
+}
+
+impl Search {
+    fn settle(&mut self, lo: f64, time: f64) {
+        if lo < self.lower.0 {
+            self.lower = (lo, time);
+        }
+    }
+
+    fn finish(self, ctx: &Ctx<'_>, valid: Option<bool>) -> CapsuleClearance {
+        let (lower_bound, bound_time) =
+            if self.best.0 < self.lower.0 { (self.best.0, self.best.1) } else { self.lower };
+        CapsuleClearance {
+            distance: self.best.0,
+            time: self.best.1,
+            obstacle: self.best.2,
+            lower_bound,
+            bound_time,
+            valid,
+            capped: self.capped,
+            exact: ctx.exact,
+            evaluations: ctx.evaluations,
+        }
+    }
+}
+
+/// Whether a margin is kept by a value: ≥ margin and > 0 (touching is a collision).
+#[inline]
+fn keeps(value: f64, margin: f64) -> bool {
+    value >= margin && value > 0.0
+}
+
+/// Subdivides one interval (q0 → q1 over [t0, t0 + dt]); in margin mode returns false at the
+/// first failure (recorded in `search`).
+#[allow(clippy::too_many_arguments)]
+fn search_interval(
+    ctx: &mut Ctx<'_>,
+    c: usize,
+    (q0, q1): (&[f64], &[f64]),
+    (t0, dt): (f64, f64),
+    (d0, d1): (f64, f64),
+    qdd_bound: Option<&[f64]>,
+    mode: ArmMode,
+    max_evaluations: usize,
+    search: &mut Search,
+    stack: &mut Vec<Piece>,
+) -> bool {
+    let lever = &ctx.model.lever[c];
+    // Movement bound per unit s, and the time law's deviation from the interpolation:
+    // at most `dev_full` s (1 − s) (m) at s.
+    let speed: f64 = lever.iter().zip(q0.iter().zip(q1)).map(|(l, (a, b))| l * (b - a).abs()).sum();
+    let dev_full: f64 = match qdd_bound {
+        Some(acc) => lever.iter().zip(acc).map(|(l, a)| l * a * dt * dt / 2.0).sum(),
+        None => 0.0,
+    };
+    let exact_path = dev_full == 0.0;
+    stack.clear();
+    stack.push(Piece { s0: 0.0, s1: 1.0, d0, d1, depth: 0 });
+    while let Some(p) = stack.pop() {
+        let w = p.s1 - p.s0;
+        let lo_lerp = (0.5 * (p.d0 + p.d1 - speed * w)).min(p.d0).min(p.d1);
+        let lo = lo_lerp - dev_full * deviation_weight(p.s0, p.s1);
+        let mid_time = t0 + 0.5 * (p.s0 + p.s1) * dt;
+        let split = match mode {
+            // Split while the interpolation's bound can still rise by more than the
+            // tolerance (its deviation term does not shrink by splitting the interpolation).
+            ArmMode::Min { tolerance } => {
+                lo_lerp < search.best_lerp - tolerance && lo < search.best.0 - tolerance
+            }
+            ArmMode::Margin { margin } => !keeps(lo, margin),
+        };
+        if !split {
+            search.settle(lo, mid_time);
+            continue;
+        }
+        if ctx.evaluations >= max_evaluations || p.depth >= MAX_DEPTH {
+            search.capped = true;
+            search.settle(lo, mid_time);
+            if matches!(mode, ArmMode::Margin { .. }) {
+                return false;
+            }
+            continue;
+        }
+        let sm = 0.5 * (p.s0 + p.s1);
+        let (dm, ob) = ctx.distance_lerp(c, q0, q1, sm);
+        let time = t0 + sm * dt;
+        search.best_lerp = search.best_lerp.min(dm);
+        if exact_path && dm < search.best.0 {
+            search.best = (dm, time, ob);
+        }
+        if let ArmMode::Margin { margin } = mode {
+            // The true configuration at sm is within dev_full sm (1 − sm) of the measured one.
+            let low = dm - dev_full * sm * (1.0 - sm);
+            if !keeps(low, margin) {
+                search.settle(low, time);
+                return false;
+            }
+        }
+        let depth = p.depth + 1;
+        stack.push(Piece { s0: sm, s1: p.s1, d0: dm, d1: p.d1, depth });
+        stack.push(Piece { s0: p.s0, s1: sm, d0: p.d0, d1: dm, depth });
+    }
+    true
+}
+
 fn run_capsule(
     model: &ArmModel,
     motion: &Motion<'_>,
     scene: &Scene,
     to_scene: &SceneFrame,
     mode: ArmMode,
+    max_evaluations: usize,
     c: usize,
 ) -> CapsuleClearance {
     let dof = model.chain.dof();
     let m = motion.t.len();
-    let mut ctx = Ctx { model, scene, to_scene, q_buf: Vec::with_capacity(dof), evaluations: 0 };
+    let mut ctx = Ctx { model, scene, to_scene, q_buf: Vec::with_capacity(dof), evaluations: 0, exact: true };
     let row = |i: usize| &motion.q[i * dof..(i + 1) * dof];
-    let lever = &model.lever[c];
-    // Distances at the samples: the first upper bounds, and the ends of every interval.
+    let mut search = Search {
+        best: (f64::INFINITY, motion.t[0], None),
+        best_lerp: f64::INFINITY,
+        lower: (f64::INFINITY, motion.t[0]),
+        capped: false,
+    };
+    let margin_mode = matches!(mode, ArmMode::Margin { .. });
+    // Distances at the samples: configurations the motion visits, and every interval's ends.
     let mut ds = Vec::with_capacity(m);
-    let mut best = (f64::INFINITY, 0.0, None);
     for i in 0..m {
         let (d, ob) = ctx.distance(c, row(i));
-        if d < best.0 {
-            best = (d, motion.t[i], ob);
+        if d < search.best.0 {
+            search.best = (d, motion.t[i], ob);
         }
+        search.best_lerp = search.best_lerp.min(d);
         if let ArmMode::Margin { margin } = mode {
-            if d < margin {
-                return CapsuleClearance {
-                    distance: d,
-                    lower_bound: d,
-                    time: motion.t[i],
-                    obstacle: ob,
-                    valid: Some(false),
-                    evaluations: ctx.evaluations,
-                };
+            if !keeps(d, margin) {
+                search.best = (d, motion.t[i], ob);
+                return search.finish(&ctx, Some(false));
             }
         }
         ds.push(d);
     }
-    if m == 1 || scene.leaves.is_empty() {
-        let valid = matches!(mode, ArmMode::Margin { .. }).then_some(true);
-        return CapsuleClearance {
-            distance: best.0,
-            lower_bound: best.0,
-            time: best.1,
-            obstacle: best.2,
-            valid,
-            evaluations: ctx.evaluations,
-        };
+    if scene.leaves.is_empty() {
+        return search.finish(&ctx, margin_mode.then_some(true));
     }
-    let mut lower = f64::INFINITY;
     let mut stack: Vec<Piece> = Vec::new();
     for i in 0..m - 1 {
-        let (q0, q1) = (row(i), row(i + 1));
-        let dt = motion.t[i + 1] - motion.t[i];
-        // Movement bound per unit s, and the time law's deviation from the interpolation.
-        let speed: f64 = (0..dof).map(|j| lever[j] * (q1[j] - q0[j]).abs()).sum();
-        let dev: f64 = match motion.qdd_bound {
-            Some(acc) => (0..dof).map(|j| lever[j] * acc[j] * dt * dt / 8.0).sum(),
-            None => 0.0,
-        };
-        stack.clear();
-        stack.push(Piece { s0: 0.0, s1: 1.0, d0: ds[i], d1: ds[i + 1], depth: 0 });
-        while let Some(p) = stack.pop() {
-            let lo = (0.5 * (p.d0 + p.d1 - speed * (p.s1 - p.s0)) - dev).max(0.0);
-            let threshold = match mode {
-                ArmMode::Min { tolerance } => best.0 - tolerance,
-                ArmMode::Margin { margin } => margin,
-            };
-            if lo >= threshold || p.depth >= MAX_DEPTH {
-                if p.depth >= MAX_DEPTH {
-                    if let ArmMode::Margin { .. } = mode {
-                        // Undecided at the finest width: report it (conservative).
-                        let time = motion.t[i] + 0.5 * (p.s0 + p.s1) * dt;
-                        let (_, ob) = ctx.distance_lerp(c, q0, q1, 0.5 * (p.s0 + p.s1));
-                        return CapsuleClearance {
-                            distance: lo,
-                            lower_bound: lo,
-                            time,
-                            obstacle: ob,
-                            valid: Some(false),
-                            evaluations: ctx.evaluations,
-                        };
-                    }
-                }
-                lower = lower.min(lo);
-                continue;
-            }
-            let sm = 0.5 * (p.s0 + p.s1);
-            let (dm, ob) = ctx.distance_lerp(c, q0, q1, sm);
-            let time = motion.t[i] + sm * dt;
-            if dm < best.0 {
-                best = (dm, time, ob);
-            }
-            if let ArmMode::Margin { margin } = mode {
-                if dm < margin {
-                    return CapsuleClearance {
-                        distance: dm,
-                        lower_bound: lower.min(lo),
-                        time,
-                        obstacle: ob,
-                        valid: Some(false),
-                        evaluations: ctx.evaluations,
-                    };
-                }
-            }
-            let depth = p.depth + 1;
-            stack.push(Piece { s0: sm, s1: p.s1, d0: dm, d1: p.d1, depth });
-            stack.push(Piece { s0: p.s0, s1: sm, d0: p.d0, d1: dm, depth });
+        let ok = search_interval(
+            &mut ctx,
+            c,
+            (row(i), row(i + 1)),
+            (motion.t[i], motion.t[i + 1] - motion.t[i]),
+            (ds[i], ds[i + 1]),
+            motion.qdd_bound,
+            mode,
+            max_evaluations,
+            &mut search,
+            &mut stack,
+        );
+        if !ok {
+            return search.finish(&ctx, Some(false));
         }
     }
-    let valid = matches!(mode, ArmMode::Margin { .. }).then_some(true);
-    CapsuleClearance {
-        distance: best.0,
-        lower_bound: lower.min(best.0),
-        time: best.1,
-        obstacle: best.2,
-        valid,
-        evaluations: ctx.evaluations,
-    }
+    let valid = match mode {
+        ArmMode::Margin { margin } => Some(keeps(search.lower.0.min(search.best.0), margin)),
+        ArmMode::Min { .. } => None,
+    };
+    search.finish(&ctx, valid)
 }
 
 /// The clearance of every capsule of `model` over `motion` (in parallel over capsules; each
 /// result depends only on its capsule, so it is the same for any number of threads).
+/// `max_evaluations` caps the distance evaluations per capsule (at least the samples are
+/// measured; see [`default_max_evaluations`]), so the work is bounded whatever the motion.
 ///
 /// # Errors
-/// Shapes that do not match (t (m,), q (m × dof), qdd_bound (dof,)), non-finite values, times
-/// not strictly increasing, a tolerance ≤ 0 or a non-finite margin.
+/// Shapes that do not match (t (m,), q (m × dof), qdd_bound (dof,)), non-finite values,
+/// |q| > [`MAX_JOINT_MAGNITUDE`], |t| > [`MAX_TIME_MAGNITUDE`], times not strictly
+/// increasing, a tolerance ≤ 0, a margin that is negative or not finite.
 pub fn arm_clearance(
     model: &ArmModel,
     motion: &Motion<'_>,
     scene: &Scene,
     to_scene: &SceneFrame,
     mode: ArmMode,
+    max_evaluations: usize,
 ) -> Result<Vec<CapsuleClearance>> {
-    let dof = model.chain.dof();
-    let m = motion.t.len();
-    if m == 0 || motion.q.len() != m * dof {
-        return Err(Error::shape("q", format!("({m}, {dof})"), format!("{} values", motion.q.len())));
-    }
-    check_finite("t", motion.t, 1)?;
-    check_finite("q", motion.q, dof)?;
-    if motion.t.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(Error::invalid("t", "times must be strictly increasing"));
-    }
-    if let Some(acc) = motion.qdd_bound {
-        if acc.len() != dof {
-            return Err(Error::shape("qdd_bound", format!("({dof},)"), format!("({},)", acc.len())));
-        }
-        if acc.iter().any(|a| !(a.is_finite() && *a >= 0.0)) {
-            return Err(Error::invalid("qdd_bound", "every bound must be finite and ≥ 0"));
-        }
-    }
+    check_motion(model.chain.dof(), motion)?;
     match mode {
         ArmMode::Min { tolerance } if !(tolerance.is_finite() && tolerance > 0.0) => {
             return Err(Error::invalid("tolerance", format!("must be finite and > 0, got {tolerance}")));
         }
         ArmMode::Margin { margin } if !margin.is_finite() => {
             return Err(Error::non_finite("margin", format!("margin = {margin} is not finite")));
+        }
+        ArmMode::Margin { margin } if margin < 0.0 => {
+            return Err(Error::invalid("margin", format!("must be ≥ 0 m, got {margin}")));
         }
         _ => {}
     }
@@ -438,80 +489,51 @@ pub fn arm_clearance(
     }
     Ok((0..model.capsules.len())
         .into_par_iter()
-        .map(|c| run_capsule(model, motion, scene, to_scene, mode, c))
+        .map(|c| run_capsule(model, motion, scene, to_scene, mode, max_evaluations, c))
         .collect())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::geom::sub;
-    use crate::robot::gen3;
-    use crate::scene::obstacles::Obstacle;
-
-    /// A capsule along the first half of the Gen3 forearm (frame 4) and one at the wrist.
-    fn model() -> ArmModel {
-        let caps = vec![
-            LinkCapsule { frame: 4, a: [0.0, 0.0, -0.02], b: [0.0, -0.19, -0.006], radius: 0.048 },
-            LinkCapsule { frame: 7, a: [0.0, 0.0, -0.036], b: [0.0, -0.054, -0.055], radius: 0.047 },
-        ];
-        ArmModel::new(gen3(), caps).unwrap()
+fn check_motion(dof: usize, motion: &Motion<'_>) -> Result<()> {
+    let m = motion.t.len();
+    if m == 0 {
+        return Err(Error::shape("t", "(m,) with m ≥ 1", "0 samples"));
     }
-
-    fn sweep(m: usize) -> (Vec<f64>, Vec<f64>) {
-        let q0 = [0.0, 0.26, 3.0, -2.27, 0.0, 0.96, 1.5];
-        let q1 = [1.2, 0.6, 3.0, -1.5, 0.4, 0.5, 1.0];
-        let t: Vec<f64> = (0..m).map(|i| i as f64 / (m - 1) as f64).collect();
-        let q: Vec<f64> = t.iter().flat_map(|&s| (0..7).map(move |j| q0[j] + s * (q1[j] - q0[j]))).collect();
-        (t, q)
+    if motion.q.len() != m * dof {
+        return Err(Error::shape("q", format!("({m}, {dof})"), format!("{} values", motion.q.len())));
     }
-
-    /// Every point of a capsule moves no faster than the lever bound allows.
-    #[test]
-    fn lever_bounds_hold() {
-        let m = model();
-        let q = [0.3, -0.4, 1.1, 1.2, -0.7, 0.5, 0.2];
-        let h = 1e-6;
-        for c in 0..2 {
-            let (a0, b0) = m.capsule_at(c, &q);
-            for j in 0..7 {
-                let mut qp = q;
-                qp[j] += h;
-                let (a1, b1) = m.capsule_at(c, &qp);
-                let v = norm(&sub(&a1, &a0)).max(norm(&sub(&b1, &b0))) / h;
-                assert!(v <= m.lever[c][j] * (1.0 + 1e-6), "capsule {c} joint {j}: {v} > {}", m.lever[c][j]);
-            }
+    check_finite("t", motion.t, 1)?;
+    check_finite("q", motion.q, dof)?;
+    if let Some(i) = motion.q.iter().position(|v| v.abs() > MAX_JOINT_MAGNITUDE) {
+        return Err(Error::invalid(
+            Location::new("q").flat(i, dof),
+            format!("exceeds {MAX_JOINT_MAGNITUDE:e} in magnitude (rad or m)"),
+        )
+        .with_value(motion.q[i]));
+    }
+    if let Some(i) = motion.t.iter().position(|v| v.abs() > MAX_TIME_MAGNITUDE) {
+        return Err(Error::invalid(
+            Location::new("t").flat(i, 1),
+            format!("exceeds {MAX_TIME_MAGNITUDE:e} s in magnitude"),
+        )
+        .with_value(motion.t[i]));
+    }
+    if motion.t.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(Error::invalid("t", "times must be strictly increasing"));
+    }
+    if let Some(acc) = motion.qdd_bound {
+        if acc.len() != dof {
+            return Err(Error::shape("qdd_bound", format!("({dof},)"), format!("({},)", acc.len())));
+        }
+        if acc.iter().any(|a| !(a.is_finite() && *a >= 0.0 && *a <= MAX_JOINT_MAGNITUDE)) {
+            return Err(Error::invalid(
+                "qdd_bound",
+                format!("every bound must be finite, ≥ 0 and ≤ {MAX_JOINT_MAGNITUDE:e}"),
+            ));
         }
     }
-
-    /// Min mode against dense sampling of the interpolated motion.
-    #[test]
-    fn min_matches_dense_sampling() {
-        let m = model();
-        let (t, q) = sweep(11); // coarse samples: the continuous part does the work
-        let scene = Scene::new(vec![
-            Obstacle::Sphere { center: [0.2, 0.3, 0.5], radius: 0.05 },
-            Obstacle::Point([0.45, 0.2, 0.3]),
-        ])
-        .unwrap();
-        let motion = Motion { t: &t, q: &q, qdd_bound: None };
-        let tol = 1e-6;
-        let got =
-            arm_clearance(&m, &motion, &scene, &SceneFrame::identity(), ArmMode::Min { tolerance: tol })
-                .unwrap();
-        let (td, qd) = sweep(20001);
-        for (c, r) in got.iter().enumerate() {
-            let mut want = f64::INFINITY;
-            for i in 0..td.len() {
-                let (a, b) = m.capsule_at(c, &qd[i * 7..(i + 1) * 7]);
-                let (d, _) = segment_scene_distance(&scene, &a, &b);
-                want = want.min((d - m.capsules[c].radius).max(0.0));
-            }
-            assert!(r.lower_bound <= want + 1e-12, "{c}: {} > {want}", r.lower_bound);
-            assert!(r.distance - r.lower_bound <= tol + 1e-12);
-            // Dense samples overestimate the minimum by at most half a step's motion (≈ 1e-4 m).
-            assert!(r.distance <= want + tol && want - r.distance < 2e-4, "{c}: {} vs {want}", r.distance);
-            assert!(r.distance < 0.3 && r.evaluations > 11, "{c}: not a near miss: {}", r.distance);
-        }
-    }
+    Ok(())
 }
+
+#[cfg(test)]
+#[path = "arm_clearance_tests.rs"]
+mod tests;

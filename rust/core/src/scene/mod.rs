@@ -10,7 +10,7 @@
 mod boxes;
 mod bvh;
 pub mod clearance;
-mod distance;
+pub(crate) mod distance;
 mod nearby;
 pub mod obstacles;
 #[cfg(test)]
