@@ -26,7 +26,7 @@ from opah.scene import Point, Scene, Sphere
 # A point the forearm sweeps through when joint 1 turns from -1 to +1 rad about home, 0.37 m
 # from the tool's path.
 OBSTACLE = np.array([0.16, 0.008, 0.615])
-ABOVE = OBSTACLE + np.array([0.0, 0.0, 0.09])  # 9 cm higher: every link clears it
+ABOVE = OBSTACLE + np.array([0.0, 0.0, 0.09])  # 9 cm higher: only the upper arm reaches it
 
 
 @pytest.fixture(scope="module")
@@ -61,11 +61,13 @@ def swing_segments(robot, n=20001):
 
 
 def dense_minimum(robot, point, radius=0.0, n=20001):
-    """Per-link minimum distance of the capsules to a ball over the swing's configurations."""
+    """Per-link minimum signed distance of the capsules to a ball over the swing's
+    configurations (negative: the capsule enters the ball by that depth — for a capsule and a
+    ball, axis–centre distance minus both radii is the exact signed distance)."""
     seg = swing_segments(robot, n)
     radii = np.array([c.radius for c in robot.collision])
     d = segment_point_distance(seg[:, :, 0], seg[:, :, 1], np.asarray(point)) - radii - radius
-    best = np.maximum(d, 0.0).min(axis=0)
+    best = d.min(axis=0)
     return dict(zip([c.link for c in robot.collision], best, strict=True))
 
 
@@ -119,8 +121,9 @@ def test_minimum_matches_a_dense_sweep(robot):
 
 
 def test_just_outside_the_margin_passes_just_inside_fails(robot):
-    center = ABOVE
+    center = ABOVE + np.array([0.0, 0.0, 0.03])
     d = min(dense_minimum(robot, center).values())
+    assert d > 0.01
     scene = Scene([Point(center)])
     traj = swing(robot, n_samples=6)
     ok = arm_clearance(robot, traj, scene, Placement("m"), margin=d - 1e-3)
@@ -255,8 +258,15 @@ def test_plan_with_arm_clearance():
 
     sc = paper(1)
     plain = opah.plan(sc, samples=300, seed=0)
-    # A margin every motion keeps: the ordinary choice, with the stage's cost reported.
-    easy = opah.plan(sc, samples=300, seed=0, arm_clearance=-1.0)
+    # A margin every motion keeps (only the base's capsule checked, far below the path): the
+    # ordinary choice, with the stage's cost reported.
+    g = gen3()
+    base_only = Robot(
+        g.joints, name="gen3", home=g.home, max_acceleration=8.6, collision=GEN3_COLLISION[:1]
+    )
+    easy = opah.plan(
+        sc, samples=300, seed=0, arm_clearance=0.01, arm_options={"robot": base_only}
+    )
     assert easy.ok and easy.pair == plain.pair
     rec = easy.settings["arm_clearance"]
     assert rec["chosen"] == int(np.flatnonzero(plain.candidates.is_candidate)[0])
@@ -280,3 +290,98 @@ def test_robot_pickles_with_its_capsules(robot):
 
     r = pickle.loads(pickle.dumps(robot))
     assert r.collision == robot.collision
+
+
+def forearm_axis_point(robot):
+    """A point on the forearm capsule's axis at the swing's middle configuration (home)."""
+    k = [c.link for c in robot.collision].index("forearm_link")
+    seg = capsule_segments(robot, robot.home)[k]
+    return 0.5 * (seg[0] + seg[1]), robot.collision[k].radius
+
+
+def test_margin_zero_rejects_an_obstacle_inside_the_forearm(robot):
+    center, radius = forearm_axis_point(robot)
+    scene = Scene([Sphere(center, 0.005)])
+    res = arm_clearance(robot, swing(robot, n_samples=6), scene, Placement("m"), margin=0.0)
+    assert res.ok is False and res.collides
+    fore = next(lc for lc in res.links if lc.link == "forearm_link")
+    assert fore.valid is False and fore.distance < 0 and fore.lower_bound <= fore.distance
+    assert res.reason().startswith("forearm_link enters obstacles[0] by")
+
+
+def test_penetration_depth_matches_a_dense_numpy_sweep(robot):
+    center, radius = forearm_axis_point(robot)
+    scene = Scene([Sphere(center, 0.005)])
+    res = arm_clearance(robot, swing(robot, n_samples=6), scene, Placement("m"), tolerance=1e-8)
+    want = dense_minimum(robot, center, radius=0.005, n=100001)
+    fore = next(lc for lc in res.links if lc.link == "forearm_link")
+    # The axis passes through the centre at the middle: depth = capsule + ball radius.
+    assert want["forearm_link"] == pytest.approx(-(radius + 0.005), abs=1e-9)
+    for lc in res.links:
+        # Dense steps of 2e-5 rad move the capsule by < 1e-5 m; at a smooth minimum the
+        # sampled minimum is within (1e-5)² / (2 · 0.2 m) of the true one.
+        assert lc.distance == pytest.approx(want[lc.link], abs=1e-6), lc.link
+        assert lc.lower_bound <= want[lc.link] + 1e-12
+    assert fore.distance == pytest.approx(-(radius + 0.005), abs=1e-6)
+    assert "forearm_link enters obstacles[0] by 53.5 mm" in res.reason()
+
+
+def test_coarse_time_optimal_motion_ends_with_a_certified_bound(robot):
+    # A curved joint path (three waypoints), time-optimal, sampled at 6 points only: the
+    # deviation term (a Δt² / 8 ≈ 0.1 rad) dominates, yet the work stays bounded.
+    q0, qm, q1 = robot.home.copy(), robot.home.copy(), robot.home.copy()
+    q0[0], qm[0], qm[1], q1[0] = -1.0, 0.0, 0.5, 1.0
+    path = np.array([q0, qm, q1])
+    coarse = time_optimal(path, robot=robot, n_samples=6)
+    dense = time_optimal(path, robot=robot, n_samples=4001)  # the same path, finely sampled
+    where = ABOVE + np.array([0.0, 0.0, 0.03])
+    scene = Scene([Point(where)])
+    res = arm_clearance(robot, coarse, scene, Placement("m"))
+    cap = 4 * 6 + 4096
+    radii = np.array([c.radius for c in robot.collision])
+    seg = link_segments(robot, dense.q)
+    d = segment_point_distance(seg[:, :, 0], seg[:, :, 1], where) - radii
+    for lc, w in zip(res.links, d.min(axis=0), strict=True):
+        assert lc.lower_bound <= w and lc.evaluations <= cap + 6, lc
+    for margin in (0.0, 0.01):
+        m = arm_clearance(robot, coarse, scene, Placement("m"), margin=margin)
+        assert m.evaluations <= len(robot.collision) * (cap + 6)
+        assert m.ok is False and "not proved clear" in m.reason()
+
+
+@pytest.mark.parametrize(
+    "scale, match",
+    [(np.nan, "not finite"), (1e300, "exceeds 1e6"), (1e7, "exceeds 1e6")],
+)
+def test_bad_joint_values(robot, scale, match):
+    from opah.robot import JointTrajectory
+
+    tr = swing(robot)
+    q = tr.q * scale
+    bad = JointTrajectory(
+        t=tr.t, q=q, qd=tr.qd, qdd=tr.qdd, joint_names=tr.joint_names, law="x", info={}
+    )
+    with pytest.raises(opah.OpahError, match=match):
+        arm_clearance(robot, bad, [Point(OBSTACLE)], Placement("m"))
+
+
+def test_stage_never_calls_a_colliding_attempt_clear(robot):
+    from opah import Curve
+    from opah.robot.arm_stage import ArmCandidate, arm_clearance_stage
+
+    home = robot.positions(robot.home)
+    end = home + np.array([-0.1, 0.3, 0.0])
+    line = Curve(np.array([home + k * (end - home) / 3 for k in range(4)]), (0, 0, 0))
+    obstacle = Sphere((0.147, 0.091, 0.612), 0.01)  # on the forearm's way
+    opts = {"n_points": 50, "n_waypoints": 5}
+    res = arm_clearance_stage(
+        [ArmCandidate(3, 1, 2.0, line)],
+        [obstacle],
+        0.0,
+        robot=robot,
+        placement=Placement("m"),
+        motion_options=opts,
+    )
+    (attempt,) = res.attempts
+    assert res.chosen is None and attempt["status"] == "collides"
+    assert "forearm_link enters obstacles[0]" in attempt["reason"]
