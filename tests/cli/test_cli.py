@@ -132,3 +132,40 @@ def test_motion_command_writes_both_trajectories(tmp_path):
         assert len(rows) > 10 and "t" in rows[0]
         t = [float(x["t"]) for x in rows]
         assert t == sorted(t)
+
+
+def test_plan_arm_clearance_explains_each_candidate(tmp_path):
+    r = run(
+        "plan",
+        "--samples",
+        "300",
+        "--seed",
+        "0",
+        "--quiet",
+        "--arm-clearance",
+        "0.01",
+        "--arm-candidates",
+        "2",
+        "--out",
+        str(tmp_path / "out"),
+    )
+    # The paper's Example 1 passes within 5 mm of point obstacles: the wrist cannot keep 1 cm.
+    assert r.returncode == 2, r.stderr
+    assert "Whole arm (margin 10.0 mm): no row keeps it, 2 candidate(s) tried" in r.stdout
+    d = json.loads((tmp_path / "out" / "result.json").read_text())
+    arm = d["settings"]["arm_clearance"]
+    assert arm["margin"] == 0.01 and len(arm["attempts"]) == 2
+    assert all(a["status"] == "collides" for a in arm["attempts"])
+    # The reason quotes each failing link's measured distance, as stored per link.
+    first = arm["attempts"][0]
+    bad = min((lc for lc in first["links"] if lc["valid"] is False), key=lambda lc: lc["time"])
+    assert f"{bad['distance'] * 1e3:.1f} mm" in first["reason"]
+
+
+def test_plan_arm_clearance_bad_values():
+    for value in ("nan", "-0.01", "inf", "1e9", "abc"):
+        r = run("plan", "--arm-clearance", value)
+        assert r.returncode == 1 and "--arm-clearance" in r.stderr, (value, r.stderr)
+        assert len(r.stderr.strip().splitlines()) == 1
+    r = run("plan", "--arm-candidates", "3")
+    assert r.returncode == 1 and "needs --arm-clearance" in r.stderr

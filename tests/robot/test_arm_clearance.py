@@ -264,9 +264,7 @@ def test_plan_with_arm_clearance():
     base_only = Robot(
         g.joints, name="gen3", home=g.home, max_acceleration=8.6, collision=GEN3_COLLISION[:1]
     )
-    easy = opah.plan(
-        sc, samples=300, seed=0, arm_clearance=0.01, arm_options={"robot": base_only}
-    )
+    easy = opah.plan(sc, samples=300, seed=0, arm_clearance=0.01, arm_options={"robot": base_only})
     assert easy.ok and easy.pair == plain.pair
     rec = easy.settings["arm_clearance"]
     assert rec["chosen"] == int(np.flatnonzero(plain.candidates.is_candidate)[0])

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import argparse
+import math
+
 import numpy as np
 
 from ..paper.examples import paper
@@ -21,6 +24,25 @@ from .executor import add_arguments, executor_from
 
 FILES = ("result.json", "candidates.csv")
 
+#: The largest whole-arm margin accepted (m): beyond the Gen3's reach no motion could keep it.
+MAX_ARM_MARGIN = 10.0
+
+
+def metres(text: str) -> float:
+    """An argparse type: a finite distance in metres, 0 ≤ m ≤ ``MAX_ARM_MARGIN``."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected metres, got {text!r}") from None
+    if not math.isfinite(v) or not 0.0 <= v <= MAX_ARM_MARGIN:
+        raise argparse.ArgumentTypeError(
+            f"expected a finite margin in metres from 0 to {MAX_ARM_MARGIN:g}, got {text!r}"
+        )
+    return v
+
+
+metres.__name__ = "metres"
+
 
 def add_parser(sub) -> None:
     p = add_command(sub, "plan", help="plan a scenario (default: the paper's Example 1)")
@@ -37,6 +59,20 @@ def add_parser(sub) -> None:
         "--clusters",
         type=count(1),
         help="number of clusters at the cut (fewer than the 2 × KEEP clustered curves)",
+    )
+    p.add_argument(
+        "--arm-clearance",
+        type=metres,
+        metavar="M",
+        help="keep every link of the Kinova Gen3 at least M metres from the obstacles "
+        "(proved, continuous over the motion; 0 rejects touching): the first pair candidate "
+        "in OP_sum order whose arm motion keeps it is chosen",
+    )
+    p.add_argument(
+        "--arm-candidates",
+        type=count(1),
+        metavar="N",
+        help="with --arm-clearance: try at most N pair candidates (default all)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_arguments(p)
@@ -82,6 +118,19 @@ def format_plan(result, top: int = 10) -> str:
         if not cmp_.cbc_valid:
             out.append("  (the CBC of this polygon violates the margin)")
         out.append("")
+    arm = result.settings.get("arm_clearance")
+    if arm:
+        tried = arm.get("attempts", [])
+        verdict = (
+            f"row {arm['chosen']} keeps it" if arm.get("chosen") is not None else "no row keeps it"
+        )
+        out.append(
+            f"Whole arm (margin {arm['margin'] * 1e3:.1f} mm): {verdict}, "
+            f"{len(tried)} candidate(s) tried"
+        )
+        for a in tried:
+            out.append(f"  row {a['row']}: {a['status']} — {a['reason']}")
+        out.append("")
     t = result.timings
     out.append(
         f"status: {result.status}"
@@ -102,6 +151,11 @@ def run(args) -> int:
     out = None if args.out is None else check_out_dir(args.out, files=FILES)
     sc = Scenario.from_file(args.scenario) if args.scenario else paper(1)
     samples = sc.samples if args.samples is None else args.samples
+    if args.arm_candidates is not None and args.arm_clearance is None:
+        raise UsageError("argument --arm-candidates: needs --arm-clearance")
+    arm_options = None
+    if args.arm_candidates is not None:
+        arm_options = {"max_candidates": args.arm_candidates}
     bar = Progress("planning", not args.quiet, curves=2 * samples * len(sc.index_pairs()))
     with executor_from(args) as executor:
         try:
@@ -115,6 +169,8 @@ def run(args) -> int:
                 clusters=args.clusters,
                 executor=executor,
                 threads=args.threads,
+                arm_clearance=args.arm_clearance,
+                arm_options=arm_options,
             )
         finally:
             bar.close()

@@ -390,17 +390,54 @@ fn search_interval(
     true
 }
 
-fn run_capsule(
+/// One sample's measurement for one capsule: (signed distance m, obstacle, exact).
+type SampleDistance = (f64, Option<usize>, bool);
+
+/// Signed distances of every capsule at every sample ((m × k), row-major): the forward
+/// kinematics once per sample for all capsules, in parallel over samples.
+fn sample_distances(
     model: &ArmModel,
     motion: &Motion<'_>,
     scene: &Scene,
     to_scene: &SceneFrame,
+) -> Vec<SampleDistance> {
+    let dof = model.chain.dof();
+    let rows: Vec<Vec<SampleDistance>> = motion
+        .q
+        .par_chunks_exact(dof)
+        .map(|q| {
+            let mut frames = Vec::with_capacity(dof + 1);
+            frames.push(Frame::identity());
+            for (j, &qi) in model.chain.joints.iter().zip(q) {
+                let f = frames[frames.len() - 1].compose(&j.origin).compose(&j.motion(qi));
+                frames.push(f);
+            }
+            model
+                .capsules
+                .iter()
+                .map(|cap| {
+                    let f = &frames[cap.frame];
+                    let (a, b) = (to_scene.map(&apply(f, &cap.a)), to_scene.map(&apply(f, &cap.b)));
+                    let sd = scene.segment_signed_distance(&a, &b);
+                    (sd.value * to_scene.scale - cap.radius, sd.obstacle, sd.exact)
+                })
+                .collect()
+        })
+        .collect();
+    rows.into_iter().flatten().collect()
+}
+
+fn run_capsule(
+    model: &ArmModel,
+    motion: &Motion<'_>,
+    (scene, to_scene): (&Scene, &SceneFrame),
+    samples: &[SampleDistance],
     mode: ArmMode,
     max_evaluations: usize,
     c: usize,
 ) -> CapsuleClearance {
     let dof = model.chain.dof();
-    let m = motion.t.len();
+    let (m, k) = (motion.t.len(), model.capsules.len());
     let mut ctx = Ctx { model, scene, to_scene, q_buf: Vec::with_capacity(dof), evaluations: 0, exact: true };
     let row = |i: usize| &motion.q[i * dof..(i + 1) * dof];
     let mut search = Search {
@@ -413,7 +450,9 @@ fn run_capsule(
     // Distances at the samples: configurations the motion visits, and every interval's ends.
     let mut ds = Vec::with_capacity(m);
     for i in 0..m {
-        let (d, ob) = ctx.distance(c, row(i));
+        let (d, ob, exact) = samples[i * k + c];
+        ctx.evaluations += 1;
+        ctx.exact &= exact;
         if d < search.best.0 {
             search.best = (d, motion.t[i], ob);
         }
@@ -487,9 +526,10 @@ pub fn arm_clearance(
     if !(to_scene.scale.is_finite() && to_scene.scale > 0.0) {
         return Err(Error::invalid("scale", "metres per scene unit must be finite and > 0"));
     }
+    let samples = sample_distances(model, motion, scene, to_scene);
     Ok((0..model.capsules.len())
         .into_par_iter()
-        .map(|c| run_capsule(model, motion, scene, to_scene, mode, max_evaluations, c))
+        .map(|c| run_capsule(model, motion, (scene, to_scene), &samples, mode, max_evaluations, c))
         .collect())
 }
 
