@@ -298,7 +298,7 @@ def forearm_axis_point(robot):
 
 
 def test_margin_zero_rejects_an_obstacle_inside_the_forearm(robot):
-    center, radius = forearm_axis_point(robot)
+    center, _ = forearm_axis_point(robot)
     scene = Scene([Sphere(center, 0.005)])
     res = arm_clearance(robot, swing(robot, n_samples=6), scene, Placement("m"), margin=0.0)
     assert res.ok is False and res.collides
