@@ -365,7 +365,7 @@ def test_bad_joint_values(robot, scale, match):
 
 def test_stage_never_calls_a_colliding_attempt_clear(robot):
     from opah import Curve
-    from opah.robot.arm_stage import ArmCandidate, arm_clearance_stage
+    from opah.planning.arm_stage import ArmCandidate, arm_clearance_stage
 
     home = robot.positions(robot.home)
     end = home + np.array([-0.1, 0.3, 0.0])
