@@ -66,6 +66,19 @@ def test_kortex_json_and_its_limits(result, tmp_path):
     assert np.abs([e["joint_accelerations"] for e in el]).max() <= 1 * (1 + 1e-9)
     # Ten stops at 1 °/s² last longer than Kortex's 30 s: refused in one line, nothing written.
     bad = tmp_path / "stops.json"
-    r = run("motion", str(result), "--format", "kortex", "--points", "40", "--out", str(bad))
+    r = run(
+        "motion",
+        str(result),
+        "--format",
+        "kortex",
+        "--law",
+        "trapezoidal",
+        "--points",
+        "40",
+        "--out",
+        str(bad),
+    )
     assert r.returncode == 1 and "at most 30000" in r.stderr and len(r.stderr.splitlines()) == 1
+    # The refusal names the way out: the time-optimal law (the default) or a higher limit.
+    assert "without --law" in r.stderr and "--max-accel" in r.stderr
     assert not bad.exists()

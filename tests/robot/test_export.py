@@ -99,7 +99,7 @@ def test_kortex_json_reads_back(tmp_path, robot):
             ),
             "velocity limit",
         ),
-        (lambda r: slow_move(r, dt=None, n_samples=500), "time step"),
+        (lambda r: slow_move(r, dt=None, n_samples=500), "time stamp 1 is"),
         (lambda r: slow_move(r, (250, 0, 0, 0, 0, 0, 0)), "at most 30"),
     ],
 )

@@ -2,20 +2,62 @@
 
 from __future__ import annotations
 
+import argparse
+import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
 
+from .. import _atomic
 from ..errors import OpahError
 from ..planning import PlanResult
 from ..robot import gen3
-from ..robot.export import FORMATS, KORTEX_LIMITS, atomic_write_text, render
+from ..robot.export import FORMATS, KORTEX_LIMITS, render
+from ..robot.move import prepend_move
 from .common import add_command, check_out_file, count
 
 LAWS = ("trapezoidal", "jerk-limited", "time-optimal")
 # IK per point takes tens of µs and the samples of a trajectory grow with it: 10⁵ is minutes,
 # 10¹² would exhaust memory (the core aborts on a failed allocation).
 MAX_POINTS = 100_000
+
+#: Largest acceleration limit accepted (rad/s²): far beyond any arm's.
+MAX_ACCEL = 1000.0
+
+
+def accel(text: str) -> float:
+    """An argparse type: an acceleration limit in rad/s², 0 < a ≤ ``MAX_ACCEL``."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected rad/s², got {text!r}") from None
+    if not (math.isfinite(v) and 0.0 < v <= MAX_ACCEL):
+        raise argparse.ArgumentTypeError(
+            f"expected an acceleration in rad/s² in (0, {MAX_ACCEL:g}], got {text!r}"
+        )
+    return v
+
+
+accel.__name__ = "rad/s²"
+
+
+def configuration(text: str) -> np.ndarray:
+    """An argparse type: 7 comma-separated joint angles in degrees → (7,) rad."""
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected 7 comma-separated joint angles in degrees, got {text!r}"
+        ) from None
+    if len(vals) != 7 or not all(math.isfinite(v) and abs(v) <= 3600.0 for v in vals):
+        raise argparse.ArgumentTypeError(
+            f"expected 7 finite comma-separated joint angles in degrees (|θ| ≤ 3600), got {text!r}"
+        )
+    return np.radians(vals)
+
+
+configuration.__name__ = "degrees"
 
 
 def add_parser(sub) -> None:
@@ -25,7 +67,8 @@ def add_parser(sub) -> None:
         "--law",
         choices=LAWS,
         default=None,
-        help="time law: trapveltraj-shaped trapezoids (default), Ruckig, or TOPP-RA",
+        help="time law: trapveltraj-shaped trapezoids (default; with --format kortex: "
+        "time-optimal), Ruckig, or TOPP-RA",
     )
     p.add_argument("--time-optimal", action="store_true", help="same as --law time-optimal")
     p.add_argument(
@@ -35,14 +78,35 @@ def add_parser(sub) -> None:
         help="trapezoid: acceleration time per segment time (default 1/3, as trapveltraj)",
     )
     p.add_argument(
-        "--points", type=count(2, MAX_POINTS), default=200, help="path points solved by IK"
+        "--points",
+        type=count(2, MAX_POINTS),
+        default=200,
+        help=f"path points solved by IK (≤ {MAX_POINTS})",
+    )
+    p.add_argument(
+        "--max-accel",
+        type=accel,
+        metavar="A",
+        help="acceleration limit of every joint (rad/s²) for the time law; with --format "
+        "kortex it also replaces the 1 °/s² of Kinova's PlayPreComputedJointTrajectory page "
+        "(e.g. 4.94, ros_kortex's hard_joint_limits.yaml for joints 1–4)",
+    )
+    p.add_argument(
+        "--from",
+        dest="q_from",
+        type=configuration,
+        metavar="Q0",
+        help="the arm's current joint angles (7 comma-separated degrees): prepend a "
+        "rest-to-rest move from there to the path's start (Kortex requires the first point to "
+        "be the arm's current position)",
     )
     p.add_argument(
         "--format",
         choices=FORMATS,
         default="csv",
         help="csv (SI units), ros2 (trajectory_msgs/JointTrajectory YAML) or kortex "
-        "(PlayPreComputedJointTrajectory JSON: 1 ms steps, degrees, timed within Kortex's limits)",
+        "(PlayPreComputedJointTrajectory JSON: 1 ms steps, degrees, time-optimal within the "
+        "tighter of the arm's and Kortex's limits)",
     )
     p.add_argument("--out", help="file of the optimal curve's trajectory (the partner's beside it)")
     p.set_defaults(func=run)
@@ -58,23 +122,35 @@ def run(args) -> int:
         raise OpahError(f"{args.result}: the plan is {result.status}: {result.reason}")
     if args.time_optimal and args.law not in (None, "time-optimal"):
         raise OpahError(f"--time-optimal contradicts --law {args.law}")
-    law = "time_optimal" if args.time_optimal else (args.law or "trapezoidal").replace("-", "_")
-    options = {"n_points": args.points}
+    default_law = "time_optimal" if args.format == "kortex" else "trapezoidal"
+    law = "time_optimal" if args.time_optimal else (args.law or default_law).replace("-", "_")
+    options: dict = {"n_points": args.points}
     if law == "trapezoidal":
         options["accel_fraction"] = args.accel_fraction
     robot = gen3()
+    vmax, amax = robot.max_velocity, robot.max_acceleration
+    if args.max_accel is not None:
+        amax = np.full(robot.dof, args.max_accel)
+    limits = KORTEX_LIMITS
+    dt = None
     if args.format == "kortex":
         # Kortex takes a point every 1 ms and rejects any beyond its hard limits: time the
-        # motion within the tighter of the arm's and Kortex's limits.
-        deg = np.pi / 180
-        options.update(
-            dt=KORTEX_LIMITS.step,
-            max_velocity=np.minimum(robot.max_velocity, KORTEX_LIMITS.max_velocity * deg),
-            max_acceleration=np.minimum(
-                robot.max_acceleration, KORTEX_LIMITS.max_acceleration * deg
-            ),
-        )
+        # motion within the tighter of the arm's and Kortex's limits, 1e-6 below them so that
+        # the float32 values of the message stay within them too.
+        if args.max_accel is not None:
+            limits = dataclasses.replace(limits, max_acceleration=math.degrees(args.max_accel))
+        kv, ka = limits.radians()
+        vmax = np.minimum(vmax, kv) * (1 - 1e-6)
+        amax = np.minimum(amax, ka) * (1 - 1e-6)
+        dt = limits.step
+        options["dt"] = dt
+    options.update(max_velocity=vmax, max_acceleration=amax)
     best, partner = result.joint_trajectory(robot=robot, time_law=law, **options)
+    if args.q_from is not None:
+        best, partner = (
+            prepend_move(traj, args.q_from, robot, max_velocity=vmax, max_acceleration=amax, dt=dt)
+            for traj in (best, partner)
+        )
     cmp_ = result.comparison()
     assert cmp_ is not None  # an ok plan has its pair
     names = [cmp_.optimal.label, cmp_.pair.label]
@@ -84,6 +160,9 @@ def run(args) -> int:
     for name, traj in zip(names, (best, partner), strict=True):
         dev = traj.info.get("path_deviation")
         extra = f", max deviation from the path {dev * 1e3:.2f} mm" if dev is not None else ""
+        move = traj.info.get("move_duration")
+        if move is not None:
+            extra += f", starting with a {move:.3f} s move from --from"
         print(
             f"  {name:18s} duration {traj.duration:.3f} s, peak |qd| {np.abs(traj.qd).max():.4f} rad/s, "
             f"peak |qdd| {np.abs(traj.qdd).max():.4f} rad/s², IK error ≤ {traj.info['ik'].error.max():.1e} m{extra}"
@@ -91,9 +170,11 @@ def run(args) -> int:
     if args.out:
         out = Path(args.out)
         other = out.with_name(out.stem + "_partner" + out.suffix)
-        # Validate both before writing either: no half-exported pair.
-        texts = [render(traj, args.format, robot=robot) for traj in (best, partner)]
-        for path, text in zip((out, other), texts, strict=True):
-            atomic_write_text(path, text)
+        # Validate both before writing either, and replace both together: no half-exported
+        # pair (a full disk while writing leaves the previous files as they were).
+        texts = [render(traj, args.format, robot=robot, limits=limits) for traj in (best, partner)]
+        with _atomic.replacing() as stage:
+            for path, text in zip((out, other), texts, strict=True):
+                stage(path).write_text(text, encoding="utf-8")
         print(f"wrote {out} and {other} ({args.format})")
     return 0

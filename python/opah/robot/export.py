@@ -40,10 +40,19 @@ class KortexLimits:
 
     Defaults are those of Kinova's documentation of ``PlayPreComputedJointTrajectory``
     (matlab_kortex, ``simplified_api/documentation/precomputed_joint_trajectories.md``):
-    timestamps from 0.0 s every 1 ms, at most 30 s (30000 points), every joint within its
+    time stamps from 0.0 s every 1 ms, at most 30 s (30000 points), every joint within its
     position limits, |velocity| ≤ 50 °/s and |acceleration| ≤ 1 °/s² at every point, position
-    continuity. The acceleration limit is as Kinova writes it (it is very low; check it
-    against your arm's firmware and override it here if Kinova tells you otherwise).
+    continuity, and the first point equal to the arm's current position.
+
+    The acceleration limit is as that page prints it, and it is far below every other Kinova
+    source: ros_kortex's MoveIt ``hard_joint_limits.yaml`` (Gen3 7 DOF) gives 4.94 rad/s²
+    (283 °/s²) for joints 1–4 and 9.5 rad/s² (544 °/s²) for joints 5–7, ros2_kortex's MoveIt
+    configuration 8.6 rad/s² (493 °/s²), and Kinova's ROS 1 driver sends MoveIt-timed
+    trajectories to this very call. Keep the default (the motion is then slow but within
+    what the page states) or override it, e.g. ``KortexLimits(max_acceleration=283.0)``
+    (``opah motion --max-accel 4.94``), once your arm's firmware is known to accept it.
+
+    Units: s, °/s, °/s². Every field must be finite and > 0.
     """
 
     step: float = 0.001  # s between points
@@ -51,6 +60,18 @@ class KortexLimits:
     max_points: int = 30000
     max_velocity: float = 50.0  # deg/s
     max_acceleration: float = 1.0  # deg/s²
+
+    def __post_init__(self):
+        for name in ("step", "max_duration", "max_points", "max_velocity", "max_acceleration"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise OpahError(f"KortexLimits.{name}: expected a number, got {v!r}")
+            if not (math.isfinite(v) and v > 0):
+                raise OpahError(f"KortexLimits.{name}: must be finite and > 0, got {v!r}")
+
+    def radians(self) -> tuple[float, float]:
+        """(max_velocity rad/s, max_acceleration rad/s²)."""
+        return math.radians(self.max_velocity), math.radians(self.max_acceleration)
 
 
 KORTEX_LIMITS = KortexLimits()
@@ -165,50 +186,94 @@ def to_ros2_yaml(
     return text
 
 
+#: Options named in a refusal: what would make the motion fit.
+_KORTEX_HELP = (
+    "the time-optimal law at 1 ms (the default of `opah motion --format kortex`, without "
+    "--law) is the fastest within these limits; --max-accel or KortexLimits raise the "
+    "acceleration limit if your arm accepts more"
+)
+
+
+def _float32_limit(values: np.ndarray, limit: float) -> np.ndarray:
+    """Where the float32 values the message carries exceed ``limit`` (no tolerance)."""
+    return np.abs(values.astype(np.float32).astype(np.float64)) > limit
+
+
+def _default_robot(robot):
+    if robot is not None:
+        return robot
+    from .model import gen3
+
+    return gen3()
+
+
 def check_kortex(traj, robot=None, limits: KortexLimits = KORTEX_LIMITS) -> None:
     """Raises :class:`ExportError` naming the first Kortex hard limit the trajectory breaks
-    (see :class:`KortexLimits`); position limits are checked when ``robot`` is given."""
+    (see :class:`KortexLimits`), the joint, the time and the option that would help.
+
+    Checked as the message carries the values (float32): the joint count and names of
+    ``robot`` (default :func:`~opah.robot.gen3`) and its position limits; at most
+    ``max_points`` points and ``max_duration`` s; every time stamp the float32 nearest to
+    k × ``step`` (the best float32 can do: consecutive stamps then differ from 1 ms by at
+    most one float32 spacing, 1.9 µs at 30 s); |velocity| and |acceleration| within the limits
+    after rounding to float32; no step moving a joint farther than the velocity limit allows.
+    """
+    robot = _default_robot(robot)
     _check_basic(traj, "kortex")
+    if traj.q.shape[1] != robot.dof:
+        raise ExportError(
+            f"kortex: the trajectory has {traj.q.shape[1]} joints, the {robot.name} has {robot.dof}"
+        )
     t = traj.t
     m = len(t)
-    if m > limits.max_points:
+    if m > limits.max_points or t[-1] > limits.max_duration + 0.5 * limits.step:
         raise ExportError(
-            f"kortex: {m} points; a pre-computed trajectory has at most {limits.max_points}"
+            f"kortex: {m} points ({t[-1]:.3f} s); a pre-computed trajectory has at most "
+            f"{limits.max_points} points ({limits.max_duration:g} s): {_KORTEX_HELP}"
         )
-    if t[-1] > limits.max_duration + 1e-9:
-        raise ExportError(
-            f"kortex: the motion lasts {t[-1]:.3f} s; a pre-computed trajectory lasts at most "
-            f"{limits.max_duration:g} s"
-        )
-    steps = np.diff(t)
-    bad = np.nonzero(np.abs(steps - limits.step) > 1e-9)[0]
+    want = (np.arange(m, dtype=np.float64) * limits.step).astype(np.float32)
+    got = t.astype(np.float32)
+    bad = np.nonzero(got != want)[0]
     if bad.size:
         k = int(bad[0])
         raise ExportError(
-            f"kortex: time step {k} → {k + 1} is {steps[k]:.9g} s; Kortex takes points every "
-            f"{limits.step:g} s exactly (make the motion with dt={limits.step:g})"
+            f"kortex: time stamp {k} is {float(got[k])!r} s as float32, not the float32 "
+            f"nearest {k} × {limits.step:g} s; Kortex takes a point every {limits.step:g} s "
+            f"(make the motion with dt={limits.step:g})"
         )
     _check_positions(traj, robot, "kortex", unit=180.0 / math.pi)
     deg = 180.0 / math.pi
+    ang = (traj.q * deg).astype(np.float32).astype(np.float64)
+    out = (ang < robot.lower * deg) | (ang > robot.upper * deg)
+    if out.any():
+        k, j = (int(x) for x in np.argwhere(out)[0])
+        raise ExportError(
+            f"kortex: position limit of {traj.joint_names[j]} broken at t = {t[k]:.6g} s: "
+            f"{ang[k, j]:.9g}° (as float32) outside [{robot.lower[j] * deg:.9g}, "
+            f"{robot.upper[j] * deg:.9g}]°"
+        )
     for name, arr, lim, unit in (
         ("velocity", traj.qd * deg, limits.max_velocity, "°/s"),
         ("acceleration", traj.qdd * deg, limits.max_acceleration, "°/s²"),
     ):
-        over = np.abs(arr) > lim * (1 + 1e-9)
+        over = _float32_limit(arr, lim)
         if over.any():
             k, j = (int(x) for x in np.argwhere(over)[0])
             raise ExportError(
-                f"kortex: {name} limit broken: |{name}| of {traj.joint_names[j]} is "
-                f"{abs(arr[k, j]):.6g} {unit} at t = {t[k]:.3f} s, the limit is {lim:g} {unit}"
+                f"kortex: {name} limit {lim:g} {unit} broken by {traj.joint_names[j]} at "
+                f"t = {t[k]:.3f} s (|{name}| {abs(arr[k, j]):.6g} {unit}): {_KORTEX_HELP}"
             )
-    # Position continuity: no step moves a joint farther than the velocity limit allows.
-    jump = np.abs(np.diff(traj.q, axis=0)) * deg
-    over = jump > limits.max_velocity * limits.step * (1 + 1e-6) + 1e-9
+    # Position continuity: no step moves a joint farther than the velocity limit allows
+    # (plus two float32 spacings of the angles, the rounding of the message).
+    jump = np.abs(np.diff(ang, axis=0))
+    slack = 2.0 * np.spacing(np.abs(ang[1:]).astype(np.float32)).astype(np.float64)
+    over = jump > limits.max_velocity * limits.step + slack
     if over.any():
         k, j = (int(x) for x in np.argwhere(over)[0])
         raise ExportError(
             f"kortex: position continuity broken: {traj.joint_names[j]} moves {jump[k, j]:.6g}° "
-            f"between points {k} and {k + 1} (≤ {limits.max_velocity * limits.step:g}° per step)"
+            f"between t = {t[k]:.3f} s and {t[k + 1]:.3f} s (≤ "
+            f"{limits.max_velocity * limits.step:g}° per step): {_KORTEX_HELP}"
         )
 
 
@@ -239,9 +304,12 @@ def to_kortex(
     """The Kortex ``PreComputedJointTrajectory`` (``mode`` position continuity;
     ``trajectory_elements`` with ``joint_angles`` (°), ``joint_speeds`` (°/s),
     ``joint_accelerations`` (°/s²), ``time_from_start`` (s)) as JSON, after
-    :func:`check_kortex`. Continuous joints keep their unwrapped angle (no 360° jumps). The
-    arm also requires its current position to equal the first point: start the motion from
-    where the arm is. Written to ``path`` when given; returns the text."""
+    :func:`check_kortex` against ``robot`` (default the Gen3) and ``limits``.
+
+    Continuous joints keep their unwrapped angle (no 360° jumps). Kortex requires the first
+    point to equal the arm's current position: start the motion where the arm is
+    (``opah motion --from Q0`` prepends a move from a given configuration). Written to
+    ``path`` when given; returns the text."""
     check_kortex(traj, robot, limits)
     text = json.dumps(kortex_message(traj), separators=(",", ":")) + "\n"
     if path is not None:
@@ -249,18 +317,18 @@ def to_kortex(
     return text
 
 
-def render(traj, fmt: str, *, robot=None) -> str:
+def render(traj, fmt: str, *, robot=None, limits: KortexLimits = KORTEX_LIMITS) -> str:
     """The validated text of ``traj`` in ``fmt`` ("csv", "ros2" or "kortex"), not written."""
-    return export(traj, None, fmt, robot=robot)
+    return export(traj, None, fmt, robot=robot, limits=limits)
 
 
-def export(traj, path, fmt: str, *, robot=None) -> str:
+def export(traj, path, fmt: str, *, robot=None, limits: KortexLimits = KORTEX_LIMITS) -> str:
     """Writes ``traj`` to ``path`` (None: only returns the text) in ``fmt`` ("csv", "ros2" or
-    "kortex"), after that format's validation."""
+    "kortex"; ``limits`` for "kortex"), after that format's validation."""
     if fmt == "csv":
         return to_csv(traj, path, robot=robot)
     if fmt == "ros2":
         return to_ros2_yaml(traj, path, robot=robot)
     if fmt == "kortex":
-        return to_kortex(traj, path, robot=robot)
+        return to_kortex(traj, path, robot=robot, limits=limits)
     raise OpahError(f"format: expected one of {FORMATS}, got {fmt!r}")

@@ -81,7 +81,8 @@ def _trapezoid_durations(q: np.ndarray, vmax, amax, f: float) -> np.ndarray:
     d = np.abs(np.diff(q, axis=0))
     t_v = d / (vmax * (1.0 - f))
     t_a = np.sqrt(d / (amax * f * (1.0 - f)))
-    return np.maximum(t_v, t_a).max(axis=1)
+    # 1e-14 longer: the sampled peaks then stay ≤ the limits after rounding (a few ulps).
+    return np.maximum(t_v, t_a).max(axis=1) * (1.0 + 1e-14)
 
 
 def _trapezoid_profile(tau: np.ndarray, T: float, f: float):
@@ -147,8 +148,16 @@ def _along_segments(q: np.ndarray, law_t: np.ndarray, starts, durations, profile
     return Q, QD, QDD
 
 
+def _at_rest(qd: np.ndarray, qdd: np.ndarray) -> None:
+    """Every law ends at rest: the last sample's velocity and acceleration are 0 (the
+    deceleration ends there; the arm then holds still)."""
+    qd[-1] = 0.0
+    qdd[-1] = 0.0
+
+
 def _waypoint_trajectory(t, qs, robot, **kw) -> JointTrajectory:
     Q, QD, QDD = qs
+    _at_rest(QD, QDD)
     return JointTrajectory(t=t, q=Q, qd=QD, qdd=QDD, joint_names=_names(robot, Q.shape[1]), **kw)
 
 
@@ -362,10 +371,10 @@ def _toppra_joint(
         q = np.asarray(traj(law_t), dtype=float)
         qd = np.asarray(traj(law_t, 1), dtype=float) / scale
         qdd = np.asarray(traj(law_t, 2), dtype=float) / (scale * scale)
+        if (np.abs(qd) <= vmax).all() and (np.abs(qdd) <= amax).all():
+            break  # compared as stored: no peak one ulp over
         over = max(float(np.max(np.abs(qd) / vmax)), float(np.sqrt(np.max(np.abs(qdd) / amax))))
-        if over <= 1.0:
-            break
-        c *= over * (1.0 + 1e-12)
+        c *= max(over, 1.0) * (1.0 + 1e-12)
     else:  # pragma: no cover - the factor converges in one step
         raise OpahError("time_optimal: could not bring the samples within the limits")
     return t, q, qd, qdd, {"toppra_duration": raw, "time_scale": scale}
@@ -437,6 +446,7 @@ def time_optimal(
         q_path, np.asarray(ss, float), vmax, amax, grid, n_samples, dt
     )
     info.update(extra, max_velocity=vmax, max_acceleration=amax, q_path=q_path)
+    _at_rest(qd, qdd)
     return JointTrajectory(
         t=t, q=q, qd=qd, qdd=qdd, joint_names=_names(robot, dof), law="time_optimal", info=info
     )

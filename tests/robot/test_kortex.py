@@ -1,0 +1,168 @@
+"""The Kortex export of the default plan, read back through Base.proto's message layout.
+
+The reference is protobuf itself: a descriptor of ``Kinova.Api.Base.PreComputedJointTrajectory``
+built here from its fields as Kinova's API documents them (``mode``, a
+``TrajectoryContinuityMode``; ``trajectory_elements``, each with repeated float
+``joint_angles`` (°), ``joint_speeds`` (°/s), ``joint_accelerations`` (°/s²) and a float
+``time_from_start`` (s)). The JSON opah writes is parsed by ``json_format.Parse`` into that
+message, serialised to the wire format and parsed back, and every constraint of Kinova's
+``PlayPreComputedJointTrajectory`` page is checked on the float32 values the arm would get.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from google.protobuf import descriptor_pb2, descriptor_pool, json_format, message_factory
+
+from opah.planning import PlanResult
+from opah.robot import gen3
+
+F = descriptor_pb2.FieldDescriptorProto
+
+
+def kortex_message_class():
+    """PreComputedJointTrajectory, from a descriptor built field by field."""
+    fdp = descriptor_pb2.FileDescriptorProto(
+        name="kortex_base_precomputed.proto", package="Kinova.Api.Base", syntax="proto3"
+    )
+    mode = fdp.enum_type.add(name="TrajectoryContinuityMode")
+    for number, name in enumerate(("UNSPECIFIED", "POSITION", "SPEED", "ACCELERATION")):
+        mode.value.add(name=f"TRAJECTORY_CONTINUITY_MODE_{name}", number=number)
+    el = fdp.message_type.add(name="PreComputedJointTrajectoryElement")
+    for number, name in enumerate(("joint_angles", "joint_speeds", "joint_accelerations"), 1):
+        el.field.add(name=name, number=number, type=F.TYPE_FLOAT, label=F.LABEL_REPEATED)
+    el.field.add(name="time_from_start", number=4, type=F.TYPE_FLOAT, label=F.LABEL_OPTIONAL)
+    msg = fdp.message_type.add(name="PreComputedJointTrajectory")
+    msg.field.add(
+        name="mode",
+        number=1,
+        type=F.TYPE_ENUM,
+        label=F.LABEL_OPTIONAL,
+        type_name=".Kinova.Api.Base.TrajectoryContinuityMode",
+    )
+    msg.field.add(
+        name="trajectory_elements",
+        number=2,
+        type=F.TYPE_MESSAGE,
+        label=F.LABEL_REPEATED,
+        type_name=".Kinova.Api.Base.PreComputedJointTrajectoryElement",
+    )
+    pool = descriptor_pool.DescriptorPool()
+    pool.Add(fdp)
+    desc = pool.FindMessageTypeByName("Kinova.Api.Base.PreComputedJointTrajectory")
+    return message_factory.GetMessageClass(desc)
+
+
+def run(*args, cwd):
+    return subprocess.run(
+        [sys.executable, "-m", "opah.cli", *args], capture_output=True, text=True, cwd=cwd
+    )
+
+
+def read_back(path):
+    """The file → the protobuf message → wire bytes → the message again: float32 arrays."""
+    cls = kortex_message_class()
+    msg = json_format.Parse(path.read_text(), cls())
+    back = cls.FromString(msg.SerializeToString())
+    el = back.trajectory_elements
+    t = np.array([e.time_from_start for e in el], dtype=np.float32)
+    q = np.array([list(e.joint_angles) for e in el], dtype=np.float32)
+    qd = np.array([list(e.joint_speeds) for e in el], dtype=np.float32)
+    qdd = np.array([list(e.joint_accelerations) for e in el], dtype=np.float32)
+    return back, t, q, qd, qdd
+
+
+def check_documented_constraints(back, t, q, qd, qdd, vmax=50.0, amax=1.0):
+    """Kinova's page: 1 ms steps from 0, ≤ 30 s / 30000 points, joint limits, |v| ≤ 50 °/s,
+    |a| ≤ 1 °/s², position continuity; and the motion ends at rest."""
+    robot = gen3()
+    assert back.mode == 1  # TRAJECTORY_CONTINUITY_MODE_POSITION
+    m = len(t)
+    assert 2 <= m <= 30000 and q.shape == qd.shape == qdd.shape == (m, 7)
+    # Every stamp is the float32 nearest k ms (what float32 can carry of 1 ms steps).
+    np.testing.assert_array_equal(t, (np.arange(m) * 1e-3).astype(np.float32))
+    assert float(t[-1]) <= 30.0
+    deg = 180.0 / math.pi
+    lo, hi = robot.lower * deg, robot.upper * deg
+    assert ((q >= lo) & (q <= hi)).all()
+    assert np.abs(qd).max() <= vmax and np.abs(qdd).max() <= amax
+    jump = np.abs(np.diff(q.astype(np.float64), axis=0))
+    assert (jump <= vmax * 1e-3 + 2 * np.spacing(np.abs(q[1:]))).all()
+    assert not qd[-1].any() and not qdd[-1].any()
+
+
+@pytest.fixture(scope="module")
+def default_plan(tmp_path_factory):
+    d = tmp_path_factory.mktemp("plan")
+    r = run("plan", "--out", str(d), "--quiet", cwd=d)
+    assert r.returncode == 0, r.stderr
+    return d
+
+
+def test_default_plan_exports_to_kortex(default_plan):
+    d = default_plan
+    r = run("motion", "result.json", "--format", "kortex", "--out", "t.json", cwd=d)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("time-optimal joint motion")
+    result = PlanResult.from_json(d / "result.json")
+    for name in ("t.json", "t_partner.json"):
+        back, t, q, qd, qdd = read_back(d / name)
+        check_documented_constraints(back, t, q, qd, qdd)
+    # The first point is the plan's first configuration (the arm must stand there).
+    best, _ = result.joint_trajectory(robot=gen3(), time_law="time_optimal", n_points=200)
+    back, t, q, *_ = read_back(d / "t.json")
+    np.testing.assert_allclose(q[0], np.degrees(best.q[0]), atol=1e-4)
+
+
+def test_from_prepends_a_move_and_max_accel_overrides(default_plan):
+    d = default_plan
+    home = "0,15,180,-130,0,55,90"
+    args = ("motion", "result.json", "--format", "kortex", "--from", home)
+    r = run(*args, "--max-accel", "4.94", "--out", "m.json", cwd=d)
+    assert r.returncode == 0, r.stderr
+    back, t, q, qd, qdd = read_back(d / "m.json")
+    amax = math.degrees(4.94)
+    check_documented_constraints(back, t, q, qd, qdd, amax=amax)
+    np.testing.assert_allclose(q[0], [0, 15, 180, -130, 0, 55, 90], atol=1e-4)
+    assert not qd[0].any() and np.abs(qdd).max() > 0.9 * amax  # it uses the limit given
+    # Refusals name the limit, the joint, the time and the way out, in one line.
+    r = run(*args, "--law", "trapezoidal", "--out", "n.json", cwd=d)
+    assert r.returncode == 1 and len(r.stderr.strip().splitlines()) == 1
+    assert "at most 30000 points" in r.stderr and "--max-accel" in r.stderr
+    assert not (d / "n.json").exists() and not (d / "n_partner.json").exists()
+
+
+def test_to_kortex_checks_the_gen3_without_a_robot():
+    from opah.robot import JointTrajectory, time_optimal
+    from opah.robot.export import ExportError, KortexLimits, to_kortex
+
+    robot = gen3()
+    q = np.array([robot.home, robot.home + np.radians([5, 3, 0, 2, 0, 0, 0])])
+    lim = KortexLimits()
+    vmax, amax = lim.radians()
+    tr = time_optimal(q, robot=robot, max_velocity=vmax, max_acceleration=amax, dt=1e-3)
+    to_kortex(tr)  # within every limit
+    six = JointTrajectory(
+        t=tr.t,
+        q=tr.q[:, :6],
+        qd=tr.qd[:, :6],
+        qdd=tr.qdd[:, :6],
+        joint_names=tr.joint_names[:6],
+        law="x",
+    )
+    with pytest.raises(ExportError, match="6 joints, the gen3 has 7"):
+        to_kortex(six)
+    over = np.array(tr.q)
+    over[:, 1] += 3.0  # joint 2 beyond Kinova's limit
+    bad = JointTrajectory(t=tr.t, q=over, qd=tr.qd, qdd=tr.qdd, joint_names=tr.joint_names, law="x")
+    with pytest.raises(ExportError, match="position limit of joint_2"):
+        to_kortex(bad)
+    with pytest.raises(Exception, match="max_acceleration"):
+        KortexLimits(max_acceleration=float("nan"))
+    assert json.loads(to_kortex(tr))["mode"] == "TRAJECTORY_CONTINUITY_MODE_POSITION"
