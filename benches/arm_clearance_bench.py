@@ -27,8 +27,8 @@ import time
 
 import numpy as np
 from opah.obstacles import Scene, Sphere
-from opah.reference import capsule_segments, segment_point_distance
 
+from opah.curve.reference import capsule_segments, segment_point_distance
 from opah.robot import Placement, arm_clearance, gen3, time_optimal, trapezoidal
 
 TARGET_MS = 50.0
