@@ -9,13 +9,13 @@ configurations of the motion, 1–60 mm from the capsules' surfaces, 3 of them i
 (tolerance 0.1 mm) and margin mode (0 and 10 mm); the median and the slowest of --repeat calls
 are printed.
 
-The check: numpy forward kinematics (opah.reference.capsule_segments) at 10⁴ configurations
+The check: numpy forward kinematics (opah.curve.reference.capsule_segments) at 10⁴ configurations
 of each motion's path (the 10⁴-sample motion's own samples; for the 6-sample one, the same law
 sampled at 10⁴), signed ball–capsule distances from numpy point–segment distances; every
 certified bound over the whole motion (min mode, links proved in margin mode) must be ≤ that
 dense minimum, no link the dense sweep finds within the margin may be proved clear, and in min
-mode the measured distance of the
-10⁴-sample motions must be within 1e-6 m + the tolerance of it.
+mode the measured distance of the 10⁴-sample motions must be within 1e-6 m + the tolerance of
+it.
 
 Run (the machine is shared): flock /tmp/opah-bench.lock python benches/arm_clearance_bench.py
 """
