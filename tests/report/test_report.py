@@ -209,7 +209,7 @@ def test_report_new_sections(result, motion, tmp_path):
     assert "trapveltraj" in joints and "acceleration time 0.333 of each segment" in joints
     assert html_escape(repr(trap[0].info["placement"])) in joints
     assert f"{trap[0].duration:.3f} s" in joints and f"{trap[1].duration:.3f} s" in joints
-    assert "|q̈| ≤ 8.6 rad/s²" in joints and "1.396" in joints
+    assert "|q̈| ≤ (4.94, 4.94, 4.94, 4.94, 9.5, 9.5, 9.5) rad/s²" in joints and "1.396" in joints
     fastsec = text[text.index("<h2>Time-optimal") : text.index("<h2>Whole-arm")]
     assert "TOPP-RA" in fastsec and f"{fast[0].duration:.3f} s" in fastsec
     # The arm table: one row per Gen3 link, the numbers of the ArmClearance.

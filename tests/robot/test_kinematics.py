@@ -97,7 +97,8 @@ def test_gen3_limits_and_overrides():
     np.testing.assert_array_equal(r.upper[[1, 3, 5]], [2.2497, 2.5796, 2.0996])
     assert np.isinf(r.upper[[0, 2, 4, 6]]).all()
     np.testing.assert_array_equal(r.max_velocity, [1.3963] * 4 + [1.2218] * 3)
-    np.testing.assert_array_equal(r.max_acceleration, [8.6] * 7)
+    # Kinova's hard_joint_limits.yaml (ros_kortex MoveIt configuration of the Gen3 7 DOF).
+    np.testing.assert_array_equal(r.max_acceleration, [4.94] * 4 + [9.5] * 3)
     lim = np.column_stack([r.lower, r.upper])
     lim[0] = (-1.0, 1.0)
     o = gen3(max_velocity=0.5, max_acceleration=np.arange(1, 8), position_limits=lim)

@@ -256,3 +256,25 @@ def test_path_motion_names_the_unreachable_point(example2_curve):
     center, radius = gen3().reach
     assert np.linalg.norm(pts - center) > 0.8 * radius
     assert 0 < i < 50
+
+
+@pytest.mark.parametrize("law", ["trapezoidal", "jerk_limited", "time_optimal"])
+@pytest.mark.parametrize("sampling", [{"n_samples": 777}, {"dt": 1e-3}])
+def test_every_law_ends_at_rest_with_peaks_within_the_limits(law, sampling):
+    if law == "jerk_limited":
+        pytest.importorskip("ruckig")
+    robot = gen3()
+    q = robot.home + np.array(
+        [
+            [0, 0, 0, 0, 0, 0, 0],
+            [0.4, -0.3, 0.5, 0.6, -0.2, 0.3, 0.8],
+            [0.9, 0.1, 0.2, 0.2, 0.4, -0.3, 0.0],
+        ]
+    )
+    fn = {"trapezoidal": trapezoidal, "jerk_limited": jerk_limited, "time_optimal": time_optimal}
+    tr = fn[law](q, robot=robot, **sampling)
+    assert not tr.qd[-1].any() and not tr.qdd[-1].any()
+    if law != "jerk_limited":  # Ruckig's own rounding is not ours to trim
+        # Compared as stored: not one ulp over (the limits Kinova's files give).
+        assert (np.abs(tr.qd) <= robot.max_velocity).all()
+        assert (np.abs(tr.qdd) <= robot.max_acceleration).all()

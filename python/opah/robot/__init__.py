@@ -21,7 +21,7 @@ from .collision import GEN3_COLLISION, CollisionCapsule
 from .ik import IKSolution, solve_ik
 from .joint_path import arc_length_points
 from .joint_trajectory import JointTrajectory
-from .model import GEN3_HOME, GEN3_MAX_ACCELERATION, Robot, gen3
+from .model import GEN3_HOME, GEN3_MAX_ACCELERATION, GEN3_MOVEIT_ACCELERATION, Robot, gen3
 from .motion import TIME_LAWS, path_motion
 from .placement import Placement, find_placement, placement_for, register_placement
 from .timing import jerk_limited, time_optimal, trapezoidal
@@ -31,6 +31,7 @@ __all__ = [
     "GEN3_COLLISION",
     "GEN3_HOME",
     "GEN3_MAX_ACCELERATION",
+    "GEN3_MOVEIT_ACCELERATION",
     "TIME_LAWS",
     "ArmClearance",
     "CollisionCapsule",

@@ -17,8 +17,14 @@ from .urdf import URDFJoint, parse_collision, parse_urdf
 
 #: Kinova Gen3 home pose (rad): (0, 15, 180, -130, 0, 55, 90) degrees.
 GEN3_HOME = np.radians([0.0, 15.0, 180.0, -130.0, 0.0, 55.0, 90.0])
-#: Acceleration limit of every Gen3 joint (rad/s²), Kinova's MoveIt configuration.
-GEN3_MAX_ACCELERATION = 8.6
+#: Acceleration limits of the Gen3 joints (rad/s²): 4.94 for joints 1–4 and 9.5 for joints
+#: 5–7, Kinova's ros_kortex MoveIt configuration
+#: ``kortex_move_it_config/gen3_move_it_config/config/7dof/hard_joint_limits.yaml``
+#: (``max_acceleration`` of each joint).
+GEN3_MAX_ACCELERATION = np.array([4.94, 4.94, 4.94, 4.94, 9.5, 9.5, 9.5])
+#: The 8.6 rad/s² of every joint in ros2_kortex's MoveIt configuration, an alternative:
+#: ``gen3(max_acceleration=GEN3_MOVEIT_ACCELERATION)``.
+GEN3_MOVEIT_ACCELERATION = 8.6
 
 
 def _per_joint(value, n: int, name: str, default: np.ndarray) -> np.ndarray:
@@ -257,9 +263,12 @@ def gen3(
 ) -> Robot:
     """The Kinova Gen3 7-DOF arm (no gripper) of docs/design.md §5, loaded from ``opah/data/gen3.urdf``.
 
-    Limits: joints 2, 4, 6 revolute (±2.2497, ±2.5796, ±2.0996 rad), joints 1, 3, 5, 7
-    continuous; velocity 1.3963 rad/s (joints 1–4) and 1.2218 rad/s (5–7); acceleration
-    8.6 rad/s² on every joint. Each can be overridden: ``max_velocity`` and
+    Limits: joints 2, 4, 6 revolute (±2.2497, ±2.5796, ±2.0996 rad: ±128.9°, ±147.8°,
+    ±120.3°), joints 1, 3, 5, 7 continuous; velocity 1.3963 rad/s (joints 1–4) and
+    1.2218 rad/s (5–7), the ``<limit velocity>`` of Kinova's URDF; acceleration 4.94 rad/s²
+    (joints 1–4) and 9.5 rad/s² (5–7), Kinova's ``hard_joint_limits.yaml``
+    (:data:`GEN3_MAX_ACCELERATION`; ``max_acceleration=GEN3_MOVEIT_ACCELERATION`` gives
+    ros2_kortex MoveIt's 8.6 rad/s²). Each can be overridden: ``max_velocity`` and
     ``max_acceleration`` as a number or (7,), ``position_limits`` as (7, 2) with ±inf for a
     continuous joint. ``home`` defaults to (0, 15, 180, -130, 0, 55, 90) degrees, where the
     tool is at ≈ (0.456, 0.001, 0.434) m. ``collision``: one capsule per link, containing
