@@ -65,7 +65,9 @@ def prepend_move(
     else:
         t = np.concatenate([move.t, move.t[-1] + traj.t[1:]])
     info = {
-        k: v for k, v in (traj.info or {}).items() if k in ("placement", "points", "path_deviation", "ik")
+        k: v
+        for k, v in (traj.info or {}).items()
+        if k in ("placement", "points", "path_deviation", "ik")
     }
     info.update(
         move_duration=float(move.t[-1]),
