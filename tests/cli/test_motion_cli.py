@@ -82,3 +82,35 @@ def test_kortex_json_and_its_limits(result, tmp_path):
     # The refusal names the way out: the time-optimal law (the default) or a higher limit.
     assert "without --law" in r.stderr and "--max-accel" in r.stderr
     assert not bad.exists()
+
+
+def test_a_failing_write_keeps_the_previous_pair(result, tmp_path, monkeypatch, capsys):
+    """A full disk while the partner's file is written: neither file is replaced."""
+    import errno
+    import pathlib
+
+    from opah.cli import main
+
+    out, partner = tmp_path / "t.csv", tmp_path / "t_partner.csv"
+    out.write_text("old\n")
+    partner.write_text("old partner\n")
+    real = pathlib.Path.write_text
+
+    def full_disk(self, *a, **k):
+        if "partner" in self.name:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(pathlib.Path, "write_text", full_disk)
+    rc = main(["motion", str(result), "--points", "40", "--out", str(out)])
+    monkeypatch.undo()
+    err = capsys.readouterr().err
+    assert rc == 1 and "No space left" in err and len(err.strip().splitlines()) == 1
+    assert out.read_text() == "old\n" and partner.read_text() == "old partner\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv", "t_partner.csv"]
+
+
+def test_points_are_bounded_in_one_line(result):
+    r = run("motion", str(result), "--points", "1000000000")
+    assert r.returncode == 1 and "at most 100000 path points" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
