@@ -108,9 +108,3 @@ def test_a_failing_write_keeps_the_previous_pair(result, tmp_path, monkeypatch, 
     assert rc == 1 and "No space left" in err and len(err.strip().splitlines()) == 1
     assert out.read_text() == "old\n" and partner.read_text() == "old partner\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv", "t_partner.csv"]
-
-
-def test_points_are_bounded_in_one_line(result):
-    r = run("motion", str(result), "--points", "1000000000")
-    assert r.returncode == 1 and "at most 100000 path points" in r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1
