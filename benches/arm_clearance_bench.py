@@ -26,10 +26,10 @@ import argparse
 import time
 
 import numpy as np
-from opah.obstacles import Scene, Sphere
 
 from opah.curve.reference import capsule_segments, segment_point_distance
 from opah.robot import Placement, arm_clearance, gen3, time_optimal, trapezoidal
+from opah.scene import Scene, Sphere
 
 TARGET_MS = 50.0
 

@@ -25,6 +25,7 @@ from .model import GEN3_HOME, GEN3_MAX_ACCELERATION, GEN3_MOVEIT_ACCELERATION, R
 from .motion import TIME_LAWS, path_motion
 from .placement import Placement, find_placement, placement_for, register_placement
 from .timing import jerk_limited, time_optimal, trapezoidal
+from .tool import Tool, ToolCapsule
 from .urdf import URDFError, URDFJoint, parse_urdf
 
 __all__ = [
@@ -40,6 +41,8 @@ __all__ = [
     "LinkClearance",
     "Placement",
     "Robot",
+    "Tool",
+    "ToolCapsule",
     "URDFError",
     "URDFJoint",
     "arc_length_points",

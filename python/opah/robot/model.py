@@ -260,8 +260,13 @@ def gen3(
     max_acceleration=GEN3_MAX_ACCELERATION,
     position_limits=None,
     home=None,
+    tool=None,
 ) -> Robot:
-    """The Kinova Gen3 7-DOF arm (no gripper) of docs/design.md §5, loaded from ``opah/data/gen3.urdf``.
+    """The Kinova Gen3 7-DOF arm of docs/design.md §5, loaded from ``opah/data/gen3.urdf``.
+
+    ``tool``: None (the bare flange), or a :class:`opah.robot.Tool` mounted on the flange:
+    the chain then ends at the tool's TCP (forward kinematics, IK, the time laws and every
+    path follow the TCP) and its capsules join the links' for ``arm_clearance``.
 
     Limits: joints 2, 4, 6 revolute (±2.2497, ±2.5796, ±2.0996 rad: ±128.9°, ±147.8°,
     ±120.3°), joints 1, 3, 5, 7 continuous; velocity 1.3963 rad/s (joints 1–4) and
@@ -277,6 +282,13 @@ def gen3(
     path = resources.files("opah").joinpath("data").joinpath("gen3.urdf")
     with resources.as_file(path) as p:
         name, joints = parse_urdf(p)
+    collision: tuple[CollisionCapsule, ...] = GEN3_COLLISION
+    if tool is not None:
+        from .tool import Tool
+
+        if not isinstance(tool, Tool):
+            raise OpahError(f"tool: expected None or an opah.robot.Tool, got {tool!r}")
+        joints, collision = tool.fit(joints, collision)
     return Robot(
         joints,
         name=name,
@@ -284,5 +296,5 @@ def gen3(
         max_velocity=max_velocity,
         max_acceleration=max_acceleration,
         position_limits=position_limits,
-        collision=GEN3_COLLISION,
+        collision=collision,
     )

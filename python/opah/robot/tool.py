@@ -1,0 +1,151 @@
+"""A tool on the flange: the tool centre point (TCP) the path is for, and its collision capsules.
+
+:class:`Tool` holds the TCP's offset from the arm's flange (the URDF's last link, the Gen3's
+``end_effector_link``) and the tool's collision capsules in the flange frame. :meth:`Tool.fit`
+mounts it on a chain: a fixed joint from the flange to the TCP is appended (so forward
+kinematics, the Jacobians, IK, every time law and everything built on them follow the TCP),
+and the capsules are moved into the frame of the last moving joint, where
+:func:`opah.robot.arm_clearance` checks them with the links' (each labelled ``tool:<name>``).
+
+Lengths in m, angles in rad.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._validate import as_array, finite
+from ..errors import ArrayShapeError, OpahError
+from .collision import CollisionCapsule
+from .urdf import URDFJoint
+
+__all__ = ["Tool", "ToolCapsule"]
+
+#: Largest tool dimension accepted (m): a tool longer than this is not a tool of an arm.
+MAX_TOOL_SIZE = 10.0
+
+
+@dataclass(frozen=True)
+class ToolCapsule:
+    """Points within ``radius`` of segment a–b, in the flange frame (m)."""
+
+    name: str
+    a: tuple[float, float, float]
+    b: tuple[float, float, float]
+    radius: float
+
+
+def _rot_rpy(rpy) -> np.ndarray:
+    """The URDF rotation of fixed-axis roll, pitch, yaw: R = Rz(y) Ry(p) Rx(r)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def _vec3(value, name: str) -> tuple[float, float, float]:
+    arr = finite(as_array(value, name), name)
+    if arr.shape != (3,):
+        raise ArrayShapeError(f"{name}: expected 3 numbers (m), got shape {arr.shape}")
+    if (np.abs(arr) > MAX_TOOL_SIZE).any():
+        raise OpahError(f"{name}: {arr.tolist()} m is beyond {MAX_TOOL_SIZE:g} m from the flange")
+    return (float(arr[0]), float(arr[1]), float(arr[2]))
+
+
+class Tool:
+    """A tool on the flange.
+
+    Args:
+        offset: (3,) the TCP in the flange frame (m).
+        capsules: the tool's collision capsules in the flange frame: :class:`ToolCapsule`
+            objects or (a (3,), b (3,), radius) triples (m); radius ≥ 0.
+        name: the tool's name (capsules are reported as ``tool:<name>[k]`` unless named).
+        rpy: the TCP's orientation in the flange frame (roll, pitch, yaw, rad; default none).
+
+    Example:
+        >>> from opah.robot import Tool, gen3
+        >>> probe = Tool((0, 0, 0.1), [((0, 0, 0), (0, 0, 0.1), 0.01)], name="probe")
+        >>> arm = gen3(tool=probe)
+        >>> # At home the flange's z axis points along the base's +x: the TCP is 10 cm further.
+        >>> round(float(arm.positions(arm.home)[0] - gen3().positions(arm.home)[0]), 3)
+        0.1
+    """
+
+    def __init__(self, offset, capsules: Sequence = (), *, name: str = "tool", rpy=(0, 0, 0)):
+        self.name = str(name)
+        self.offset = _vec3(offset, "tool.offset")
+        r = finite(as_array(rpy, "tool.rpy"), "tool.rpy")
+        if r.shape != (3,) or (np.abs(r) > 2 * math.pi).any():
+            raise OpahError(f"tool.rpy: expected 3 angles in [-2π, 2π] rad, got {rpy!r}")
+        self.rpy = (float(r[0]), float(r[1]), float(r[2]))
+        caps = []
+        for k, c in enumerate(capsules):
+            where = f"tool.capsules[{k}]"
+            if isinstance(c, ToolCapsule):
+                cname, a, b, radius = c.name, c.a, c.b, c.radius
+            else:
+                try:
+                    a, b, radius = c
+                except (TypeError, ValueError):
+                    raise OpahError(f"{where}: expected (a, b, radius), got {c!r}") from None
+                cname = f"{self.name}[{k}]"
+            rad = float(finite(as_array(radius, f"{where}.radius"), f"{where}.radius"))
+            if not 0.0 <= rad <= MAX_TOOL_SIZE:
+                raise OpahError(f"{where}.radius: must be in [0, {MAX_TOOL_SIZE:g}] m, got {rad}")
+            caps.append(ToolCapsule(cname, _vec3(a, f"{where}.a"), _vec3(b, f"{where}.b"), rad))
+        self.capsules = tuple(caps)
+
+    def __repr__(self) -> str:
+        return f"Tool({self.name!r}, offset={self.offset}, {len(self.capsules)} capsules)"
+
+    def fit(
+        self, joints: list[URDFJoint], collision: Sequence[CollisionCapsule]
+    ) -> tuple[list[URDFJoint], tuple[CollisionCapsule, ...]]:
+        """The chain with the TCP joint appended and the collision with the tool's capsules
+        (in the frame of the last moving joint)."""
+        moving = [j for j in joints if j.type != "fixed"]
+        last = max(i for i, j in enumerate(joints) if j.type != "fixed")
+        # Flange frame in the last moving joint's frame: the fixed joints after it.
+        rot, pos = np.eye(3), np.zeros(3)
+        for j in joints[last + 1 :]:
+            pos = pos + rot @ np.asarray(j.xyz, float)
+            rot = rot @ _rot_rpy(j.rpy)
+        tip = joints[-1].child
+        tcp = URDFJoint(
+            name=f"{self.name}_tcp",
+            type="fixed",
+            parent=tip,
+            child=f"{self.name}_tcp_link",
+            xyz=self.offset,
+            rpy=self.rpy,
+            axis=(0.0, 0.0, 1.0),
+            lower=0.0,
+            upper=0.0,
+            velocity=0.0,
+        )
+        frame = len(moving)
+        caps = tuple(collision) + tuple(
+            CollisionCapsule(
+                f"tool:{c.name}",
+                frame,
+                tuple((rot @ np.asarray(c.a) + pos).tolist()),
+                tuple((rot @ np.asarray(c.b) + pos).tolist()),
+                c.radius,
+                "tool",
+            )
+            for c in self.capsules
+        )
+        return [*joints, tcp], caps
