@@ -72,3 +72,26 @@ def test_arm_clearance_checks_the_tool():
 def test_bad_tools(make, match):
     with pytest.raises(opah.OpahError, match=match):
         make()
+
+
+def test_robotiq_capsules_contain_the_gripper_mesh():
+    from opah.robot.tool import robotiq_2f85_vertices
+
+    bare, armed = gen3(), gen3(tool="robotiq_2f85")
+    verts = robotiq_2f85_vertices()
+    assert sum(len(v) for v in verts.values()) > 3000
+    rng = np.random.default_rng(11)
+    q = armed.home + rng.uniform(-1.0, 1.0, size=(4, 7))
+    caps = [c for c in armed.collision if c.source == "tool"]
+    assert [c.link for c in caps] == [f"tool:robotiq_2f85:{k}" for k in verts]
+    segs = link_segments(armed, q)[:, -3:]  # the tool's capsules, base frame (the core's FK)
+    for i, pose in enumerate(bare.fk(q)):
+        for k, (name, v) in enumerate(verts.items()):
+            world = v @ pose[:3, :3].T + pose[:3, 3]  # flange frame → base, numpy
+            d = segment_point_distance(segs[i, k, 0], segs[i, k, 1], world)
+            assert (d <= caps[k].radius + 1e-12).all(), name
+    # The TCP is Kinova's tool_frame: 0.120 m along the flange's z.
+    pose = bare.fk(armed.home)
+    np.testing.assert_allclose(
+        armed.positions(armed.home), pose[:3, 3] + 0.12 * pose[:3, 2], atol=1e-12
+    )

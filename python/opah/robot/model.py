@@ -264,7 +264,8 @@ def gen3(
 ) -> Robot:
     """The Kinova Gen3 7-DOF arm of docs/design.md §5, loaded from ``opah/data/gen3.urdf``.
 
-    ``tool``: None (the bare flange), or a :class:`opah.robot.Tool` mounted on the flange:
+    ``tool``: None (the bare flange), ``"robotiq_2f85"`` (:meth:`opah.robot.Tool.robotiq_2f85`,
+    the Gen3's usual gripper) or a :class:`opah.robot.Tool` mounted on the flange:
     the chain then ends at the tool's TCP (forward kinematics, IK, the time laws and every
     path follow the TCP) and its capsules join the links' for ``arm_clearance``.
 
@@ -284,10 +285,14 @@ def gen3(
         name, joints = parse_urdf(p)
     collision: tuple[CollisionCapsule, ...] = GEN3_COLLISION
     if tool is not None:
-        from .tool import Tool
+        from .tool import TOOLS, Tool
 
+        if isinstance(tool, str) and tool in TOOLS:
+            tool = Tool.robotiq_2f85()
         if not isinstance(tool, Tool):
-            raise OpahError(f"tool: expected None or an opah.robot.Tool, got {tool!r}")
+            raise OpahError(
+                f"tool: expected None, one of {list(TOOLS)} or an opah.robot.Tool, got {tool!r}"
+            )
         joints, collision = tool.fit(joints, collision)
     return Robot(
         joints,

@@ -23,7 +23,7 @@ from ..errors import ArrayShapeError, OpahError
 from .collision import CollisionCapsule
 from .urdf import URDFJoint
 
-__all__ = ["Tool", "ToolCapsule"]
+__all__ = ["TOOLS", "Tool", "ToolCapsule", "robotiq_2f85_vertices"]
 
 #: Largest tool dimension accepted (m): a tool longer than this is not a tool of an arm.
 MAX_TOOL_SIZE = 10.0
@@ -37,6 +37,24 @@ class ToolCapsule:
     a: tuple[float, float, float]
     b: tuple[float, float, float]
     radius: float
+
+
+def _robotiq_data() -> dict:
+    import json
+    from importlib import resources
+
+    path = resources.files("opah").joinpath("data").joinpath("robotiq_2f85.json")
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def robotiq_2f85_vertices() -> dict[str, np.ndarray]:
+    """The decimated Robotiq 2F-85 points the shipped capsules enclose, per group
+    ("base", "left_finger", "right_finger"): (n, 3) in the flange frame (m)."""
+    return {k: np.asarray(v, dtype=float) for k, v in _robotiq_data()["vertices"].items()}
+
+
+#: The tools ``gen3(tool=...)`` knows by name.
+TOOLS = ("robotiq_2f85",)
 
 
 def _rot_rpy(rpy) -> np.ndarray:
@@ -107,6 +125,27 @@ class Tool:
                 raise OpahError(f"{where}.radius: must be in [0, {MAX_TOOL_SIZE:g}] m, got {rad}")
             caps.append(ToolCapsule(cname, _vec3(a, f"{where}.a"), _vec3(b, f"{where}.b"), rad))
         self.capsules = tuple(caps)
+
+    @classmethod
+    def robotiq_2f85(cls) -> Tool:
+        """The Robotiq 2F-85 gripper as Kinova mounts it on the Gen3 (``gen3(tool="robotiq_2f85")``).
+
+        Geometry from Robotiq's URDF and collision meshes as Kinova ships them in ros_kortex
+        (``kortex_description/grippers/robotiq_2f_85``; BSD-3-Clause, © ROS-Industrial, see
+        ``opah/data/robotiq_2f85.LICENSE``), derived by ``tools/robotiq_2f85_geometry.py``:
+        the TCP is Kinova's ``tool_frame``, 0.120 m along the flange's z; three capsules (the
+        base and each finger assembly) contain every collision-mesh vertex and the pads at
+        every finger position from open to closed (finger_joint 0–0.8 rad, 401 positions,
+        plus 0.5 mm for the motion between them), as the arm's capsules contain Kinova's
+        meshes: a clearance measured on them is a lower bound whatever the gripper's state.
+        :func:`robotiq_2f85_vertices` gives a decimated set of the enclosed points.
+        """
+        data = _robotiq_data()
+        caps = [
+            ToolCapsule(f"robotiq_2f85:{c['name']}", c["a"], c["b"], c["radius"])
+            for c in data["capsules"]
+        ]
+        return cls(data["tcp"], caps, name="robotiq_2f85")
 
     def __repr__(self) -> str:
         return f"Tool({self.name!r}, offset={self.offset}, {len(self.capsules)} capsules)"
