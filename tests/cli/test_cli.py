@@ -169,3 +169,25 @@ def test_plan_arm_clearance_bad_values():
         assert len(r.stderr.strip().splitlines()) == 1
     r = run("plan", "--arm-candidates", "3")
     assert r.returncode == 1 and "needs --arm-clearance" in r.stderr
+
+
+def test_plan_arm_clearance_with_the_gripper():
+    r = run(
+        "plan",
+        "--samples",
+        "300",
+        "--seed",
+        "0",
+        "--quiet",
+        "--arm-clearance",
+        "0",
+        "--arm-candidates",
+        "1",
+        "--tool",
+        "robotiq_2f85",
+    )
+    # The gripper's fingers, not the flange, reach the paper's point obstacles.
+    assert r.returncode == 2, r.stderr
+    assert "tool:robotiq_2f85:" in r.stdout and " enters obstacles[" in r.stdout
+    r = run("plan", "--tool", "robotiq_2f85")
+    assert r.returncode == 1 and "needs --arm-clearance" in r.stderr

@@ -101,6 +101,12 @@ def add_parser(sub) -> None:
         "be the arm's current position)",
     )
     p.add_argument(
+        "--tool",
+        choices=("none", "robotiq_2f85"),
+        default="none",
+        help="the tool on the flange: its TCP follows the path (default none: the flange)",
+    )
+    p.add_argument(
         "--format",
         choices=FORMATS,
         default="csv",
@@ -127,7 +133,7 @@ def run(args) -> int:
     options: dict = {"n_points": args.points}
     if law == "trapezoidal":
         options["accel_fraction"] = args.accel_fraction
-    robot = gen3()
+    robot = gen3(tool=None if args.tool == "none" else args.tool)
     vmax, amax = robot.max_velocity, robot.max_acceleration
     if args.max_accel is not None:
         amax = np.full(robot.dof, args.max_accel)

@@ -74,6 +74,13 @@ def add_parser(sub) -> None:
         metavar="N",
         help="with --arm-clearance: try at most N pair candidates (default all)",
     )
+    p.add_argument(
+        "--tool",
+        choices=("none", "robotiq_2f85"),
+        default="none",
+        help="with --arm-clearance: the tool on the Gen3's flange (its TCP follows the path, "
+        "its capsules are checked with the links)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_arguments(p)
     p.set_defaults(func=run)
@@ -153,9 +160,17 @@ def run(args) -> int:
     samples = sc.samples if args.samples is None else args.samples
     if args.arm_candidates is not None and args.arm_clearance is None:
         raise UsageError("argument --arm-candidates: needs --arm-clearance")
-    arm_options = None
-    if args.arm_candidates is not None:
-        arm_options = {"max_candidates": args.arm_candidates}
+    if args.tool != "none" and args.arm_clearance is None:
+        raise UsageError("argument --tool: needs --arm-clearance")
+    arm_options: dict | None = None
+    if args.arm_candidates is not None or args.tool != "none":
+        from ..robot import gen3
+
+        arm_options = {}
+        if args.arm_candidates is not None:
+            arm_options["max_candidates"] = args.arm_candidates
+        if args.tool != "none":
+            arm_options["robot"] = gen3(tool=args.tool)
     bar = Progress("planning", not args.quiet, curves=2 * samples * len(sc.index_pairs()))
     with executor_from(args) as executor:
         try:
