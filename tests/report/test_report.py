@@ -218,6 +218,10 @@ def test_report_new_sections(result, motion, tmp_path):
     assert table.count("<tr") == 1 + len(arm.links)
     for lc in arm.links:
         assert f"<td class='l'>{lc.link}</td><td>{lc.distance * 1e3:.2f}</td>" in table
+    # The arm's verdict is at the top, beside the plan's status (red when a link collides).
+    top = text[: text.index("<h2>Scene</h2>")]
+    assert html_escape(arm.reason()) in top
+    assert ("<p class='bad'>Whole arm:" in top) == (arm.collides or arm.ok is False)
     # The dendrogram: scipy's U-shapes of the plan's linkage.
     fig = report.dendrogram_figure(result)
     merges = [tr for tr in fig.data if tr.name == "merge"]

@@ -30,7 +30,8 @@ th, td { border: 1px solid #ccc; padding: 0.25em 0.55em; text-align: right; }
 th { background: #f2f2f2; } td.l, th.l { text-align: left; }
 tr.chosen td { background: #fff3cd; font-weight: 600; }
 .note { color: #555; font-size: 0.9em; } .bad { color: #b00; }
-pre { background: #f7f7f7; padding: 0.6em; font-size: 0.8em; overflow-x: auto; }
+pre { background: #f7f7f7; padding: 0.6em; font-size: 0.8em; overflow-x: auto;
+      white-space: pre-wrap; overflow-wrap: anywhere; }
 """
 
 
@@ -82,6 +83,13 @@ def report_html(
         parts.append(
             f"<p class='bad'>Status: <b>{status}</b> — {html.escape(res.reason or '')}</p>"
         )
+    if arm is not None:
+        # The arm's verdict beside the plan's: a plan can be ok for the end effector while a
+        # link touches an obstacle.
+        if arm.collides or arm.ok is False:
+            parts.append(f"<p class='bad'>Whole arm: <b>{html.escape(arm.reason())}</b></p>")
+        else:
+            parts.append(f"<p>Whole arm: {html.escape(arm.reason())}.</p>")
     s = res.settings
     parts.append(
         "<p class='note'>"
@@ -136,9 +144,10 @@ def report_html(
         parts.append(
             "<p class='note'>"
             + html.escape(
-                "Distance of every Kinova Gen3 link (capsules containing Kinova's collision "
-                "meshes) from the obstacles over the optimal path's motion, certified between "
-                "the samples (conservative advancement); metres in the robot's base frame. "
+                "Signed distance of every Kinova Gen3 link (capsules containing Kinova's "
+                "collision meshes; negative: the link enters an obstacle by that depth) from "
+                "the obstacles over the optimal path's motion: measured minimum and certified "
+                "bound between the samples (conservative advancement), in mm. "
                 f"{arm.reason()}{verdict}."
             )
             + "</p>"
