@@ -39,6 +39,7 @@ _SOURCE = {
     "OpahError": "errors",
     "ScenarioError": "errors",
     "UnreachableError": "errors",
+    "Path": "curve.path",
     "Pair": "planning",
     "PlanResult": "planning",
     "plan": "planning",

@@ -5,6 +5,7 @@ from . import scene as obstacles
 from ._core import CancelToken, __version__
 from .curve.bezier import METRICS, Curve, basis
 from .curve.developable import DevelopablePartner, best_developable_partner, developable_partner
+from .curve.path import Path
 from .curve.shape import NONNEGATIVE_BOX, PAPER_BOX, ShapeBox, sample_shapes
 from .curve.surface import RuledSurface, surface_summary
 from .engine import SweepResult, sweep
@@ -37,6 +38,7 @@ __all__ = [
     "NonFiniteError",
     "OpahError",
     "Pair",
+    "Path",
     "PlanResult",
     "RuledSurface",
     "Scenario",

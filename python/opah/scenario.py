@@ -12,9 +12,14 @@ A scenario is a :class:`Scenario` object or a TOML/JSON file with the same keys:
     normalize = "chord"                  # "chord" (dimensionless) | "none" (raw, as the paper)
     samples = 10000                      # (λ, λ*) pairs drawn per polygon
     seed = 0
+    # via = [[30, 15, 20]]               # optional: the path passes these points, in order
     [[obstacles]]
     type = "point"
     at = [31, 19, 18]
+
+``via`` points (each at least margin + tool radius from every obstacle) make the plan a path
+of one segment per leg; a scenario without point obstacles is planned around its obstacles
+(:mod:`opah.planning.route`).
 
 Candidate polygons are (start, A, B, goal) with A, B taken from the *point* obstacles in
 the order listed: ``"rows"`` pairs them as consecutive rows (points 0-1, 2-3, ...: the
@@ -69,6 +74,7 @@ KEYS = (
     "samples",
     "seed",
     "units",
+    "via",
 )
 
 
@@ -172,6 +178,7 @@ class Scenario:
     samples: int = 10_000
     seed: int = 0
     units: str | None = None
+    via: np.ndarray | None = None
     name: str | None = None
     source: str | None = field(default=None, compare=False, repr=False)
 
@@ -202,6 +209,8 @@ class Scenario:
         if self.units is not None and not (isinstance(self.units, str) and self.units in UNITS):
             _fail(src, "units", f"expected one of {', '.join(UNITS)}, got {self.units!r}")
         set_(self, "candidates", self._candidates(self.candidates))
+        if self.via is not None:
+            set_(self, "via", _via(self.via, src, self.obstacles, self.margin + self.tool_radius))
         self.polygons()  # fails now if there are too few point obstacles
 
     def __reduce__(self):
@@ -290,6 +299,10 @@ class Scenario:
         """The (i, j) indices into :attr:`waypoints` of each candidate polygon's P1, P2."""
         n = len(self.waypoints)
         c = self.candidates
+        if isinstance(c, str) and n == 0:
+            # No point obstacle, no polygon of the paper's families: plan() goes to the
+            # route stage (via points, or a route found by OMPL; opah.planning.route).
+            return []
         need = {"rows": 2, "pairs": 2, "permutations": 2}
         if isinstance(c, str):
             if n < need[c]:
@@ -355,6 +368,8 @@ class Scenario:
         }
         if self.units is not None:
             d["units"] = self.units
+        if self.via is not None:
+            d["via"] = self.via.tolist()
         if self.name is not None:
             d["name"] = self.name
         return d
@@ -439,12 +454,49 @@ class Scenario:
             f"  start {self.start.tolist()}  goal {self.goal.tolist()}  chord D = {self.chord:.6g}"
             + (f" {self.units}" if self.units else ""),
             f"  obstacles: {obs}",
-            f"  candidate polygons: {len(self.index_pairs())} ({cand})",
+            f"  candidate polygons: {len(self.index_pairs())} ({cand})" + _route_summary(self),
             f"  margin {self.margin:g}, tool radius {self.tool_radius:g}",
             f"  λ box {self.shape_box.as_list()}, {self.samples} (λ, λ*) pairs per polygon, seed {self.seed}",
             f"  weights (jerk, curvature, distance, length) = {list(self.weights)}, normalize = {self.normalize!r}",
         ]
         return "\n".join(lines)
+
+
+def _route_summary(sc: Scenario) -> str:
+    if sc.via is not None:
+        return f"; {len(sc.via)} via point(s): one segment per leg (route stage)"
+    if not sc.index_pairs():
+        return "; no point obstacles: planned around the obstacles (route stage; a blocked chord needs opah[route])"
+    return ""
+
+
+def _via(value, source, scene: Scene, clearance: float) -> np.ndarray:
+    """(n, 3) via points, each finite and at least ``clearance`` from every obstacle."""
+    rd = _reader(source)
+    if isinstance(value, np.ndarray) and value.shape == (0,):
+        value = value.reshape(0, 3)
+    pts = rd.numbers(value, "via", want="[[x, y, z], ...]")
+    if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] == 0:
+        _fail(
+            source,
+            "via",
+            f"expected a non-empty list of points [[x, y, z], ...], got shape {pts.shape}",
+        )
+    if len(scene):
+        from .scene.clearance import point_clearance  # the core is loaded only when via is given
+
+        for i, p in enumerate(pts):
+            d = point_clearance(p, scene)
+            if d < clearance:
+                _fail(
+                    source,
+                    f"via[{i}]",
+                    f"({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}) is {max(d, 0.0):.6g} from the obstacles, "
+                    f"closer than the margin + tool radius {clearance:.6g}",
+                )
+    out = np.ascontiguousarray(pts, dtype=np.float64)
+    out.flags.writeable = False
+    return out
 
 
 def _from_fields(kw: dict) -> Scenario:

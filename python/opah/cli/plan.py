@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import argparse
+import math
+import sys
+
 import numpy as np
 
 from ..paper.examples import paper
 from ..planning import plan
+from ..planning.ompl_route import RouteNotFound
 from ..scenario import Scenario
 from .common import (
     EXIT_INFEASIBLE,
@@ -39,12 +44,55 @@ def add_parser(sub) -> None:
         help="number of clusters at the cut (fewer than the 2 × KEEP clustered curves)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--time-budget",
+        type=_seconds,
+        metavar="S",
+        help="seconds OMPL may search for a route around the obstacles (default 1)",
+    )
     add_arguments(p)
     p.set_defaults(func=run)
 
 
+def _seconds(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}")
+    return v
+
+
+def format_path(result) -> list[str]:
+    """The segments of the planned path and the candidate family that won."""
+    path = result.path
+    if path is None:
+        return []
+    family = result.settings.get("family", "polygons")
+    lines = [
+        f"Path: {len(path)} segment(s), family {family!r}, length {path.length():.6g}"
+        + (f", joins {'/'.join(path.continuity)}" if len(path) > 1 else "")
+    ]
+    lines.append(
+        f"  {'#':>3s} {'from':>30s} {'to':>30s} {'λ1':>8s} {'λ2':>8s} {'λ3':>8s} {'length':>10s}"
+    )
+    for i, s in enumerate(path.segments):
+        a, b = s.control_points[0], s.control_points[-1]
+        lines.append(
+            f"  {i:3d} {_point(a):>30s} {_point(b):>30s} {lam_text(s.shape)} {s.length():10.6g}"
+        )
+    lines.append("")
+    return lines
+
+
+def _point(p) -> str:
+    return "(" + ", ".join(f"{v:.5g}" for v in p) + ")"
+
+
 def format_plan(result, top: int = 10) -> str:
-    """Tables in the manner of the paper's Table I (best pairs) and Tables II/IV/VI (CBC)."""
+    """Tables in the manner of the paper's Table I (best pairs) and Tables II/IV/VI (CBC),
+    and the path's segments with the family that won."""
     sc = result.scenario
     out = [sc.summary(), ""]
     c = result.candidates
@@ -82,6 +130,7 @@ def format_plan(result, top: int = 10) -> str:
         if not cmp_.cbc_valid:
             out.append("  (the CBC of this polygon violates the margin)")
         out.append("")
+    out.extend(format_path(result))
     t = result.timings
     out.append(
         f"status: {result.status}"
@@ -107,6 +156,7 @@ def run(args) -> int:
         try:
             result = plan(
                 sc,
+                time_budget=args.time_budget,
                 samples=args.samples,
                 seed=args.seed,
                 refine=args.refine,
@@ -116,6 +166,10 @@ def run(args) -> int:
                 executor=executor,
                 threads=args.threads,
             )
+        except RouteNotFound as exc:
+            bar.close()
+            print(f"opah: infeasible: {' '.join(str(exc).split())}", file=sys.stderr)
+            return EXIT_INFEASIBLE
         finally:
             bar.close()
     if out is not None:

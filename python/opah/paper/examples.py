@@ -15,9 +15,11 @@ import numpy as np
 from ..errors import OpahError
 from ..scenario import Scenario
 from ..scene.kinds import Point
+from ..scenes import SCENES, scene
 from .datafiles import examples, tables
 
-__all__ = ["curve_number", "paper", "polygon", "tables"]
+# The scenes beyond the paper are listed beside the paper's examples (opah.examples.SCENES).
+__all__ = ["SCENES", "curve_number", "paper", "polygon", "scene", "tables"]
 
 
 def paper(example: int = 1, **changes) -> Scenario:

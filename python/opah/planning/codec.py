@@ -18,6 +18,7 @@ from .. import _atomic
 from .._reader import FieldReader, show_number
 from .._validate import first_non_finite
 from ..curve.bezier import Curve
+from ..curve.path import Path as CurvePath
 from ..errors import NonFiniteError, OpahError
 from ..objectives import op_value
 from ..scenario import Scenario
@@ -59,6 +60,7 @@ def to_dict(r) -> dict:
         "timings": r.timings,
         "settings": r.settings,
         "scenario": r.scenario.to_dict(),
+        "path": None if r.route_path is None else r.route_path.to_dict(),
     }
 
 
@@ -273,8 +275,15 @@ class _ResultReader(FieldReader):
                 nums["clearance"],
                 nums["partner_clearance"],
             )
-        elif status == "ok":
-            self.fail("pair", 'missing (a result with status "ok" has a chosen pair)')
+        route_path = None
+        rp = self.get(d, "path", "path", required=False)
+        if rp is not None:
+            try:
+                route_path = CurvePath.from_dict(rp)
+            except OpahError as exc:
+                self.fail("path", str(exc).removeprefix("path."))
+        if pair is None and route_path is None and status == "ok":
+            self.fail("pair", 'missing (a result with status "ok" has a chosen pair or a path)')
         ref = self.get(d, "refinement", "refinement", required=False)
         if ref is not None:
             if not isinstance(ref, dict):
@@ -335,4 +344,5 @@ class _ResultReader(FieldReader):
             refinement=ref,
             timings=timings,
             settings=settings,
+            route_path=route_path,
         )

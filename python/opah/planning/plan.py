@@ -39,6 +39,7 @@ from .cluster import cluster
 from .diagnose import diagnose
 from .rank import Ranked, rank
 from .result import PlanResult
+from .route import needs_route, route_plan
 from .screen import screen
 
 log = logging.getLogger(__name__)
@@ -60,6 +61,7 @@ def plan(
     threads: int | None = None,
     arm_clearance: float | None = None,
     arm_options: dict | None = None,
+    time_budget: float | None = None,
 ) -> PlanResult:
     """Plans the optimal path of a scenario with OPA-H.
 
@@ -88,6 +90,12 @@ def plan(
         arm_options: keywords of the stage (robot, placement — default
             :func:`opah.robot.placement_for` the scenario — time_law, max_candidates,
             motion_options).
+        time_budget: seconds; for the route stage, how long OMPL may search (default 1 s).
+
+    A scenario with ``via`` points, or without point obstacles for the paper's polygons, is
+    planned by the route stage instead (:mod:`opah.planning.route`): a multi-segment
+    :attr:`PlanResult.path`, each segment certified; a route around the obstacles needs
+    ``pip install 'opah[route]'`` (OMPL).
 
     Returns:
         A :class:`PlanResult`, the same for any executor. A scenario in which no pair of
@@ -104,6 +112,10 @@ def plan(
     if isinstance(keep, bool) or not isinstance(keep, (int, np.integer)) or int(keep) < 1:
         raise OpahError(f"keep: must be an integer ≥ 1, got {keep!r}")
     keep = int(keep)
+    if needs_route(sc):
+        result = route_plan(sc, seed=sc.seed, time_budget=time_budget)
+        result.timings["total"] = time.perf_counter() - t_start
+        return result
     timings: dict = {}
 
     t0 = time.perf_counter()

@@ -17,6 +17,7 @@ import numpy as np
 from .. import _atomic
 from ..curve.bezier import Curve
 from ..curve.developable import best_developable_partner
+from ..curve.path import Path as CurvePath
 from ..curve.surface import RuledSurface
 from ..errors import OpahError
 from ..objectives import op_value
@@ -47,7 +48,11 @@ class PlanResult:
         refinement: with ``refine=True``, a :class:`Refinement` (also a mapping), else None.
         timings: seconds per stage.
         settings: the planner's settings; ``evaluated_pairs`` counts pairs whose metrics were
-            computed (work, which depends on the executor; the result does not).
+            computed (work, which depends on the executor; the result does not). From the
+            route stage (:mod:`opah.planning.route`): ``family``, ``segments``,
+            ``continuity`` and ``route``.
+        route_path: the multi-segment path of the route stage (None from the polygon sweep);
+            read :attr:`path`, which is always set for an "ok" result.
 
     A result is frozen: :func:`opah.plan` builds it once, when it knows its status.
     """
@@ -63,6 +68,7 @@ class PlanResult:
     refinement: Refinement | None = None
     timings: dict = field(default_factory=dict)
     settings: dict = field(default_factory=dict)
+    route_path: CurvePath | None = None
 
     def __post_init__(self):
         # A mapping (as read from JSON) becomes the typed part; frozen, so set it in place once.
@@ -77,9 +83,24 @@ class PlanResult:
 
     @property
     def best(self) -> Curve | None:
+        """The optimal curve; for a route-stage result, its only segment (None if several)."""
         if self.refinement is not None and self.refinement.improved:
             return self.refinement.curve
+        if self.pair is None and self.route_path is not None and len(self.route_path) == 1:
+            return self.route_path.segments[0]
         return None if self.pair is None else self.pair.best
+
+    @property
+    def path(self) -> CurvePath | None:
+        """The planned :class:`opah.Path` (None when infeasible).
+
+        From the route stage, its segments; otherwise the one segment :attr:`best`, so that
+        ``result.path.segments == (result.best,)``.
+        """
+        if self.route_path is not None:
+            return self.route_path
+        b = self.best
+        return None if b is None else CurvePath([b])
 
     def curve_name(self, polygon: int, partner: bool = False) -> str:
         """The paper's name of a curve: r_k for polygon k (1-based), r_{k+m} for its partner.

@@ -26,6 +26,7 @@ means crossing its surface, which the surface distance sees.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 
@@ -36,7 +37,16 @@ from ..errors import OpahError
 from .kinds import Obstacle
 from .scene import as_scene
 
-__all__ = ["ClearanceResult", "batch_clearance", "check_obstacles", "clearance"]
+__all__ = [
+    "ClearanceResult",
+    "PathClearance",
+    "batch_clearance",
+    "check_obstacles",
+    "clearance",
+    "point_clearance",
+    "polyline_clearance",
+    "segment_clearance",
+]
 
 
 @dataclass(frozen=True)
@@ -72,21 +82,65 @@ def _tolerance(tolerance):
     return None if tolerance is None else positive(tolerance, "tolerance")
 
 
-def clearance(curve: Curve, scene, tool_radius: float = 0.0, *, tolerance=None) -> ClearanceResult:
-    """The certified clearance of ``curve`` from ``scene``.
+@dataclass(frozen=True)
+class PathClearance:
+    """The certified clearance of a multi-segment :class:`opah.Path`, per segment.
+
+    Attributes:
+        segments: one :class:`ClearanceResult` per segment, in order (``t`` is the
+            segment's own parameter).
+        distance: the least of the segments' distances (scene units).
+        lower_bound: the least of their certified lower bounds.
+        segment: the index of the segment that attains ``distance``.
+    """
+
+    segments: tuple[ClearanceResult, ...]
+
+    @property
+    def distance(self) -> float:
+        return min(r.distance for r in self.segments)
+
+    @property
+    def lower_bound(self) -> float:
+        return min(r.lower_bound for r in self.segments)
+
+    @property
+    def segment(self) -> int:
+        return int(np.argmin([r.distance for r in self.segments]))
+
+    @property
+    def tolerance(self) -> float:
+        return max(r.tolerance for r in self.segments)
+
+    def is_valid(self, margin: float) -> bool:
+        """Every segment's certified lower bound ≥ margin."""
+        return self.lower_bound >= margin
+
+
+def clearance(curve, scene, tool_radius: float = 0.0, *, tolerance=None):
+    """The certified clearance of ``curve`` (or of every segment of a path) from ``scene``.
 
     Args:
-        curve: an :class:`opah.Curve`.
+        curve: an :class:`opah.Curve`, or an :class:`opah.Path` (then each segment is
+            certified on its own and a :class:`PathClearance` is returned).
         scene: an :class:`opah.scene.Scene` (or an obstacle, a list of them, or an
             (n, 3) array of points).
         tool_radius: ρ ≥ 0, the radius of the ball swept along the curve.
         tolerance: absolute tolerance > 0; default 1e-9 × the polygon's size.
 
     Returns:
-        A :class:`ClearanceResult`.
+        A :class:`ClearanceResult` (a :class:`PathClearance` for a path).
     """
+    from ..curve.path import Path  # curve.path imports curve.bezier, as this module does
+
+    if isinstance(curve, Path):
+        return PathClearance(
+            tuple(clearance(s, scene, tool_radius, tolerance=tolerance) for s in curve.segments)
+        )
     if not isinstance(curve, Curve):
-        raise OpahError(f"curve: expected an opah.Curve, got {type(curve).__name__}")
+        raise OpahError(
+            f"curve: expected an opah.Curve or an opah.Path, got {type(curve).__name__}"
+        )
     sc = as_scene(scene)
     rho = positive(tool_radius, "tool_radius", allow_zero=True, distance=True)
     d, lo, t, p, ob, tol = _core.clearance(
@@ -187,3 +241,59 @@ def check_obstacles(
         control_points, shapes, scene, tool_radius, margin, tolerance=tolerance, domain=domain
     )
     return v >= margin
+
+
+def _line(a: np.ndarray, b: np.ndarray) -> Curve:
+    # Inner control points at the thirds with λ = 0: r(t) = a + t (b − a) exactly, r'' ≡ 0,
+    # so the certificate's chord bound is 0 and the clearance is the segment's own distance.
+    return Curve(np.array([a, a + (b - a) / 3.0, a + 2.0 * (b - a) / 3.0, b]))
+
+
+def segment_clearance(a, b, scene, tool_radius: float = 0.0, *, tolerance=None) -> ClearanceResult:
+    """The certified clearance of the straight segment a–b ((3,) each, a ≠ b) from ``scene``.
+
+    The segment is the linear curve a + t (b − a), t ∈ [0, 1]; see :func:`clearance`.
+
+    Example:
+        >>> from opah.scene import Sphere
+        >>> r = segment_clearance([-1, 1, 0], [1, 1, 0], [Sphere([0, 0, 0], 0.5)])
+        >>> round(r.distance, 12), round(r.t, 6)
+        (0.5, 0.5)
+    """
+    pa, pb = as_array(a, "a"), as_array(b, "b")
+    return clearance(_line(pa, pb), scene, tool_radius, tolerance=tolerance)
+
+
+def polyline_clearance(points, scene, tool_radius: float = 0.0, *, tolerance=None) -> float:
+    """The certified clearance (lower bound) of the polyline through ``points`` (n, 3), n ≥ 2.
+
+    Each edge is measured exactly as by :func:`segment_clearance`; repeated points are
+    skipped. Returns the least certified lower bound over the edges (scene units), so the
+    true clearance of the polyline is never below it. Used to measure other planners' paths
+    (OMPL's, as polylines) with the same exact distances as opah's curves.
+    """
+    pts = as_array(points, "points")
+    if pts.ndim != 2 or pts.shape[0] < 2:
+        raise OpahError(f"points: expected (n, 3) with n ≥ 2, got shape {pts.shape}")
+    sc = as_scene(scene)
+    best = np.inf
+    for a, b in pairwise(pts):
+        if np.array_equal(a, b):
+            continue
+        best = min(best, segment_clearance(a, b, sc, tool_radius, tolerance=tolerance).lower_bound)
+    return float(best)
+
+
+def point_clearance(point, scene, tool_radius: float = 0.0) -> float:
+    """A certified lower bound of dist(point, scene) − tool_radius, within 1e-9 × scale of it.
+
+    ``point`` is (3,). The certificate is that of the segment from the point to a point
+    1e-10 × (1 + |point|) away, which contains it: the bound never exceeds the point's true
+    clearance.
+    """
+    p = as_array(point, "point")
+    step = 1e-10 * (1.0 + float(np.abs(p).max()))
+    q = p.copy()
+    q[0] += step
+    r = segment_clearance(p, q, scene, tool_radius, tolerance=max(step, 1e-12))
+    return float(r.lower_bound)

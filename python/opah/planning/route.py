@@ -1,0 +1,195 @@
+"""The route stage of :func:`opah.plan`: multi-segment paths through via points or around
+obstacles, each segment a shape-parameter cubic with a certified clearance.
+
+It runs instead of the paper's polygon sweep when the scenario gives ``via`` points, or when
+it has no point obstacles to build the paper's candidate polygons from:
+
+* with ``via = [[x, y, z], ...]``: one segment per leg start → via[0] → … → goal
+  (:func:`opah.planning.fit.fit_vias`);
+* otherwise the straight segment start → goal when it clears; else a route found by OMPL
+  (:func:`opah.planning.ompl_route.find_route`, ``pip install 'opah[route]'``) keeping the
+  margin + tool radius + a slack from every obstacle, simplified, and the blends fitted along
+  it (:func:`opah.planning.fit.fit_route`).
+
+The result's :attr:`~opah.planning.result.PlanResult.path` is the :class:`opah.Path`;
+``settings["family"]`` says which construction won ("via", "straight" or "route") and
+``settings["route"]`` what OMPL returned.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+from ..curve.path import Path
+from ..scenario import Scenario
+from ..scene.clearance import clearance, segment_clearance
+from .fit import FitError, _line, arc_curvature_energy, fit_route, fit_single, fit_vias
+from .ompl_route import RouteNotFound, find_route
+from .result import PlanResult
+
+log = logging.getLogger(__name__)
+
+__all__ = ["DEFAULT_ROUTE_BUDGET", "needs_route", "route_plan"]
+
+#: Seconds OMPL may search for a route when plan() is given no time budget.
+DEFAULT_ROUTE_BUDGET = 1.0
+#: Routes searched (RRT-Connect, each simplified); the shortest is fitted.
+DEFAULT_RESTARTS = 8
+
+
+def needs_route(sc: Scenario) -> bool:
+    """True when :func:`opah.plan` runs the route stage for ``sc`` (via points, or no polygon)."""
+    return sc.via is not None or not sc.index_pairs()
+
+
+def _slack(sc: Scenario, need: float) -> float:
+    # How much further than the margin the route keeps: the room the blends may use.
+    return max(0.25 * need, 1e-3 * sc.chord)
+
+
+def _energy(path: Path) -> float:
+    return sum(arc_curvature_energy(s) for s in path.segments)
+
+
+def _length(pts: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+
+
+def _shortest_route(sc, keep: float, budget: float, seed: int, planner: str, restarts: int):
+    """The shortest of ``restarts`` simplified OMPL routes, all searched within ``budget``.
+
+    RRT-Connect stops at its first solution, so each restart is a fresh, differently drawn
+    route; simplifyMax shortens each; the shortest one is kept. The first search gets the
+    whole budget; later ones what remains (at least a tenth of it each), and none runs once
+    the budget is spent.
+    """
+    t0 = time.perf_counter()
+    best = None
+    for i in range(restarts):
+        left = budget - (time.perf_counter() - t0)
+        if i and left <= 0.0:
+            break
+        try:
+            pts = find_route(
+                sc.obstacles,
+                sc.start,
+                sc.goal,
+                keep,
+                time_budget=max(left, 0.1 * budget),
+                seed=seed,
+                planner=planner,
+            )
+        except RouteNotFound:
+            continue
+        if best is None or _length(pts) < _length(best):
+            best = pts
+    if best is None:
+        raise RouteNotFound(
+            f"route: OMPL ({planner}) found no path keeping {keep:.6g} from the obstacles "
+            f"within {budget:g} s; give it more time (--time-budget) or check the scene"
+        )
+    return best
+
+
+def route_plan(
+    sc: Scenario,
+    *,
+    seed: int,
+    time_budget: float | None = None,
+    planner: str | None = None,
+    restarts: int = DEFAULT_RESTARTS,
+) -> PlanResult:
+    """Plans ``sc`` with the route stage; see the module docstring.
+
+    Args:
+        sc: the scenario.
+        seed: OMPL's seed (see :func:`~opah.planning.ompl_route.find_route` for what it
+            fixes).
+        time_budget: seconds for OMPL's search. None (default): up to ``restarts``
+            RRT-Connect routes, each simplified, the shortest fitted (within
+            :data:`DEFAULT_ROUTE_BUDGET` in all); a number: BIT* for that long (anytime: the
+            best route found when the time is up), then simplified.
+        planner: OMPL's planner, "rrtconnect" or "bitstar", instead of the default above.
+        restarts: how many RRT-Connect routes are searched without a budget.
+
+    Returns:
+        A :class:`PlanResult`: status "ok" with ``path`` set, or "infeasible" with the reason
+        when no certified segment fits a leg.
+
+    Raises:
+        OpahError naming ``opah[route]`` when a route is needed and OMPL is not installed;
+        :class:`~opah.planning.ompl_route.RouteNotFound` when OMPL finds none in the budget.
+    """
+    t0 = time.perf_counter()
+    need = sc.margin + sc.tool_radius
+    settings: dict = {"seed": int(seed), "segments": 0}
+    timings: dict = {}
+    result = PlanResult("infeasible", sc, timings=timings, settings=settings)
+    try:
+        if sc.via is not None:
+            settings["family"] = "via"
+            pts = np.vstack([sc.start, sc.via, sc.goal])
+            path = fit_vias(pts, sc.obstacles, need)
+        elif segment_clearance(sc.start, sc.goal, sc.obstacles).lower_bound >= need:
+            settings["family"] = "straight"
+            path = Path([_line(sc.start, sc.goal)])
+        else:
+            settings["family"] = "route"
+            slack = _slack(sc, need)
+            t1 = time.perf_counter()
+            if time_budget is None:
+                budget, planner = DEFAULT_ROUTE_BUDGET, planner or "rrtconnect"
+                pts = _shortest_route(sc, need + slack, budget, seed, planner, restarts)
+            else:
+                # Anytime: BIT* improves its route until the budget is spent.
+                budget, planner = float(time_budget), planner or "bitstar"
+                pts = find_route(
+                    sc.obstacles,
+                    sc.start,
+                    sc.goal,
+                    need + slack,
+                    time_budget=budget,
+                    seed=seed,
+                    planner=planner,
+                )
+            timings["ompl"] = time.perf_counter() - t1
+            settings["route"] = {
+                "planner": planner,
+                "time_budget": budget,
+                "slack": slack,
+                "vertices": pts.tolist(),
+            }
+            t2 = time.perf_counter()
+            path = fit_route(pts, sc.obstacles, need, slack)
+            # A single cubic can follow a route of a few corners at most.
+            single = fit_single(pts, sc.obstacles, need) if 2 < len(pts) <= 7 else None
+            # One optimised cubic replaces the blends when it is smoother (then there is no
+            # join at all); the blends are kept otherwise.
+            if single is not None and arc_curvature_energy(single) < _energy(path):
+                path = Path([single])
+            timings["fit"] = time.perf_counter() - t2
+    except FitError as exc:
+        result.reason = str(exc)
+        timings["total"] = time.perf_counter() - t0
+        return result
+    cert = clearance(path, sc.obstacles, sc.tool_radius)
+    settings["segments"] = len(path)
+    settings["continuity"] = list(path.continuity)
+    settings["clearance"] = cert.lower_bound
+    if not cert.is_valid(sc.margin):  # pragma: no cover - every segment was certified
+        result.reason = f"segment {cert.segment} of the fitted path is closer than the margin"
+        return result
+    result.status = "ok"
+    result.route_path = path
+    timings["total"] = time.perf_counter() - t0
+    log.info(
+        "route: %s, %d segment(s), certified clearance %.6g, in %.3f s",
+        settings["family"],
+        len(path),
+        cert.lower_bound,
+        timings["total"],
+    )
+    return result
