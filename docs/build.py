@@ -23,15 +23,8 @@ import pdoc
 import pdoc.render
 
 HERE = Path(__file__).resolve().parent
-PAGES = (
-    "index",
-    "design",
-    "determinism",
-    "accuracy",
-    "core",
-    "routes",
-    "peers",
-)  # index.md is the package page
+# index.md is the package page.
+PAGES = ("index", "design", "determinism", "accuracy", "core", "routes", "peers")
 
 
 def _page_module(text: str, prefix: str) -> str:
