@@ -219,3 +219,15 @@ def test_result_json_keeps_the_path(tmp_path):
     d = json.loads(res.read_text())
     assert len(d["path"]["segments"]) == len(result.path)
     assert opah.PlanResult.from_json(res).path == result.path
+
+
+def test_commands_that_need_a_pair_say_so(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert main(["plan", str(opah.scenes.scene_path("shelf")), "--out", str(out)]) == 0
+    capsys.readouterr()
+    res = out / "result.json"
+    for argv in (["surface", str(res)], ["report", str(res), "--out", str(tmp_path / "r.html")]):
+        assert main(argv) == 1
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and "route stage" in err
+    assert not (tmp_path / "r.html").exists()

@@ -135,6 +135,13 @@ class PlanResult:
         return bool(v[0] >= sc.margin)
 
     def _need_pair(self) -> Pair:
+        if self.pair is None and self.route_path is not None:
+            raise OpahError(
+                f"the plan is a path of {len(self.route_path)} segment(s) from the route stage "
+                f"(family {self.settings.get('family', 'route')!r}), not a pair of curves: "
+                "surfaces, the pair's joint motion and the report need the paper's method "
+                "(a scenario with point obstacles and no via points)"
+            )
         if self.pair is None:
             raise OpahError(f"the plan is {self.status}: {self.reason}")
         return self.pair
