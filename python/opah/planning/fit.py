@@ -293,8 +293,10 @@ def _least_squares_inner(pts: np.ndarray, vertices: bool = False) -> tuple[np.nd
 def fit_single(points, scene: Scene, clearance_needed: float, *, stretch: float = 1.05):
     """One shape-parameter cubic from the route's start to its goal, or None.
 
-    It starts from the cubic Bézier nearest the route (least squares, λ = 0); its inner
-    control points and λ (kept in the non-negative box) are then moved by COBYLA
+    It starts from the cubic Bézier through (nearest, in least squares) the route's inner
+    vertices, λ = 0, and, when that ends uncertified, from the cubic nearest the whole route,
+    then from the route's points at 1/3 and 2/3. The inner control points and λ (kept in the
+    non-negative box) are moved by COBYLA
     (scipy.optimize, deterministic) to minimise ∫κ² ds, subject to a certified clearance of
     ``clearance_needed`` and a length of at most ``stretch`` × the route's length. The curve
     returned is certified by :func:`opah.clearance`; None when the optimiser ends without a
@@ -306,8 +308,8 @@ def fit_single(points, scene: Scene, clearance_needed: float, *, stretch: float 
     a, b = pts[0], pts[-1]
     limit = stretch * float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
     need = _Need(scene, float(clearance_needed))
-    # Three starts: the cubic through (nearest) the route's inner vertices, the cubic nearest
-    # the whole route, and the route's points at 1/3 and 2/3.
+    # Up to three starts, in turn until one ends certified: the cubic through (nearest) the
+    # route's inner vertices, the cubic nearest the whole route, the route's points at 1/3, 2/3.
     p1, p2 = _least_squares_inner(pts)
     q1, q2 = _least_squares_inner(pts, vertices=True)
     starts = (
@@ -348,9 +350,8 @@ def fit_single(points, scene: Scene, clearance_needed: float, *, stretch: float 
             options={"maxiter": 150, "rhobeg": 0.02 * limit},
         )
         c = evaluate(res.x)[0]
-        if c is None or not need.clears(c) or c.length() > limit:
-            continue
-        if best is None or arc_curvature_energy(c) < arc_curvature_energy(best):
+        if c is not None and need.clears(c) and c.length() <= limit:
             best = c
+            break  # the next starts only when this one found nothing (each costs ~0.3 s)
     c = best
     return c

@@ -165,7 +165,7 @@ def route_plan(
             t2 = time.perf_counter()
             path = fit_route(pts, sc.obstacles, need, slack)
             # A single cubic can follow a route of a few corners at most.
-            single = fit_single(pts, sc.obstacles, need) if 2 < len(pts) <= 7 else None
+            single = fit_single(pts, sc.obstacles, need) if 2 < len(pts) <= 12 else None
             # One optimised cubic replaces the blends when it is smoother (then there is no
             # join at all); the blends are kept otherwise.
             if single is not None and arc_curvature_energy(single) < _energy(path):
