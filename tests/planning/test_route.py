@@ -164,7 +164,7 @@ def test_no_route_within_the_budget():
     shell = opah.examples.scene(
         "wall_hole", obstacles=[*sc.obstacles, *_hollow(box)], goal=[0.5, 0.0, 0.0]
     )
-    with pytest.raises(RouteNotFound, match=r"found no path .* within 0.1 s"):
+    with pytest.raises(RouteNotFound, match=r"found no path .* within the time budget of 0.1 s"):
         opah.plan(shell, time_budget=0.1)
 
 

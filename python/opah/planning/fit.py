@@ -27,6 +27,7 @@ Every segment returned has a certified clearance ≥ margin + tool radius.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -290,7 +291,18 @@ def _least_squares_inner(pts: np.ndarray, vertices: bool = False) -> tuple[np.nd
     return sol[0], sol[1]
 
 
-def fit_single(points, scene: Scene, clearance_needed: float, *, stretch: float = 1.05):
+class _OutOfTime(Exception):
+    pass
+
+
+def fit_single(
+    points,
+    scene: Scene,
+    clearance_needed: float,
+    *,
+    stretch: float = 1.05,
+    deadline: float | None = None,
+):
     """One shape-parameter cubic from the route's start to its goal, or None.
 
     It starts from the cubic Bézier through (nearest, in least squares) the route's inner
@@ -300,7 +312,7 @@ def fit_single(points, scene: Scene, clearance_needed: float, *, stretch: float 
     (scipy.optimize, deterministic) to minimise ∫κ² ds, subject to a certified clearance of
     ``clearance_needed`` and a length of at most ``stretch`` × the route's length. The curve
     returned is certified by :func:`opah.clearance`; None when the optimiser ends without a
-    certified curve.
+    certified curve, or when ``deadline`` (a ``time.perf_counter()`` value) passes first.
     """
     from scipy.optimize import minimize  # lazy: scipy.optimize costs ~0.5 s to import
 
@@ -323,6 +335,8 @@ def fit_single(points, scene: Scene, clearance_needed: float, *, stretch: float 
     def evaluate(x) -> tuple:
         # (curve or None, objective, clearance margin, length margin), once per point x.
         key = x.tobytes()
+        if deadline is not None and time.perf_counter() > deadline:
+            raise _OutOfTime
         if key not in memo:
             try:
                 c = Curve(np.array([a, x[0:3], x[3:6], b]), np.clip(x[6:], lo, hi))
@@ -342,13 +356,16 @@ def fit_single(points, scene: Scene, clearance_needed: float, *, stretch: float 
     cons += [{"type": "ineq", "fun": (lambda x, i=i: hi[i] - x[6 + i])} for i in range(3)]
     best = None
     for x0 in starts:
-        res = minimize(
-            lambda x: evaluate(x)[1],
-            x0,
-            method="COBYLA",
-            constraints=cons,
-            options={"maxiter": 150, "rhobeg": 0.02 * limit},
-        )
+        try:
+            res = minimize(
+                lambda x: evaluate(x)[1],
+                x0,
+                method="COBYLA",
+                constraints=cons,
+                options={"maxiter": 150, "rhobeg": 0.02 * limit},
+            )
+        except _OutOfTime:
+            break
         c = evaluate(res.x)[0]
         if c is not None and need.clears(c) and c.length() <= limit:
             best = c

@@ -36,6 +36,10 @@ __all__ = ["DEFAULT_ROUTE_BUDGET", "needs_route", "route_plan"]
 
 #: Seconds OMPL may search for a route when plan() is given no time budget.
 DEFAULT_ROUTE_BUDGET = 1.0
+#: With a time budget, the share of it BIT* searches; the fit has the rest.
+_SEARCH_SHARE = 0.3
+# ... but at least this long (s), or 80 % of a budget shorter than that.
+_SEARCH_FLOOR = 0.04
 #: Routes searched (RRT-Connect, each simplified); the shortest is fitted.
 DEFAULT_RESTARTS = 8
 
@@ -110,8 +114,9 @@ def route_plan(
             fixes).
         time_budget: seconds for OMPL's search. None (default): up to ``restarts``
             RRT-Connect routes, each simplified, the shortest fitted (within
-            :data:`DEFAULT_ROUTE_BUDGET` in all); a number: BIT* for that long (anytime: the
-            best route found when the time is up), then simplified.
+            :data:`DEFAULT_ROUTE_BUDGET` in all); a number: BIT* for 30 % of it (at least 40 ms, or 80 % of a shorter budget; anytime:
+            the best route found when its time is up), simplified, and the fit within the
+            rest (the optimised single cubic is abandoned at 95 % of the budget).
         planner: OMPL's planner, "rrtconnect" or "bitstar", instead of the default above.
         restarts: how many RRT-Connect routes are searched without a budget.
 
@@ -144,17 +149,26 @@ def route_plan(
                 budget, planner = DEFAULT_ROUTE_BUDGET, planner or "rrtconnect"
                 pts = _shortest_route(sc, need + slack, budget, seed, planner, restarts)
             else:
-                # Anytime: BIT* improves its route until the budget is spent.
+                # Anytime: BIT* improves its route for most of the budget; the fit gets the
+                # rest (the blends take milliseconds, the optimised cubic stops at the end).
                 budget, planner = float(time_budget), planner or "bitstar"
-                pts = find_route(
-                    sc.obstacles,
-                    sc.start,
-                    sc.goal,
-                    need + slack,
-                    time_budget=budget,
-                    seed=seed,
-                    planner=planner,
-                )
+                search = max(_SEARCH_SHARE * budget, min(0.8 * budget, _SEARCH_FLOOR))
+                try:
+                    pts = find_route(
+                        sc.obstacles,
+                        sc.start,
+                        sc.goal,
+                        need + slack,
+                        time_budget=search,
+                        seed=seed,
+                        planner=planner,
+                    )
+                except RouteNotFound:
+                    raise RouteNotFound(
+                        f"route: OMPL ({planner}) found no path keeping {need + slack:.6g} from "
+                        f"the obstacles within the time budget of {budget:g} s; give it more "
+                        "time (--time-budget) or check the scene"
+                    ) from None
             timings["ompl"] = time.perf_counter() - t1
             settings["route"] = {
                 "planner": planner,
@@ -165,7 +179,12 @@ def route_plan(
             t2 = time.perf_counter()
             path = fit_route(pts, sc.obstacles, need, slack)
             # A single cubic can follow a route of a few corners at most.
-            single = fit_single(pts, sc.obstacles, need) if 2 < len(pts) <= 12 else None
+            deadline = None if time_budget is None else t0 + 0.95 * float(time_budget)
+            single = (
+                fit_single(pts, sc.obstacles, need, deadline=deadline)
+                if 2 < len(pts) <= 12
+                else None
+            )
             # One optimised cubic replaces the blends when it is smoother (then there is no
             # join at all); the blends are kept otherwise.
             if single is not None and arc_curvature_energy(single) < _energy(path):
