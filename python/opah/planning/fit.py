@@ -38,7 +38,14 @@ from ..errors import OpahError
 from ..scene.clearance import clearance
 from ..scene.scene import Scene
 
-__all__ = ["FitError", "arc_curvature_energy", "fit_route", "fit_vias"]
+__all__ = [
+    "FitError",
+    "arc_curvature_energy",
+    "fit_route",
+    "fit_single",
+    "fit_vias",
+    "line_segment",
+]
 
 # Gauss–Legendre nodes on [0, 1] for ranking the candidate blends by ∫κ² ds.
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(48)
@@ -82,7 +89,8 @@ class _Need:
         return clearance(curve, self.scene).lower_bound >= self.clearance
 
 
-def _line(a: np.ndarray, b: np.ndarray) -> Curve:
+def line_segment(a: np.ndarray, b: np.ndarray) -> Curve:
+    """The straight segment a–b as a shape-parameter cubic (inner points at the thirds, λ = 0)."""
     return Curve(np.array([a, a + (b - a) / 3.0, a + 2.0 * (b - a) / 3.0, b]))
 
 
@@ -171,7 +179,7 @@ def fit_route(points, scene: Scene, clearance_needed: float, slack: float) -> Pa
     need = _Need(scene, float(clearance_needed))
     n = len(pts)
     if n == 2:
-        seg = _line(pts[0], pts[1])
+        seg = line_segment(pts[0], pts[1])
         if not need.clears(seg):
             raise FitError("route: the straight route does not clear the obstacles")
         return Path([seg])
@@ -188,14 +196,14 @@ def fit_route(points, scene: Scene, clearance_needed: float, slack: float) -> Pa
         )
         a = blend.control_points[0]
         if not np.array_equal(a, cursor):
-            piece = _line(cursor, a)
+            piece = line_segment(cursor, a)
             if not need.clears(piece):
                 raise FitError("route: a straight piece of the route does not clear the obstacles")
             segments.append(piece)
         segments.append(blend)
         cursor = blend.control_points[-1]
     if not np.array_equal(cursor, pts[-1]):
-        piece = _line(cursor, pts[-1])
+        piece = line_segment(cursor, pts[-1])
         if not need.clears(piece):
             raise FitError("route: a straight piece of the route does not clear the obstacles")
         segments.append(piece)

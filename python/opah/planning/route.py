@@ -26,7 +26,7 @@ import numpy as np
 from ..curve.path import Path
 from ..scenario import Scenario
 from ..scene.clearance import clearance, segment_clearance
-from .fit import FitError, _line, arc_curvature_energy, fit_route, fit_single, fit_vias
+from .fit import FitError, arc_curvature_energy, fit_route, fit_single, fit_vias, line_segment
 from .ompl_route import RouteNotFound, find_route
 from .result import PlanResult
 
@@ -140,7 +140,7 @@ def route_plan(
             path = fit_vias(pts, sc.obstacles, need)
         elif segment_clearance(sc.start, sc.goal, sc.obstacles).lower_bound >= need:
             settings["family"] = "straight"
-            path = Path([_line(sc.start, sc.goal)])
+            path = Path([line_segment(sc.start, sc.goal)])
         else:
             settings["family"] = "route"
             slack = _slack(sc, need)
