@@ -231,3 +231,20 @@ def test_commands_that_need_a_pair_say_so(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and "route stage" in err
     assert not (tmp_path / "r.html").exists()
+
+
+def test_an_edited_route_result_is_refused(tmp_path):
+    result = opah.plan(opah.examples.scene("shelf"))
+    d = json.loads(result.to_json())
+    seg = d["path"]["segments"][0]
+    # Through the middle board: the certified clearance fails on reading.
+    seg["control_points"][1] = [0.6, 0.0, 0.3]
+    seg["control_points"][2] = [0.6, 0.0, 0.3]
+    if len(d["path"]["segments"]) == 1:
+        d["best"] = {"control_points": seg["control_points"], "shape": seg["shape"]}
+    with pytest.raises(opah.OpahError, match=r"path.*(clearance|tangents)"):
+        opah.PlanResult.from_json(json.dumps(d))
+    d = json.loads(result.to_json())
+    d["path"]["segments"][0]["control_points"][0] = [0.6, 0.1, 0.46]
+    with pytest.raises(opah.OpahError, match=r"path"):
+        opah.PlanResult.from_json(json.dumps(d))

@@ -22,7 +22,7 @@ from ..curve.path import Path as CurvePath
 from ..errors import NonFiniteError, OpahError
 from ..objectives import op_value
 from ..scenario import Scenario
-from ..scene.clearance import batch_clearance
+from ..scene.clearance import batch_clearance, clearance
 from .pair import Pair
 
 
@@ -120,11 +120,35 @@ class _ResultReader(FieldReader):
     strictly as a scenario: λ inside the scenario's shape box, the pair's curves on their
     polygon with their own OP and certified clearance, the stored best curve the pair's."""
 
-    def best(self, d: dict, pair: Pair | None, ref: dict | None) -> None:
-        """The stored ``best`` (derived on reading) must be what the pair and refinement give."""
+    def route_path(self, rp, scenario: Scenario) -> CurvePath | None:
+        """The route stage's path, checked as strictly as a pair: from the scenario's start to
+        its goal, every segment's certified clearance keeping the margin."""
+        if rp is None:
+            return None
+        try:
+            path = CurvePath.from_dict(rp)
+        except OpahError as exc:
+            self.fail("path", str(exc).removeprefix("path."))
+        ends = path.via_points[[0, -1]]
+        if not (np.array_equal(ends[0], scenario.start) and np.array_equal(ends[1], scenario.goal)):
+            self.fail("path", "does not run from the scenario's start to its goal")
+        cert = clearance(path, scenario.obstacles, scenario.tool_radius)
+        if not cert.is_valid(scenario.margin):
+            self.fail(
+                f"path.segments[{cert.segment}]",
+                f"its certified clearance {cert.lower_bound:.6g} is below the margin "
+                f"{scenario.margin:g}",
+            )
+        return path
+
+    def best(self, d: dict, pair: Pair | None, ref: dict | None, path=None) -> None:
+        """The stored ``best`` (derived on reading) must be what the pair and refinement give
+        (for a route-stage result: its only segment, or nothing)."""
         stored = self.curve(self.get(d, "best", "best", required=False), "best")
         if ref is not None and ref.get("improved"):
             want = ref.get("curve")
+        elif pair is None and path is not None:
+            want = path.segments[0] if len(path) == 1 else None
         else:
             want = None if pair is None else pair.best
         if stored is None and want is None:
@@ -275,13 +299,7 @@ class _ResultReader(FieldReader):
                 nums["clearance"],
                 nums["partner_clearance"],
             )
-        route_path = None
-        rp = self.get(d, "path", "path", required=False)
-        if rp is not None:
-            try:
-                route_path = CurvePath.from_dict(rp)
-            except OpahError as exc:
-                self.fail("path", str(exc).removeprefix("path."))
+        route_path = self.route_path(self.get(d, "path", "path", required=False), scenario)
         if pair is None and route_path is None and status == "ok":
             self.fail("pair", 'missing (a result with status "ok" has a chosen pair or a path)')
         ref = self.get(d, "refinement", "refinement", required=False)
@@ -331,7 +349,7 @@ class _ResultReader(FieldReader):
         for fld, v in (("timings", timings), ("settings", settings)):
             if not isinstance(v, dict):
                 self.fail(fld, f"expected a table, got {type(v).__name__}")
-        self.best(d, pair, ref)
+        self.best(d, pair, ref, route_path)
         return dict(
             status=status,
             scenario=scenario,
