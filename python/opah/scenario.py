@@ -50,6 +50,7 @@ from .errors import OpahError, ScenarioError
 from .scene.kinds import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
 from .scene.kinds import Obstacle, Point
 from .scene.scene import Scene
+from .via_points import route_summary, via_points
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -210,7 +211,8 @@ class Scenario:
             _fail(src, "units", f"expected one of {', '.join(UNITS)}, got {self.units!r}")
         set_(self, "candidates", self._candidates(self.candidates))
         if self.via is not None:
-            set_(self, "via", _via(self.via, src, self.obstacles, self.margin + self.tool_radius))
+            need = self.margin + self.tool_radius
+            set_(self, "via", via_points(self.via, _reader(src), self.obstacles, need))
         self.polygons()  # fails now if there are too few point obstacles
 
     def __reduce__(self):
@@ -454,49 +456,13 @@ class Scenario:
             f"  start {self.start.tolist()}  goal {self.goal.tolist()}  chord D = {self.chord:.6g}"
             + (f" {self.units}" if self.units else ""),
             f"  obstacles: {obs}",
-            f"  candidate polygons: {len(self.index_pairs())} ({cand})" + _route_summary(self),
+            f"  candidate polygons: {len(self.index_pairs())} ({cand})"
+            + route_summary(self.via, bool(self.index_pairs())),
             f"  margin {self.margin:g}, tool radius {self.tool_radius:g}",
             f"  λ box {self.shape_box.as_list()}, {self.samples} (λ, λ*) pairs per polygon, seed {self.seed}",
             f"  weights (jerk, curvature, distance, length) = {list(self.weights)}, normalize = {self.normalize!r}",
         ]
         return "\n".join(lines)
-
-
-def _route_summary(sc: Scenario) -> str:
-    if sc.via is not None:
-        return f"; {len(sc.via)} via point(s): one segment per leg (route stage)"
-    if not sc.index_pairs():
-        return "; no point obstacles: planned around the obstacles (route stage; a blocked chord needs opah[route])"
-    return ""
-
-
-def _via(value, source, scene: Scene, clearance: float) -> np.ndarray:
-    """(n, 3) via points, each finite and at least ``clearance`` from every obstacle."""
-    rd = _reader(source)
-    if isinstance(value, np.ndarray) and value.shape == (0,):
-        value = value.reshape(0, 3)
-    pts = rd.numbers(value, "via", want="[[x, y, z], ...]")
-    if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] == 0:
-        _fail(
-            source,
-            "via",
-            f"expected a non-empty list of points [[x, y, z], ...], got shape {pts.shape}",
-        )
-    if len(scene):
-        from .scene.clearance import point_clearance  # the core is loaded only when via is given
-
-        for i, p in enumerate(pts):
-            d = point_clearance(p, scene)
-            if d < clearance:
-                _fail(
-                    source,
-                    f"via[{i}]",
-                    f"({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}) is {max(d, 0.0):.6g} from the obstacles, "
-                    f"closer than the margin + tool radius {clearance:.6g}",
-                )
-    out = np.ascontiguousarray(pts, dtype=np.float64)
-    out.flags.writeable = False
-    return out
 
 
 def _from_fields(kw: dict) -> Scenario:
