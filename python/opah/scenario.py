@@ -12,9 +12,14 @@ A scenario is a :class:`Scenario` object or a TOML/JSON file with the same keys:
     normalize = "chord"                  # "chord" (dimensionless) | "none" (raw, as the paper)
     samples = 10000                      # (λ, λ*) pairs drawn per polygon
     seed = 0
+    # via = [[30, 15, 20]]               # optional: the path passes these points, in order
     [[obstacles]]
     type = "point"
     at = [31, 19, 18]
+
+``via`` points (each at least margin + tool radius from every obstacle) make the plan a path
+of one segment per leg; a scenario without point obstacles is planned around its obstacles
+(:mod:`opah.planning.route`).
 
 Candidate polygons are (start, A, B, goal) with A, B taken from the *point* obstacles in
 the order listed: ``"rows"`` pairs them as consecutive rows (points 0-1, 2-3, ...: the
@@ -45,6 +50,7 @@ from .errors import OpahError, ScenarioError
 from .scene.kinds import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
 from .scene.kinds import Obstacle, Point
 from .scene.scene import Scene
+from .via_points import route_summary, via_points
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -69,6 +75,7 @@ KEYS = (
     "samples",
     "seed",
     "units",
+    "via",
 )
 
 
@@ -172,6 +179,7 @@ class Scenario:
     samples: int = 10_000
     seed: int = 0
     units: str | None = None
+    via: np.ndarray | None = None
     name: str | None = None
     source: str | None = field(default=None, compare=False, repr=False)
 
@@ -202,6 +210,9 @@ class Scenario:
         if self.units is not None and not (isinstance(self.units, str) and self.units in UNITS):
             _fail(src, "units", f"expected one of {', '.join(UNITS)}, got {self.units!r}")
         set_(self, "candidates", self._candidates(self.candidates))
+        if self.via is not None:
+            need = self.margin + self.tool_radius
+            set_(self, "via", via_points(self.via, _reader(src), self.obstacles, need))
         self.polygons()  # fails now if there are too few point obstacles
 
     def __reduce__(self):
@@ -290,6 +301,10 @@ class Scenario:
         """The (i, j) indices into :attr:`waypoints` of each candidate polygon's P1, P2."""
         n = len(self.waypoints)
         c = self.candidates
+        if isinstance(c, str) and n == 0:
+            # No point obstacle, no polygon of the paper's families: plan() goes to the
+            # route stage (via points, or a route found by OMPL; opah.planning.route).
+            return []
         need = {"rows": 2, "pairs": 2, "permutations": 2}
         if isinstance(c, str):
             if n < need[c]:
@@ -355,6 +370,8 @@ class Scenario:
         }
         if self.units is not None:
             d["units"] = self.units
+        if self.via is not None:
+            d["via"] = self.via.tolist()
         if self.name is not None:
             d["name"] = self.name
         return d
@@ -439,7 +456,8 @@ class Scenario:
             f"  start {self.start.tolist()}  goal {self.goal.tolist()}  chord D = {self.chord:.6g}"
             + (f" {self.units}" if self.units else ""),
             f"  obstacles: {obs}",
-            f"  candidate polygons: {len(self.index_pairs())} ({cand})",
+            f"  candidate polygons: {len(self.index_pairs())} ({cand})"
+            + route_summary(self.via, bool(self.index_pairs())),
             f"  margin {self.margin:g}, tool radius {self.tool_radius:g}",
             f"  λ box {self.shape_box.as_list()}, {self.samples} (λ, λ*) pairs per polygon, seed {self.seed}",
             f"  weights (jerk, curvature, distance, length) = {list(self.weights)}, normalize = {self.normalize!r}",
