@@ -132,7 +132,6 @@ def route_plan(
     need = sc.margin + sc.tool_radius
     settings: dict = {"seed": int(seed), "segments": 0}
     timings: dict = {}
-    result = PlanResult("infeasible", sc, timings=timings, settings=settings)
     try:
         if sc.via is not None:
             settings["family"] = "via"
@@ -191,18 +190,15 @@ def route_plan(
                 path = Path([single])
             timings["fit"] = time.perf_counter() - t2
     except FitError as exc:
-        result.reason = str(exc)
         timings["total"] = time.perf_counter() - t0
-        return result
+        return PlanResult("infeasible", sc, str(exc), timings=timings, settings=settings)
     cert = clearance(path, sc.obstacles, sc.tool_radius)
     settings["segments"] = len(path)
     settings["continuity"] = list(path.continuity)
     settings["clearance"] = cert.lower_bound
     if not cert.is_valid(sc.margin):  # pragma: no cover - every segment was certified
-        result.reason = f"segment {cert.segment} of the fitted path is closer than the margin"
-        return result
-    result.status = "ok"
-    result.route_path = path
+        reason = f"segment {cert.segment} of the fitted path is closer than the margin"
+        return PlanResult("infeasible", sc, reason, timings=timings, settings=settings)
     timings["total"] = time.perf_counter() - t0
     log.info(
         "route: %s, %d segment(s), certified clearance %.6g, in %.3f s",
@@ -211,4 +207,4 @@ def route_plan(
         cert.lower_bound,
         timings["total"],
     )
-    return result
+    return PlanResult("ok", sc, timings=timings, settings=settings, route_path=path)
