@@ -162,6 +162,14 @@ def test_paths_and_lengths_of_the_paper_tables():
         np.testing.assert_allclose(heights, ref, rtol=1e-12)
         np.testing.assert_allclose(heights, cmp_["lengths"], atol=2e-3)
         assert ax.patches[-1].get_facecolor()[:3] == (0.0, 0.0, 0.0)
+        # Bars encode magnitude: the axis starts at 0.
+        assert ax.get_ylim()[0] == 0.0 and ax.get_ylim()[1] > heights.max()
+    # Curve names in the tick labels are mathtext, never a raw "r_12".
+    fig = plot.plot_lengths(
+        cmp_["polygon"], cmp_["shapes"][:2], labels=["r_2 (optimal)", "r_12, x"]
+    )
+    ticks = [t.get_text() for t in fig.axes[0].get_xticklabels()]
+    assert ticks == ["$r_{2}$ (optimal)", "$r_{12}$,\nx"]
 
 
 def test_dendrogram(result):

@@ -301,11 +301,11 @@ def plot_lengths(
             raise ArrayShapeError(f"reference: expected shape {lengths.shape}, got {ref.shape}")
         ax.plot(x, ref, "D", mfc="w", mec="k", ms=5, ls="none", label="paper")
         ax.legend(fontsize="small", loc="lower right")
-    ax.set_xticks(x, [tex(lab) if len(lab) < 14 else lab.replace(", ", ",\n") for lab in labels])
+    # Long labels on two lines, each part's curve name as mathtext (no raw "r_12").
+    ax.set_xticks(x, [",\n".join(tex(part) for part in lab.split(", ")) for lab in labels])
     ax.tick_params(axis="x", labelsize="x-small")
-    lo, hi = float(lengths.min()), float(lengths.max())
-    pad = max(hi - lo, 1e-9 * max(hi, 1.0))
-    ax.set_ylim(lo - 1.2 * pad, hi + 0.6 * pad)  # the differences, not the common length
+    # Bars encode magnitude: from 0 (the differences are in the printed values).
+    ax.set_ylim(0.0, 1.12 * float(lengths.max()))
     ax.set_ylabel("path length L")
     what = f"the optimal path {tex(name)}" if name else "the path"
     ax.set_title(title or f"Lengths of {what} for several λ and the CBC (black)")
