@@ -164,6 +164,9 @@ def test_paths_and_lengths_of_the_paper_tables():
         assert ax.patches[-1].get_facecolor()[:3] == (0.0, 0.0, 0.0)
         # Bars encode magnitude: the axis starts at 0.
         assert ax.get_ylim()[0] == 0.0 and ax.get_ylim()[1] > heights.max()
+    # Fig. 7's title counts its curves (not "several" over two and the CBC).
+    fig = plot.plot_paths(cmp_["polygon"], [cmp_["shapes"][0], cmp_["shapes"][1], (0, 0, 0)], n=11)
+    assert fig._suptitle.get_text() == "The path for 2 shape parameters λ and the CBC (black)"
     # Curve names in the tick labels are mathtext, never a raw "r_12".
     fig = plot.plot_lengths(
         cmp_["polygon"], cmp_["shapes"][:2], labels=["r_2 (optimal)", "r_12, x"]

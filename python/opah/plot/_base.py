@@ -100,9 +100,10 @@ def equal_3d(ax, pts: np.ndarray):
 
 
 def xyz_labels(ax):
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z")
+    # Padded: the tick labels of a 3-D axis otherwise run into its label.
+    ax.set_xlabel("x", labelpad=8)
+    ax.set_ylabel("y", labelpad=8)
+    ax.set_zlabel("z", labelpad=4)
 
 
 def draw_obstacles(ax, scene, label=True) -> list[np.ndarray]:

@@ -249,7 +249,9 @@ def plot_paths(
             edge_on.set_ticklabels([])
             edge_on.label.set_visible(False)
     what = f"The optimal path {tex(name)}" if name else "The path"
-    fig.suptitle(title or f"{what} for several shape parameters and the CBC (black)")
+    k = sum(1 for lam in lams if np.any(lam))
+    cbc = " and the CBC (black)" if k < len(lams) else ""
+    fig.suptitle(title or f"{what} for {k} shape parameter{'s' if k != 1 else ''} λ{cbc}")
     fig.legend(fontsize="x-small", loc="lower center", ncol=min(3, len(lams)))
     return fig
 
