@@ -6,13 +6,14 @@ One module per subcommand (``plan``, ``sweep``, ``reproduce``, ``check``, ``surf
 
 Exit codes: 0 ok, 1 bad input (usage errors included; a one-line message naming the option,
 or the file and the field), 2 infeasible (no pair of curves clears the obstacles), 3 an
-internal error, 130 interrupted; see :mod:`opah.cli.common`.
+internal error, 130 interrupted (Ctrl-C or SIGTERM); see :mod:`opah.cli.common`.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 from typing import TYPE_CHECKING
 
@@ -22,6 +23,7 @@ from .common import (
     VERBOSE_HELP,
     HelpFormatter,
     Parser,
+    Terminated,
     log_to_stderr,
     run,
 )
@@ -64,11 +66,30 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _terminate(signum, frame):
+    raise Terminated
+
+
+def _handle_sigterm() -> None:
+    """SIGTERM (``kill``, a batch system's time limit, ``docker stop``) stops the command the
+    way Ctrl-C does: running work is cancelled, temporary files are removed, one line, exit
+    130. Left alone when SIGTERM is ignored (``nohup``) or not in the main thread."""
+    try:
+        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+            signal.signal(signal.SIGTERM, _terminate)
+    except ValueError:  # not the main thread: signals cannot be handled here
+        pass
+
+
 def main(argv=None) -> int:
+    _handle_sigterm()
     try:
         args = build_parser().parse_args(argv)
-    except KeyboardInterrupt:  # Ctrl-C while the subcommands' modules load, or while parsing
-        print("opah: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:  # a signal while the subcommands' modules load or parse
+        print(
+            f"opah: {'terminated' if isinstance(exc, Terminated) else 'interrupted'}",
+            file=sys.stderr,
+        )
         return EXIT_INTERRUPTED
     with log_to_stderr(args.verbose + args.verbose_sub):
         return run(args.func, args)

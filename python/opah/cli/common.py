@@ -9,7 +9,7 @@ Exit codes (also in ``opah --help`` and the README):
 * 2 — infeasible: the input is fine but no pair of curves clears the obstacles;
 * 3 — an internal error (a bug in opah: please report it; ``OPAH_DEBUG=1`` shows the
   traceback);
-* 130 — interrupted (Ctrl-C);
+* 130 — interrupted (Ctrl-C, or SIGTERM: ``opah: terminated``);
 * 141 — stdout was closed by its reader (``opah surface … | head``): no message.
 
 Every failure is one line on stderr.
@@ -44,7 +44,7 @@ EXIT_CODES_HELP = """exit codes:
      (usage errors, scenario and result files, an unwritable --out, not enough memory)
   2  infeasible: no pair of curves clears the obstacles (the result is still written)
   3  internal error: a bug in opah (OPAH_DEBUG=1 shows the traceback)
-  130 interrupted (Ctrl-C)
+  130 interrupted (Ctrl-C or SIGTERM)
   141 stdout closed by its reader (e.g. | head): no message"""
 
 
@@ -116,6 +116,11 @@ def log_to_stderr(verbosity: int) -> Iterator[None]:
     finally:
         logger.removeHandler(handler)
         logger.setLevel(old_level)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread by the ``opah`` command's handler: a
+    KeyboardInterrupt, so everything that cleans up after Ctrl-C cleans up after it too."""
 
 
 class UsageError(OpahError):
@@ -296,8 +301,11 @@ def run(func, args) -> int:
                     if msg not in seen:
                         seen.add(msg)
                         print(f"opah: note: {msg}", file=sys.stderr)
-    except (KeyboardInterrupt, Cancelled):  # Ctrl-C, or the core call it cancelled
-        print("opah: interrupted", file=sys.stderr)
+    except (KeyboardInterrupt, Cancelled) as exc:  # Ctrl-C or SIGTERM, or the cancelled call
+        print(
+            f"opah: {'terminated' if isinstance(exc, Terminated) else 'interrupted'}",
+            file=sys.stderr,
+        )
         return EXIT_INTERRUPTED
     except MemoryError as exc:
         detail = f" ({exc})" if str(exc) else ""
