@@ -16,18 +16,33 @@ the executor (or Dask's scheduler) places the tasks.
 * :class:`Dask`: a ``dask.distributed.Client``; the spec is scattered to every worker once.
 
 Process and Dask workers default to one core thread per task, so workers sharing a machine
-do not oversubscribe it.
+do not oversubscribe it. Every task of a sweep carries the sweep's ``sweep_id``, under which
+the tasks that run in one process share their hints (:func:`opah.engine.run.shared_hints`).
+:meth:`task_cost` times a few empty tasks: what one task costs the executor (scheduling,
+shipping arguments and results), from which the engine sizes its groups of blocks.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
 import os
+import time
 import uuid
 
 from .. import _core
 from ..errors import OpahError
-from .run import Shipped, run_group
+from .run import Shipped, noop, run_group
+
+#: Empty tasks timed by :meth:`task_cost` (submitted together, as a sweep's window is).
+COST_PROBES = 8
+
+
+def _probe(submit, wait_all) -> float:
+    """Seconds per task of ``COST_PROBES`` empty tasks submitted at once (after one warm-up)."""
+    wait_all([submit()])
+    t0 = time.perf_counter()
+    wait_all([submit() for _ in range(COST_PROBES)])
+    return (time.perf_counter() - t0) / COST_PROBES
 
 
 class InProcess:
@@ -42,10 +57,21 @@ class InProcess:
         self._pool = cf.ThreadPoolExecutor(self.window, thread_name_prefix="opah-sweep")
         self.workers = 1
         self.name = "in-process"
+        self.sweep_id = uuid.uuid4().hex
+
+    def task_cost(self) -> float:
+        return 0.0  # a thread pool's hand-over: tasks stay one block each
 
     def submit(self, blocks, hints):
         return self._pool.submit(
-            run_group, self.spec, blocks, self.reducers, hints, self.threads, self.token
+            run_group,
+            self.spec,
+            blocks,
+            self.reducers,
+            hints,
+            self.threads,
+            self.token,
+            self.sweep_id,
         )
 
     def wait(self, futures, timeout):
@@ -71,10 +97,14 @@ class Futures:
         self.workers = getattr(executor, "_max_workers", None) or os.cpu_count() or 1
         self.window = 2 * self.workers
         self.name = type(executor).__name__
+        self.sweep_id = self.spec.token
+
+    def task_cost(self) -> float:
+        return _probe(lambda: self.executor.submit(noop), cf.wait)
 
     def submit(self, blocks, hints):
         return self.executor.submit(
-            run_group, self.spec, blocks, self.reducers, hints, self.threads
+            run_group, self.spec, blocks, self.reducers, hints, self.threads, None, self.sweep_id
         )
 
     def wait(self, futures, timeout):
@@ -100,10 +130,24 @@ class Dask:
         self.workers = max(1, n)
         self.window = 2 * self.workers
         self.name = "dask"
+        self.sweep_id = uuid.uuid4().hex
+
+    def task_cost(self) -> float:
+        from distributed import wait
+
+        return _probe(lambda: self.client.submit(noop, pure=False), wait)
 
     def submit(self, blocks, hints):
         return self.client.submit(
-            run_group, self.spec, blocks, self.reducers, hints, self.threads, pure=False
+            run_group,
+            self.spec,
+            blocks,
+            self.reducers,
+            hints,
+            self.threads,
+            None,
+            self.sweep_id,
+            pure=False,
         )
 
     def wait(self, futures, timeout):

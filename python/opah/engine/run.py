@@ -2,26 +2,65 @@
 
 This is the only code that runs on workers. A group is a list of (polygon, block) pairs;
 the hints a group starts from (e.g. the best-K threshold when the task was submitted)
-tighten as its blocks complete. Grouping changes neither the draws (each block has its own
-generator) nor the result (merges are exact): only how much work pruning saves.
+tighten as its blocks complete, and with what the other tasks of the same sweep in the same
+process have found since (:func:`shared_hints`: the tasks a Dask worker ran before, the other
+in-process thread). Grouping changes neither the draws (each block has its own generator) nor
+the result (merges are exact): only how much work pruning saves.
 """
 
 from __future__ import annotations
 
 import pickle
 import threading
+import time
+from collections import OrderedDict
 
 from ..errors import Cancelled
 from . import threads as _threads
+from .allocator import restore_dynamic_thresholds
 from .block import BlockData
 from .spec import SweepSpec
 
+#: Sweeps whose hints a process keeps (one runs at a time in the common case).
+LIVE_SWEEPS = 4
+_live: OrderedDict[str, dict] = OrderedDict()
+_live_lock = threading.Lock()
 
-def reduce_group(spec: SweepSpec, blocks, reducers, hints=None, cancel=None):
+
+def tighter(reducers, a: dict, b: dict | None) -> dict:
+    """Hints that hold both ``a`` and ``b`` (each reducer's :meth:`Reducer.tighter`)."""
+    if not b:
+        return a
+    out = dict(a)
+    for r in reducers:
+        if r.name in b:
+            out[r.name] = b[r.name] if r.name not in a else r.tighter(a[r.name], b[r.name])
+    return out
+
+
+def shared_hints(sweep_id: str | None, reducers, hints: dict, found: dict | None = None) -> dict:
+    """``hints`` tightened by this process's record of sweep ``sweep_id``, after adding
+    ``found`` (hints a task just derived) to that record. Every hint comes from valid curves
+    some task evaluated, so any mix of them is a valid hint: only the work changes."""
+    if sweep_id is None:
+        return tighter(reducers, hints, found)
+    with _live_lock:
+        live = _live.get(sweep_id, {})
+        if found:
+            live = tighter(reducers, live, found)
+            _live[sweep_id] = live
+            _live.move_to_end(sweep_id)
+            while len(_live) > LIVE_SWEEPS:
+                _live.popitem(last=False)
+    return tighter(reducers, hints, live)
+
+
+def reduce_group(spec: SweepSpec, blocks, reducers, hints=None, cancel=None, sweep_id=None):
     """A tuple of partials, one per reducer, merged over ``blocks``.
 
     ``cancel``: an optional :class:`opah.CancelToken`; once cancelled, the running core call
-    and the group stop with :class:`opah.errors.Cancelled`.
+    and the group stop with :class:`opah.errors.Cancelled`. ``sweep_id``: a name shared by
+    the tasks of one sweep, so they share their hints within a process (None: they do not).
     """
     # Reducers that need every valid curve's metrics run first: the best-K reducer then finds
     # those metrics cached and skips its bound-ordered evaluation.
@@ -31,6 +70,7 @@ def reduce_group(spec: SweepSpec, blocks, reducers, hints=None, cancel=None):
     for k, b in blocks:
         if cancel is not None and cancel.is_cancelled:
             raise Cancelled("the sweep was cancelled")
+        hints = shared_hints(sweep_id, reducers, hints)
         data = BlockData(spec, k, b, hints, cancel)
         parts = [None] * len(reducers)
         for i in order:
@@ -40,18 +80,31 @@ def reduce_group(spec: SweepSpec, blocks, reducers, hints=None, cancel=None):
             if total is None
             else tuple(r.merge(a, p) for r, a, p in zip(reducers, total, parts, strict=True))
         )
+        found = {}
         for r, p in zip(reducers, total, strict=True):
             h = r.hint(p, hints.get(r.name))
             if h is not None:
-                hints[r.name] = h
+                found[r.name] = h
+        hints = shared_hints(sweep_id, reducers, hints, found)
     return total
 
 
-def run_group(spec, blocks, reducers, hints=None, threads=None, cancel=None):
-    """:func:`reduce_group` on ``threads`` core threads (see :mod:`opah.engine.threads`)."""
+def run_group(spec, blocks, reducers, hints=None, threads=None, cancel=None, sweep_id=None):
+    """(partials, seconds): :func:`reduce_group` on ``threads`` core threads (see
+    :mod:`opah.engine.threads`), and the seconds it took on the worker (the engine sizes
+    later groups from them)."""
+    restore_dynamic_thresholds()  # a Dask worker's heap; see opah.engine.allocator
     if isinstance(spec, Shipped):
         spec = spec.spec
-    return _threads.run(threads, lambda: reduce_group(spec, blocks, reducers, hints, cancel))
+    t0 = time.perf_counter()
+    parts = _threads.run(
+        threads, lambda: reduce_group(spec, blocks, reducers, hints, cancel, sweep_id)
+    )
+    return parts, time.perf_counter() - t0
+
+
+def noop() -> None:
+    """A task that does nothing: the engine times a few to learn an executor's cost per task."""
 
 
 # -- shipping the spec to process workers ---------------------------------------------------

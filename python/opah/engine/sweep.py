@@ -23,6 +23,7 @@ from ..errors import Cancelled, OpahError
 from ..scenario import Scenario
 from . import threads as _threads
 from .executors import backend
+from .grouping import Groups
 from .parquet import ParquetSink
 from .reducers import BestPairs, MetricSummary, ParetoFront, Reducer, ValidCounts
 from .result import SweepResult
@@ -34,8 +35,6 @@ log = logging.getLogger(__name__)
 
 #: "pareto" is not among the defaults: see :mod:`opah.engine.reducers.front` for why.
 DEFAULT_REDUCERS = ("counts", "summary", "best")
-#: Blocks per task on process and Dask workers (in-process runs one block per task).
-MAX_GROUP = 16
 _WAIT = 0.1  # seconds the main thread sleeps at a time, so Ctrl-C lands at once
 
 
@@ -74,13 +73,6 @@ def make_reducers(reducers, keep: int) -> tuple[Reducer, ...]:
     if len(set(seen)) != len(seen):
         raise OpahError(f"reducers: each reducer may appear once, got {seen}")
     return tuple(out)
-
-
-def _groups(blocks: list, workers: int, in_process: bool) -> list[list]:
-    if in_process:
-        return [[b] for b in blocks]
-    size = max(1, min(MAX_GROUP, len(blocks) // (4 * workers)))
-    return [blocks[i : i + size] for i in range(0, len(blocks), size)]
 
 
 def sweep(
@@ -202,22 +194,13 @@ def reduce_sweep(
         if order is not None:
             rank = {k: i for i, k in enumerate(order)}
             blocks.sort(key=lambda kb: rank[kb[0]])  # stable: blocks stay in order within one
-    groups = _groups(blocks, be.workers, executor is None)
-    log.debug(
-        "sweep: %d blocks of %d pairs in %d tasks on %s (%d workers, window %d)",
-        len(blocks),
-        spec.stream.block_size,
-        len(groups),
-        be.name,
-        be.workers,
-        be.window,
-    )
     total = [r.empty(spec) for r in reducers]
-    pending: dict = {}
+    pending: dict = {}  # future -> (group index, blocks in it)
     ready: dict = {}  # group index -> streamed items, waiting for their turn
     next_out = 0
-    nxt = done_blocks = 0
+    done_blocks = 0
     evaluated = 0
+    groups = None
 
     def hints() -> dict:
         out = {}
@@ -228,13 +211,28 @@ def reduce_sweep(
         return out
 
     try:
-        while nxt < len(groups) or pending:
-            while nxt < len(groups) and len(pending) + len(ready) < be.window:
-                pending[be.submit(groups[nxt], hints())] = nxt
-                nxt += 1
+        cost = be.task_cost()
+        groups = Groups(blocks, be.workers, cost, single=executor is None)
+        log.debug(
+            "sweep: %d blocks of %d pairs on %s (%d workers, window %d, %.2f ms per task)",
+            len(blocks),
+            spec.stream.block_size,
+            be.name,
+            be.workers,
+            be.window,
+            1e3 * cost,
+        )
+        while groups or pending:
+            # The first task runs alone: its hints reach every later one.
+            window = be.window if done_blocks else 1
+            while groups and len(pending) + len(ready) < window:
+                g = groups.count
+                group = groups.take()
+                pending[be.submit(group, hints())] = (g, len(group))
             for f in be.wait(list(pending), _WAIT):
-                g = pending.pop(f)
-                parts = f.result()
+                g, n = pending.pop(f)
+                parts, seconds = f.result()
+                groups.record(n, seconds)
                 for i, r in enumerate(reducers):
                     if i in streaming:
                         continue
@@ -247,7 +245,7 @@ def reduce_sweep(
                             for item in items:
                                 sink(item)
                         next_out += 1
-                done_blocks += len(groups[g])
+                done_blocks += n
                 if progress is not None:
                     progress(done_blocks, len(blocks))
     except (KeyboardInterrupt, Cancelled):
@@ -257,9 +255,10 @@ def reduce_sweep(
         be.close()
     stats = {
         "blocks": len(blocks),
-        "tasks": len(groups),
+        "tasks": groups.count if groups is not None else 0,
         "executor": be.name,
         "workers": be.workers,
         "evaluated_pairs": evaluated,
+        "task_cost": cost,
     }
     return total, stats

@@ -40,6 +40,11 @@ class Reducer:
         result, e.g. the best-K threshold or known front points."""
         return None
 
+    def tighter(self, a, b) -> Any:
+        """One hint that holds what two valid hints hold (e.g. the smaller threshold). The
+        default keeps ``a``: always valid, it only forgoes ``b``'s savings."""
+        return a
+
     def polygon_order(self, spec) -> list[int] | None:
         """The polygons in the order in which this reducer's hints tighten fastest (None: no
         preference). The engine follows it when no reducer streams; since merges are exact,

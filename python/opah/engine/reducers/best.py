@@ -110,6 +110,9 @@ class BestPairs(Reducer):
         t = self.threshold(partial)
         return t if previous is None else min(t, previous)
 
+    def tighter(self, a: float, b: float) -> float:
+        return min(a, b)
+
     def polygon_order(self, spec) -> list[int]:
         """Polygons by the OP of the curve at the λ box's centre, best first: the threshold
         then comes from a good polygon's pairs early, and the other polygons' blocks evaluate

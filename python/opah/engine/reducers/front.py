@@ -80,6 +80,9 @@ class ParetoFront(Reducer):
             f = np.concatenate([previous, f])
         return elite(f, self.hint_size)
 
+    def tighter(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return elite(np.concatenate([a, b]), self.hint_size)
+
     def empty(self, spec) -> Front:
         return Front()
 

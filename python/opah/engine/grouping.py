@@ -1,0 +1,71 @@
+"""How a sweep's blocks are grouped into tasks: small at first, then as large as the
+executor's cost per task asks, and small again at the end.
+
+* The first task is one block, run alone: it gives the pruning hints (the best-K threshold,
+  front points) before the other tasks start, instead of a first wave of tasks with none.
+* Then groups at most double, towards the size at which the executor's measured cost per
+  task (:meth:`task_cost` of the backends in :mod:`opah.engine.executors`) is
+  :data:`OVERHEAD` of the task's time, from the seconds the finished tasks took per block.
+  Small early groups carry the hints as they tighten; large later ones keep the scheduler's
+  share small.
+* No group is larger than the remaining blocks over twice the workers, so the last tasks
+  end close together.
+
+In-process (a thread pool: no cost per task to speak of) every task is one block. Groups
+change only the work pruning saves, never the result: merges are exact.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: Largest share of a task's time its scheduling should take.
+OVERHEAD = 0.02
+#: Blocks per task at most (a task's partials and memory stay small).
+MAX_GROUP = 256
+_SMOOTH = 0.3  # weight of the latest task in the running seconds per block
+
+
+class Groups:
+    """Hands out consecutive groups of ``blocks``; :meth:`record` what each one took."""
+
+    def __init__(self, blocks: list, workers: int, task_cost: float, single: bool = False):
+        self.blocks = blocks
+        self.workers = max(1, workers)
+        self.task_cost = task_cost
+        self.single = single
+        self.taken = 0
+        self.count = 0
+        self.size = 1
+        self.per_block: float | None = None
+
+    def __bool__(self) -> bool:
+        return self.taken < len(self.blocks)
+
+    def target(self) -> int:
+        """Blocks per task at which the cost per task is OVERHEAD of the task's time."""
+        if self.per_block is None or self.per_block <= 0:
+            return self.size
+        return math.ceil(self.task_cost / OVERHEAD / self.per_block)
+
+    def take(self) -> list:
+        """The next group (non-empty; only while ``self`` is true)."""
+        n = 1
+        if not self.single and self.count:
+            n = min(self.target(), 2 * self.size, MAX_GROUP)
+            left = len(self.blocks) - self.taken
+            n = max(1, min(n, math.ceil(left / (2 * self.workers))))
+            self.size = n
+        group = self.blocks[self.taken : self.taken + n]
+        self.taken += len(group)
+        self.count += 1
+        return group
+
+    def record(self, blocks: int, seconds: float) -> None:
+        """A finished task of ``blocks`` blocks took ``seconds`` on its worker."""
+        if blocks < 1:
+            return
+        x = seconds / blocks
+        self.per_block = (
+            x if self.per_block is None else (1 - _SMOOTH) * self.per_block + _SMOOTH * x
+        )
