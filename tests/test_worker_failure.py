@@ -22,6 +22,7 @@ import pytest
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX processes")
 
 SAMPLES = "600000"  # Example 1: 1.2×10^7 curves, several seconds on two 1-thread workers
+PLAN = [sys.executable, "-m", "opah.cli", "plan", "--samples", SAMPLES, "--quiet"]
 
 
 def _env() -> dict:
@@ -60,7 +61,7 @@ def _result(folder) -> dict:
 def test_killing_a_worker_mid_plan_changes_nothing(tmp_path):
     pytest.importorskip("distributed")
     sched_file = tmp_path / "scheduler.json"
-    log = open(tmp_path / "dask.log", "w")  # noqa: SIM115 - closed in finally
+    log = open(tmp_path / "dask.log", "w")  # closed in finally
     procs = []
     try:
         procs.append(
@@ -100,8 +101,7 @@ def test_killing_a_worker_mid_plan_changes_nothing(tmp_path):
             client.wait_for_workers(2, timeout=60)
 
         plan = subprocess.Popen(
-            [sys.executable, "-m", "opah.cli", "plan", "--samples", SAMPLES, "--quiet"]
-            + ["--out", "remote", "--scheduler", address],
+            [*PLAN, "--out", "remote", "--scheduler", address],
             cwd=tmp_path,
             env=_env(),
             stdout=subprocess.PIPE,
@@ -117,7 +117,7 @@ def test_killing_a_worker_mid_plan_changes_nothing(tmp_path):
         assert plan.poll() is None, "the plan finished before the worker could be killed"
         victim.send_signal(signal.SIGKILL)
         victim.wait(timeout=10)
-        out, err = plan.communicate(timeout=600)
+        _, err = plan.communicate(timeout=600)
         assert plan.returncode == 0, err
         assert workers[1].poll() is None  # the other worker did the rest
         log.flush()
@@ -136,8 +136,7 @@ def test_killing_a_worker_mid_plan_changes_nothing(tmp_path):
         log.close()
 
     local = subprocess.run(
-        [sys.executable, "-m", "opah.cli", "plan", "--samples", SAMPLES, "--quiet"]
-        + ["--out", "local"],
+        [*PLAN, "--out", "local"],
         cwd=tmp_path,
         env=_env(),
         capture_output=True,

@@ -355,7 +355,7 @@ def test_thread_count_from_the_environment(monkeypatch):
         threads.resolve(None)
     monkeypatch.delenv("OPAH_NUM_THREADS")
     assert threads.resolve(None) is None
-    assert opah.sweep(paper(1), 50).parts.keys() == {"counts", "summary", "best"}
+    assert opah.sweep(paper(1), 50).parts.keys() == {"counts", "summary", "best", "pareto"}
 
 
 def test_memory_does_not_grow_with_samples(scenario):

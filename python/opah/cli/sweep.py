@@ -25,8 +25,18 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--pareto",
-        action="store_true",
-        help="also the Pareto front on (O_J, O_κ, O_d, O_L); grows with the sweep, ≲ 10^5 curves",
+        nargs="?",
+        const="epsilon",
+        default="epsilon",
+        choices=("epsilon", "exact", "off"),
+        help="the Pareto front on (O_J, O_κ, O_d, O_L): an ε-dominance archive (bounded), "
+        "the exact front (grows with the sweep, ≲ 10^5 curves) or none",
+    )
+    p.add_argument(
+        "--epsilon",
+        type=float,
+        default=1e-3,
+        help="ε of the archive, relative to each objective's range over a pilot of the draws",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_arguments(p)
@@ -51,7 +61,14 @@ def run(args) -> int:
                 progress=bar,
                 keep=args.keep,
                 out=args.out,
-                reducers=("counts", "summary", "best", *(("pareto",) if args.pareto else ())),
+                reducers=(
+                    "counts",
+                    "summary",
+                    "best",
+                    *(() if args.pareto == "off" else ("pareto",)),
+                ),
+                pareto="epsilon" if args.pareto == "off" else args.pareto,
+                epsilon=args.epsilon,
             )
         finally:
             bar.close()

@@ -8,6 +8,7 @@ to), :mod:`~opah.engine.executors` (where they run), :mod:`~opah.engine.sweep` (
 from .reducers import (
     BestPairs,
     Counts,
+    EpsilonFront,
     Front,
     MetricStats,
     MetricSummary,
@@ -24,6 +25,7 @@ __all__ = [
     "BLOCK_SIZE",
     "BestPairs",
     "Counts",
+    "EpsilonFront",
     "Front",
     "MetricStats",
     "MetricSummary",

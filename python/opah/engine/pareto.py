@@ -20,6 +20,7 @@ import numpy as np
 CHUNK = 256
 ELITE = 512
 _CELLS = 1 << 20  # (front × candidates) comparisons per vectorised step
+_STAGE = 8  # front rows in the first stage of dominated_by_any
 
 
 def _dominates(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -33,14 +34,34 @@ def _dominates(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return le & lt
 
 
-def dominated_by_any(front: np.ndarray, cand: np.ndarray) -> np.ndarray:
-    """(len(cand),) bool: each candidate is dominated by some row of ``front``."""
+def _dominated_by_block(front: np.ndarray, cand: np.ndarray) -> np.ndarray:
     out = np.zeros(len(cand), bool)
-    if len(front) == 0 or len(cand) == 0:
-        return out
     step = max(1, _CELLS // len(front))
     for i in range(0, len(cand), step):
         out[i : i + step] = _dominates(front, cand[i : i + step]).any(axis=0)
+    return out
+
+
+def dominated_by_any(front: np.ndarray, cand: np.ndarray) -> np.ndarray:
+    """(len(cand),) bool: each candidate is dominated by some row of ``front``.
+
+    The front's rows are tried best-ranked first (see :func:`_order`), in stages of growing
+    size, each only against the candidates no earlier stage dominated: most candidates of a
+    block fall to the first few rows, so the full comparison runs on few of them.
+    """
+    out = np.zeros(len(cand), bool)
+    if len(front) == 0 or len(cand) == 0:
+        return out
+    if len(front) > _STAGE:
+        front = front[_order(front)]
+    alive = np.arange(len(cand))
+    start, size = 0, _STAGE
+    while start < len(front) and len(alive):
+        hit = _dominated_by_block(front[start : start + size], cand[alive])
+        out[alive[hit]] = True
+        alive = alive[~hit]
+        start += size
+        size *= 4
     return out
 
 

@@ -56,7 +56,8 @@ class SweepResult:
 
     @property
     def pareto(self) -> Front | None:
-        """The non-dominated valid curves on (O_J, O_κ, O_d, O_L)."""
+        """The valid curves' Pareto front on (O_J, O_κ, O_d, O_L): an ε-dominance archive
+        (``Front.widths`` holds ε) or, with ``pareto="exact"``, the non-dominated set."""
         return self.parts.get("pareto")
 
     def __eq__(self, other) -> bool:
@@ -107,7 +108,16 @@ class SweepResult:
             out.append("")
         f = self.pareto
         if f is not None:
-            out.append(f"Pareto front on (O_J, O_κ, O_d, O_L): {len(f)} non-dominated valid curves")
+            if f.widths is None:
+                out.append(
+                    f"Pareto front on (O_J, O_κ, O_d, O_L): {len(f)} non-dominated valid curves"
+                )
+            else:
+                eps = ", ".join(f"{w:.3g}" for w in f.widths)
+                out.append(
+                    f"Pareto front on (O_J, O_κ, O_d, O_L), ε-dominance archive (ε = {eps}): "
+                    f"{len(f)} curves"
+                )
             out.append("")
         b = self.best
         if b is not None and len(b):

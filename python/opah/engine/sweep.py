@@ -25,7 +25,8 @@ from . import threads as _threads
 from .executors import backend
 from .grouping import Groups
 from .parquet import ParquetSink
-from .reducers import BestPairs, MetricSummary, ParetoFront, Reducer, ValidCounts
+from .reducers import BestPairs, EpsilonFront, MetricSummary, ParetoFront, Reducer, ValidCounts
+from .reducers.epsilon import RELATIVE
 from .result import SweepResult
 from .rows import CurveRows
 from .spec import SweepSpec
@@ -33,8 +34,9 @@ from .stream import BLOCK_SIZE, Stream, root_seed, seed_record
 
 log = logging.getLogger(__name__)
 
-#: "pareto" is not among the defaults: see :mod:`opah.engine.reducers.front` for why.
-DEFAULT_REDUCERS = ("counts", "summary", "best")
+#: "pareto" is the bounded ε-dominance archive unless ``pareto="exact"``.
+DEFAULT_REDUCERS = ("counts", "summary", "best", "pareto")
+PARETO_KINDS = ("epsilon", "exact")
 _WAIT = 0.1  # seconds the main thread sleeps at a time, so Ctrl-C lands at once
 
 
@@ -50,12 +52,16 @@ def as_scenario(scenario) -> Scenario:
     )
 
 
-def make_reducers(reducers, keep: int) -> tuple[Reducer, ...]:
+def make_reducers(
+    reducers, keep: int, pareto: str = "epsilon", epsilon=RELATIVE
+) -> tuple[Reducer, ...]:
     """Reducer objects from names ("counts", "best", "summary", "pareto") or instances."""
+    if pareto not in PARETO_KINDS:
+        raise OpahError(f'pareto: expected "epsilon" or "exact", got {pareto!r}')
     names = {
         "counts": ValidCounts,
         "summary": MetricSummary,
-        "pareto": ParetoFront,
+        "pareto": (lambda: EpsilonFront(epsilon)) if pareto == "epsilon" else ParetoFront,
         "best": lambda: BestPairs(keep),
     }
     if isinstance(reducers, (str, Reducer)):
@@ -85,6 +91,8 @@ def sweep(
     progress: Callable[[int, int], None] | None = None,
     reducers: Sequence = DEFAULT_REDUCERS,
     keep: int = 100,
+    pareto: str = "epsilon",
+    epsilon=RELATIVE,
     sampling: str = "uniform",
     block_size: int = BLOCK_SIZE,
     out=None,
@@ -102,12 +110,19 @@ def sweep(
         progress: called as ``progress(blocks_done, blocks_total)`` as tasks complete.
         reducers: names or :class:`~opah.engine.reducers.Reducer` objects: "counts" (valid
             curves and pairs per polygon), "best" (the best ``keep`` pairs by OP_sum),
-            "summary" (metric summaries of every valid curve) and, on request, "pareto" (the
-            non-dominated valid curves; its size grows in proportion to the sweep, so it is
-            not a default). "summary" and "pareto" need the metrics of every valid curve;
-            with only "counts" and "best" the engine skips the metrics of pairs the certified
-            OP bound rules out (the planner's case), which is much faster.
+            "summary" (metric summaries of every valid curve) and "pareto" (the valid curves'
+            Pareto front on (O_J, O_κ, O_d, O_L), by default an ε-dominance archive: see
+            ``pareto``). "summary" and "pareto" need the metrics of every valid curve; with
+            only "counts" and "best" the engine skips the metrics of pairs the certified OP
+            bound rules out (the planner's case), which is much faster.
         keep: K of the "best" reducer.
+        pareto: "epsilon" (default): the ε-dominance archive
+            (:class:`~opah.engine.reducers.epsilon.EpsilonFront`), bounded by its box count:
+            every front curve is within ε of an archive curve, and no archive curve is
+            dominated. "exact": the exact non-dominated set, which grows with the sweep
+            (meant for ≲ 10^5 curves).
+        epsilon: ε relative to each objective's range over a pilot of the sweep's draws, one
+            value or four (O_J, O_κ, O_d, O_L); default 10⁻³. For ``pareto="epsilon"``.
         sampling: "uniform" or "sobol" (see :mod:`opah.engine.stream`).
         block_size: pairs per block. Part of the stream's definition, like the seed: another
             block size draws other λ. Keep the default unless you mean to change the draws.
@@ -132,11 +147,12 @@ def sweep(
         sc = sc.replace(seed=seed)
     if isinstance(keep, bool) or not isinstance(keep, int) or keep < 1:
         raise OpahError(f"keep: must be an integer ≥ 1, got {keep!r}")
-    reds = make_reducers(reducers, keep)
+    reds = make_reducers(reducers, keep, pareto, epsilon)
     threads = _threads.resolve(threads)
     spec = SweepSpec(sc, Stream(root, sc.samples, sc.shape_box, sampling, block_size))
     if out is not None:  # before any work: a Parquet file, in a folder we can write
         out = _atomic.check_target(out, "out", (".parquet",))
+    reds = tuple(r.prepare(spec) for r in reds)
     if out is None:
         parts, stats = reduce_sweep(
             spec, reds, executor=executor, threads=threads, progress=progress
@@ -186,6 +202,7 @@ def reduce_sweep(
     go to ``sink(item)`` in canonical block order; tasks that finish early wait in a buffer
     that counts against the window, so memory stays bounded.
     """
+    reducers = tuple(r.prepare(spec) for r in reducers)  # fixed before any block runs
     be = backend(executor, spec, reducers, threads)
     blocks = spec.blocks()
     streaming = [i for i, r in enumerate(reducers) if getattr(r, "streams", False)]

@@ -3,6 +3,7 @@
 from .base import Reducer
 from .best import BestPairs, PairTable
 from .counts import Counts, ValidCounts
+from .epsilon import EpsilonFront
 from .front import OBJECTIVES, Front, ParetoFront
 from .summary import SUMMARY_METRICS, MetricStats, MetricSummary
 
@@ -11,6 +12,7 @@ __all__ = [
     "SUMMARY_METRICS",
     "BestPairs",
     "Counts",
+    "EpsilonFront",
     "Front",
     "MetricStats",
     "MetricSummary",

@@ -30,6 +30,11 @@ class Reducer:
     def merge(self, a, b) -> Any:
         raise NotImplementedError
 
+    def prepare(self, spec) -> Reducer:
+        """This reducer, with what it fixes before any block runs (e.g. the ε-archive's box
+        widths from a pilot of the stream); on the client, once per sweep."""
+        return self
+
     def result(self, spec, partial) -> Any:
         """The public value of the final partial (the partial itself by default)."""
         return partial

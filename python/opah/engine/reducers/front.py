@@ -1,4 +1,6 @@
-"""The Pareto front of the valid curves on (O_J, O_κ, O_d, O_L), the non-dominated set.
+"""The exact Pareto front of the valid curves on (O_J, O_κ, O_d, O_L), the non-dominated set
+(``pareto="exact"``; the default is the bounded ε-dominance archive of
+:mod:`opah.engine.reducers.epsilon`).
 
 Every valid curve, both members of each pair, on the raw metrics (jerk_energy,
 curvature_energy, distance_objective, length); dominance does not change under the chord
@@ -8,8 +10,7 @@ Size and cost: four objectives of three parameters λ make a 3-D surface in obje
 and its non-dominated part is 3-D too, so a fixed fraction of the samples stays on the
 front as the sweep grows (measured on the paper's Example 1: 9,065 of 2×10^5 curves, still
 growing linearly). The front is therefore O(samples) in memory and merging costs
-O(block × front); unlike the other reducers it is not a default of :func:`opah.sweep`, and is
-meant for sweeps up to about 10^5 curves.
+O(block × front); it is meant for sweeps up to about 10^5 curves.
 """
 
 from __future__ import annotations
@@ -29,7 +30,9 @@ class Front:
     """Non-dominated curves sorted by (polygon, sample, side); side 0 is r(λ), 1 r(λ*).
 
     Attributes: polygon, sample, side (n,) int64; objectives (n, 4) in the order of
-    :data:`OBJECTIVES`; shape (n, 3) the curve's λ.
+    :data:`OBJECTIVES`; shape (n, 3) the curve's λ; widths: for an ε-dominance archive
+    (:class:`~opah.engine.reducers.epsilon.EpsilonFront`) the box widths ε (4,) in the
+    objectives' units, None for the exact front.
     """
 
     polygon: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
@@ -37,6 +40,7 @@ class Front:
     side: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     objectives: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
     shape: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    widths: np.ndarray | None = None
 
     _FIELDS = ("polygon", "sample", "side", "objectives", "shape")
 
@@ -57,10 +61,20 @@ class Front:
         """The non-dominated rows, in canonical order."""
         return self.take(nondominated(self.objectives)).canonical()
 
+    @property
+    def exact(self) -> bool:
+        """True for the exact front, False for an ε-dominance archive."""
+        return self.widths is None
+
     def __eq__(self, other) -> bool:
         if not isinstance(other, Front):
             return NotImplemented
-        return all(np.array_equal(getattr(self, k), getattr(other, k)) for k in self._FIELDS)
+        return all(
+            np.array_equal(getattr(self, k), getattr(other, k)) for k in self._FIELDS
+        ) and np.array_equal(
+            np.asarray(self.widths if self.widths is not None else []),
+            np.asarray(other.widths if other.widths is not None else []),
+        )
 
 
 class ParetoFront(Reducer):
