@@ -24,9 +24,10 @@ may give other relative values (``relative=``, one or four) or the widths themse
 
 Size: at most one curve per box on the non-dominated layer of the box grid, whatever the
 number of samples; at the default ε that is at most the ~10⁹ boxes a 3-D front surface crosses
-in a grid of 10³ boxes per axis, so in practice the archive is a thinned exact front (measured
-sizes are in docs/determinism.md); a coarser ε (e.g. ``relative=1e-2``) bounds it to what a
-figure shows.
+in a grid of 10³ boxes per axis. In practice the heavy tails of O_J and O_κ make their boxes
+wide: on the paper's Example 1 (seed 3) the archive held 292 curves where the exact front held
+1,391 (4×10⁴ curves), and 597 against 10,885 (4×10⁵ curves). A coarser ε (e.g.
+``relative=1e-2``) bounds it further.
 """
 
 from __future__ import annotations

@@ -1,0 +1,118 @@
+"""How blocks become tasks: group sizes, hints shared within a process, the worker's heap."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from opah.engine import BestPairs, EpsilonFront
+from opah.engine.grouping import MAX_GROUP, OVERHEAD, Groups
+from opah.engine.run import LIVE_SWEEPS, shared_hints, tighter
+
+
+def _all_groups(g: Groups, seconds_per_block: float) -> list[list]:
+    out = []
+    while g:
+        grp = g.take()
+        out.append(grp)
+        g.record(len(grp), seconds_per_block * len(grp))
+    return out
+
+
+def test_groups_cover_every_block_once_in_order():
+    blocks = [(k, b) for k in range(7) for b in range(53)]
+    for cost in (0.0, 1e-4, 5e-3, 1.0):
+        for workers in (1, 2, 9):
+            groups = _all_groups(Groups(blocks, workers, cost), 3e-3)
+            assert [b for g in groups for b in g] == blocks
+            assert all(1 <= len(g) <= MAX_GROUP for g in groups)
+
+
+def test_groups_start_with_one_block_grow_by_doubling_and_reach_the_target():
+    blocks = list(range(100_000))
+    g = Groups(blocks, 2, task_cost=4e-3)
+    sizes = [len(x) for x in _all_groups(g, 3e-3)]
+    assert sizes[:4] == [1, 2, 4, 8]
+    want = math.ceil(4e-3 / OVERHEAD / 3e-3)  # cost per task = 2 % of the task's time
+    assert max(sizes) == want
+    assert all(b <= 2 * a for a, b in itertools.pairwise(sizes))
+    # The end: no group is larger than what is left over twice the workers.
+    left = len(blocks)
+    for s in sizes:
+        assert s <= max(1, math.ceil(left / 4))
+        left -= s
+    assert sizes[-1] == 1
+
+
+def test_in_process_groups_are_single_blocks():
+    assert {len(x) for x in _all_groups(Groups(list(range(50)), 1, 0.0, single=True), 1.0)} == {1}
+
+
+def test_shared_hints_keep_the_tightest_and_forget_old_sweeps():
+    reds = (BestPairs(5),)
+    assert tighter(reds, {"best": 3.0}, {"best": 2.0}) == {"best": 2.0}
+    assert tighter(reds, {}, {"best": 2.0}) == {"best": 2.0}
+    assert tighter(reds, {"best": 3.0}, None) == {"best": 3.0}
+    assert shared_hints("s0", reds, {"best": 9.0}, {"best": 4.0}) == {"best": 4.0}
+    assert shared_hints("s0", reds, {"best": 9.0}) == {"best": 4.0}  # another task, same sweep
+    assert shared_hints("s0", reds, {"best": 1.0}) == {"best": 1.0}
+    assert shared_hints("other", reds, {"best": 9.0}) == {"best": 9.0}
+    for i in range(LIVE_SWEEPS + 1):
+        shared_hints(f"n{i}", reds, {}, {"best": 0.0})
+    assert shared_hints("s0", reds, {"best": 9.0}) == {"best": 9.0}  # evicted
+    assert shared_hints(None, reds, {"best": 9.0}, {"best": 1.0}) == {"best": 1.0}
+
+
+def test_front_hints_combine_to_at_most_hint_size_boxes():
+    import numpy as np
+
+    red = EpsilonFront(widths=[1, 1, 1, 1], lo=np.zeros(4), hint_size=8)
+    a = np.arange(24, dtype=float).reshape(6, 4)
+    assert len(red.tighter(a, a[::-1] + 1)) == 8
+
+
+CHILD = textwrap.dedent(
+    """
+    import resource
+    import numpy as np
+    from opah.engine import allocator
+
+    def faults():
+        return resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+
+    def churn():  # a block's worth of 0.4 MiB arrays, allocated and freed
+        for _ in range(200):
+            a = np.ones((8192, 6))
+            del a
+
+    churn()
+    f0 = faults(); churn(); before = faults() - f0
+    set_now = allocator.restore_dynamic_thresholds()
+    churn()
+    f0 = faults(); churn(); after = faults() - f0
+    print(before, after, set_now)
+    """
+)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's mallopt")
+def test_dask_heap_setting_is_undone_in_a_worker_process():
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path), MALLOC_TRIM_THRESHOLD_="65536")
+    out = subprocess.run(
+        [sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, check=True
+    ).stdout.split()
+    before, after, set_now = int(out[0]), int(out[1]), out[2]
+    assert set_now == "True"
+    # 200 arrays of 96 pages: with the variable each one faults its pages in again.
+    assert before >= 200 * 90 and after < 200, (before, after)
+    env.pop("MALLOC_TRIM_THRESHOLD_")
+    out = subprocess.run(
+        [sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, check=True
+    ).stdout.split()
+    assert out[2] == "False"  # nothing to undo: left alone
