@@ -1,129 +1,246 @@
-"""Sweep engine benchmark: the paper's Example 1 at growing sizes, in-process and on Dask.
+"""Sweep engine benchmark: in-process against a Dask LocalCluster, in the same run.
 
-For each size S (pairs per polygon; Example 1 has 10 polygons, so 20·S curves) it runs
-``opah.plan`` (the engine with the planner's reducers: counts and the best K, pruned by the
-certified OP bound) in a fresh subprocess under ``/usr/bin/time -v`` and reports wall time,
-curves/s and peak RSS; then the same plan on a Dask ``LocalCluster`` of 2 worker processes
-× 1 thread, started in the subprocess (its start-up is reported apart, not in the wall).
-Targets are reported, not asserted: peak RSS ≤ 1 GiB, wall linear in S within 10 %, Dask
-overhead ≤ 10 % at S ≥ 10^6, 2×10^8 curves within 3 minutes on 2 cores.
+For each size S (pairs per polygon; the paper's Example 1 has 10 polygons, so 20·S curves)
+and each job — ``plan`` (counts and the best K, pruned by the certified OP bound), ``sweep``
+(the default reducers: counts, summaries, best K, ε-Pareto archive) and ``sweep-nopareto``
+(the same without the front) — one fresh subprocess runs the job in-process on 2 threads,
+then on a ``LocalCluster`` of 2 worker processes × 1 thread started in the same subprocess
+(its start-up is reported apart, not in the wall). Each reports wall time, curves/s, the
+CPU seconds of the client and of the workers, and the peak RSS (``ru_maxrss``) of the client
+and of each worker, measured in those processes. The results are checked equal.
 
-    python benches/sweep_bench.py                     # S = 1e5, 1e6, 1e7
-    python benches/sweep_bench.py --sizes 1e5 1e6     # quicker
-    python benches/sweep_bench.py --summary 1e5       # also opah.sweep's default summary
+``--rate`` times ``opah.batch_metrics`` over the same polygons and the same number of λ as a
+sweep (both curves of every pair, the stream's own draws) right after that sweep in the same
+process, alternating three times: the sweep's valid curves/s against the metrics' curves/s.
+
+``--polygons N`` runs the many-polygons case: ``candidates="permutations"`` over N random
+points (N·(N−1) polygons × 10 pairs), against the same number of curves over 10 polygons.
+
+Targets are reported, not asserted: Dask/in-process ≤ 1.10 for ``plan`` at S = 10^6 and
+``sweep`` at 2×10^5 (4×10^6 curves); the front ≤ 10 % of a sweep's time; the sweep ≥ 0.9 × the
+metrics' rate; per-polygon overhead ≤ 2×. Run under ``flock /tmp/opah-bench.lock``.
+
+    python benches/sweep_bench.py                          # S = 1e5, 1e6, 1e7; every job
+    python benches/sweep_bench.py --sizes 1e5 1e6 --jobs plan
+    python benches/sweep_bench.py --sizes 2e5 --jobs sweep sweep-nopareto --rate
+    python benches/sweep_bench.py --sizes --polygons 400
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import re
 import subprocess
 import sys
 import time
 
+JOBS = ("plan", "sweep", "sweep-nopareto")
 
-def child(mode: str, samples: int) -> None:
+
+def _cpu() -> float:
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def _rss_mib() -> float:
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def _worker_ready() -> None:
+    import opah  # noqa: F401 - imported on the workers outside the timing
+
+
+def _run(job: str, sc, samples: int, client):
     import opah
+
+    threads = None if client else 2
+    if job == "plan":
+        r = opah.plan(sc, samples=samples, seed=1, executor=client, threads=threads)
+        return r, {"op_sum": float(r.pair.op_sum), "curves": r.settings["curves"]}
+    reducers = ("counts", "summary", "best") + (("pareto",) if job == "sweep" else ())
+    r = opah.sweep(sc, samples, seed=1, executor=client, threads=threads, reducers=reducers)
+    valid = int(r.counts.valid_curves.sum())
+    extra = {"curves": r.curves, "valid_curves": valid, "tasks": r.stats["tasks"]}
+    if r.pareto is not None:
+        extra["front"] = len(r.pareto)
+    return r, extra
+
+
+def _metrics_seconds(sc, samples: int) -> float:
+    """batch_metrics over the sweep's own λ (both curves of every pair), block by block."""
+    import numpy as np
+
+    import opah
+    from opah.engine.spec import SweepSpec
+    from opah.engine.stream import Stream, root_seed
+
+    spec = SweepSpec(sc, Stream(root_seed(1), samples, sc.shape_box))
+    t = time.perf_counter()
+    for k, b in spec.blocks():
+        both = spec.stream.pair_shapes(k, b).reshape(-1, 3)
+        opah.batch_metrics(spec.polygons[k], np.ascontiguousarray(both), domain="any")
+    return time.perf_counter() - t
+
+
+def child(job: str, samples: int, rate: bool) -> None:
+    import importlib
+    import logging
+
     from opah.paper.examples import paper
 
     sc = paper(1)
-    if mode == "summary":
-        t = time.perf_counter()
-        r = opah.sweep(sc, samples, seed=1, threads=2)
-        wall = time.perf_counter() - t
-        print(json.dumps({"wall": wall, "curves": r.curves, "startup": 0.0}))
-        return
-    client = cluster = None
-    startup = 0.0
-    if mode == "dask":
-        import logging
+    out: dict = {"job": job, "samples": samples}
+    c0, t0 = _cpu(), time.perf_counter()
+    ref, extra = _run(job, sc, samples, None)
+    out["inproc"] = {"wall": time.perf_counter() - t0, "cpu": _cpu() - c0, **extra}
+    out["inproc"]["rss_client_mib"] = _rss_mib()
+    if rate and job != "plan":
+        walls, metrics = [], []
+        for _ in range(3):
+            t = time.perf_counter()
+            _run(job, sc, samples, None)
+            walls.append(time.perf_counter() - t)
+            metrics.append(_metrics_seconds(sc, samples))
+        walls.sort()
+        metrics.sort()
+        out["rate"] = {
+            "sweep_valid_per_s": extra["valid_curves"] / walls[1],
+            "metrics_per_s": 2 * samples * 10 / metrics[1],
+            "sweep_s": walls,
+            "metrics_s": metrics,
+        }
+    from distributed import Client, LocalCluster
 
-        from distributed import Client, LocalCluster
-
-        logging.getLogger("distributed").setLevel(logging.ERROR)
-        t = time.perf_counter()
-        cluster = LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-        )
-        client = Client(cluster)
-        client.run(lambda: __import__("opah"))  # imports on the workers, outside the timing
-        startup = time.perf_counter() - t
+    logging.getLogger("distributed").setLevel(logging.ERROR)
     t = time.perf_counter()
-    r = opah.plan(sc, samples=samples, seed=1, executor=client, threads=None if client else 2)
-    wall = time.perf_counter() - t
-    out = {
-        "wall": wall,
-        "startup": startup,
-        "curves": r.settings["curves"],
-        "evaluated_pairs": r.settings["evaluated_pairs"],
-        "op_sum": float(r.pair.op_sum),
-    }
-    if client is not None:
-        client.close()
-        cluster.close()
+    with (
+        LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        client.run(importlib.import_module, "opah.engine")
+        out["startup"] = time.perf_counter() - t
+        w0 = sum(client.run(_cpu).values())
+        c0, t0 = _cpu(), time.perf_counter()
+        res, extra = _run(job, sc, samples, client)
+        wall = time.perf_counter() - t0
+        out["dask"] = {
+            "wall": wall,
+            "cpu_client": _cpu() - c0,
+            "cpu_workers": sum(client.run(_cpu).values()) - w0,
+            "rss_client_mib": _rss_mib(),
+            "rss_workers_mib": sorted(client.run(_rss_mib).values()),
+            **extra,
+        }
+    out["same"] = (
+        extra.get("op_sum") == out["inproc"].get("op_sum") if job == "plan" else res == ref
+    )
     print(json.dumps(out))
 
 
-def measure(mode: str, samples: int) -> dict:
-    cmd = ["/usr/bin/time", "-v", sys.executable, __file__, "--child", mode, str(samples)]
-    p = subprocess.run(cmd, capture_output=True, text=True, check=True)
-    res = json.loads(p.stdout.strip().splitlines()[-1])
-    rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", p.stderr)
-    res["rss_mib"] = int(rss.group(1)) / 1024 if rss else float("nan")
-    return res
+def polygons_child(points: int) -> None:
+    import numpy as np
+
+    import opah
+    from opah.scenario import Scenario
+
+    rng = np.random.default_rng(0)
+    pts = rng.uniform([25, 5, 10], [40, 30, 30], (points, 3))
+    many = Scenario(
+        start=[27.25, 9, 14],
+        goal=[37.25, 29, 29],
+        obstacles=pts,
+        candidates="permutations",
+        samples=10,
+        seed=1,
+    )
+    m = len(many.index_pairs())
+    few = many.replace(candidates=[[i, i + 1] for i in range(10)], samples=m)
+    out = {"points": points, "polygons": m}
+    for name, sc in (("few", few), ("many", many)):
+        t = time.perf_counter()
+        opah.plan(sc, threads=2)
+        out[name] = time.perf_counter() - t
+    print(json.dumps(out))
+
+
+def _measure(args: list[str]) -> dict:
+    p = subprocess.run(
+        [sys.executable, __file__, *args], capture_output=True, text=True, check=True
+    )
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def _print(r: dict) -> None:
+    s, a, d = r["samples"], r["inproc"], r["dask"]
+    print(
+        f"{r['job']:15s} S={s:<9.0e} {a['curves']:>12,d} curves  "
+        f"in-process {a['wall']:7.2f} s ({a['curves'] / a['wall']:11,.0f}/s, cpu {a['cpu']:6.2f} s, "
+        f"rss {a['rss_client_mib']:5.0f} MiB)  dask {d['wall']:7.2f} s "
+        f"({d['curves'] / d['wall']:11,.0f}/s, cpu client {d['cpu_client']:5.2f} + workers "
+        f"{d['cpu_workers']:6.2f} s, rss client {d['rss_client_mib']:4.0f} workers "
+        f"{'/'.join(f'{x:.0f}' for x in d['rss_workers_mib'])} MiB)  "
+        f"dask/in-process {d['wall'] / a['wall']:.3f}  same: {r['same']}"
+        + (f"  front {a['front']}" if "front" in a else ""),
+        flush=True,
+    )
+    if "rate" in r:
+        q = r["rate"]
+        print(
+            f"{'':15s} rate: sweep {q['sweep_valid_per_s']:,.0f} valid curves/s, batch_metrics "
+            f"{q['metrics_per_s']:,.0f} curves/s: {q['sweep_valid_per_s'] / q['metrics_per_s']:.2f}×",
+            flush=True,
+        )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", nargs="*", type=float, default=[1e5, 1e6, 1e7])
-    ap.add_argument("--summary", nargs="*", type=float, default=[], help="full-sweep sizes")
-    ap.add_argument("--no-dask", action="store_true")
-    ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    ap.add_argument("--jobs", nargs="*", choices=JOBS, default=list(JOBS))
+    ap.add_argument("--rate", action="store_true", help="sweep rate against batch_metrics")
+    ap.add_argument("--polygons", type=int, help="permutations over N points")
+    ap.add_argument("--child", nargs=3, help=argparse.SUPPRESS)
+    ap.add_argument("--polygons-child", type=int, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child:
-        child(a.child[0], int(float(a.child[1])))
+        child(a.child[0], int(float(a.child[1])), a.child[2] == "1")
+        return
+    if a.polygons_child:
+        polygons_child(a.polygons_child)
         return
     rows = []
-    print(
-        f"{'mode':10s} {'S':>10s} {'curves':>12s} {'wall s':>9s} {'curves/s':>11s} "
-        f"{'peak RSS MiB':>13s} {'start s':>8s}",
-        flush=True,
-    )
-    modes = ["inproc"] + ([] if a.no_dask else ["dask"])
     for s in a.sizes:
-        for mode in modes:
-            r = measure(mode, int(s))
-            r.update(mode=mode, samples=int(s))
+        for job in a.jobs:
+            r = _measure(["--child", job, str(int(s)), "1" if a.rate else "0"])
             rows.append(r)
-            print(
-                f"{mode:10s} {int(s):10d} {r['curves']:12,d} {r['wall']:9.2f} "
-                f"{r['curves'] / r['wall']:11,.0f} {r['rss_mib']:13.0f} {r['startup']:8.2f}",
-                flush=True,
-            )
-    for s in a.summary:
-        r = measure("summary", int(s))
-        print(
-            f"{'summary':10s} {int(s):10d} {r['curves']:12,d} {r['wall']:9.2f} "
-            f"{r['curves'] / r['wall']:11,.0f} {r['rss_mib']:13.0f} {'':>8s} "
-            f"(front {r['front']})",
-            flush=True,
-        )
-    inproc = [r for r in rows if r["mode"] == "inproc"]
-    if len(inproc) >= 2:
-        per = [r["wall"] / r["samples"] for r in inproc]
-        print(
-            "wall per pair relative to the smallest size:",
-            ", ".join(f"{p / per[0]:.3f}" for p in per),
-        )
+            _print(r)
+    by = {(r["job"], r["samples"]): r for r in rows}
     for s in a.sizes:
-        pair = {r["mode"]: r for r in rows if r["samples"] == int(s)}
-        if "dask" in pair:
-            same = pair["dask"]["op_sum"] == pair["inproc"]["op_sum"]
+        on, off = by.get(("sweep", int(s))), by.get(("sweep-nopareto", int(s)))
+        if on and off:
             print(
-                f"S = {int(s):.0e}: Dask/in-process wall = "
-                f"{pair['dask']['wall'] / pair['inproc']['wall']:.3f}, same plan: {same}"
+                f"S={s:.0e}: the ε-Pareto front adds "
+                f"{on['inproc']['wall'] / off['inproc']['wall'] - 1:+.1%} in-process, "
+                f"{on['dask']['wall'] / off['dask']['wall'] - 1:+.1%} on Dask "
+                f"({on['inproc']['front']} curves kept)"
             )
+    if a.polygons:
+        p = _measure(["--polygons-child", str(a.polygons)])
+        print(
+            f"permutations over {p['points']} points: {p['polygons']:,} polygons × 10 pairs in "
+            f"{p['many']:.2f} s; the same curves over 10 polygons {p['few']:.2f} s: "
+            f"{p['many'] / p['few']:.1f}×"
+        )
+        rows.append(p)
     print(json.dumps(rows))
 
 
