@@ -9,7 +9,7 @@ curve f lies in box ⌊(f − lo) / ε⌋. The archive of a set S of curves keep
   lexicographically, polygon, sample, side). The sum is monotone in every objective, so that
   curve is not dominated by any other curve of its box.
 
-Hence (proved in ``tests/test_epsilon_front.py``'s docstring and checked there against the
+Hence (proved in ``tests/engine/test_epsilon_front.py``'s docstring and checked there against the
 brute-force front): every curve p of S has an archive curve a with a < p + ε in every
 objective (ε-dominance), and no archive curve is dominated by any curve of S. It is a subset
 of the exact front, at most one curve per box. Both rules pick minima under orders fixed
@@ -34,8 +34,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...curve import batch_metrics
 from ...errors import OpahError
+from ...evaluate import batch_metrics
 from ..pareto import dominated_by_any, elite, nondominated
 from .base import Reducer
 from .front import OBJECTIVES, Front

@@ -30,7 +30,7 @@ from opah.engine.reducers.front import OBJECTIVES
 from opah.engine.spec import SweepSpec
 from opah.engine.stream import Stream
 from opah.errors import OpahError
-from opah.examples import paper
+from opah.paper.examples import paper
 
 BLOCK = 512
 
