@@ -9,6 +9,12 @@ def add_parser(sub) -> None:
     p = add_command(sub, "report", help="a self-contained HTML page of a plan result")
     p.add_argument("result", help="result.json written by opah plan --out")
     p.add_argument("--out", default="report.html")
+    p.add_argument(
+        "--pareto",
+        action="store_true",
+        help="also sweep the plan's scenario (same samples and seed) for its ε-Pareto front "
+        "and show it, the chosen pair marked (costs a full sweep)",
+    )
     p.set_defaults(func=run)
 
 
@@ -25,6 +31,13 @@ def run(args) -> int:
     if traj is not None:
         fast = trajectories_or_none(result, time_law="time_optimal")
         arm = arm_clearance(gen3(), traj[0], result.scenario.obstacles, traj[0].info["placement"])
-    path = write_report(result, args.out, trajectories=traj, time_optimal=fast, arm=arm)
+    front = None
+    if args.pareto:
+        from ..engine import sweep
+
+        front = sweep(result.scenario, reducers=("counts", "pareto")).pareto
+    path = write_report(
+        result, args.out, trajectories=traj, time_optimal=fast, arm=arm, front=front
+    )
     print(f"wrote {path}")
     return 0

@@ -10,6 +10,7 @@ from .. import _atomic
 from ..planning.result import as_result
 from ..style import html_name
 from .figures import dendrogram_figure, pair_names, profiles_figure, scene_figure, surface_figure
+from .pareto import pareto_section
 from .tables import (
     arm_table,
     cbc_table,
@@ -43,6 +44,7 @@ def report_html(
     arm=None,
     top: int = 10,
     title: str | None = None,
+    front=None,
 ) -> str:
     """The report page as one HTML string (see :func:`write_report`)."""
     import plotly.io as pio
@@ -130,6 +132,8 @@ def report_html(
         )
         parts.append(fig_div(dendro, "dendrogram"))
     names = pair_names(res) if res.ok else ("path", "its pair")
+    if front is not None:
+        parts.extend(pareto_section(res, front, fig_div))
     if trajectories is not None:
         parts.append("<h2>Joint profiles</h2>")
         parts.append(profiles_caption(trajectories, names))
@@ -164,7 +168,15 @@ def report_html(
 
 
 def write_report(
-    result, path, trajectories=None, *, time_optimal=None, arm=None, top: int = 10, title=None
+    result,
+    path,
+    trajectories=None,
+    *,
+    time_optimal=None,
+    arm=None,
+    top: int = 10,
+    title=None,
+    front=None,
 ) -> Path:
     """Writes the offline HTML report of a plan.
 
@@ -179,6 +191,8 @@ def write_report(
         arm: an :class:`opah.robot.ArmClearance` of the optimal path's motion, optional.
         top: rows of the best-pairs table.
         title: the page title (default from the scenario's name).
+        front: a sweep's Pareto front (``opah.sweep(...).pareto``), optional: its 2-D
+            projections and parallel coordinates, the chosen pair marked.
 
     Returns:
         The path written. An infeasible result gives a page with the scene and the reason.
@@ -186,6 +200,14 @@ def write_report(
     p = Path(path)
     _atomic.write_text(
         p,
-        report_html(result, trajectories, time_optimal=time_optimal, arm=arm, top=top, title=title),
+        report_html(
+            result,
+            trajectories,
+            time_optimal=time_optimal,
+            arm=arm,
+            top=top,
+            title=title,
+            front=front,
+        ),
     )
     return p
