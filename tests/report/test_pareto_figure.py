@@ -12,11 +12,11 @@ import pytest
 
 import opah
 from opah.paper.examples import paper
+from opah.report import report_html
+from opah.report.pareto import pair_objectives, parallel_figure, pareto_figure
 
-pytest.importorskip("plotly")
-
-from opah.report import report_html  # noqa: E402 - after the skip
-from opah.report.pareto import pair_objectives, parallel_figure, pareto_figure  # noqa: E402
+pytest.importorskip("plotly")  # the figures import it when they are drawn
+CLI = [sys.executable, "-m", "opah.cli"]
 
 
 @pytest.fixture(scope="module")
@@ -80,8 +80,14 @@ def test_opah_report_pareto_writes_the_page(planned, tmp_path):
     result.write(tmp_path / "run")
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
     r = subprocess.run(
-        [sys.executable, "-m", "opah.cli", "report", str(tmp_path / "run" / "result.json")]
-        + ["--out", str(tmp_path / "r.html"), "--pareto"],
+        [
+            *CLI,
+            "report",
+            str(tmp_path / "run" / "result.json"),
+            "--out",
+            str(tmp_path / "r.html"),
+            "--pareto",
+        ],
         capture_output=True,
         text=True,
         env=env,
