@@ -15,6 +15,7 @@ import argparse
 import contextlib
 import logging
 import os
+import warnings
 
 from ..errors import OpahError
 from .common import UsageError, count
@@ -107,14 +108,19 @@ def executor_from(args):
         with client:
             yield client
         return
-    with (
-        LocalCluster(
-            n_workers=args.workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,  # the workers' warnings, e.g. on a cancelled task
-        ) as cluster,
-        Client(cluster) as client,
-    ):
-        yield client
+    with warnings.catch_warnings():
+        # Dask's own start-up and shut-down noise (a busy default port, sockets it closes
+        # late) is not the user's business; opah's warnings still reach the command.
+        warnings.simplefilter("ignore", ResourceWarning)
+        warnings.filterwarnings("ignore", message="Port .* is already in use")
+        with (
+            LocalCluster(
+                n_workers=args.workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",  # any free port: never the busy default 8787
+                silence_logs=logging.ERROR,  # the workers' warnings, e.g. on a cancelled task
+            ) as cluster,
+            Client(cluster) as client,
+        ):
+            yield client

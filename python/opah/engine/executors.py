@@ -35,6 +35,7 @@ from .run import Shipped, noop, run_group
 
 #: Empty tasks timed by :meth:`task_cost` (submitted together, as a sweep's window is).
 COST_PROBES = 8
+_POLL = 0.01  # seconds between looks at a Dask window's futures (tasks queue behind them)
 
 
 def _probe(submit, wait_all) -> float:
@@ -151,13 +152,15 @@ class Dask:
         )
 
     def wait(self, futures, timeout):
-        from distributed import wait  # the optional "dask" extra; only a dask executor gets here
-
-        try:
-            done, _ = wait(list(futures), timeout=timeout, return_when="FIRST_COMPLETED")
-        except TimeoutError:
-            return set()
-        return done
+        # Polled, not ``distributed.wait``: a Ctrl-C or SIGTERM then lands in this sleep, not
+        # inside the client's synchronous call into its event loop, where an interrupt makes
+        # distributed log a traceback (its ``sync`` helper is not interrupt-safe).
+        deadline = time.monotonic() + timeout
+        while True:
+            done = {f for f in futures if f.done()}
+            if done or time.monotonic() >= deadline:
+                return done
+            time.sleep(_POLL)
 
     def cancel(self, futures):
         self.client.cancel(list(futures))
