@@ -116,3 +116,33 @@ def test_dask_heap_setting_is_undone_in_a_worker_process():
         [sys.executable, "-c", CHILD], env=env, capture_output=True, text=True, check=True
     ).stdout.split()
     assert out[2] == "False"  # nothing to undo: left alone
+
+
+def test_lanes_deal_polygons_to_workers_and_cover_every_block_once():
+    from collections import deque
+
+    from opah.engine.grouping import Lanes
+
+    order = [3, 0, 2, 1, 4]  # the sweep's polygon order
+    blocks = [(k, b) for k in order for b in range(40)]
+    lanes = Lanes(blocks, ["tcp://a:1", "tcp://b:1"], task_cost=1e-3)
+    seen, where = [], {}
+    inflight: deque = deque()
+    first = None
+    while lanes or inflight:
+        while lanes and len(inflight) < (4 if seen else 1):  # a window of 2 per worker
+            group, w, lane = lanes.take()
+            first = first or group
+            seen += group
+            inflight.append((w, lane, len(group)))
+            for k, _ in group:
+                where.setdefault(k, set()).add(w)
+        w, lane, n = inflight.popleft()  # tasks end in the order they started
+        lanes.record(w, lane, n, 3e-3 * n)
+    assert first == [(3, 0)]  # the seed: the first block of the first polygon, alone
+    assert sorted(seen) == sorted(blocks) and len(seen) == len(blocks)
+    # Round-robin: 3, 2, 4 on worker 0's lane, 0, 1 on worker 1's; worker 1, done first,
+    # then helps with the polygon worker 0 is on, and only that one.
+    assert where[3] == where[2] == {0}
+    assert where[0] == where[1] == {1}
+    assert where[4] == {0, 1}

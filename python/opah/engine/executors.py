@@ -63,7 +63,10 @@ class InProcess:
     def task_cost(self) -> float:
         return 0.0  # a thread pool's hand-over: tasks stay one block each
 
-    def submit(self, blocks, hints):
+    def lanes(self) -> list[str] | None:
+        return None
+
+    def submit(self, blocks, hints, worker=None):
         return self._pool.submit(
             run_group,
             self.spec,
@@ -103,7 +106,10 @@ class Futures:
     def task_cost(self) -> float:
         return _probe(lambda: self.executor.submit(noop), cf.wait)
 
-    def submit(self, blocks, hints):
+    def lanes(self) -> list[str] | None:
+        return None
+
+    def submit(self, blocks, hints, worker=None):
         return self.executor.submit(
             run_group, self.spec, blocks, self.reducers, hints, self.threads, None, self.sweep_id
         )
@@ -138,7 +144,15 @@ class Dask:
 
         return _probe(lambda: self.client.submit(noop, pure=False), wait)
 
-    def submit(self, blocks, hints):
+    def lanes(self) -> list[str] | None:
+        """One address per worker thread, for :class:`opah.engine.grouping.Lanes`."""
+        workers = self.client.scheduler_info().get("workers", {})
+        return [a for a in sorted(workers) for _ in range(max(1, workers[a].get("nthreads", 1)))]
+
+    def submit(self, blocks, hints, worker=None):
+        # A loose restriction: the worker that holds the polygon's cells, or any other if
+        # that one is gone.
+        where = {} if worker is None else {"workers": [worker], "allow_other_workers": True}
         return self.client.submit(
             run_group,
             self.spec,
@@ -149,6 +163,7 @@ class Dask:
             None,
             self.sweep_id,
             pure=False,
+            **where,
         )
 
     def wait(self, futures, timeout):

@@ -69,3 +69,53 @@ class Groups:
         self.per_block = (
             x if self.per_block is None else (1 - _SMOOTH) * self.per_block + _SMOOTH * x
         )
+
+
+class Lanes:
+    """Groups for several workers, each worker on its own polygons (Dask).
+
+    A worker builds a polygon's certified λ-cells the first time one of its tasks needs them
+    (tens of ms per polygon), so workers that take turns on one polygon's blocks each build
+    them. Here the polygons, in the sweep's order, are dealt round-robin to one lane per
+    worker; a task goes to its lane's worker (a loose restriction: Dask still runs it
+    elsewhere if that worker is gone), and a worker whose lane is done helps the lane with the
+    most blocks left. :meth:`take` returns (group, worker address).
+    """
+
+    def __init__(self, blocks: list, workers: list[str], task_cost: float):
+        """``workers``: one address per worker thread (a worker of n threads n times)."""
+        polygons = list(dict.fromkeys(k for k, _ in blocks))  # in the sweep's order
+        lane_of = {k: i % len(workers) for i, k in enumerate(polygons)}
+        per_lane: list[list] = [[] for _ in workers]
+        for kb in blocks:
+            per_lane[lane_of[kb[0]]].append(kb)
+        self.workers = workers
+        self.lanes = [Groups(b, 1, task_cost) for b in per_lane]
+        self.pending = [0] * len(workers)  # tasks in flight per worker
+        self.count = 0
+
+    def __bool__(self) -> bool:
+        return any(self.lanes)
+
+    def take(self) -> tuple[list, int, int]:
+        """(group, worker index, lane index) of the next task (only while true); the worker's
+        address is ``workers[index]``."""
+        w = min(range(len(self.workers)), key=lambda i: (self.pending[i], i))
+        lane = (
+            w
+            if self.lanes[w]
+            else max(
+                range(len(self.lanes)),
+                key=lambda i: len(self.lanes[i].blocks) - self.lanes[i].taken,
+            )
+        )
+        if self.count == 0:  # the seed task: the first block of the first polygon
+            lane = w = 0
+        group = self.lanes[lane].take()
+        self.pending[w] += 1
+        self.count += 1
+        return group, w, lane
+
+    def record(self, worker: int, lane: int, blocks: int, seconds: float) -> None:
+        self.pending[worker] -= 1
+        self.lanes[lane].record(blocks, seconds)

@@ -23,7 +23,7 @@ from ..errors import Cancelled, OpahError
 from ..scenario import Scenario
 from . import threads as _threads
 from .executors import backend
-from .grouping import Groups
+from .grouping import Groups, Lanes
 from .parquet import ParquetSink
 from .reducers import BestPairs, EpsilonFront, MetricSummary, ParetoFront, Reducer, ValidCounts
 from .reducers.epsilon import RELATIVE
@@ -212,12 +212,11 @@ def reduce_sweep(
             rank = {k: i for i, k in enumerate(order)}
             blocks.sort(key=lambda kb: rank[kb[0]])  # stable: blocks stay in order within one
     total = [r.empty(spec) for r in reducers]
-    pending: dict = {}  # future -> (group index, blocks in it)
+    pending: dict = {}  # future -> (group index, blocks in it, worker and lane or -1, -1)
     ready: dict = {}  # group index -> streamed items, waiting for their turn
     next_out = 0
     done_blocks = 0
     evaluated = 0
-    groups = None
 
     def hints() -> dict:
         out = {}
@@ -229,27 +228,41 @@ def reduce_sweep(
 
     try:
         cost = be.task_cost()
+        # Polygons dealt to Dask workers (each builds its polygons' cells once); streamed
+        # partials need the canonical order, so they never take lanes.
+        addrs = None if streaming else be.lanes()
+        lanes = Lanes(blocks, addrs, cost) if addrs and len(addrs) > 1 else None
         groups = Groups(blocks, be.workers, cost, single=executor is None)
+        feed = lanes if lanes is not None else groups
         log.debug(
-            "sweep: %d blocks of %d pairs on %s (%d workers, window %d, %.2f ms per task)",
+            "sweep: %d blocks of %d pairs on %s (%d workers, window %d, %.2f ms per task%s)",
             len(blocks),
             spec.stream.block_size,
             be.name,
             be.workers,
             be.window,
             1e3 * cost,
+            ", a lane per worker thread" if lanes else "",
         )
-        while groups or pending:
+        while feed or pending:
             # The first task runs alone: its hints reach every later one.
             window = be.window if done_blocks else 1
-            while groups and len(pending) + len(ready) < window:
-                g = groups.count
-                group = groups.take()
-                pending[be.submit(group, hints())] = (g, len(group))
+            while feed and len(pending) + len(ready) < window:
+                if lanes is not None:
+                    group, w, lane = lanes.take()
+                    fut = be.submit(group, hints(), worker=lanes.workers[w])
+                    pending[fut] = (lanes.count - 1, len(group), w, lane)
+                else:
+                    g = groups.count
+                    group = groups.take()
+                    pending[be.submit(group, hints())] = (g, len(group), -1, -1)
             for f in be.wait(list(pending), _WAIT):
-                g, n = pending.pop(f)
+                g, n, w, lane = pending.pop(f)
                 parts, seconds = f.result()
-                groups.record(n, seconds)
+                if lanes is None:
+                    groups.record(n, seconds)
+                else:
+                    lanes.record(w, lane, n, seconds)
                 for i, r in enumerate(reducers):
                     if i in streaming:
                         continue
@@ -272,7 +285,7 @@ def reduce_sweep(
         be.close()
     stats = {
         "blocks": len(blocks),
-        "tasks": groups.count if groups is not None else 0,
+        "tasks": feed.count,
         "executor": be.name,
         "workers": be.workers,
         "evaluated_pairs": evaluated,
