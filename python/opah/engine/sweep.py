@@ -23,8 +23,10 @@ from ..errors import Cancelled, OpahError
 from ..scenario import Scenario
 from . import threads as _threads
 from .executors import backend
+from .grouping import Groups, Lanes
 from .parquet import ParquetSink
-from .reducers import BestPairs, MetricSummary, ParetoFront, Reducer, ValidCounts
+from .reducers import BestPairs, EpsilonFront, MetricSummary, ParetoFront, Reducer, ValidCounts
+from .reducers.epsilon import RELATIVE
 from .result import SweepResult
 from .rows import CurveRows
 from .spec import SweepSpec
@@ -32,10 +34,9 @@ from .stream import BLOCK_SIZE, Stream, root_seed, seed_record
 
 log = logging.getLogger(__name__)
 
-#: "pareto" is not among the defaults: see :mod:`opah.engine.reducers.front` for why.
-DEFAULT_REDUCERS = ("counts", "summary", "best")
-#: Blocks per task on process and Dask workers (in-process runs one block per task).
-MAX_GROUP = 16
+#: "pareto" is the bounded ε-dominance archive unless ``pareto="exact"``.
+DEFAULT_REDUCERS = ("counts", "summary", "best", "pareto")
+PARETO_KINDS = ("epsilon", "exact")
 _WAIT = 0.1  # seconds the main thread sleeps at a time, so Ctrl-C lands at once
 
 
@@ -51,12 +52,16 @@ def as_scenario(scenario) -> Scenario:
     )
 
 
-def make_reducers(reducers, keep: int) -> tuple[Reducer, ...]:
+def make_reducers(
+    reducers, keep: int, pareto: str = "epsilon", epsilon=RELATIVE
+) -> tuple[Reducer, ...]:
     """Reducer objects from names ("counts", "best", "summary", "pareto") or instances."""
+    if pareto not in PARETO_KINDS:
+        raise OpahError(f'pareto: expected "epsilon" or "exact", got {pareto!r}')
     names = {
         "counts": ValidCounts,
         "summary": MetricSummary,
-        "pareto": ParetoFront,
+        "pareto": (lambda: EpsilonFront(epsilon)) if pareto == "epsilon" else ParetoFront,
         "best": lambda: BestPairs(keep),
     }
     if isinstance(reducers, (str, Reducer)):
@@ -76,13 +81,6 @@ def make_reducers(reducers, keep: int) -> tuple[Reducer, ...]:
     return tuple(out)
 
 
-def _groups(blocks: list, workers: int, in_process: bool) -> list[list]:
-    if in_process:
-        return [[b] for b in blocks]
-    size = max(1, min(MAX_GROUP, len(blocks) // (4 * workers)))
-    return [blocks[i : i + size] for i in range(0, len(blocks), size)]
-
-
 def sweep(
     scenario,
     samples: int | None = None,
@@ -93,6 +91,8 @@ def sweep(
     progress: Callable[[int, int], None] | None = None,
     reducers: Sequence = DEFAULT_REDUCERS,
     keep: int = 100,
+    pareto: str = "epsilon",
+    epsilon=RELATIVE,
     sampling: str = "uniform",
     block_size: int = BLOCK_SIZE,
     out=None,
@@ -110,12 +110,19 @@ def sweep(
         progress: called as ``progress(blocks_done, blocks_total)`` as tasks complete.
         reducers: names or :class:`~opah.engine.reducers.Reducer` objects: "counts" (valid
             curves and pairs per polygon), "best" (the best ``keep`` pairs by OP_sum),
-            "summary" (metric summaries of every valid curve) and, on request, "pareto" (the
-            non-dominated valid curves; its size grows in proportion to the sweep, so it is
-            not a default). "summary" and "pareto" need the metrics of every valid curve;
-            with only "counts" and "best" the engine skips the metrics of pairs the certified
-            OP bound rules out (the planner's case), which is much faster.
+            "summary" (metric summaries of every valid curve) and "pareto" (the valid curves'
+            Pareto front on (O_J, O_κ, O_d, O_L), by default an ε-dominance archive: see
+            ``pareto``). "summary" and "pareto" need the metrics of every valid curve; with
+            only "counts" and "best" the engine skips the metrics of pairs the certified OP
+            bound rules out (the planner's case), which is much faster.
         keep: K of the "best" reducer.
+        pareto: "epsilon" (default): the ε-dominance archive
+            (:class:`~opah.engine.reducers.epsilon.EpsilonFront`), bounded by its box count:
+            every front curve is within ε of an archive curve, and no archive curve is
+            dominated. "exact": the exact non-dominated set, which grows with the sweep
+            (meant for ≲ 10^5 curves).
+        epsilon: ε relative to each objective's range over a pilot of the sweep's draws, one
+            value or four (O_J, O_κ, O_d, O_L); default 10⁻³. For ``pareto="epsilon"``.
         sampling: "uniform" or "sobol" (see :mod:`opah.engine.stream`).
         block_size: pairs per block. Part of the stream's definition, like the seed: another
             block size draws other λ. Keep the default unless you mean to change the draws.
@@ -140,11 +147,12 @@ def sweep(
         sc = sc.replace(seed=seed)
     if isinstance(keep, bool) or not isinstance(keep, int) or keep < 1:
         raise OpahError(f"keep: must be an integer ≥ 1, got {keep!r}")
-    reds = make_reducers(reducers, keep)
+    reds = make_reducers(reducers, keep, pareto, epsilon)
     threads = _threads.resolve(threads)
     spec = SweepSpec(sc, Stream(root, sc.samples, sc.shape_box, sampling, block_size))
     if out is not None:  # before any work: a Parquet file, in a folder we can write
         out = _atomic.check_target(out, "out", (".parquet",))
+    reds = tuple(r.prepare(spec) for r in reds)
     if out is None:
         parts, stats = reduce_sweep(
             spec, reds, executor=executor, threads=threads, progress=progress
@@ -194,6 +202,7 @@ def reduce_sweep(
     go to ``sink(item)`` in canonical block order; tasks that finish early wait in a buffer
     that counts against the window, so memory stays bounded.
     """
+    reducers = tuple(r.prepare(spec) for r in reducers)  # fixed before any block runs
     be = backend(executor, spec, reducers, threads)
     blocks = spec.blocks()
     streaming = [i for i, r in enumerate(reducers) if getattr(r, "streams", False)]
@@ -202,21 +211,11 @@ def reduce_sweep(
         if order is not None:
             rank = {k: i for i, k in enumerate(order)}
             blocks.sort(key=lambda kb: rank[kb[0]])  # stable: blocks stay in order within one
-    groups = _groups(blocks, be.workers, executor is None)
-    log.debug(
-        "sweep: %d blocks of %d pairs in %d tasks on %s (%d workers, window %d)",
-        len(blocks),
-        spec.stream.block_size,
-        len(groups),
-        be.name,
-        be.workers,
-        be.window,
-    )
     total = [r.empty(spec) for r in reducers]
-    pending: dict = {}
+    pending: dict = {}  # future -> (group index, blocks in it, worker and lane or -1, -1)
     ready: dict = {}  # group index -> streamed items, waiting for their turn
     next_out = 0
-    nxt = done_blocks = 0
+    done_blocks = 0
     evaluated = 0
 
     def hints() -> dict:
@@ -228,13 +227,42 @@ def reduce_sweep(
         return out
 
     try:
-        while nxt < len(groups) or pending:
-            while nxt < len(groups) and len(pending) + len(ready) < be.window:
-                pending[be.submit(groups[nxt], hints())] = nxt
-                nxt += 1
+        cost = be.task_cost()
+        # Polygons dealt to Dask workers (each builds its polygons' cells once); streamed
+        # partials need the canonical order, so they never take lanes.
+        addrs = None if streaming else be.lanes()
+        lanes = Lanes(blocks, addrs, cost) if addrs and len(addrs) > 1 else None
+        groups = Groups(blocks, be.workers, cost, single=executor is None)
+        feed = lanes if lanes is not None else groups
+        log.debug(
+            "sweep: %d blocks of %d pairs on %s (%d workers, window %d, %.2f ms per task%s)",
+            len(blocks),
+            spec.stream.block_size,
+            be.name,
+            be.workers,
+            be.window,
+            1e3 * cost,
+            ", a lane per worker thread" if lanes else "",
+        )
+        while feed or pending:
+            # The first task runs alone: its hints reach every later one.
+            window = be.window if done_blocks else 1
+            while feed and len(pending) + len(ready) < window:
+                if lanes is not None:
+                    group, w, lane = lanes.take()
+                    fut = be.submit(group, hints(), worker=lanes.workers[w])
+                    pending[fut] = (lanes.count - 1, len(group), w, lane)
+                else:
+                    g = groups.count
+                    group = groups.take()
+                    pending[be.submit(group, hints())] = (g, len(group), -1, -1)
             for f in be.wait(list(pending), _WAIT):
-                g = pending.pop(f)
-                parts = f.result()
+                g, n, w, lane = pending.pop(f)
+                parts, seconds = f.result()
+                if lanes is None:
+                    groups.record(n, seconds)
+                else:
+                    lanes.record(w, lane, n, seconds)
                 for i, r in enumerate(reducers):
                     if i in streaming:
                         continue
@@ -247,7 +275,7 @@ def reduce_sweep(
                             for item in items:
                                 sink(item)
                         next_out += 1
-                done_blocks += len(groups[g])
+                done_blocks += n
                 if progress is not None:
                     progress(done_blocks, len(blocks))
     except (KeyboardInterrupt, Cancelled):
@@ -257,9 +285,10 @@ def reduce_sweep(
         be.close()
     stats = {
         "blocks": len(blocks),
-        "tasks": len(groups),
+        "tasks": feed.count,
         "executor": be.name,
         "workers": be.workers,
         "evaluated_pairs": evaluated,
+        "task_cost": cost,
     }
     return total, stats

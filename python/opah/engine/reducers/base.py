@@ -30,6 +30,11 @@ class Reducer:
     def merge(self, a, b) -> Any:
         raise NotImplementedError
 
+    def prepare(self, spec) -> Reducer:
+        """This reducer, with what it fixes before any block runs (e.g. the ε-archive's box
+        widths from a pilot of the stream); on the client, once per sweep."""
+        return self
+
     def result(self, spec, partial) -> Any:
         """The public value of the final partial (the partial itself by default)."""
         return partial
@@ -39,6 +44,11 @@ class Reducer:
         (None: no hint). A hint may only let a block drop what cannot change the final
         result, e.g. the best-K threshold or known front points."""
         return None
+
+    def tighter(self, a, b) -> Any:
+        """One hint that holds what two valid hints hold (e.g. the smaller threshold). The
+        default keeps ``a``: always valid, it only forgoes ``b``'s savings."""
+        return a
 
     def polygon_order(self, spec) -> list[int] | None:
         """The polygons in the order in which this reducer's hints tighten fastest (None: no
