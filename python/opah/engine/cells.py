@@ -131,8 +131,8 @@ def certified_gap(size: float, margin: float, tool_radius: float, offset: float)
     the values margin ± G then differ from the margin by far more than their rounding, so
     margin − G < margin and margin + G > margin hold in floating point as in the reals.
 
-    >>> certified_gap(10.0, 0.5, 0.0, 1.0)  # the polygon's scale decides
-    1e-05
+    >>> certified_gap(10.0, 0.5, 0.0, 1.0) == GAP * 10.0  # the polygon's scale decides
+    True
     >>> g = certified_gap(10.0, 1e15, 0.0, 1.0)  # half an ulp of 1e15 is 0.0625
     >>> g, 1e15 - g < 1e15
     (2.0, True)
