@@ -173,3 +173,26 @@ def test_a_process_keeps_the_cells_of_a_few_polygons_and_rebuilds_the_same():
     assert again is not first
     assert np.array_equal(again.verdict, first.verdict)
     assert again.clear_value == first.clear_value
+
+
+def test_the_second_derivative_bound_holds_over_the_box():
+    # Independent: ||r''(t; λ)|| from opah.Curve on a t grid, at the box's corners and at
+    # random λ inside. The bound only guards the work cap, so it may be loose, not low.
+    rng = np.random.default_rng(11)
+    t = np.linspace(0.0, 1.0, 401)
+    for _ in range(6):
+        cp = rng.normal(size=(4, 3)) * rng.uniform(0.1, 10)
+        lo = rng.uniform(-2, 0, 3)
+        hi = lo + rng.uniform(0.1, 2, 3)
+        bound = C._second_derivative_bound(cp, lo, hi)
+        lams = [np.where(np.array(c) == 1, hi, lo) for c in np.ndindex(2, 2, 2)]
+        lams += list(lo + rng.uniform(size=(50, 3)) * (hi - lo))
+        worst = max(
+            float(
+                np.linalg.norm(
+                    opah.Curve(cp, tuple(lam), domain="any").derivative(t, 2), axis=1
+                ).max()
+            )
+            for lam in lams
+        )
+        assert worst <= bound <= 20 * worst

@@ -116,3 +116,17 @@ def test_a_plan_without_pruning_is_the_pruned_plan(weights, normalize, monkeypat
 
     monkeypatch.setattr(B.OpBound, "__call__", no_bound)
     assert _plan_dict(sc) == pruned
+
+
+def test_the_distance_bound_is_tight_when_the_inner_points_are_the_ends():
+    # P1 = P0 and P2 = P3: the classical curve runs along the chord, where
+    # Σ_i ||r − P_i|| = 2 D = D + ||P2 − P1|| at every point, so the bound (chord + inner
+    # term) is the OP itself less its allowance; a bound without the inner term is half.
+    for chord in (1e-3, 7.0, 1e3):
+        u = np.array([0.6, 0.8, 0.0]) * chord
+        p = np.array([0 * u, 0 * u, u, u])
+        lam = np.zeros((1, 3))
+        for normalize in ("chord", "none"):
+            lb = op_lower_bound(p, lam, ONE_HOT[2], op_scale(chord, normalize))
+            op = _true_op(p, lam, ONE_HOT[2], chord, normalize)
+            np.testing.assert_allclose(lb / op, 1 - 1e-6, rtol=1e-9)
