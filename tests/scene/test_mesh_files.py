@@ -27,6 +27,18 @@ def _sphere_with_degenerate_faces():
     return v, np.vstack([f, [[0, 0, 1], [2, 2, 2]]])
 
 
+def _scenario_with_mesh(folder, mesh_file):
+    """A scenario file in ``folder`` whose obstacles[2] is the mesh ``mesh_file``."""
+    scen = folder / "s.json"
+    obstacles = [
+        {"type": "point", "at": [6, 7, 6]},
+        {"type": "point", "at": [8, 7, 8]},
+        {"type": "mesh", "file": mesh_file},
+    ]
+    scen.write_text(json.dumps({"start": [5, 5, 5], "goal": [9, 9, 9], "obstacles": obstacles}))
+    return scen
+
+
 def cli(capsys, *argv):
     try:
         code = main([str(a) for a in argv])
@@ -83,20 +95,7 @@ def test_a_nan_vertex_in_an_obj_file_is_refused_naming_the_file(tmp_path, capsys
     obj.write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n")
     with pytest.raises(opah.OpahError, match=r"bad\.obj.*vertices\[2, 0\].*not finite"):
         Mesh.from_file(obj)
-    scen = tmp_path / "s.json"
-    scen.write_text(
-        json.dumps(
-            {
-                "start": [5, 5, 5],
-                "goal": [9, 9, 9],
-                "obstacles": [
-                    {"type": "point", "at": [6, 7, 6]},
-                    {"type": "point", "at": [8, 7, 8]},
-                    {"type": "mesh", "file": "bad.obj"},
-                ],
-            }
-        )
-    )
+    scen = _scenario_with_mesh(tmp_path, "bad.obj")
     code, _, err = cli(capsys, "check", scen)
     assert code == 1 and len(err) == 1, err
     assert str(scen) in err[0] and "obstacles[2]" in err[0] and "not finite" in err[0], err
@@ -124,20 +123,7 @@ def test_a_corrupt_stl_is_a_proper_message(tmp_path, capsys, content):
 
 
 def test_a_missing_mesh_names_the_scenario_and_the_obstacle(tmp_path, capsys):
-    scen = tmp_path / "s.json"
-    scen.write_text(
-        json.dumps(
-            {
-                "start": [5, 5, 5],
-                "goal": [9, 9, 9],
-                "obstacles": [
-                    {"type": "point", "at": [6, 7, 6]},
-                    {"type": "point", "at": [8, 7, 8]},
-                    {"type": "mesh", "file": "gone.stl"},
-                ],
-            }
-        )
-    )
+    scen = _scenario_with_mesh(tmp_path, "gone.stl")
     with pytest.raises(opah.OpahError) as err:
         opah.Scenario.from_file(scen)
     msg = str(err.value)

@@ -22,7 +22,7 @@ from ..curve.path import Path as CurvePath
 from ..errors import NonFiniteError, OpahError
 from ..objectives import op_value
 from ..scenario import Scenario
-from ..scene.clearance import batch_clearance, clearance
+from ..scene.clearance import batch_clearance, check_obstacles, clearance
 from .pair import Pair
 
 
@@ -201,15 +201,11 @@ class _ResultReader(FieldReader):
         """Both curves of a chosen pair keep the scenario's margin (paper Algorithm 3)."""
         sc = scenario
         for fld, c in (("pair.curve", curve), ("pair.partner", partner)):
-            v = batch_clearance(
-                c.control_points,
-                np.array([c.shape]),
-                sc.obstacles,
-                sc.tool_radius,
-                sc.margin,
-                domain="any",
-            )[0]
-            if not v >= sc.margin:
+            shape = np.array([c.shape])
+            cp = c.control_points
+            if not check_obstacles(
+                cp, shape, sc.obstacles, sc.margin, sc.tool_radius, domain="any"
+            )[0]:
                 self.fail(fld, f"does not keep the scenario's margin {sc.margin:g}")
 
     def consistent(self, curve: Curve, scenario: Scenario, fld: str, op, clearance) -> None:
