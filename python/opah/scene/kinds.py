@@ -303,7 +303,7 @@ class Mesh(Obstacle):
         """A mesh read with trimesh from an STL, OBJ or PLY file (or any format trimesh reads).
 
         The file is checked like inline arrays (a NaN vertex is refused, not dropped), its
-        duplicate vertices merged (STL stores none), then the mesh is checked as
+        equal vertices merged (STL repeats each shared corner), then the mesh is checked as
         :class:`Mesh` checks it: faces of zero area dropped when the mesh is closed without
         them, a closed mesh solid.
 
@@ -342,9 +342,10 @@ class Mesh(Obstacle):
             finite(verts, "vertices")
         except OpahError as exc:
             raise type(exc)(f"path: {p}: {exc}") from None
-        merged = trimesh.Trimesh(vertices=verts, faces=faces, process=True)  # merges vertices
-        verts = np.asarray(merged.vertices, dtype=np.float64)
-        faces = np.asarray(merged.faces, dtype=np.int64)
+        # Equal vertices merged exactly (an STL repeats each shared corner bit for bit);
+        # trimesh's merge rounds to 1e-8 through int64, which overflows beyond ~1e10.
+        verts, inverse = np.unique(verts, axis=0, return_inverse=True)
+        faces = inverse.reshape(-1)[faces]
         try:
             return cls(verts, faces, solid=solid, file=str(p))
         except OpahError as exc:
