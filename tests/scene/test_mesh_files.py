@@ -130,3 +130,18 @@ def test_a_missing_mesh_names_the_scenario_and_the_obstacle(tmp_path, capsys):
     assert str(scen) in msg and "obstacles[2]" in msg and "gone.stl" in msg, msg
     code, _, lines = cli(capsys, "check", scen)
     assert code == 1 and len(lines) == 1 and str(scen) in lines[0] and "obstacles[2]" in lines[0]
+
+
+def test_on_a_concave_mesh_only_faces_on_its_edges_are_dropped():
+    # A torus is not convex: a segment joining two far vertices may pass outside it, so a
+    # zero-area face along one is kept (the mesh stays a surface); one along an existing
+    # edge loses nothing and is dropped.
+    t = trimesh.creation.torus(major_radius=5, minor_radius=1.5)
+    v = np.asarray(t.vertices, dtype=np.float64)
+    f = np.asarray(t.faces, dtype=np.int64)
+    a, b = int(f[0, 0]), int(f[0, 1])  # an edge of the torus
+    far = int(np.argmax(np.linalg.norm(v - v[a], axis=1)))
+    with pytest.warns(OpahWarning, match="dropped 1 faces of zero area"):
+        assert Mesh(v, np.vstack([f, [[a, a, b]]])).solid
+    with pytest.warns(OpahWarning, match="not closed"):
+        assert not Mesh(v, np.vstack([f, [[a, a, far]]])).solid

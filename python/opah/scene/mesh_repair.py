@@ -34,14 +34,9 @@ def degenerate_faces(v: np.ndarray, f: np.ndarray) -> np.ndarray:
     return repeated | ~np.any(cross != 0, axis=1)
 
 
-def _covered(v: np.ndarray, face: np.ndarray, kept: np.ndarray) -> bool:
-    """Whether a zero-area face (a point or a segment) lies on the kept faces' vertices and
-    edges, so that dropping it loses no geometry."""
-    used = set(np.unique(kept).tolist())
-    edges = {
-        tuple(sorted(e))
-        for e in np.concatenate([kept[:, [0, 1]], kept[:, [1, 2]], kept[:, [2, 0]]]).tolist()
-    }
+def _covered(v: np.ndarray, face: np.ndarray, used: set, edges: set) -> bool:
+    """Whether a zero-area face (a point or a segment) lies on the kept faces' vertices
+    ``used`` and edges ``edges`` (sorted index pairs), so that dropping it loses no geometry."""
     ids = list(dict.fromkeys(face.tolist()))
     if not all(i in used for i in ids):
         return False
@@ -82,7 +77,13 @@ def drop_degenerate(v: np.ndarray, f: np.ndarray) -> np.ndarray | None:
     kept = f[~bad]
     if not closed_oriented_or_flipped(kept):
         return None
-    if any(not _covered(v, f[i], kept) for i in np.flatnonzero(bad)) and not _convex(v, kept):
+    used = set(np.unique(kept).tolist())
+    edges = {
+        tuple(sorted(e))
+        for e in np.concatenate([kept[:, [0, 1]], kept[:, [1, 2]], kept[:, [2, 0]]]).tolist()
+    }
+    lost = any(not _covered(v, f[i], used, edges) for i in np.flatnonzero(bad))
+    if lost and not _convex(v, kept):
         return None  # a segment joining two far vertices may pass outside a concave solid
     return kept
 
