@@ -27,6 +27,21 @@ test: ## Every test: the Rust core (cargo test), then pytest and the docstring e
 	$(PYTHON) -m pytest -q
 	$(PYTHON) -m pytest -q --doctest-modules --pyargs opah
 
+# The release wheel: the stable ABI of CPython >= 3.10 (one wheel for every version), linked by
+# zig (ziglang from PyPI) against glibc 2.28, so that it installs on any manylinux_2_28 system;
+# auditwheel checks the tag. The sdist beside it. CARGO_TARGET_DIR is honoured.
+wheel: ## Release wheel (abi3, manylinux_2_28) and sdist into dist/
+	$(PYTHON) -m pip install --quiet 'maturin>=1.9.4,<2' ziglang auditwheel
+	rm -f dist/opah-*.whl dist/opah-*.tar.gz
+	@# maturin runs zig as `python3 -m ziglang`: the python3 of this environment, first on PATH.
+	bin=$$($(PYTHON) -c 'import os, sys; print(os.path.dirname(sys.executable))'); \
+	  PATH="$$bin:$$PATH" $(PYTHON) -m maturin build --release --zig --compatibility manylinux_2_28 --out dist
+	$(PYTHON) -m maturin sdist --out dist
+	$(PYTHON) -m auditwheel show dist/opah-*.whl
+
+test-wheel: wheel ## Install the wheel where no Rust is on PATH (two CPythons), then the sdist
+	.ci/test-wheel dist
+
 lint: ## cargo fmt --check, clippy -D warnings, ruff, mypy, stubtest of the binding's stubs
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets -- -D warnings
@@ -70,4 +85,4 @@ mutate: ## Mutation testing (mutmut) of planning/, scene/, the engine's cells, b
 	env -u PYTHONPATH nice -n 10 $$py -m mutmut run --max-children $(or $(JOBS),2) || true; \
 	env -u PYTHONPATH $$py -m mutmut results
 
-.PHONY: help install dev test lint docs fmt bench plan mutate
+.PHONY: help install dev test wheel test-wheel lint docs fmt bench plan mutate
