@@ -40,7 +40,7 @@ wheel: ## Release wheel (abi3, manylinux_2_28) and sdist into dist/
 	$(PYTHON) -m auditwheel show dist/opah-*.whl
 
 test-wheel: wheel ## Install the wheel where no Rust is on PATH (two CPythons), then the sdist
-	.ci/test-wheel dist
+	PYTHON=$(PYTHON) .ci/test-wheel dist
 
 lint: ## cargo fmt --check, clippy -D warnings, ruff, mypy, stubtest of the binding's stubs
 	cargo fmt --all -- --check
