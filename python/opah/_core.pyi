@@ -31,6 +31,7 @@ __all__ = [
     "batch_metrics",
     "batch_metrics_work",
     "batch_nearest",
+    "batch_smoothness",
     "cells_lookup",
     "clearance",
     "stream_shapes",
@@ -75,6 +76,9 @@ def batch_jerk_energy(control_points: _F64, shapes: _F64, domain: str) -> _F64: 
 def batch_metrics_work(
     control_points: _F64, shapes: _F64, domain: str, accuracy: str = "default"
 ) -> dict[str, float]: ...
+def batch_smoothness(
+    control_points: _F64, shapes: _F64, domain: str, cancel: CancelToken | None = None
+) -> dict[str, _F64]: ...
 
 @final
 class SceneCore:

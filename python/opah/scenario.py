@@ -4,7 +4,8 @@ A scenario is a :class:`Scenario` object or a TOML/JSON file with the same keys:
 
     start = [27.25, 9, 14]
     goal = [37.25, 29, 29]
-    candidates = "rows"                  # "rows" | "pairs" | "permutations" | [[i, j], ...]
+    candidates = "rows"                  # "auto" (default) | "chord" | "rows" | "pairs"
+                                         # | "permutations" | [[i, j], ...]
     margin = 0.5                         # clearance a valid curve keeps, scenario units
     tool_radius = 0.0                    # radius of the end-effector ball
     shape_box = [[-2, -1, -1], [1, 2, 3]]  # sampling box of λ (the paper's)
@@ -21,17 +22,21 @@ A scenario is a :class:`Scenario` object or a TOML/JSON file with the same keys:
 of one segment per leg; a scenario without point obstacles is planned around its obstacles
 (:mod:`opah.planning.route`).
 
-Candidate polygons are (start, A, B, goal) with A, B taken from the *point* obstacles in
-the order listed: ``"rows"`` pairs them as consecutive rows (points 0-1, 2-3, ...: the
-paper's examples), ``"pairs"`` takes every unordered pair i < j (the paper's
-max(m) = C(n, 2)), ``"permutations"`` every ordered pair, and an explicit list of index
-pairs takes exactly those. Every obstacle of any type counts for clearance.
+Candidate polygons are (start, A, B, goal). The paper's families take A, B from the
+*point* obstacles in the order listed: ``"rows"`` pairs them as consecutive rows (points
+0-1, 2-3, ...: the paper's examples), ``"pairs"`` takes every unordered pair i < j (the
+paper's max(m) = C(n, 2)), ``"permutations"`` every ordered pair, and an explicit list of
+index pairs takes exactly those. ``"chord"`` is the straight polygon, A and B at the thirds
+of the segment start→goal (its index pair is :data:`CHORD`); ``"auto"``, the default when a
+scenario names no family, plans the chord first and falls back to ``"pairs"`` when the chord
+is blocked (see :mod:`opah.planning.families`); with fewer than two point obstacles it is the
+route stage's. Every obstacle of any type counts for
+clearance.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
@@ -47,6 +52,7 @@ from ._reader import FieldReader
 from ._validate import MAX_COORDINATE, magnitude_message
 from .curve.shape import PAPER_BOX, ShapeBox
 from .errors import OpahError, ScenarioError
+from .objectives import parse_weights, weights_record
 from .scene.kinds import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
 from .scene.kinds import Obstacle, Point
 from .scene.scene import Scene
@@ -57,7 +63,13 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on 3.10 only
     import tomli as tomllib
 
-CANDIDATE_MODES = ("rows", "pairs", "permutations")
+CANDIDATE_MODES = ("rows", "pairs", "permutations", "chord", "auto")
+#: What a scenario file must give, as the error for a missing start or goal says.
+REQUIRED = (
+    "missing (required): a scenario needs start and goal, [x, y, z] each; the rest is optional"
+)
+#: The index pair of the chord polygon (its inner points are not obstacles).
+CHORD = (-1, -1)
 NORMALIZE_MODES = ("chord", "none")
 # What a scenario unit may be: the lengths a robot placement can map (opah.robot.placement).
 UNITS = ("m", "dm", "cm", "mm")
@@ -170,11 +182,12 @@ class Scenario:
     start: np.ndarray
     goal: np.ndarray
     obstacles: Scene = field(default_factory=Scene)
-    candidates: str | tuple = "rows"
+    candidates: str | tuple = "auto"
     margin: float = 0.5
     tool_radius: float = 0.0
     shape_box: ShapeBox = PAPER_BOX
     weights: tuple[float, float, float, float] = (0.25, 0.25, 0.25, 0.25)
+    smoothness_weights: tuple[float, float] = (0.0, 0.0)
     normalize: str = "chord"
     samples: int = 10_000
     seed: int = 0
@@ -202,7 +215,9 @@ class Scenario:
             set_(self, "shape_box", ShapeBox.coerce(self.shape_box))
         except OpahError as exc:
             _fail(src, "shape_box", str(exc).removeprefix("shape_box: "))
-        set_(self, "weights", self._weights(self.weights))
+        ws, smooth = self._weights(self.weights)
+        set_(self, "weights", ws)
+        set_(self, "smoothness_weights", smooth)
         if not isinstance(self.normalize, str) or self.normalize not in NORMALIZE_MODES:
             _fail(src, "normalize", f"expected one of {NORMALIZE_MODES}, got {self.normalize!r}")
         set_(self, "samples", _samples(self.samples, src))
@@ -253,19 +268,13 @@ class Scenario:
             raise ScenarioError(f"{self.source}: {exc}" if self.source else str(exc)) from None
 
     def _weights(self, w):
-        src = self.source
-        if isinstance(w, (str, bytes)) or not isinstance(w, (Sequence, np.ndarray)) or len(w) != 4:
-            _fail(
-                src, "weights", f"expected 4 numbers (jerk, curvature, distance, length), got {w!r}"
-            )
-        ws = tuple(_number(v, src, f"weights[{i}]") for i, v in enumerate(w))
-        if not all(math.isfinite(v) for v in ws):  # pragma: no cover - _number checks
-            _fail(src, "weights", f"must be finite, got {list(ws)}")
-        if any(v < 0 for v in ws):
-            _fail(src, "weights", f"every weight must be ≥ 0, got {list(ws)}")
-        if abs(sum(ws) - 1.0) > 1e-9:
-            _fail(src, "weights", f"must sum to 1, got {list(ws)} (sum {sum(ws):.12g})")
-        return ws
+        """(the paper's four weights, the two smoothness weights), validated together."""
+        return parse_weights(
+            w,
+            self.smoothness_weights,
+            lambda v, fld: _number(v, self.source, fld),
+            lambda fld, msg: _fail(self.source, fld, msg),
+        )
 
     def _candidates(self, c):
         if isinstance(c, str):
@@ -298,13 +307,20 @@ class Scenario:
         return np.array(pts, dtype=float).reshape(-1, 3)
 
     def index_pairs(self) -> list[tuple[int, int]]:
-        """The (i, j) indices into :attr:`waypoints` of each candidate polygon's P1, P2."""
+        """The (i, j) indices into :attr:`waypoints` of each candidate polygon's P1, P2;
+        :data:`CHORD` for the chord polygon. ``"auto"``: the chord, then every pair (the
+        candidates :func:`opah.plan` may try)."""
         n = len(self.waypoints)
         c = self.candidates
+        if c == "chord":
+            return [CHORD]
         if isinstance(c, str) and n == 0:
             # No point obstacle, no polygon of the paper's families: plan() goes to the
             # route stage (via points, or a route found by OMPL; opah.planning.route).
             return []
+        if c == "auto":
+            # The chord, then every pair; with one point obstacle, the route stage's.
+            return [CHORD, *combinations(range(n), 2)] if n >= 2 else []
         need = {"rows": 2, "pairs": 2, "permutations": 2}
         if isinstance(c, str):
             if n < need[c]:
@@ -339,8 +355,15 @@ class Scenario:
         pairs = self.index_pairs()
         out = np.empty((len(pairs), 4, 3))
         for k, (i, j) in enumerate(pairs):
-            out[k] = [self.start, w[i], w[j], self.goal]
+            if (i, j) == CHORD:
+                d = self.goal - self.start
+                out[k] = [self.start, self.start + d / 3, self.start + 2 * d / 3, self.goal]
+            else:
+                out[k] = [self.start, w[i], w[j], self.goal]
         return out
+
+    def _weights_record(self):
+        return weights_record(self.weights, self.smoothness_weights)
 
     @property
     def chord(self) -> float:
@@ -362,7 +385,7 @@ class Scenario:
             "margin": self.margin,
             "tool_radius": self.tool_radius,
             "shape_box": self.shape_box.as_list(),
-            "weights": list(self.weights),
+            "weights": self._weights_record(),
             "normalize": self.normalize,
             "samples": self.samples,
             "seed": self.seed,
@@ -385,7 +408,7 @@ class Scenario:
             _fail(source, unknown[0], f"unknown key; expected one of {', '.join(KEYS)}")
         for req in ("start", "goal"):
             if req not in d:
-                _fail(source, req, "missing (required)")
+                _fail(source, req, REQUIRED)
         kw = dict(d)
         kw.setdefault("obstacles", [])
         return cls(**kw, source=source)
@@ -460,7 +483,12 @@ class Scenario:
             + route_summary(self.via, bool(self.index_pairs())),
             f"  margin {self.margin:g}, tool radius {self.tool_radius:g}",
             f"  λ box {self.shape_box.as_list()}, {self.samples} (λ, λ*) pairs per polygon, seed {self.seed}",
-            f"  weights (jerk, curvature, distance, length) = {list(self.weights)}, normalize = {self.normalize!r}",
+            (
+                f"  weights (jerk, curvature, distance, length) = {list(self.weights)}"
+                if not any(self.smoothness_weights)
+                else f"  weights {self._weights_record()}"
+            )
+            + f", normalize = {self.normalize!r}",
         ]
         return "\n".join(lines)
 

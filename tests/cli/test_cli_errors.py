@@ -198,6 +198,7 @@ def test_clusters_larger_than_the_kept_set_is_a_clear_error():
             "start": [0, 0, 0],
             "goal": [10, 0, 0],
             "obstacles": [{"type": "point", "at": [3, 2, 0]}, {"type": "point", "at": [7, 2, 0]}],
+            "candidates": "rows",  # "auto" would return the chord, which clusters nothing
         }
     )
     with pytest.raises(opah.OpahError, match=r"clusters: 50 clusters of \d+ .* at most") as exc:

@@ -107,10 +107,12 @@ def test_bad_obstacles(tmp_path, obstacle, field):
 
 
 def test_too_few_points_and_odd_rows(tmp_path):
-    text = BASE.split("[[obstacles]]")[0] + '[[obstacles]]\ntype = "point"\nat = [1, 2, 3]\n'
+    rows = 'candidates = "rows"\n'
+    one = '[[obstacles]]\ntype = "point"\nat = [1, 2, 3]\n'
+    text = rows + BASE.split("[[obstacles]]")[0] + one
     with pytest.raises(ScenarioError, match="obstacles: candidates = 'rows' needs at least 2"):
         Scenario.from_file(write(tmp_path, text))
-    text3 = BASE + '[[obstacles]]\ntype = "point"\nat = [1, 2, 3]\n'
+    text3 = rows + BASE + one
     with pytest.raises(ScenarioError, match="even number"):
         Scenario.from_file(write(tmp_path, text3))
 
@@ -130,7 +132,7 @@ def test_a_missing_required_key_is_named(tmp_path, key):
     p = write(tmp_path, "\n".join(lines) + "\n")
     with pytest.raises(ScenarioError) as info:
         Scenario.from_file(p)
-    assert str(info.value) == f"{p}: {key}: missing (required)"
+    assert str(info.value) == f"{p}: {key}: {opah.scenario.REQUIRED}"
 
 
 def test_an_unknown_key_lists_the_known_ones(tmp_path):

@@ -53,7 +53,14 @@ def add_parser(sub) -> None:
         "--samples", type=count(1), help="(λ, λ*) pairs per polygon (default: the scenario's)"
     )
     p.add_argument("--seed", type=count(0), help="random seed (default: the scenario's)")
-    p.add_argument("--refine", action="store_true", help="refine λ continuously with scipy")
+    p.add_argument(
+        "--refine",
+        nargs="?",
+        const="lambda",
+        choices=("lambda", "joint"),
+        help="refine the optimal curve with scipy: λ (the default) or, with 'joint', its "
+        "inner control points and λ together",
+    )
     p.add_argument("--out", help="directory for result.json and candidates.csv")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--keep", type=count(1), default=1000, help="best pairs kept for clustering")
@@ -88,7 +95,8 @@ def add_parser(sub) -> None:
         "--time-budget",
         type=_seconds,
         metavar="S",
-        help="seconds OMPL may search for a route around the obstacles (default 1)",
+        help="anytime: the best certified result within about S seconds (the sweep's blocks "
+        "that fit; for a route, how long OMPL may search, default 1)",
     )
     add_arguments(p)
     p.set_defaults(func=run)
@@ -184,6 +192,18 @@ def format_plan(result, top: int = 10) -> str:
         for a in tried:
             out.append(f"  row {a['row']}: {a['status']} — {a['reason']}")
         out.append("")
+    family = result.settings.get("family")
+    if family is not None:  # only when a family was resolved at plan time ("chord", "auto")
+        asked = result.settings.get("candidates")
+        out.append(
+            f"candidate family: {family}" + (f" (asked for {asked!r})" if asked != family else "")
+        )
+    budget = result.settings.get("time_budget")
+    if budget is not None:
+        out.append(
+            f"time budget {budget['seconds']:g} s: {budget['blocks']} of {budget['blocks_total']} "
+            f"blocks evaluated" + ("" if budget["complete"] else " (the rest did not fit)")
+        )
     t = result.timings
     out.append(
         f"status: {result.status}"
@@ -225,7 +245,7 @@ def run(args) -> int:
                 time_budget=args.time_budget,
                 samples=args.samples,
                 seed=args.seed,
-                refine=args.refine,
+                refine=args.refine or False,
                 progress=bar,
                 keep=args.keep,
                 clusters=args.clusters,

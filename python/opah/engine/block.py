@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..curve.bezier import METRICS
-from ..evaluate import batch_metrics
 from ..scene.clearance import batch_clearance
 from .cells import UNDECIDED
 from .spec import SweepSpec
@@ -72,7 +70,8 @@ class BlockData:
         self.margin_clearance = clear.reshape(2, n)
         self.valid = self.margin_clearance >= sc.margin
         # Only rows marked in have are ever read: no need to fill (and fault in) the rest.
-        self._metrics = np.empty((2, n, len(METRICS)))
+        self.columns = spec.metric_names  # METRICS, and the smoothness terms when weighed
+        self._metrics = np.empty((2, n, len(self.columns)))
         self.have = np.zeros((2, n), bool)
         self._bound: np.ndarray | None = None
 
@@ -90,8 +89,8 @@ class BlockData:
         if not sum(counts):
             return
         shapes = np.concatenate([self.shapes[side, r] for side, r in enumerate(need)])
-        met = batch_metrics(self.control_points, shapes, domain="any", cancel=self.cancel)
-        cols = np.stack([met[name] for name in METRICS], axis=1)
+        met = self.spec.batch_metrics(self.control_points, shapes, cancel=self.cancel)
+        cols = np.stack([met[name] for name in self.columns], axis=1)
         self._metrics[0, need[0]] = cols[: counts[0]]
         self._metrics[1, need[1]] = cols[counts[0] :]
         for side, r in enumerate(need):
@@ -107,11 +106,12 @@ class BlockData:
         need[side] = self._missing(side, rows)
         self._compute(need)
         vals = self._metrics[side, rows]
-        return {name: vals[:, j] for j, name in enumerate(METRICS)}
+        return {name: vals[:, j] for j, name in enumerate(self.columns)}
 
     def pair_metric_array(self, rows: np.ndarray) -> np.ndarray:
-        """(len(rows), 2, 6) the metrics of both curves of the pairs ``rows`` (columns as
-        :data:`opah.METRICS`), computed in one core call where missing."""
+        """(len(rows), 2, C) the metrics of both curves of the pairs ``rows`` (columns as
+        :attr:`columns`: :data:`opah.METRICS`, C = 6, unless the scenario weighs the
+        smoothness terms), computed in one core call where missing."""
         rows = np.asarray(rows, dtype=np.int64)
         self._compute([self._missing(side, rows) for side in SIDES])
         return self._metrics[:, rows].transpose(1, 0, 2).copy()

@@ -13,6 +13,9 @@ from functools import cached_property
 
 import numpy as np
 
+from ..curve.bezier import METRICS
+from ..curve.smoothness import SMOOTHNESS, batch_smoothness
+from ..evaluate import batch_metrics
 from ..objectives import op_value
 from ..scenario import Scenario
 from . import cells as _cells
@@ -85,10 +88,27 @@ class SweepSpec:
                 cache.popitem(last=False)
             return cells
 
+    @property
+    def metric_names(self) -> tuple[str, ...]:
+        """The metric columns a block computes: :data:`opah.METRICS`, and the smoothness
+        terms (:data:`opah.curve.SMOOTHNESS`) when the scenario weighs them."""
+        return (*METRICS, *SMOOTHNESS) if any(self.scenario.smoothness_weights) else METRICS
+
+    def batch_metrics(self, points, shapes, cancel=None) -> dict[str, np.ndarray]:
+        """The :attr:`metric_names` columns of the curves ``shapes`` on ``points``."""
+        met = dict(batch_metrics(points, shapes, domain="any", cancel=cancel))
+        if len(self.metric_names) > len(METRICS):
+            met.update(batch_smoothness(points, shapes, domain="any", cancel=cancel))
+        return met
+
     def op(self, metrics) -> np.ndarray:
-        """OP (Eq. 7) of metric arrays under the scenario's weights and normalisation."""
+        """OP (Eq. 7, plus the smoothness terms the scenario weighs) of metric arrays under
+        the scenario's weights and normalisation."""
         sc = self.scenario
-        return np.asarray(op_value(metrics, sc.weights, sc.chord, sc.normalize), dtype=float)
+        return np.asarray(
+            op_value(metrics, sc.weights, sc.chord, sc.normalize, sc.smoothness_weights),
+            dtype=float,
+        )
 
     def __getstate__(self):
         return {"scenario": self.scenario, "stream": self.stream}

@@ -96,6 +96,7 @@ def sweep(
     sampling: str = "uniform",
     block_size: int = BLOCK_SIZE,
     out=None,
+    deadline: float | None = None,
 ) -> SweepResult:
     """Sweeps ``samples`` (λ, λ*) pairs on every candidate polygon and reduces them.
 
@@ -130,6 +131,11 @@ def sweep(
             clearance, valid, metrics, OP) to this Parquet file, one row group per block, in
             canonical order (needs pyarrow). Written under a temporary name and renamed at
             the end: an interrupted sweep leaves no file.
+        deadline: a ``time.perf_counter()`` value: no task starts after it, and the ones
+            running then are cancelled and left out; the result reduces the blocks that
+            completed (``stats["complete"]`` False when some did not; ``stats["done"]`` the
+            (polygon, block) pairs that did). It then depends on timing; without a deadline
+            it never does. Not with ``out``.
 
     Returns:
         A :class:`SweepResult`; bitwise the same for any executor, partitioning or thread
@@ -153,9 +159,11 @@ def sweep(
     if out is not None:  # before any work: a Parquet file, in a folder we can write
         out = _atomic.check_target(out, "out", (".parquet",))
     reds = tuple(r.prepare(spec) for r in reds)
+    if out is not None and deadline is not None:
+        raise OpahError("deadline: a sweep that writes rows (out=) must run every block")
     if out is None:
         parts, stats = reduce_sweep(
-            spec, reds, executor=executor, threads=threads, progress=progress
+            spec, reds, executor=executor, threads=threads, progress=progress, deadline=deadline
         )
     else:
         meta = {
@@ -194,9 +202,17 @@ def sweep(
 
 
 def reduce_sweep(
-    spec: SweepSpec, reducers, *, executor=None, threads=None, progress=None, sink=None
+    spec: SweepSpec,
+    reducers,
+    *,
+    executor=None,
+    threads=None,
+    progress=None,
+    sink=None,
+    deadline: float | None = None,
 ):
-    """(final partials, stats): runs every block of ``spec`` and merges the partials.
+    """(final partials, stats): runs every block of ``spec`` and merges the partials
+    (with a ``deadline``, those of the blocks that complete before it; see :func:`sweep`).
 
     A streaming reducer (``streams = True``, e.g. per-curve rows) is not merged: its partials
     go to ``sink(item)`` in canonical block order; tasks that finish early wait in a buffer
@@ -217,6 +233,9 @@ def reduce_sweep(
     next_out = 0
     done_blocks = 0
     evaluated = 0
+    done: list[tuple[int, int]] = []
+    submitted: dict = {}  # task -> its (polygon, block) pairs
+    complete = True
 
     def hints() -> dict:
         out = {}
@@ -245,6 +264,14 @@ def reduce_sweep(
             ", a lane per worker thread" if lanes else "",
         )
         while feed or pending:
+            wait = _WAIT
+            if deadline is not None:
+                wait = min(_WAIT, deadline - time.perf_counter())
+                if wait <= 0:
+                    complete = False
+                    be.cancel(list(pending))
+                    pending.clear()
+                    break
             # The first task runs alone: its hints reach every later one.
             window = be.window if done_blocks else 1
             while feed and len(pending) + len(ready) < window:
@@ -252,12 +279,16 @@ def reduce_sweep(
                     group, w, lane = lanes.take()
                     fut = be.submit(group, hints(), worker=lanes.workers[w])
                     pending[fut] = (lanes.count - 1, len(group), w, lane)
+                    submitted[fut] = group
                 else:
                     g = groups.count
                     group = groups.take()
-                    pending[be.submit(group, hints())] = (g, len(group), -1, -1)
-            for f in be.wait(list(pending), _WAIT):
+                    fut = be.submit(group, hints())
+                    pending[fut] = (g, len(group), -1, -1)
+                    submitted[fut] = group
+            for f in be.wait(list(pending), wait):
                 g, n, w, lane = pending.pop(f)
+                done.extend(submitted.pop(f))
                 parts, seconds = f.result()
                 if lanes is None:
                     groups.record(n, seconds)
@@ -290,5 +321,8 @@ def reduce_sweep(
         "workers": be.workers,
         "evaluated_pairs": evaluated,
         "task_cost": cost,
+        "complete": complete and not feed,
     }
+    if deadline is not None:  # what a budgeted sweep reduced; a full one reduces every block
+        stats["done"] = sorted(done)
     return total, stats

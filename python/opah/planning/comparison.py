@@ -110,7 +110,8 @@ def comparison(result: ComparedPlan) -> Comparison | None:
     ref = result.refinement
     if ref is not None:
         refined = ComparisonRow(
-            "refined" + ("" if ref.improved else " (no gain)"),
+            ("refined, A B λ" if ref.get("mode") == "joint" else "refined")
+            + ("" if ref.improved else " (no gain)"),
             None,
             _shape(ref.shape),
             float(ref.length),

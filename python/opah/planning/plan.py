@@ -21,6 +21,7 @@ m the number of polygons.
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Callable
 
@@ -37,6 +38,7 @@ from .certify import certify
 from .choose import choose
 from .cluster import cluster
 from .diagnose import diagnose
+from .families import RESOLVED_FAMILIES, fallback_family, plan_chord
 from .rank import Ranked, rank
 from .result import PlanResult
 from .route import needs_route, route_plan
@@ -49,7 +51,7 @@ def plan(
     scenario,
     samples: int | None = None,
     seed=None,
-    refine: bool = False,
+    refine: bool | str = False,
     progress: Callable[[int, int], None] | None = None,
     *,
     keep: int = 1000,
@@ -71,7 +73,10 @@ def plan(
         seed: an int or a ``numpy.random.SeedSequence``; overrides the scenario's seed. The
             draws depend only on the seed, the polygon and the block
             (:mod:`opah.engine.stream`), never on threads, workers or executor.
-        refine: continuous refinement of the optimal λ with scipy (see :mod:`opah.planning.refine`).
+        refine: continuous refinement of the optimal curve with scipy: True or "lambda" for λ
+            on its polygon (:mod:`opah.planning.refine`), "joint" for its inner control
+            points and λ together (:mod:`opah.planning.joint_refine`). Both keep a result
+            only when it passes the certified margin check and lowers OP.
         progress: called as ``progress(blocks_done, blocks_total)`` as blocks complete.
         keep: the best K valid pairs by OP_sum that are clustered (clustering is O(K²)).
         clusters: the cut, as a number of clusters (default √K, see
@@ -91,6 +96,13 @@ def plan(
             :func:`opah.robot.placement_for` the scenario — time_law, max_candidates,
             motion_options).
         time_budget: seconds; for the route stage, how long OMPL may search (default 1 s).
+            For a sweep, an anytime plan: the chord ("chord"/"auto") is checked first, the
+            sweep then runs blocks (best polygons first) until :data:`SWEEP_SHARE` of the
+            budget has passed and cancels the running ones, and the later stages work on
+            the blocks that completed: the best certified result found so far.
+            ``settings["time_budget"]`` records the budget, whether every block ran and the
+            (polygon, block) pairs that did. The result then depends on timing; without a
+            budget it is a pure function of (scenario, samples, seed).
 
     A scenario with ``via`` points, or without point obstacles for the paper's polygons, is
     planned by the route stage instead (:mod:`opah.planning.route`): a multi-segment
@@ -112,11 +124,20 @@ def plan(
     if isinstance(keep, bool) or not isinstance(keep, (int, np.integer)) or int(keep) < 1:
         raise OpahError(f"keep: must be an integer ≥ 1, got {keep!r}")
     keep = int(keep)
+    if refine not in (False, True, "lambda", "joint"):
+        raise OpahError(f'refine: expected False, True, "lambda" or "joint", got {refine!r}')
     if needs_route(sc):
         result = route_plan(sc, seed=sc.seed, time_budget=time_budget)
         result.timings["total"] = time.perf_counter() - t_start
         return result
+    deadline = _deadline(t_start, time_budget)
     timings: dict = {}
+    family: dict = {}
+    if sc.candidates in RESOLVED_FAMILIES:
+        resolved = _resolve_family(sc, family, t_start, arm_clearance, arm_options, keep)
+        if isinstance(resolved, PlanResult):
+            return resolved
+        sc = resolved
 
     t0 = time.perf_counter()
     swept = screen(
@@ -127,6 +148,7 @@ def plan(
         threads=threads,
         progress=progress,
         seed=root,
+        deadline=deadline,
     )
     timings["sweep"] = time.perf_counter() - t0
     settings = {
@@ -140,7 +162,16 @@ def plan(
         "curves": 2 * sc.samples * len(sc.index_pairs()),
         "evaluated_pairs": swept.stats["evaluated_pairs"],
         "block_size": swept.block_size,
+        **family,
     }
+    if time_budget is not None:
+        settings["time_budget"] = {
+            "seconds": float(time_budget),
+            "complete": bool(swept.stats["complete"]),
+            "blocks": len(swept.stats["done"]),
+            "blocks_total": swept.stats["blocks"],
+            "done": [list(kb) for kb in swept.stats["done"]],
+        }
     c, best = swept.counts, swept.best
     if c is None or best is None:  # screen() always asks for both reducers
         raise AssertionError("screen() returned no counts or no best pairs")
@@ -165,6 +196,12 @@ def plan(
             status, sc, reason, cbc=cbc, counts=counts, timings=timings, settings=settings, **parts
         )
 
+    if len(best) == 0 and time_budget is not None and not swept.stats["done"]:
+        why = (
+            f"the time budget of {time_budget:g} s ran out before any block of the sweep "
+            "completed; give more time or fewer samples"
+        )
+        return finish("infeasible", why)
     if len(best) == 0:
         return finish("infeasible", diagnose(sc, root, sampling))
 
@@ -215,15 +252,68 @@ def plan(
         pair.partner_op,
     )
     refinement = None
-    if refine:
+    if refine and deadline is not None and time.perf_counter() > deadline:
+        settings["refine"] = "skipped: the time budget was spent"
+    elif refine:
         # Lazy: opah.planning.refine imports scipy.optimize (about 0.5 s on top of `import opah`),
         # which only refine=True needs.
         from .refine import refine as refine_fn
+
+        if refine == "joint":
+            from .joint_refine import refine_joint as refine_fn
 
         t3 = time.perf_counter()
         refinement = refine_fn(sc, pair.best)
         timings["refinement"] = time.perf_counter() - t3
     return finish("ok", pair=pair, candidates=table, linkage=link, refinement=refinement)
+
+
+#: The share of a time budget the sweep may use; certify, clustering and choice follow.
+SWEEP_SHARE = 0.8
+
+
+def _deadline(t_start: float, budget) -> float | None:
+    if budget is None:
+        return None
+    if (
+        isinstance(budget, bool)
+        or not isinstance(budget, (int, float, np.integer, np.floating))
+        or not math.isfinite(budget)
+        or budget <= 0
+    ):
+        raise OpahError(f"time_budget: expected a finite number of seconds > 0, got {budget!r}")
+    # The later stages import scipy's and fastcluster's clustering on first use (about a
+    # second in a fresh process): do it now, inside the sweep's share, not after it.
+    import scipy.cluster.hierarchy  # noqa: F401
+
+    try:
+        import fastcluster  # noqa: F401
+    except ImportError:
+        pass
+    return t_start + SWEEP_SHARE * float(budget)
+
+
+def _resolve_family(sc, family, t_start, arm_clearance, arm_options, keep):
+    """ "chord" and "auto" (:mod:`opah.planning.families`): the chord's result when it is the
+    answer (or when nothing else may be tried), else the scenario to sweep; ``family`` gets
+    the settings that say what was asked and what won."""
+    settings = {"candidates": sc.candidates, "keep": keep, "samples": sc.samples, "seed": sc.seed}
+
+    def arm(csc, table, timings, settings):
+        stage = _arm_stage(csc, table, arm_clearance, arm_options or {})
+        timings.update(stage.timings)
+        settings["arm_clearance"] = stage.to_dict()
+        return stage.chosen, (stage.reason() if stage.attempts else "the chord fails the arm check")
+
+    chord, won = plan_chord(sc, settings, None if arm_clearance is None else arm)
+    fallback = fallback_family(sc) if sc.candidates == "auto" else None
+    if won or fallback is None:
+        chord.timings["total"] = time.perf_counter() - t_start
+        log.info("plan: the chord, %s in %.4f s", chord.status, chord.timings["total"])
+        return chord
+    log.info("the chord is blocked (%s); sweeping the 'pairs' family", chord.reason)
+    family.update(candidates=sc.candidates, family="pairs")
+    return fallback
 
 
 def _table(ranked: Ranked, clear, partner_clear, labels, partner_labels, is_cand) -> Candidates:

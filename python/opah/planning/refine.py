@@ -16,7 +16,7 @@ from scipy.optimize import minimize
 
 from .. import _core
 from ..curve.bezier import Curve
-from ..objectives import op_value
+from ..objectives import scenario_op
 from ..scenario import Scenario
 from .refinement import Refinement
 
@@ -39,7 +39,7 @@ def refine(scenario: Scenario, start: Curve, *, maxiter: int = 100) -> Refinemen
     bounds = list(zip(lo + 1e-9 * span, hi - 1e-9 * span, strict=True))
 
     def op_of(lam):
-        return op_value(Curve(p, lam, domain="any").metrics(), sc.weights, sc.chord, sc.normalize)
+        return scenario_op(sc, Curve(p, lam, domain="any").metrics(), p, lam)
 
     scene, rho = sc.obstacles.core, sc.tool_radius
 

@@ -19,6 +19,8 @@ class Refinement(Mapping):
         improved: the refined curve is certified clear and has a lower OP.
         iterations, message: the optimiser's.
         curve: the refined :class:`opah.Curve` (or the sample when not improved).
+        mode: "lambda" (λ on the chosen polygon) or "joint" (its inner control points and
+            λ together, :mod:`opah.planning.joint_refine`: the curve's control points differ).
     """
 
     shape: list | None = None
@@ -34,6 +36,7 @@ class Refinement(Mapping):
     iterations: int | None = None
     message: str | None = None
     curve: Curve | None = None
+    mode: str = "lambda"
 
     @classmethod
     def from_mapping(cls, d: Mapping) -> Refinement:

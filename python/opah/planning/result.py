@@ -20,7 +20,7 @@ from ..curve.developable import best_developable_partner
 from ..curve.path import Path as CurvePath
 from ..curve.surface import RuledSurface
 from ..errors import OpahError
-from ..objectives import op_value
+from ..objectives import scenario_op
 from ..robot import path_motion, placement_for
 from ..scenario import Scenario
 from ..scene.clearance import batch_clearance
@@ -106,8 +106,10 @@ class PlanResult:
         """The paper's name of a curve: r_k for polygon k (1-based), r_{k+m} for its partner.
 
         Which member of the chosen pair is the optimal one is :attr:`Pair.best_is_partner`;
-        :meth:`comparison` names both.
+        :meth:`comparison` names both. The chord family's one curve is "chord".
         """
+        if self.scenario.candidates == "chord":
+            return "chord"
         m = len(self.scenario.index_pairs())
         return f"r_{polygon + 1 + (m if partner else 0)}"
 
@@ -119,7 +121,7 @@ class PlanResult:
     def op(self, curve: Curve) -> float:
         """OP of any curve under this scenario's weights and normalisation."""
         sc = self.scenario
-        return op_value(curve.metrics(), sc.weights, sc.chord, sc.normalize)
+        return scenario_op(sc, curve.metrics(), curve.control_points, curve.shape)
 
     def is_clear(self, curve: Curve) -> bool:
         """Paper Algorithm 3 for one curve under this scenario's margin and tool radius."""

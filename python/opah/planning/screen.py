@@ -11,9 +11,18 @@ from ..engine import BestPairs, SweepResult, ValidCounts, sweep
 
 
 def screen(
-    scenario, *, keep: int, sampling: str, executor=None, threads=None, progress=None, seed=None
+    scenario,
+    *,
+    keep: int,
+    sampling: str,
+    executor=None,
+    threads=None,
+    progress=None,
+    seed=None,
+    deadline: float | None = None,
 ) -> SweepResult:
-    """The sweep with the planner's reducers: counts per polygon and the best ``keep`` pairs."""
+    """The sweep with the planner's reducers: counts per polygon and the best ``keep`` pairs
+    (of the blocks done by ``deadline``, a ``time.perf_counter()`` value, when given)."""
     return sweep(
         scenario,
         seed=seed,
@@ -23,4 +32,5 @@ def screen(
         reducers=(ValidCounts(), BestPairs(keep)),
         keep=keep,
         sampling=sampling,
+        deadline=deadline,
     )

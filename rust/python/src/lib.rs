@@ -13,6 +13,7 @@ mod error;
 mod evaluate;
 mod robot;
 mod scene;
+mod smoothness;
 mod stream;
 mod threads;
 
@@ -29,5 +30,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     threads::register(m)?;
     stream::register(m)?;
     cells::register(m)?;
+    smoothness::register(m)?;
     Ok(())
 }

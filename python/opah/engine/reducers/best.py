@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...curve.bezier import METRICS
-from ...evaluate import batch_metrics
 from .base import Reducer
 
 
@@ -27,7 +26,8 @@ class PairTable:
     Attributes:
         polygon, sample: (n,) int64.
         shape: (n, 2, 3) λ and λ*.
-        metrics: (n, 2, 6) the metrics of r(λ) and r(λ*), columns as :data:`opah.METRICS`.
+        metrics: (n, 2, C) the metrics of r(λ) and r(λ*), columns as the blocks' (the
+            first six as :data:`opah.METRICS`).
         op: (n, 2) OP of each curve.
         evaluated: pairs whose metrics were computed to find these (work, not result: it
             depends on when thresholds arrived, so it is excluded from equality).
@@ -67,6 +67,11 @@ class PairTable:
 
     @staticmethod
     def concat(a: PairTable, b: PairTable) -> PairTable:
+        # An empty table may have other metric columns than a block's (the smoothness terms).
+        if not len(a) or not len(b):
+            out = (b if not len(a) else a).take(np.arange(max(len(a), len(b))))
+            out.evaluated = a.evaluated + b.evaluated
+            return out
         return PairTable(
             np.concatenate([a.polygon, b.polygon]),
             np.concatenate([a.sample, b.sample]),
@@ -119,14 +124,14 @@ class BestPairs(Reducer):
         only the pairs whose bound is below it."""
         box = spec.stream.box
         centre = ((np.asarray(box.low, float) + np.asarray(box.high, float)) / 2)[None]
-        op = [float(spec.op(batch_metrics(p, centre, domain="any"))[0]) for p in spec.polygons]
+        op = [float(spec.op(spec.batch_metrics(p, centre))[0]) for p in spec.polygons]
         return sorted(range(len(op)), key=lambda k: (op[k], k))
 
     def _evaluate(self, data, rows: np.ndarray) -> PairTable:
         metrics = data.pair_metric_array(rows)
         op = np.stack(
             [
-                data.spec.op({n: metrics[:, side, j] for j, n in enumerate(METRICS)})
+                data.spec.op({n: metrics[:, side, j] for j, n in enumerate(data.columns)})
                 for side in (0, 1)
             ],
             axis=1,

@@ -3,6 +3,7 @@
 //! - [`integrands`]: the two integrand groups (Σ‖r − P_i‖; speed, κ², κ, |τ|);
 //! - [`torsion`]: the sign changes of τ, where |τ| has a kink (breakpoints of the partition);
 //! - [`engine`]: [`Metrics`], [`Accuracy`] and the adaptive integration of one curve;
+//! - [`smoothness`]: the geometric metrics arc-length jerk J and max κ, on demand;
 //! - this file: the batch driver, the accuracy tiers and the work counters.
 //!
 //! Each sample's result depends only on its own λ, so the output is bitwise the same
@@ -10,9 +11,11 @@
 
 pub(crate) mod engine;
 pub(crate) mod integrands;
+pub mod smoothness;
 pub(crate) mod torsion;
 
 pub use engine::{Accuracy, Metrics};
+pub use smoothness::{batch_smoothness, Smoothness};
 
 use multiversion::multiversion;
 use rayon::prelude::*;

@@ -1,0 +1,121 @@
+"""The candidate families beyond the paper's: the chord, and "auto" (chord first).
+
+* ``"chord"``: the straight polygon (start, start + D/3, start + 2D/3, goal), D = goal − start.
+  Every λ traces the same segment on it, so it is evaluated once, at λ = 0, where
+  r(t) = start + t·D exactly: length D (the lower bound of every path), κ = 0, J = 0,
+  O_J = 0. It is the answer when it clears the margin (certified, as every curve). Its "pair"
+  is the chord twice: there is nothing to pair or cluster.
+* ``"auto"``: the chord first (one certified clearance check, microseconds to milliseconds);
+  when it is blocked, the paper's ``"pairs"`` family over the point obstacles (every
+  unordered pair, the paper's max(m) = C(n, 2)); with fewer than two point obstacles a
+  blocked chord is an "infeasible" result that names the obstacle in the way.
+
+The result's scenario carries the family that won (``candidates = "chord"`` or
+``"pairs"``), so every table, figure and file of the result describes the polygons it used;
+``settings["candidates"]`` keeps what was asked for and ``settings["family"]`` what won.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from ..curve.bezier import Curve
+from ..evaluate import batch_metrics
+from ..objectives import scenario_op
+from ..scenario import Scenario
+from ..scene.clearance import batch_clearance
+from ..scene.scene import Scene
+from .baseline import cbc_table
+from .candidates import Candidates
+from .pair import Pair
+from .result import PlanResult
+
+#: Families :func:`opah.plan` resolves before the sweep.
+RESOLVED_FAMILIES = ("chord", "auto")
+
+ZERO = np.zeros((1, 3))
+
+
+def chord_scenario(sc: Scenario) -> Scenario:
+    return sc.replace(candidates="chord")
+
+
+def blocking_obstacle(sc: Scenario, polygon: np.ndarray) -> tuple[int, float]:
+    """(index, clearance) of the obstacle nearest the λ = 0 curve of ``polygon``."""
+    best = (-1, np.inf)
+    for i, ob in enumerate(sc.obstacles):
+        c = float(batch_clearance(polygon, ZERO, Scene([ob]), sc.tool_radius, domain="any")[0])
+        if c < best[1]:
+            best = (i, c)
+    return best
+
+
+def plan_chord(sc: Scenario, settings: dict, arm_stage: Callable | None = None):
+    """(result, won): the chord's result and whether it is the answer (clear, and through
+    ``arm_stage(chord scenario, table, timings, settings) -> (row or None, reason)`` if
+    given); when it is not, the result is "infeasible" and says what blocked it."""
+    t0 = time.perf_counter()
+    csc = chord_scenario(sc)
+    polygon = csc.polygons()[0]
+    # The margin pass decides validity (a clearance within the tolerance of the margin
+    # fails); the full certified value goes into the table.
+    margin_pass = batch_clearance(
+        polygon, ZERO, sc.obstacles, sc.tool_radius, sc.margin, domain="any"
+    )
+    clear = float(batch_clearance(polygon, ZERO, sc.obstacles, sc.tool_radius, domain="any")[0])
+    valid = bool(margin_pass[0] >= sc.margin)
+    met = batch_metrics(polygon, ZERO, domain="any")
+    op = float(scenario_op(sc, met, polygon, ZERO)[0])
+    length = float(met["length"][0])
+    settings = {**settings, "family": "chord", "curves": 1, "evaluated_pairs": int(valid)}
+    timings = {"chord": time.perf_counter() - t0}
+    counts = {"valid_curves": np.array([int(valid)]), "valid_pairs": np.array([int(valid)])}
+    cbc = cbc_table(csc)
+
+    def build(status: str, reason: str | None = None, **parts) -> PlanResult:
+        return PlanResult(
+            status, csc, reason, cbc=cbc, counts=counts, timings=timings, settings=settings, **parts
+        )
+
+    if not valid:
+        i, c = blocking_obstacle(sc, polygon)
+        why = (
+            f"the chord (the straight segment start→goal) is blocked: obstacles[{i}] "
+            f"({sc.obstacles[i].TYPE}) is {c:.6g} from it, below the margin {sc.margin:g}"
+        )
+        return build("infeasible", why), False
+    one = np.array([0])
+    table = Candidates(
+        polygon=one,
+        sample=one.copy(),
+        shape=ZERO.copy(),
+        partner_shape=ZERO.copy(),
+        length=np.array([length]),
+        partner_length=np.array([length]),
+        op=np.array([op]),
+        partner_op=np.array([op]),
+        op_sum=np.array([2 * op]),
+        clearance=np.array([clear]),
+        partner_clearance=np.array([clear]),
+        cluster=one.copy(),
+        partner_cluster=one.copy(),
+        is_candidate=np.array([True]),
+    )
+    if arm_stage is not None:
+        chosen, why = arm_stage(csc, table, timings, settings)
+        if chosen is None:
+            return build("infeasible", why, candidates=table), False
+    curve = Curve(polygon, ZERO[0], domain="any")
+    pair = Pair(0, curve, curve, op, op, clear, clear)
+    return build("ok", pair=pair, candidates=table), True
+
+
+def fallback_family(sc: Scenario) -> Scenario | None:
+    """The scenario "auto" sweeps when the chord is blocked: ``"pairs"`` over the point
+    obstacles, or None when there are fewer than two."""
+    if len(sc.waypoints) < 2:
+        return None
+    return sc.replace(candidates="pairs")

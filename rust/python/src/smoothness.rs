@@ -1,0 +1,38 @@
+//! The geometric metrics for Python: arc-length jerk J and max κ of many λ on one polygon.
+
+use numpy::{PyArray1, PyReadonlyArrayDyn};
+use opah_core::curve::{batch_smoothness as core_smoothness, Domain};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::cancel::{token, CancelToken};
+use crate::convert::{polygon_from, rows3};
+use crate::error::to_py;
+
+/// batch_smoothness(control_points, shapes, domain, cancel=None) -> dict of (S,) arrays:
+/// "arc_jerk" (J = ∫‖d³r/ds³‖² ds) and "max_curvature" (max κ over t ∈ [0, 1]). Releases the
+/// GIL; a cancelled token raises Cancelled.
+#[pyfunction]
+#[pyo3(signature = (control_points, shapes, domain, cancel=None))]
+pub fn batch_smoothness<'py>(
+    py: Python<'py>,
+    control_points: PyReadonlyArrayDyn<'py, f64>,
+    shapes: PyReadonlyArrayDyn<'py, f64>,
+    domain: &str,
+    cancel: Option<&CancelToken>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let cancel = token(cancel);
+    let polygon = polygon_from(&control_points)?;
+    let rows = rows3(&shapes, "shapes")?;
+    let domain = Domain::parse(domain).map_err(to_py)?;
+    let out = py.detach(|| core_smoothness(&polygon, rows, domain, &cancel)).map_err(to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("arc_jerk", PyArray1::from_vec(py, out.iter().map(|m| m.arc_jerk).collect()))?;
+    d.set_item("max_curvature", PyArray1::from_vec(py, out.iter().map(|m| m.max_curvature).collect()))?;
+    Ok(d)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(batch_smoothness, m)?)?;
+    Ok(())
+}

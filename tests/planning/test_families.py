@@ -1,0 +1,109 @@
+"""The candidate families "chord" and "auto": the straight polygon first, the paper's after.
+
+Independent values: the chord's length is ‖goal − start‖ (numpy); its clearance is the
+least distance from the segment start→goal to the point obstacles, by the closed-form
+point–segment distance in numpy; the paper's families are untouched (their plans are the
+same bits with and without the new families in the code: ``opah reproduce`` and the
+figures were diffed before and after, and test_planner's pinned values still hold).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import opah
+from opah.paper.examples import paper
+
+
+def _segment_distance(a, b, points):
+    d = b - a
+    t = np.clip((points - a) @ d / (d @ d), 0.0, 1.0)
+    return np.linalg.norm(points - (a + t[:, None] * d), axis=1)
+
+
+@pytest.mark.parametrize("example", [1, 2, 3])
+def test_auto_returns_the_chord_on_the_paper_scenes(example):
+    sc = paper(example, candidates="auto")
+    r = opah.plan(sc)
+    assert r.ok and r.settings["family"] == "chord" and r.settings["candidates"] == "auto"
+    assert r.scenario.candidates == "chord" and r.curve_name(0) == "chord"
+    chord = float(np.linalg.norm(sc.goal - sc.start))
+    # Length: 1e-11 requested of the quadrature, r(t) = start + t·D up to rounding.
+    assert abs(r.best.length() - chord) <= 1e-11 * chord
+    want = _segment_distance(sc.start, sc.goal, sc.waypoints).min()
+    # The certified clearance brackets the true distance within its tolerance (1e-9 × size).
+    assert abs(r.pair.clearance - want) <= 1e-8 * chord, (r.pair.clearance, want)
+    assert r.pair.clearance >= sc.margin
+    np.testing.assert_array_equal(r.best.shape, [0.0, 0.0, 0.0])
+    # The paper's explicit family of the same scene is still the paper's plan.
+    assert paper(example).candidates == "rows"
+
+
+def test_a_scenario_without_candidates_is_auto_and_round_trips(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_text(
+        "start = [0, 0, 0]\ngoal = [10, 0, 0]\n"
+        '[[obstacles]]\ntype = "sphere"\ncenter = [5, 3, 0]\nradius = 1\n'
+    )
+    sc = opah.Scenario.from_file(p)
+    assert sc.candidates == "auto"
+    r = opah.plan(sc)
+    assert r.ok and r.best.length() == pytest.approx(10.0, rel=1e-12)
+    assert r.pair.clearance == pytest.approx(2.0, abs=1e-8)
+    back = opah.PlanResult.from_json(r.to_json())
+    assert back.scenario.candidates == "chord" and back.best == r.best
+    assert json.loads(r.to_json())["settings"]["family"] == "chord"
+
+
+def test_a_blocked_chord_names_the_obstacle_and_auto_falls_back_to_pairs():
+    sphere = {"type": "sphere", "center": [5.0, 0.2, 0.0], "radius": 1.0}
+    sc = opah.Scenario(start=[0, 0, 0], goal=[10, 0, 0], obstacles=[sphere], candidates="chord")
+    r = opah.plan(sc)
+    assert r.status == "infeasible" and "obstacles[0] (sphere)" in r.reason
+    r = opah.plan(sc.replace(candidates="auto"))
+    assert r.status == "infeasible" and "needs at least 2 point obstacles" in r.reason
+    points = [{"type": "point", "at": [3.0, 4.0, 0.0]}, {"type": "point", "at": [7.0, 4.0, 1.0]}]
+    r = opah.plan(sc.replace(candidates="auto", obstacles=[sphere, *points]), samples=500)
+    assert r.ok and r.settings["family"] == "pairs" and r.scenario.candidates == "pairs"
+    assert r.pair.best_clearance >= sc.margin
+    assert r.best.length() > 10.0  # not the chord: the sphere is on it
+
+
+def test_the_chord_polygon_is_straight_with_inner_points_at_the_thirds():
+    sc = paper(1, candidates="chord")
+    (p,) = sc.polygons()
+    d = sc.goal - sc.start
+    np.testing.assert_allclose(p, [sc.start, sc.start + d / 3, sc.start + 2 * d / 3, sc.goal])
+    assert sc.index_pairs() == [opah.scenario.CHORD]
+    auto = paper(1, candidates="auto")
+    assert len(auto.polygons()) == 1 + 20 * 19 // 2  # the chord, then every pair
+
+
+def _cli(*args):
+    import subprocess
+    import sys
+
+    return subprocess.run(
+        [sys.executable, "-m", "opah", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+def test_cli_plans_start_goal_and_obstacles_alone_and_check_lists_the_defaults(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_text(
+        "start = [0, 0, 0]\ngoal = [10, 0, 0]\n"
+        '[[obstacles]]\ntype = "sphere"\ncenter = [5, 3, 0]\nradius = 1\n'
+    )
+    r = _cli("plan", str(p), "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert "candidate family: chord (asked for 'auto')" in r.stdout
+    r = _cli("check", str(p))
+    assert r.returncode == 0 and 'candidates: "auto"' in r.stdout and "margin: 0.5" in r.stdout
+    bad = tmp_path / "bad.toml"
+    bad.write_text("goal = [1, 2, 3]\n")
+    r = _cli("check", str(bad))
+    assert r.returncode == 1 and r.stdout == ""
+    assert r.stderr.strip().splitlines() == [f"opah: error: {bad}: start: {opah.scenario.REQUIRED}"]
