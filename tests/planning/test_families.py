@@ -43,10 +43,13 @@ def test_auto_returns_the_chord_on_the_paper_scenes(example):
 
 
 def test_a_scenario_without_candidates_is_auto_and_round_trips(tmp_path):
+    # With point obstacles (without, a scenario is the route stage's, opah.planning.route).
     p = tmp_path / "s.toml"
     p.write_text(
         "start = [0, 0, 0]\ngoal = [10, 0, 0]\n"
         '[[obstacles]]\ntype = "sphere"\ncenter = [5, 3, 0]\nradius = 1\n'
+        '[[obstacles]]\ntype = "point"\nat = [3, 4, 0]\n'
+        '[[obstacles]]\ntype = "point"\nat = [7, 4, 1]\n'
     )
     sc = opah.Scenario.from_file(p)
     assert sc.candidates == "auto"
@@ -63,8 +66,6 @@ def test_a_blocked_chord_names_the_obstacle_and_auto_falls_back_to_pairs():
     sc = opah.Scenario(start=[0, 0, 0], goal=[10, 0, 0], obstacles=[sphere], candidates="chord")
     r = opah.plan(sc)
     assert r.status == "infeasible" and "obstacles[0] (sphere)" in r.reason
-    r = opah.plan(sc.replace(candidates="auto"))
-    assert r.status == "infeasible" and "needs at least 2 point obstacles" in r.reason
     points = [{"type": "point", "at": [3.0, 4.0, 0.0]}, {"type": "point", "at": [7.0, 4.0, 1.0]}]
     r = opah.plan(sc.replace(candidates="auto", obstacles=[sphere, *points]), samples=500)
     assert r.ok and r.settings["family"] == "pairs" and r.scenario.candidates == "pairs"
@@ -96,6 +97,8 @@ def test_cli_plans_start_goal_and_obstacles_alone_and_check_lists_the_defaults(t
     p.write_text(
         "start = [0, 0, 0]\ngoal = [10, 0, 0]\n"
         '[[obstacles]]\ntype = "sphere"\ncenter = [5, 3, 0]\nradius = 1\n'
+        '[[obstacles]]\ntype = "point"\nat = [3, 4, 0]\n'
+        '[[obstacles]]\ntype = "point"\nat = [7, 4, 1]\n'
     )
     r = _cli("plan", str(p), "--quiet")
     assert r.returncode == 0, r.stderr

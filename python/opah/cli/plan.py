@@ -192,9 +192,8 @@ def format_plan(result, top: int = 10) -> str:
         for a in tried:
             out.append(f"  row {a['row']}: {a['status']} — {a['reason']}")
         out.append("")
-    family = result.settings.get("family")
-    if family is not None:  # only when a family was resolved at plan time ("chord", "auto")
-        asked = result.settings.get("candidates")
+    family, asked = result.settings.get("family"), result.settings.get("candidates")
+    if asked is not None:  # only when a family was resolved at plan time ("chord", "auto")
         out.append(
             f"candidate family: {family}" + (f" (asked for {asked!r})" if asked != family else "")
         )
