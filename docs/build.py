@@ -24,7 +24,17 @@ import pdoc.render
 
 HERE = Path(__file__).resolve().parent
 # index.md is the package page.
-PAGES = ("index", "design", "planning", "determinism", "cluster", "accuracy", "core", "routes", "peers")
+PAGES = (
+    "index",
+    "design",
+    "planning",
+    "determinism",
+    "cluster",
+    "accuracy",
+    "core",
+    "routes",
+    "peers",
+)
 
 
 def _page_module(text: str, prefix: str) -> str:
