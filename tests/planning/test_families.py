@@ -110,3 +110,27 @@ def test_cli_plans_start_goal_and_obstacles_alone_and_check_lists_the_defaults(t
     r = _cli("check", str(bad))
     assert r.returncode == 1 and r.stdout == ""
     assert r.stderr.strip().splitlines() == [f"opah: error: {bad}: start: {opah.scenario.REQUIRED}"]
+
+
+def test_the_report_of_a_chord_draws_no_surface(tmp_path):
+    # The chord's pair is one curve twice: it spans no ruled surface, and the page says none.
+    from opah import report
+
+    r = opah.plan(paper(1, candidates="auto"))
+    fig = report.scene_figure(r, n=11, developable=False)
+    assert not [t for t in fig.data if (t.name or "").endswith("surface")]
+    with pytest.raises(opah.OpahError, match="curve_b"):
+        r.surface()
+
+
+def test_cli_report_of_a_chord_result(tmp_path):
+    p = tmp_path / "s.toml"
+    p.write_text(
+        "start = [0, 0, 0]\ngoal = [10, 0, 0]\n"
+        '[[obstacles]]\ntype = "point"\nat = [3, 4, 0]\n'
+        '[[obstacles]]\ntype = "point"\nat = [7, 4, 1]\n'
+    )
+    assert _cli("plan", str(p), "--quiet", "--out", str(tmp_path / "out")).returncode == 0
+    r = _cli("report", str(tmp_path / "out" / "result.json"), "--out", str(tmp_path / "r.html"))
+    assert r.returncode == 0, r.stderr
+    assert "chord" in (tmp_path / "r.html").read_text(encoding="utf-8")

@@ -39,12 +39,15 @@ _MISSING = object()
 
 
 def pair_surfaces(res, developable=True, cache=None):
-    """(ruled surface, developable surface or None) of the chosen pair, computed once.
+    """(ruled surface, developable surface or None) of the chosen pair, computed once;
+    (None, None) when the pair is one curve twice (the chord).
 
     The developable partner is a 1-D search with clearance checks (≈ 0.5 s), so the page
     builders share one result through ``cache`` (a dict).
     """
     cache = {} if cache is None else cache
+    if res.pair.curve == res.pair.partner:
+        return None, None  # the chord's pair is one curve twice: it spans no surface
     if "ruled" not in cache:
         cache["ruled"] = res.surface()
     if developable and cache.get("developable", _MISSING) is _MISSING:
@@ -172,9 +175,9 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
             )
         )
         ruled, dev = pair_surfaces(res, developable, _cache)
-        surfaces: list[tuple[str, Any, str, bool | str]] = [
-            ("ruled surface", ruled, "#9ecae1", True)
-        ]
+        surfaces: list[tuple[str, Any, str, bool | str]] = (
+            [] if ruled is None else [("ruled surface", ruled, "#9ecae1", True)]
+        )
         if dev is not None:
             surfaces.append(("developable surface", dev, "#a1d99b", "legendonly"))
         for label, surf, color, visible in surfaces:
@@ -237,6 +240,8 @@ def surface_figure(result, *, nt: int = 201, _cache=None):
     t = np.linspace(0.0, 1.0, int(nt))
     fig = go.Figure()
     ruled, dev = pair_surfaces(res, True, _cache)
+    if ruled is None:
+        return None
     fig.add_trace(go.Scatter(x=t, y=ruled.developability(t), name="ruled surface"))
     if dev is not None:
         fig.add_trace(go.Scatter(x=t, y=dev.developability(t), name="developable surface"))

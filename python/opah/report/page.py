@@ -121,7 +121,9 @@ def report_html(
     if res.ok:
         parts.append("<h2>Robot-pose ruled surfaces</h2>")
         parts.append(surface_table(res, cache))
-        parts.append(fig_div(surface_figure(res, _cache=cache), "developability"))
+        developability = surface_figure(res, _cache=cache)
+        if developability is not None:  # None for the chord, whose pair spans no surface
+            parts.append(fig_div(developability, "developability"))
     dendro = dendrogram_figure(res)
     if dendro is not None:
         parts.append("<h2>Clustering of the best pairs (dendrogram)</h2>")

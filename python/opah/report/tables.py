@@ -188,6 +188,8 @@ def surface_table(res, cache) -> str:
         return ""
     out = []
     ruled, dev = pair_surfaces(res, True, cache)
+    if ruled is None:
+        return ""
     for label, s in (("ruled", ruled), ("developable", dev)):
         if s is None:
             out.append(f"<li>{label}: no developable partner clears the obstacles</li>")
