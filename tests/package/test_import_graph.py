@@ -2,14 +2,20 @@
 and no import circle runs through its modules (imports inside functions count).
 
 A shim is a module other than a package's ``__init__`` that defines nothing: only a docstring,
-imports and ``__all__`` (a deprecated alias of a name that moved). Users may import one; the
-package's own modules import the module that defines the name.
+imports, ``__all__``, a ``warnings.warn`` and ``sys.modules[__name__] = ...`` (a deprecated
+alias of a module that moved). Users may import one; the package's own modules import the
+module that defines the name.
 """
 
 from __future__ import annotations
 
 import ast
+import importlib
+import sys
+import warnings
 from pathlib import Path
+
+import pytest
 
 import opah
 
@@ -60,8 +66,20 @@ def _is_shim(path: Path) -> bool:
             "__all__"
         ]:
             continue
+        if isinstance(node, ast.Expr) and ast.unparse(node.value).startswith("warnings.warn("):
+            continue  # the deprecation warning of an alias
+        if isinstance(node, ast.Assign) and ast.unparse(node).startswith("sys.modules[__name__]"):
+            continue  # an alias handing on the real module
         return False
     return True
+
+
+#: The deprecated alias modules users may still import: alias → the module it re-exports.
+ALIASES = {
+    "opah.obstacles": "opah.scene",
+    "opah.examples": "opah.paper.examples",
+    "opah.planner": "opah.planning",
+}
 
 
 def test_the_graph_is_read():
@@ -119,3 +137,41 @@ def test_no_module_is_over_500_lines():
         if (n := len(path.read_text(encoding="utf-8").splitlines())) > 500
     }
     assert not long, long
+
+
+def test_every_deprecated_alias_is_a_shim():
+    # So that test_nothing_inside_the_package_imports_a_shim covers them.
+    assert {a for a in ALIASES if a in MODULES and _is_shim(MODULES[a])} == set(ALIASES)
+    assert not _is_shim(MODULES["opah.planning.plan"])
+
+
+@pytest.mark.parametrize(("alias", "target"), sorted(ALIASES.items()))
+def test_a_deprecated_alias_warns_and_hands_on_the_real_module(alias, target):
+    saved = sys.modules.pop(alias, None)
+    try:
+        with pytest.warns(DeprecationWarning, match=alias.replace(".", r"\.")):
+            mod = importlib.import_module(alias)
+    finally:
+        if saved is not None:
+            sys.modules[alias] = saved
+    # The real module itself, so opah.<alias> and the module imported never differ.
+    assert mod is importlib.import_module(target) is sys.modules[alias]
+
+
+def test_the_public_attributes_do_not_warn():
+    # opah.examples.paper(1) and opah.obstacles.Sphere are the documented spellings.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert opah.examples.paper is importlib.import_module("opah.paper.examples").paper
+        assert opah.obstacles.Sphere is importlib.import_module("opah.scene").Sphere
+
+
+def test_the_old_import_statements_work():
+    with pytest.warns(DeprecationWarning):
+        for alias in ALIASES:
+            sys.modules.pop(alias, None)
+        from opah.examples import paper
+        from opah.obstacles import Sphere
+        from opah.planner import PlanResult, plan
+    assert paper is opah.paper.paper and Sphere is opah.scene.Sphere
+    assert plan is opah.plan and PlanResult is opah.PlanResult
