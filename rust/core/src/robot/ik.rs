@@ -336,26 +336,14 @@ fn interpolate_rotation(a: &Matrix3<f64>, b: &Matrix3<f64>, s: f64) -> Matrix3<f
     a * Rotation3::new(w * s).into_inner()
 }
 
-/// Solves IK along `points` (base frame, m), starting from the seed `q0`.
-///
-/// # Arguments
-/// * `points` – n target positions of the tool origin.
-/// * `orientation` – [`Orientation::Free`] (position only), a fixed rotation, or one per point.
-/// * `q0` – the seed (dof); also where the motion starts: the first target is approached
-///   from fk(q0) by subdivision when needed. The jump bound does not apply to the first point.
-///
-/// # Returns
-/// An [`IkPath`]; an unreachable point is reported in `failure`, not as an `Err`.
-///
-/// # Errors
-/// Bad input: wrong sizes, non-finite numbers, rotations that are not rotations, bad options.
-pub fn solve_path(
+/// The checks of [`solve_path`]'s input: sizes, finite numbers, rotations, options.
+fn check_path_input(
     chain: &Chain,
     points: &[[f64; 3]],
     orientation: &Orientation,
     q0: &[f64],
     opts: &IkOptions,
-) -> Result<IkPath> {
+) -> Result<()> {
     let n = chain.dof();
     if q0.len() != n {
         return Err(Error::shape("q0", format!("({n},)"), format!("({},)", q0.len())));
@@ -391,6 +379,31 @@ pub fn solve_path(
         }
         Orientation::Free => {}
     }
+    Ok(())
+}
+
+/// Solves IK along `points` (base frame, m), starting from the seed `q0`.
+///
+/// # Arguments
+/// * `points` – n target positions of the tool origin.
+/// * `orientation` – [`Orientation::Free`] (position only), a fixed rotation, or one per point.
+/// * `q0` – the seed (dof); also where the motion starts: the first target is approached
+///   from fk(q0) by subdivision when needed. The jump bound does not apply to the first point.
+///
+/// # Returns
+/// An [`IkPath`]; an unreachable point is reported in `failure`, not as an `Err`.
+///
+/// # Errors
+/// Bad input: wrong sizes, non-finite numbers, rotations that are not rotations, bad options.
+pub fn solve_path(
+    chain: &Chain,
+    points: &[[f64; 3]],
+    orientation: &Orientation,
+    q0: &[f64],
+    opts: &IkOptions,
+) -> Result<IkPath> {
+    check_path_input(chain, points, orientation, q0, opts)?;
+    let n = chain.dof();
 
     let lower: Vec<f64> = chain.joints.iter().map(|j| j.lower).collect();
     let upper: Vec<f64> = chain.joints.iter().map(|j| j.upper).collect();

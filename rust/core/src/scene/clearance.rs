@@ -485,39 +485,37 @@ fn nearest_leaf(scene: &Scene, p: &V3) -> (f64, usize) {
     best
 }
 
-/// One curve's branch and bound, in either mode. `near`: the leaves near every curve of this
-/// sample's chunk (a margin check with a hierarchy), filtered instead of walking the
-/// hierarchy, with the same lists.
+/// The distance a leaf must come within to matter: the running minimum less the tolerance (the
+/// exact minimum, falling as pieces are measured) or the fixed margin (a margin check).
 #[inline(always)]
-fn run(
-    c: &Coefficients,
-    scene: &Scene,
-    mode: Mode,
-    tol: f64,
-    ws: &mut Workspace,
-    near: Option<&Nearby>,
-) -> Outcome {
-    let slack = slack_of(c);
-    // float64 cannot certify a gap below a few roundings of the coefficients' size.
-    let tol = tol.max(TOLERANCE_FLOOR * slack);
+fn threshold(mode: Mode, best: &Best, tol: f64) -> f64 {
+    match mode {
+        Mode::Min => best.upper - tol,
+        Mode::Margin(thr) => thr,
+    }
+}
+
+/// What is decided before any piece is measured (`Err`): an empty scene, a curve starting
+/// inside a solid mesh. Else the first bound (`Ok`): for the exact minimum the nearest leaves
+/// of r(0), r(½) and r(1), so that the box filter drops far leaves at once.
+#[inline(always)]
+fn first_bound(c: &Coefficients, scene: &Scene, mode: Mode, tol: f64) -> std::result::Result<Best, Outcome> {
     let mut best = Best { upper: f64::INFINITY, t: 0.0, point: c[0], obstacle: None };
-    let mut lower = f64::INFINITY;
     if scene.leaves.is_empty() {
-        return Outcome::Done { best, lower, tol, capped: false };
+        return Err(Outcome::Done { best, lower: f64::INFINITY, tol, capped: false });
     }
     // A curve starting inside a solid mesh is at distance 0 (elsewhere the surface distance
     // is the solid distance: entering the mesh means crossing its surface).
     if let Some(ob) = scene.inside_solid_mesh(&c[0]) {
         if let Mode::Margin(thr) = mode {
             if thr > 0.0 {
-                return Outcome::Invalid { value: 0.0, t: 0.0, obstacle: Some(ob as usize) };
+                return Err(Outcome::Invalid { value: 0.0, t: 0.0, obstacle: Some(ob as usize) });
             }
         }
         best = Best { upper: 0.0, t: 0.0, point: c[0], obstacle: Some(ob as usize) };
-        return Outcome::Done { best, lower: 0.0, tol, capped: false };
+        return Err(Outcome::Done { best, lower: 0.0, tol, capped: false });
     }
     if mode == Mode::Min {
-        // A good first bound lets the box filter drop far leaves at once.
         for t in [0.0, 0.5, 1.0] {
             let p = horner(c, t);
             let (d, k) = nearest_leaf(scene, &p);
@@ -526,42 +524,49 @@ fn run(
             }
         }
     }
-    ws.stack.clear();
-    ws.buf.clear();
-    // Without a hierarchy: keep the leaves near the whole curve's Bernstein box once, so the
-    // root pieces scan only those.
-    let mut root_len = 0;
-    if scene.bvh.is_none() {
-        // Only its box is used. On [0, 1] the Taylor shift (by 0) and the scaling (by 1) can
-        // change only the sign of a zero, which no use of a box sees: they are skipped.
-        let mut g = Geo::default();
-        geo_from_shifted(c, &mut g);
-        let thr = match mode {
-            Mode::Min => best.upper - tol,
-            Mode::Margin(thr) => thr,
-        };
-        let mut filter = BoxFilter::new(thr);
-        if scene.leaves.len() < SMALL_SCENE {
-            // A few leaves, mostly far: one well-predicted test each costs less than the
-            // lanes' fixed overhead (the same verdicts, see `BoxFilter::near_into`).
-            for (k, leaf) in scene.leaves.iter().enumerate() {
-                if !filter.far(&g.lo, &g.hi, &leaf.lo, &leaf.hi) {
-                    ws.buf.push(k as u32);
-                }
+    Ok(best)
+}
+
+/// Without a hierarchy: the leaves near the whole curve's Bernstein box, kept once at the start
+/// of the (cleared) `ws.buf`, so that the root pieces scan only those. Returns their number.
+#[inline(always)]
+fn near_curve(c: &Coefficients, scene: &Scene, thr: f64, ws: &mut Workspace, lower: &mut f64) -> usize {
+    // Only its box is used. On [0, 1] the Taylor shift (by 0) and the scaling (by 1) can
+    // change only the sign of a zero, which no use of a box sees: they are skipped.
+    let mut g = Geo::default();
+    geo_from_shifted(c, &mut g);
+    let mut filter = BoxFilter::new(thr);
+    if scene.leaves.len() < SMALL_SCENE {
+        // A few leaves, mostly far: one well-predicted test each costs less than the
+        // lanes' fixed overhead (the same verdicts, see `BoxFilter::near_into`).
+        for (k, leaf) in scene.leaves.iter().enumerate() {
+            if !filter.far(&g.lo, &g.hi, &leaf.lo, &leaf.hi) {
+                ws.buf.push(k as u32);
             }
-        } else if let Some(lanes) = &scene.lanes {
-            filter.near_into(&g.lo, &g.hi, lanes, &mut ws.buf);
         }
-        root_len = ws.buf.len(); // at the start of the (cleared) buffer
-        lower = lower.min(filter.nearest_far());
-        if root_len == 0 {
-            return Outcome::Done { best, lower, tol, capped: false };
-        }
+    } else if let Some(lanes) = &scene.lanes {
+        filter.near_into(&g.lo, &g.hi, lanes, &mut ws.buf);
     }
-    let base = if scene.bvh.is_some() { 0 } else { root_len };
-    // A margin check's threshold is fixed, so the root pieces' candidates are found all at
-    // once, before any piece is measured (see `root_lists`); the exact minimum's bound falls
-    // as pieces are measured, so each root piece is queried only when it is reached.
+    *lower = lower.min(filter.nearest_far());
+    ws.buf.len()
+}
+
+/// The initial pieces, pushed on `ws.stack`. A margin check's threshold is fixed, so the root
+/// pieces' candidates are found all at once, before any piece is measured (see `root_lists`);
+/// the exact minimum's bound falls as pieces are measured, so each root piece is queried only
+/// when it is reached.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn root_pieces(
+    c: &Coefficients,
+    scene: &Scene,
+    mode: Mode,
+    ws: &mut Workspace,
+    near: Option<&Nearby>,
+    base: usize,
+    root_len: usize,
+    lower: &mut f64,
+) {
     let eager = match mode {
         Mode::Margin(thr) => {
             geo_roots(c, &mut ws.roots);
@@ -576,7 +581,7 @@ fn run(
                         root_queries(flat, near, thr, ws);
                     }
                 }
-                None => lower = lower.min(root_lists(scene, thr, ws, root_len)),
+                None => *lower = lower.min(root_lists(scene, thr, ws, root_len)),
             }
             true
         }
@@ -591,6 +596,175 @@ fn run(
         let start = if eager { i as u32 } else { base as u32 };
         ws.stack.push(Piece { a, b, depth: 0, start, len });
     }
+}
+
+/// A queried piece's candidate leaves: found (their range in `ws.buf`), or, for a crowded
+/// piece of a margin check with a hierarchy, its halves pushed to be queried instead.
+enum Query {
+    Found(u32, u32),
+    Split,
+}
+
+/// The candidate leaves of a root piece or of a half of a crowded one (box `blo`–`bhi`), found
+/// only now so that a sample decided on an earlier piece never pays for the later ones, and
+/// with the latest threshold `thr` (or, for a margin check's root pieces, found together
+/// beforehand with the same box: see `root_queries`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn query_piece(
+    scene: &Scene,
+    mode: Mode,
+    p: &Piece,
+    (blo, bhi): (&V3, &V3),
+    thr: f64,
+    (base, root_len): (usize, usize),
+    ws: &mut Workspace,
+    near: Option<&Nearby>,
+    lower: &mut f64,
+) -> Query {
+    let root = p.len == ROOT;
+    let root_index = p.start as usize;
+    let cut = if root { base as u32 } else { p.start };
+    let start = ws.buf.len();
+    if let Some(flat) = &scene.flat {
+        ws.reached_last_root |= root && root_index == ROOTS - 1;
+        if root && ws.roots_found {
+            ws.buf.extend_from_slice(&ws.root_found[root_index]);
+        } else {
+            let (qlo, qhi) = inflate(blo, bhi, thr);
+            match near {
+                Some(near) => near.intersect_into(&qlo, &qhi, &mut ws.buf),
+                None => flat.intersect_into(&qlo, &qhi, &mut ws.query, &mut ws.buf),
+            }
+        }
+        // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
+        *lower = lower.min(thr);
+    } else {
+        let mut filter = BoxFilter::new(thr);
+        ws.buf.resize(start + root_len, 0);
+        let mut found = start;
+        for idx in 0..root_len {
+            let k = ws.buf[idx];
+            let leaf = &scene.leaves[k as usize];
+            ws.buf[found] = k;
+            found += !filter.far(blo, bhi, &leaf.lo, &leaf.hi) as usize;
+        }
+        ws.buf.truncate(found);
+        *lower = lower.min(filter.nearest_far());
+    }
+    let found = ws.buf.len() - start;
+    let margin_mode = matches!(mode, Mode::Margin(_));
+    if margin_mode && scene.bvh.is_some() && found > CROWDED && p.depth < MAX_QUERY_DEPTH {
+        // Too many leaves near this piece's box: query its halves instead, whose
+        // boxes are smaller, rather than measure every leaf at this width.
+        ws.buf.truncate(start);
+        let m = 0.5 * (p.a + p.b);
+        let depth = p.depth + 1;
+        ws.stack.push(Piece { a: m, b: p.b, depth, start: cut, len: UNQUERIED });
+        ws.stack.push(Piece { a: p.a, b: m, depth, start: cut, len: UNQUERIED });
+        return Query::Split;
+    }
+    Query::Found(start as u32, found as u32)
+}
+
+/// Measures piece `p` (Bernstein data `g`) against its candidate leaves: the exact minimum
+/// lowers `best`, a margin check stops on a leaf within the margin (`Some`); the leaves still
+/// undecided go with its halves, pushed on `ws.stack`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn measure_piece(
+    c: &Coefficients,
+    scene: &Scene,
+    mode: Mode,
+    p: &Piece,
+    g: &Geo,
+    (slack, tol): (f64, f64),
+    ws: &mut Workspace,
+    best: &mut Best,
+    lower: &mut f64,
+) -> Option<Outcome> {
+    let h = p.b - p.a;
+    let delta = g.delta(slack);
+    let (pa, pb) = g.chord();
+    let start = ws.buf.len();
+    for idx in p.start..p.start + p.len {
+        let k = ws.buf[idx as usize] as usize;
+        let thr = threshold(mode, best, tol);
+        let cap = thr + delta;
+        let (dc, u) = scene.leaf_segment_distance(k, pa, pb, cap);
+        let lo_k = (dc - delta).max(0.0);
+        if lo_k >= thr {
+            *lower = lower.min(lo_k);
+            continue;
+        }
+        let t = p.a + u * h;
+        let pt = horner(c, t);
+        let up_k = scene.leaf_point_distance(k, &pt);
+        match mode {
+            Mode::Min => {
+                if up_k < best.upper {
+                    *best =
+                        Best { upper: up_k, t, point: pt, obstacle: Some(scene.leaves[k].obstacle as usize) };
+                }
+                if lo_k >= best.upper - tol || p.depth >= MAX_DEPTH {
+                    *lower = lower.min(lo_k);
+                    continue;
+                }
+            }
+            Mode::Margin(thr) => {
+                let ob = Some(scene.leaves[k].obstacle as usize);
+                if up_k < thr {
+                    return Some(Outcome::Invalid { value: up_k, t, obstacle: ob });
+                }
+                if up_k - lo_k <= tol || p.depth >= MAX_DEPTH {
+                    return Some(Outcome::Invalid { value: lo_k, t, obstacle: ob });
+                }
+            }
+        }
+        ws.buf.push(k as u32);
+    }
+    let len = (ws.buf.len() - start) as u32;
+    if len > 0 {
+        let m = 0.5 * (p.a + p.b);
+        let (start, depth) = (start as u32, p.depth + 1);
+        ws.stack.push(Piece { a: m, b: p.b, depth, start, len });
+        ws.stack.push(Piece { a: p.a, b: m, depth, start, len });
+    }
+    None
+}
+
+/// One curve's branch and bound, in either mode: the pieces of [0, 1], depth first, each
+/// queried for its candidate leaves ([`query_piece`]) and measured ([`measure_piece`]).
+/// `near`: the leaves near every curve of this sample's chunk (a margin check with a
+/// hierarchy), filtered instead of walking the hierarchy, with the same lists.
+#[inline(always)]
+fn run(
+    c: &Coefficients,
+    scene: &Scene,
+    mode: Mode,
+    tol: f64,
+    ws: &mut Workspace,
+    near: Option<&Nearby>,
+) -> Outcome {
+    let slack = slack_of(c);
+    // float64 cannot certify a gap below a few roundings of the coefficients' size.
+    let tol = tol.max(TOLERANCE_FLOOR * slack);
+    let mut best = match first_bound(c, scene, mode, tol) {
+        Ok(best) => best,
+        Err(decided) => return decided,
+    };
+    let mut lower = f64::INFINITY;
+    ws.stack.clear();
+    ws.buf.clear();
+    let mut root_len = 0;
+    if scene.bvh.is_none() {
+        root_len = near_curve(c, scene, threshold(mode, &best, tol), ws, &mut lower);
+        if root_len == 0 {
+            return Outcome::Done { best, lower, tol, capped: false };
+        }
+    }
+    let base = if scene.bvh.is_some() { 0 } else { root_len };
+    root_pieces(c, scene, mode, ws, near, base, root_len, &mut lower);
     // Depth first: when a piece is popped, the leaves listed after its own range belong to
     // finished subtrees, so the buffer is cut back to it and stays O(depth × leaves).
     let mut pieces = 0usize;
@@ -628,114 +802,22 @@ fn run(
             p.start = start;
             p.len = found;
         } else if p.len == UNQUERIED || p.len == ROOT {
-            // A root piece or a half of a crowded one: its candidate leaves, found only now so
-            // that a sample decided on an earlier piece never pays for the later ones, and
-            // with the latest bound (or, for a margin check's root pieces, found together
-            // beforehand with the same box: see `root_queries`).
-            let thr = match mode {
-                Mode::Min => best.upper - tol,
-                Mode::Margin(thr) => thr,
-            };
-            let cut = if root { base as u32 } else { p.start };
-            let start = ws.buf.len();
-            if let Some(flat) = &scene.flat {
-                ws.reached_last_root |= root && root_index == ROOTS - 1;
-                if root && ws.roots_found {
-                    ws.buf.extend_from_slice(&ws.root_found[root_index]);
-                } else {
-                    let (qlo, qhi) = inflate(&blo, &bhi, thr);
-                    match near {
-                        Some(near) => near.intersect_into(&qlo, &qhi, &mut ws.buf),
-                        None => flat.intersect_into(&qlo, &qhi, &mut ws.query, &mut ws.buf),
-                    }
+            let thr = threshold(mode, &best, tol);
+            match query_piece(scene, mode, &p, (&blo, &bhi), thr, (base, root_len), ws, near, &mut lower) {
+                Query::Split => continue,
+                Query::Found(start, found) => {
+                    p.start = start;
+                    p.len = found;
                 }
-                // Leaves outside the inflated box are at least `thr` away (L∞ ≤ Euclidean).
-                lower = lower.min(thr);
-            } else {
-                let mut filter = BoxFilter::new(thr);
-                ws.buf.resize(start + root_len, 0);
-                let mut found = start;
-                for idx in 0..root_len {
-                    let k = ws.buf[idx];
-                    let leaf = &scene.leaves[k as usize];
-                    ws.buf[found] = k;
-                    found += !filter.far(&blo, &bhi, &leaf.lo, &leaf.hi) as usize;
-                }
-                ws.buf.truncate(found);
-                lower = lower.min(filter.nearest_far());
             }
-            let found = ws.buf.len() - start;
-            let margin_mode = matches!(mode, Mode::Margin(_));
-            if margin_mode && scene.bvh.is_some() && found > CROWDED && p.depth < MAX_QUERY_DEPTH {
-                // Too many leaves near this piece's box: query its halves instead, whose
-                // boxes are smaller, rather than measure every leaf at this width.
-                ws.buf.truncate(start);
-                let m = 0.5 * (p.a + p.b);
-                let depth = p.depth + 1;
-                ws.stack.push(Piece { a: m, b: p.b, depth, start: cut, len: UNQUERIED });
-                ws.stack.push(Piece { a: p.a, b: m, depth, start: cut, len: UNQUERIED });
-                continue;
-            }
-            p.start = start as u32;
-            p.len = found as u32;
         }
         if p.len == 0 {
             continue;
         }
         let g = own.unwrap_or_else(|| ws.roots.geo(root_index));
-        let h = p.b - p.a;
-        let delta = g.delta(slack);
-        let (pa, pb) = g.chord();
-        let start = ws.buf.len();
-        for idx in p.start..p.start + p.len {
-            let k = ws.buf[idx as usize] as usize;
-            let thr = match mode {
-                Mode::Min => best.upper - tol,
-                Mode::Margin(thr) => thr,
-            };
-            let cap = thr + delta;
-            let (dc, u) = scene.leaf_segment_distance(k, pa, pb, cap);
-            let lo_k = (dc - delta).max(0.0);
-            if lo_k >= thr {
-                lower = lower.min(lo_k);
-                continue;
-            }
-            let t = p.a + u * h;
-            let pt = horner(c, t);
-            let up_k = scene.leaf_point_distance(k, &pt);
-            match mode {
-                Mode::Min => {
-                    if up_k < best.upper {
-                        best = Best {
-                            upper: up_k,
-                            t,
-                            point: pt,
-                            obstacle: Some(scene.leaves[k].obstacle as usize),
-                        };
-                    }
-                    if lo_k >= best.upper - tol || p.depth >= MAX_DEPTH {
-                        lower = lower.min(lo_k);
-                        continue;
-                    }
-                }
-                Mode::Margin(thr) => {
-                    let ob = Some(scene.leaves[k].obstacle as usize);
-                    if up_k < thr {
-                        return Outcome::Invalid { value: up_k, t, obstacle: ob };
-                    }
-                    if up_k - lo_k <= tol || p.depth >= MAX_DEPTH {
-                        return Outcome::Invalid { value: lo_k, t, obstacle: ob };
-                    }
-                }
-            }
-            ws.buf.push(k as u32);
-        }
-        let len = (ws.buf.len() - start) as u32;
-        if len > 0 {
-            let m = 0.5 * (p.a + p.b);
-            let (start, depth) = (start as u32, p.depth + 1);
-            ws.stack.push(Piece { a: m, b: p.b, depth, start, len });
-            ws.stack.push(Piece { a: p.a, b: m, depth, start, len });
+        if let Some(decided) = measure_piece(c, scene, mode, &p, &g, (slack, tol), ws, &mut best, &mut lower)
+        {
+            return decided;
         }
     }
     Outcome::Done { best, lower, tol, capped: false }
