@@ -1,16 +1,14 @@
 """Deprecated alias of :mod:`opah.planning`: ``from opah.planning import plan, PlanResult``.
 
-Kept so that ``from opah.planner import plan, PlanResult, Pair, ...`` go on working: the
-module imported is :mod:`opah.planning` itself. Nothing inside the package imports this one.
+Kept so that ``from opah.planner import plan, PlanResult, Pair, ...`` go on working: every
+name is the one of :mod:`opah.planning`. Nothing inside the package imports this one.
 """
 
-import sys
 import warnings
 
-from . import planning as _target
+from .planning import *  # noqa: F403
+from .planning import __all__  # noqa: F401
 
 warnings.warn(
     "opah.planner is deprecated: import from opah.planning", DeprecationWarning, stacklevel=2
 )
-# The import system hands on what sys.modules holds once this file has run: the real module.
-sys.modules[__name__] = _target

@@ -2,8 +2,7 @@
 and no import circle runs through its modules (imports inside functions count).
 
 A shim is a module other than a package's ``__init__`` that defines nothing: only a docstring,
-imports, ``__all__``, a ``warnings.warn`` and ``sys.modules[__name__] = ...`` (a deprecated
-alias of a module that moved). Users may import one; the package's own modules import the
+imports, ``__all__`` and a ``warnings.warn`` (a deprecated alias of a module that moved). Users may import one; the package's own modules import the
 module that defines the name.
 """
 
@@ -68,8 +67,6 @@ def _is_shim(path: Path) -> bool:
             continue
         if isinstance(node, ast.Expr) and ast.unparse(node.value).startswith("warnings.warn("):
             continue  # the deprecation warning of an alias
-        if isinstance(node, ast.Assign) and ast.unparse(node).startswith("sys.modules[__name__]"):
-            continue  # an alias handing on the real module
         return False
     return True
 
@@ -145,17 +142,29 @@ def test_every_deprecated_alias_is_a_shim():
     assert not _is_shim(MODULES["opah.planning.plan"])
 
 
+@pytest.fixture
+def fresh_aliases():
+    """The aliases imported anew (so they warn again); afterwards the package's attributes
+    and sys.modules as they were (an import of ``opah.examples`` rebinds ``opah.examples``)."""
+    names = [a.rpartition(".")[2] for a in ALIASES]
+    attrs = {n: opah.__dict__[n] for n in names if n in opah.__dict__}
+    mods = {a: sys.modules.pop(a) for a in list(ALIASES) if a in sys.modules}
+    yield
+    for a in ALIASES:
+        sys.modules.pop(a, None)
+    sys.modules.update(mods)
+    for n in names:
+        opah.__dict__.pop(n, None)
+    opah.__dict__.update(attrs)
+
+
 @pytest.mark.parametrize(("alias", "target"), sorted(ALIASES.items()))
-def test_a_deprecated_alias_warns_and_hands_on_the_real_module(alias, target):
-    saved = sys.modules.pop(alias, None)
-    try:
-        with pytest.warns(DeprecationWarning, match=alias.replace(".", r"\.")):
-            mod = importlib.import_module(alias)
-    finally:
-        if saved is not None:
-            sys.modules[alias] = saved
-    # The real module itself, so opah.<alias> and the module imported never differ.
-    assert mod is importlib.import_module(target) is sys.modules[alias]
+def test_a_deprecated_alias_warns_and_hands_on_the_same_objects(alias, target, fresh_aliases):
+    with pytest.warns(DeprecationWarning, match=alias.replace(".", r"\.")):
+        mod = importlib.import_module(alias)
+    real = importlib.import_module(target)
+    assert mod.__all__ == real.__all__
+    assert all(getattr(mod, n) is getattr(real, n) for n in mod.__all__)
 
 
 def test_the_public_attributes_do_not_warn():
@@ -166,10 +175,8 @@ def test_the_public_attributes_do_not_warn():
         assert opah.obstacles.Sphere is importlib.import_module("opah.scene").Sphere
 
 
-def test_the_old_import_statements_work():
+def test_the_old_import_statements_work(fresh_aliases):
     with pytest.warns(DeprecationWarning):
-        for alias in ALIASES:
-            sys.modules.pop(alias, None)
         from opah.examples import paper
         from opah.obstacles import Sphere
         from opah.planner import PlanResult, plan
