@@ -1,6 +1,11 @@
 """The exceptions opah raises. Bad input: subclasses of :class:`OpahError`, a ValueError.
 :class:`Cancelled` (a computation stopped through its :class:`opah.CancelToken`) is not about
-input, so it is a plain Exception, not an OpahError."""
+input, so it is a plain Exception, not an OpahError.
+
+An error of the core says where the bad input is, as pydantic-core's errors do: ``exc.arg``
+is the argument's path (``"obstacles[1].radius"``) and ``exc.loc`` the same as a tuple of
+names and 0-based indices (``("obstacles", 1, "radius")``; ``("shapes", 1, 1)`` for λ2 of row
+1). Errors raised in Python leave them at their defaults, ``None`` and ``()``."""
 
 from ._core import (
     ArrayShapeError,
@@ -26,7 +31,32 @@ class MissingFileError(OpahError, FileNotFoundError):
 
 
 class UnreachableError(OpahError):
-    """A pose the robot cannot reach; the message names the index of the first one and why."""
+    """A pose the robot cannot reach; the message names the index of the first one and why.
+
+    Attributes:
+        index: the index of the first unreachable pose (or path point), None if unknown.
+        reason: why it is unreachable ("no IK solution converged", "joint jump", ...).
+        t: the curve parameter of that point, when the pose was a point of a curve.
+    """
+
+    index: int | None
+    reason: str | None
+    t: float | None
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        index: int | None = None,
+        reason: str | None = None,
+        t: float | None = None,
+    ):
+        super().__init__(message)
+        self.index, self.reason, self.t = index, reason, t
+
+    def __reduce__(self):
+        # Pickled (process and Dask workers) with its attributes, not the message alone.
+        return (type(self), self.args, self.__dict__)
 
 
 __all__ = [

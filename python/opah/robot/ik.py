@@ -144,11 +144,10 @@ def solve_ik(
     )
     if index is not None:
         p = pts[index]
-        unreachable = UnreachableError(
-            f"points[{index}] = ({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}) m is unreachable: {reason}"
+        raise UnreachableError(
+            f"points[{index}] = ({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}) m is unreachable: {reason}",
+            index=int(index),  # for callers that map it back to t
+            reason=reason,
         )
-        # For callers that map it back to t.
-        unreachable.index, unreachable.reason = int(index), reason  # type: ignore[attr-defined]
-        raise unreachable
     opts = dict(tol=tol, rot_tol=rot_tol, max_iter=max_iter, max_jump=max_jump, orientation=mode)
     return IKSolution(q=q, error=err, rot_error=rerr, iterations=iters, options=opts)

@@ -60,11 +60,14 @@ def curve_joint_path(
     except UnreachableError as exc:
         # Say where on the curve: the index alone means little to a caller holding a Curve.
         i = exc.index
+        if i is None:
+            raise
         p = pts[i]
-        err = UnreachableError(
+        raise UnreachableError(
             f"path point {i} of {len(pts)} (curve t = {t[i]:.6f}, scenario point "
-            f"({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}), {placement!r}): {exc}"
-        )
-        err.index, err.reason, err.t = i, exc.reason, float(t[i])
-        raise err from None
+            f"({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}), {placement!r}): {exc}",
+            index=i,
+            reason=exc.reason,
+            t=float(t[i]),
+        ) from None
     return sol.q, s_norm, {"points": base, "ik": sol, "t_curve": t, "placement": placement}
