@@ -1,7 +1,9 @@
-"""The strict, typed reader of values from files (scenarios, obstacles, plan results).
+"""The strict, typed reader of files and of their values (scenarios, obstacles, plan results).
 
-One reader for every file format: TOML/JSON scenarios and their obstacles
-(:mod:`opah.scenario`, :mod:`opah.scene`) and result files (:mod:`opah.planning.codec`).
+One reader of text files (:func:`read_text_file`: strict UTF-8, at most
+:data:`MAX_FILE_BYTES`, no NUL) and one of values, for every file format: TOML/JSON scenarios
+and their obstacles (:mod:`opah.scenario`, :mod:`opah.scene`) and result files
+(:mod:`opah.planning.codec`).
 Every error names the file (``where``, when known) and the field path (``obstacles[2].at[0]``,
 ``pair.op``): ``"{where}: {field}: {message}"``. A boolean is never a number, a string never
 a number, and only int values are indices.
@@ -10,6 +12,7 @@ a number, and only int values are indices.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any, NoReturn
 
 import numpy as np
@@ -17,7 +20,60 @@ import numpy as np
 from ._validate import first_non_finite
 from .errors import OpahError
 
-__all__ = ["FieldReader", "is_number", "show_number"]
+__all__ = ["MAX_FILE_BYTES", "FieldReader", "file_size", "is_number", "read_text_file"]
+
+#: The largest text file read (a scenario, a plan result): meshes and clouds have their own.
+MAX_FILE_BYTES = 256 * 2**20
+
+
+def file_size(n: float) -> str:
+    """``n`` bytes for a message: "1.5 MiB"."""
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024 or unit == "PiB":
+            return f"{n:.1f} {unit}"
+        n /= 1024
+    return f"{n:.1f} PiB"  # pragma: no cover
+
+
+def read_text_file(
+    path, kind: str, *, error: type[OpahError] = OpahError, size_hint: str = ""
+) -> str:
+    """The text of ``path``, a UTF-8 file of at most :data:`MAX_FILE_BYTES` without NUL.
+
+    Args:
+        path: the file.
+        kind: what it should be, for the messages ("scenario", "result").
+        error: the exception class raised (an OpahError subclass).
+        size_hint: words added to the message of a file too large ("; put meshes ...").
+
+    Raises:
+        ``error`` naming the file: missing or unreadable, too large, not UTF-8 (the first bad
+        byte and its offset), or holding NUL bytes. The size is checked before reading.
+    """
+    p = Path(path)
+    if not p.is_file():
+        why = "a folder, not a file" if p.is_dir() else "no such file"
+        raise error(f"{p}: cannot read the {kind} file ({why})")
+    try:
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise error(
+                f"{p}: {file_size(size)} is too large for a {kind} file (at most "
+                f"{file_size(MAX_FILE_BYTES)}{size_hint})"
+            )
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise error(f"{p}: cannot read the {kind} file ({exc.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(
+            f"{p}: not a {kind} file (not UTF-8 text: byte 0x{raw[exc.start]:02x} at offset "
+            f"{exc.start})"
+        ) from None
+    if "\x00" in text:
+        raise error(f"{p}: not a {kind} file (not text: it holds NUL bytes)")
+    return text
 
 
 def is_number(x) -> bool:

@@ -48,7 +48,7 @@ import numpy as np
 import tomli_w
 
 from . import _atomic
-from ._reader import FieldReader
+from ._reader import FieldReader, file_size, read_text_file
 from ._validate import MAX_COORDINATE, magnitude_message
 from .curve.shape import PAPER_BOX, ShapeBox
 from .errors import OpahError, ScenarioError
@@ -103,8 +103,6 @@ def _fail(source: str | None, fld: str, msg: str) -> NoReturn:
 # for days (about a microsecond per curve and core), and one block of draws would not fit
 # in memory; a typo such as 1e12 is caught here instead of as a MemoryError.
 MAX_SAMPLES = 10**9
-# Scenario files are small text; a larger one is a mistake (a mesh given as the scenario).
-MAX_FILE_BYTES = 256 * 2**20
 # The bytes one (λ, λ*) pair costs while it is drawn and certified (two λ, two clearances).
 _BYTES_PER_SAMPLE = 2 * 3 * 8 + 2 * 8
 
@@ -130,7 +128,7 @@ def _samples(value, source) -> int:
         _fail(
             source,
             "samples",
-            f"{n} (λ, λ*) pairs per polygon would need {_bytes(need)} to hold their draws "
+            f"{n} (λ, λ*) pairs per polygon would need {file_size(need)} to hold their draws "
             f"and clearances; at most {MAX_SAMPLES:.0e} per polygon",
         )
     return n
@@ -158,14 +156,6 @@ def _check_chord(start: np.ndarray, goal: np.ndarray, source) -> None:
             "float64 cannot resolve a path that short there (move the scene towards the "
             "origin or rescale its units)",
         )
-
-
-def _bytes(n: float) -> str:
-    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
-        if n < 1024 or unit == "PiB":
-            return f"{n:.1f} {unit}"
-        n /= 1024
-    return f"{n:.1f} PiB"  # pragma: no cover
 
 
 @dataclass(frozen=True)
@@ -417,30 +407,12 @@ class Scenario:
     def from_file(cls, path) -> Scenario:
         """Reads a ``.toml`` or ``.json`` scenario; errors name the file and the field."""
         p = Path(path)
-        if not p.is_file():
-            why = "a folder, not a file" if p.is_dir() else "no such file"
-            raise ScenarioError(f"{p}: cannot read the scenario file ({why})")
-        try:
-            size = p.stat().st_size
-            if size > MAX_FILE_BYTES:
-                raise ScenarioError(
-                    f"{p}: {_bytes(size)} is too large for a scenario file (at most "
-                    f"{_bytes(MAX_FILE_BYTES)}; put meshes and clouds in their own files)"
-                )
-            raw = p.read_bytes()
-        except OSError as exc:
-            raise ScenarioError(f"{p}: cannot read the scenario file ({exc.strerror})") from None
-        try:
-            text = raw.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise ScenarioError(
-                f"{p}: not a text file in UTF-8 (byte 0x{raw[exc.start]:02x} at offset "
-                f"{exc.start}); a scenario is a TOML or JSON text file"
-            ) from None
-        if "\x00" in text:
-            raise ScenarioError(
-                f"{p}: not a text file (it holds NUL bytes); a scenario is a TOML or JSON text file"
-            )
+        text = read_text_file(
+            p,
+            "scenario",
+            error=ScenarioError,
+            size_hint="; put meshes and clouds in their own files",
+        )
         try:
             if p.suffix.lower() == ".json":
                 data = json.loads(text)

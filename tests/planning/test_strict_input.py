@@ -87,7 +87,7 @@ def test_scenarios_compare_and_hash():
 @pytest.mark.parametrize(
     ("content", "suffix", "match"),
     [
-        (b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR", ".toml", "not a text file in UTF-8"),
+        (b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR", ".toml", "not UTF-8 text"),
         ("start = [0, 0, 0] # caf\xe9".encode("latin-1"), ".toml", "byte 0xe9"),
         (b'{"start": [0, 0, 0]\x00}', ".json", "NUL"),
         (b"[" * 100_000, ".json", "not valid JSON|nested too deeply"),
@@ -233,9 +233,9 @@ def test_booleans_are_not_numbers():
 
 
 def test_sizes_in_messages_are_binary_units():
-    from opah.scenario import _bytes
+    from opah._reader import file_size
 
-    got = [_bytes(1024**k) for k in range(7)]
+    got = [file_size(1024**k) for k in range(7)]
     assert got == [
         "1.0 B",
         "1.0 KiB",
@@ -245,7 +245,7 @@ def test_sizes_in_messages_are_binary_units():
         "1.0 PiB",
         "1024.0 PiB",
     ]
-    assert _bytes(1023) == "1023.0 B"
+    assert file_size(1023) == "1023.0 B"
 
 
 def test_a_scenario_that_is_not_a_table_names_the_top_level():
@@ -295,19 +295,19 @@ def test_to_dict_gives_plain_lists_and_the_hash_follows_the_content():
 
 
 def test_scenario_file_size_limit_and_read_errors(tmp_path, monkeypatch):
-    import opah.scenario as scenario_module
+    from opah import _reader
 
     p = tmp_path / "s.json"
     opah.examples.paper(1).to_file(p)
     size = p.stat().st_size
-    monkeypatch.setattr(scenario_module, "MAX_FILE_BYTES", size)
+    monkeypatch.setattr(_reader, "MAX_FILE_BYTES", size)
     assert Scenario.from_file(p) == opah.examples.paper(1)  # at the limit: read
-    monkeypatch.setattr(scenario_module, "MAX_FILE_BYTES", size - 1)
+    monkeypatch.setattr(_reader, "MAX_FILE_BYTES", size - 1)
     with pytest.raises(ScenarioError) as e:
         Scenario.from_file(p)
     assert str(e.value) == (
-        f"{p}: {scenario_module._bytes(size)} is too large for a scenario file (at most "
-        f"{scenario_module._bytes(size - 1)}; put meshes and clouds in their own files)"
+        f"{p}: {_reader.file_size(size)} is too large for a scenario file (at most "
+        f"{_reader.file_size(size - 1)}; put meshes and clouds in their own files)"
     )
     monkeypatch.undo()
 
@@ -318,3 +318,36 @@ def test_scenario_file_size_limit_and_read_errors(tmp_path, monkeypatch):
     with pytest.raises(ScenarioError) as e:
         Scenario.from_file(p)
     assert str(e.value) == f"{p}: cannot read the scenario file (Permission denied)"
+
+
+def test_result_and_scenario_files_are_read_under_one_policy(tmp_path, monkeypatch, result):
+    from opah import _reader
+
+    good = tmp_path / "result.json"
+    result.to_json(good)
+    nul = tmp_path / "nul.json"
+    nul.write_bytes(good.read_bytes()[:20] + b"\x00" + good.read_bytes()[20:])
+    latin = tmp_path / "latin.json"
+    latin.write_bytes(b'{"opah_result": 1, "name": "caf\xe9"}')
+    for p, words in (
+        (nul, "not a result file (not text: it holds NUL bytes)"),
+        (latin, "not a result file (not UTF-8 text: byte 0xe9 at offset 31)"),
+        (tmp_path, "cannot read the result file (a folder, not a file)"),
+        (tmp_path / "missing.json", "cannot read the result file (no such file)"),
+    ):
+        with pytest.raises(OpahError) as e:
+            PlanResult.from_json(p)
+        assert str(e.value) == f"{p}: {words}"
+    size = good.stat().st_size
+    monkeypatch.setattr(_reader, "MAX_FILE_BYTES", size - 1)
+    with pytest.raises(OpahError) as e:
+        PlanResult.from_json(good)
+    assert str(e.value) == (
+        f"{good}: {_reader.file_size(size)} is too large for a result file (at most "
+        f"{_reader.file_size(size - 1)})"
+    )
+    # the scenario's reader is the same function: the same words for the same fault
+    sc = tmp_path / "s.json"
+    sc.write_bytes(latin.read_bytes())
+    with pytest.raises(ScenarioError, match=r"not a scenario file \(not UTF-8 text: byte 0xe9"):
+        Scenario.from_file(sc)

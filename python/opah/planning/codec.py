@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _atomic
-from .._reader import FieldReader, show_number
+from .._reader import FieldReader, read_text_file, show_number
 from .._validate import first_non_finite
 from ..curve.bezier import Curve
 from ..curve.path import Path as CurvePath
@@ -91,19 +91,8 @@ def read(text_or_path) -> dict:
     where = "result"
     # JSON text starts with an object or an array ("[]" is a wrong result, not a file name).
     if not (isinstance(text_or_path, str) and text.lstrip()[:1] in ("{", "[")):
-        p = Path(text_or_path)
-        where = str(p)
-        try:
-            raw = p.read_bytes()
-        except OSError as exc:
-            raise OpahError(f"{p}: cannot read the result file ({exc.strerror})") from None
-        try:
-            text = raw.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise OpahError(
-                f"{p}: not a result file (not UTF-8 text: byte 0x{raw[exc.start]:02x} at "
-                f"offset {exc.start})"
-            ) from None
+        where = str(Path(text_or_path))
+        text = read_text_file(text_or_path, "result")
     try:
         d = json.loads(text)
     except RecursionError:
