@@ -74,6 +74,10 @@ def build(out: Path) -> None:
             warnings.simplefilter("error")
             # Listing every module repeats some that pdoc finds from the package itself.
             warnings.filterwarnings("ignore", message="The module specification .* already")
+            # The deprecated alias modules (opah.obstacles, ...) warn on import by design.
+            warnings.filterwarnings(
+                "ignore", message=r"opah\.\w+ is deprecated", category=DeprecationWarning
+            )
             pages = ["docs"] + [f"docs.{name}" for name in PAGES if name != "index"]
             pdoc.pdoc(*modules(), *pages, output_directory=out)
     print(f"wrote {out / 'index.html'}")
