@@ -21,7 +21,7 @@ import numpy as np
 from .._validate import as_array, finite
 from ..errors import ArrayShapeError, OpahError
 from .collision import CollisionCapsule
-from .urdf import URDFJoint
+from .urdf import URDFJoint, rpy_matrix
 
 __all__ = ["TOOLS", "Tool", "ToolCapsule", "robotiq_2f85_vertices"]
 
@@ -55,23 +55,6 @@ def robotiq_2f85_vertices() -> dict[str, np.ndarray]:
 
 #: The tools ``gen3(tool=...)`` knows by name.
 TOOLS = ("robotiq_2f85",)
-
-
-def _rot_rpy(rpy) -> np.ndarray:
-    """The URDF rotation of fixed-axis roll, pitch, yaw: R = Rz(y) Ry(p) Rx(r)."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(r),
-        math.sin(r),
-        math.cos(p),
-        math.sin(p),
-        math.cos(y),
-        math.sin(y),
-    )
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return rz @ ry @ rx
 
 
 def _vec3(value, name: str) -> tuple[float, float, float]:
@@ -161,7 +144,7 @@ class Tool:
         rot, pos = np.eye(3), np.zeros(3)
         for j in joints[last + 1 :]:
             pos = pos + rot @ np.asarray(j.xyz, float)
-            rot = rot @ _rot_rpy(j.rpy)
+            rot = rot @ rpy_matrix(j.rpy)
         tip = joints[-1].child
         tcp = URDFJoint(
             name=f"{self.name}_tcp",

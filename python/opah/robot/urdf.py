@@ -198,7 +198,7 @@ def parse_urdf(source: str | os.PathLike, *, tip: str | None = None) -> tuple[st
     return root.get("name", ""), joints
 
 
-def _rpy_matrix(rpy) -> np.ndarray:
+def rpy_matrix(rpy) -> np.ndarray:
     """R = Rz(yaw) Ry(pitch) Rx(roll), the URDF convention."""
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = (
@@ -242,7 +242,7 @@ def parse_collision(source, joints: list[URDFJoint]) -> tuple[list, list[str]]:
     for j in joints:
         if j.type == "fixed":
             f, rot, xyz = placed[j.parent]
-            o_rot = _rpy_matrix(j.rpy)
+            o_rot = rpy_matrix(j.rpy)
             placed[j.child] = (f, rot @ o_rot, rot @ np.asarray(j.xyz) + xyz)
         else:
             frame += 1
@@ -283,6 +283,6 @@ def parse_collision(source, joints: list[URDFJoint]) -> tuple[list, list[str]]:
             else:
                 raise URDFError(f"{where}: geometry <{kind}> is not supported")
             cap = primitive_capsule(name, f, kind, dims)
-            c_rot = _rpy_matrix(c_rpy)
+            c_rot = rpy_matrix(c_rpy)
             capsules.append(cap.transformed(rot @ c_rot, rot @ np.asarray(c_xyz) + xyz, f))
     return capsules, sorted(set(skipped))
