@@ -18,14 +18,21 @@ dev: ## Editable install for development (release build, rebuild after Rust chan
 	$(PYTHON) -m pip install maturin
 	$(PYTHON) -m maturin develop --release --extras test
 
-test: ## Every test: the Rust core (cargo test), then pytest and the docstring examples
+test: ## The Python tests and the docstring examples, against the installed build (no compile)
+	@echo ">> running the Python tests and the docstring examples with $(PYTHON) (the installed opah)"
+	$(PYTHON) -m pytest -q
+	$(PYTHON) -m pytest -q --doctest-modules --pyargs opah
+
+# The core's own Rust tests are a second build (the dev profile with the tests' dependencies):
+# kept out of `make test`, which only runs against the build pip installed, so that installing
+# and testing compile the core once. CI runs both.
+test-rust: ## The Rust core's tests (cargo test; compiles a dev build of its own, minutes)
 	@echo ">> compiling the Rust tests (the first time takes a few minutes; progress below)"
 	cargo test --no-run
 	@echo ">> running the Rust tests"
 	cargo test --quiet
-	@echo ">> running the Python tests and the docstring examples with $(PYTHON)"
-	$(PYTHON) -m pytest -q
-	$(PYTHON) -m pytest -q --doctest-modules --pyargs opah
+
+test-all: test-rust test ## Both: the Rust core's tests, then the Python tests and examples
 
 # The release wheel: the stable ABI of CPython >= 3.10 (one wheel for every version), linked by
 # zig (ziglang from PyPI) against glibc 2.28, so that it installs on any manylinux_2_28 system;
@@ -85,4 +92,4 @@ mutate: ## Mutation testing (mutmut) of planning/, scene/, the engine's cells, b
 	env -u PYTHONPATH nice -n 10 $$py -m mutmut run --max-children $(or $(JOBS),2) || true; \
 	env -u PYTHONPATH $$py -m mutmut results
 
-.PHONY: help install dev test wheel test-wheel lint docs fmt bench plan mutate
+.PHONY: help install dev test test-rust test-all wheel test-wheel lint docs fmt bench plan mutate
