@@ -1,4 +1,4 @@
-"""The multi-objective function of the paper's Eq. 7, from batch metrics.
+"""The objective OP: one :class:`Objective`, a weighted sum of named terms (the paper's Eq. 7).
 
 OP = α1 O_J + α2 O_κ + α3 O_d + α4 O_L with
 
@@ -7,63 +7,304 @@ OP = α1 O_J + α2 O_κ + α3 O_d + α4 O_L with
   i.e. to the original line path), O_L = L (length).
 
 The raw terms differ by orders of magnitude and carry different units, so by default
-(``normalize="chord"``) each is made dimensionless with the chord D = ||P_N − P0||:
-O_J / D², O_κ · D², O_d / D, O_L / D — invariant under rigid motions and uniform scaling.
-``normalize="none"`` gives the raw form the paper prints (without its unstated weights).
+(``normalize="chord"``) each is made dimensionless with the chord D = ||P_N − P0||: a term of
+length dimension p is divided by Dᵖ (O_J / D², O_κ · D², O_d / D, O_L / D), which makes OP
+invariant under rigid motions and uniform scaling. ``normalize="none"`` gives the raw form the
+paper prints (without its unstated weights).
 
 Beyond the paper, two geometric terms can be weighted in (:mod:`opah.curve.smoothness`): the
-arc-length jerk J = ∫‖d³r/ds³‖² ds and max κ, normalised as J·D³ and max κ·D. A scenario
-names them in a ``weights`` table (``weights = {length = 0.5, arc_jerk = 0.5}``); their
-weights are 0 unless given, and then OP is exactly the paper's Eq. 7.
+arc-length jerk J = ∫‖d³r/ds³‖² ds (p = −3) and max κ (p = −1). A scenario names them in a
+``weights`` table (``weights = {length = 0.5, arc_jerk = 0.5}``); their weights are 0 unless
+given, and then OP is exactly the paper's Eq. 7.
+
+As in OMPL's ``MultiOptimizationObjective``, an :class:`Objective` is a weighted sum of
+objectives: each :class:`Term` names the metric column it reads, the batch function
+(:class:`MetricSource`) that computes that column, and its length dimension, from which the
+objective's :attr:`~Objective.scale` follows; the chord normalisation is computed nowhere
+else. A new term is one :class:`Term` in :data:`KNOWN_TERMS` (and, for a new kind of metric,
+one :class:`MetricSource` in :data:`SOURCES`); an :class:`Objective` may also be built on
+terms of its own (``Objective(weights, chord, terms=(...))``).
+
+>>> obj = Objective({"jerk": 0.25, "curvature": 0.25, "distance": 0.25, "length": 0.25}, 2.0)
+>>> obj.scale.tolist()[:4]
+[0.25, 4.0, 0.5, 0.5]
+>>> m = {"jerk_energy": 4.0, "curvature_energy": 0.5, "distance_objective": 6.0, "length": 2.0}
+>>> obj.op(m)  # 0.25 * (4/4 + 0.5*4 + 6/2 + 2/2)
+1.75
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from typing import overload
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import cast, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .curve.bezier import METRICS
+from .curve.smoothness import SMOOTHNESS, batch_smoothness
 from .errors import OpahError
+from .evaluate import batch_metrics
 
-TERMS = ("jerk", "curvature", "distance", "length")
-#: The geometric terms a ``weights`` table may add, and the metric each one weighs.
-SMOOTHNESS_TERMS = ("arc_jerk", "max_curvature")
-WEIGHT_NAMES = (*TERMS, *SMOOTHNESS_TERMS)
+#: The ways of making the terms comparable: "chord" (dimensionless) or "none" (raw).
+NORMALIZE_MODES = ("chord", "none")
 
 
-def smoothness_part(
-    metrics: Mapping[str, ArrayLike], weights: ArrayLike, chord: float, normalize: str = "chord"
-) -> np.ndarray:
-    """(S,) w5·J + w6·max κ (×D³ and ×D under ``normalize="chord"``) from the
-    ``arc_jerk`` and ``max_curvature`` columns of :func:`opah.curve.batch_smoothness`."""
-    w = np.asarray(weights, dtype=float)
-    scale = np.array([chord**3, chord]) if normalize == "chord" else np.ones(2)
-    j = np.asarray(metrics["arc_jerk"], dtype=float)
-    k = np.asarray(metrics["max_curvature"], dtype=float)
-    return j * (w[0] * scale[0]) + k * (w[1] * scale[1])
+@dataclass(frozen=True)
+class MetricSource:
+    """A batch function whose columns the terms read.
+
+    Attributes:
+        name: how a :class:`Term` names it ("metrics").
+        columns: the columns it returns, each (S,) float64.
+        compute: ``compute(control_points (4, 3), shapes (S, 3), cancel)`` → mapping of
+            ``columns``, for λ anywhere (domain "any"), as a sweep evaluates them.
+    """
+
+    name: str
+    columns: tuple[str, ...]
+    compute: Callable[..., Mapping[str, np.ndarray]] = field(repr=False)
+
+
+def _metrics(points, shapes, cancel=None):
+    return batch_metrics(points, shapes, domain="any", cancel=cancel)
+
+
+def _smoothness(points, shapes, cancel=None):
+    return batch_smoothness(points, shapes, domain="any", cancel=cancel)
+
+
+#: The sources by name. "metrics" (:func:`opah.batch_metrics`) is always evaluated; another
+#: source only when one of its terms has a weight.
+SOURCES: dict[str, MetricSource] = {
+    s.name: s
+    for s in (
+        MetricSource("metrics", METRICS, _metrics),
+        MetricSource("smoothness", SMOOTHNESS, _smoothness),
+    )
+}
+PRIMARY = "metrics"
+
+
+@dataclass(frozen=True)
+class Term:
+    """One objective term.
+
+    Attributes:
+        name: what a scenario's ``weights`` call it ("jerk").
+        metric: the column it reads ("jerk_energy").
+        dimension: its length dimension p (the term scales as Dᵖ under a uniform scaling);
+            the chord normalisation divides it by Dᵖ.
+        source: the :class:`MetricSource` that computes ``metric``.
+        nonnegative: the term is ≥ 0 for every curve. The sweep's certified lower bound of
+            OP (:mod:`opah.engine.bound`) counts a term outside the paper's four as 0, which
+            needs it; a weighted term that is not turns pruning off.
+    """
+
+    name: str
+    metric: str
+    dimension: int
+    source: str = PRIMARY
+    nonnegative: bool = True
+
+    def scale(self, chord: float) -> float:
+        """1 / chordᵖ, the factor of the chord normalisation."""
+        # 1/D, not D**-1: the bits the normalisation always had.
+        return 1.0 / chord if self.dimension == 1 else chord**-self.dimension
+
+
+#: The paper's four terms (Eq. 7), in the order of a scenario's list of ``weights``.
+PAPER_TERMS = (
+    Term("jerk", "jerk_energy", 2),
+    Term("curvature", "curvature_energy", -2),
+    Term("distance", "distance_objective", 1),
+    Term("length", "length", 1),
+)
+#: The geometric terms that compare curves of any polygon or family.
+GEOMETRIC_TERMS = (
+    Term("arc_jerk", "arc_jerk", -3, "smoothness"),
+    Term("max_curvature", "max_curvature", -1, "smoothness"),
+)
+#: Every term a scenario's ``weights`` may name, in the order of its record.
+KNOWN_TERMS = (*PAPER_TERMS, *GEOMETRIC_TERMS)
+
+TERMS = tuple(t.name for t in PAPER_TERMS)
+#: The names of the terms beyond the paper's (a scenario's ``smoothness_weights``, in order).
+SMOOTHNESS_TERMS = tuple(t.name for t in GEOMETRIC_TERMS)
+WEIGHT_NAMES = tuple(t.name for t in KNOWN_TERMS)
+
+
+@dataclass(frozen=True)
+class Objective:
+    """OP = Σ_j weights[j] · scale[j] · term_j(metrics): a weighted sum of named terms.
+
+    Args:
+        weights: a mapping term name → weight (absent terms weigh 0) or one weight per term,
+            in the order of ``terms``.
+        chord: D, the length scale of the "chord" normalisation.
+        normalize: "chord" or "none".
+        terms: the :class:`Term` s (default :data:`KNOWN_TERMS`); the terms of the "metrics"
+            source are summed as one matrix product (the bits OP always had), the others
+            added one by one, in order, when weighted.
+    """
+
+    weights: Mapping[str, float] | Sequence[float]
+    chord: float
+    normalize: str = "chord"
+    terms: tuple[Term, ...] = KNOWN_TERMS
+
+    def __post_init__(self):
+        names = [t.name for t in self.terms]
+        w = self.weights
+        if isinstance(w, Mapping):
+            extra = sorted(set(w) - set(names))
+            if extra:
+                raise OpahError(f"weights: no term named {extra[0]!r}; terms: {names}")
+            w = [w.get(n, 0.0) for n in names]
+        w = tuple(float(v) for v in w)
+        if len(w) != len(names):
+            raise OpahError(f"weights: expected {len(names)} numbers ({names}), got {len(w)}")
+        if self.normalize not in NORMALIZE_MODES:
+            raise OpahError(f"normalize: expected 'chord' or 'none', got {self.normalize!r}")
+        unknown = sorted({t.source for t in self.terms} - set(SOURCES))
+        if unknown:
+            raise OpahError(f"terms: unknown metric source {unknown[0]!r}")
+        object.__setattr__(self, "weights", w)
+
+    # -- what it weighs ----------------------------------------------------------------
+    @property
+    def values(self) -> tuple[float, ...]:
+        """The weights, one per term in the order of :attr:`terms`."""
+        return cast("tuple[float, ...]", self.weights)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(t.name for t in self.terms)
+
+    def weight(self, name: str) -> float:
+        """The weight of the term ``name`` (0 for a term this objective does not have)."""
+        return dict(zip(self.names, self.values, strict=True)).get(name, 0.0)
+
+    @property
+    def scale(self) -> np.ndarray:
+        """(k,) the factors that make the terms comparable (ones without normalisation)."""
+        if self.normalize == "chord":
+            return np.array([t.scale(self.chord) for t in self.terms])
+        return np.ones(len(self.terms))
+
+    def part(self, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+        """((n,) weights, (n,) scale) of the terms ``names``, in that order (weight 0 and
+        scale 1 for a name this objective lacks)."""
+        at = {t.name: i for i, t in enumerate(self.terms)}
+        w = np.asarray([*self.values, 0.0], dtype=float)
+        scale = np.append(self.scale, 1.0)
+        idx = [at.get(n, len(self.terms)) for n in names]
+        return w[idx], scale[idx]
+
+    def _weighted(self) -> list[int]:
+        """Indices of the terms outside the primary source that have a weight."""
+        return [
+            i for i, t in enumerate(self.terms) if t.source != PRIMARY and self.values[i] != 0.0
+        ]
+
+    @property
+    def sources(self) -> tuple[str, ...]:
+        """The metric sources OP needs: the primary one, then those of weighted terms."""
+        out = [PRIMARY]
+        for i in self._weighted():
+            if self.terms[i].source not in out:
+                out.append(self.terms[i].source)
+        return tuple(out)
+
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """The metric columns a sweep computes for OP (those of :attr:`sources`)."""
+        return tuple(c for s in self.sources for c in SOURCES[s].columns)
+
+    @property
+    def bounded_by_paper_terms(self) -> bool:
+        """Every weighted term outside the paper's four is ≥ 0, so a lower bound of the paper's
+        part of OP bounds OP."""
+        return all(
+            t.nonnegative
+            for t, w in zip(self.terms, self.values, strict=True)
+            if w != 0.0 and t.name not in TERMS
+        )
+
+    def evaluate(self, control_points, shapes, cancel=None) -> dict[str, np.ndarray]:
+        """The :attr:`columns` of the curves ``shapes`` (S, 3) on ``control_points`` (4, 3)."""
+        met: dict[str, np.ndarray] = {}
+        for s in self.sources:
+            met.update(SOURCES[s].compute(control_points, shapes, cancel=cancel))
+        return met
+
+    def complete(self, metrics: Mapping, control_points, shapes) -> Mapping:
+        """``metrics`` (a dict of (S,) arrays or of floats) with the columns OP needs and it
+        lacks computed for ``shapes`` (S, 3) or (3,) on ``control_points``."""
+        missing = [s for s in self.sources if SOURCES[s].columns[0] not in metrics]
+        if not missing:
+            return metrics
+        scalar = np.ndim(next(iter(metrics.values()))) == 0
+        out = dict(metrics)
+        for s in missing:
+            extra = SOURCES[s].compute(control_points, np.atleast_2d(shapes))
+            out.update({k: (float(v[0]) if scalar else v) for k, v in extra.items()})
+        return out
+
+    # -- the value -------------------------------------------------------------------
+    def term_values(self, metrics: Mapping[str, ArrayLike]) -> np.ndarray:
+        """(S, k) the scaled terms ((k,) for one curve), every term's column needed."""
+        raw = np.stack([np.asarray(metrics[t.metric], dtype=float) for t in self.terms], axis=-1)
+        return raw * self.scale if self.normalize == "chord" else raw
+
+    @overload
+    def op(self, metrics: Mapping[str, float], control_points=None, shapes=None) -> float: ...
+    @overload
+    def op(
+        self, metrics: Mapping[str, np.ndarray], control_points=None, shapes=None
+    ) -> np.ndarray: ...
+    def op(self, metrics, control_points=None, shapes=None):
+        """OP per sample, (S,) (or a float for the metrics of one curve, as from ``Curve.metrics``).
+
+        The columns of weighted terms outside ``metrics`` are computed for ``shapes`` on
+        ``control_points`` when those are given (see :meth:`complete`).
+        """
+        if control_points is not None:
+            metrics = self.complete(metrics, control_points, shapes)
+        primary = [i for i, t in enumerate(self.terms) if t.source == PRIMARY]
+        raw = np.stack(
+            [np.asarray(metrics[self.terms[i].metric], dtype=float) for i in primary], axis=-1
+        )
+        scale = self.scale
+        if self.normalize == "chord":
+            raw = raw * scale[primary]
+        op = raw @ np.asarray([self.values[i] for i in primary], dtype=float)
+        extra = None
+        for i in self._weighted():
+            part = np.asarray(metrics[self.terms[i].metric], dtype=float) * (
+                self.values[i] * scale[i]
+            )
+            extra = part if extra is None else extra + part
+        if extra is not None:
+            op = op + extra
+        return float(op) if np.ndim(op) == 0 else op
+
+    # -- a scenario's weights -----------------------------------------------------------
+    def record(self) -> list[float] | dict[str, float]:
+        """The weights as a scenario writes them: the paper's list of four, or, with another
+        term weighted, the table by name (every term)."""
+        if not self._weighted():
+            return [self.weight(n) for n in TERMS]
+        return dict(zip(self.names, self.values, strict=True))
 
 
 def objective_terms(
     metrics: Mapping[str, ArrayLike], chord: float, normalize: str = "chord"
 ) -> np.ndarray:
     """(S, 4) objective terms (O_J, O_κ, O_d, O_L) from :func:`opah.batch_metrics` output."""
-    terms = np.stack(
-        [
-            np.asarray(metrics["jerk_energy"], dtype=float),
-            np.asarray(metrics["curvature_energy"], dtype=float),
-            np.asarray(metrics["distance_objective"], dtype=float),
-            np.asarray(metrics["length"], dtype=float),
-        ],
-        axis=-1,
-    )
-    if normalize == "chord":
-        terms = terms * np.array([chord**-2, chord**2, 1.0 / chord, 1.0 / chord])
-    elif normalize != "none":
-        raise OpahError(f"normalize: expected 'chord' or 'none', got {normalize!r}")
-    return terms
+    return Objective((0.25,) * 4, chord, normalize, PAPER_TERMS).term_values(metrics)
 
 
 @overload
@@ -89,34 +330,21 @@ def op_value(
     normalize: str = "chord",
     smoothness_weights: ArrayLike | None = None,
 ) -> float | np.ndarray:
-    """OP per sample, (S,) (or a float for the metrics of one curve, as from ``Curve.metrics``).
+    """OP per sample, (S,) (or a float for the metrics of one curve); see :meth:`Objective.op`.
 
-    ``smoothness_weights``: (w_arc_jerk, w_max_curvature); when either is nonzero the
-    metrics need ``arc_jerk`` and ``max_curvature`` too (see :func:`smoothness_part`)."""
-    op = objective_terms(metrics, chord, normalize) @ np.asarray(weights, dtype=float)
-    if smoothness_weights is not None and np.any(np.asarray(smoothness_weights, dtype=float)):
-        op = op + smoothness_part(metrics, smoothness_weights, chord, normalize)
-    return float(op) if np.ndim(op) == 0 else op
-
-
-def scenario_op(sc, metrics: Mapping, control_points=None, shapes=None):
-    """OP under the scenario ``sc``'s weights (its smoothness terms included) of ``metrics``
-    (a dict of (S,) arrays or of floats); when the scenario weighs the smoothness terms and
-    ``metrics`` lacks them, they are computed for ``shapes`` (S, 3) on ``control_points``."""
-    if any(sc.smoothness_weights) and "arc_jerk" not in metrics:
-        from .curve.smoothness import batch_smoothness  # the core binding; only these terms need it
-
-        extra = batch_smoothness(control_points, np.atleast_2d(shapes), domain="any")
-        scalar = np.ndim(next(iter(metrics.values()))) == 0
-        metrics = {**metrics, **{k: (float(v[0]) if scalar else v) for k, v in extra.items()}}
-    return op_value(metrics, sc.weights, sc.chord, sc.normalize, sc.smoothness_weights)
+    ``weights``: the paper's four; ``smoothness_weights``: (w_arc_jerk, w_max_curvature),
+    and when either is nonzero the metrics need ``arc_jerk`` and ``max_curvature`` too."""
+    w = tuple(np.asarray(weights, dtype=float).tolist())
+    s = (0.0,) * len(SMOOTHNESS_TERMS) if smoothness_weights is None else smoothness_weights
+    smooth = tuple(np.asarray(s, dtype=float).tolist())
+    return Objective(dict(zip(WEIGHT_NAMES, w + smooth, strict=True)), chord, normalize).op(metrics)
 
 
 def parse_weights(w, smooth, number, fail):
-    """(the paper's four weights, the two smoothness weights) from a scenario's ``weights``:
-    a list of four (the paper's terms, ``smooth`` kept) or a table by :data:`WEIGHT_NAMES`
-    (missing names 0); all six ≥ 0 and summing to 1. ``number(value, field)`` reads one
-    number, ``fail(field, message)`` raises naming the field."""
+    """(the paper's four weights, the weights of :data:`SMOOTHNESS_TERMS`) from a scenario's
+    ``weights``: a list of four (the paper's terms, ``smooth`` kept) or a table by
+    :data:`WEIGHT_NAMES` (missing names 0); all ≥ 0 and summing to 1. ``number(value,
+    field)`` reads one number, ``fail(field, message)`` raises naming the field."""
     if isinstance(w, Mapping):
         unknown = sorted(set(w) - set(WEIGHT_NAMES))
         if unknown:
@@ -131,8 +359,9 @@ def parse_weights(w, smooth, number, fail):
             f"({', '.join(WEIGHT_NAMES)}), got {w!r}",
         )
     ws = tuple(number(v, f"weights[{i}]") for i, v in enumerate(w))
-    if not isinstance(smooth, (Sequence, np.ndarray)) or len(smooth) != 2:
-        fail("smoothness_weights", f"expected 2 numbers, got {smooth!r}")
+    n = len(SMOOTHNESS_TERMS)
+    if not isinstance(smooth, (Sequence, np.ndarray)) or len(smooth) != n:
+        fail("smoothness_weights", f"expected {n} numbers, got {smooth!r}")
     smooth = tuple(number(v, f"weights.{k}") for k, v in zip(SMOOTHNESS_TERMS, smooth, strict=True))
     every = ws + smooth
     if not all(math.isfinite(v) for v in every):  # pragma: no cover - number() checks
@@ -144,9 +373,17 @@ def parse_weights(w, smooth, number, fail):
     return ws, smooth
 
 
-def weights_record(weights, smooth):
-    """A scenario's ``weights`` as written: the paper's list of four, or, with a smoothness
-    term, the table by name."""
-    if not any(smooth):
-        return list(weights)
-    return dict(zip(WEIGHT_NAMES, (*weights, *smooth), strict=True))
+__all__ = [
+    "GEOMETRIC_TERMS",
+    "KNOWN_TERMS",
+    "NORMALIZE_MODES",
+    "PAPER_TERMS",
+    "SOURCES",
+    "TERMS",
+    "WEIGHT_NAMES",
+    "MetricSource",
+    "Objective",
+    "Term",
+    "objective_terms",
+    "op_value",
+]

@@ -40,6 +40,7 @@ import json
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields, replace
+from functools import cached_property
 from itertools import combinations, permutations
 from pathlib import Path
 from typing import NoReturn
@@ -52,7 +53,8 @@ from ._reader import FieldReader, file_size, read_text_file
 from ._validate import MAX_COORDINATE, magnitude_message
 from .curve.shape import PAPER_BOX, ShapeBox
 from .errors import OpahError, ScenarioError
-from .objectives import parse_weights, weights_record
+from .objectives import NORMALIZE_MODES as NORMALIZE_MODES  # re-exported: it was defined here
+from .objectives import SMOOTHNESS_TERMS, WEIGHT_NAMES, Objective, parse_weights
 from .scene.kinds import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
 from .scene.kinds import Obstacle, Point
 from .scene.scene import Scene
@@ -70,7 +72,6 @@ REQUIRED = (
 )
 #: The index pair of the chord polygon (its inner points are not obstacles).
 CHORD = (-1, -1)
-NORMALIZE_MODES = ("chord", "none")
 # What a scenario unit may be: the lengths a robot placement can map (opah.robot.placement).
 UNITS = ("m", "dm", "cm", "mm")
 KEYS = (
@@ -177,7 +178,7 @@ class Scenario:
     tool_radius: float = 0.0
     shape_box: ShapeBox = PAPER_BOX
     weights: tuple[float, float, float, float] = (0.25, 0.25, 0.25, 0.25)
-    smoothness_weights: tuple[float, float] = (0.0, 0.0)
+    smoothness_weights: tuple[float, ...] = (0.0,) * len(SMOOTHNESS_TERMS)
     normalize: str = "chord"
     samples: int = 10_000
     seed: int = 0
@@ -352,13 +353,17 @@ class Scenario:
                 out[k] = [self.start, w[i], w[j], self.goal]
         return out
 
-    def _weights_record(self):
-        return weights_record(self.weights, self.smoothness_weights)
-
     @property
     def chord(self) -> float:
         """D = ||goal − start||, the length scale of the "chord" normalisation."""
         return float(np.linalg.norm(self.goal - self.start))
+
+    @cached_property
+    def objective(self) -> Objective:
+        """OP of this scenario: its weights (the paper's four and :attr:`smoothness_weights`)
+        over :data:`opah.objectives.KNOWN_TERMS`, its chord and normalisation."""
+        weights = dict(zip(WEIGHT_NAMES, (*self.weights, *self.smoothness_weights), strict=True))
+        return Objective(weights, self.chord, self.normalize)
 
     def replace(self, **changes) -> Scenario:
         """A copy with some fields changed (validated again)."""
@@ -375,7 +380,7 @@ class Scenario:
             "margin": self.margin,
             "tool_radius": self.tool_radius,
             "shape_box": self.shape_box.as_list(),
-            "weights": self._weights_record(),
+            "weights": self.objective.record(),
             "normalize": self.normalize,
             "samples": self.samples,
             "seed": self.seed,
@@ -458,7 +463,7 @@ class Scenario:
             (
                 f"  weights (jerk, curvature, distance, length) = {list(self.weights)}"
                 if not any(self.smoothness_weights)
-                else f"  weights {self._weights_record()}"
+                else f"  weights {self.objective.record()}"
             )
             + f", normalize = {self.normalize!r}",
         ]

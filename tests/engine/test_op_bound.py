@@ -11,11 +11,17 @@ from hypothesis import strategies as st
 
 import opah
 from opah.engine import bound as B
-from opah.engine.bound import op_lower_bound, op_scale
-from opah.objectives import op_value
+from opah.engine.bound import op_lower_bound
+from opah.objectives import TERMS, Objective, op_value
 from opah.paper.examples import paper
 
 ONE_HOT = [tuple(float(i == k) for i in range(4)) for k in range(4)]
+
+
+def _scale(chord, normalize):
+    """(4,) the objective's normalisation factors of the paper's terms (the weights do not
+    enter them)."""
+    return Objective({}, chord, normalize).part(TERMS)[1]
 
 
 def _polygon(rng: np.random.Generator, chord: float) -> np.ndarray:
@@ -67,7 +73,7 @@ def test_the_bound_is_below_every_curves_op(log_chord, normalize, weights, seed)
     lam[:4] = 0.0  # the classical curve, on a straight polygon a straight line
     lam[4:8] *= 1e-3
     chord_true = float(np.linalg.norm(p[3] - p[0]))
-    lb = op_lower_bound(p, lam, weights, op_scale(chord_true, normalize))
+    lb = op_lower_bound(p, lam, weights, _scale(chord_true, normalize))
     op = _true_op(p, lam, weights, chord_true, normalize)
     assert np.all(np.isfinite(lb)) and np.all(lb <= op), (lb - op).max()
 
@@ -80,7 +86,7 @@ def test_the_jerk_only_bound_is_the_jerk_less_its_rounding_allowance(normalize):
     p = _polygon(rng, 7.0)
     lam = rng.uniform(-1, 1, (50, 3))
     chord = float(np.linalg.norm(p[3] - p[0]))
-    lb = op_lower_bound(p, lam, ONE_HOT[0], op_scale(chord, normalize))
+    lb = op_lower_bound(p, lam, ONE_HOT[0], _scale(chord, normalize))
     op = _true_op(p, lam, ONE_HOT[0], chord, normalize)
     np.testing.assert_allclose(lb / op, 1 - 1e-6, rtol=1e-9)
 
@@ -92,7 +98,7 @@ def test_the_length_bound_is_tight_on_a_straight_polygon():
         p = np.outer(np.array([0.0, 1 / 3, 2 / 3, 1.0]) * chord, [0.6, 0.8, 0.0])
         lam = np.zeros((1, 3))
         for normalize in ("chord", "none"):
-            lb = op_lower_bound(p, lam, ONE_HOT[3], op_scale(chord, normalize))
+            lb = op_lower_bound(p, lam, ONE_HOT[3], _scale(chord, normalize))
             op = _true_op(p, lam, ONE_HOT[3], chord, normalize)
             np.testing.assert_allclose(lb / op, 1 - 1e-6, rtol=1e-9)
 
@@ -127,6 +133,6 @@ def test_the_distance_bound_is_tight_when_the_inner_points_are_the_ends():
         p = np.array([0 * u, 0 * u, u, u])
         lam = np.zeros((1, 3))
         for normalize in ("chord", "none"):
-            lb = op_lower_bound(p, lam, ONE_HOT[2], op_scale(chord, normalize))
+            lb = op_lower_bound(p, lam, ONE_HOT[2], _scale(chord, normalize))
             op = _true_op(p, lam, ONE_HOT[2], chord, normalize)
             np.testing.assert_allclose(lb / op, 1 - 1e-6, rtol=1e-9)

@@ -133,5 +133,8 @@ class BlockData:
             # Over the whole block once: cheaper than gathering the rows' λ first, and each
             # value is the same elementwise arithmetic either way.
             bound = self.spec.bounds[self.polygon]
-            self._bound = bound(self.shapes[0]) + bound(self.shapes[1])
+            if bound is None:  # an objective without a certified bound: nothing is pruned
+                self._bound = np.full(len(self.shapes[0]), -np.inf)
+            else:
+                self._bound = bound(self.shapes[0]) + bound(self.shapes[1])
         return self._bound[rows]

@@ -3,7 +3,8 @@
 O_J is exact (the core's closed-form jerk energy, the same bits as the metrics' own); O_κ ≥ 0;
 L ≥ ||P3 − P0||; and by the triangle inequality Σ_i ||r − P_i|| ≥ ||P3 − P0|| + ||P2 − P1||
 pointwise, so O_d is at least that. A relative 1e-6 is taken off to cover rounding and
-quadrature error.
+quadrature error. A weighted term beyond the paper's four counts as 0, which holds for the
+terms that are ≥ 0 (:attr:`opah.objectives.Term.nonnegative`); with another, there is no bound.
 """
 
 from __future__ import annotations
@@ -13,12 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _core
-
-
-def op_scale(chord: float, normalize: str) -> np.ndarray:
-    """(4,) the factors that make (O_J, O_κ, O_d, O_L) dimensionless (see opah.objectives)."""
-    D = chord
-    return np.array([D**-2, D**2, 1.0 / D, 1.0 / D]) if normalize == "chord" else np.ones(4)
+from ..objectives import TERMS, Objective
 
 
 @dataclass(frozen=True)
@@ -30,7 +26,17 @@ class OpBound:
     jerk_weight: float
 
     @classmethod
+    def for_objective(cls, p: np.ndarray, objective: Objective) -> OpBound | None:
+        """The bound of ``objective`` on polygon ``p``; None when it has none (a weighted
+        term that may be negative)."""
+        if not objective.bounded_by_paper_terms:
+            return None
+        return cls.of(p, *objective.part(TERMS))
+
+    @classmethod
     def of(cls, p: np.ndarray, weights, scale: np.ndarray) -> OpBound:
+        """``weights`` and ``scale``: (4,) those of the paper's terms (jerk, curvature,
+        distance, length)."""
         p = np.ascontiguousarray(p, dtype=np.float64)
         chord = float(np.linalg.norm(p[3] - p[0]))
         inner = float(np.linalg.norm(p[2] - p[1]))

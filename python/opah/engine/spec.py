@@ -13,13 +13,9 @@ from functools import cached_property
 
 import numpy as np
 
-from ..curve.bezier import METRICS
-from ..curve.smoothness import SMOOTHNESS, batch_smoothness
-from ..evaluate import batch_metrics
-from ..objectives import op_value
 from ..scenario import Scenario
 from . import cells as _cells
-from .bound import OpBound, op_scale
+from .bound import OpBound
 from .cells import ClearCells
 from .stream import Stream
 
@@ -51,10 +47,10 @@ class SweepSpec:
         return [(k, b) for k in range(self.n_polygons) for b in range(nb)]
 
     @cached_property
-    def bounds(self) -> tuple[OpBound, ...]:
-        sc = self.scenario
-        scale = op_scale(sc.chord, sc.normalize)
-        return tuple(OpBound.of(p, sc.weights, scale) for p in self.polygons)
+    def bounds(self) -> tuple[OpBound | None, ...]:
+        """The certified lower bound of OP per polygon, from the scenario's objective."""
+        obj = self.scenario.objective
+        return tuple(OpBound.for_objective(p, obj) for p in self.polygons)
 
     def cells(self, polygon: int, cancel=None) -> ClearCells | None:
         """The certified λ-cells of polygon ``polygon``, built on demand in each process.
@@ -90,25 +86,17 @@ class SweepSpec:
 
     @property
     def metric_names(self) -> tuple[str, ...]:
-        """The metric columns a block computes: :data:`opah.METRICS`, and the smoothness
-        terms (:data:`opah.curve.SMOOTHNESS`) when the scenario weighs them."""
-        return (*METRICS, *SMOOTHNESS) if any(self.scenario.smoothness_weights) else METRICS
+        """The metric columns a block computes: :data:`opah.METRICS`, and those of the other
+        terms the scenario's objective weighs (:attr:`opah.objectives.Objective.columns`)."""
+        return self.scenario.objective.columns
 
     def batch_metrics(self, points, shapes, cancel=None) -> dict[str, np.ndarray]:
         """The :attr:`metric_names` columns of the curves ``shapes`` on ``points``."""
-        met = dict(batch_metrics(points, shapes, domain="any", cancel=cancel))
-        if len(self.metric_names) > len(METRICS):
-            met.update(batch_smoothness(points, shapes, domain="any", cancel=cancel))
-        return met
+        return self.scenario.objective.evaluate(points, shapes, cancel=cancel)
 
     def op(self, metrics) -> np.ndarray:
-        """OP (Eq. 7, plus the smoothness terms the scenario weighs) of metric arrays under
-        the scenario's weights and normalisation."""
-        sc = self.scenario
-        return np.asarray(
-            op_value(metrics, sc.weights, sc.chord, sc.normalize, sc.smoothness_weights),
-            dtype=float,
-        )
+        """OP of metric arrays under the scenario's objective."""
+        return np.asarray(self.scenario.objective.op(metrics), dtype=float)
 
     def __getstate__(self):
         return {"scenario": self.scenario, "stream": self.stream}

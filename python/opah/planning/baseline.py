@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _core
-from ..objectives import scenario_op
 
 
 def cbc_table(sc) -> dict:
@@ -22,7 +21,7 @@ def cbc_table(sc) -> dict:
         ok = _core.batch_clearance(p, zero, scene, "any", rho, sc.margin)[0]
         rows["polygon"].append(k)
         rows["length"].append(float(met["length"][0]))
-        rows["op"].append(float(scenario_op(sc, met, p, zero)[0]))
+        rows["op"].append(float(sc.objective.op(met, p, zero)[0]))
         rows["clearance"].append(cl)
         rows["valid"].append(bool(ok >= sc.margin))
     return {k: np.asarray(v) for k, v in rows.items()}

@@ -20,7 +20,6 @@ from .._validate import first_non_finite
 from ..curve.bezier import Curve
 from ..curve.path import Path as CurvePath
 from ..errors import NonFiniteError, OpahError
-from ..objectives import op_value
 from ..scenario import Scenario
 from ..scene.clearance import batch_clearance, check_obstacles, clearance
 from .pair import Pair
@@ -200,7 +199,7 @@ class _ResultReader(FieldReader):
     def consistent(self, curve: Curve, scenario: Scenario, fld: str, op, clearance) -> None:
         """The stored OP and certified clearance must be this curve's (recomputed here)."""
         sc = scenario
-        true_op = float(op_value(curve.metrics(), sc.weights, sc.chord, sc.normalize))
+        true_op = float(sc.objective.op(curve.metrics(), curve.control_points, curve.shape))
         if not math.isclose(op, true_op, rel_tol=1e-9, abs_tol=1e-12):
             self.fail(f"{fld}op", f"{op!r} is not the OP of its curve ({true_op!r})")
         cp = curve.control_points

@@ -24,7 +24,6 @@ import numpy as np
 
 from ..curve.bezier import Curve
 from ..evaluate import batch_metrics
-from ..objectives import scenario_op
 from ..scenario import Scenario
 from ..scene.clearance import batch_clearance
 from ..scene.scene import Scene
@@ -68,7 +67,7 @@ def plan_chord(sc: Scenario, settings: dict, arm_stage: Callable | None = None):
     clear = float(batch_clearance(polygon, ZERO, sc.obstacles, sc.tool_radius, domain="any")[0])
     valid = bool(margin_pass[0] >= sc.margin)
     met = batch_metrics(polygon, ZERO, domain="any")
-    op = float(scenario_op(sc, met, polygon, ZERO)[0])
+    op = float(sc.objective.op(met, polygon, ZERO)[0])
     length = float(met["length"][0])
     settings = {**settings, "family": "chord", "curves": 1, "evaluated_pairs": int(valid)}
     timings = {"chord": time.perf_counter() - t0}

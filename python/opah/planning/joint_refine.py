@@ -33,7 +33,6 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..curve.bezier import Curve
-from ..objectives import scenario_op
 from ..scene.clearance import batch_clearance
 from .refinement import Refinement
 
@@ -105,7 +104,7 @@ def refine_joint(scenario, start: Curve, *, maxiter: int = 100) -> Refinement:
         c = Curve(cp, lam, domain="any")
         met = dict(c.metrics())
         met["distance_objective"] = distance_objective(c, p0)
-        return float(scenario_op(sc, met, cp, lam))
+        return float(sc.objective.op(met, cp, lam))
 
     def clear_of(x):
         cp, lam = unpack(x)

@@ -16,7 +16,6 @@ from scipy.optimize import minimize
 
 from .. import _core
 from ..curve.bezier import Curve
-from ..objectives import scenario_op
 from ..scenario import Scenario
 from .refinement import Refinement
 
@@ -38,8 +37,10 @@ def refine(scenario: Scenario, start: Curve, *, maxiter: int = 100) -> Refinemen
     span = hi - lo
     bounds = list(zip(lo + 1e-9 * span, hi - 1e-9 * span, strict=True))
 
+    objective = sc.objective
+
     def op_of(lam):
-        return scenario_op(sc, Curve(p, lam, domain="any").metrics(), p, lam)
+        return objective.op(Curve(p, lam, domain="any").metrics(), p, lam)
 
     scene, rho = sc.obstacles.core, sc.tool_radius
 

@@ -20,7 +20,6 @@ from ..curve.developable import best_developable_partner
 from ..curve.path import Path as CurvePath
 from ..curve.surface import RuledSurface
 from ..errors import OpahError
-from ..objectives import scenario_op
 from ..robot import path_motion, placement_for
 from ..scenario import Scenario
 from ..scene.clearance import batch_clearance
@@ -120,8 +119,7 @@ class PlanResult:
 
     def op(self, curve: Curve) -> float:
         """OP of any curve under this scenario's weights and normalisation."""
-        sc = self.scenario
-        return scenario_op(sc, curve.metrics(), curve.control_points, curve.shape)
+        return self.scenario.objective.op(curve.metrics(), curve.control_points, curve.shape)
 
     def is_clear(self, curve: Curve) -> bool:
         """Paper Algorithm 3 for one curve under this scenario's margin and tool radius."""
