@@ -151,3 +151,17 @@ def test_the_op_bound_reads_the_objective_and_stays_below_op():
     obj = Objective({"jerk": 0.5, "minus_length": 0.5}, 3.0, terms=(*KNOWN_TERMS, signed))
     assert OpBound.for_objective(p, obj) is None
     assert all(b is not None for b in SweepSpec(sc, None).bounds)  # type: ignore[arg-type]
+
+
+def test_a_result_that_weighs_a_geometric_term_reads_back(tmp_path):
+    # Its stored OP includes the geometric term; the reader checks it with the same objective.
+    sc = paper(1, weights={"length": 0.5, "arc_jerk": 0.5})
+    r = opah.plan(sc, samples=300)
+    assert r.ok
+    back = opah.PlanResult.from_json(r.to_json(tmp_path / "result.json"))
+    assert back.pair.op == r.pair.op
+    assert back.pair.op == pytest.approx(sc.objective.op(r.best.metrics(), *_curve(r.best)))
+
+
+def _curve(c):
+    return c.control_points, c.shape
