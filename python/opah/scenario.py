@@ -297,6 +297,12 @@ class Scenario:
         pts = [ob.at for ob in self.obstacles if isinstance(ob, Point)]
         return np.array(pts, dtype=float).reshape(-1, 3)
 
+    @cached_property
+    def needs_route(self) -> bool:
+        """True when :func:`opah.plan` plans this scenario with the route stage
+        (:mod:`opah.planning.route`): it has via points, or no candidate polygon."""
+        return self.via is not None or not self.index_pairs()
+
     def index_pairs(self) -> list[tuple[int, int]]:
         """The (i, j) indices into :attr:`waypoints` of each candidate polygon's P1, P2;
         :data:`CHORD` for the chord polygon. ``"auto"``: the chord, then every pair (the

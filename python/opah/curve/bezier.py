@@ -96,6 +96,42 @@ class Curve:
         self._domain = domain
 
     @classmethod
+    def of_checked(
+        cls, control_points: np.ndarray, shape: np.ndarray, domain: str = "nonnegative"
+    ) -> Curve:
+        """The curve of values already checked: ``control_points`` (4, d) and ``shape`` (3,)
+        float64 arrays (the core still checks the values, but nothing converts or checks
+        them in Python first), ``domain`` a valid domain name. For stages that hold a
+        validated scenario's polygons and λ rows."""
+        cp = np.ascontiguousarray(control_points, dtype=np.float64)
+        lam = np.ascontiguousarray(shape, dtype=np.float64)
+        core = _core.CurveCore(cp, lam, domain)
+        return cls.of_core(core, cp, (float(lam[0]), float(lam[1]), float(lam[2])), domain)
+
+    @classmethod
+    def of_core(
+        cls,
+        core: _core.CurveCore,
+        control_points: np.ndarray,
+        shape: tuple[float, float, float],
+        domain: str = "nonnegative",
+    ) -> Curve:
+        """The curve of a core curve already built, without checking its values again.
+
+        ``core`` must be ``_core.CurveCore(control_points, shape, domain)`` (the core checked
+        them then); ``control_points``: (4, d) C-contiguous float64 (copied); ``shape``: λ as
+        three floats. For stages that build many candidates from validated values and keep
+        a few.
+        """
+        c = cls.__new__(cls)
+        c._core = core
+        c._cp = control_points.copy()
+        c._cp.flags.writeable = False
+        c._shape = shape
+        c._domain = domain
+        return c
+
+    @classmethod
     def classical(cls, control_points) -> Curve:
         """The classical cubic Bézier curve (CBC, λ = 0) of ``control_points``."""
         return cls(control_points, (0.0, 0.0, 0.0))

@@ -16,9 +16,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import OpahError, UnreachableError
-from ..robot.arm import arm_clearance
+from ..robot.arm import scene_arm_clearance
 from ..robot.model import gen3
 from ..robot.motion import path_motion
+from ..scene.scene import Scene, as_scene
 
 log = logging.getLogger(__name__)
 
@@ -68,9 +69,19 @@ class ArmStageResult:
         }
 
 
-def arm_clearance_stage(
+def arm_clearance_stage(candidates: Iterable[ArmCandidate], scene, margin: float, **options):
+    """Walks ``candidates`` (in OP_sum order) and keeps the first whose arm stays clear.
+
+    ``scene``: the obstacles (an :class:`opah.scene.Scene`, or what
+    :func:`opah.scene.as_scene` takes; scenario coordinates); the rest as for
+    :func:`scene_arm_stage`.
+    """
+    return scene_arm_stage(candidates, as_scene(scene), margin, **options)
+
+
+def scene_arm_stage(
     candidates: Iterable[ArmCandidate],
-    scene,
+    scene: Scene,
     margin: float,
     *,
     robot=None,
@@ -79,11 +90,11 @@ def arm_clearance_stage(
     max_candidates: int | None = None,
     motion_options: dict | None = None,
 ) -> ArmStageResult:
-    """Walks ``candidates`` (in OP_sum order) and keeps the first whose arm stays clear.
+    """:func:`arm_clearance_stage` for a scenario's validated scene.
 
     Args:
         candidates: :class:`ArmCandidate` objects, best first.
-        scene: the scenario's obstacles (scenario coordinates).
+        scene: the scenario's :class:`opah.scene.Scene` (scenario coordinates).
         margin: the clearance every link must keep (m).
         robot: default :func:`opah.robot.gen3`; placement: scenario → base frame (default
             ``Placement()``).
@@ -117,7 +128,7 @@ def arm_clearance_stage(
             log.info("arm: row %d (polygon %d): %s", cand.row, cand.polygon + 1, entry["reason"])
             continue
         t1 = time.perf_counter()
-        res = arm_clearance(robot, traj, scene, traj.info.get("placement"), margin=m)
+        res = scene_arm_clearance(robot, traj, scene, traj.info.get("placement"), margin=m)
         t2 = time.perf_counter()
         out.timings["arm_motion"] += t1 - t0
         out.timings["arm_clearance"] += t2 - t1

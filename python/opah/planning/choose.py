@@ -11,7 +11,9 @@ def choose(scenario, table: Candidates, row: int | None = None) -> Pair | None:
     """The first row whose two curves share a cluster (rows are sorted by OP_sum), or None;
     ``row``: that row instead (a later stage's choice, e.g. the whole-arm check).
 
-    The table needs the clustered columns (``is_candidate``): a missing one is a KeyError."""
+    The table needs the clustered columns (``is_candidate``): a missing one is a KeyError.
+    The scenario's polygons and the table's λ are validated: the curves are built from them
+    as they are."""
     rows = [i for i, c in enumerate(table["is_candidate"]) if c]
     if not rows:
         return None
@@ -20,8 +22,8 @@ def choose(scenario, table: Candidates, row: int | None = None) -> Pair | None:
     p = scenario.polygons()[k]
     return Pair(
         polygon=k,
-        curve=Curve(p, table["shape"][i], domain="any"),
-        partner=Curve(p, table["partner_shape"][i], domain="any"),
+        curve=Curve.of_checked(p, table["shape"][i], "any"),
+        partner=Curve.of_checked(p, table["partner_shape"][i], "any"),
         op=float(table["op"][i]),
         partner_op=float(table["partner_op"][i]),
         clearance=float(table["clearance"][i]),

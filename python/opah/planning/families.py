@@ -22,11 +22,9 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .. import _core
 from ..curve.bezier import Curve
-from ..evaluate import batch_metrics
 from ..scenario import Scenario
-from ..scene.clearance import batch_clearance
-from ..scene.scene import Scene
 from .baseline import cbc_table
 from .candidates import Candidates
 from .pair import Pair
@@ -44,12 +42,8 @@ def chord_scenario(sc: Scenario) -> Scenario:
 
 def blocking_obstacle(sc: Scenario, polygon: np.ndarray) -> tuple[int, float]:
     """(index, clearance) of the obstacle nearest the λ = 0 curve of ``polygon``."""
-    best = (-1, np.inf)
-    for i, ob in enumerate(sc.obstacles):
-        c = float(batch_clearance(polygon, ZERO, Scene([ob]), sc.tool_radius, domain="any")[0])
-        if c < best[1]:
-            best = (i, c)
-    return best
+    distance, nearest = _core.batch_nearest(polygon, ZERO, sc.obstacles.core, "any")
+    return int(nearest[0]), float(distance[0]) - sc.tool_radius
 
 
 def plan_chord(sc: Scenario, settings: dict, arm_stage: Callable | None = None):
@@ -59,14 +53,14 @@ def plan_chord(sc: Scenario, settings: dict, arm_stage: Callable | None = None):
     t0 = time.perf_counter()
     csc = chord_scenario(sc)
     polygon = csc.polygons()[0]
-    # The margin pass decides validity (a clearance within the tolerance of the margin
-    # fails); the full certified value goes into the table.
-    margin_pass = batch_clearance(
-        polygon, ZERO, sc.obstacles, sc.tool_radius, sc.margin, domain="any"
-    )
-    clear = float(batch_clearance(polygon, ZERO, sc.obstacles, sc.tool_radius, domain="any")[0])
+    # The scenario is validated: its values go to the core as they are. The margin pass
+    # decides validity (a clearance within the tolerance of the margin fails); the full
+    # certified value goes into the table.
+    scene, rho = sc.obstacles.core, sc.tool_radius
+    margin_pass = _core.batch_clearance(polygon, ZERO, scene, "any", rho, sc.margin)
+    clear = float(_core.batch_clearance(polygon, ZERO, scene, "any", rho)[0])
     valid = bool(margin_pass[0] >= sc.margin)
-    met = batch_metrics(polygon, ZERO, domain="any")
+    met = _core.batch_metrics(polygon, ZERO, "any")
     op = float(sc.objective.op(met, polygon, ZERO)[0])
     length = float(met["length"][0])
     settings = {**settings, "family": "chord", "curves": 1, "evaluated_pairs": int(valid)}
@@ -107,7 +101,7 @@ def plan_chord(sc: Scenario, settings: dict, arm_stage: Callable | None = None):
         chosen, why = arm_stage(csc, table, timings, settings)
         if chosen is None:
             return build("infeasible", why, candidates=table), False
-    curve = Curve(polygon, ZERO[0], domain="any")
+    curve = Curve.of_checked(polygon, ZERO[0], "any")
     pair = Pair(0, curve, curve, op, op, clear, clear)
     return build("ok", pair=pair, candidates=table), True
 

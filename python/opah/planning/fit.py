@@ -23,6 +23,13 @@ start tangent of segment i+1. When no handle length clears a leg this way, the l
 with the bisector tangents of the polygon of via points and λ = 0 (G1 only there).
 
 Every segment returned has a certified clearance ≥ margin + tool radius.
+
+The fit works on values already checked (the scenario's scene, the route's float64 points):
+a candidate is a :class:`Segment`, the core's curve of its control points and λ, certified
+with the core's clearance directly; only the segments kept become :class:`opah.Curve` s. The
+public functions (:func:`fit_route`, :func:`fit_vias`, :func:`fit_single`) take a
+:class:`opah.scene.Scene` and return curves; the ``*_segments`` functions take the scene's
+core and return segments, for :func:`opah.planning.route.route_plan`.
 """
 
 from __future__ import annotations
@@ -32,19 +39,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import _core
 from ..curve.bezier import Curve
 from ..curve.path import Path
 from ..errors import OpahError
-from ..scene.clearance import clearance
 from ..scene.scene import Scene
 
 __all__ = [
     "FitError",
+    "Segment",
     "arc_curvature_energy",
     "fit_route",
     "fit_single",
     "fit_vias",
     "line_segment",
+    "route_segments",
+    "single_segment",
+    "via_segments",
 ]
 
 # Gauss–Legendre nodes on [0, 1] for ranking the candidate blends by ∫κ² ds.
@@ -69,6 +80,49 @@ class FitError(OpahError):
     """No certified segment was found for a leg (the message names it)."""
 
 
+#: The λ domain of every segment (the blends' λ2 = −2 is its edge).
+DOMAIN = "nonnegative"
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A candidate segment: its control points (4, 3) float64, λ, and the core's curve of them.
+
+    Built by :meth:`of`, which hands the values to the core (it checks them: finite, λ in the
+    "nonnegative" domain, P0 ≠ P3); nothing else checks them again.
+    """
+
+    control_points: np.ndarray
+    shape: tuple[float, float, float]
+    core: _core.CurveCore
+
+    @classmethod
+    def of(cls, control_points: np.ndarray, shape=(0.0, 0.0, 0.0)) -> Segment:
+        """``control_points``: (4, 3) C-contiguous float64; ``shape``: 3 numbers."""
+        lam = np.asarray(shape, dtype=np.float64)
+        core = _core.CurveCore(control_points, lam, DOMAIN)
+        return cls(control_points, (float(lam[0]), float(lam[1]), float(lam[2])), core)
+
+    def bound(self, scene: _core.SceneCore) -> float:
+        """The certified lower bound of the segment's distance to ``scene`` (the core's
+        clearance, as :func:`opah.clearance` computes it)."""
+        lam = np.asarray(self.shape, dtype=np.float64)
+        return _core.clearance(self.control_points, lam, scene, DOMAIN, None)[1]
+
+    def energy(self) -> float:
+        """∫ κ² ds, as :func:`arc_curvature_energy`."""
+        speed = np.linalg.norm(self.core.derivative(_NODES, 1), axis=1)
+        kappa = self.core.curvature(_NODES)
+        return float(np.sum(_WEIGHTS * kappa**2 * speed))
+
+    def length(self) -> float:
+        return float(self.core.length())
+
+    def curve(self) -> Curve:
+        """The :class:`opah.Curve` of the segment (its core curve, not built again)."""
+        return Curve.of_core(self.core, self.control_points, self.shape, DOMAIN)
+
+
 def arc_curvature_energy(curve: Curve) -> float:
     """∫ κ² ds over the curve (1/length units), 48-point Gauss–Legendre (a ranking value).
 
@@ -82,23 +136,32 @@ def arc_curvature_energy(curve: Curve) -> float:
 
 @dataclass(frozen=True)
 class _Need:
-    scene: Scene
+    scene: _core.SceneCore
     clearance: float  # margin + tool radius
 
-    def clears(self, curve: Curve) -> bool:
-        return clearance(curve, self.scene).lower_bound >= self.clearance
+    def clears(self, seg: Segment) -> bool:
+        return seg.bound(self.scene) >= self.clearance
+
+
+def line_points(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(4, 3) the control points of the straight segment a–b (inner points at the thirds)."""
+    return np.array([a, a + (b - a) / 3.0, a + 2.0 * (b - a) / 3.0, b])
+
+
+def _line(a: np.ndarray, b: np.ndarray) -> Segment:
+    return Segment.of(line_points(a, b))
 
 
 def line_segment(a: np.ndarray, b: np.ndarray) -> Curve:
     """The straight segment a–b as a shape-parameter cubic (inner points at the thirds, λ = 0)."""
-    return Curve(np.array([a, a + (b - a) / 3.0, a + 2.0 * (b - a) / 3.0, b]))
+    return Curve(line_points(a, b))
 
 
-def _corner(a: np.ndarray, c: np.ndarray, b: np.ndarray, beta: float, ends=(0.0, 0.0)) -> Curve:
-    return Curve(np.array([a, c, b + beta * (c - b), b]), (ends[0], -2.0, ends[1]))
+def _corner(a: np.ndarray, c: np.ndarray, b: np.ndarray, beta: float, ends=(0.0, 0.0)) -> Segment:
+    return Segment.of(np.array([a, c, b + beta * (c - b), b]), (ends[0], -2.0, ends[1]))
 
 
-def _bulges(a, c, b, start_free: bool, end_free: bool) -> list[Curve]:
+def _bulges(a, c, b, start_free: bool, end_free: bool) -> list[Segment]:
     """Blends that pass closer to c, possible where the path's start or goal is an end.
 
     At the start no tangent is prescribed, so P1 may move beyond c along the line of the next
@@ -110,19 +173,19 @@ def _bulges(a, c, b, start_free: bool, end_free: bool) -> list[Curve]:
         if start_free:
             p1 = c + g * (c - b)
             out += [
-                Curve(np.array([a, p1, b + beta * (p1 - b), b]), (e[0], -2.0, e[1]))
+                Segment.of(np.array([a, p1, b + beta * (p1 - b), b]), (e[0], -2.0, e[1]))
                 for beta in _BETA
                 for e in _ENDS
             ]
         if end_free:
             p2 = c + g * (c - a)
-            out += [Curve(np.array([a, c, p2, b]), (e[0], -2.0, e[1])) for e in _ENDS]
+            out += [Segment.of(np.array([a, c, p2, b]), (e[0], -2.0, e[1])) for e in _ENDS]
     return out
 
 
 def _best_corner(
     a_max, c, b_max, need: _Need, slack: float, start_free: bool = False, end_free: bool = False
-) -> tuple[Curve, float]:
+) -> tuple[Segment, float]:
     """The smoothest certified blend at corner c (least ∫κ² ds among the first few reach
     pairs that clear), and the larger reach fraction used. ``start_free``/``end_free``: a_max
     is the path's start / b_max its goal, where no tangent is prescribed."""
@@ -137,7 +200,7 @@ def _best_corner(
         ((fa, fb) for fa in reaches for fb in reaches),
         key=lambda p: (-(p[0] + p[1]), -min(p)),
     )
-    found: list[tuple[Curve, float]] = []
+    found: list[tuple[Segment, float]] = []
     levels = 0
     for fa, fb in pairs:
         a = a_max if fa == 1.0 else c + fa * (a_max - c)
@@ -153,7 +216,7 @@ def _best_corner(
         elif fa == fb == reaches[-1]:
             break
     if found:
-        return min(found, key=lambda x: arc_curvature_energy(x[0]))
+        return min(found, key=lambda x: x[0].energy())
     raise FitError(
         f"route: no certified blend at the corner ({c[0]:.6g}, {c[1]:.6g}, {c[2]:.6g}) of the route"
     )
@@ -161,6 +224,8 @@ def _best_corner(
 
 def fit_route(points, scene: Scene, clearance_needed: float, slack: float) -> Path:
     """A G2 path of shape-parameter cubics along the route ``points`` (n, 3).
+
+    :func:`route_segments` on ``scene``'s core, as a :class:`opah.Path`.
 
     Args:
         points: (n, 3) the route's vertices, n ≥ 2; every edge must keep
@@ -174,19 +239,28 @@ def fit_route(points, scene: Scene, clearance_needed: float, slack: float) -> Pa
         not reach each other (a route without corners is one straight segment).
     """
     pts = np.asarray(points, dtype=np.float64)
+    segs = route_segments(pts, scene.core, float(clearance_needed), slack)
+    return Path([s.curve() for s in segs])
+
+
+def route_segments(
+    pts: np.ndarray, scene: _core.SceneCore, clearance_needed: float, slack: float
+) -> list[Segment]:
+    """The segments of :func:`fit_route` for the route ``pts`` (n, 3) float64 and the scene's
+    core ``scene``."""
     keep = [0] + [i for i in range(1, len(pts)) if not np.array_equal(pts[i], pts[i - 1])]
     pts = pts[keep]
-    need = _Need(scene, float(clearance_needed))
+    need = _Need(scene, clearance_needed)
     n = len(pts)
     if n == 2:
-        seg = line_segment(pts[0], pts[1])
+        seg = _line(pts[0], pts[1])
         if not need.clears(seg):
             raise FitError("route: the straight route does not clear the obstacles")
-        return Path([seg])
+        return [seg]
     # Joins on interior edges are their midpoints (one array each, shared bit for bit by
     # the two blends that meet there); the first and last edges are taken whole.
     mids = [None] + [(pts[j] + pts[j + 1]) / 2.0 for j in range(1, n - 2)] + [None]
-    segments: list[Curve] = []
+    segments: list[Segment] = []
     cursor = pts[0]
     for j in range(1, n - 1):
         a_max = pts[0] if j == 1 else mids[j - 1]
@@ -196,18 +270,18 @@ def fit_route(points, scene: Scene, clearance_needed: float, slack: float) -> Pa
         )
         a = blend.control_points[0]
         if not np.array_equal(a, cursor):
-            piece = line_segment(cursor, a)
+            piece = _line(cursor, a)
             if not need.clears(piece):
                 raise FitError("route: a straight piece of the route does not clear the obstacles")
             segments.append(piece)
         segments.append(blend)
         cursor = blend.control_points[-1]
     if not np.array_equal(cursor, pts[-1]):
-        piece = line_segment(cursor, pts[-1])
+        piece = _line(cursor, pts[-1])
         if not need.clears(piece):
             raise FitError("route: a straight piece of the route does not clear the obstacles")
         segments.append(piece)
-    return Path(segments)
+    return segments
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -221,10 +295,16 @@ def fit_vias(points, scene: Scene, clearance_needed: float) -> Path:
     next leg) with the handle lengths of ``_HANDLES`` (fractions of the leg's chord), the
     smoothest certified one kept; a leg for which none clears is tried with the bisector
     tangent of the via polygon and λ = 0 (a G1 join). Raises :class:`FitError` naming the leg
-    when nothing clears.
+    when nothing clears. :func:`via_segments` on ``scene``'s core, as a :class:`opah.Path`.
     """
     pts = np.asarray(points, dtype=np.float64)
-    need = _Need(scene, float(clearance_needed))
+    return Path([s.curve() for s in via_segments(pts, scene.core, float(clearance_needed))])
+
+
+def via_segments(pts: np.ndarray, scene: _core.SceneCore, clearance_needed: float) -> list[Segment]:
+    """The segments of :func:`fit_vias` through ``pts`` (k + 1, 3) float64, for the scene's
+    core ``scene``."""
+    need = _Need(scene, clearance_needed)
     k = len(pts) - 1
     for i in range(k):
         if np.array_equal(pts[i], pts[i + 1]):
@@ -232,7 +312,7 @@ def fit_vias(points, scene: Scene, clearance_needed: float) -> Path:
     chords = [_unit(pts[i + 1] - pts[i]) for i in range(k)]
     bisector = [chords[0]] + [_unit(chords[i - 1] + chords[i]) for i in range(1, k)] + [chords[-1]]
     tangent = chords[0]
-    segments: list[Curve] = []
+    segments: list[Segment] = []
     for i in range(k):
         p, q = pts[i], pts[i + 1]
         span = float(np.linalg.norm(q - p))
@@ -248,7 +328,7 @@ def fit_vias(points, scene: Scene, clearance_needed: float) -> Path:
             else:
                 p1 = p + h * span * tangent
                 p2 = q - h * span * _unit(q - p1)
-            options.append(Curve(np.array([p, p1, p2, q]), (0.0, -2.0, 0.0)))
+            options.append(Segment.of(np.array([p, p1, p2, q]), (0.0, -2.0, 0.0)))
         clear = [c for c in options if need.clears(c)]
         if not clear:
             # G1 fallback: the bisector at the far end, λ = 0.
@@ -256,7 +336,7 @@ def fit_vias(points, scene: Scene, clearance_needed: float) -> Path:
             if np.dot(end, q - p) <= 0:
                 end = chords[i]
             for h in _HANDLES:
-                c = Curve(np.array([p, p + h * span * tangent, q - h * span * end, q]))
+                c = Segment.of(np.array([p, p + h * span * tangent, q - h * span * end, q]))
                 if need.clears(c):
                     clear = [c]
                     break
@@ -267,11 +347,11 @@ def fit_vias(points, scene: Scene, clearance_needed: float) -> Path:
                 f"via: no certified segment from {start} to {where} (leg {i}); move the via "
                 "points further from the obstacles or add one between them"
             )
-        best = min(clear, key=arc_curvature_energy)
+        best = min(clear, key=Segment.energy)
         segments.append(best)
         cp = best.control_points
         tangent = _unit(cp[3] - cp[2])
-    return Path(segments)
+    return segments
 
 
 def _polyline_point(pts: np.ndarray, frac: float) -> np.ndarray:
@@ -321,13 +401,30 @@ def fit_single(
     ``clearance_needed`` and a length of at most ``stretch`` × the route's length. The curve
     returned is certified by :func:`opah.clearance`; None when the optimiser ends without a
     certified curve, or when ``deadline`` (a ``time.perf_counter()`` value) passes first.
+    :func:`single_segment` on ``scene``'s core, as a :class:`opah.Curve`.
     """
+    pts = np.asarray(points, dtype=np.float64)
+    seg = single_segment(
+        pts, scene.core, float(clearance_needed), stretch=stretch, deadline=deadline
+    )
+    return None if seg is None else seg.curve()
+
+
+def single_segment(
+    pts: np.ndarray,
+    scene: _core.SceneCore,
+    clearance_needed: float,
+    *,
+    stretch: float = 1.05,
+    deadline: float | None = None,
+) -> Segment | None:
+    """The segment of :func:`fit_single` for the route ``pts`` (n, 3) float64 and the scene's
+    core ``scene``."""
     from scipy.optimize import minimize  # lazy: scipy.optimize costs ~0.5 s to import
 
-    pts = np.asarray(points, dtype=np.float64)
     a, b = pts[0], pts[-1]
     limit = stretch * float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
-    need = _Need(scene, float(clearance_needed))
+    need = _Need(scene, clearance_needed)
     # Up to three starts, in turn until one ends certified: the cubic through (nearest) the
     # route's inner vertices, the cubic nearest the whole route, the route's points at 1/3, 2/3.
     p1, p2 = _least_squares_inner(pts)
@@ -347,14 +444,14 @@ def fit_single(
             raise _OutOfTime
         if key not in memo:
             try:
-                c = Curve(np.array([a, x[0:3], x[3:6], b]), np.clip(x[6:], lo, hi))
+                c = Segment.of(np.array([a, x[0:3], x[3:6], b]), np.clip(x[6:], lo, hi))
             except OpahError:
                 memo[key] = (None, 1e6, -1.0, -1.0)
             else:
                 memo[key] = (
                     c,
-                    arc_curvature_energy(c) * limit,
-                    (clearance(c, scene).lower_bound - need.clearance) / limit,
+                    c.energy() * limit,
+                    (c.bound(need.scene) - need.clearance) / limit,
                     (limit - c.length()) / limit,
                 )
         return memo[key]

@@ -20,14 +20,23 @@ import time
 
 import numpy as np
 
+from .._validate import as_array
 from ..errors import OpahError
-from ..scene.clearance import point_clearance, segment_clearance
+from ..scene.clearance import point_bound
 from ..scene.kinds import Box, Capsule, ConvexHull, Mesh, Point, PointCloud, Sphere
-from ..scene.scene import Scene
+from ..scene.scene import Scene, as_scene
+from .fit import Segment, line_points
 
 log = logging.getLogger(__name__)
 
-__all__ = ["PLANNERS", "RouteNotFound", "find_route", "route_available", "scene_bounds"]
+__all__ = [
+    "PLANNERS",
+    "RouteNotFound",
+    "find_route",
+    "route_available",
+    "route_vertices",
+    "scene_bounds",
+]
 
 #: The OMPL planners :func:`find_route` can use, by the names opah gives them.
 PLANNERS = ("rrtconnect", "bitstar")
@@ -135,17 +144,49 @@ def find_route(
         OpahError naming ``opah[route]`` when OMPL is not installed; :class:`RouteNotFound`
         when OMPL finds no exact solution within the budget.
     """
-    ob, og, ou = _ompl()
+    _ompl()  # first: without OMPL, the message names opah[route]
     if planner not in PLANNERS:
         raise OpahError(f"planner: expected one of {PLANNERS}, got {planner!r}")
     if not (
         isinstance(time_budget, (int, float)) and math.isfinite(time_budget) and time_budget > 0
     ):
         raise OpahError(f"time_budget: expected seconds > 0, got {time_budget!r}")
-    a = np.asarray(start, dtype=np.float64)
-    b = np.asarray(goal, dtype=np.float64)
-    box = scene_bounds(scene, a, b) if bounds is None else np.asarray(bounds, dtype=np.float64)
-    need = float(clearance)
+    a = as_array(start, "start")
+    b = as_array(goal, "goal")
+    for name, v in (("start", a), ("goal", b)):
+        if v.shape != (3,) or not np.isfinite(v).all():
+            raise OpahError(f"{name}: expected 3 finite numbers, got {v.tolist()}")
+    box = None if bounds is None else np.asarray(bounds, dtype=np.float64)
+    return route_vertices(
+        as_scene(scene),
+        a,
+        b,
+        float(clearance),
+        time_budget=float(time_budget),
+        seed=seed,
+        planner=planner,
+        simplify=simplify,
+        bounds=box,
+    )
+
+
+def route_vertices(
+    scene: Scene,
+    a: np.ndarray,
+    b: np.ndarray,
+    need: float,
+    *,
+    time_budget: float,
+    seed: int,
+    planner: str,
+    simplify: bool = True,
+    bounds: np.ndarray | None = None,
+) -> np.ndarray:
+    """:func:`find_route` for values already checked (a validated scene, start ``a`` and
+    goal ``b`` (3,) float64, ``need`` the clearance, a known planner and a budget > 0)."""
+    ob, og, ou = _ompl()
+    box = scene_bounds(scene, a, b) if bounds is None else bounds
+    core = scene.core
     ou.setLogLevel(ou.LOG_NONE)
     _seed(ou, seed)
 
@@ -161,7 +202,7 @@ def find_route(
 
     def valid(state) -> bool:
         counts["states"] += 1
-        return point_clearance(np.array([state[0], state[1], state[2]]), scene) >= need
+        return point_bound(np.array([state[0], state[1], state[2]]), core) >= need
 
     class ExactMotion(ob.MotionValidator):  # type: ignore[name-defined]
         def checkMotion(self, s1, s2):  # OMPL's name
@@ -170,7 +211,7 @@ def find_route(
             q = np.array([s2[0], s2[1], s2[2]])
             if np.array_equal(p, q):
                 return valid(s1)
-            return bool(segment_clearance(p, q, scene).lower_bound >= need)
+            return bool(Segment.of(line_points(p, q)).bound(core) >= need)
 
     ss.setStateValidityChecker(valid)
     motion = ExactMotion(si)

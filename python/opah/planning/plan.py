@@ -21,7 +21,6 @@ m the number of polygons.
 from __future__ import annotations
 
 import logging
-import math
 import time
 from collections.abc import Callable
 
@@ -31,7 +30,7 @@ from ..curve.bezier import Curve
 from ..engine.sweep import as_scenario
 from ..errors import OpahError
 from ..robot import placement_for
-from .arm_stage import ArmCandidate, ArmStageResult, arm_clearance_stage
+from .arm_stage import ArmCandidate, ArmStageResult, scene_arm_stage
 from .baseline import cbc_table
 from .candidates import Candidates
 from .certify import certify
@@ -41,7 +40,7 @@ from .diagnose import diagnose
 from .families import RESOLVED_FAMILIES, fallback_family, plan_chord
 from .rank import Ranked, rank
 from .result import PlanResult
-from .route import needs_route, route_plan
+from .route import check_budget, needs_route, route_plan
 from .screen import screen
 
 log = logging.getLogger(__name__)
@@ -273,15 +272,8 @@ SWEEP_SHARE = 0.8
 
 
 def _deadline(t_start: float, budget) -> float | None:
-    if budget is None:
+    if check_budget(budget) is None:
         return None
-    if (
-        isinstance(budget, bool)
-        or not isinstance(budget, (int, float, np.integer, np.floating))
-        or not math.isfinite(budget)
-        or budget <= 0
-    ):
-        raise OpahError(f"time_budget: expected a finite number of seconds > 0, got {budget!r}")
     # The later stages import scipy's and fastcluster's clustering on first use (about a
     # second in a fresh process): do it now, inside the sweep's share, not after it.
     import scipy.cluster.hierarchy  # noqa: F401
@@ -351,4 +343,4 @@ def _arm_stage(sc, table, margin, options: dict) -> ArmStageResult:
 
     options = dict(options)
     options.setdefault("placement", placement_for(sc))
-    return arm_clearance_stage(candidates(), sc.obstacles, margin, **options)
+    return scene_arm_stage(candidates(), sc.obstacles, margin, **options)

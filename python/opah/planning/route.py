@@ -14,25 +14,31 @@ it has no point obstacles to build the paper's candidate polygons from:
 The result's :attr:`~opah.planning.result.PlanResult.path` is the :class:`opah.Path`;
 ``settings["family"]`` says which construction won ("via", "straight" or "route") and
 ``settings["route"]`` what OMPL returned.
+
+The stage works on the scenario's validated values (its scene's core, its float64 start,
+goal and via points) and calls the core directly: :class:`~opah.planning.fit.Segment` s are
+built, certified and compared there, and only the segments kept become the
+:class:`opah.Path`.
 """
 
 from __future__ import annotations
 
 import logging
+import math
 import time
 
 import numpy as np
 
 from ..curve.path import Path
+from ..errors import OpahError
 from ..scenario import Scenario
-from ..scene.clearance import clearance, segment_clearance
-from .fit import FitError, arc_curvature_energy, fit_route, fit_single, fit_vias, line_segment
-from .ompl_route import RouteNotFound, find_route
+from .fit import FitError, Segment, line_points, route_segments, single_segment, via_segments
+from .ompl_route import RouteNotFound, route_vertices
 from .result import PlanResult
 
 log = logging.getLogger(__name__)
 
-__all__ = ["DEFAULT_ROUTE_BUDGET", "needs_route", "route_plan"]
+__all__ = ["DEFAULT_ROUTE_BUDGET", "check_budget", "needs_route", "route_plan"]
 
 #: Seconds OMPL may search for a route when plan() is given no time budget.
 DEFAULT_ROUTE_BUDGET = 1.0
@@ -44,9 +50,24 @@ _SEARCH_FLOOR = 0.04
 DEFAULT_RESTARTS = 8
 
 
+def check_budget(budget) -> float | None:
+    """A time budget as seconds (a finite number > 0), or None; OpahError naming
+    ``time_budget`` otherwise."""
+    if budget is None:
+        return None
+    if (
+        isinstance(budget, bool)
+        or not isinstance(budget, (int, float, np.integer, np.floating))
+        or not math.isfinite(budget)
+        or budget <= 0
+    ):
+        raise OpahError(f"time_budget: expected a finite number of seconds > 0, got {budget!r}")
+    return float(budget)
+
+
 def needs_route(sc: Scenario) -> bool:
     """True when :func:`opah.plan` runs the route stage for ``sc`` (via points, or no polygon)."""
-    return sc.via is not None or not sc.index_pairs()
+    return sc.needs_route
 
 
 def _slack(sc: Scenario, need: float) -> float:
@@ -54,8 +75,8 @@ def _slack(sc: Scenario, need: float) -> float:
     return max(0.25 * need, 1e-3 * sc.chord)
 
 
-def _energy(path: Path) -> float:
-    return sum(arc_curvature_energy(s) for s in path.segments)
+def _energy(segments: list[Segment]) -> float:
+    return sum(s.energy() for s in segments)
 
 
 def _length(pts: np.ndarray) -> float:
@@ -77,7 +98,7 @@ def _shortest_route(sc, keep: float, budget: float, seed: int, planner: str, res
         if i and left <= 0.0:
             break
         try:
-            pts = find_route(
+            pts = route_vertices(
                 sc.obstacles,
                 sc.start,
                 sc.goal,
@@ -129,17 +150,19 @@ def route_plan(
         :class:`~opah.planning.ompl_route.RouteNotFound` when OMPL finds none in the budget.
     """
     t0 = time.perf_counter()
+    check_budget(time_budget)
     need = sc.margin + sc.tool_radius
+    scene = sc.obstacles.core
     settings: dict = {"seed": int(seed), "segments": 0}
     timings: dict = {}
     try:
         if sc.via is not None:
             settings["family"] = "via"
             pts = np.vstack([sc.start, sc.via, sc.goal])
-            path = fit_vias(pts, sc.obstacles, need)
-        elif segment_clearance(sc.start, sc.goal, sc.obstacles).lower_bound >= need:
+            segments = via_segments(pts, scene, need)
+        elif (straight := Segment.of(line_points(sc.start, sc.goal))).bound(scene) >= need:
             settings["family"] = "straight"
-            path = Path([line_segment(sc.start, sc.goal)])
+            segments = [straight]
         else:
             settings["family"] = "route"
             slack = _slack(sc, need)
@@ -153,7 +176,7 @@ def route_plan(
                 budget, planner = float(time_budget), planner or "bitstar"
                 search = max(_SEARCH_SHARE * budget, min(0.8 * budget, _SEARCH_FLOOR))
                 try:
-                    pts = find_route(
+                    pts = route_vertices(
                         sc.obstacles,
                         sc.start,
                         sc.goal,
@@ -176,35 +199,36 @@ def route_plan(
                 "vertices": pts.tolist(),
             }
             t2 = time.perf_counter()
-            path = fit_route(pts, sc.obstacles, need, slack)
+            segments = route_segments(pts, scene, need, slack)
             # A single cubic can follow a route of a few corners at most.
             deadline = None if time_budget is None else t0 + 0.95 * float(time_budget)
             single = (
-                fit_single(pts, sc.obstacles, need, deadline=deadline)
-                if 2 < len(pts) <= 12
-                else None
+                single_segment(pts, scene, need, deadline=deadline) if 2 < len(pts) <= 12 else None
             )
             # One optimised cubic replaces the blends when it is smoother (then there is no
             # join at all); the blends are kept otherwise.
-            if single is not None and arc_curvature_energy(single) < _energy(path):
-                path = Path([single])
+            if single is not None and single.energy() < _energy(segments):
+                segments = [single]
             timings["fit"] = time.perf_counter() - t2
     except FitError as exc:
         timings["total"] = time.perf_counter() - t0
         return PlanResult("infeasible", sc, str(exc), timings=timings, settings=settings)
-    cert = clearance(path, sc.obstacles, sc.tool_radius)
+    # The path's certificate: every segment's, less the tool (as opah.clearance(path) gives).
+    bounds = [s.bound(scene) - sc.tool_radius for s in segments]
+    lower = min(bounds)
+    path = Path([s.curve() for s in segments])
     settings["segments"] = len(path)
     settings["continuity"] = list(path.continuity)
-    settings["clearance"] = cert.lower_bound
-    if not cert.is_valid(sc.margin):  # pragma: no cover - every segment was certified
-        reason = f"segment {cert.segment} of the fitted path is closer than the margin"
+    settings["clearance"] = lower
+    if not lower >= sc.margin:  # pragma: no cover - every segment was certified
+        reason = f"segment {int(np.argmin(bounds))} of the fitted path is closer than the margin"
         return PlanResult("infeasible", sc, reason, timings=timings, settings=settings)
     timings["total"] = time.perf_counter() - t0
     log.info(
         "route: %s, %d segment(s), certified clearance %.6g, in %.3f s",
         settings["family"],
         len(path),
-        cert.lower_bound,
+        lower,
         timings["total"],
     )
     return PlanResult("ok", sc, timings=timings, settings=settings, route_path=path)

@@ -33,10 +33,16 @@ import numpy as np
 from .. import _core
 from .._validate import positive
 from ..errors import OpahError
-from ..scene.scene import as_scene
+from ..scene.scene import Scene, as_scene
 from .placement import Placement
 
-__all__ = ["ArmClearance", "LinkClearance", "arm_clearance", "link_segments"]
+__all__ = [
+    "ArmClearance",
+    "LinkClearance",
+    "arm_clearance",
+    "link_segments",
+    "scene_arm_clearance",
+]
 
 #: Default absolute tolerance of the minimum distances (m): 0.1 mm.
 DEFAULT_TOLERANCE = 1e-4
@@ -333,7 +339,32 @@ def arm_clearance(
         raise OpahError(
             f"trajectory: expected an opah.robot.JointTrajectory, got {type(trajectory).__name__}"
         )
-    scene = as_scene(scene)
+    return scene_arm_clearance(
+        robot,
+        trajectory,
+        as_scene(scene),
+        placement,
+        margin=margin,
+        tolerance=tolerance,
+        links=links,
+        max_evaluations=max_evaluations,
+    )
+
+
+def scene_arm_clearance(
+    robot,
+    trajectory,
+    scene: Scene,
+    placement=None,
+    *,
+    margin: float | None = None,
+    tolerance: float = DEFAULT_TOLERANCE,
+    links=None,
+    max_evaluations: int | None = None,
+) -> ArmClearance:
+    """:func:`arm_clearance` for a :class:`opah.scene.Scene` already built (a validated
+    scenario's ``obstacles``) and a robot and trajectory of the right kinds; the joint values,
+    margin and tolerance are checked as there."""
     if placement is None:
         placement = trajectory.info.get("placement") if trajectory.info else None
         placement = Placement() if placement is None else placement

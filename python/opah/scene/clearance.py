@@ -43,6 +43,7 @@ __all__ = [
     "batch_clearance",
     "check_obstacles",
     "clearance",
+    "point_bound",
     "point_clearance",
     "polyline_clearance",
     "segment_clearance",
@@ -292,8 +293,18 @@ def point_clearance(point, scene, tool_radius: float = 0.0) -> float:
     clearance.
     """
     p = as_array(point, "point")
+    rho = positive(tool_radius, "tool_radius", allow_zero=True, distance=True)
+    if p.shape != (3,):
+        raise OpahError(f"point: expected shape (3,), got {p.shape}")
+    return point_bound(p, as_scene(scene).core) - rho
+
+
+def point_bound(p: np.ndarray, scene: _core.SceneCore) -> float:
+    """:func:`point_clearance` without a tool, for values already checked: ``p`` (3,)
+    float64 finite, ``scene`` a scene's core (``Scene.core``)."""
     step = 1e-10 * (1.0 + float(np.abs(p).max()))
     q = p.copy()
     q[0] += step
-    r = segment_clearance(p, q, scene, tool_radius, tolerance=max(step, 1e-12))
-    return float(r.lower_bound)
+    cp = np.array([p, p + (q - p) / 3.0, p + 2.0 * (q - p) / 3.0, q])
+    tol = max(step, 1e-12)
+    return float(_core.clearance(cp, np.zeros(3), scene, "nonnegative", tol)[1])
