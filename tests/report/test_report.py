@@ -47,6 +47,12 @@ CHROMIUM_FLAGS = (
     "--disable-background-networking",
     "--mute-audio",
 )
+# No WebGL at all: no GPU, and no software rasteriser to fall back to (--disable-gpu alone
+# still gives WebGL through SwiftShader).
+CHROMIUM_FLAGS_NO_WEBGL = (
+    *(f for f in CHROMIUM_FLAGS if "swiftshader" not in f),
+    "--disable-software-rasterizer",
+)
 
 
 @pytest.fixture(scope="module")
@@ -278,7 +284,7 @@ def _chromium() -> str | None:
 class _Browser:
     """Headless Chromium driven over the DevTools protocol on a pipe (fds 3 and 4)."""
 
-    def __init__(self, binary: str, width=1280, height=1000):
+    def __init__(self, binary: str, width=1280, height=1000, flags=CHROMIUM_FLAGS):
         to_child_r, self._w = os.pipe()
         self._r, from_child_w = os.pipe()
 
@@ -291,7 +297,7 @@ class _Browser:
         self.proc = subprocess.Popen(
             [
                 binary,
-                *CHROMIUM_FLAGS,
+                *flags,
                 "--remote-debugging-pipe",
                 f"--user-data-dir={self._profile}",
                 f"--window-size={width},{height}",
@@ -389,10 +395,12 @@ class _Browser:
         return out
 
     def requests(self) -> list[str]:
+        """The URLs requested, but for data: URIs (decoded from the page itself)."""
         return [
             e["params"]["request"]["url"]
             for e in self.events
             if e.get("method") == "Network.requestWillBeSent"
+            and not e["params"]["request"]["url"].startswith("data:")
         ]
 
     def screenshot(self, selector: str) -> np.ndarray:
@@ -430,15 +438,33 @@ class _Browser:
         shutil.rmtree(self._profile, ignore_errors=True)
 
 
-@pytest.fixture(scope="module")
-def browser():
+def _start_browser(flags):
     binary = _chromium()
     if binary is None:
         pytest.skip("no Chromium binary found (install Debian's chromium or set OPAH_CHROMIUM)")
     pytest.importorskip("PIL", reason="Pillow decodes the screenshots")
-    b = _Browser(binary, width=1400)  # the width at which a clipped axis title was seen
+    return _Browser(binary, width=1400, flags=flags)  # where a clipped axis title was seen
+
+
+@pytest.fixture(scope="module")
+def browser():
+    b = _start_browser(CHROMIUM_FLAGS)
     yield b
     b.close()
+
+
+@pytest.fixture(scope="module")
+def browser_without_webgl():
+    b = _start_browser(CHROMIUM_FLAGS_NO_WEBGL)
+    yield b
+    b.close()
+
+
+_HAS_WEBGL = (
+    "(() => { const c = document.createElement('canvas');"
+    " return !!(c.getContext('webgl') || c.getContext('experimental-webgl')"
+    " || c.getContext('webgl2')); })()"
+)
 
 
 _WAIT_FOR_PLOT = """new Promise((resolve, reject) => {
@@ -497,8 +523,13 @@ def test_report_in_chromium(result, motion, tmp_path, browser):
     assert browser.errors() == []
     # Nothing fetched: the only request is the page itself.
     assert browser.requests() == [path.resolve().as_uri()]
+    assert browser.evaluate(_HAS_WEBGL) is True
+    assert browser.evaluate("document.getElementById('scene3d-fallback').hidden") is True
     px = browser.screenshot("#scene3d")
     assert px.shape[0] >= 600 and px.shape[1] >= 800
+    # Nothing of the scene is cut at the figure's left or bottom edge (the axis titles and
+    # tick labels once were): those borders are the page's white.
+    assert np.all(px[-6:] > 245) and np.all(px[:, :6] > 245)
     plot_area = px[40:, : int(px.shape[1] * 0.75)]  # left of the legend, below the title
     # Drawn by WebGL: the scene's background, grid, obstacles and curves give many colours
     # (a blank or failed WebGL canvas gives a handful), and the optimal path's red is there.
@@ -507,6 +538,33 @@ def test_report_in_chromium(result, motion, tmp_path, browser):
     assert red.sum() > 200
     bg = np.all(plot_area > 245, axis=-1).mean()
     assert bg < 0.9  # not mostly white
+
+
+def test_report_without_webgl_shows_the_static_scene(result, tmp_path, browser_without_webgl):
+    """No GPU and no software rasteriser: WebGL is really missing, and the page shows its
+    embedded image of the scene instead of an empty plot, fetching nothing and logging no
+    error."""
+    b = browser_without_webgl
+    path = report.write_report(result, tmp_path / "report.html")
+    b.load(path)
+    b.evaluate("new Promise(r => setTimeout(() => r(1), 500))")
+    assert b.evaluate(_HAS_WEBGL) is False
+    assert b.evaluate("document.getElementById('scene3d').hidden") is True
+    assert b.evaluate("document.querySelector('#scene3d canvas')") is None  # not plotted
+    img = b.evaluate(
+        "(() => { const i = document.querySelector('#scene3d-fallback img');"
+        " return [i.complete, i.naturalWidth, i.naturalHeight, i.src.slice(0, 22)]; })()"
+    )
+    assert img == [True, 800, 640, "data:image/png;base64,"]
+    px = b.screenshot("#scene3d-fallback img")
+    assert px.shape[:2] == (640, 800)
+    assert _colours(px) > 200  # a drawing, not a blank or broken image
+    red = (px[..., 0] > 200) & (px[..., 1] < 60) & (px[..., 2] < 60)  # the optimal path
+    assert red.sum() > 200
+    # The 2-D plots (SVG, no WebGL) still draw.
+    assert b.evaluate("document.querySelectorAll('.js-plotly-plot').length") == 2
+    assert b.errors() == []
+    assert b.requests() == [path.resolve().as_uri()]
 
 
 def test_harness_sees_failures(tmp_path, browser):

@@ -7,7 +7,9 @@ or styles from elsewhere, and MathJax is off. The page holds
 - the 3-D scene (:func:`scene_figure`): the obstacles (points as markers, solids as meshes),
   every candidate polygon's CBC (faint), the chosen curve and its pair partner, their control
   polygon, and the robot-pose ruled surface of the pair as a mesh (the best developable one
-  too, hidden until clicked in the legend);
+  too, hidden until clicked in the legend). plotly draws it with WebGL; a browser without
+  WebGL (or without JavaScript) shows a matplotlib image of the same scene instead, embedded
+  as a PNG data URI (:mod:`opah.report.fallback`);
 - the table of the best pair candidates (as the paper's Table I) and the comparison of the
   optimal path with its pair and the CBC (as Tables II/IV/VI), then every polygon's CBC;
 - the developability degree Δ(t) of the surface(s);

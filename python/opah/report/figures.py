@@ -70,7 +70,8 @@ def _eye(chord: np.ndarray) -> dict:
     side = np.cross(u, [0.0, 0.0, 1.0])
     if np.linalg.norm(side) < 1e-6:
         side = np.array([1.0, 0.0, 0.0])
-    e = 1.8 * side / np.linalg.norm(side) + np.array([0.0, 0.0, 0.8])
+    # Far enough out that the box and its axis titles stay inside the figure.
+    e = 2.3 * side / np.linalg.norm(side) + np.array([0.0, 0.0, 1.0])
     return {"x": float(e[0]), "y": float(e[1]), "z": float(e[2])}
 
 

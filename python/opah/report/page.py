@@ -9,6 +9,7 @@ from pathlib import Path
 from .. import _atomic
 from ..planning.result import as_result
 from ..style import html_name
+from .fallback import fallback_png, scene_html
 from .figures import dendrogram_figure, pair_names, profiles_figure, scene_figure, surface_figure
 from .pareto import pareto_section
 from .tables import (
@@ -110,7 +111,9 @@ def report_html(
         "surface between them. Click legend entries to show or hide them.</p>"
     )
     cache: dict = {}
-    parts.append(fig_div(scene_figure(res, _cache=cache), "scene3d"))
+    scene = scene_figure(res, _cache=cache)
+    eye = scene.layout.scene.camera.eye.to_plotly_json()
+    parts.append(scene_html(scene, fallback_png(res, eye), "scene3d", config))
     if res.ok:
         parts.append("<h2>Optimal path against the CBC (as the paper's Tables II, IV, VI)</h2>")
         parts.append(comparison_table(res))
