@@ -330,3 +330,95 @@ def test_figures_main_for_an_infeasible_plan(tmp_path):
     assert {"fig01_basis", "fig07_paths_paper", "fig15_surface_paper"} <= names
     assert not any(n.endswith("_plan") or n == "dendrogram" for n in names)
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in paths)
+
+
+# --- layout: what was seen overlapping in the rendered PNGs ----------------------------------
+
+
+def _extent(fig, artist):
+    return artist.get_window_extent(fig.canvas.get_renderer())
+
+
+def _overlap(a, b) -> bool:
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def test_tiny_delta_has_no_offset_text_under_the_title():
+    """A developable surface's Δ(t) is ~1e-17: its axis carries the power of ten in its label,
+    not in matplotlib's offset text, which printed over panel (b)'s two-line title."""
+    a = opah.Curve(P, (0.3, -0.4, 1.1))
+    fig = plot.plot_surface(RuledSurface(a, opah.developable_partner(a, 2, 1.5)), nv=3, nt=21)
+    ax2 = fig.axes[1]
+    fig.canvas.draw()
+    assert ax2.yaxis.get_offset_text().get_text() == ""
+    e = int(ax2.get_ylabel().split("10^{")[1].split("}")[0])
+    lo, hi = ax2.get_ylim()
+    assert 10.0**e <= max(abs(lo), abs(hi)) < 10.0 ** (e + 1)
+    # The tick labels are the ticks divided by 10^e.
+    ticks = ax2.get_yticks()
+    labels = [t.get_text().replace("−", "-") for t in ax2.get_yticklabels()]
+    np.testing.assert_allclose([float(s) for s in labels], ticks / 10.0**e, rtol=1e-6, atol=0)
+    # A Δ(t) of ordinary size keeps the plain label.
+    fig = plot.plot_surface(RuledSurface(a, opah.Curve(P, (-0.8, 0.9, 0.2))), nv=3, nt=21)
+    assert fig.axes[1].get_ylabel() == "developability degree Δ(t)"
+
+
+def _pixels(fig) -> np.ndarray:
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
+def test_control_point_labels_clear_the_tick_labels():
+    """Fig. 2 on every polygon of Example 1: no pixel of a P_i label is also a pixel of a
+    tick label (each found as what changes when only it is hidden; 3-D text has no reliable
+    window extent)."""
+    from matplotlib.ticker import NullFormatter
+
+    for poly in opah.examples.paper(1).polygons():
+        fig = plot.plot_shape_effect(poly)
+        ax = fig.axes[0]
+        _pixels(fig)
+        fig.set_layout_engine("none")  # laid out once: hiding text must not move the rest
+        full = _pixels(fig)
+        labels = [t for t in ax.texts if t.get_text().strip().startswith("$P_")]
+        assert len(labels) == 4
+        for t in labels:
+            t.set_visible(False)
+        of_labels = np.any(_pixels(fig) != full, axis=-1)
+        for t in labels:
+            t.set_visible(True)
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+            axis.set_major_formatter(NullFormatter())
+        of_ticks = np.any(_pixels(fig) != full, axis=-1)
+        assert of_labels.sum() > 100 and of_ticks.sum() > 100  # both were found
+        assert not np.any(of_labels & of_ticks)
+
+
+def test_joint_legend_is_outside_the_plot():
+    a, b = _trapezoid(seed=1), _trapezoid(seed=2)
+    fig = plot.plot_joint_profiles(a, b, names=("r_4", "r_14"))
+    fig.canvas.draw()
+    ax = fig.axes[0]
+    leg = _extent(fig, ax.get_legend())
+    assert leg.y0 >= _extent(fig, ax.patch).y1 - 0.5  # above the axes, covering no line
+    assert not _overlap(leg, _extent(fig, fig._suptitle))
+
+
+def test_paper_surface_names_say_which_curve_is_changed():
+    """Figs. 16, 18, 20: the developable pair keeps one curve of Figs. 15/17/19 and changes
+    one λ of it (§5); the unchanged curve has its name and λ, the changed one is primed and
+    differs from it in exactly one λ — it is not the partner of the ruled pair."""
+    for ex, spec in paper_figures.PAPER_SURFACES.items():
+        ruled = dict(zip(spec["curves"], spec["ruled"], strict=True))
+        names, lams = spec["developable_curves"], spec["developable"]
+        kept = [n for n in names if n in ruled]
+        (primed,) = [k for k, n in enumerate(names) if n not in ruled]
+        assert len(kept) == 1, ex
+        k_kept = names.index(kept[0])
+        assert lams[k_kept] == ruled[kept[0]], ex
+        base = names[primed].split("′")[0]
+        assert base in ruled, ex
+        changed = [i for i in range(3) if lams[primed][i] != ruled[base][i]]
+        assert len(changed) == 1 and f"λ{changed[0] + 1} changed" in names[primed], ex
+        other = next(n for n in ruled if n != base)
+        assert lams[primed][changed[0]] == ruled[other][changed[0]], ex  # the partner's λ

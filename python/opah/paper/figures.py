@@ -40,24 +40,31 @@ FORMATS = ("png", "svg", "pdf")
 #: The λ of the paper's Figs. 15–20, per example: (curve, partner, λ, λ*) of the ruled
 #: surface and (λ, λ*) of its developable variant (one λ changed), as printed in the captions
 #: and the text of §5. The curves are on the polygon of row k of the example (r_k, r_{k+10}).
+#: The developable pair keeps one curve of the pair and changes one λ of it, so the other
+#: directrix is no longer the pair's partner: §5 gives Fig. 16's as (−1.2258, 0.2262,
+#: 0.8449), r_4 with r_14's λ3, not Fig. 15's r_14 (−1.2134, 0.8085, 0.8449). Each figure
+#: names its curves after what they are ("developable_curves"), e.g. r_4′ for that one.
 PAPER_SURFACES = {
     1: {
         "figures": (15, 16),
         "curves": ("r_4", "r_14"),
         "ruled": ((-1.2258, 0.2262, 0.3796), (-1.2134, 0.8085, 0.8449)),
         "developable": ((-1.2258, 0.2262, 0.3796), (-1.2258, 0.2262, 0.8449)),
+        "developable_curves": ("r_4", "r_4′ (λ3 changed)"),
     },
     2: {
         "figures": (17, 18),
         "curves": ("r_5", "r_15"),
         "ruled": ((-1.8709, -0.4930, 0.5965), (0.1952, 0.9432, -0.1963)),
         "developable": ((-1.8709, -0.4930, 0.5965), (0.1952, -0.4930, 0.5965)),
+        "developable_curves": ("r_5", "r_5′ (λ1 changed)"),
     },
     3: {
         "figures": (19, 20),
         "curves": ("r_5", "r_15"),
         "ruled": ((-0.8945, 0.8769, 1.1209), (-1.7566, 1.7882, 1.1029)),
         "developable": ((-0.8945, 1.7882, 1.1029), (-1.7566, 1.7882, 1.1029)),
+        "developable_curves": ("r_15′ (λ1 changed)", "r_15"),
     },
 }
 
@@ -210,7 +217,8 @@ def figures_main(
         la, lb = spec[kind]
         s = RuledSurface(Curve(pp, la, domain="any"), Curve(pp, lb, domain="any"))
         stem = "surface" if kind == "ruled" else "developable"
-        save(plot_surface(s, names=spec["curves"]), f"fig{fnum:02d}_{stem}_paper")
+        curves = spec["curves"] if kind == "ruled" else spec["developable_curves"]
+        save(plot_surface(s, names=curves), f"fig{fnum:02d}_{stem}_paper")
     if pr is not None:
         save(plot_surface(res.surface(), names=names), f"fig{f_ruled:02d}_surface_plan")
         dev = res.developable_surface()

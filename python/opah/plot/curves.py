@@ -123,12 +123,13 @@ def plot_shape_effect(control_points, shapes=None, n: int = 201, *, labels=None,
         style = {"color": "k", "lw": 2.2} if not np.any(lams[k]) else {"color": f"C{k % 10}"}
         (line,) = ax.plot(*r.T, label=lab + (" (CBC)" if not np.any(lams[k]) else ""), **style)
         line.set_gid(f"curve:{k}")
-    for i, q in enumerate(p):
-        ax.text(*q, f"  $P_{i}$")
     if three:
         equal_3d(ax, np.vstack(pts))
         xyz_labels(ax)
+        _point_labels_3d(ax, p)
     else:
+        for i, q in enumerate(p):
+            ax.text(*q, f"  $P_{i}$")
         ax.set_aspect("equal")
         ax.set_xlabel("x")
         ax.set_ylabel("y")
@@ -140,6 +141,21 @@ def plot_shape_effect(control_points, shapes=None, n: int = 201, *, labels=None,
     )
     ax.legend(fontsize="x-small", loc="upper left")
     return fig
+
+
+def _point_labels_3d(ax, p):
+    """Labels P_i beside the control points, on the side facing the middle of the figure: a
+    point at the right edge of the box (P3 usually is) sits by the z axis, whose tick labels
+    a label to its right would print over."""
+    from mpl_toolkits.mplot3d import proj3d
+
+    x, _, _ = proj3d.proj_transform(*p.T, ax.get_proj())
+    mid = 0.5 * (float(np.min(x)) + float(np.max(x)))
+    for i, (q, xi) in enumerate(zip(p, x, strict=True)):
+        if xi > mid:
+            ax.text(*q, f"$P_{i}$  ", ha="right", va="bottom")
+        else:
+            ax.text(*q, f"  $P_{i}$")
 
 
 def _points(p) -> str:

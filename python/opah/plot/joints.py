@@ -81,7 +81,10 @@ def plot_joint_profiles(trajectory, partner=None, *, names=("path", "its pair"),
     axes[-1].set_xlabel("time (s)")
     for s in range(len(series)):
         axes[0].plot([], [], color="0.2", ls="-" if s == 0 else "--", label=names[s])
-    axes[0].legend(fontsize="x-small", ncol=5, loc="upper left")
+    # Above the plot, not inside it: inside, it covered the joints' lines (joint 3 near π).
+    axes[0].legend(
+        fontsize="x-small", ncol=9, loc="lower left", bbox_to_anchor=(0.0, 1.01), borderaxespad=0
+    )
     what = " and ".join(
         f"{nm} ({'solid' if s == 0 else 'dashed'})" for s, nm in enumerate(names[: len(series)])
     )

@@ -80,7 +80,7 @@ def plot_surface(surface, *, nv: int = 21, nt: int = 201, names=None, title: str
         lim = max(1e-6 * surface.developability_bound, 1.5 * mx)
         ax2.set_ylim(-lim, lim)
     ax2.set_xlabel("t")
-    ax2.set_ylabel("developability degree Δ(t)")
+    ax2.set_ylabel("developability degree Δ(t)" + _power_of_ten_axis(ax2))
     ax2.set_title(
         f"(b) Δ(t) = det[$r_A'$, d, d'], d = $r_B - r_A$\nmax|Δ| = {mx:.3g}, "
         f"max|Δ|/H = {rel:.1e}: " + ("developable" if dev else "not developable")
@@ -90,6 +90,26 @@ def plot_surface(surface, *, nv: int = 21, nt: int = 201, names=None, title: str
     kind = "developable " if dev else ""
     fig.suptitle(title or f"The {kind}robot-pose ruled surface of the pair {{{na}, {nb}}}")
     return fig
+
+
+def _power_of_ten_axis(ax) -> str:
+    """Writes the y ticks without matplotlib's offset text (the "1e-5" above the axis, where it
+    runs into a two-line title): the ticks are divided by 10^e and the axis label says so.
+    Returns the label's suffix, "" when the ticks need no factor."""
+    import matplotlib as mpl
+    from matplotlib.ticker import FuncFormatter
+
+    lo, hi = ax.get_ylim()
+    top = max(abs(lo), abs(hi))
+    if not np.isfinite(top) or top == 0.0:
+        return ""
+    e = int(np.floor(np.log10(top)))
+    low, high = mpl.rcParams["axes.formatter.limits"]
+    if low < e < high:  # within these, matplotlib's ticks need no offset text
+        return ""
+    scale = 10.0**e
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _pos: f"{y / scale:g}"))
+    return f" (×$10^{{{e}}}$)"
 
 
 def _stretched_panel(fig, surface, t, ra, rb, na, nb, target: float = 0.4):
