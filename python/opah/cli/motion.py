@@ -103,8 +103,9 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--tool",
         choices=("none", "robotiq_2f85"),
-        default="none",
-        help="the tool on the flange: its TCP follows the path (default none: the flange)",
+        default=None,
+        help="the tool on the flange: its TCP follows the path (default: the tool the plan "
+        "was made with, opah plan --tool; none: the bare flange)",
     )
     p.add_argument(
         "--format",
@@ -133,7 +134,13 @@ def run(args) -> int:
     options: dict = {"n_points": args.points}
     if law == "trapezoidal":
         options["accel_fraction"] = args.accel_fraction
-    robot = gen3(tool=None if args.tool == "none" else args.tool)
+    if args.tool is None:
+        try:
+            robot = result.robot()
+        except OpahError as exc:
+            raise OpahError(f"{args.result}: {exc}") from None
+    else:
+        robot = gen3(tool=None if args.tool == "none" else args.tool)
     vmax, amax = robot.max_velocity, robot.max_acceleration
     if args.max_accel is not None:
         amax = np.full(robot.dof, args.max_accel)

@@ -20,17 +20,22 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     # The report's modules (the plot stack, the robot) only when writing one.
+    from ..errors import OpahError
     from ..planning import PlanResult
     from ..report import write_report
-    from ..robot import arm_clearance, gen3
+    from ..robot import arm_clearance
 
     check_out_file(args.out, suffixes=(".html", ".htm"))
     result = PlanResult.from_json(args.result)
-    traj = trajectories_or_none(result) if result.ok else None
+    try:
+        robot = result.robot()  # with the tool the plan's arm stage carried
+    except OpahError as exc:
+        raise OpahError(f"{args.result}: {exc}") from None
+    traj = trajectories_or_none(result, robot=robot) if result.ok else None
     fast = arm = None
     if traj is not None:
-        fast = trajectories_or_none(result, time_law="time_optimal")
-        arm = arm_clearance(gen3(), traj[0], result.scenario.obstacles, traj[0].info["placement"])
+        fast = trajectories_or_none(result, robot=robot, time_law="time_optimal")
+        arm = arm_clearance(robot, traj[0], result.scenario.obstacles, traj[0].info["placement"])
     front = None
     if args.pareto:
         from ..engine import sweep

@@ -46,9 +46,12 @@ class ArmStageResult:
             per-link clearance (``links``).
         timings: seconds spent solving motions (``arm_motion``) and checking them
             (``arm_clearance``).
+        tool: the :class:`opah.robot.Tool` on the arm's flange (None: the bare flange);
+            :meth:`opah.PlanResult.robot` rebuilds the arm from it.
     """
 
     margin: float
+    tool: Any = None  # the opah.robot.Tool the arm carried, or None
     chosen: int | None = None
     attempts: list = field(default_factory=list)
     timings: dict = field(default_factory=lambda: {"arm_motion": 0.0, "arm_clearance": 0.0})
@@ -63,6 +66,7 @@ class ArmStageResult:
     def to_dict(self) -> dict:
         return {
             "margin": self.margin,
+            "tool": None if self.tool is None else self.tool.to_dict(),
             "chosen": self.chosen,
             "attempts": self.attempts,
             "timings": dict(self.timings),
@@ -108,7 +112,7 @@ def scene_arm_stage(
     if not m == m or m in (float("inf"), float("-inf")):
         raise OpahError(f"arm_clearance: expected a finite margin in metres, got {margin!r}")
     robot = gen3() if robot is None else robot
-    out = ArmStageResult(margin=m)
+    out = ArmStageResult(margin=m, tool=getattr(robot, "tool", None))
     for n, cand in enumerate(candidates):
         if max_candidates is not None and n >= max_candidates:
             break

@@ -168,10 +168,26 @@ class PlanResult:
         )
         return None if found is None else found.surface()
 
+    def robot(self):
+        """The Kinova Gen3 this plan was made for: with the tool its whole-arm stage carried
+        (``settings["arm_clearance"]["tool"]``, ``opah plan --tool``), else the bare flange.
+
+        >>> import opah
+        >>> opah.plan(opah.examples.paper(1), samples=20).robot().tool is None
+        True
+        """
+        from ..robot import Tool, gen3
+
+        tool = (self.settings.get("arm_clearance") or {}).get("tool")
+        if tool is None:
+            return gen3()
+        return gen3(tool=Tool.from_dict(tool, "settings.arm_clearance.tool"))
+
     def joint_trajectory(
         self, robot=None, placement=None, time_law: str = "trapezoidal", **options
     ):
-        """Joint-space motion of a Kinova Gen3 (or ``robot``) along the chosen pair.
+        """Joint-space motion of the plan's Kinova Gen3 (:meth:`robot`, the tool it was
+        planned with) or of ``robot`` along the chosen pair.
 
         Returns ``(best, partner)``: the :class:`opah.robot.JointTrajectory` of the optimal
         curve and of its pair partner (the paper's Figs. 6, 9, 12 compare the two).
@@ -183,6 +199,7 @@ class PlanResult:
         """
         p = self._need_pair()
         placement = placement or placement_for(self.scenario)
+        robot = self.robot() if robot is None else robot
         best = path_motion(self.best, robot, placement, time_law, **options)
         partner = path_motion(p.other, robot, placement, time_law, **options)
         return best, partner

@@ -150,10 +150,12 @@ def report_html(
     if arm is not None:
         parts.append("<h2>Whole-arm clearance</h2>")
         verdict = "" if arm.margin is None else (" — keeps the margin" if arm.ok else " — violates")
+        tools = sorted({lc.link.split(":")[1] for lc in arm.links if lc.link.startswith("tool:")})
+        tool = f" and of the tool on its flange ({', '.join(tools)})" if tools else ""
         parts.append(
             "<p class='note'>"
             + html.escape(
-                "Signed distance of every Kinova Gen3 link (capsules containing Kinova's "
+                f"Signed distance of every Kinova Gen3 link{tool} (capsules containing the "
                 "collision meshes; negative: the link enters an obstacle by that depth) from "
                 "the obstacles over the optimal path's motion: measured minimum and certified "
                 "bound between the samples (conservative advancement), in mm. "

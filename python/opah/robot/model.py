@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import os
 from importlib import resources
+from typing import Any
 
 import numpy as np
 
@@ -58,7 +59,10 @@ class Robot:
         collision: :class:`~opah.robot.collision.CollisionCapsule` objects of the links
             (frame 0 = base, i = after moving joint i), for :func:`opah.robot.arm_clearance`.
         collision_skipped: links whose URDF collision geometry is a mesh (not read).
+        tool: the :class:`opah.robot.Tool` on the flange (:func:`gen3`'s ``tool``), or None.
     """
+
+    tool: Any = None
 
     def __init__(
         self,
@@ -294,7 +298,7 @@ def gen3(
                 f"tool: expected None, one of {list(TOOLS)} or an opah.robot.Tool, got {tool!r}"
             )
         joints, collision = tool.fit(joints, collision)
-    return Robot(
+    robot = Robot(
         joints,
         name=name,
         home=GEN3_HOME if home is None else home,
@@ -303,3 +307,7 @@ def gen3(
         position_limits=position_limits,
         collision=collision,
     )
+    # Kept so that what is built on this arm (a plan's arm stage, its result file) can say
+    # which tool it carried.
+    robot.tool = tool
+    return robot

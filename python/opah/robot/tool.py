@@ -133,6 +133,46 @@ class Tool:
     def __repr__(self) -> str:
         return f"Tool({self.name!r}, offset={self.offset}, {len(self.capsules)} capsules)"
 
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Tool) and self.to_dict() == other.to_dict()
+
+    __hash__ = None  # type: ignore[assignment]  # mutable attributes: no hash
+
+    def to_dict(self) -> dict:
+        """The tool as plain JSON values (m, rad); :meth:`from_dict` reads it back.
+
+        >>> t = Tool((0, 0, 0.1), [((0, 0, 0), (0, 0, 0.1), 0.01)], name="probe")
+        >>> Tool.from_dict(t.to_dict()) == t
+        True
+        """
+        return {
+            "name": self.name,
+            "offset": list(self.offset),
+            "rpy": list(self.rpy),
+            "capsules": [
+                {"name": c.name, "a": list(c.a), "b": list(c.b), "radius": c.radius}
+                for c in self.capsules
+            ],
+        }
+
+    @classmethod
+    def from_dict(cls, d, where: str = "tool") -> Tool:
+        """A tool from :meth:`to_dict`'s output (e.g. read from a result file). Every value is
+        checked as the constructor checks it; a missing or malformed field raises an
+        OpahError naming ``where`` and the field."""
+        if not isinstance(d, dict):
+            raise OpahError(f"{where}: expected a mapping, got {type(d).__name__}")
+        try:
+            caps = [
+                ToolCapsule(str(c["name"]), c["a"], c["b"], c["radius"])
+                for c in d.get("capsules", [])
+            ]
+            return cls(d["offset"], caps, name=str(d["name"]), rpy=d.get("rpy", (0, 0, 0)))
+        except (KeyError, TypeError) as exc:
+            raise OpahError(f"{where}: malformed tool ({type(exc).__name__}: {exc})") from None
+        except OpahError as exc:
+            raise OpahError(f"{where}: {exc}") from None
+
     def fit(
         self, joints: list[URDFJoint], collision: Sequence[CollisionCapsule]
     ) -> tuple[list[URDFJoint], tuple[CollisionCapsule, ...]]:

@@ -1,0 +1,106 @@
+"""The tool a plan's arm stage carried is the one ``opah report`` and ``opah motion`` use.
+
+A small cell in front of a Gen3 with the Robotiq 2F-85 (point obstacles well away from the
+arm, so the whole-arm stage finds a clear candidate): planned with ``--arm-clearance`` and
+``--tool``, the result file records the tool, and the report checks the gripper's capsules and
+the motion puts the gripper's TCP, not the bare flange, on the path.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import opah
+from opah.robot import Tool, gen3
+
+CELL = {
+    "name": "gripper cell",
+    "units": "m",
+    "start": [0.45, 0.2, 0.35],
+    "goal": [0.45, -0.2, 0.25],
+    "margin": 0.08,
+    "obstacles": [
+        {"type": "point", "at": p}
+        for p in ([0.55, 0.1, 0.45], [0.55, -0.1, 0.4], [0.35, 0.1, 0.2], [0.35, -0.1, 0.15])
+    ],
+}
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "opah.cli", *args], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory):
+    d = tmp_path_factory.mktemp("cell")
+    (d / "cell.json").write_text(json.dumps(CELL), encoding="utf-8")
+    r = run(
+        "plan", str(d / "cell.json"), "--samples", "300", "--arm-clearance", "0",
+        "--tool", "robotiq_2f85", "--out", str(d / "plan"), "--quiet",
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    return d / "plan" / "result.json"
+
+
+def test_result_records_the_tool(planned):
+    stage = json.loads(planned.read_text(encoding="utf-8"))["settings"]["arm_clearance"]
+    assert stage["tool"]["name"] == "robotiq_2f85"
+    assert [a["status"] for a in stage["attempts"]][-1] == "clear"
+    res = opah.PlanResult.from_json(planned)
+    assert res.robot().tool == Tool.robotiq_2f85()
+    # A plan without the arm stage is for the bare flange.
+    assert opah.plan(opah.examples.paper(1), samples=20).robot().tool is None
+
+
+def test_report_checks_the_tool(planned, tmp_path):
+    out = tmp_path / "r.html"
+    r = run("report", str(planned), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    page = out.read_text(encoding="utf-8")
+    for part in ("base", "left_finger", "right_finger"):
+        assert f"tool:robotiq_2f85:{part}" in page
+    assert "of the tool on its flange (robotiq_2f85)" in page
+
+
+def _motion_q(path) -> np.ndarray:
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    return np.array([[float(row[f"q_joint_{j}"]) for j in range(1, 8)] for row in rows])
+
+
+def test_motion_follows_the_tools_tcp(planned, tmp_path):
+    res = opah.PlanResult.from_json(planned)
+    ends = np.array([res.scenario.start, res.scenario.goal])
+    out = tmp_path / "m.csv"
+    r = run("motion", str(planned), "--points", "50", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    q = _motion_q(out)[[0, -1]]
+    # The motion starts and ends with the gripper's TCP on the path's ends (IK to ~1e-6 m);
+    # the bare flange is the TCP offset (0.12 m) short of them.
+    assert np.linalg.norm(gen3(tool="robotiq_2f85").positions(q) - ends, axis=1).max() < 1e-5
+    assert np.linalg.norm(gen3().positions(q) - ends, axis=1).min() > 0.1
+    # --tool none: the bare flange follows the path instead.
+    r = run("motion", str(planned), "--points", "50", "--tool", "none", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    q = _motion_q(out)[[0, -1]]
+    assert np.linalg.norm(gen3().positions(q) - ends, axis=1).max() < 1e-5
+
+
+def test_a_hostile_tool_in_the_result_is_one_line(planned, tmp_path):
+    d = json.loads(planned.read_text(encoding="utf-8"))
+    d["settings"]["arm_clearance"]["tool"]["capsules"][0]["radius"] = -0.01
+    bad = tmp_path / "result.json"
+    bad.write_text(json.dumps(d), encoding="utf-8")
+    (tmp_path / "candidates.csv").write_bytes((planned.parent / "candidates.csv").read_bytes())
+    for cmd in (["report", str(bad), "--out", str(tmp_path / "r.html")], ["motion", str(bad)]):
+        r = run(*cmd)
+        assert r.returncode == 1, r.stderr
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and "settings.arm_clearance.tool" in lines[0], r.stderr
+        assert "radius" in lines[0] and str(bad) in lines[0]
