@@ -26,6 +26,13 @@
 //! evaluations per capsule bounds the work in every case: pieces left when it is reached keep
 //! their (certified, looser) bounds and the result is flagged `capped`.
 //!
+//! The samples themselves are searched the same way, before any interval: a run of samples
+//! i..j is a piecewise path whose movement bound is the sum of its intervals' B, and whose
+//! deviation is the largest of its intervals', so the run is settled by the distances at its
+//! two end samples or split at its middle sample (measured there). Only the samples near a
+//! close approach are measured, not all m × capsules of them; a run of one interval is
+//! searched as above. In margin mode the earliest failure in time is the one reported.
+//!
 //! Capsule–obstacle distances are the scene's closed-form segment distances minus the capsule
 //! radius, so the bounds hold up to rounding.
 
@@ -235,6 +242,8 @@ struct Ctx<'a> {
     q_buf: Vec<f64>,
     evaluations: usize,
     exact: bool,
+    /// The nearest obstacle of the last distance measured.
+    last_obstacle: Option<usize>,
 }
 
 impl Ctx<'_> {
@@ -244,6 +253,7 @@ impl Ctx<'_> {
         let (a, b) = self.model.capsule_at(c, q);
         let sd = self.scene.segment_signed_distance(&self.to_scene.map(&a), &self.to_scene.map(&b));
         self.exact &= sd.exact;
+        self.last_obstacle = sd.obstacle;
         (sd.value * self.to_scene.scale - self.model.capsules[c].radius, sd.obstacle)
     }
 
@@ -390,55 +400,63 @@ fn search_interval(
     true
 }
 
-/// One sample's measurement for one capsule: (signed distance m, obstacle, exact).
-type SampleDistance = (f64, Option<usize>, bool);
+/// Range maxima of the squared time steps (a sparse table): the deviation of a run of
+/// samples is its largest interval's.
+struct StepTable {
+    levels: Vec<Vec<f64>>,
+}
 
-/// Signed distances of every capsule at every sample ((m × k), row-major): the forward
-/// kinematics once per sample for all capsules, in parallel over samples.
-fn sample_distances(
-    model: &ArmModel,
-    motion: &Motion<'_>,
-    scene: &Scene,
-    to_scene: &SceneFrame,
-) -> Vec<SampleDistance> {
-    let dof = model.chain.dof();
-    let rows: Vec<Vec<SampleDistance>> = motion
-        .q
-        .par_chunks_exact(dof)
-        .map(|q| {
-            let mut frames = Vec::with_capacity(dof + 1);
-            frames.push(Frame::identity());
-            for (j, &qi) in model.chain.joints.iter().zip(q) {
-                let f = frames[frames.len() - 1].compose(&j.origin).compose(&j.motion(qi));
-                frames.push(f);
-            }
-            model
-                .capsules
-                .iter()
-                .map(|cap| {
-                    let f = &frames[cap.frame];
-                    let (a, b) = (to_scene.map(&apply(f, &cap.a)), to_scene.map(&apply(f, &cap.b)));
-                    let sd = scene.segment_signed_distance(&a, &b);
-                    (sd.value * to_scene.scale - cap.radius, sd.obstacle, sd.exact)
-                })
-                .collect()
-        })
-        .collect();
-    rows.into_iter().flatten().collect()
+impl StepTable {
+    fn new(t: &[f64]) -> Self {
+        let base: Vec<f64> = t.windows(2).map(|w| (w[1] - w[0]) * (w[1] - w[0])).collect();
+        let mut levels = vec![base];
+        let mut width = 1;
+        while 2 * width <= levels[0].len() {
+            let prev = &levels[levels.len() - 1];
+            let next: Vec<f64> = (0..prev.len() - width).map(|i| prev[i].max(prev[i + width])).collect();
+            levels.push(next);
+            width *= 2;
+        }
+        StepTable { levels }
+    }
+
+    /// The largest Δt² over the intervals i..j (samples i to j, j > i).
+    fn max(&self, i: usize, j: usize) -> f64 {
+        let n = j - i;
+        let k = (usize::BITS - 1 - n.leading_zeros()) as usize;
+        let level = &self.levels[k];
+        level[i].max(level[j - (1 << k)])
+    }
+}
+
+/// A run of samples i..j (j > i + 1) with the distances measured at its ends.
+struct Run {
+    i: usize,
+    j: usize,
+    di: f64,
+    dj: f64,
 }
 
 fn run_capsule(
     model: &ArmModel,
     motion: &Motion<'_>,
     (scene, to_scene): (&Scene, &SceneFrame),
-    samples: &[SampleDistance],
+    steps: &StepTable,
     mode: ArmMode,
     max_evaluations: usize,
     c: usize,
 ) -> CapsuleClearance {
     let dof = model.chain.dof();
-    let (m, k) = (motion.t.len(), model.capsules.len());
-    let mut ctx = Ctx { model, scene, to_scene, q_buf: Vec::with_capacity(dof), evaluations: 0, exact: true };
+    let m = motion.t.len();
+    let mut ctx = Ctx {
+        model,
+        scene,
+        to_scene,
+        q_buf: Vec::with_capacity(dof),
+        evaluations: 0,
+        exact: true,
+        last_obstacle: None,
+    };
     let row = |i: usize| &motion.q[i * dof..(i + 1) * dof];
     let mut search = Search {
         best: (f64::INFINITY, motion.t[0], None),
@@ -447,44 +465,120 @@ fn run_capsule(
         capped: false,
     };
     let margin_mode = matches!(mode, ArmMode::Margin { .. });
-    // Distances at the samples: configurations the motion visits, and every interval's ends.
-    let mut ds = Vec::with_capacity(m);
-    for i in 0..m {
-        let (d, ob, exact) = samples[i * k + c];
-        ctx.evaluations += 1;
-        ctx.exact &= exact;
+    if scene.leaves.is_empty() {
+        return search.finish(&ctx, margin_mode.then_some(true));
+    }
+    // A sample is a configuration the motion visits: its distance is measured, not bounded.
+    let measure = |ctx: &mut Ctx<'_>, search: &mut Search, i: usize| -> f64 {
+        let (d, ob) = ctx.distance(c, row(i));
         if d < search.best.0 {
             search.best = (d, motion.t[i], ob);
         }
         search.best_lerp = search.best_lerp.min(d);
-        if let ArmMode::Margin { margin } = mode {
-            if !keeps(d, margin) {
-                search.best = (d, motion.t[i], ob);
-                return search.finish(&ctx, Some(false));
-            }
-        }
-        ds.push(d);
-    }
-    if scene.leaves.is_empty() {
-        return search.finish(&ctx, margin_mode.then_some(true));
-    }
-    let mut stack: Vec<Piece> = Vec::new();
-    for i in 0..m - 1 {
-        let ok = search_interval(
-            &mut ctx,
-            c,
-            (row(i), row(i + 1)),
-            (motion.t[i], motion.t[i + 1] - motion.t[i]),
-            (ds[i], ds[i + 1]),
-            motion.qdd_bound,
-            mode,
-            max_evaluations,
-            &mut search,
-            &mut stack,
-        );
-        if !ok {
+        d
+    };
+    let d_first = measure(&mut ctx, &mut search, 0);
+    if let ArmMode::Margin { margin } = mode {
+        if !keeps(d_first, margin) {
             return search.finish(&ctx, Some(false));
         }
+    }
+    if m == 1 {
+        return search.finish(&ctx, margin_mode.then_some(true));
+    }
+    let d_last = measure(&mut ctx, &mut search, m - 1);
+    // Movement bound of the capsule from sample 0 to sample i (prefix sums of B).
+    let lever = &model.lever[c];
+    let mut reach = Vec::with_capacity(m);
+    reach.push(0.0);
+    for i in 0..m - 1 {
+        let b: f64 =
+            lever.iter().zip(row(i).iter().zip(row(i + 1))).map(|(l, (a, b))| l * (b - a).abs()).sum();
+        reach.push(reach[i] + b);
+    }
+    // Deviation per unit Δt²: an interval's a Δt² s (1 − s) / 2 is at most this × Δt² / 4.
+    let dev_per_step: f64 = match motion.qdd_bound {
+        Some(acc) => lever.iter().zip(acc).map(|(l, a)| l * a / 8.0).sum(),
+        None => 0.0,
+    };
+    // Margin mode: whether a failure was found, and the failing sample's measurement when
+    // it was a sample (a failing piece keeps the nearest measurement before it). Runs are
+    // taken earliest first, so at a failure every run still waiting is later: they are
+    // dropped, and only an earlier failure can replace this one.
+    let mut failed = false;
+    let mut failing_sample: Option<(f64, f64, Option<usize>)> = None;
+    if let ArmMode::Margin { margin } = mode {
+        if !keeps(d_last, margin) {
+            (failed, failing_sample) = (true, Some((d_last, motion.t[m - 1], ctx.last_obstacle)));
+        }
+    }
+    let mut pieces: Vec<Piece> = Vec::new();
+    let mut runs = vec![Run { i: 0, j: m - 1, di: d_first, dj: d_last }];
+    while let Some(r) = runs.pop() {
+        if r.j == r.i + 1 {
+            if let ArmMode::Margin { margin } = mode {
+                if !keeps(r.dj, margin) {
+                    continue; // ends at the failing sample, the failure already recorded
+                }
+            }
+            let ok = search_interval(
+                &mut ctx,
+                c,
+                (row(r.i), row(r.j)),
+                (motion.t[r.i], motion.t[r.j] - motion.t[r.i]),
+                (r.di, r.dj),
+                motion.qdd_bound,
+                mode,
+                max_evaluations,
+                &mut search,
+                &mut pieces,
+            );
+            if !ok {
+                (failed, failing_sample) = (true, None);
+                runs.clear();
+            }
+            continue;
+        }
+        let lo_lerp = (0.5 * (r.di + r.dj - (reach[r.j] - reach[r.i]))).min(r.di).min(r.dj);
+        let lo = lo_lerp - dev_per_step * steps.max(r.i, r.j);
+        let mid_time = 0.5 * (motion.t[r.i] + motion.t[r.j]);
+        let split = match mode {
+            ArmMode::Min { tolerance } => {
+                lo_lerp < search.best_lerp - tolerance && lo < search.best.0 - tolerance
+            }
+            ArmMode::Margin { margin } => !keeps(lo, margin),
+        };
+        if !split {
+            search.settle(lo, mid_time);
+            continue;
+        }
+        if ctx.evaluations >= max_evaluations {
+            search.capped = true;
+            search.settle(lo, mid_time);
+            if margin_mode {
+                (failed, failing_sample) = (true, None);
+                runs.clear();
+            }
+            continue;
+        }
+        let k = r.i + (r.j - r.i) / 2;
+        let dk = measure(&mut ctx, &mut search, k);
+        if let ArmMode::Margin { margin } = mode {
+            if !keeps(dk, margin) {
+                (failed, failing_sample) = (true, Some((dk, motion.t[k], ctx.last_obstacle)));
+                runs.clear();
+                runs.push(Run { i: r.i, j: k, di: r.di, dj: dk });
+                continue;
+            }
+        }
+        runs.push(Run { i: k, j: r.j, di: dk, dj: r.dj });
+        runs.push(Run { i: r.i, j: k, di: r.di, dj: dk });
+    }
+    if failed {
+        if let Some(at) = failing_sample {
+            search.best = at;
+        }
+        return search.finish(&ctx, Some(false));
     }
     let valid = match mode {
         ArmMode::Margin { margin } => Some(keeps(search.lower.0.min(search.best.0), margin)),
@@ -526,10 +620,10 @@ pub fn arm_clearance(
     if !(to_scene.scale.is_finite() && to_scene.scale > 0.0) {
         return Err(Error::invalid("scale", "metres per scene unit must be finite and > 0"));
     }
-    let samples = sample_distances(model, motion, scene, to_scene);
+    let steps = StepTable::new(motion.t);
     Ok((0..model.capsules.len())
         .into_par_iter()
-        .map(|c| run_capsule(model, motion, (scene, to_scene), &samples, mode, max_evaluations, c))
+        .map(|c| run_capsule(model, motion, (scene, to_scene), &steps, mode, max_evaluations, c))
         .collect())
 }
 

@@ -156,3 +156,40 @@ fn rejects_huge_joints_and_negative_margins() {
     let e = arm_clearance(&m, &motion, &scene, &frame, ArmMode::Min { tolerance: 1e-4 }, 100).unwrap_err();
     assert!(e.to_string().contains("q[1, 1]"), "{e}");
 }
+
+/// Many samples: the runs of samples far from the obstacle are settled by their end samples'
+/// distances, so a few samples are measured, yet the bound is ≤ the dense minimum and the
+/// measured minimum within the tolerance of it; margin mode reports the earliest failure.
+#[test]
+fn many_samples_are_searched_not_all_measured() {
+    let m = model();
+    let n = 10_001;
+    let (t, q) = sweep(n);
+    let scene = Scene::new(vec![Obstacle::Point([0.45, 0.2, 0.3])]).unwrap();
+    let tol = 1e-4;
+    let got = run(&m, &t, &q, None, &scene, ArmMode::Min { tolerance: tol });
+    for (c, r) in got.iter().enumerate() {
+        let want = dense_min(&m, &scene, c, n); // the samples themselves
+        assert!(r.lower_bound <= want + 1e-12 && r.distance <= want + tol, "{c}: {r:?} vs {want}");
+        assert!(r.evaluations < n / 10, "{c}: {} evaluations of {n} samples", r.evaluations);
+    }
+    // Two separate obstacles the wrist passes: the failure reported is the earlier one in
+    // time, whichever the search meets first.
+    let (a0, _) = m.capsule_at(1, &q[2000 * 7..2001 * 7]);
+    let (a1, _) = m.capsule_at(1, &q[8000 * 7..8001 * 7]);
+    let scene = Scene::new(vec![Obstacle::Point(a1), Obstacle::Point(a0)]).unwrap();
+    let r = run(&m, &t, &q, None, &scene, ArmMode::Margin { margin: 0.01 })[1];
+    assert_eq!(r.valid, Some(false));
+    assert!(r.distance < 0.01 && r.time < t[2000] + 1e-12 && r.obstacle == Some(1), "{r:?}");
+    // No sample before the reported one fails (the dense check over the samples).
+    let first_fail = (0..n)
+        .find(|&i| {
+            let (a, b) = m.capsule_at(1, &q[i * 7..(i + 1) * 7]);
+            scene.segment_signed_distance(&a, &b).value - m.capsules[1].radius < 0.01
+        })
+        .unwrap();
+    assert!(
+        r.time <= t[first_fail] + 1e-12 && r.time >= t[first_fail.saturating_sub(1)],
+        "{r:?} {first_fail}"
+    );
+}
