@@ -137,7 +137,7 @@ def test_joint_limit_failure_names_the_index():
     # Elbow and wrist limited to ±0.3 rad: the arm cannot fold to reach near the shoulder.
     lim = [
         (-np.inf, np.inf),
-        (-2.2497, 2.2497),
+        (-2.24, 2.24),
         (-np.inf, np.inf),
         (-0.3, 0.3),
         (-np.inf, np.inf),

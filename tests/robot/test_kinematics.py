@@ -94,7 +94,10 @@ def test_jacobian_matches_central_differences(robot):
 def test_gen3_limits_and_overrides():
     r = gen3()
     assert r.joint_types == ["continuous", "revolute"] * 3 + ["continuous"]
-    np.testing.assert_array_equal(r.upper[[1, 3, 5]], [2.2497, 2.5796, 2.0996])
+    # The tightest Kinova source: ros_kortex's and ros2_kortex's 7-DOF gen3_macro.xacro (the
+    # wider ±2.41 / ±2.66 / ±2.23 of ros2_kortex's kortex.ros2_control.xacro are not used).
+    np.testing.assert_array_equal(r.upper[[1, 3, 5]], [2.24, 2.57, 2.09])
+    np.testing.assert_array_equal(r.lower[[1, 3, 5]], [-2.24, -2.57, -2.09])
     assert np.isinf(r.upper[[0, 2, 4, 6]]).all()
     np.testing.assert_array_equal(r.max_velocity, [1.3963] * 4 + [1.2218] * 3)
     # Kinova's hard_joint_limits.yaml (ros_kortex MoveIt configuration of the Gen3 7 DOF).

@@ -25,7 +25,7 @@
     <parent link="shoulder_link"/>
     <child link="half_arm_1_link"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.2497" upper="2.2497" effort="39" velocity="1.3963"/>
+    <limit lower="-2.24" upper="2.24" effort="39" velocity="1.3963"/>
   </joint>
   <joint name="joint_3" type="continuous">
     <origin xyz="0 -0.21038 -0.006375" rpy="-1.5707963267948966 0 0"/>
@@ -39,7 +39,7 @@
     <parent link="half_arm_2_link"/>
     <child link="forearm_link"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.5796" upper="2.5796" effort="39" velocity="1.3963"/>
+    <limit lower="-2.57" upper="2.57" effort="39" velocity="1.3963"/>
   </joint>
   <joint name="joint_5" type="continuous">
     <origin xyz="0 -0.20843 -0.006375" rpy="-1.5707963267948966 0 0"/>
@@ -53,7 +53,7 @@
     <parent link="spherical_wrist_1_link"/>
     <child link="spherical_wrist_2_link"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.0996" upper="2.0996" effort="9" velocity="1.2218"/>
+    <limit lower="-2.09" upper="2.09" effort="9" velocity="1.2218"/>
   </joint>
   <joint name="joint_7" type="continuous">
     <origin xyz="0 -0.10593 -0.00017505" rpy="-1.5707963267948966 0 0"/>

@@ -273,8 +273,17 @@ def gen3(
     the chain then ends at the tool's TCP (forward kinematics, IK, the time laws and every
     path follow the TCP) and its capsules join the links' for ``arm_clearance``.
 
-    Limits: joints 2, 4, 6 revolute (±2.2497, ±2.5796, ±2.0996 rad: ±128.9°, ±147.8°,
-    ±120.3°), joints 1, 3, 5, 7 continuous; velocity 1.3963 rad/s (joints 1–4) and
+    Limits: joints 2, 4, 6 revolute, ±2.24, ±2.57, ±2.09 rad (±128.3°, ±147.3°, ±119.7°);
+    joints 1, 3, 5, 7 continuous. The position limits are the tightest a Kinova source
+    documents (a limit must be safe): the ``<limit lower upper>`` of the 7-DOF Gen3 in
+    Kinovarobotics/ros_kortex ``kortex_description/arms/gen3/7dof/urdf/gen3_macro.xacro`` (and
+    the ``GEN3-7DOF*_URDF_*.urdf`` files beside it; commit d8f9cc38, "Fix joint limits
+    pertaining to Gen3 Manuals", which set them from the Gen3 user guide, was 2.41 / 2.66 /
+    2.23) and in Kinovarobotics/ros2_kortex ``kortex_description/arms/gen3/7dof/urdf/
+    gen3_macro.xacro`` (commit 7e0ac342, "as per the values in the User Guides"). Wider values
+    in Kinova's files: ros2_kortex ``kortex.ros2_control.xacro`` (command-interface min/max)
+    and ``robots/gen3_2f85.urdf`` give ±2.41, ±2.66, ±2.23 rad. See docs/arm.md.
+    Velocity 1.3963 rad/s (joints 1–4) and
     1.2218 rad/s (5–7), the ``<limit velocity>`` of Kinova's URDF; acceleration 4.94 rad/s²
     (joints 1–4) and 9.5 rad/s² (5–7), Kinova's ``hard_joint_limits.yaml``
     (:data:`GEN3_MAX_ACCELERATION`; ``max_acceleration=GEN3_MOVEIT_ACCELERATION`` gives
