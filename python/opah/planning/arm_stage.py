@@ -148,3 +148,62 @@ def scene_arm_stage(
             out.chosen = cand.row
             break
     return out
+
+
+def route_arm_stage(
+    segments: Iterable,
+    scene: Scene,
+    margin: float,
+    *,
+    robot=None,
+    placement=None,
+    time_law: str = "trapezoidal",
+    motion_options: dict | None = None,
+    max_candidates: int | None = None,
+) -> ArmStageResult:
+    """The whole-arm check of a route: there is one path, not candidates to choose from.
+
+    Each segment's motion (:func:`opah.robot.path_motion`, IK seeded with the previous
+    segment's last configuration) is checked like a candidate's; the route is ``clear``
+    (``chosen`` = 0) only when every segment is proved to keep ``margin``. One attempt (row 0)
+    holds the verdict, the first failing segment's reason and every segment's links.
+    ``max_candidates`` is accepted for the planner's options and has no effect here.
+    """
+    m = float(margin)
+    if not m == m or m in (float("inf"), float("-inf")):
+        raise OpahError(f"arm_clearance: expected a finite margin in metres, got {margin!r}")
+    robot = gen3() if robot is None else robot
+    out = ArmStageResult(margin=m, tool=getattr(robot, "tool", None))
+    options = dict(motion_options or {})
+    q0 = options.pop("q0", None)
+    entry: dict[str, Any] = {"row": 0, "polygon": None, "op_sum": None, "segments": []}
+    status, reason = "clear", None
+    t_start = time.perf_counter()
+    for k, seg in enumerate(segments):
+        t0 = time.perf_counter()
+        try:
+            traj = path_motion(seg, robot, placement, time_law, q0=q0, **options)
+        except UnreachableError as exc:
+            out.timings["arm_motion"] += time.perf_counter() - t0
+            status, reason = "unreachable", f"segment {k}: unreachable: {exc}"
+            break
+        t1 = time.perf_counter()
+        res = scene_arm_clearance(robot, traj, scene, traj.info.get("placement"), margin=m)
+        out.timings["arm_motion"] += t1 - t0
+        out.timings["arm_clearance"] += time.perf_counter() - t1
+        entry["segments"].append(
+            {"reason": res.reason(), "links": [lc.to_dict() for lc in res.links]}
+        )
+        q0 = traj.q[-1]
+        if not res.ok:
+            status, reason = "collides", f"segment {k}: {res.reason()}"
+            break
+    if reason is None:
+        n = len(entry["segments"])
+        reason = f"every link keeps {m * 1e3:.1f} mm over the route's {n} segment(s)"
+    entry.update(status=status, reason=reason, seconds=time.perf_counter() - t_start)
+    out.attempts.append(entry)
+    log.info("arm: route: %s", reason)
+    if status == "clear":
+        out.chosen = 0
+    return out

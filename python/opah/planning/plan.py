@@ -20,6 +20,7 @@ m the number of polygons.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Callable
@@ -30,7 +31,7 @@ from ..curve.bezier import Curve
 from ..engine.sweep import as_scenario
 from ..errors import OpahError
 from ..robot import placement_for
-from .arm_stage import ArmCandidate, ArmStageResult, scene_arm_stage
+from .arm_stage import ArmCandidate, ArmStageResult, route_arm_stage, scene_arm_stage
 from .baseline import cbc_table
 from .candidates import Candidates
 from .certify import certify
@@ -127,6 +128,8 @@ def plan(
         raise OpahError(f'refine: expected False, True, "lambda" or "joint", got {refine!r}')
     if needs_route(sc):
         result = route_plan(sc, seed=sc.seed, time_budget=time_budget)
+        if arm_clearance is not None and result.ok:
+            result = _route_arm(sc, result, arm_clearance, arm_options or {})
         result.timings["total"] = time.perf_counter() - t_start
         return result
     deadline = _deadline(t_start, time_budget)
@@ -326,6 +329,23 @@ def _table(ranked: Ranked, clear, partner_clear, labels, partner_labels, is_cand
         partner_cluster=partner_labels,
         is_candidate=is_cand,
     )
+
+
+def _route_arm(sc, result: PlanResult, margin, options: dict) -> PlanResult:
+    """The whole-arm check of a route's path; a route the arm cannot follow clear is
+    infeasible, with the reason."""
+    options = dict(options)
+    options.setdefault("placement", placement_for(sc))
+    path = result.path
+    assert path is not None  # an "ok" route result has its path
+    stage = route_arm_stage(path.segments, sc.obstacles, margin, **options)
+    settings = {**result.settings, "arm_clearance": stage.to_dict()}
+    timings = {**result.timings, **stage.timings}
+    if stage.chosen is None:
+        why = stage.attempts[0]["reason"]
+        reason = f"the arm cannot follow the route {margin * 1e3:.1f} mm clear: {why}"
+        return PlanResult("infeasible", sc, reason, timings=timings, settings=settings)
+    return dataclasses.replace(result, settings=settings, timings=timings)
 
 
 def _arm_stage(sc, table, margin, options: dict) -> ArmStageResult:
