@@ -104,3 +104,23 @@ def test_a_hostile_tool_in_the_result_is_one_line(planned, tmp_path):
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and "settings.arm_clearance.tool" in lines[0], r.stderr
         assert "radius" in lines[0] and str(bad) in lines[0]
+
+
+@pytest.mark.parametrize(
+    "args, names",
+    [
+        (["--from", "nan,15,180,-130,0,55,90"], "--from"),
+        (["--from", "1e300,15,180,-130,0,55,90"], "--from"),
+        (["--from", "0,15,180"], "--from"),
+        (["--points", "0"], "--points"),
+        (["--points", "1000000000"], "--points"),
+    ],
+)
+def test_bad_joint_input_is_one_line(planned, tmp_path, args, names):
+    """NaN or 1e300 joints, a short configuration, 0 or 10⁹ points: one line naming the
+    argument, rc 1, no file written."""
+    out = tmp_path / "m.csv"
+    r = run("motion", str(planned), *args, "--out", str(out))
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 1 and len(lines) == 1 and names in lines[0], r.stderr
+    assert not out.exists() and not (tmp_path / "m_partner.csv").exists()
