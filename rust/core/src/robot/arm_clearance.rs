@@ -327,6 +327,19 @@ fn keeps(value: f64, margin: f64) -> bool {
     value >= margin && value > 0.0
 }
 
+/// Whether a piece (or run) with bound `lo` (`lo_lerp` without the deviation) must be split.
+/// Min mode splits while the interpolation's bound can still rise by more than the tolerance
+/// (its deviation term does not shrink by splitting the interpolation); margin mode while the
+/// bound does not keep the margin.
+fn needs_split(mode: ArmMode, lo_lerp: f64, lo: f64, search: &Search) -> bool {
+    match mode {
+        ArmMode::Min { tolerance } => {
+            lo_lerp < search.best_lerp - tolerance && lo < search.best.0 - tolerance
+        }
+        ArmMode::Margin { margin } => !keeps(lo, margin),
+    }
+}
+
 /// Subdivides one interval (q0 → q1 over [t0, t0 + dt]); in margin mode returns false at the
 /// first failure (recorded in `search`).
 #[allow(clippy::too_many_arguments)]
@@ -358,15 +371,7 @@ fn search_interval(
         let lo_lerp = (0.5 * (p.d0 + p.d1 - speed * w)).min(p.d0).min(p.d1);
         let lo = lo_lerp - dev_full * deviation_weight(p.s0, p.s1);
         let mid_time = t0 + 0.5 * (p.s0 + p.s1) * dt;
-        let split = match mode {
-            // Split while the interpolation's bound can still rise by more than the
-            // tolerance (its deviation term does not shrink by splitting the interpolation).
-            ArmMode::Min { tolerance } => {
-                lo_lerp < search.best_lerp - tolerance && lo < search.best.0 - tolerance
-            }
-            ArmMode::Margin { margin } => !keeps(lo, margin),
-        };
-        if !split {
+        if !needs_split(mode, lo_lerp, lo, search) {
             search.settle(lo, mid_time);
             continue;
         }
@@ -542,13 +547,7 @@ fn run_capsule(
         let lo_lerp = (0.5 * (r.di + r.dj - (reach[r.j] - reach[r.i]))).min(r.di).min(r.dj);
         let lo = lo_lerp - dev_per_step * steps.max(r.i, r.j);
         let mid_time = 0.5 * (motion.t[r.i] + motion.t[r.j]);
-        let split = match mode {
-            ArmMode::Min { tolerance } => {
-                lo_lerp < search.best_lerp - tolerance && lo < search.best.0 - tolerance
-            }
-            ArmMode::Margin { margin } => !keeps(lo, margin),
-        };
-        if !split {
+        if !needs_split(mode, lo_lerp, lo, &search) {
             search.settle(lo, mid_time);
             continue;
         }
