@@ -35,6 +35,7 @@ _SOURCE = {
     "ArrayShapeError": "errors",
     "DegenerateError": "errors",
     "DomainError": "errors",
+    "MissingFileError": "errors",
     "NonFiniteError": "errors",
     "OpahError": "errors",
     "ScenarioError": "errors",

@@ -28,6 +28,22 @@ GEN3_MAX_ACCELERATION = np.array([4.94, 4.94, 4.94, 4.94, 9.5, 9.5, 9.5])
 GEN3_MOVEIT_ACCELERATION = 8.6
 
 
+#: Joint velocity, acceleration and jerk limits a caller gives must lie in this range (rad/s,
+#: rad/s², rad/s³, or m/s… for prismatic joints). A real arm's are within 1e-2…1e3, and 1e7
+#: is how tests say "no jerk limit"; beyond the range the time laws leave float64's range.
+JOINT_LIMIT_RANGE = (1e-6, 1e8)
+
+
+def check_joint_limits(arr: np.ndarray, name: str) -> np.ndarray:
+    """``arr`` (dof,) finite limits, each in :data:`JOINT_LIMIT_RANGE`, or an OpahError."""
+    lo, hi = JOINT_LIMIT_RANGE
+    if (arr <= 0).any():
+        raise OpahError(f"{name}: every limit must be > 0, got {arr}")
+    if ((arr < lo) | (arr > hi)).any():
+        raise OpahError(f"{name}: every limit must be in [{lo:g}, {hi:g}], got {arr}")
+    return arr
+
+
 def _per_joint(value, n: int, name: str, default: np.ndarray) -> np.ndarray:
     """A (n,) array of positive limits from None (default), a scalar or a sequence."""
     if value is None:
@@ -37,9 +53,7 @@ def _per_joint(value, n: int, name: str, default: np.ndarray) -> np.ndarray:
         arr = np.full(n, float(np.reshape(arr, -1)[0]))
     if arr.shape != (n,):
         raise ArrayShapeError(f"{name}: expected a number or shape ({n},), got {arr.shape}")
-    if (arr <= 0).any():
-        raise OpahError(f"{name}: every limit must be > 0, got {arr}")
-    return np.ascontiguousarray(arr)
+    return np.ascontiguousarray(check_joint_limits(arr, name))
 
 
 class Robot:

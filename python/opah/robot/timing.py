@@ -17,7 +17,16 @@ from ..curve.bezier import Curve
 from ..errors import ArrayShapeError, OpahError
 from .joint_path import curve_joint_path
 from .joint_trajectory import JointTrajectory
-from .model import gen3
+from .model import check_joint_limits, gen3
+
+#: Joint positions the time laws accept, in rad (or m): the arm clearance's limit (the core's
+#: MAX_JOINT_MAGNITUDE), so that a displacement over a limit stays far inside float64.
+MAX_JOINT_POSITION = 1e6
+#: The most samples a time law writes (n_samples, or duration / dt).
+MAX_SAMPLES = 10_000_000
+#: The longest sampling step, in s (31 years, the arm clearance's time limit): squares of the
+#: stretched segment times then stay far inside float64.
+MAX_DT = 1e9
 
 
 def _limits(value, robot, attr: str, dof: int, name: str) -> np.ndarray:
@@ -32,9 +41,19 @@ def _limits(value, robot, attr: str, dof: int, name: str) -> np.ndarray:
         arr = np.full(dof, float(np.reshape(arr, -1)[0]))
     if arr.shape != (dof,):
         raise ArrayShapeError(f"{name}: expected a number or shape ({dof},), got {arr.shape}")
-    if (arr <= 0).any():
-        raise OpahError(f"{name}: every limit must be > 0, got {arr}")
-    return arr
+    return check_joint_limits(arr, name)
+
+
+def _joint_positions(q: np.ndarray, name: str) -> np.ndarray:
+    """``q`` (finite) with every entry within ±:data:`MAX_JOINT_POSITION`, or an OpahError."""
+    big = np.abs(q) > MAX_JOINT_POSITION
+    if big.any():
+        idx = tuple(int(i) for i in np.argwhere(big)[0])
+        raise OpahError(
+            f"{name}: {name}[{', '.join(map(str, idx))}] = {q[idx]:g} is beyond "
+            f"±{MAX_JOINT_POSITION:g} rad (or m)"
+        )
+    return q
 
 
 def _names(robot, dof: int) -> list[str]:
@@ -57,14 +76,25 @@ def _time_grid(
         if n_samples is not None:
             raise OpahError("n_samples, dt: give one of them, not both")
         dt = positive(dt, "dt")
-        k = max(1, math.ceil(duration / dt - 1e-9))
-        if k > 10_000_000:
-            raise OpahError(f"dt: {k + 1} samples for a {duration:.6g} s motion; use a larger dt")
+        if dt > MAX_DT:
+            raise OpahError(f"dt: at most {MAX_DT:g} s, got {dt:g}")
+        steps = duration / dt
+        if steps > MAX_SAMPLES:  # before ceil: 1e300 steps would not fit an int's repr
+            raise OpahError(
+                f"dt: {steps:.3g} samples for a {duration:.6g} s motion (at most "
+                f"{MAX_SAMPLES:_}); use a larger dt"
+            )
+        k = max(1, math.ceil(steps - 1e-9))
         t = np.arange(k + 1, dtype=float) * dt
         return t, (k * dt) / duration
-    n = 1000 if n_samples is None else int(n_samples)
+    try:
+        n = 1000 if n_samples is None else int(n_samples)
+    except (TypeError, ValueError, OverflowError):
+        raise OpahError(f"n_samples: an integer ≥ 2, got {n_samples!r}") from None
     if n < 2 or (n_samples is not None and n != n_samples):
         raise OpahError(f"n_samples: an integer ≥ 2, got {n_samples}")
+    if n > MAX_SAMPLES:
+        raise OpahError(f"n_samples: at most {MAX_SAMPLES:_}, got {n_samples}")
     return np.linspace(0.0, duration, n), 1.0
 
 
@@ -113,6 +143,7 @@ def _waypoints(q_waypoints) -> np.ndarray:
     q = finite(as_array(q_waypoints, "q_waypoints"), "q_waypoints")
     if q.ndim != 2 or q.shape[0] < 2:
         raise ArrayShapeError(f"q_waypoints: expected shape (k, dof) with k ≥ 2, got {q.shape}")
+    _joint_positions(q, "q_waypoints")
     if not (np.abs(np.diff(q, axis=0)) > 0).any():
         raise OpahError("q_waypoints: all waypoints are equal; there is no motion to time")
     return q
@@ -290,7 +321,13 @@ def jerk_limited(
         inp.max_acceleration = [float(np.min(amax[moving] / d[moving]))]
         inp.max_jerk = [float(np.min(jmax[moving] / d[moving]))]
         traj = Trajectory(1)
-        result = otg.calculate(inp, traj)
+        try:
+            result = otg.calculate(inp, traj)
+        except Exception as exc:  # RuckigError (a multi-line dump of its input)
+            raise OpahError(
+                f"jerk_limited: Ruckig failed on segment {i} ({type(exc).__name__}); limits "
+                "this far apart in magnitude are beyond its numerics"
+            ) from None
         if result not in (Result.Working, Result.Finished):
             raise OpahError(f"jerk_limited: Ruckig failed on segment {i} ({result})")
         segments.append(traj)
@@ -304,7 +341,8 @@ def jerk_limited(
 
     Q, QD, QDD = _along_segments(q, t / c, starts, durations, profile)
     QD /= c
-    QDD /= c * c
+    QDD /= c  # twice, not by c²: c can be 1e200 when dt dwarfs the motion
+    QDD /= c
     return _waypoint_trajectory(
         t,
         (Q, QD, QDD),
@@ -370,7 +408,7 @@ def _toppra_joint(
         law_t = np.minimum(t / scale, raw)
         q = np.asarray(traj(law_t), dtype=float)
         qd = np.asarray(traj(law_t, 1), dtype=float) / scale
-        qdd = np.asarray(traj(law_t, 2), dtype=float) / (scale * scale)
+        qdd = np.asarray(traj(law_t, 2), dtype=float) / scale / scale  # scale² can overflow
         if (np.abs(qd) <= vmax).all() and (np.abs(qdd) <= amax).all():
             break  # compared as stored: no peak one ulp over
         over = max(float(np.max(np.abs(qd) / vmax)), float(np.sqrt(np.max(np.abs(qdd) / amax))))
@@ -428,6 +466,7 @@ def time_optimal(
             raise ArrayShapeError(
                 f"path: expected a Curve or a (k, dof) joint path, got shape {q_path.shape}"
             )
+        _joint_positions(q_path, "path")
         if ss is None:
             seg = np.linalg.norm(np.diff(q_path, axis=0), axis=1)
             if (seg == 0).any():
