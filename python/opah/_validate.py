@@ -125,3 +125,12 @@ def first_non_finite(obj, where: str = "") -> tuple[str, float] | None:
     if isinstance(obj, (float, np.floating)) and not np.isfinite(obj):
         return where, float(obj)
     return None
+
+
+def cancel_token(value, name: str = "cancel"):
+    """None or an :class:`opah.CancelToken`, as the core's batch calls take it."""
+    from ._core import CancelToken
+
+    if value is None or isinstance(value, CancelToken):
+        return value
+    raise OpahError(f"{name}: expected None or an opah.CancelToken, got {type(value).__name__}")

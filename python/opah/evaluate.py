@@ -11,7 +11,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from . import _core
-from ._validate import as_array, positive
+from ._validate import as_array, cancel_token, positive
 from .curve.bezier import check_accuracy, check_domain
 from .errors import OpahError
 from .scene.scene import as_scene
@@ -67,10 +67,10 @@ def batch_metrics(
     if scene is None:
         if margin is not None:
             raise OpahError("margin: needs a scene")
-        return _core.batch_metrics(cp, sh, check_domain(domain), cancel=cancel, accuracy=acc)
+        return _core.batch_metrics(cp, sh, check_domain(domain), cancel=cancel_token(cancel), accuracy=acc)
     rho = positive(tool_radius, "tool_radius", allow_zero=True, distance=True)
     m = None if margin is None else positive(margin, "margin", allow_zero=True, distance=True)
     tol = None if tolerance is None else positive(tolerance, "tolerance")
     return _core.batch_metrics(
-        cp, sh, check_domain(domain), as_scene(scene).core, rho, m, tol, cancel=cancel, accuracy=acc
+        cp, sh, check_domain(domain), as_scene(scene).core, rho, m, tol, cancel=cancel_token(cancel), accuracy=acc
     )

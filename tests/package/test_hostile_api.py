@@ -65,7 +65,10 @@ CALLS = {
     "Curve.evaluate": (CURVE.evaluate, {"t": T}),
     "Curve.derivative": (CURVE.derivative, {"t": T, "order": 1}),
     "Curve.metrics": (CURVE.metrics, {}),
-    "batch_metrics": (opah.batch_metrics, {"control_points": CP, "shapes": LAM, "domain": "any"}),
+    "batch_metrics": (
+        opah.batch_metrics,
+        {"control_points": CP, "shapes": LAM, "domain": "any", "cancel": None},
+    ),
     "basis": (opah.basis, {"t": T, "shape": (0.1, 0.2, 0.3)}),
     "clearance": (opah.clearance, {"curve": CURVE, "scene": SC.obstacles, "tool_radius": 0.1}),
     "batch_clearance": (
@@ -77,6 +80,7 @@ CALLS = {
             "tool_radius": 0.1,
             "margin": 0.5,
             "domain": "any",
+            "cancel": None,
         },
     ),
     "check_obstacles": (

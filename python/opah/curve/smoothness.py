@@ -19,7 +19,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from .. import _core
-from .._validate import as_array
+from .._validate import as_array, cancel_token
 from ..errors import OpahError
 from .shape import DOMAINS
 
@@ -60,4 +60,4 @@ def batch_smoothness(
     sh = as_array(shapes, "shapes")
     if sh.ndim == 1 and sh.shape == (3,):
         sh = sh[None, :]
-    return _core.batch_smoothness(cp, sh, domain, cancel=cancel)
+    return _core.batch_smoothness(cp, sh, domain, cancel=cancel_token(cancel))

@@ -31,7 +31,7 @@ from itertools import pairwise
 import numpy as np
 
 from .. import _core
-from .._validate import as_array, positive
+from .._validate import as_array, cancel_token, positive
 from ..curve.bezier import Curve, check_domain
 from ..errors import OpahError
 from .kinds import Obstacle
@@ -216,7 +216,7 @@ def batch_clearance(
         rho,
         m,
         _tolerance(tolerance),
-        cancel=cancel,
+        cancel=cancel_token(cancel),
     )
 
 
