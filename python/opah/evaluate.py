@@ -67,10 +67,20 @@ def batch_metrics(
     if scene is None:
         if margin is not None:
             raise OpahError("margin: needs a scene")
-        return _core.batch_metrics(cp, sh, check_domain(domain), cancel=cancel_token(cancel), accuracy=acc)
+        return _core.batch_metrics(
+            cp, sh, check_domain(domain), cancel=cancel_token(cancel), accuracy=acc
+        )
     rho = positive(tool_radius, "tool_radius", allow_zero=True, distance=True)
     m = None if margin is None else positive(margin, "margin", allow_zero=True, distance=True)
     tol = None if tolerance is None else positive(tolerance, "tolerance")
     return _core.batch_metrics(
-        cp, sh, check_domain(domain), as_scene(scene).core, rho, m, tol, cancel=cancel_token(cancel), accuracy=acc
+        cp,
+        sh,
+        check_domain(domain),
+        as_scene(scene).core,
+        rho,
+        m,
+        tol,
+        cancel=cancel_token(cancel),
+        accuracy=acc,
     )

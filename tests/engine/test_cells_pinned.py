@@ -201,7 +201,13 @@ def test_every_check_of_a_build_follows_the_rule(monkeypatch):
     seen = set()
     for k in (0, 1):
         cells = _replay(
-            monkeypatch, sc.polygons()[k], sc.obstacles, sc.tool_radius, sc.margin, low, high,
+            monkeypatch,
+            sc.polygons()[k],
+            sc.obstacles,
+            sc.tool_radius,
+            sc.margin,
+            low,
+            high,
             20000,
         )
         seen |= set(np.unique(cells.verdict).tolist())

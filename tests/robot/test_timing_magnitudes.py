@@ -110,5 +110,5 @@ def test_path_motion_refuses_a_huge_dt_and_sample_count():
     curve = opah.Curve(np.array([[30.0, 0, 20], [35, 5, 25], [40, 10, 25], [45, 10, 20]]))
     with pytest.raises(opah.OpahError, match=r"^dt: at most 1e\+09 s"):
         path_motion(curve, ROBOT, dt=1e300)
-    with pytest.raises(opah.OpahError, match="^n_samples: at most 10_000_000"):
+    with pytest.raises(opah.OpahError, match=r"^n_samples: at most 10_000_000"):
         path_motion(curve, ROBOT, n_samples=10**20)
