@@ -73,6 +73,10 @@ plan: ## Plan the paper's Example 1 (the built-in example)
 	$(PYTHON) -m opah plan
 
 MUTATE_DIR ?= build/mutate
+# One file or package at a time, with its own tests (docs/mutation.md has the commands):
+#   make mutate MUTATE_DIR=build/mutate-cells MUTATE_PATHS="engine/cells.py" \
+#     MUTATE_TESTS="tests/engine/test_cells.py tests/engine/test_cells_pinned.py" JOBS=1
+# MUTANTS="name ..." reruns only those mutants.
 mutate: ## Mutation testing (mutmut) of planning/, scene/, the engine's cells, bound and reducers, and input checks; lists the survivors
 	@# mutmut imports the mutants only from a ./, src/ or source/ layout, and the package lives
 	@# in python/, so the run happens in a staged copy: $(MUTATE_DIR)/src/opah (with the built
@@ -88,8 +92,11 @@ mutate: ## Mutation testing (mutmut) of planning/, scene/, the engine's cells, b
 	cp -Rp python/opah $(MUTATE_DIR)/src/opah; cp -Rp tests pyproject.toml $(MUTATE_DIR)/; \
 	find $(MUTATE_DIR)/src $(MUTATE_DIR)/tests -name __pycache__ -prune -exec rm -rf {} +; \
 	ls $(MUTATE_DIR)/src/opah/_core.* >/dev/null 2>&1 || cp -p "$$core" $(MUTATE_DIR)/src/opah/; \
+	if [ -n "$(MUTATE_PATHS)$(MUTATE_TESTS)" ]; then \
+	  $$py tools/mutate_config.py $(MUTATE_DIR)/pyproject.toml "$(MUTATE_PATHS)" "$(MUTATE_TESTS)"; \
+	fi; \
 	cd $(MUTATE_DIR); \
-	env -u PYTHONPATH nice -n 10 $$py -m mutmut run --max-children $(or $(JOBS),2) || true; \
+	env -u PYTHONPATH nice -n 19 $$py -m mutmut run --max-children $(or $(JOBS),2) $(MUTANTS) || true; \
 	env -u PYTHONPATH $$py -m mutmut results
 
 .PHONY: help install dev test test-rust test-all wheel test-wheel lint docs fmt bench plan mutate

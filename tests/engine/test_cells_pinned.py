@@ -44,7 +44,7 @@ def test_offset_bound_is_the_closed_form_sup_plus_its_allowance(k, sup, slope):
     h = np.zeros(3)
     h[k] = 0.7
     want = (0.7 * leg * sup + 0.7 * slope * leg * 0.5 / GRID) * SLACK
-    assert offset_bound(p, h) == pytest.approx(want, rel=1e-13)
+    assert offset_bound(p, h) == pytest.approx(want, rel=1e-13, abs=0.0)
 
 
 def test_offset_bound_takes_the_corner_where_every_leg_adds_up():
@@ -110,6 +110,8 @@ def test_the_gap_is_sixteen_ulps_of_whichever_term_dominates(which):
     scale = 10.0 + values["margin"] + values["tool_radius"] + values["offset"]
     assert g == C.ULPS * np.spacing(scale) == 2.0  # ulp(1e15) = 0.125
     assert certified_gap(1e6, 0.5, 0.1, 1.0) == C.GAP * 1e6  # the polygon's scale decides
+    # The size counts too: 2⁴⁰ − 5 + 10 lies in the binade of 2⁴⁰ (ulp 2⁻¹²), 2⁴⁰ − 5 does not.
+    assert certified_gap(10.0, 2.0**40 - 5.0, 0.0, 0.0) == C.ULPS * 2.0 ** (40 - 52)
 
 
 def _far_scene(cp, distance):
@@ -240,3 +242,18 @@ def test_lookup_reads_integer_rows_as_numbers():
     want = CLEAR if inside else UNDECIDED
     assert cells.lookup(corner).tolist() == [want]
     assert cells.lookup(np.array(corner, dtype=np.int64)).tolist() == [want]
+
+
+def test_the_gap_counts_the_coarse_cells_offset_in_its_ulps(monkeypatch):
+    # A margin just below 2⁴⁰ such that margin + size + D crosses into the next binade only
+    # with the full D of a coarse cell: a D that were too small (or left out) would halve G.
+    sc = paper(1)
+    low, high = _box(sc)
+    cp = sc.polygons()[0]
+    size = float(pdist(cp).max())
+    d = offset_bound(cp, (high - low) / (2 * C.COARSE))
+    margin = 2.0**40 - size - 0.9 * d
+    assert margin + size + 0.6 * d < 2.0**40 <= margin + size + d
+    cells = _replay(monkeypatch, cp, _far_scene(cp, 1e3), 0.0, margin, low, high, 20000)
+    assert cells.clear_value - margin == pytest.approx(C.ULPS * 2.0 ** (40 - 52), rel=1e-3)
+    assert np.all(cells.verdict == BLOCKED)  # nothing clears 2⁴⁰ here
