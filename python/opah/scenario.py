@@ -52,7 +52,7 @@ from . import _atomic
 from ._reader import FieldReader, file_size, read_text_file
 from ._validate import MAX_COORDINATE, magnitude_message
 from .curve.shape import PAPER_BOX, ShapeBox
-from .errors import OpahError, ScenarioError
+from .errors import MissingFileError, OpahError, ScenarioError
 from .objectives import NORMALIZE_MODES as NORMALIZE_MODES  # re-exported: it was defined here
 from .objectives import SMOOTHNESS_TERMS, WEIGHT_NAMES, Objective, parse_weights
 from .scene.kinds import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
@@ -251,6 +251,9 @@ class Scenario:
                 _fail(self.source, f"obstacles[{i}]", f"expected a table with a 'type', got {ob!r}")
             try:
                 items.append(ob if isinstance(ob, Obstacle) else Obstacle.from_dict(ob, base))
+            except MissingFileError as exc:  # stays a FileNotFoundError, now naming the entry
+                where = f"{self.source}: " if self.source else ""
+                raise MissingFileError(f"{where}obstacles[{i}]: {exc}") from None
             except OpahError as exc:
                 _fail(self.source, f"obstacles[{i}]", str(exc))
         try:

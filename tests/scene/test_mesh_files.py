@@ -124,8 +124,10 @@ def test_a_corrupt_stl_is_a_proper_message(tmp_path, capsys, content):
 
 def test_a_missing_mesh_names_the_scenario_and_the_obstacle(tmp_path, capsys):
     scen = _scenario_with_mesh(tmp_path, "gone.stl")
-    with pytest.raises(opah.OpahError) as err:
+    with pytest.raises(opah.MissingFileError) as err:  # exported at the top level
         opah.Scenario.from_file(scen)
+    assert isinstance(err.value, opah.OpahError) and isinstance(err.value, FileNotFoundError)
+    assert opah.MissingFileError is opah.errors.MissingFileError
     msg = str(err.value)
     assert str(scen) in msg and "obstacles[2]" in msg and "gone.stl" in msg, msg
     code, _, lines = cli(capsys, "check", scen)
