@@ -34,6 +34,7 @@ PAGES = (
     "core",
     "routes",
     "peers",
+    "mutation",
 )
 
 
