@@ -23,19 +23,16 @@ import pdoc
 import pdoc.render
 
 HERE = Path(__file__).resolve().parent
-# index.md is the package page.
-PAGES = (
-    "index",
-    "design",
-    "planning",
-    "determinism",
-    "cluster",
-    "accuracy",
-    "core",
-    "routes",
-    "peers",
-    "mutation",
-)
+# index.md is the package page; every other page of this directory follows it, so a new page
+# cannot be left out of the site.
+PAGES = ("index", *sorted(p.stem for p in HERE.glob("*.md") if p.stem != "index"))
+
+
+def _check_links(name: str, text: str) -> None:
+    # A link to a page the site does not build would be a dead link in it.
+    for target in re.findall(r"\]\((\w+)\.md\)", text):
+        if target not in PAGES:
+            raise SystemExit(f"docs/{name}.md links to {target}.md, which docs/ does not hold")
 
 
 def _page_module(text: str, prefix: str) -> str:
@@ -64,6 +61,7 @@ def build(out: Path) -> None:
         pkg.mkdir()
         for name in PAGES:
             text = (HERE / f"{name}.md").read_text(encoding="utf-8")
+            _check_links(name, text)
             target = pkg / ("__init__.py" if name == "index" else f"{name}.py")
             prefix = "docs/" if name == "index" else ""
             target.write_text(_page_module(text, prefix), encoding="utf-8")
