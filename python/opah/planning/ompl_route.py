@@ -4,19 +4,28 @@ OMPL (the Open Motion Planning Library, PyPI ``ompl`` ≥ 2, nanobind bindings) 
 :class:`ompl.base.RealVectorStateSpace` of dimension 3 bounded by the scene's bounding box
 (grown by a fifth of its diagonal on every side). Its checks are opah's exact distances:
 
-* a state is valid when :func:`opah.scene.clearance.point_clearance` ≥ the required clearance;
-* a motion (a straight edge) is valid when the certified clearance of the whole segment
-  (:func:`opah.scene.clearance.segment_clearance`) is ≥ it — not a check at sampled points.
+* a state is valid when :func:`opah.scene.clearance.point_clearance` ≥ the vertex clearance
+  (the start and the goal: ≥ the edge clearance);
+* a motion (a straight edge) is valid when both its ends are valid states and the certified
+  clearance of the whole segment (:func:`opah.scene.clearance.segment_clearance`) is ≥ the
+  edge clearance — not a check at sampled points.
+
+The vertex clearance may exceed the edge clearance: the fit rounds every corner within a
+ball about its vertex, so only the vertices need room beyond the margin, while an edge may
+thread a corridor as narrow as the margin allows (a slot).
 
 The first solution is shortened with ``PathSimplifier.simplifyMax``, which uses the same
-motion check, so every edge of the returned polyline is certified clear.
+checks (every vertex it adds is a motion's end), so every edge of the returned polyline is
+certified clear and every inner vertex keeps the vertex clearance.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+import threading
 import time
+from typing import Any
 
 import numpy as np
 
@@ -32,10 +41,14 @@ log = logging.getLogger(__name__)
 __all__ = [
     "PLANNERS",
     "RouteNotFound",
+    "anytime_route",
+    "check_ends",
     "find_route",
+    "ompl_seed",
     "route_available",
     "route_vertices",
     "scene_bounds",
+    "shortest_route",
 ]
 
 #: The OMPL planners :func:`find_route` can use, by the names opah gives them.
@@ -116,33 +129,47 @@ def find_route(
     goal,
     clearance: float,
     *,
+    vertex_clearance: float | None = None,
     time_budget: float = 1.0,
     seed: int = 0,
+    stream: int = 0,
     planner: str = "rrtconnect",
     simplify: bool = True,
     bounds=None,
+    work: int | None = None,
 ) -> np.ndarray:
-    """A polyline from ``start`` to ``goal`` whose every edge keeps ``clearance`` from ``scene``.
+    """A polyline from ``start`` to ``goal`` whose every edge keeps ``clearance`` from ``scene``
+    and every inner vertex ``vertex_clearance``.
 
     Args:
         scene: the obstacles.
         start, goal: (3,) each, scene units.
-        clearance: the distance every edge keeps (margin + tool radius, plus any slack).
+        clearance: the distance every edge keeps (margin + tool radius).
+        vertex_clearance: the distance every inner vertex keeps, ≥ ``clearance`` (default:
+            ``clearance``); the start and the goal need only ``clearance``.
         time_budget: seconds OMPL may plan (> 0); simplification comes on top.
-        seed: OMPL's random seed (``ompl.util.RNG.setSeed``, once per process: OMPL keeps
-            one seed for the process, so a second route in the same process draws from
-            where the first left off, and only the first is reproducible across runs).
+        seed: the route's seed (an int ≥ 0) and ``stream`` the search's index under it: the
+            pair fixes every random draw of the search and of the simplification (see
+            :func:`ompl_seed`), so the route is the same whatever was planned before it in
+            the process, in any order (with RRT-Connect, which stops at its first solution;
+            BIT* is anytime, so its route also depends on how far it got in the budget).
+        stream: which of several searches under one seed this is (0, 1, …).
         planner: "rrtconnect" (default; stops at its first solution) or "bitstar" (BIT*,
             improves its solution until the budget is spent).
         simplify: shorten with ``PathSimplifier.simplifyMax`` (same exact checks).
         bounds: (2, 3) sampling box; default :func:`scene_bounds`.
+        work: stop the search after this many validity checks (states and motions), or at
+            ``time_budget``, whichever comes first. A search stopped by ``work`` (BIT* then
+            improves its route for a fixed amount of work) is a pure function of the
+            arguments, as RRT-Connect's is.
 
     Returns:
         (n, 3) float64 vertices, n ≥ 2, first = start, last = goal.
 
     Raises:
-        OpahError naming ``opah[route]`` when OMPL is not installed; :class:`RouteNotFound`
-        when OMPL finds no exact solution within the budget.
+        OpahError naming ``opah[route]`` when OMPL is not installed, or ``start``/``goal``
+        when it is closer than ``clearance`` to the obstacles; :class:`RouteNotFound` when
+        OMPL finds no exact solution within the budget.
     """
     _ompl()  # first: without OMPL, the message names opah[route]
     if planner not in PLANNERS:
@@ -162,11 +189,14 @@ def find_route(
         a,
         b,
         float(clearance),
+        vertex_clearance=None if vertex_clearance is None else float(vertex_clearance),
         time_budget=float(time_budget),
-        seed=seed,
+        seed=int(seed),
+        stream=int(stream),
         planner=planner,
         simplify=simplify,
         bounds=box,
+        work=None if work is None else int(work),
     )
 
 
@@ -176,20 +206,44 @@ def route_vertices(
     b: np.ndarray,
     need: float,
     *,
+    vertex_clearance: float | None = None,
     time_budget: float,
     seed: int,
+    stream: int = 0,
     planner: str,
     simplify: bool = True,
     bounds: np.ndarray | None = None,
+    work: int | None = None,
 ) -> np.ndarray:
     """:func:`find_route` for values already checked (a validated scene, start ``a`` and
     goal ``b`` (3,) float64, ``need`` the clearance, a known planner and a budget > 0)."""
     ob, og, ou = _ompl()
     box = scene_bounds(scene, a, b) if bounds is None else bounds
-    core = scene.core
+    corner = need if vertex_clearance is None else max(vertex_clearance, need)
+    check_ends(scene, a, b, need)
     ou.setLogLevel(ou.LOG_NONE)
-    _seed(ou, seed)
+    with _OMPL_SEEDING:
+        # Every OMPL object of this search is made after the reseed, so each of their
+        # generators draws its seed from the reseeded sequence, in the same order each time.
+        ou.RNG.setSeed(ompl_seed(seed, stream))
+        pts, counts, elapsed = _search(
+            ob, og, scene.core, a, b, (need, corner), box, (time_budget, work), planner, simplify
+        )
+    log.info(
+        "route: OMPL %s, %d vertices after simplification, %d state and %d motion checks, %.3f s",
+        planner,
+        len(pts),
+        counts["states"],
+        counts["motions"],
+        elapsed,
+    )
+    return pts
 
+
+def _search(ob, og, core, a, b, needs, box, limits, planner, simplify):
+    need, corner = needs
+    time_budget, work = limits
+    ends = (tuple(a.tolist()), tuple(b.tolist()))
     space = ob.RealVectorStateSpace(3)
     rb = ob.RealVectorBounds(3)
     for i in range(3):
@@ -202,16 +256,17 @@ def route_vertices(
 
     def valid(state) -> bool:
         counts["states"] += 1
-        return point_bound(np.array([state[0], state[1], state[2]]), core) >= need
+        p = (state[0], state[1], state[2])
+        return point_bound(np.array(p), core) >= (need if p in ends else corner)
 
-    class ExactMotion(ob.MotionValidator):  # type: ignore[name-defined]
+    class ExactMotion(ob.MotionValidator):
         def checkMotion(self, s1, s2):  # OMPL's name
             counts["motions"] += 1
             p = np.array([s1[0], s1[1], s1[2]])
             q = np.array([s2[0], s2[1], s2[2]])
-            if np.array_equal(p, q):
-                return valid(s1)
-            return bool(Segment.of(line_points(p, q)).bound(core) >= need)
+            if not (valid(s1) and (np.array_equal(p, q) or valid(s2))):
+                return False
+            return bool(np.array_equal(p, q) or Segment.of(line_points(p, q)).bound(core) >= need)
 
     ss.setStateValidityChecker(valid)
     motion = ExactMotion(si)
@@ -221,8 +276,12 @@ def route_vertices(
         s[i], g[i] = float(a[i]), float(b[i])
     ss.setStartAndGoalStates(s, g)
     ss.setPlanner(og.RRTConnect(si) if planner == "rrtconnect" else og.BITstar(si))
+    stop = ob.timedPlannerTerminationCondition(float(time_budget))
+    if work is not None:
+        spent = ob.PlannerTerminationCondition(lambda: counts["states"] + counts["motions"] >= work)
+        stop = ob.plannerOrTerminationCondition(stop, spent)
     t0 = time.perf_counter()
-    ss.solve(float(time_budget))
+    ss.solve(stop)
     elapsed = time.perf_counter() - t0
     if not ss.haveExactSolutionPath():
         raise RouteNotFound(
@@ -237,22 +296,158 @@ def route_vertices(
         dtype=np.float64,
     )
     pts[0], pts[-1] = a, b  # OMPL copies them; keep the scenario's exact bits
-    log.info(
-        "route: OMPL %s, %d vertices after simplification, %d state and %d motion checks, %.3f s",
-        planner,
-        len(pts),
-        counts["states"],
-        counts["motions"],
-        elapsed,
-    )
-    return pts
+    return pts, counts, elapsed
 
 
-_SEEDED: list[int] = []
+def check_ends(scene: Scene, start: np.ndarray, goal: np.ndarray, clearance: float) -> None:
+    """Raises an OpahError naming ``start`` or ``goal`` when it is closer than ``clearance``
+    to the obstacles (inside one, or within the margin + tool radius): no path from it can
+    keep the margin, and no search should be spent finding that out. ``start``, ``goal``:
+    (3,) float64, checked."""
+    for name, p in (("start", start), ("goal", goal)):
+        d = point_bound(p, scene.core)
+        if d < clearance:
+            where = "inside an obstacle" if d <= 0.0 else f"{d:.6g} from the obstacles"
+            raise OpahError(
+                f"{name}: ({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}) is {where}, closer than the "
+                f"margin + tool radius {clearance:.6g}; no path from it keeps the margin"
+            )
 
 
-def _seed(ou, seed: int) -> None:
-    # OMPL accepts one seed per process (a second call only warns); remember the first.
-    if not _SEEDED:
-        ou.RNG.setSeed(int(seed) + 1)  # OMPL reserves seed 0
-        _SEEDED.append(int(seed))
+def shortest_route(
+    scene: Scene,
+    start: np.ndarray,
+    goal: np.ndarray,
+    clearance: float,
+    *,
+    vertex_clearance: float | None = None,
+    restarts: int = 8,
+    seed: int = 0,
+    time_limit: float = 1.0,
+    planner: str = "rrtconnect",
+) -> np.ndarray:
+    """The shortest of ``restarts`` simplified routes (:func:`route_vertices`, values already
+    checked), search i seeded with (``seed``, i).
+
+    Every search runs, each within ``time_limit`` seconds of its own, so with RRT-Connect
+    (which stops at its first solution) the result is a pure function of the arguments: it
+    depends on the clock only when a search runs out of its time (then it is skipped).
+
+    Raises:
+        :class:`RouteNotFound` when no search finds a route.
+    """
+    best = None
+    for i in range(int(restarts)):
+        try:
+            pts = route_vertices(
+                scene,
+                start,
+                goal,
+                clearance,
+                vertex_clearance=vertex_clearance,
+                time_budget=time_limit,
+                seed=seed,
+                stream=i,
+                planner=planner,
+            )
+        except RouteNotFound:
+            continue
+        if best is None or _length(pts) < _length(best):
+            best = pts
+    if best is None:
+        raise RouteNotFound(
+            f"route: OMPL ({planner}) found no path keeping {clearance:.6g} from the obstacles "
+            f"in {restarts} searches of {time_limit:g} s; give it more time (--time-budget) "
+            "or check the scene"
+        )
+    return best
+
+
+def anytime_route(
+    scene: Scene,
+    start: np.ndarray,
+    goal: np.ndarray,
+    clearance: float,
+    *,
+    vertex_clearance: float | None = None,
+    time_budget: float,
+    seed: int = 0,
+) -> np.ndarray:
+    """The shorter of an RRT-Connect route and a BIT* route (:func:`route_vertices`, values
+    already checked), both found within ``time_budget`` seconds in all.
+
+    RRT-Connect (stream 0) stops at its first solution, which it usually finds quickest;
+    BIT* (stream 1) improves a route of its own in the time that is left (when at least a
+    tenth of the budget is). Both are simplified. The result depends on how far BIT* got:
+    on the clock, unlike :func:`shortest_route`.
+
+    Raises:
+        :class:`RouteNotFound` when neither finds a route in the budget.
+    """
+    t0 = time.perf_counter()
+    kw: dict[str, Any] = {"vertex_clearance": vertex_clearance, "seed": seed}
+    found = []
+    try:
+        found.append(
+            route_vertices(
+                scene,
+                start,
+                goal,
+                clearance,
+                time_budget=time_budget,
+                planner="rrtconnect",
+                **kw,
+            )
+        )
+    except RouteNotFound:
+        pass
+    left = time_budget - (time.perf_counter() - t0)
+    if left >= 0.1 * time_budget:
+        try:
+            found.append(
+                route_vertices(
+                    scene,
+                    start,
+                    goal,
+                    clearance,
+                    time_budget=left,
+                    stream=1,
+                    planner="bitstar",
+                    **kw,
+                )
+            )
+        except RouteNotFound:
+            pass
+    if not found:
+        raise RouteNotFound(
+            f"route: OMPL found no path keeping {clearance:.6g} from the obstacles within the "
+            f"time budget of {time_budget:g} s; give it more time (--time-budget) or check "
+            "the scene"
+        )
+    return min(found, key=_length)
+
+
+def _length(pts: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+
+
+# OMPL's seed sequence is one per process: a search reseeds it and makes its objects under
+# this lock, so searches in two threads cannot interleave their draws.
+_OMPL_SEEDING = threading.Lock()
+
+
+def ompl_seed(seed: int, stream: int = 0) -> int:
+    """The seed OMPL's generator sequence is reset to before the search (``seed``, ``stream``).
+
+    OMPL gives every random generator it makes (the state sampler's, the nearest-neighbour
+    structure's, the simplifier's, …) the next number of one process-wide sequence, which
+    ``ompl.util.RNG.setSeed`` resets (OMPL logs that generators made before the reset keep
+    their draws; a search makes its own afresh after it). The value is drawn from
+    ``numpy.random.SeedSequence(seed, spawn_key=(stream,))``, in [1, 2³¹ − 1] (OMPL
+    reserves 0).
+
+    >>> ompl_seed(0) == ompl_seed(0) != ompl_seed(0, 1)
+    True
+    """
+    word = int(np.random.SeedSequence(int(seed), spawn_key=(int(stream),)).generate_state(1)[0])
+    return word % (2**31 - 1) + 1
