@@ -46,6 +46,7 @@ from ..errors import OpahError
 from ..scene.scene import Scene
 
 __all__ = [
+    "SINGLE_EVALUATIONS",
     "FitError",
     "Segment",
     "arc_curvature_energy",
@@ -379,8 +380,20 @@ def _least_squares_inner(pts: np.ndarray, vertices: bool = False) -> tuple[np.nd
     return sol[0], sol[1]
 
 
-class _OutOfTime(Exception):
-    pass
+def _nlopt():
+    try:
+        import nlopt
+    except ImportError:
+        raise OpahError(
+            "route: fitting a route needs NLopt, which is not installed: pip install 'opah[route]'"
+        ) from None
+    return nlopt
+
+
+#: How much longer (× the route's length) than the kept curve's bound the optimiser may go.
+_LOOSE = 0.05
+#: Evaluations NLopt's COBYLA may spend from one start of :func:`fit_single`.
+SINGLE_EVALUATIONS = 300
 
 
 def fit_single(
@@ -388,24 +401,37 @@ def fit_single(
     scene: Scene,
     clearance_needed: float,
     *,
-    stretch: float = 1.05,
+    stretch: float = 1.01,
     deadline: float | None = None,
+    evaluations: int = SINGLE_EVALUATIONS,
 ):
     """One shape-parameter cubic from the route's start to its goal, or None.
 
-    It starts from the cubic Bézier through (nearest, in least squares) the route's inner
-    vertices, λ = 0, and, when that ends uncertified, from the cubic nearest the whole route,
-    then from the route's points at 1/3 and 2/3. The inner control points and λ (kept in the
-    non-negative box) are moved by COBYLA
-    (scipy.optimize, deterministic) to minimise ∫κ² ds, subject to a certified clearance of
-    ``clearance_needed`` and a length of at most ``stretch`` × the route's length. The curve
-    returned is certified by :func:`opah.clearance`; None when the optimiser ends without a
-    certified curve, or when ``deadline`` (a ``time.perf_counter()`` value) passes first.
+    Variables: the inner control points and λ (9). Starts, in turn until one ends with a
+    certified curve: the cubic Bézier through (nearest, in least squares) the route's inner
+    vertices, the cubic nearest the whole route, the route's points at 1/3 and 2/3 (λ = 0
+    in each). From each, NLopt's COBYLA (derivative-free, deterministic, compiled; at most
+    ``evaluations`` evaluations) minimises ∫κ² ds subject to a certified clearance
+    (:func:`opah.clearance`) ≥ ``clearance_needed`` and a length ≤ (``stretch`` + 0.05) × the
+    route's length (a looser bound than the kept curve's: held to the tight one from an
+    infeasible start, COBYLA often ends with nothing), with λ1 ∈ [−2.9, 1], λ2 ∈ [−2, 2], λ3 ∈ [−1, 2.9] and the points within the
+    route's box grown by its length. The curve returned is the smoothest *evaluated* curve
+    that is certified and at most ``stretch`` × the route's length (each evaluation is the certificate itself), so it is
+    certified whatever the optimiser's last step; None when no start gives one, or when
+    ``deadline`` (a ``time.perf_counter()`` value) passes first.
+
+    (scipy's COBYLA would do the same; since scipy 1.16 it runs in Python, and its own
+    bookkeeping cost 15–30× the whole NLopt fit on the shipped scenes.)
     :func:`single_segment` on ``scene``'s core, as a :class:`opah.Curve`.
     """
     pts = np.asarray(points, dtype=np.float64)
     seg = single_segment(
-        pts, scene.core, float(clearance_needed), stretch=stretch, deadline=deadline
+        pts,
+        scene.core,
+        float(clearance_needed),
+        stretch=stretch,
+        deadline=deadline,
+        evaluations=evaluations,
     )
     return None if seg is None else seg.curve()
 
@@ -415,18 +441,19 @@ def single_segment(
     scene: _core.SceneCore,
     clearance_needed: float,
     *,
-    stretch: float = 1.05,
+    stretch: float = 1.01,
     deadline: float | None = None,
+    evaluations: int = SINGLE_EVALUATIONS,
 ) -> Segment | None:
     """The segment of :func:`fit_single` for the route ``pts`` (n, 3) float64 and the scene's
     core ``scene``."""
-    from scipy.optimize import minimize  # lazy: scipy.optimize costs ~0.5 s to import
-
+    nlopt = _nlopt()
     a, b = pts[0], pts[-1]
-    limit = stretch * float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+    # The route's length scales the problem (objective, constraints, steps); ``limit`` is
+    # only the length constraint, so the search does not change with ``stretch``.
+    ell = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+    limit = stretch * ell
     need = _Need(scene, clearance_needed)
-    # Up to three starts, in turn until one ends certified: the cubic through (nearest) the
-    # route's inner vertices, the cubic nearest the whole route, the route's points at 1/3, 2/3.
     p1, p2 = _least_squares_inner(pts)
     q1, q2 = _least_squares_inner(pts, vertices=True)
     starts = (
@@ -434,46 +461,56 @@ def single_segment(
         np.concatenate([p1, p2, np.zeros(3)]),
         np.concatenate([_polyline_point(pts, 1 / 3), _polyline_point(pts, 2 / 3), np.zeros(3)]),
     )
-    lo, hi = np.array([-2.9, -2.0, -1.0]), np.array([1.0, 2.0, 2.9])
+    box = np.stack([pts.min(0) - ell, pts.max(0) + ell])
+    lower = np.concatenate([box[0], box[0], [-2.9, -2.0, -1.0]])
+    upper = np.concatenate([box[1], box[1], [1.0, 2.0, 2.9]])
     memo: dict[bytes, tuple] = {}
+    best: list = [None, np.inf]  # the smoothest certified segment of this start, its ∫κ² ds
 
     def evaluate(x) -> tuple:
-        # (curve or None, objective, clearance margin, length margin), once per point x.
-        key = x.tobytes()
+        # (objective, clearance shortfall, length excess), NLopt's form (feasible: ≤ 0).
         if deadline is not None and time.perf_counter() > deadline:
-            raise _OutOfTime
+            raise nlopt.ForcedStop
+        key = x.tobytes()
         if key not in memo:
             try:
-                c = Segment.of(np.array([a, x[0:3], x[3:6], b]), np.clip(x[6:], lo, hi))
+                c = Segment.of(np.array([a, x[0:3], x[3:6], b]), x[6:])
             except OpahError:
-                memo[key] = (None, 1e6, -1.0, -1.0)
+                memo[key] = (1e6, 1.0, 1.0)
             else:
-                memo[key] = (
-                    c,
-                    c.energy() * limit,
-                    (c.bound(need.scene) - need.clearance) / limit,
-                    (limit - c.length()) / limit,
-                )
+                e = c.energy() * ell
+                gap = (need.clearance - c.bound(scene)) / ell
+                over = (c.length() - limit) / ell
+                # The optimiser's length bound is looser than the one a kept curve meets:
+                # held to ``limit`` from an infeasible start it often ends nowhere.
+                memo[key] = (e, gap, over - _LOOSE)
+                if gap <= 0.0 and over <= 0.0 and e < best[1]:
+                    best[:] = [c, e]
         return memo[key]
 
-    cons = [{"type": "ineq", "fun": (lambda x, k=k: evaluate(x)[k])} for k in (2, 3)]
-    cons += [{"type": "ineq", "fun": (lambda x, i=i: x[6 + i] - lo[i])} for i in range(3)]
-    cons += [{"type": "ineq", "fun": (lambda x, i=i: hi[i] - x[6 + i])} for i in range(3)]
-    best = None
     for x0 in starts:
+        opt = nlopt.opt(nlopt.LN_COBYLA, 9)
+        opt.set_lower_bounds(lower)
+        opt.set_upper_bounds(upper)
+        opt.set_min_objective(lambda x, grad: evaluate(x)[0])
+        opt.add_inequality_constraint(lambda x, grad: evaluate(x)[1], 0.0)
+        opt.add_inequality_constraint(lambda x, grad: evaluate(x)[2], 0.0)
+        opt.set_initial_step(np.concatenate([np.full(6, 0.02 * ell), np.full(3, 0.1)]))
+        opt.set_maxeval(int(evaluations))
+        opt.set_ftol_rel(1e-9)
+        best[:] = [None, np.inf]
+        out_of_time = False
         try:
-            res = minimize(
-                lambda x: evaluate(x)[1],
-                x0,
-                method="COBYLA",
-                constraints=cons,
-                options={"maxiter": 150, "rhobeg": 0.02 * limit},
-            )
-        except _OutOfTime:
-            break
-        c = evaluate(res.x)[0]
-        if c is not None and need.clears(c) and c.length() <= limit:
-            best = c
-            break  # the next starts only when this one found nothing (each costs ~0.3 s)
-    c = best
-    return c
+            opt.optimize(np.clip(x0, lower, upper))
+        except nlopt.ForcedStop:
+            out_of_time = True
+        except nlopt.RoundoffLimited:
+            pass  # the best certified curve so far stands
+        if best[0] is not None:
+            # The next starts only when this one found nothing.
+            if not need.clears(best[0]):  # pragma: no cover - evaluate certified it
+                raise AssertionError("fit_single: an uncertified curve was kept")
+            return best[0]
+        if out_of_time:
+            return None
+    return None
