@@ -7,9 +7,17 @@ it has no point obstacles to build the paper's candidate polygons from:
 * with ``via = [[x, y, z], ...]``: one segment per leg start → via[0] → … → goal
   (:func:`opah.planning.fit.fit_vias`);
 * otherwise the straight segment start → goal when it clears; else a route found by OMPL
-  (:func:`opah.planning.ompl_route.find_route`, ``pip install 'opah[route]'``) keeping the
-  margin + tool radius + a slack from every obstacle, simplified, and the blends fitted along
-  it (:func:`opah.planning.fit.fit_route`).
+  (:mod:`opah.planning.ompl_route`, ``pip install 'opah[route]'``) whose edges keep the
+  margin + tool radius from every obstacle and whose inner vertices keep a slack more (the
+  room the blends round the corners in), simplified, and the segments fitted along it
+  (:func:`opah.planning.fit.fit_route`, and one cubic, :func:`opah.planning.fit.fit_single`,
+  when that is smoother).
+
+Without a time budget the route is BIT* stopped after :data:`DEFAULT_ROUTE_WORK` validity
+checks (RRT-Connect restarts when BIT* found none), so the result is a pure function of
+(scenario, seed) in any process and order (OMPL is reseeded for every search,
+:func:`opah.planning.ompl_route.ompl_seed`). With a budget it is anytime
+(:func:`opah.planning.ompl_route.anytime_route`), and depends on the clock.
 
 The result's :attr:`~opah.planning.result.PlanResult.path` is the :class:`opah.Path`;
 ``settings["family"]`` says which construction won ("via", "straight" or "route") and
@@ -26,6 +34,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from typing import Any
 
 import numpy as np
 
@@ -33,21 +42,29 @@ from ..curve.path import Path
 from ..errors import OpahError
 from ..scenario import Scenario
 from .fit import FitError, Segment, line_points, route_segments, single_segment, via_segments
-from .ompl_route import RouteNotFound, route_vertices
+from .ompl_route import RouteNotFound, anytime_route, check_ends, route_vertices, shortest_route
 from .result import PlanResult
 
 log = logging.getLogger(__name__)
 
 __all__ = ["DEFAULT_ROUTE_BUDGET", "check_budget", "needs_route", "route_plan"]
 
-#: Seconds OMPL may search for a route when plan() is given no time budget.
-DEFAULT_ROUTE_BUDGET = 1.0
-#: With a time budget, the share of it BIT* searches; the fit has the rest.
-_SEARCH_SHARE = 0.3
-# ... but at least this long (s), or 80 % of a budget shorter than that.
-_SEARCH_FLOOR = 0.04
-#: Routes searched (RRT-Connect, each simplified); the shortest is fitted.
+#: Without a time budget: the validity checks (states and motions) BIT* spends on a route.
+DEFAULT_ROUTE_WORK = 6000
+#: ... and the seconds it may take at most (a safety net: a search stopped by it depends on
+#: the clock).
+DEFAULT_ROUTE_BUDGET = 60.0
+#: Without a budget, when BIT* found no route: RRT-Connect restarts, each within this long.
+RESTART_BUDGET = 1.0
+#: ... and how many (each simplified; the shortest is fitted).
 DEFAULT_RESTARTS = 8
+
+
+def _fit_reserve(budget: float) -> float:
+    """Seconds of a time budget kept back for the fit: a fifth of a budget under 0.25 s
+    (the blends, milliseconds; the search needs the rest to find a route at all), else 40 %
+    of it up to 1 s (the optimised single cubic, 0.05–0.3 s, is what makes the path smooth)."""
+    return 0.2 * budget if budget < 0.25 else min(0.4 * budget, 1.0)
 
 
 def check_budget(budget) -> float | None:
@@ -71,7 +88,9 @@ def needs_route(sc: Scenario) -> bool:
 
 
 def _slack(sc: Scenario, need: float) -> float:
-    # How much further than the margin the route keeps: the room the blends may use.
+    # How much further than the margin the route's inner vertices keep: the room the blends
+    # round the corners in (the edges keep the margin only, so a slot stays as wide as the
+    # margin leaves it).
     return max(0.25 * need, 1e-3 * sc.chord)
 
 
@@ -79,44 +98,47 @@ def _energy(segments: list[Segment]) -> float:
     return sum(s.energy() for s in segments)
 
 
-def _length(pts: np.ndarray) -> float:
-    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
-
-
-def _shortest_route(sc, keep: float, budget: float, seed: int, planner: str, restarts: int):
-    """The shortest of ``restarts`` simplified OMPL routes, all searched within ``budget``.
-
-    RRT-Connect stops at its first solution, so each restart is a fresh, differently drawn
-    route; simplifyMax shortens each; the shortest one is kept. The first search gets the
-    whole budget; later ones what remains (at least a tenth of it each), and none runs once
-    the budget is spent.
-    """
-    t0 = time.perf_counter()
-    best = None
-    for i in range(restarts):
-        left = budget - (time.perf_counter() - t0)
-        if i and left <= 0.0:
-            break
+def _search(sc, need: float, slack: float, seed: int, time_budget, planner):
+    """(route vertices, planner used, seconds it had) for the route stage's search."""
+    ends = (sc.obstacles, sc.start, sc.goal, need)
+    corner = need + slack
+    if time_budget is not None:
+        budget = float(time_budget)
+        search = budget - _fit_reserve(budget)
+        kw: dict[str, Any] = {"vertex_clearance": corner, "time_budget": search, "seed": seed}
+        try:
+            if planner is None:
+                return anytime_route(*ends, **kw), ("rrtconnect+bitstar", search)
+            return route_vertices(*ends, planner=planner, **kw), (planner, search)
+        except RouteNotFound:
+            raise RouteNotFound(
+                f"route: OMPL found no path keeping {need:.6g} from the obstacles within the "
+                f"time budget of {budget:g} s; give it more time (--time-budget) or check "
+                "the scene"
+            ) from None
+    if planner in (None, "bitstar"):
         try:
             pts = route_vertices(
-                sc.obstacles,
-                sc.start,
-                sc.goal,
-                keep,
-                time_budget=max(left, 0.1 * budget),
+                *ends,
+                vertex_clearance=corner,
+                time_budget=DEFAULT_ROUTE_BUDGET,
                 seed=seed,
-                planner=planner,
+                planner="bitstar",
+                work=DEFAULT_ROUTE_WORK,
             )
+            return pts, ("bitstar", DEFAULT_ROUTE_BUDGET)
         except RouteNotFound:
-            continue
-        if best is None or _length(pts) < _length(best):
-            best = pts
-    if best is None:
-        raise RouteNotFound(
-            f"route: OMPL ({planner}) found no path keeping {keep:.6g} from the obstacles "
-            f"within {budget:g} s; give it more time (--time-budget) or check the scene"
-        )
-    return best
+            if planner == "bitstar":
+                raise
+    pts = shortest_route(
+        *ends,
+        vertex_clearance=corner,
+        restarts=DEFAULT_RESTARTS,
+        seed=seed,
+        time_limit=RESTART_BUDGET,
+        planner="rrtconnect",
+    )
+    return pts, ("rrtconnect", RESTART_BUDGET)
 
 
 def route_plan(
@@ -125,33 +147,36 @@ def route_plan(
     seed: int,
     time_budget: float | None = None,
     planner: str | None = None,
-    restarts: int = DEFAULT_RESTARTS,
 ) -> PlanResult:
     """Plans ``sc`` with the route stage; see the module docstring.
 
     Args:
         sc: the scenario.
-        seed: OMPL's seed (see :func:`~opah.planning.ompl_route.find_route` for what it
-            fixes).
-        time_budget: seconds for OMPL's search. None (default): up to ``restarts``
-            RRT-Connect routes, each simplified, the shortest fitted (within
-            :data:`DEFAULT_ROUTE_BUDGET` in all); a number: BIT* for 30 % of it (at least 40 ms, or 80 % of a shorter budget; anytime:
-            the best route found when its time is up), simplified, and the fit within the
-            rest (the optimised single cubic is abandoned at 95 % of the budget).
-        planner: OMPL's planner, "rrtconnect" or "bitstar", instead of the default above.
-        restarts: how many RRT-Connect routes are searched without a budget.
+        seed: the routes' seed (an int ≥ 0; with no budget the result is a pure function of
+            the scenario and it).
+        time_budget: seconds for the whole stage. None (default): BIT* for
+            :data:`DEFAULT_ROUTE_WORK` validity checks (RRT-Connect restarts if it found
+            nothing), simplified, and the fit. A number: the search
+            (:func:`~opah.planning.ompl_route.anytime_route`) gets all of it but what
+            :func:`_fit_reserve` keeps for the fit (the optimised single cubic stops at 95 %
+            of the budget with the best certified curve so far; the blends take
+            milliseconds).
+        planner: "rrtconnect" or "bitstar": only that OMPL planner (without a budget,
+            RRT-Connect is the shortest of :data:`DEFAULT_RESTARTS` restarts).
 
     Returns:
         A :class:`PlanResult`: status "ok" with ``path`` set, or "infeasible" with the reason
         when no certified segment fits a leg.
 
     Raises:
-        OpahError naming ``opah[route]`` when a route is needed and OMPL is not installed;
+        OpahError naming ``opah[route]`` when a route is needed and OMPL is not installed,
+        or naming ``start``/``goal`` when it is closer than the margin + tool radius;
         :class:`~opah.planning.ompl_route.RouteNotFound` when OMPL finds none in the budget.
     """
     t0 = time.perf_counter()
     check_budget(time_budget)
     need = sc.margin + sc.tool_radius
+    check_ends(sc.obstacles, sc.start, sc.goal, need)
     scene = sc.obstacles.core
     settings: dict = {"seed": int(seed), "segments": 0}
     timings: dict = {}
@@ -167,33 +192,10 @@ def route_plan(
             settings["family"] = "route"
             slack = _slack(sc, need)
             t1 = time.perf_counter()
-            if time_budget is None:
-                budget, planner = DEFAULT_ROUTE_BUDGET, planner or "rrtconnect"
-                pts = _shortest_route(sc, need + slack, budget, seed, planner, restarts)
-            else:
-                # Anytime: BIT* improves its route for most of the budget; the fit gets the
-                # rest (the blends take milliseconds, the optimised cubic stops at the end).
-                budget, planner = float(time_budget), planner or "bitstar"
-                search = max(_SEARCH_SHARE * budget, min(0.8 * budget, _SEARCH_FLOOR))
-                try:
-                    pts = route_vertices(
-                        sc.obstacles,
-                        sc.start,
-                        sc.goal,
-                        need + slack,
-                        time_budget=search,
-                        seed=seed,
-                        planner=planner,
-                    )
-                except RouteNotFound:
-                    raise RouteNotFound(
-                        f"route: OMPL ({planner}) found no path keeping {need + slack:.6g} from "
-                        f"the obstacles within the time budget of {budget:g} s; give it more "
-                        "time (--time-budget) or check the scene"
-                    ) from None
+            pts, (used, budget) = _search(sc, need, slack, seed, time_budget, planner)
             timings["ompl"] = time.perf_counter() - t1
             settings["route"] = {
-                "planner": planner,
+                "planner": used,
                 "time_budget": budget,
                 "slack": slack,
                 "vertices": pts.tolist(),
