@@ -95,7 +95,8 @@ def plan(
         arm_options: keywords of the stage (robot, placement — default
             :func:`opah.robot.placement_for` the scenario — time_law, max_candidates,
             motion_options).
-        time_budget: seconds; for the route stage, how long OMPL may search (default 1 s).
+        time_budget: seconds; for the route stage, the whole stage, anytime (default: a fixed
+            amount of search work, so the route is a pure function of scenario and seed).
             For a sweep, an anytime plan: the chord ("chord"/"auto") is checked first, the
             sweep then runs blocks (best polygons first) until :data:`SWEEP_SHARE` of the
             budget has passed and cancels the running ones, and the later stages work on
@@ -105,7 +106,8 @@ def plan(
             budget it is a pure function of (scenario, samples, seed).
 
     A scenario with ``via`` points, or without point obstacles for the paper's polygons, is
-    planned by the route stage instead (:mod:`opah.planning.route`): a multi-segment
+    planned by the route stage instead (:mod:`opah.planning.route`), as is an "auto" one
+    whose chord and swept curves all fail the margin check: a multi-segment
     :attr:`PlanResult.path`, each segment certified; a route around the obstacles needs
     ``pip install 'opah[route]'`` (OMPL).
 
@@ -135,6 +137,7 @@ def plan(
     deadline = _deadline(t_start, time_budget)
     timings: dict = {}
     family: dict = {}
+    asked = sc
     if sc.candidates in RESOLVED_FAMILIES:
         resolved = _resolve_family(sc, family, t_start, arm_clearance, arm_options, keep)
         if isinstance(resolved, PlanResult):
@@ -205,7 +208,10 @@ def plan(
         )
         return finish("infeasible", why)
     if len(best) == 0:
-        return finish("infeasible", diagnose(sc, root, sampling))
+        why = diagnose(sc, root, sampling)
+        if family.get("candidates") == "auto" and arm_clearance is None:
+            return _route_after_sweep(asked, why, settings, timings, t_start, time_budget)
+        return finish("infeasible", why)
 
     ranked = rank(best)
     t1 = time.perf_counter()
@@ -286,6 +292,29 @@ def _deadline(t_start: float, budget) -> float | None:
     except ImportError:
         pass
     return t_start + SWEEP_SHARE * float(budget)
+
+
+def _route_after_sweep(asked, why: str, swept: dict, timings: dict, t_start: float, budget):
+    """ "auto" when neither the chord nor any curve of the swept family clears: the route
+    stage (:func:`opah.planning.route.route_plan`) plans ``asked`` around the obstacles, within
+    what is left of the budget (at least a tenth of it). ``settings["swept"]`` records what
+    the sweep tried and why it found nothing."""
+    left = None
+    if budget is not None:
+        left = max(float(budget) - (time.perf_counter() - t_start), 0.1 * float(budget))
+    log.info("no swept curve clears (%s); planning a route", why)
+    result = route_plan(asked, seed=asked.seed, time_budget=left)
+    result.settings["candidates"] = asked.candidates
+    result.settings["curves"] = swept["curves"]
+    result.settings["swept"] = {
+        "family": swept.get("family"),
+        "curves": swept["curves"],
+        "valid_pairs": 0,
+        "reason": why,
+    }
+    result.timings["sweep"] = timings["sweep"]
+    result.timings["total"] = time.perf_counter() - t_start
+    return result
 
 
 def _resolve_family(sc, family, t_start, arm_clearance, arm_options, keep):
