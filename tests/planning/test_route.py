@@ -13,7 +13,7 @@ import pytest
 import opah
 from opah.cli import main
 from opah.planning.ompl_route import RouteNotFound
-from opah.scene import Box, Sphere
+from opah.scene import Box, Point, Sphere
 
 pytest.importorskip("ompl")
 
@@ -248,3 +248,79 @@ def test_an_edited_route_result_is_refused(tmp_path):
     d["path"]["segments"][0]["control_points"][0] = [0.6, 0.1, 0.46]
     with pytest.raises(opah.OpahError, match=r"path"):
         opah.PlanResult.from_json(json.dumps(d))
+
+
+def _points_beside_the_hole():
+    """wall_hole with two point obstacles at y = −0.3, beside the wall's hole (y ∈ [0.17,
+    0.33]): the chord hits the wall, and so does every curve of the one polygon (start, P1,
+    P2, goal), whose points all have y ≤ 0."""
+    pts = [Point([-0.25, -0.3, -0.1]), Point([0.25, -0.3, -0.1])]
+    sc = opah.examples.scene("wall_hole")
+    return sc.replace(obstacles=[*sc.obstacles, *pts], candidates="auto", samples=2000)
+
+
+def test_auto_hands_over_to_the_route_stage_when_no_polygon_clears():
+    sc = _points_beside_the_hole()
+    # The premise, by numpy on the polygon's curves: each crosses the wall's plane x = 0
+    # below the hole (y < 0.17 − margin), so none clears.
+    poly = sc.polygons()[0]
+    rng = np.random.default_rng(0)
+    lo, hi = np.array(sc.shape_box.low), np.array(sc.shape_box.high)
+    for lam in rng.uniform(lo, hi, size=(200, 3)):
+        r = opah.Curve(poly, lam, domain="any").evaluate(np.linspace(0, 1, 2001))
+        assert r[np.argmin(np.abs(r[:, 0])), 1] < 0.17 - sc.margin
+    result = opah.plan(sc, seed=2)
+    assert result.ok and result.settings["family"] == "route"
+    assert result.settings["candidates"] == "auto"
+    swept = result.settings["swept"]
+    assert swept["family"] == "pairs" and swept["valid_pairs"] == 0 and swept["curves"] > 0
+    cert = opah.clearance(result.path, sc.obstacles)
+    assert cert.lower_bound >= sc.margin
+    # Dense check, the points included (the numpy distance knows boxes; points by hand).
+    boxes = [ob for ob in sc.obstacles if isinstance(ob, Box)]
+    t = np.linspace(0.0, 1.0, 4001)
+    for s in result.path.segments:
+        r = s.evaluate(t)
+        assert numpy_distance(r, boxes).min() >= sc.margin
+        for ob in sc.obstacles:
+            if isinstance(ob, Point):
+                assert np.linalg.norm(r - np.asarray(ob.at), axis=1).min() >= sc.margin
+    # Explicit "pairs" keeps the paper's behaviour: infeasible, no route.
+    paired = opah.plan(sc.replace(candidates="pairs"), seed=2)
+    assert paired.status == "infeasible" and paired.path is None
+
+
+def test_start_inside_an_obstacle_names_the_start(tmp_path, capsys):
+    sc = opah.examples.scene("wall_hole", start=[0.0, 0.0, -0.3])
+    with pytest.raises(opah.OpahError, match=r"^start: \(0, 0, -0.3\) is inside an obstacle"):
+        opah.plan(sc)
+    f = sc.to_file(tmp_path / "inside.toml")
+    out = tmp_path / "out"
+    assert main(["plan", str(f), "--out", str(out)]) in (1, 2)
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "start" in err
+    assert not out.exists() or not any(out.iterdir())
+
+
+def test_goal_inside_an_obstacle_names_the_goal():
+    sc = opah.examples.scene("narrow_slot", goal=[0.0, 0.0, 0.44])
+    with pytest.raises(opah.OpahError, match=r"^goal: \(0, 0, 0.44\) is inside an obstacle"):
+        opah.plan(sc, time_budget=0.5)
+
+
+def test_single_cubic_fit_is_certified_or_nothing():
+    import time
+
+    from opah.planning.fit import fit_single
+
+    sc = opah.examples.scene("wall_hole")
+    need = sc.margin + sc.tool_radius
+    route = np.array([sc.start, [-0.05, 0.25, 0.2], [0.05, 0.25, 0.2], sc.goal])
+    assert fit_single(route, sc.obstacles, need, deadline=time.perf_counter()) is None
+    curve = fit_single(route, sc.obstacles, need)
+    assert curve is not None
+    assert opah.clearance(curve, sc.obstacles).lower_bound >= need
+    assert dense_clearance(opah.Path([curve]), sc.obstacles) >= need
+    # Through the hole in one cubic, no longer than 1.01 × the route.
+    ell = float(np.linalg.norm(np.diff(route, axis=0), axis=1).sum())
+    assert curve.length() <= 1.01 * ell
