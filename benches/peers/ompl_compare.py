@@ -22,9 +22,14 @@ minimum clearance.
   simplified path before smoothing has corners, where κ is unbounded). The clearance is the
   certified clearance of the polyline, edge by edge, with opah's exact distances.
 
-OMPL keeps one random seed per process (``RNG.setSeed``, set once here): "seed i" is the i-th
-run of a planner in this process, so the whole table is reproducible run to run, not each
-cell alone.
+Seeds: run i of every cell uses seed i. opah's routes take it through ``opah.plan(seed=i)``;
+each OMPL run reseeds OMPL's process-wide generator sequence with
+``opah.planning.ompl_route.ompl_seed(i)`` before it builds its objects, as opah does, so every
+cell is reproducible on its own, in any order (up to the clock: every planner here stops at
+its time budget or, RRT-Connect, at its first solution).
+
+The OMPL rows' "simplified" column is the median length of the path after ``simplifyMax``
+and before ``smoothBSpline``: the length target compares opah against it.
 """
 
 from __future__ import annotations
@@ -32,6 +37,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import platform
 import statistics
 import time
@@ -42,7 +48,7 @@ from scipy.optimize import minimize_scalar
 
 import opah
 from opah.curve.path import Path
-from opah.planning.ompl_route import scene_bounds
+from opah.planning.ompl_route import ompl_seed, scene_bounds
 from opah.scene.clearance import point_clearance, polyline_clearance
 
 PAPER = ("paper1", "paper2", "paper3")
@@ -147,10 +153,12 @@ def polyline_metrics(pts: np.ndarray) -> dict:
 
 
 # -- OMPL, as a user sets it up ---------------------------------------------------------
-def ompl_run(sc, planner: str, budget: float) -> dict:
+def ompl_run(sc, planner: str, budget: float, seed: int) -> dict:
     from ompl import base as ob
     from ompl import geometric as og
+    from ompl import util as ou
 
+    ou.RNG.setSeed(ompl_seed(seed))
     box = scene_bounds(sc.obstacles, sc.start, sc.goal)
     space = ob.RealVectorStateSpace(3)
     rb = ob.RealVectorBounds(3)
@@ -233,7 +241,7 @@ def _fmt(v, digits=4):
 def table(results: dict) -> str:
     head = (
         "| scene | method | budget (s) | success | time (s) | length | ∫κ² ds | max κ | J "
-        "| min clearance | < margin |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        "| min clearance | < margin | simplified |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     )
     lines = [head]
     for (scene, method, budget), rows in results.items():
@@ -245,7 +253,8 @@ def table(results: dict) -> str:
             f"| {scene} | {method} | {budget if budget is not None else 'default'} "
             f"| {len(ok)}/{len(rows)} | {_fmt(_med(rows, 'time'), 3)} | {_fmt(_med(rows, 'length'))} "
             f"| {_fmt(_med(rows, 'k2ds'))} | {_fmt(_med(rows, 'kmax'))} | {_fmt(_med(rows, 'J'))} "
-            f"| {_fmt(min(clear) if clear else math.nan)} | {viol} |"
+            f"| {_fmt(min(clear) if clear else math.nan)} | {viol} "
+            f"| {_fmt(_med(rows, 'simplified_length')) if method.startswith('OMPL') else ''} |"
         )
     return "\n".join(lines)
 
@@ -261,7 +270,7 @@ def main() -> None:
     from ompl import util as ou
 
     ou.setLogLevel(ou.LOG_NONE)
-    ou.RNG.setSeed(1)
+    load0 = os.getloadavg()
     results: dict = {}
     for scene in args.scenes:
         sc = scenario(scene)
@@ -271,7 +280,7 @@ def main() -> None:
                 results[(scene, "opah", b)] = [opah_run(sc, s, b) for s in range(args.seeds)]
             for planner in ("RRTConnect", "BITstar"):
                 results[(scene, f"OMPL {planner}", b)] = [
-                    ompl_run(sc, planner, b) for _ in range(args.seeds)
+                    ompl_run(sc, planner, b, s) for s in range(args.seeds)
                 ]
         print(
             table({k: v for k, v in results.items() if k[0] == scene}).split("\n", 2)[-1],
@@ -280,7 +289,9 @@ def main() -> None:
     text = (
         f"machine: {platform.processor() or platform.machine()}, {platform.system()} "
         f"{platform.release()}, Python {platform.python_version()}, opah {opah.__version__}, "
-        f"seeds {args.seeds}, budgets {args.budgets}\n\n" + table(results) + "\n"
+        f"seeds {args.seeds}, budgets {args.budgets}, {os.cpu_count()} CPUs, load average "
+        f"(1/5/15 min) {'/'.join(f'{x:.1f}' for x in load0)} at the start and "
+        f"{'/'.join(f'{x:.1f}' for x in os.getloadavg())} at the end\n\n" + table(results) + "\n"
     )
     if args.out:
         FilePath(args.out).write_text(text)

@@ -96,7 +96,8 @@ def add_parser(sub) -> None:
         type=_seconds,
         metavar="S",
         help="anytime: the best certified result within about S seconds (the sweep's blocks "
-        "that fit; for a route, how long OMPL may search, default 1)",
+        "that fit; for a route, the search and the fit; without it a route is the same "
+        "for a given seed on any machine)",
     )
     add_arguments(p)
     p.set_defaults(func=run)
