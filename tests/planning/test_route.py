@@ -99,7 +99,9 @@ def _slalom():
 
 def test_a_scene_that_needs_several_segments():
     sc, lo = _slalom(), 0.06
-    result = opah.plan(sc, seed=3, time_budget=3.0)
+    # No budget: the search is a fixed amount of work, so the test does not depend on the
+    # machine's load.
+    result = opah.plan(sc, seed=3)
     assert result.ok and len(result.path) >= 2 and result.best is None
     path = result.path
     cert = opah.clearance(path, sc.obstacles)
@@ -311,7 +313,7 @@ def test_goal_inside_an_obstacle_names_the_goal():
 def test_single_cubic_fit_is_certified_or_nothing():
     import time
 
-    from opah.planning.fit import fit_single
+    from opah.planning.single_cubic import fit_single
 
     sc = opah.examples.scene("wall_hole")
     need = sc.margin + sc.tool_radius

@@ -27,14 +27,13 @@ Every segment returned has a certified clearance ≥ margin + tool radius.
 The fit works on values already checked (the scenario's scene, the route's float64 points):
 a candidate is a :class:`Segment`, the core's curve of its control points and λ, certified
 with the core's clearance directly; only the segments kept become :class:`opah.Curve` s. The
-public functions (:func:`fit_route`, :func:`fit_vias`, :func:`fit_single`) take a
+public functions (:func:`fit_route`, :func:`fit_vias`) take a
 :class:`opah.scene.Scene` and return curves; the ``*_segments`` functions take the scene's
 core and return segments, for :func:`opah.planning.route.route_plan`.
 """
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,16 +45,13 @@ from ..errors import OpahError
 from ..scene.scene import Scene
 
 __all__ = [
-    "SINGLE_EVALUATIONS",
     "FitError",
     "Segment",
     "arc_curvature_energy",
     "fit_route",
-    "fit_single",
     "fit_vias",
     "line_segment",
     "route_segments",
-    "single_segment",
     "via_segments",
 ]
 
@@ -353,164 +349,3 @@ def via_segments(pts: np.ndarray, scene: _core.SceneCore, clearance_needed: floa
         cp = best.control_points
         tangent = _unit(cp[3] - cp[2])
     return segments
-
-
-def _polyline_point(pts: np.ndarray, frac: float) -> np.ndarray:
-    ell = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    cum = np.concatenate([[0.0], np.cumsum(ell)])
-    s = frac * cum[-1]
-    i = int(np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(ell) - 1))
-    return pts[i] + (s - cum[i]) / ell[i] * (pts[i + 1] - pts[i])
-
-
-def _least_squares_inner(pts: np.ndarray, vertices: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """P1, P2 of the cubic Bézier (λ = 0) from pts[0] to pts[-1] nearest the polyline pts, in
-    the least-squares sense at 64 points of it spaced by arc length (or, with ``vertices``, at
-    its inner vertices, at their arc-length fractions: through them when there are ≤ 2)."""
-    ell = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    if vertices:
-        u = np.cumsum(ell)[:-1] / ell.sum()
-        samples = pts[1:-1]
-    else:
-        u = np.linspace(0.0, 1.0, 64)
-        samples = np.array([_polyline_point(pts, f) for f in u])
-    b = np.stack([(1 - u) ** 3, 3 * (1 - u) ** 2 * u, 3 * (1 - u) * u**2, u**3], axis=1)
-    rhs = samples - np.outer(b[:, 0], pts[0]) - np.outer(b[:, 3], pts[-1])
-    sol, *_ = np.linalg.lstsq(b[:, 1:3], rhs, rcond=None)
-    return sol[0], sol[1]
-
-
-def _nlopt():
-    try:
-        import nlopt
-    except ImportError:
-        raise OpahError(
-            "route: fitting a route needs NLopt, which is not installed: pip install 'opah[route]'"
-        ) from None
-    return nlopt
-
-
-#: How much longer (× the route's length) than the kept curve's bound the optimiser may go.
-_LOOSE = 0.05
-#: Evaluations NLopt's COBYLA may spend from one start of :func:`fit_single`.
-SINGLE_EVALUATIONS = 300
-
-
-def fit_single(
-    points,
-    scene: Scene,
-    clearance_needed: float,
-    *,
-    stretch: float = 1.01,
-    deadline: float | None = None,
-    evaluations: int = SINGLE_EVALUATIONS,
-):
-    """One shape-parameter cubic from the route's start to its goal, or None.
-
-    Variables: the inner control points and λ (9). Starts, in turn until one ends with a
-    certified curve: the cubic Bézier through (nearest, in least squares) the route's inner
-    vertices, the cubic nearest the whole route, the route's points at 1/3 and 2/3 (λ = 0
-    in each). From each, NLopt's COBYLA (derivative-free, deterministic, compiled; at most
-    ``evaluations`` evaluations) minimises ∫κ² ds subject to a certified clearance
-    (:func:`opah.clearance`) ≥ ``clearance_needed`` and a length ≤ (``stretch`` + 0.05) × the
-    route's length (a looser bound than the kept curve's: held to the tight one from an
-    infeasible start, COBYLA often ends with nothing), with λ1 ∈ [−2.9, 1], λ2 ∈ [−2, 2], λ3 ∈ [−1, 2.9] and the points within the
-    route's box grown by its length. The curve returned is the smoothest *evaluated* curve
-    that is certified and at most ``stretch`` × the route's length (each evaluation is the certificate itself), so it is
-    certified whatever the optimiser's last step; None when no start gives one, or when
-    ``deadline`` (a ``time.perf_counter()`` value) passes first.
-
-    (scipy's COBYLA would do the same; since scipy 1.16 it runs in Python, and its own
-    bookkeeping cost 15–30× the whole NLopt fit on the shipped scenes.)
-    :func:`single_segment` on ``scene``'s core, as a :class:`opah.Curve`.
-    """
-    pts = np.asarray(points, dtype=np.float64)
-    seg = single_segment(
-        pts,
-        scene.core,
-        float(clearance_needed),
-        stretch=stretch,
-        deadline=deadline,
-        evaluations=evaluations,
-    )
-    return None if seg is None else seg.curve()
-
-
-def single_segment(
-    pts: np.ndarray,
-    scene: _core.SceneCore,
-    clearance_needed: float,
-    *,
-    stretch: float = 1.01,
-    deadline: float | None = None,
-    evaluations: int = SINGLE_EVALUATIONS,
-) -> Segment | None:
-    """The segment of :func:`fit_single` for the route ``pts`` (n, 3) float64 and the scene's
-    core ``scene``."""
-    nlopt = _nlopt()
-    a, b = pts[0], pts[-1]
-    # The route's length scales the problem (objective, constraints, steps); ``limit`` is
-    # only the length constraint, so the search does not change with ``stretch``.
-    ell = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
-    limit = stretch * ell
-    need = _Need(scene, clearance_needed)
-    p1, p2 = _least_squares_inner(pts)
-    q1, q2 = _least_squares_inner(pts, vertices=True)
-    starts = (
-        np.concatenate([q1, q2, np.zeros(3)]),
-        np.concatenate([p1, p2, np.zeros(3)]),
-        np.concatenate([_polyline_point(pts, 1 / 3), _polyline_point(pts, 2 / 3), np.zeros(3)]),
-    )
-    box = np.stack([pts.min(0) - ell, pts.max(0) + ell])
-    lower = np.concatenate([box[0], box[0], [-2.9, -2.0, -1.0]])
-    upper = np.concatenate([box[1], box[1], [1.0, 2.0, 2.9]])
-    memo: dict[bytes, tuple] = {}
-    best: list = [None, np.inf]  # the smoothest certified segment of this start, its ∫κ² ds
-
-    def evaluate(x) -> tuple:
-        # (objective, clearance shortfall, length excess), NLopt's form (feasible: ≤ 0).
-        if deadline is not None and time.perf_counter() > deadline:
-            raise nlopt.ForcedStop
-        key = x.tobytes()
-        if key not in memo:
-            try:
-                c = Segment.of(np.array([a, x[0:3], x[3:6], b]), x[6:])
-            except OpahError:
-                memo[key] = (1e6, 1.0, 1.0)
-            else:
-                e = c.energy() * ell
-                gap = (need.clearance - c.bound(scene)) / ell
-                over = (c.length() - limit) / ell
-                # The optimiser's length bound is looser than the one a kept curve meets:
-                # held to ``limit`` from an infeasible start it often ends nowhere.
-                memo[key] = (e, gap, over - _LOOSE)
-                if gap <= 0.0 and over <= 0.0 and e < best[1]:
-                    best[:] = [c, e]
-        return memo[key]
-
-    for x0 in starts:
-        opt = nlopt.opt(nlopt.LN_COBYLA, 9)
-        opt.set_lower_bounds(lower)
-        opt.set_upper_bounds(upper)
-        opt.set_min_objective(lambda x, grad: evaluate(x)[0])
-        opt.add_inequality_constraint(lambda x, grad: evaluate(x)[1], 0.0)
-        opt.add_inequality_constraint(lambda x, grad: evaluate(x)[2], 0.0)
-        opt.set_initial_step(np.concatenate([np.full(6, 0.02 * ell), np.full(3, 0.1)]))
-        opt.set_maxeval(int(evaluations))
-        opt.set_ftol_rel(1e-9)
-        best[:] = [None, np.inf]
-        out_of_time = False
-        try:
-            opt.optimize(np.clip(x0, lower, upper))
-        except nlopt.ForcedStop:
-            out_of_time = True
-        except nlopt.RoundoffLimited:
-            pass  # the best certified curve so far stands
-        if best[0] is not None:
-            # The next starts only when this one found nothing.
-            if not need.clears(best[0]):  # pragma: no cover - evaluate certified it
-                raise AssertionError("fit_single: an uncertified curve was kept")
-            return best[0]
-        if out_of_time:
-            return None
-    return None

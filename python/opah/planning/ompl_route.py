@@ -325,13 +325,15 @@ def shortest_route(
     seed: int = 0,
     time_limit: float = 1.0,
     planner: str = "rrtconnect",
+    work: int | None = None,
 ) -> np.ndarray:
     """The shortest of ``restarts`` simplified routes (:func:`route_vertices`, values already
     checked), search i seeded with (``seed``, i).
 
-    Every search runs, each within ``time_limit`` seconds of its own, so with RRT-Connect
-    (which stops at its first solution) the result is a pure function of the arguments: it
-    depends on the clock only when a search runs out of its time (then it is skipped).
+    Every search runs, each within ``work`` validity checks and ``time_limit`` seconds of
+    its own, so with RRT-Connect (which stops at its first solution) the result is a pure
+    function of the arguments: it depends on the clock only when a search runs out of its
+    time before its work (then it is skipped).
 
     Raises:
         :class:`RouteNotFound` when no search finds a route.
@@ -349,6 +351,7 @@ def shortest_route(
                 seed=seed,
                 stream=i,
                 planner=planner,
+                work=work,
             )
         except RouteNotFound:
             continue
@@ -376,9 +379,13 @@ def anytime_route(
     """The shorter of an RRT-Connect route and a BIT* route (:func:`route_vertices`, values
     already checked), both found within ``time_budget`` seconds in all.
 
-    RRT-Connect (stream 0) stops at its first solution, which it usually finds quickest;
-    BIT* (stream 1) improves a route of its own in the time that is left (when at least a
-    tenth of the budget is). Both are simplified. The result depends on how far BIT* got:
+    RRT-Connect stops at its first solution, which it usually finds quickest; in a budget of
+    0.25 s or more each attempt has at most a quarter of it, and one that finds nothing is
+    restarted with the next stream (0, 1, …) while half of the budget is left; in a shorter
+    budget one attempt has it all. BIT* (its own stream) then
+    improves a route of its own in the time that is left (when at least a tenth of the
+    budget is). Both are
+    simplified. The result depends on how far BIT* got:
     on the clock, unlike :func:`shortest_route`.
 
     Raises:
@@ -387,20 +394,31 @@ def anytime_route(
     t0 = time.perf_counter()
     kw: dict[str, Any] = {"vertex_clearance": vertex_clearance, "seed": seed}
     found = []
-    try:
-        found.append(
-            route_vertices(
-                scene,
-                start,
-                goal,
-                clearance,
-                time_budget=time_budget,
-                planner="rrtconnect",
-                **kw,
+    stream = 0
+    # RRT-Connect's time to a first solution has a long tail: restarts (a fresh stream each)
+    # of at most a quarter of the budget cut it.
+    # BIT* keeps at least half of a budget of 0.25 s or more (some scenes it solves sooner
+    # than RRT-Connect); in a shorter one it would hardly find a route, RRT-Connect may.
+    keep, attempt = (0.5, 0.25) if time_budget >= 0.25 else (0.05, 1.0)
+    while not found:
+        left = time_budget - (time.perf_counter() - t0)
+        if left < keep * time_budget:
+            break
+        try:
+            found.append(
+                route_vertices(
+                    scene,
+                    start,
+                    goal,
+                    clearance,
+                    time_budget=min(left, attempt * time_budget),
+                    stream=stream,
+                    planner="rrtconnect",
+                    **kw,
+                )
             )
-        )
-    except RouteNotFound:
-        pass
+        except RouteNotFound:
+            stream += 1
     left = time_budget - (time.perf_counter() - t0)
     if left >= 0.1 * time_budget:
         try:
@@ -411,7 +429,7 @@ def anytime_route(
                     goal,
                     clearance,
                     time_budget=left,
-                    stream=1,
+                    stream=_BITSTAR_STREAM,
                     planner="bitstar",
                     **kw,
                 )
@@ -425,6 +443,10 @@ def anytime_route(
             "the scene"
         )
     return min(found, key=_length)
+
+
+#: BIT*'s stream in :func:`anytime_route` (apart from RRT-Connect's restarts 0, 1, …).
+_BITSTAR_STREAM = 1000
 
 
 def _length(pts: np.ndarray) -> float:

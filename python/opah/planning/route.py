@@ -10,7 +10,7 @@ it has no point obstacles to build the paper's candidate polygons from:
   (:mod:`opah.planning.ompl_route`, ``pip install 'opah[route]'``) whose edges keep the
   margin + tool radius from every obstacle and whose inner vertices keep a slack more (the
   room the blends round the corners in), simplified, and the segments fitted along it
-  (:func:`opah.planning.fit.fit_route`, and one cubic, :func:`opah.planning.fit.fit_single`,
+  (:func:`opah.planning.fit.fit_route`, and one cubic, :func:`opah.planning.single_cubic.fit_single`,
   when that is smoother).
 
 Without a time budget the route is BIT* stopped after :data:`DEFAULT_ROUTE_WORK` validity
@@ -41,9 +41,10 @@ import numpy as np
 from ..curve.path import Path
 from ..errors import OpahError
 from ..scenario import Scenario
-from .fit import FitError, Segment, line_points, route_segments, single_segment, via_segments
+from .fit import FitError, Segment, line_points, route_segments, via_segments
 from .ompl_route import RouteNotFound, anytime_route, check_ends, route_vertices, shortest_route
 from .result import PlanResult
+from .single_cubic import single_segment
 
 log = logging.getLogger(__name__)
 
@@ -54,8 +55,9 @@ DEFAULT_ROUTE_WORK = 6000
 #: ... and the seconds it may take at most (a safety net: a search stopped by it depends on
 #: the clock).
 DEFAULT_ROUTE_BUDGET = 60.0
-#: Without a budget, when BIT* found no route: RRT-Connect restarts, each within this long.
-RESTART_BUDGET = 1.0
+#: Without a budget, when BIT* found no route: RRT-Connect restarts, each stopped after this
+#: many validity checks (or :data:`DEFAULT_ROUTE_BUDGET` seconds) ...
+RESTART_WORK = 10_000
 #: ... and how many (each simplified; the shortest is fitted).
 DEFAULT_RESTARTS = 8
 
@@ -135,10 +137,11 @@ def _search(sc, need: float, slack: float, seed: int, time_budget, planner):
         vertex_clearance=corner,
         restarts=DEFAULT_RESTARTS,
         seed=seed,
-        time_limit=RESTART_BUDGET,
+        time_limit=DEFAULT_ROUTE_BUDGET,
         planner="rrtconnect",
+        work=RESTART_WORK,
     )
-    return pts, ("rrtconnect", RESTART_BUDGET)
+    return pts, ("rrtconnect", DEFAULT_ROUTE_BUDGET)
 
 
 def route_plan(
