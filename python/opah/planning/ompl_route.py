@@ -393,7 +393,7 @@ def anytime_route(
     """
     t0 = time.perf_counter()
     kw: dict[str, Any] = {"vertex_clearance": vertex_clearance, "seed": seed}
-    found = []
+    found: list[np.ndarray] = []
     stream = 0
     # RRT-Connect's time to a first solution has a long tail: restarts (a fresh stream each)
     # of at most a quarter of the budget cut it.

@@ -39,6 +39,7 @@ from .choose import choose
 from .cluster import cluster
 from .diagnose import diagnose
 from .families import RESOLVED_FAMILIES, fallback_family, plan_chord
+from .ompl_route import check_ends
 from .rank import Ranked, rank
 from .result import PlanResult
 from .route import check_budget, needs_route, route_plan
@@ -210,7 +211,10 @@ def plan(
     if len(best) == 0:
         why = diagnose(sc, root, sampling)
         if family.get("candidates") == "auto" and arm_clearance is None:
-            return _route_after_sweep(asked, why, settings, timings, t_start, time_budget)
+            ends = _ends_problem(asked)
+            if ends is None:
+                return _route_after_sweep(asked, why, settings, timings, t_start, time_budget)
+            why = f"{why}; no route either: {ends}"
         return finish("infeasible", why)
 
     ranked = rank(best)
@@ -292,6 +296,16 @@ def _deadline(t_start: float, budget) -> float | None:
     except ImportError:
         pass
     return t_start + SWEEP_SHARE * float(budget)
+
+
+def _ends_problem(sc) -> str | None:
+    """Why no route can start or end where ``sc`` asks (its start or goal closer than the
+    margin + tool radius to an obstacle), or None."""
+    try:
+        check_ends(sc.obstacles, sc.start, sc.goal, sc.margin + sc.tool_radius)
+    except OpahError as exc:
+        return str(exc)
+    return None
 
 
 def _route_after_sweep(asked, why: str, swept: dict, timings: dict, t_start: float, budget):
