@@ -12,6 +12,8 @@ internal error, 130 interrupted (Ctrl-C or SIGTERM); see :mod:`opah.cli.common`.
 from __future__ import annotations
 
 import argparse
+import atexit
+import gc
 import importlib
 import signal
 import sys
@@ -81,8 +83,21 @@ def _handle_sigterm() -> None:
         pass
 
 
+def _skip_the_final_collection() -> None:
+    """At exit, the interpreter's last garbage collection walks every object still alive: a
+    second or more after a Dask cluster ran here (its scheduler's state), on a loaded machine.
+    Freezing them first skips that walk; the process is ending, nothing needs collecting."""
+    if gc.freeze not in _at_exit:
+        atexit.register(gc.freeze)
+        _at_exit.append(gc.freeze)
+
+
+_at_exit: list = []
+
+
 def main(argv=None) -> int:
     _handle_sigterm()
+    _skip_the_final_collection()
     try:
         args = build_parser().parse_args(argv)
     except KeyboardInterrupt as exc:  # a signal while the subcommands' modules load or parse

@@ -1,7 +1,8 @@
 """``--workers N`` / ``--scheduler ADDRESS``: where ``opah plan`` and ``opah sweep`` run.
 
 ``--workers N`` starts a Dask ``LocalCluster`` of N worker processes with one thread each
-(each task then runs the core on one thread, so N workers use N cores). N may not exceed the
+(each task then runs the core on one thread, so N workers use N cores), with
+:func:`opah.engine.local.local_cluster`'s quiet settings and fast stop. N may not exceed the
 cores this process may run on (``os.sched_getaffinity``): more processes would only contend
 for them. ``--scheduler`` connects to a running Dask scheduler (``tcp://host:8786``, e.g.
 one started by hand or by dask-jobqueue on SLURM; see docs/cluster.md); the address is
@@ -15,7 +16,6 @@ import argparse
 import contextlib
 import logging
 import os
-import warnings
 
 from ..errors import OpahError
 from .common import UsageError, count
@@ -108,19 +108,7 @@ def executor_from(args):
         with client:
             yield client
         return
-    with warnings.catch_warnings():
-        # Dask's own start-up and shut-down noise (a busy default port, sockets it closes
-        # late) is not the user's business; opah's warnings still reach the command.
-        warnings.simplefilter("ignore", ResourceWarning)
-        warnings.filterwarnings("ignore", message="Port .* is already in use")
-        with (
-            LocalCluster(
-                n_workers=args.workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=":0",  # any free port: never the busy default 8787
-                silence_logs=logging.ERROR,  # the workers' warnings, e.g. on a cancelled task
-            ) as cluster,
-            Client(cluster) as client,
-        ):
-            yield client
+    from ..engine.local import local_cluster
+
+    with local_cluster(args.workers) as client:
+        yield client

@@ -31,7 +31,7 @@ import uuid
 
 from .. import _core
 from ..errors import OpahError
-from .run import Shipped, noop, run_group
+from .run import Shipped, cancel_sweep, noop, run_group
 
 #: Empty tasks timed by :meth:`task_cost` (submitted together, as a sweep's window is).
 COST_PROBES = 8
@@ -179,6 +179,10 @@ class Dask:
 
     def cancel(self, futures):
         self.client.cancel(list(futures))
+        # A cancelled future's task that already runs goes on to its end (a group may take
+        # seconds) and holds its worker, which then closes slowly: its cancel token stops it
+        # within one chunk of samples.
+        self.client.run(cancel_sweep, self.sweep_id, on_error="ignore")
 
     def close(self):
         self.client.cancel([self.spec])

@@ -15,6 +15,7 @@ import threading
 import time
 from collections import OrderedDict
 
+from .. import _core
 from ..errors import Cancelled
 from . import threads as _threads
 from .allocator import restore_dynamic_thresholds
@@ -25,6 +26,25 @@ from .spec import SweepSpec
 LIVE_SWEEPS = 4
 _live: OrderedDict[str, dict] = OrderedDict()
 _live_lock = threading.Lock()
+_tokens: OrderedDict[str, _core.CancelToken] = OrderedDict()  # the live sweeps' cancel tokens
+
+
+def sweep_token(sweep_id: str) -> _core.CancelToken:
+    """This process's cancel token of sweep ``sweep_id`` (made on first use)."""
+    with _live_lock:
+        token = _tokens.get(sweep_id)
+        if token is None:
+            token = _tokens[sweep_id] = _core.CancelToken()
+            while len(_tokens) > LIVE_SWEEPS:
+                _tokens.popitem(last=False)
+        return token
+
+
+def cancel_sweep(sweep_id: str) -> None:
+    """Cancels sweep ``sweep_id`` in this process: its running tasks stop within one chunk of
+    samples, and later ones at once. Dask runs it on every worker (``Client.run``) when a
+    sweep is interrupted, since cancelling a Dask future does not stop a task that runs."""
+    sweep_token(sweep_id).cancel()
 
 
 def tighter(reducers, a: dict, b: dict | None) -> dict:
@@ -96,6 +116,8 @@ def run_group(spec, blocks, reducers, hints=None, threads=None, cancel=None, swe
     restore_dynamic_thresholds()  # a Dask worker's heap; see opah.engine.allocator
     if isinstance(spec, Shipped):
         spec = spec.spec
+    if cancel is None and sweep_id is not None:
+        cancel = sweep_token(sweep_id)  # set by cancel_sweep on this worker
     t0 = time.perf_counter()
     parts = _threads.run(
         threads, lambda: reduce_group(spec, blocks, reducers, hints, cancel, sweep_id)
