@@ -3,11 +3,18 @@
 For each size S (pairs per polygon; the paper's Example 1 has 10 polygons, so 20·S curves)
 and each job — ``plan`` (counts and the best K, pruned by the certified OP bound), ``sweep``
 (the default reducers: counts, summaries, best K, ε-Pareto archive) and ``sweep-nopareto``
-(the same without the front) — one fresh subprocess runs the job in-process on 2 threads,
-then on a ``LocalCluster`` of 2 worker processes × 1 thread started in the same subprocess
-(its start-up is reported apart, not in the wall). Each reports wall time, curves/s, the
-CPU seconds of the client and of the workers, and the peak RSS (``ru_maxrss``) of the client
-and of each worker, measured in those processes. The results are checked equal.
+(the same without the front) — one fresh subprocess starts a ``LocalCluster`` of 2 worker
+processes × 1 thread (its start-up is not in the wall), then runs the job in-process on 2
+threads and on the cluster, alternated ``--reps`` times so both see the same load. Each row
+reports median wall time, curves/s, the CPU seconds (user + sys) of the client and of the
+workers, the median ratios Dask/in-process of wall and of total CPU (the CPU ratio is the
+less load-sensitive one on a shared machine), the load average before and after, and the
+peak RSS (``ru_maxrss``) of the client (after the first in-process run, and at the end) and
+of each worker, measured in those processes. The results are checked equal in every
+repetition. ``--clusters quiet default``: opah's :func:`opah.engine.local.local_cluster` (no
+profiler, 200 ms event-loop tick) and/or a LocalCluster with Dask's defaults. For sweeps the
+row also gives the scheduling share (``stats["scheduling_share"]``: the measured cost per
+task times the tasks, over the tasks' own seconds).
 
 ``--rate`` times ``opah.batch_metrics`` over the same polygons and the same number of λ as a
 sweep (both curves of every pair, the stream's own draws) right after that sweep in the same
@@ -21,7 +28,7 @@ Targets are reported, not asserted: Dask/in-process ≤ 1.10 for ``plan`` at S =
 metrics' rate; per-polygon overhead ≤ 2×. Run under ``flock /tmp/opah-bench.lock``.
 
     python benches/sweep_bench.py                          # S = 1e5, 1e6, 1e7; every job
-    python benches/sweep_bench.py --sizes 1e5 1e6 --jobs plan
+    python benches/sweep_bench.py --sizes 1e5 1e6 --jobs plan --clusters quiet default
     python benches/sweep_bench.py --sizes 2e5 --jobs sweep sweep-nopareto --rate
     python benches/sweep_bench.py --sizes --polygons 400
 """
@@ -64,7 +71,12 @@ def _run(job: str, sc, samples: int, client):
     reducers = ("counts", "summary", "best") + (("pareto",) if job == "sweep" else ())
     r = opah.sweep(sc, samples, seed=1, executor=client, threads=threads, reducers=reducers)
     valid = int(r.counts.valid_curves.sum())
-    extra = {"curves": r.curves, "valid_curves": valid, "tasks": r.stats["tasks"]}
+    extra = {
+        "curves": r.curves,
+        "valid_curves": valid,
+        "tasks": r.stats["tasks"],
+        "scheduling_share": r.stats["scheduling_share"],
+    }
     if r.pareto is not None:
         extra["front"] = len(r.pareto)
     return r, extra
@@ -86,18 +98,90 @@ def _metrics_seconds(sc, samples: int) -> float:
     return time.perf_counter() - t
 
 
-def child(job: str, samples: int, rate: bool) -> None:
+def _median(xs: list[float]) -> float:
+    xs = sorted(xs)
+    n = len(xs)
+    return xs[n // 2] if n % 2 else (xs[n // 2 - 1] + xs[n // 2]) / 2
+
+
+def _cluster(kind: str):
+    """A client of a LocalCluster of 2 workers × 1 thread: opah's (``quiet``: no profiler,
+    200 ms tick; :func:`opah.engine.local.local_cluster`) or Dask's defaults (``default``)."""
+    import contextlib
+    import logging
+
+    from opah.engine.local import local_cluster
+
+    if kind == "quiet":
+        return local_cluster(2, dashboard_address=None)
+
+    @contextlib.contextmanager
+    def default():
+        from distributed import Client, LocalCluster
+
+        with (
+            LocalCluster(
+                n_workers=2,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            ) as cluster,
+            Client(cluster) as client,
+        ):
+            yield client
+
+    return default()
+
+
+def child(job: str, samples: int, rate: bool, cluster: str, reps: int) -> None:
     import importlib
     import logging
+    import os
 
     from opah.paper.examples import paper
 
     sc = paper(1)
-    out: dict = {"job": job, "samples": samples}
-    c0, t0 = _cpu(), time.perf_counter()
-    ref, extra = _run(job, sc, samples, None)
-    out["inproc"] = {"wall": time.perf_counter() - t0, "cpu": _cpu() - c0, **extra}
-    out["inproc"]["rss_client_mib"] = _rss_mib()
+    out: dict = {"job": job, "samples": samples, "cluster": cluster, "reps": reps}
+    out["load_before"] = os.getloadavg()
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+    t = time.perf_counter()
+    runs: dict = {"inproc": [], "dask": []}
+    with _cluster(cluster) as client:
+        client.run(importlib.import_module, "opah.engine")
+        out["startup"] = time.perf_counter() - t
+        same = True
+        for _ in range(reps):  # alternated, so both see the same load
+            c0, t0 = _cpu(), time.perf_counter()
+            ref, extra = _run(job, sc, samples, None)
+            runs["inproc"].append({"wall": time.perf_counter() - t0, "cpu": _cpu() - c0, **extra})
+            out.setdefault("rss_inproc_mib", _rss_mib())  # with the idle cluster's client side
+            w0 = client.run(_cpu)
+            c0, t0 = _cpu(), time.perf_counter()
+            res, dextra = _run(job, sc, samples, client)
+            wall = time.perf_counter() - t0
+            w1 = client.run(_cpu)
+            cpu_workers = sum(w1[a] - w0[a] for a in w0)
+            runs["dask"].append(
+                {"wall": wall, "cpu_client": _cpu() - c0, "cpu_workers": cpu_workers, **dextra}
+            )
+            same = same and (
+                dextra.get("op_sum") == extra.get("op_sum") if job == "plan" else res == ref
+            )
+        out["rss_client_mib"] = _rss_mib()
+        out["rss_workers_mib"] = sorted(client.run(_rss_mib).values())
+    a, d = runs["inproc"], runs["dask"]
+    out["inproc"] = {**a[-1], "wall": _median([r["wall"] for r in a])}
+    out["inproc"]["cpu"] = _median([r["cpu"] for r in a])
+    out["dask"] = {**d[-1], "wall": _median([r["wall"] for r in d])}
+    for k in ("cpu_client", "cpu_workers"):
+        out["dask"][k] = _median([r[k] for r in d])
+    out["wall_ratio"] = _median([y["wall"] / x["wall"] for x, y in zip(a, d, strict=True)])
+    out["cpu_ratio"] = _median(
+        [(y["cpu_client"] + y["cpu_workers"]) / x["cpu"] for x, y in zip(a, d, strict=True)]
+    )
+    out["walls"] = {"inproc": [r["wall"] for r in a], "dask": [r["wall"] for r in d]}
+    out["same"] = same
     if rate and job != "plan":
         walls, metrics = [], []
         for _ in range(3):
@@ -105,45 +189,13 @@ def child(job: str, samples: int, rate: bool) -> None:
             _run(job, sc, samples, None)
             walls.append(time.perf_counter() - t)
             metrics.append(_metrics_seconds(sc, samples))
-        walls.sort()
-        metrics.sort()
         out["rate"] = {
-            "sweep_valid_per_s": extra["valid_curves"] / walls[1],
-            "metrics_per_s": 2 * samples * 10 / metrics[1],
-            "sweep_s": walls,
-            "metrics_s": metrics,
+            "sweep_valid_per_s": a[-1]["valid_curves"] / _median(walls),
+            "metrics_per_s": 2 * samples * 10 / _median(metrics),
+            "sweep_s": sorted(walls),
+            "metrics_s": sorted(metrics),
         }
-    from distributed import Client, LocalCluster
-
-    logging.getLogger("distributed").setLevel(logging.ERROR)
-    t = time.perf_counter()
-    with (
-        LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-        ) as cluster,
-        Client(cluster) as client,
-    ):
-        client.run(importlib.import_module, "opah.engine")
-        out["startup"] = time.perf_counter() - t
-        w0 = sum(client.run(_cpu).values())
-        c0, t0 = _cpu(), time.perf_counter()
-        res, extra = _run(job, sc, samples, client)
-        wall = time.perf_counter() - t0
-        out["dask"] = {
-            "wall": wall,
-            "cpu_client": _cpu() - c0,
-            "cpu_workers": sum(client.run(_cpu).values()) - w0,
-            "rss_client_mib": _rss_mib(),
-            "rss_workers_mib": sorted(client.run(_rss_mib).values()),
-            **extra,
-        }
-    out["same"] = (
-        extra.get("op_sum") == out["inproc"].get("op_sum") if job == "plan" else res == ref
-    )
+    out["load_after"] = os.getloadavg()
     print(json.dumps(out))
 
 
@@ -182,21 +234,24 @@ def _measure(args: list[str]) -> dict:
 
 def _print(r: dict) -> None:
     s, a, d = r["samples"], r["inproc"], r["dask"]
+    share = f", scheduling {d['scheduling_share']:.1%}" if "scheduling_share" in d else ""
     print(
-        f"{r['job']:15s} S={s:<9.0e} {a['curves']:>12,d} curves  "
-        f"in-process {a['wall']:7.2f} s ({a['curves'] / a['wall']:11,.0f}/s, cpu {a['cpu']:6.2f} s, "
-        f"rss {a['rss_client_mib']:5.0f} MiB)  dask {d['wall']:7.2f} s "
-        f"({d['curves'] / d['wall']:11,.0f}/s, cpu client {d['cpu_client']:5.2f} + workers "
-        f"{d['cpu_workers']:6.2f} s, rss client {d['rss_client_mib']:4.0f} workers "
-        f"{'/'.join(f'{x:.0f}' for x in d['rss_workers_mib'])} MiB)  "
-        f"dask/in-process {d['wall'] / a['wall']:.3f}  same: {r['same']}"
-        + (f"  front {a['front']}" if "front" in a else ""),
+        f"{r['job']:15s} S={s:<7.0e} {a['curves']:>12,d} curves, {r['cluster']} cluster, "
+        f"median of {r['reps']}, load {r['load_before'][0]:.1f}→{r['load_after'][0]:.1f}\n"
+        f"    in-process {a['wall']:7.2f} s ({a['curves'] / a['wall']:11,.0f}/s, cpu "
+        f"{a['cpu']:6.2f} s, peak rss {r['rss_inproc_mib']:.0f} MiB)\n"
+        f"    dask       {d['wall']:7.2f} s ({d['curves'] / d['wall']:11,.0f}/s, cpu client "
+        f"{d['cpu_client']:5.2f} + workers {d['cpu_workers']:6.2f} s{share})\n"
+        f"    dask/in-process: wall {r['wall_ratio']:.3f}, cpu {r['cpu_ratio']:.3f}; peak rss "
+        f"client {r['rss_client_mib']:.0f} MiB, workers "
+        f"{'/'.join(f'{x:.0f}' for x in r['rss_workers_mib'])} MiB; same: {r['same']}"
+        + (f"; front {a['front']}" if "front" in a else ""),
         flush=True,
     )
     if "rate" in r:
         q = r["rate"]
         print(
-            f"{'':15s} rate: sweep {q['sweep_valid_per_s']:,.0f} valid curves/s, batch_metrics "
+            f"    rate: sweep {q['sweep_valid_per_s']:,.0f} valid curves/s, batch_metrics "
             f"{q['metrics_per_s']:,.0f} curves/s: {q['sweep_valid_per_s'] / q['metrics_per_s']:.2f}×",
             flush=True,
         )
@@ -208,11 +263,20 @@ def main() -> None:
     ap.add_argument("--jobs", nargs="*", choices=JOBS, default=list(JOBS))
     ap.add_argument("--rate", action="store_true", help="sweep rate against batch_metrics")
     ap.add_argument("--polygons", type=int, help="permutations over N points")
-    ap.add_argument("--child", nargs=3, help=argparse.SUPPRESS)
+    ap.add_argument("--reps", type=int, default=3, help="alternated runs per row (medians)")
+    ap.add_argument(
+        "--clusters",
+        nargs="*",
+        choices=("quiet", "default"),
+        default=["quiet"],
+        help="quiet: opah's local_cluster; default: a LocalCluster with Dask's defaults",
+    )
+    ap.add_argument("--child", nargs=5, help=argparse.SUPPRESS)
     ap.add_argument("--polygons-child", type=int, help=argparse.SUPPRESS)
     a = ap.parse_args()
     if a.child:
-        child(a.child[0], int(float(a.child[1])), a.child[2] == "1")
+        job, size, rate, kind, reps = a.child
+        child(job, int(float(size)), rate == "1", kind, int(reps))
         return
     if a.polygons_child:
         polygons_child(a.polygons_child)
@@ -220,10 +284,12 @@ def main() -> None:
     rows = []
     for s in a.sizes:
         for job in a.jobs:
-            r = _measure(["--child", job, str(int(s)), "1" if a.rate else "0"])
-            rows.append(r)
-            _print(r)
-    by = {(r["job"], r["samples"]): r for r in rows}
+            for kind in a.clusters:
+                args = [job, str(int(s)), "1" if a.rate else "0", kind, str(a.reps)]
+                r = _measure(["--child", *args])
+                rows.append(r)
+                _print(r)
+    by = {(r["job"], r["samples"]): r for r in rows if r["cluster"] == a.clusters[0]}
     for s in a.sizes:
         on, off = by.get(("sweep", int(s))), by.get(("sweep-nopareto", int(s)))
         if on and off:

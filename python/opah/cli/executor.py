@@ -91,7 +91,7 @@ def executor_from(args):
         yield None
         return
     try:
-        from distributed import Client, LocalCluster
+        from distributed import Client
     except ImportError:
         raise OpahError(
             "--workers/--scheduler need dask.distributed: pip install 'opah[dask]'"

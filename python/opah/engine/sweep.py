@@ -233,6 +233,7 @@ def reduce_sweep(
     next_out = 0
     done_blocks = 0
     evaluated = 0
+    task_seconds = 0.0  # the tasks' own seconds, as their workers timed them
     done: list[tuple[int, int]] = []
     submitted: dict = {}  # task -> its (polygon, block) pairs
     complete = True
@@ -290,6 +291,7 @@ def reduce_sweep(
                 g, n, w, lane = pending.pop(f)
                 done.extend(submitted.pop(f))
                 parts, seconds = f.result()
+                task_seconds += seconds
                 if lanes is None:
                     groups.record(n, seconds)
                 else:
@@ -321,6 +323,10 @@ def reduce_sweep(
         "workers": be.workers,
         "evaluated_pairs": evaluated,
         "task_cost": cost,
+        "task_seconds": task_seconds,
+        # What scheduling took against the work: the measured cost per task over the tasks'
+        # mean seconds (the groups are sized to keep it at most grouping.OVERHEAD).
+        "scheduling_share": cost * feed.count / task_seconds if task_seconds > 0 else 0.0,
         "complete": complete and not feed,
     }
     if deadline is not None:  # what a budgeted sweep reduced; a full one reduces every block
