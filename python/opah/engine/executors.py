@@ -82,6 +82,9 @@ class InProcess:
         done, _ = cf.wait(futures, timeout=timeout, return_when=cf.FIRST_COMPLETED)
         return done
 
+    def result(self, future):
+        return future.result()
+
     def cancel(self, futures):
         self.token.cancel()
         for f in futures:
@@ -118,6 +121,9 @@ class Futures:
         done, _ = cf.wait(futures, timeout=timeout, return_when=cf.FIRST_COMPLETED)
         return done
 
+    def result(self, future):
+        return future.result()
+
     def cancel(self, futures):
         for f in futures:
             f.cancel()
@@ -128,6 +134,8 @@ class Futures:
 
 class Dask:
     def __init__(self, client, spec, reducers, threads):
+        from distributed import as_completed
+
         self.client = client
         self.reducers = reducers
         self.threads = 1 if threads is None else threads
@@ -138,6 +146,12 @@ class Dask:
         self.window = 2 * self.workers
         self.name = "dask"
         self.sweep_id = uuid.uuid4().hex
+        # Results are fetched by the client's event loop as tasks finish, so the main
+        # thread never waits inside a synchronous call into that loop (``Future.result``):
+        # a Ctrl-C or SIGTERM there makes distributed log a traceback (its ``sync`` helper
+        # is not interrupt-safe). The main thread only polls, in :meth:`wait`.
+        self._finished = as_completed(loop=client.loop, with_results=True)
+        self._results: dict = {}
 
     def task_cost(self) -> float:
         from distributed import wait
@@ -153,7 +167,7 @@ class Dask:
         # A loose restriction: the worker that holds the polygon's cells, or any other if
         # that one is gone.
         where = {} if worker is None else {"workers": [worker], "allow_other_workers": True}
-        return self.client.submit(
+        future = self.client.submit(
             run_group,
             self.spec,
             blocks,
@@ -165,17 +179,24 @@ class Dask:
             pure=False,
             **where,
         )
+        self._finished.add(future)
+        return future
 
     def wait(self, futures, timeout):
-        # Polled, not ``distributed.wait``: a Ctrl-C or SIGTERM then lands in this sleep, not
-        # inside the client's synchronous call into its event loop, where an interrupt makes
-        # distributed log a traceback (its ``sync`` helper is not interrupt-safe).
+        # Polled, not ``distributed.wait``: a Ctrl-C or SIGTERM then lands in this sleep.
         deadline = time.monotonic() + timeout
         while True:
-            done = {f for f in futures if f.done()}
+            if self._finished.has_ready():
+                # A task's error is raised here, as Future.result would.
+                for f, res in self._finished.next_batch(block=False):
+                    self._results[f] = res
+            done = {f for f in futures if f in self._results}
             if done or time.monotonic() >= deadline:
                 return done
             time.sleep(_POLL)
+
+    def result(self, future):
+        return self._results.pop(future)
 
     def cancel(self, futures):
         self.client.cancel(list(futures))
@@ -185,6 +206,8 @@ class Dask:
         self.client.run(cancel_sweep, self.sweep_id, on_error="ignore")
 
     def close(self):
+        self._finished.clear()
+        self._results.clear()
         self.client.cancel([self.spec])
 
 

@@ -290,7 +290,7 @@ def reduce_sweep(
             for f in be.wait(list(pending), wait):
                 g, n, w, lane = pending.pop(f)
                 done.extend(submitted.pop(f))
-                parts, seconds = f.result()
+                parts, seconds = be.result(f)
                 task_seconds += seconds
                 if lanes is None:
                     groups.record(n, seconds)
