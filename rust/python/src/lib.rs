@@ -11,6 +11,7 @@ mod convert;
 mod curve;
 mod error;
 mod evaluate;
+mod per_polygon;
 mod robot;
 mod scene;
 mod smoothness;
@@ -31,5 +32,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     stream::register(m)?;
     cells::register(m)?;
     smoothness::register(m)?;
+    per_polygon::register(m)?;
     Ok(())
 }

@@ -19,8 +19,9 @@ pub mod shape;
 pub use basis::basis;
 pub use bezier::{check_ts, Curve};
 pub use metrics::{
-    batch_jerk_energy, batch_metrics, batch_metrics_cancellable, batch_metrics_with, batch_smoothness,
-    batch_work, check_shapes, Accuracy, AccuracyTier, BatchWork, Metrics, Smoothness,
+    batch_jerk_energy, batch_jerk_energy_per_polygon, batch_metrics, batch_metrics_cancellable,
+    batch_metrics_per_polygon, batch_metrics_with, batch_smoothness, batch_smoothness_per_polygon,
+    batch_work, check_shapes, polygons_of_rows, Accuracy, AccuracyTier, BatchWork, Metrics, Smoothness,
 };
 pub use polygon::{Coefficients, Polygon};
 pub use shape::Domain;

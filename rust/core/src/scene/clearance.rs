@@ -1120,11 +1120,149 @@ pub fn batch_clearance_cancellable(
     Ok(out)
 }
 
+/// The clearance of every curve r(·; polygon_s, λ_s), each row on its own polygon (a
+/// free-polygon family): as [`batch_clearance_cancellable`] row by row, so row s is the value
+/// that batch gives for polygon_s and λ_s (its default tolerance is relative to polygon_s).
+/// The same for any number of threads; `cancel` is polled once per chunk of [`CHUNK`] rows.
+///
+/// # Example
+/// ```
+/// use opah_core::curve::Polygon;
+/// use opah_core::scene::{batch_clearance, batch_clearance_per_polygon, BatchOptions, Obstacle, Scene};
+/// use opah_core::Cancel;
+/// let a = Polygon::new(&[0., 0., 0., 1., 1., 0., 2., 1., 0., 3., 0., 0.], 3).unwrap();
+/// let b = Polygon::new(&[0., 0., 0., 1., -1., 0., 2., -1., 0., 3., 0., 0.], 3).unwrap();
+/// let scene = Scene::new(vec![Obstacle::Point([1.5, 2.0, 0.0])]).unwrap();
+/// let s = [[0.0; 3], [0.0; 3]];
+/// let opt = BatchOptions::default();
+/// let c = batch_clearance_per_polygon(&[a.clone(), b], &s, &scene, opt, &Cancel::new()).unwrap();
+/// assert_eq!(c[0], batch_clearance(&a, &s[..1], &scene, opt).unwrap()[0]);
+/// assert!(c[1] > c[0]); // b bends away from the point
+/// ```
+pub fn batch_clearance_per_polygon(
+    polygons: &[Polygon],
+    shapes: &[[f64; 3]],
+    scene: &Scene,
+    opt: BatchOptions,
+    cancel: &Cancel,
+) -> Result<Vec<f64>> {
+    if polygons.len() != shapes.len() {
+        return Err(Error::shape(
+            "shapes",
+            format!("({}, 3), one λ per control polygon", polygons.len()),
+            format!("({}, 3)", shapes.len()),
+        ));
+    }
+    check_shapes(shapes, opt.domain)?;
+    let rho = opt.tool_radius;
+    if !(rho.is_finite() && rho >= 0.0) {
+        return Err(Error::invalid("tool_radius", format!("must be a finite number ≥ 0, got {rho}")));
+    }
+    check_magnitude("tool_radius", rho)?;
+    if let Some(t) = opt.tolerance {
+        check_tol(t)?;
+    }
+    if let Some(m) = opt.margin {
+        if !m.is_finite() {
+            return Err(Error::non_finite("margin", "is not finite").with_value(m));
+        }
+        check_magnitude("margin", m)?;
+    }
+    let mut out = vec![0.0; shapes.len()];
+    out.par_chunks_mut(CHUNK)
+        .zip(shapes.par_chunks(CHUNK))
+        .zip(polygons.par_chunks(CHUNK))
+        .try_for_each_init(
+            || (Workspace::new(), Nearby::new()),
+            |(ws, nearby), ((o, s), p)| {
+                cancel.check()?;
+                // The leaves near the union of the rows' curve boxes: the lists every row's own
+                // walk would give (see Nearby), so the values are the per-row batch's.
+                let near = match (opt.margin, &scene.flat) {
+                    (Some(m), Some(flat)) => union_box(p, s).and_then(|(lo, hi)| {
+                        let (qlo, qhi) = inflate(&lo, &hi, m + rho);
+                        nearby.gather(flat, scene, &qlo, &qhi, &mut ws.query).then_some(&*nearby)
+                    }),
+                    _ => None,
+                };
+                for ((v, shape), polygon) in o.iter_mut().zip(s).zip(p) {
+                    let tol = opt.tolerance.unwrap_or(DEFAULT_RELATIVE_TOLERANCE * polygon.scale());
+                    *v = one(polygon, shape, scene, opt.margin, rho, tol, ws, near);
+                }
+                Ok(())
+            },
+        )?;
+    Ok(out)
+}
+
+/// The smallest box holding [`family_box`] of every row (polygon_s, λ_s); None if one is.
+fn union_box(polygons: &[Polygon], shapes: &[[f64; 3]]) -> Option<(V3, V3)> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for (p, s) in polygons.iter().zip(shapes) {
+        let (l, h) = family_box(p, std::slice::from_ref(s))?;
+        for j in 0..3 {
+            lo[j] = lo[j].min(l[j]);
+            hi[j] = hi[j].max(h[j]);
+        }
+    }
+    Some((lo, hi))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::scene::obstacles::Obstacle;
     use crate::scene::test_rng::lcg;
+
+    #[test]
+    fn per_polygon_rows_are_the_one_polygon_batch_of_their_polygon() {
+        let mut seed = 5u64;
+        let mut r = |a: f64, b: f64| a + (b - a) * lcg(&mut seed);
+        // Enough spheres for a hierarchy (and the chunk's nearby leaves), and a few points.
+        let mut obs: Vec<Obstacle> = (0..120)
+            .map(|_| Obstacle::Sphere { center: [r(0., 10.), r(-3., 3.), r(-3., 3.)], radius: r(0.05, 0.3) })
+            .collect();
+        obs.push(Obstacle::Point([5.0, 1.0, 0.5]));
+        let scene = Scene::new(obs).unwrap();
+        assert!(scene.flat.is_some());
+        let n = 700;
+        let polys: Vec<Polygon> = (0..n)
+            .map(|_| {
+                let pts = [
+                    0.,
+                    0.,
+                    0.,
+                    r(1., 5.),
+                    r(-3., 3.),
+                    r(-3., 3.),
+                    r(5., 9.),
+                    r(-3., 3.),
+                    r(-3., 3.),
+                    10.,
+                    0.,
+                    0.,
+                ];
+                Polygon::new(&pts, 3).unwrap()
+            })
+            .collect();
+        let shapes: Vec<[f64; 3]> = (0..n).map(|_| [r(-1.9, 0.9), r(-0.9, 1.9), r(-0.9, 2.9)]).collect();
+        let c = Cancel::new();
+        for margin in [None, Some(0.05), Some(0.4)] {
+            let opt = BatchOptions { margin, tool_radius: 0.01, domain: Domain::Paper, ..Default::default() };
+            let got = batch_clearance_per_polygon(&polys, &shapes, &scene, opt, &c).unwrap();
+            for (s, (p, sh)) in polys.iter().zip(&shapes).enumerate().step_by(5) {
+                let want = batch_clearance(p, &[*sh], &scene, opt).unwrap()[0];
+                assert_eq!(got[s].to_bits(), want.to_bits(), "row {s}, margin {margin:?}");
+            }
+        }
+        let opt = BatchOptions { domain: Domain::Paper, ..Default::default() };
+        let e = batch_clearance_per_polygon(&polys[..3], &shapes[..2], &scene, opt, &c).unwrap_err();
+        assert!(e.to_string().contains("one λ per control polygon"), "{e}");
+        let bad = BatchOptions { margin: Some(f64::NAN), ..opt };
+        assert!(batch_clearance_per_polygon(&polys, &shapes, &scene, bad, &c).is_err());
+        c.cancel();
+        assert_eq!(batch_clearance_per_polygon(&polys, &shapes, &scene, opt, &c), Err(Error::Cancelled));
+    }
 
     /// Dense sampling plus golden-section refinement around the best samples.
     fn brute(c: &Coefficients, scene: &Scene) -> f64 {

@@ -17,7 +17,7 @@ pub mod obstacles;
 mod test_rng;
 
 pub use clearance::{
-    batch_clearance, batch_clearance_cancellable, margin_check, min_distance, BatchOptions, Clearance,
-    MarginCheck, Workspace, DEFAULT_RELATIVE_TOLERANCE, MAX_PIECES,
+    batch_clearance, batch_clearance_cancellable, batch_clearance_per_polygon, margin_check, min_distance,
+    BatchOptions, Clearance, MarginCheck, Workspace, DEFAULT_RELATIVE_TOLERANCE, MAX_PIECES,
 };
 pub use obstacles::{Obstacle, Scene};

@@ -4,6 +4,7 @@
 //! - [`torsion`]: the sign changes of τ, where |τ| has a kink (breakpoints of the partition);
 //! - [`engine`]: [`Metrics`], [`Accuracy`] and the adaptive integration of one curve;
 //! - [`smoothness`]: the geometric metrics arc-length jerk J and max κ, on demand;
+//! - [`per_polygon`]: the same batches over rows that each carry their own polygon;
 //! - this file: the batch driver, the accuracy tiers and the work counters.
 //!
 //! Each sample's result depends only on its own λ, so the output is bitwise the same
@@ -11,10 +12,14 @@
 
 pub(crate) mod engine;
 pub(crate) mod integrands;
+pub mod per_polygon;
 pub mod smoothness;
 pub(crate) mod torsion;
 
 pub use engine::{Accuracy, Metrics};
+pub use per_polygon::{
+    batch_jerk_energy_per_polygon, batch_metrics_per_polygon, batch_smoothness_per_polygon, polygons_of_rows,
+};
 pub use smoothness::{batch_smoothness, Smoothness};
 
 use multiversion::multiversion;

@@ -42,7 +42,7 @@ pub const ARC_JERK_RTOL: f64 = 1e-8;
 /// The absolute tolerance of J in the scaled units (J · σ³).
 pub const ARC_JERK_ATOL: f64 = 1e-14;
 /// Intervals the adaptive quadrature of J may use.
-const MAX_INTERVALS: usize = 400;
+pub(crate) const MAX_INTERVALS: usize = 400;
 /// Points of the grid on which max κ is bracketed: t_i = (1 − cos(π i / n)) / 2, dense
 /// near the ends, where a small end speed makes κ peak sharply.
 pub const CURVATURE_GRID: usize = 96;
