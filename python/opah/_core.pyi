@@ -83,6 +83,28 @@ def batch_smoothness(
     control_points: _F64, shapes: _F64, domain: str, cancel: CancelToken | None = None
 ) -> dict[str, _F64]: ...
 
+def batch_metrics_per_polygon(
+    control_points: _F64,
+    shapes: _F64,
+    domain: str,
+    cancel: CancelToken | None = None,
+    accuracy: str = "default",
+) -> dict[str, _F64]: ...
+def batch_jerk_energy_per_polygon(control_points: _F64, shapes: _F64, domain: str) -> _F64: ...
+def batch_smoothness_per_polygon(
+    control_points: _F64, shapes: _F64, domain: str, cancel: CancelToken | None = None
+) -> dict[str, _F64]: ...
+def batch_clearance_per_polygon(
+    control_points: _F64,
+    shapes: _F64,
+    scene: SceneCore,
+    domain: str,
+    tool_radius: float = 0.0,
+    margin: float | None = None,
+    tolerance: float | None = None,
+    cancel: CancelToken | None = None,
+) -> _F64: ...
+
 @final
 class SceneCore:
     """Obstacles (dict specs from opah.scene) with parry's bounding-volume hierarchy."""

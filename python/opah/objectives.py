@@ -173,6 +173,22 @@ class Objective:
             raise OpahError(f"terms: unknown metric source {unknown[0]!r}")
         object.__setattr__(self, "weights", w)
 
+    def folded(self, name: str, into: str) -> Objective:
+        """This objective with the weight of term ``name`` moved onto term ``into`` (``name``
+        then weighs 0). The ``"free"`` family ranks by ``folded("distance", into="length")``:
+        O_d measures the distance to the curve's own control polygon, a reference path only
+        when the polygon's points are given (the paper's obstacles), not when they are drawn.
+
+        >>> Objective({"distance": 0.5, "length": 0.5}, 1.0).folded("distance", "length").weight("length")
+        1.0
+        """
+        w = dict(zip(self.names, self.values, strict=True))
+        if name not in w or into not in w:
+            raise OpahError(f"weights: no term named {name if name not in w else into!r}")
+        w[into] += w[name]
+        w[name] = 0.0
+        return Objective(w, self.chord, self.normalize, self.terms)
+
     # -- what it weighs ----------------------------------------------------------------
     @property
     def values(self) -> tuple[float, ...]:

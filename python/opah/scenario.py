@@ -4,8 +4,8 @@ A scenario is a :class:`Scenario` object or a TOML/JSON file with the same keys:
 
     start = [27.25, 9, 14]
     goal = [37.25, 29, 29]
-    candidates = "rows"                  # "auto" (default) | "chord" | "rows" | "pairs"
-                                         # | "permutations" | [[i, j], ...]
+    candidates = "rows"                  # "auto" (default) | "chord" | "free" | "rows"
+                                         # | "pairs" | "permutations" | [[i, j], ...]
     margin = 0.5                         # clearance a valid curve keeps, scenario units
     tool_radius = 0.0                    # radius of the end-effector ball
     shape_box = [[-2, -1, -1], [1, 2, 3]]  # sampling box of λ (the paper's)
@@ -14,6 +14,7 @@ A scenario is a :class:`Scenario` object or a TOML/JSON file with the same keys:
     samples = 10000                      # (λ, λ*) pairs drawn per polygon
     seed = 0
     # via = [[30, 15, 20]]               # optional: the path passes these points, in order
+    # control_region = { type = "box", low = [20, 0, 5], high = [45, 35, 35] }  # "free" only
     [[obstacles]]
     type = "point"
     at = [31, 19, 18]
@@ -27,11 +28,14 @@ Candidate polygons are (start, A, B, goal). The paper's families take A, B from 
 0-1, 2-3, ...: the paper's examples), ``"pairs"`` takes every unordered pair i < j (the
 paper's max(m) = C(n, 2)), ``"permutations"`` every ordered pair, and an explicit list of
 index pairs takes exactly those. ``"chord"`` is the straight polygon, A and B at the thirds
-of the segment start→goal (its index pair is :data:`CHORD`); ``"auto"``, the default when a
-scenario names no family, plans the chord first and falls back to ``"pairs"`` when the chord
-is blocked (see :mod:`opah.planning.families`); with fewer than two point obstacles it is the
-route stage's. Every obstacle of any type counts for
-clearance.
+of the segment start→goal (its index pair is :data:`CHORD`); ``"free"`` draws A and B per
+sample, uniformly in ``control_region`` (a box or an ellipsoid; default
+:func:`opah.control_region.default_region`, around the chord; see
+:mod:`opah.engine.free_stream`); ``"auto"``, the default when a
+scenario names no family, plans the chord first, then ``"free"`` when the chord is blocked,
+then ``"pairs"`` when no free polygon clears and there are two point obstacles or more, and
+the route stage last (see :mod:`opah.planning.families`). Every obstacle of any type counts
+for clearance.
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ import tomli_w
 from . import _atomic
 from ._reader import FieldReader, file_size, read_text_file
 from ._validate import MAX_COORDINATE, magnitude_message
+from .control_region import ControlRegion, default_region
 from .curve.shape import PAPER_BOX, ShapeBox
 from .errors import MissingFileError, OpahError, ScenarioError
 from .objectives import NORMALIZE_MODES as NORMALIZE_MODES  # re-exported: it was defined here
@@ -65,13 +70,15 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on 3.10 only
     import tomli as tomllib
 
-CANDIDATE_MODES = ("rows", "pairs", "permutations", "chord", "auto")
+CANDIDATE_MODES = ("rows", "pairs", "permutations", "chord", "free", "auto")
 #: What a scenario file must give, as the error for a missing start or goal says.
 REQUIRED = (
     "missing (required): a scenario needs start and goal, [x, y, z] each; the rest is optional"
 )
 #: The index pair of the chord polygon (its inner points are not obstacles).
 CHORD = (-1, -1)
+#: The index pair of the ``"free"`` family's one slot: its polygons are drawn per sample.
+FREE = (-2, -2)
 # What a scenario unit may be: the lengths a robot placement can map (opah.robot.placement).
 UNITS = ("m", "dm", "cm", "mm")
 KEYS = (
@@ -89,6 +96,7 @@ KEYS = (
     "seed",
     "units",
     "via",
+    "control_region",
 )
 
 
@@ -184,6 +192,7 @@ class Scenario:
     seed: int = 0
     units: str | None = None
     via: np.ndarray | None = None
+    control_region: ControlRegion | None = None
     name: str | None = None
     source: str | None = field(default=None, compare=False, repr=False)
 
@@ -216,6 +225,9 @@ class Scenario:
         if self.units is not None and not (isinstance(self.units, str) and self.units in UNITS):
             _fail(src, "units", f"expected one of {', '.join(UNITS)}, got {self.units!r}")
         set_(self, "candidates", self._candidates(self.candidates))
+        if self.control_region is not None:
+            region = ControlRegion.from_value(self.control_region, self.chord, _reader(src))
+            set_(self, "control_region", region)
         if self.via is not None:
             need = self.margin + self.tool_radius
             set_(self, "via", via_points(self.via, _reader(src), self.obstacles, need))
@@ -308,19 +320,22 @@ class Scenario:
 
     def index_pairs(self) -> list[tuple[int, int]]:
         """The (i, j) indices into :attr:`waypoints` of each candidate polygon's P1, P2;
-        :data:`CHORD` for the chord polygon. ``"auto"``: the chord, then every pair (the
-        candidates :func:`opah.plan` may try)."""
+        :data:`CHORD` for the chord polygon, :data:`FREE` for the free family's one slot.
+        ``"auto"``: the chord, the free slot, then every pair (the candidates :func:`opah.plan`
+        may try)."""
         n = len(self.waypoints)
         c = self.candidates
         if c == "chord":
             return [CHORD]
+        if c == "free":  # one slot; its polygons are drawn per sample (free_region)
+            return [FREE]
+        if c == "auto":
+            # The chord, the free slot, then every pair (the route stage last; opah.plan).
+            return [CHORD, FREE, *combinations(range(n), 2)]
         if isinstance(c, str) and n == 0:
             # No point obstacle, no polygon of the paper's families: plan() goes to the
             # route stage (via points, or a route found by OMPL; opah.planning.route).
             return []
-        if c == "auto":
-            # The chord, then every pair; with one point obstacle, the route stage's.
-            return [CHORD, *combinations(range(n), 2)] if n >= 2 else []
         need = {"rows": 2, "pairs": 2, "permutations": 2}
         if isinstance(c, str):
             if n < need[c]:
@@ -355,12 +370,20 @@ class Scenario:
         pairs = self.index_pairs()
         out = np.empty((len(pairs), 4, 3))
         for k, (i, j) in enumerate(pairs):
-            if (i, j) == CHORD:
+            if (i, j) in (CHORD, FREE):  # the free slot's stand-in is the chord
                 d = self.goal - self.start
                 out[k] = [self.start, self.start + d / 3, self.start + 2 * d / 3, self.goal]
             else:
                 out[k] = [self.start, w[i], w[j], self.goal]
         return out
+
+    @property
+    def free_region(self) -> ControlRegion:
+        """Where the ``"free"`` family draws A and B: ``control_region``, or
+        :func:`opah.control_region.default_region` of the scene."""
+        if self.control_region is not None:
+            return self.control_region
+        return default_region(self.start, self.goal, self.obstacles, self.margin, self.tool_radius)
 
     @property
     def chord(self) -> float:
@@ -370,9 +393,13 @@ class Scenario:
     @cached_property
     def objective(self) -> Objective:
         """OP of this scenario: its weights (the paper's four and :attr:`smoothness_weights`)
-        over :data:`opah.objectives.KNOWN_TERMS`, its chord and normalisation."""
+        over :data:`opah.objectives.KNOWN_TERMS`, its chord and normalisation. For the
+        ``"free"`` family the distance term's weight is moved onto length
+        (:meth:`~opah.objectives.Objective.folded`): O_d measures the distance to the curve's
+        own control polygon, a reference path only when its points are given."""
         weights = dict(zip(WEIGHT_NAMES, (*self.weights, *self.smoothness_weights), strict=True))
-        return Objective(weights, self.chord, self.normalize)
+        obj = Objective(weights, self.chord, self.normalize)
+        return obj.folded("distance", into="length") if self.candidates == "free" else obj
 
     def replace(self, **changes) -> Scenario:
         """A copy with some fields changed (validated again)."""
@@ -399,6 +426,8 @@ class Scenario:
             d["units"] = self.units
         if self.via is not None:
             d["via"] = self.via.tolist()
+        if self.control_region is not None:
+            d["control_region"] = self.control_region.to_dict()
         if self.name is not None:
             d["name"] = self.name
         return d
@@ -465,7 +494,12 @@ class Scenario:
             f"  start {self.start.tolist()}  goal {self.goal.tolist()}  chord D = {self.chord:.6g}"
             + (f" {self.units}" if self.units else ""),
             f"  obstacles: {obs}",
-            f"  candidate polygons: {len(self.index_pairs())} ({cand})"
+            (
+                f"  candidate polygons: {len(self.index_pairs())} ({cand})"
+                if cand != "free"
+                else f"  candidate polygons: one per sample (free), A and B in the "
+                f"{self.free_region.describe()}"
+            )
             + route_summary(self.via, bool(self.index_pairs())),
             f"  margin {self.margin:g}, tool radius {self.tool_radius:g}",
             f"  λ box {self.shape_box.as_list()}, {self.samples} (λ, λ*) pairs per polygon, seed {self.seed}",

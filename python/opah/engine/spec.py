@@ -98,6 +98,12 @@ class SweepSpec:
         """OP of metric arrays under the scenario's objective."""
         return np.asarray(self.scenario.objective.op(metrics), dtype=float)
 
+    def block_data(self, polygon: int, block: int, hints=None, cancel=None):
+        """The :class:`~opah.engine.block.BlockData` of one block (what the reducers read)."""
+        from .block import BlockData  # block.py imports this module
+
+        return BlockData(self, polygon, block, hints, cancel)
+
     def __getstate__(self):
         return {"scenario": self.scenario, "stream": self.stream}
 

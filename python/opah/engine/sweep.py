@@ -23,6 +23,7 @@ from ..errors import Cancelled, OpahError
 from ..scenario import Scenario
 from . import threads as _threads
 from .executors import backend
+from .free_block import sweep_spec
 from .grouping import Groups, Lanes
 from .parquet import ParquetSink
 from .reducers import BestPairs, EpsilonFront, MetricSummary, ParetoFront, Reducer, ValidCounts
@@ -30,7 +31,7 @@ from .reducers.epsilon import RELATIVE
 from .result import SweepResult
 from .rows import CurveRows
 from .spec import SweepSpec
-from .stream import BLOCK_SIZE, Stream, root_seed, seed_record
+from .stream import BLOCK_SIZE, root_seed, seed_record
 
 log = logging.getLogger(__name__)
 
@@ -155,7 +156,7 @@ def sweep(
         raise OpahError(f"keep: must be an integer ≥ 1, got {keep!r}")
     reds = make_reducers(reducers, keep, pareto, epsilon)
     threads = _threads.resolve(threads)
-    spec = SweepSpec(sc, Stream(root, sc.samples, sc.shape_box, sampling, block_size))
+    spec = sweep_spec(sc, root, sampling, block_size)
     if out is not None:  # before any work: a Parquet file, in a folder we can write
         out = _atomic.check_target(out, "out", (".parquet",))
     reds = tuple(r.prepare(spec) for r in reds)

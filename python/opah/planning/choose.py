@@ -7,9 +7,10 @@ from .candidates import Candidates
 from .pair import Pair
 
 
-def choose(scenario, table: Candidates, row: int | None = None) -> Pair | None:
+def choose(scenario, table: Candidates, row: int | None = None, polygons=None) -> Pair | None:
     """The first row whose two curves share a cluster (rows are sorted by OP_sum), or None;
-    ``row``: that row instead (a later stage's choice, e.g. the whole-arm check).
+    ``row``: that row instead (a later stage's choice, e.g. the whole-arm check);
+    ``polygons`` (K, 4, 3): each row's own polygon (the free family).
 
     The table needs the clustered columns (``is_candidate``): a missing one is a KeyError.
     The scenario's polygons and the table's λ are validated: the curves are built from them
@@ -19,7 +20,7 @@ def choose(scenario, table: Candidates, row: int | None = None) -> Pair | None:
         return None
     i = rows[0] if row is None else int(row)
     k = int(table["polygon"][i])
-    p = scenario.polygons()[k]
+    p = scenario.polygons()[k] if polygons is None else polygons[i]
     return Pair(
         polygon=k,
         curve=Curve.of_checked(p, table["shape"][i], "any"),

@@ -6,11 +6,13 @@
   O_J = 0. It is the answer when it clears the margin (certified, as every curve). Its "pair"
   is the chord twice: there is nothing to pair or cluster.
 * ``"auto"``: the chord first (one certified clearance check, microseconds to milliseconds);
-  when it is blocked, the paper's ``"pairs"`` family over the point obstacles (every
-  unordered pair, the paper's max(m) = C(n, 2)); with fewer than two point obstacles a
-  blocked chord is an "infeasible" result that names the obstacle in the way.
+  when it is blocked, the ``"free"`` family (:mod:`opah.planning.free_family`: inner control
+  points drawn per sample in ``control_region``); when no free pair clears, the paper's
+  ``"pairs"`` family over the point obstacles (every unordered pair, the paper's
+  max(m) = C(n, 2)) if there are two or more, else the route stage
+  (:mod:`opah.planning.route`).
 
-The result's scenario carries the family that won (``candidates = "chord"`` or
+The result's scenario carries the family that won (``candidates = "chord"``, ``"free"`` or
 ``"pairs"``), so every table, figure and file of the result describes the polygons it used;
 ``settings["candidates"]`` keeps what was asked for and ``settings["family"]`` what won.
 """

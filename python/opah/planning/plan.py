@@ -39,6 +39,7 @@ from .choose import choose
 from .cluster import cluster
 from .diagnose import diagnose
 from .families import RESOLVED_FAMILIES, fallback_family, plan_chord
+from .free_family import free_reason, is_free, row_polygons
 from .ompl_route import check_ends
 from .rank import Ranked, rank
 from .result import PlanResult
@@ -139,6 +140,48 @@ def plan(
     timings: dict = {}
     family: dict = {}
     asked = sc
+
+    def after_free(reason: str) -> PlanResult:
+        """ "auto" when no free polygon clears: the paper's pairs over the point obstacles,
+        else the route stage."""
+        log.info("no free polygon clears (%s); trying the next family", reason)
+        left = (
+            None
+            if time_budget is None
+            else max(time_budget - (time.perf_counter() - t_start), 1e-3)
+        )
+        nxt = fallback_family(asked)
+        if nxt is None:
+            res = route_plan(asked, seed=sc.seed, time_budget=left)
+            if arm_clearance is not None and res.ok:
+                res = _route_arm(asked, res, arm_clearance, arm_options or {})
+        else:
+            res = plan(
+                nxt,
+                None,
+                seed,
+                refine,
+                progress,
+                keep=keep,
+                clusters=clusters,
+                distance=distance,
+                method=method,
+                sampling=sampling,
+                executor=executor,
+                threads=threads,
+                arm_clearance=arm_clearance,
+                arm_options=arm_options,
+                time_budget=left,
+            )
+            if not res.ok and arm_clearance is None and _ends_problem(asked) is None:
+                res = _route_after_sweep(
+                    asked, res.reason, res.settings, res.timings, t_start, time_budget
+                )
+        res.settings.update(candidates="auto", free=reason)
+        res.settings.setdefault("family", res.scenario.candidates)
+        res.timings["total"] = time.perf_counter() - t_start
+        return res
+
     if sc.candidates in RESOLVED_FAMILIES:
         resolved = _resolve_family(sc, family, t_start, arm_clearance, arm_options, keep)
         if isinstance(resolved, PlanResult):
@@ -193,6 +236,8 @@ def plan(
 
     def finish(status: str, reason: str | None = None, **parts) -> PlanResult:
         """The one PlanResult of this plan, built at its exit."""
+        if status == "infeasible" and is_free(sc) and family.get("candidates") == "auto":
+            return after_free(reason or "infeasible")
         timings["total"] = time.perf_counter() - t_start
         if reason is None:
             log.info("plan: %s in %.2f s", status, timings["total"])
@@ -209,8 +254,8 @@ def plan(
         )
         return finish("infeasible", why)
     if len(best) == 0:
-        why = diagnose(sc, root, sampling)
-        if family.get("candidates") == "auto" and arm_clearance is None:
+        why = free_reason(sc) if is_free(sc) else diagnose(sc, root, sampling)
+        if family.get("candidates") == "auto" and arm_clearance is None and not is_free(sc):
             ends = _ends_problem(asked)
             if ends is None:
                 return _route_after_sweep(asked, why, settings, timings, t_start, time_budget)
@@ -218,8 +263,10 @@ def plan(
         return finish("infeasible", why)
 
     ranked = rank(best)
+    # The free family: each kept pair's own polygon, regenerated from its sample index.
+    polys = row_polygons(sc, ranked.sample, root, sampling, swept.block_size)
     t1 = time.perf_counter()
-    clear, partner_clear = certify(sc, ranked)
+    clear, partner_clear = certify(sc, ranked, polys)
     t2 = time.perf_counter()
     timings["certify"] = t2 - t1
     log.info("certify: the clearance of %d kept curves in %.2f s", 2 * len(ranked), t2 - t1)
@@ -238,7 +285,7 @@ def plan(
     )
     row = None
     if arm_clearance is not None:
-        stage = _arm_stage(sc, table, arm_clearance, arm_options or {})
+        stage = _arm_stage(sc, table, arm_clearance, arm_options or {}, polys)
         timings.update(stage.timings)
         settings["arm_clearance"] = stage.to_dict()
         if stage.chosen is None:
@@ -249,7 +296,7 @@ def plan(
             )
             return finish("infeasible", why, candidates=table, linkage=link)
         row = stage.chosen
-    pair = choose(sc, table, row=row)
+    pair = choose(sc, table, row=row, polygons=polys)
     if pair is None:
         why = (
             f"none of the {len(ranked)} best valid pairs has both curves in one cluster at the cut; "
@@ -344,14 +391,13 @@ def _resolve_family(sc, family, t_start, arm_clearance, arm_options, keep):
         return stage.chosen, (stage.reason() if stage.attempts else "the chord fails the arm check")
 
     chord, won = plan_chord(sc, settings, None if arm_clearance is None else arm)
-    fallback = fallback_family(sc) if sc.candidates == "auto" else None
-    if won or fallback is None:
+    if won or sc.candidates != "auto":
         chord.timings["total"] = time.perf_counter() - t_start
         log.info("plan: the chord, %s in %.4f s", chord.status, chord.timings["total"])
         return chord
-    log.info("the chord is blocked (%s); sweeping the 'pairs' family", chord.reason)
-    family.update(candidates=sc.candidates, family="pairs")
-    return fallback
+    log.info("the chord is blocked (%s); sweeping the 'free' family", chord.reason)
+    family.update(candidates=sc.candidates, family="free")
+    return sc.replace(candidates="free")
 
 
 def _table(ranked: Ranked, clear, partner_clear, labels, partner_labels, is_cand) -> Candidates:
@@ -391,8 +437,9 @@ def _route_arm(sc, result: PlanResult, margin, options: dict) -> PlanResult:
     return dataclasses.replace(result, settings=settings, timings=timings)
 
 
-def _arm_stage(sc, table, margin, options: dict) -> ArmStageResult:
-    """Runs the whole-arm stage on the pair candidates of ``table``, in OP_sum order."""
+def _arm_stage(sc, table, margin, options: dict, rows=None) -> ArmStageResult:
+    """Runs the whole-arm stage on the pair candidates of ``table``, in OP_sum order;
+    ``rows`` (K, 4, 3): each row's own polygon (the free family)."""
     polys = sc.polygons()
 
     def candidates():
@@ -400,9 +447,8 @@ def _arm_stage(sc, table, margin, options: dict) -> ArmStageResult:
             k = int(table.polygon[i])
             a, b = table.shape[i], table.partner_shape[i]
             best = a if table.op[i] <= table.partner_op[i] else b
-            yield ArmCandidate(
-                int(i), k, float(table.op_sum[i]), Curve(polys[k], best, domain="any")
-            )
+            p = polys[k] if rows is None else rows[i]
+            yield ArmCandidate(int(i), k, float(table.op_sum[i]), Curve(p, best, domain="any"))
 
     options = dict(options)
     options.setdefault("placement", placement_for(sc))
