@@ -82,7 +82,6 @@ def batch_metrics_work(
 def batch_smoothness(
     control_points: _F64, shapes: _F64, domain: str, cancel: CancelToken | None = None
 ) -> dict[str, _F64]: ...
-
 def batch_metrics_per_polygon(
     control_points: _F64,
     shapes: _F64,

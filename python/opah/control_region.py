@@ -6,8 +6,9 @@ A scenario may set it (TOML)::
     control_region = { type = "box", low = [0, -2, -2], high = [10, 2, 2] }
     # or { type = "ellipsoid", center = [5, 0, 0], radii = [6, 2, 2] }  (axis-aligned)
 
-Both A and B of every sample are drawn uniformly in the region, independently (a point of
-the region for each of three uniform variates, :meth:`ControlRegion.points`). Without
+Two points of every sample are drawn uniformly in the region, independently (a point of
+the region for each of three uniform variates, :meth:`ControlRegion.points`); A is the one
+nearer the start along the chord, B the other (:mod:`opah.engine.free_stream`). Without
 ``control_region`` the region is :func:`default_region`: the box around start, goal and the
 obstacles near them, grown so that a curve can bend around an obstacle's edge.
 
@@ -32,7 +33,7 @@ import numpy as np
 from ._reader import FieldReader
 from ._validate import MAX_COORDINATE, magnitude_message
 
-__all__ = ["KINDS", "MAX_SPAN", "ControlRegion", "default_region"]
+__all__ = ["KINDS", "MAX_SPAN", "ControlRegion", "default_region", "region_of"]
 
 KINDS = ("box", "ellipsoid")
 #: The largest region side (box) or diameter (ellipsoid), in chords D = ‖goal − start‖.
@@ -184,3 +185,11 @@ def default_region(start, goal, obstacles, margin: float, tool_radius: float) ->
             lo, hi = np.minimum(lo, olo), np.maximum(hi, ohi)
     pad = margin + tool_radius + d / 4
     return ControlRegion.box(np.maximum(lo - pad, c_lo), np.minimum(hi + pad, c_hi))
+
+
+def region_of(sc) -> ControlRegion:
+    """Where the scenario ``sc``'s ``"free"`` family draws A and B: its ``control_region``,
+    or :func:`default_region` of its start, goal, obstacles, margin and tool radius."""
+    if sc.control_region is not None:
+        return sc.control_region
+    return default_region(sc.start, sc.goal, sc.obstacles, sc.margin, sc.tool_radius)

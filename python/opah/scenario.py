@@ -29,9 +29,7 @@ Candidate polygons are (start, A, B, goal). The paper's families take A, B from 
 paper's max(m) = C(n, 2)), ``"permutations"`` every ordered pair, and an explicit list of
 index pairs takes exactly those. ``"chord"`` is the straight polygon, A and B at the thirds
 of the segment start→goal (its index pair is :data:`CHORD`); ``"free"`` draws A and B per
-sample, uniformly in ``control_region`` (a box or an ellipsoid; default
-:func:`opah.control_region.default_region`, around the chord; see
-:mod:`opah.engine.free_stream`); ``"auto"``, the default when a
+sample in ``control_region`` (:mod:`opah.control_region`); ``"auto"``, the default when a
 scenario names no family, plans the chord first, then ``"free"`` when the chord is blocked,
 then ``"pairs"`` when no free polygon clears and there are two point obstacles or more, and
 the route stage last (see :mod:`opah.planning.families`). Every obstacle of any type counts
@@ -55,7 +53,7 @@ import tomli_w
 from . import _atomic
 from ._reader import FieldReader, file_size, read_text_file
 from ._validate import MAX_COORDINATE, magnitude_message
-from .control_region import ControlRegion, default_region
+from .control_region import ControlRegion, region_of
 from .curve.shape import PAPER_BOX, ShapeBox
 from .errors import MissingFileError, OpahError, ScenarioError
 from .objectives import NORMALIZE_MODES as NORMALIZE_MODES  # re-exported: it was defined here
@@ -327,7 +325,7 @@ class Scenario:
         c = self.candidates
         if c == "chord":
             return [CHORD]
-        if c == "free":  # one slot; its polygons are drawn per sample (free_region)
+        if c == "free":  # one slot; its polygons are drawn per sample (region_of)
             return [FREE]
         if c == "auto":
             # The chord, the free slot, then every pair (the route stage last; opah.plan).
@@ -378,14 +376,6 @@ class Scenario:
         return out
 
     @property
-    def free_region(self) -> ControlRegion:
-        """Where the ``"free"`` family draws A and B: ``control_region``, or
-        :func:`opah.control_region.default_region` of the scene."""
-        if self.control_region is not None:
-            return self.control_region
-        return default_region(self.start, self.goal, self.obstacles, self.margin, self.tool_radius)
-
-    @property
     def chord(self) -> float:
         """D = ||goal − start||, the length scale of the "chord" normalisation."""
         return float(np.linalg.norm(self.goal - self.start))
@@ -393,10 +383,8 @@ class Scenario:
     @cached_property
     def objective(self) -> Objective:
         """OP of this scenario: its weights (the paper's four and :attr:`smoothness_weights`)
-        over :data:`opah.objectives.KNOWN_TERMS`, its chord and normalisation. For the
-        ``"free"`` family the distance term's weight is moved onto length
-        (:meth:`~opah.objectives.Objective.folded`): O_d measures the distance to the curve's
-        own control polygon, a reference path only when its points are given."""
+        over :data:`opah.objectives.KNOWN_TERMS`, its chord and normalisation; for ``"free"``
+        with O_d's weight moved onto length (:meth:`~opah.objectives.Objective.folded`)."""
         weights = dict(zip(WEIGHT_NAMES, (*self.weights, *self.smoothness_weights), strict=True))
         obj = Objective(weights, self.chord, self.normalize)
         return obj.folded("distance", into="length") if self.candidates == "free" else obj
@@ -494,12 +482,8 @@ class Scenario:
             f"  start {self.start.tolist()}  goal {self.goal.tolist()}  chord D = {self.chord:.6g}"
             + (f" {self.units}" if self.units else ""),
             f"  obstacles: {obs}",
-            (
-                f"  candidate polygons: {len(self.index_pairs())} ({cand})"
-                if cand != "free"
-                else f"  candidate polygons: one per sample (free), A and B in the "
-                f"{self.free_region.describe()}"
-            )
+            f"  candidate polygons: {len(self.index_pairs())} ({cand})"
+            + (f", A and B drawn per sample in the {region_of(self).describe()}" * (cand == "free"))
             + route_summary(self.via, bool(self.index_pairs())),
             f"  margin {self.margin:g}, tool radius {self.tool_radius:g}",
             f"  λ box {self.shape_box.as_list()}, {self.samples} (λ, λ*) pairs per polygon, seed {self.seed}",

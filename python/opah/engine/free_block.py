@@ -30,6 +30,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ..control_region import region_of
 from ..objectives import TERMS, Objective
 from ..per_polygon import (
     batch_clearance_per_polygon,
@@ -82,7 +83,7 @@ class FreeSweepSpec(SweepSpec):
             root,
             sc.samples,
             sc.shape_box,
-            sc.free_region,
+            region_of(sc),
             tuple(sc.start.tolist()),
             tuple(sc.goal.tolist()),
             sampling,

@@ -15,8 +15,9 @@ Block ``b``, for a root ``numpy.random.SeedSequence`` ``root``:
   b·BLOCK_SIZE … b·BLOCK_SIZE + n − 1.
 
 Columns 0–5 of ``u`` give λ and λ* exactly as the paper's stream maps its six
-(:func:`opah._core.unit_shapes`), columns 6–8 the point A and 9–11 the point B through
-:meth:`opah.control_region.ControlRegion.points`. :data:`FREE_KEY` keeps these draws apart
+(:func:`opah._core.unit_shapes`), columns 6–8 and 9–11 two points of the region through
+:meth:`opah.control_region.ControlRegion.points`; A is the one whose projection on
+goal − start is smaller (ties keep the first), B the other. :data:`FREE_KEY` keeps these draws apart
 from a paper polygon's (whose spawn keys are small polygon indices). Sample s lives in block
 s // BLOCK_SIZE at row s % BLOCK_SIZE, so any kept sample's polygon is regenerated from its
 index alone (:meth:`FreeStream.polygons_of`). Nothing depends on threads, workers or
@@ -85,7 +86,9 @@ class FreeStream:
         # Lazy: scipy.stats adds about 2 s to `import opah`; only Sobol draws need it.
         from scipy.stats import qmc
 
-        eng = qmc.Sobol(WIDTH, scramble=True, seed=np.random.Generator(np.random.PCG64(self._key())))
+        eng = qmc.Sobol(
+            WIDTH, scramble=True, seed=np.random.Generator(np.random.PCG64(self._key()))
+        )
         if first:
             eng.fast_forward(first)
         with warnings.catch_warnings():  # balance warnings for n not a power of 2
@@ -101,8 +104,13 @@ class FreeStream:
         n = len(u)
         polys = np.empty((n, 4, 3))
         polys[:, 0] = self.start
-        polys[:, 1] = self.region.points(u[:, 6:9])
-        polys[:, 2] = self.region.points(u[:, 9:12])
+        a, b = self.region.points(u[:, 6:9]), self.region.points(u[:, 9:12])
+        # A is the point nearer the start along the chord: a polygon that doubles back
+        # (B before A) only makes a loop, so the pair is ordered, not redrawn.
+        d = np.subtract(self.goal, self.start)
+        swap = (a @ d) > (b @ d)
+        polys[:, 1] = np.where(swap[:, None], b, a)
+        polys[:, 2] = np.where(swap[:, None], a, b)
         polys[:, 3] = self.goal
         return shapes, polys
 

@@ -21,7 +21,9 @@ def certify(scenario, ranked: Ranked, polygons=None) -> tuple[np.ndarray, np.nda
         cp = np.ascontiguousarray(polygons, dtype=np.float64)
         core = sc.obstacles.core
         return tuple(  # type: ignore[return-value]
-            _core.batch_clearance_per_polygon(cp, np.ascontiguousarray(s), core, "any", sc.tool_radius)
+            _core.batch_clearance_per_polygon(
+                cp, np.ascontiguousarray(s), core, "any", sc.tool_radius
+            )
             for s in (ranked.shape, ranked.partner_shape)
         )
     polys = sc.polygons()

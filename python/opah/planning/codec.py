@@ -17,6 +17,7 @@ import numpy as np
 from .. import _atomic
 from .._reader import FieldReader, read_text_file, show_number
 from .._validate import first_non_finite
+from ..control_region import region_of
 from ..curve.bezier import Curve
 from ..curve.path import Path as CurvePath
 from ..errors import NonFiniteError, OpahError
@@ -174,7 +175,9 @@ class _ResultReader(FieldReader):
                     f"λ{k + 1} = {float(sh[k])!r} is outside the scenario's shape_box "
                     f"[{lo[k]:g}, {hi[k]:g}]",
                 )
-        if polygon is not None:
+        if polygon is not None and scenario is not None and scenario.candidates == "free":
+            self.free_polygon(cp, scenario, fld)
+        elif polygon is not None:
             want = scenario.polygons()[polygon] if scenario is not None else None
             if want is not None and (
                 cp.shape != want.shape or not np.allclose(cp, want, rtol=1e-12, atol=0.0)
@@ -184,6 +187,22 @@ class _ResultReader(FieldReader):
                     f"not the control points of the scenario's polygon {polygon}",
                 )
         return curve
+
+    def free_polygon(self, cp: np.ndarray, scenario: Scenario, fld: str) -> None:
+        """A free polygon's ends are the scenario's start and goal, its A and B in the
+        scenario's control region (to 1e-12 of the region's size)."""
+        sc = scenario
+        if cp.shape != (4, 3) or not (
+            np.array_equal(cp[0], sc.start) and np.array_equal(cp[3], sc.goal)
+        ):
+            self.fail(f"{fld}.control_points", "does not run from the scenario's start to its goal")
+        lo, hi = region_of(sc).bounds()
+        slack = 1e-12 * float(np.max(hi - lo))
+        if np.any(cp[1:3] < lo - slack) or np.any(cp[1:3] > hi + slack):
+            self.fail(
+                f"{fld}.control_points",
+                f"its inner points lie outside the control region ({region_of(sc).describe()})",
+            )
 
     def clear(self, curve: Curve, partner: Curve, scenario: Scenario) -> None:
         """Both curves of a chosen pair keep the scenario's margin (paper Algorithm 3)."""

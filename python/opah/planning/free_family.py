@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..control_region import region_of
 from ..engine.free_block import FreeSweepSpec
 from ..scenario import Scenario
 
@@ -36,6 +37,6 @@ def free_reason(sc: Scenario) -> str:
     """The one line of an infeasible free sweep."""
     return (
         f"no pair of the {sc.samples} free polygons (A, B drawn in the "
-        f"{sc.free_region.describe()}) keeps the margin {sc.margin:g}; set control_region, "
+        f"{region_of(sc).describe()}) keeps the margin {sc.margin:g}; set control_region, "
         "draw more samples, or give via points"
     )
