@@ -188,6 +188,8 @@ def plan(
             return resolved
         sc = resolved
 
+    if is_free(sc):
+        family.setdefault("family", "free")
     t0 = time.perf_counter()
     swept = screen(
         sc,

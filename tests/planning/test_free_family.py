@@ -1,0 +1,221 @@
+"""candidates = "free": plans, control_region validation (API, file, CLI), "auto", refinement
+and result files. Clearances are checked against distances computed with numpy."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+import opah
+from opah.cli import main
+from opah.control_region import ControlRegion, default_region
+from opah.paper.examples import paper
+from opah.planning.result import PlanResult
+from opah.scene import Sphere
+
+FREE_SCENE = """
+start = [0, 0, 0]
+goal = [10, 0, 0]
+candidates = "free"
+samples = 400
+margin = 0.2
+{region}
+[[obstacles]]
+type = "sphere"
+center = [5, 0, 0]
+radius = 1.5
+"""
+BOX = 'control_region = { type = "box", low = [1, -5, -5], high = [9, 5, 5] }'
+
+
+def _dense_clearance(curve, sc) -> float:
+    """The distance from 20 001 points of the curve to the scene's spheres, by numpy."""
+    pts = curve.evaluate(np.linspace(0, 1, 20001))
+    d = [np.linalg.norm(pts - ob.center, axis=1) - ob.radius for ob in sc.obstacles]
+    return float(np.min(d)) - sc.tool_radius
+
+
+@pytest.fixture(scope="module")
+def blocked():
+    """A sphere on the chord: the chord is blocked, free polygons go round it."""
+    sc = opah.Scenario.from_dict(
+        {
+            "start": [0, 0, 0],
+            "goal": [10, 0, 0],
+            "obstacles": [{"type": "sphere", "center": [5, 0, 0], "radius": 1.5}],
+            "margin": 0.2,
+            "samples": 2000,
+            "seed": 4,
+        }
+    )
+    return sc
+
+
+def test_a_free_plan_keeps_the_margin_by_a_dense_numpy_check(blocked):
+    r = opah.plan(blocked.replace(candidates="free"), keep=200)
+    assert r.status == "ok" and r.scenario.candidates == "free"
+    for c, clear in ((r.pair.curve, r.pair.clearance), (r.pair.partner, r.pair.partner_clearance)):
+        dense = _dense_clearance(c, blocked)
+        # Certified: never above the true clearance (dense sampling is above it by at most
+        # the curve's sampling gap); and both above the margin.
+        assert clear >= blocked.margin and dense >= blocked.margin
+        assert clear <= dense + 1e-9 and dense - clear < 1e-3
+        # Ends fixed, inner points in the default region.
+        lo, hi = default_region(blocked.start, blocked.goal, blocked.obstacles, 0.2, 0.0).bounds()
+        cp = c.control_points
+        assert np.array_equal(cp[0], blocked.start) and np.array_equal(cp[3], blocked.goal)
+        assert np.all((cp[1:3] >= lo) & (cp[1:3] <= hi))
+    # The pair is one polygon's two curves.
+    assert np.array_equal(r.pair.curve.control_points, r.pair.partner.control_points)
+    # OP is the free objective's (O_d weighs 0): recomputed from the curve's metrics.
+    m = r.best.metrics()
+    want = r.scenario.objective.op(m)
+    assert r.pair.best_op == pytest.approx(want, rel=1e-12)
+
+
+def test_auto_sweeps_free_polygons_when_the_chord_is_blocked(blocked):
+    r = opah.plan(blocked, keep=200)
+    assert r.status == "ok"
+    assert r.settings["candidates"] == "auto" and r.settings["family"] == "free"
+    assert r.scenario.candidates == "free"
+
+
+def test_auto_returns_the_chord_on_the_paper_scenes():
+    for ex in (1, 2, 3):
+        r = opah.plan(paper(ex, candidates="auto"))
+        assert r.settings["family"] == "chord" and r.status == "ok"
+
+
+def test_auto_falls_back_to_the_pairs_when_no_free_polygon_clears():
+    # A region entirely inside a big sphere around the chord: every free curve is blocked;
+    # the paper's pairs over two point obstacles far off the chord still clear.
+    sc = opah.Scenario.from_dict(
+        {
+            "start": [0, 0, 0],
+            "goal": [10, 0, 0],
+            "obstacles": [
+                {"type": "sphere", "center": [5, 0, 0], "radius": 2.0},
+                {"type": "point", "at": [3, 9, 0]},
+                {"type": "point", "at": [7, 9, 0]},
+            ],
+            "control_region": {"type": "box", "low": [4, -1, -1], "high": [6, 1, 1]},
+            "samples": 300,
+            "margin": 0.2,
+        }
+    )
+    r = opah.plan(sc, keep=50)
+    assert r.settings["family"] == "pairs" and r.scenario.candidates == "pairs"
+    assert "free polygons" in r.settings["free"]
+
+
+def test_the_same_free_plan_on_one_and_two_threads(blocked):
+    sc = blocked.replace(candidates="free", samples=500)
+    a, b = (opah.plan(sc, keep=100, threads=t).to_dict() for t in (1, 2))
+    for d in (a, b):
+        d.pop("timings")
+        d["settings"].pop("evaluated_pairs")
+    assert a == b
+
+
+def test_joint_refinement_of_a_free_result(blocked):
+    sc = blocked.replace(candidates="free", samples=500)
+    r = opah.plan(sc, keep=100, refine="joint")
+    ref = r.refinement
+    assert ref is not None
+    c = ref.curve
+    assert _dense_clearance(c, sc) >= sc.margin
+    assert ref["op"] <= r.pair.best_op
+    again = opah.plan(sc, keep=100, refine="joint").refinement
+    assert np.array_equal(again.curve.control_points, c.control_points)
+
+
+def test_a_free_result_file_reads_back(blocked, tmp_path):
+    r = opah.plan(blocked.replace(candidates="free", samples=400), keep=50)
+    text = r.to_json()
+    back = PlanResult.from_json(text)
+    assert np.array_equal(back.best.control_points, r.best.control_points)
+    assert back.to_json() == text
+    # An edited inner point outside the control region is named.
+    bad = json.loads(text)
+    bad["pair"]["curve"]["control_points"][1] = [50.0, 50.0, 50.0]
+    with pytest.raises(opah.OpahError, match=r"pair\.curve\.control_points"):
+        PlanResult.from_json(json.dumps(bad))
+
+
+@pytest.mark.parametrize(
+    ("region", "field"),
+    [
+        ({"type": "box", "low": [1, 1, 1], "high": [1, 2, 2]}, "control_region: the box is empty"),
+        ({"type": "box", "low": [5, 0, 0], "high": [1, 2, 2]}, "control_region: the box is empty"),
+        ({"type": "box", "low": [0, float("nan"), 0], "high": [1, 2, 2]}, "control_region.low"),
+        ({"type": "box", "low": [0, 0, 0], "high": [1, float("inf"), 2]}, "control_region.high"),
+        ({"type": "box", "low": [0, 0, 0], "high": [1, 1e60, 2]}, "control_region.high[1]"),
+        ({"type": "box", "low": [0, 0, 0], "high": [1, 1e9, 2]}, "chords"),
+        ({"type": "box", "low": [0, 0], "high": [1, 2]}, "control_region.low"),
+        ({"type": "box", "low": [[0, 0, 0]], "high": [1, 2, 3]}, "control_region.low"),
+        ({"type": "box", "low": [0, 0, 0]}, "control_region.high: missing"),
+        ({"type": "ellipsoid", "center": [0, 0, 0], "radii": [1, 0, 1]}, "radii[1]"),
+        ({"type": "ellipsoid", "center": [0, 0, 0], "radii": [1, -1, 1]}, "radii[1]"),
+        (
+            {"type": "ellipsoid", "center": [0, 0, 0], "radii": [1, 1, 1], "low": 1},
+            "control_region.low",
+        ),
+        ({"type": "cone"}, "control_region.type"),
+        ([0, 0, 0], "control_region"),
+        ("box", "control_region"),
+    ],
+)
+def test_bad_control_regions_name_the_field(region, field):
+    with pytest.raises(opah.OpahError, match=re.escape(field)):
+        paper(1, candidates="free", control_region=region)
+
+
+def test_a_bad_control_region_in_a_file_is_one_line_and_writes_nothing(tmp_path, capsys):
+    for region in (
+        'control_region = { type = "box", low = [1, 1, 1], high = [1, 2, 2] }',
+        'control_region = { type = "box", low = [1, nan, 1], high = [2, 2, 2] }',
+        'control_region = { type = "ellipsoid", center = [1, 1, 1], radii = [1, 1, inf] }',
+        'control_region = { type = "box", low = [0, 0, 0], high = [1, 2, 1e300] }',
+        'control_region = { type = "box", low = [0, 0, 0, 0], high = [1, 2, 3] }',
+    ):
+        p = tmp_path / "s.toml"
+        p.write_text(FREE_SCENE.format(region=region))
+        out = tmp_path / "out"
+        code = main(["plan", str(p), "--out", str(out), "--quiet"])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 1 and len(err) == 1, err
+        assert "control_region" in err[0] and str(p) in err[0] and "Traceback" not in err[0]
+        assert not out.exists()
+
+
+def test_opah_plan_prints_the_free_family(tmp_path, capsys):
+    p = tmp_path / "s.toml"
+    p.write_text(FREE_SCENE.format(region=BOX))
+    assert main(["plan", str(p)]) == 0
+    out = capsys.readouterr().out
+    assert "family 'free'" in out or "candidate family: free" in out, out
+
+
+def test_control_region_round_trips_through_files(tmp_path):
+    sc = paper(
+        1,
+        candidates="free",
+        control_region={"type": "ellipsoid", "center": [30, 20, 20], "radii": [10, 10, 10]},
+    )
+    for name in ("s.toml", "s.json"):
+        back = opah.Scenario.from_file(sc.to_file(tmp_path / name))
+        assert back == sc and back.control_region == sc.control_region
+    assert isinstance(back.control_region, ControlRegion)
+    assert "ellipsoid" in sc.summary()
+
+
+def test_the_default_region_reaches_past_the_obstacles_near_the_chord():
+    ball = Sphere([5, 0, 0], 1.5)
+    far = Sphere([500, 500, 500], 1.0)  # beyond a chord from the path: ignored
+    lo, hi = default_region([0, 0, 0], [10, 0, 0], [ball, far], 0.2, 0.1).bounds()
+    pad = 0.2 + 0.1 + 10 / 4
+    assert np.allclose(lo, [-pad, -1.5 - pad, -1.5 - pad])
+    assert np.allclose(hi, [10 + pad, 1.5 + pad, 1.5 + pad])
