@@ -32,8 +32,8 @@ of the segment start→goal (its index pair is :data:`CHORD`); ``"free"`` draws 
 sample in ``control_region`` (:mod:`opah.control_region`); ``"auto"``, the default when a
 scenario names no family, plans the chord first, then ``"free"`` when the chord is blocked,
 then ``"pairs"`` when no free polygon clears and there are two point obstacles or more, and
-the route stage last (see :mod:`opah.planning.families`). Every obstacle of any type counts
-for clearance.
+the route stage last; a scenario without point obstacles goes to the route stage (see
+:mod:`opah.planning.families`). Every obstacle of any type counts for clearance.
 """
 
 from __future__ import annotations
@@ -327,13 +327,13 @@ class Scenario:
             return [CHORD]
         if c == "free":  # one slot; its polygons are drawn per sample (region_of)
             return [FREE]
-        if c == "auto":
-            # The chord, the free slot, then every pair (the route stage last; opah.plan).
-            return [CHORD, FREE, *combinations(range(n), 2)]
         if isinstance(c, str) and n == 0:
             # No point obstacle, no polygon of the paper's families: plan() goes to the
             # route stage (via points, or a route found by OMPL; opah.planning.route).
             return []
+        if c == "auto":
+            # The chord, the free slot, then every pair (the route stage last; opah.plan).
+            return [CHORD, FREE, *combinations(range(n), 2)]
         need = {"rows": 2, "pairs": 2, "permutations": 2}
         if isinstance(c, str):
             if n < need[c]:

@@ -61,14 +61,14 @@ def test_a_scenario_without_candidates_is_auto_and_round_trips(tmp_path):
     assert json.loads(r.to_json())["settings"]["family"] == "chord"
 
 
-def test_a_blocked_chord_names_the_obstacle_and_auto_falls_back_to_pairs():
+def test_a_blocked_chord_names_the_obstacle_and_auto_falls_back_to_free_polygons():
     sphere = {"type": "sphere", "center": [5.0, 0.2, 0.0], "radius": 1.0}
     sc = opah.Scenario(start=[0, 0, 0], goal=[10, 0, 0], obstacles=[sphere], candidates="chord")
     r = opah.plan(sc)
     assert r.status == "infeasible" and "obstacles[0] (sphere)" in r.reason
     points = [{"type": "point", "at": [3.0, 4.0, 0.0]}, {"type": "point", "at": [7.0, 4.0, 1.0]}]
     r = opah.plan(sc.replace(candidates="auto", obstacles=[sphere, *points]), samples=500)
-    assert r.ok and r.settings["family"] == "pairs" and r.scenario.candidates == "pairs"
+    assert r.ok and r.settings["family"] == "free" and r.scenario.candidates == "free"
     assert r.pair.best_clearance >= sc.margin
     assert r.best.length() > 10.0  # not the chord: the sphere is on it
 
@@ -80,7 +80,9 @@ def test_the_chord_polygon_is_straight_with_inner_points_at_the_thirds():
     np.testing.assert_allclose(p, [sc.start, sc.start + d / 3, sc.start + 2 * d / 3, sc.goal])
     assert sc.index_pairs() == [opah.scenario.CHORD]
     auto = paper(1, candidates="auto")
-    assert len(auto.polygons()) == 1 + 20 * 19 // 2  # the chord, then every pair
+    # The chord, the free slot (the chord as its stand-in), then every pair.
+    assert auto.index_pairs()[:2] == [opah.scenario.CHORD, opah.scenario.FREE]
+    assert len(auto.polygons()) == 2 + 20 * 19 // 2
 
 
 def _cli(*args):

@@ -10,7 +10,10 @@
   points drawn per sample in ``control_region``); when no free pair clears, the paper's
   ``"pairs"`` family over the point obstacles (every unordered pair, the paper's
   max(m) = C(n, 2)) if there are two or more, else the route stage
-  (:mod:`opah.planning.route`).
+  (:mod:`opah.planning.route`). A scenario without point obstacles goes to the route stage
+  (chord first) without a free sweep: on the five blocked scenes of :data:`opah.scenes.SCENES`
+  a free sweep's single cubic was rougher than the route's fitted one on four of them
+  (docs/planning.md).
 
 The result's scenario carries the family that won (``candidates = "chord"``, ``"free"`` or
 ``"pairs"``), so every table, figure and file of the result describes the polygons it used;
