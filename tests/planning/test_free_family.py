@@ -14,7 +14,7 @@ from opah.cli import main
 from opah.control_region import ControlRegion, default_region
 from opah.paper.examples import paper
 from opah.planning.result import PlanResult
-from opah.scene import Sphere
+from opah.scene import Point, Sphere
 
 FREE_SCENE = """
 start = [0, 0, 0]
@@ -77,7 +77,9 @@ def test_a_free_plan_keeps_the_margin_by_a_dense_numpy_check(blocked):
 
 
 def test_auto_sweeps_free_polygons_when_the_chord_is_blocked(blocked):
-    r = opah.plan(blocked, keep=200)
+    # With a point obstacle (a scene without any goes to the route stage).
+    sc = blocked.replace(obstacles=[*blocked.obstacles, Point([5, 8, 0])])
+    r = opah.plan(sc, keep=200)
     assert r.status == "ok"
     assert r.settings["candidates"] == "auto" and r.settings["family"] == "free"
     assert r.scenario.candidates == "free"
