@@ -100,7 +100,7 @@ class ControlRegion:
                 f"spans {span:.6g}, more than {MAX_SPAN:g} chords ({chord:.6g} each): "
                 "its control points would almost never be near the path (check the units)",
             )
-        return cls(kind, tuple(a.tolist()), tuple(b.tolist()))  # type: ignore[arg-type]
+        return cls(kind, tuple(a.tolist()), tuple(b.tolist()))
 
     def to_dict(self) -> dict:
         names = ("low", "high") if self.kind == "box" else ("center", "radii")
