@@ -113,6 +113,27 @@ def test_auto_falls_back_to_the_pairs_when_no_free_polygon_clears():
     assert "free polygons" in r.settings["free"]
 
 
+def test_auto_goes_to_the_route_stage_when_no_free_polygon_clears_and_pairs_cannot():
+    pytest.importorskip("ompl")
+    sc = opah.Scenario.from_dict(
+        {
+            "start": [0, 0, 0],
+            "goal": [10, 0, 0],
+            "obstacles": [
+                {"type": "sphere", "center": [5, 0, 0], "radius": 2.0},
+                {"type": "point", "at": [3, 9, 0]},
+            ],
+            "control_region": {"type": "box", "low": [4, -1, -1], "high": [6, 1, 1]},
+            "samples": 300,
+            "margin": 0.2,
+        }
+    )
+    r = opah.plan(sc, keep=50)
+    assert r.status == "ok" and r.settings["candidates"] == "auto"
+    assert "free polygons" in r.settings["free"] and r.path is not None
+    assert r.path.length() > 10.0
+
+
 def test_the_same_free_plan_on_one_and_two_threads(blocked):
     sc = blocked.replace(candidates="free", samples=500)
     a, b = (opah.plan(sc, keep=100, threads=t).to_dict() for t in (1, 2))
