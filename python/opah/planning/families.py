@@ -12,7 +12,7 @@
   max(m) = C(n, 2)) if there are two or more, else the route stage
   (:mod:`opah.planning.route`). A scenario without point obstacles goes to the route stage
   (chord first) without a free sweep: on the five blocked scenes of :data:`opah.scenes.SCENES`
-  a free sweep's single cubic was rougher than the route's fitted one on four of them
+  a free sweep's single cubic was rougher than the route's on every scene it solved
   (docs/planning.md).
 
 The result's scenario carries the family that won (``candidates = "chord"``, ``"free"`` or
