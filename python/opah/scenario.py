@@ -75,8 +75,7 @@ REQUIRED = (
 )
 #: The index pair of the chord polygon (its inner points are not obstacles).
 CHORD = (-1, -1)
-#: The index pair of the ``"free"`` family's one slot: its polygons are drawn per sample.
-FREE = (-2, -2)
+FREE = (-2, -2)  #: The index pair of the ``"free"`` family's one slot (drawn per sample).
 # What a scenario unit may be: the lengths a robot placement can map (opah.robot.placement).
 UNITS = ("m", "dm", "cm", "mm")
 KEYS = (
@@ -318,9 +317,8 @@ class Scenario:
 
     def index_pairs(self) -> list[tuple[int, int]]:
         """The (i, j) indices into :attr:`waypoints` of each candidate polygon's P1, P2;
-        :data:`CHORD` for the chord polygon, :data:`FREE` for the free family's one slot.
-        ``"auto"``: the chord, the free slot, then every pair (the candidates :func:`opah.plan`
-        may try)."""
+        :data:`CHORD` for the chord, :data:`FREE` for the free family's one slot; ``"auto"``:
+        the chord, the free slot, then every pair (what :func:`opah.plan` may try)."""
         n = len(self.waypoints)
         c = self.candidates
         if c == "chord":
@@ -331,8 +329,7 @@ class Scenario:
             # No point obstacle, no polygon of the paper's families: plan() goes to the
             # route stage (via points, or a route found by OMPL; opah.planning.route).
             return []
-        if c == "auto":
-            # The chord, the free slot, then every pair (the route stage last; opah.plan).
+        if c == "auto":  # the route stage last (opah.plan)
             return [CHORD, FREE, *combinations(range(n), 2)]
         need = {"rows": 2, "pairs": 2, "permutations": 2}
         if isinstance(c, str):

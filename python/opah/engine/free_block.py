@@ -137,9 +137,6 @@ class FreeSweepSpec(SweepSpec):
     def op(self, metrics) -> np.ndarray:
         return np.asarray(self.objective.op(metrics), dtype=float)
 
-    def block_data(self, polygon: int, block: int, hints=None, cancel=None) -> FreeBlockData:
-        return FreeBlockData(self, polygon, block, hints, cancel)
-
 
 class FreeBlockData:
     """Block ``block`` of the free family: the interface of
@@ -228,3 +225,6 @@ class FreeBlockData:
                 one = [(b.jerk_weight * x + b.constant) * (1.0 - 1e-6) for x in j]
                 self._bound = one[0] + one[1]
         return self._bound[rows]
+
+
+FreeSweepSpec.block_class = FreeBlockData  # type: ignore[assignment]

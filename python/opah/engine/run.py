@@ -19,6 +19,7 @@ from .. import _core
 from ..errors import Cancelled
 from . import threads as _threads
 from .allocator import restore_dynamic_thresholds
+from .block import BlockData
 from .spec import SweepSpec
 
 #: Sweeps whose hints a process keeps (one runs at a time in the common case).
@@ -90,7 +91,7 @@ def reduce_group(spec: SweepSpec, blocks, reducers, hints=None, cancel=None, swe
         if cancel is not None and cancel.is_cancelled:
             raise Cancelled("the sweep was cancelled")
         hints = shared_hints(sweep_id, reducers, hints)
-        data = spec.block_data(k, b, hints, cancel)
+        data = (spec.block_class or BlockData)(spec, k, b, hints, cancel)
         parts = [None] * len(reducers)
         for i in order:
             parts[i] = reducers[i].block(data)

@@ -25,6 +25,10 @@ CELL_CACHE = 4
 
 @dataclass(frozen=True)
 class SweepSpec:
+    #: The class of a block's data, when not :class:`~opah.engine.block.BlockData` (a
+    #: family that draws its polygons, :mod:`opah.engine.free_block`).
+    block_class = None
+
     scenario: Scenario
     stream: Stream
 
@@ -97,12 +101,6 @@ class SweepSpec:
     def op(self, metrics) -> np.ndarray:
         """OP of metric arrays under the scenario's objective."""
         return np.asarray(self.scenario.objective.op(metrics), dtype=float)
-
-    def block_data(self, polygon: int, block: int, hints=None, cancel=None):
-        """The :class:`~opah.engine.block.BlockData` of one block (what the reducers read)."""
-        from .block import BlockData  # block.py imports this module
-
-        return BlockData(self, polygon, block, hints, cancel)
 
     def __getstate__(self):
         return {"scenario": self.scenario, "stream": self.stream}
