@@ -258,7 +258,12 @@ def _points_beside_the_hole():
     P2, goal), whose points all have y ≤ 0."""
     pts = [Point([-0.25, -0.3, -0.1]), Point([0.25, -0.3, -0.1])]
     sc = opah.examples.scene("wall_hole")
-    return sc.replace(obstacles=[*sc.obstacles, *pts], candidates="auto", samples=2000)
+    # "auto" sweeps free polygons before the pairs: draw their inner points where the
+    # pairs' are (a small box around y = −0.3), so that they do not find the hole either.
+    region = {"type": "box", "low": [-0.26, -0.31, -0.11], "high": [0.26, -0.29, -0.09]}
+    return sc.replace(
+        obstacles=[*sc.obstacles, *pts], candidates="auto", samples=2000, control_region=region
+    )
 
 
 def test_auto_hands_over_to_the_route_stage_when_no_polygon_clears():

@@ -174,9 +174,9 @@ def plan(
                 time_budget=left,
             )
             if not res.ok and arm_clearance is None and _ends_problem(asked) is None:
-                res = _route_after_sweep(
-                    asked, res.reason, res.settings, res.timings, t_start, time_budget
-                )
+                swept = {**res.settings, "family": res.scenario.candidates}
+                why = res.reason or "no pair clears"
+                res = _route_after_sweep(asked, why, swept, res.timings, t_start, time_budget)
         res.settings.update(candidates="auto", free=reason)
         res.settings.setdefault("family", res.scenario.candidates)
         res.timings["total"] = time.perf_counter() - t_start
