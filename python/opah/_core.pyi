@@ -153,6 +153,16 @@ def stream_shapes(
     low: tuple[float, float, float],
     high: tuple[float, float, float],
 ) -> _F64: ...
+def segment_stats(values: _F64, offsets: npt.NDArray[np.int64]) -> dict[str, npt.NDArray[Any]]: ...
+def epsilon_archive(
+    objectives: _F64,
+    polygon: npt.NDArray[np.int64],
+    sample: npt.NDArray[np.int64],
+    side: npt.NDArray[np.int64],
+    lo: tuple[float, float, float, float],
+    widths: tuple[float, float, float, float],
+    hint: _F64,
+) -> npt.NDArray[np.int64]: ...
 def unit_shapes(
     u: _F64, low: tuple[float, float, float], high: tuple[float, float, float]
 ) -> _F64: ...

@@ -12,6 +12,7 @@
 //! - [`geom`]: the one vector type and the one Horner evaluator;
 //! - [`stream`]: the λ draws of a sweep block, bit for bit numpy's;
 //! - [`cells`]: a uniform grid of λ-cells and the lookup of a block's rows in it;
+//! - [`reduce`]: what a sweep block reduces to: metric summaries, the ε-dominance archive;
 //! - [`cancel`]: a cancellation token polled by the batch loops;
 //! - [`error`]: the error type.
 
@@ -21,6 +22,7 @@ pub mod curve;
 pub mod error;
 pub mod evaluate;
 pub mod geom;
+pub mod reduce;
 pub mod robot;
 pub mod scene;
 pub mod stream;

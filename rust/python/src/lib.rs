@@ -12,6 +12,7 @@ mod curve;
 mod error;
 mod evaluate;
 mod per_polygon;
+mod reduce;
 mod robot;
 mod scene;
 mod smoothness;
@@ -33,5 +34,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     cells::register(m)?;
     smoothness::register(m)?;
     per_polygon::register(m)?;
+    reduce::register(m)?;
     Ok(())
 }

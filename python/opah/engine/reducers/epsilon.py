@@ -34,9 +34,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ... import _core
 from ...errors import OpahError
 from ...evaluate import batch_metrics
-from ..pareto import dominated_by_any, elite, nondominated
+from ..pareto import elite
 from .base import Reducer
 from .front import OBJECTIVES, Front
 
@@ -108,24 +109,21 @@ class EpsilonFront(Reducer):
 
     def archive(self, f: Front, hint: np.ndarray | None = None) -> Front:
         """The archive of the curves of ``f``, sorted by (polygon, sample, side); curves in a
-        box that a box of ``hint`` (boxes holding valid curves) dominates are left out."""
+        box that a box of ``hint`` (boxes holding valid curves) dominates are left out.
+        Computed by the core (``opah._core.epsilon_archive``)."""
+        self._check_prepared()
         if len(f) == 0:
             return f
-        box = self.boxes(f.objectives)
-        if hint is not None and len(hint):
-            keep = np.flatnonzero(~dominated_by_any(hint, box))
-            f, box = f.take(keep), box[keep]
-        scaled = ((f.objectives - self.lo) / self.widths).sum(axis=1)
-        # Least curve of each box: sort by box, then by the order within a box. Many curves
-        # share a box, so the dominance checks below run on one row per box.
-        keys = (f.side, f.sample, f.polygon, *f.objectives.T[::-1], scaled, *box.T[::-1])
-        order = np.lexsort(keys)
-        b = box[order]
-        first = np.ones(len(order), bool)
-        first[1:] = (b[1:] != b[:-1]).any(axis=1)
-        reps = order[first]
-        keep = reps[nondominated(box[reps])]
-        return f.take(keep).canonical()
+        keep = _core.epsilon_archive(
+            np.ascontiguousarray(f.objectives, dtype=np.float64),
+            np.ascontiguousarray(f.polygon, dtype=np.int64),
+            np.ascontiguousarray(f.sample, dtype=np.int64),
+            np.ascontiguousarray(f.side, dtype=np.int64),
+            tuple(self.lo.tolist()),
+            tuple(self.widths.tolist()),
+            np.ascontiguousarray(np.zeros((0, 4)) if hint is None else hint, dtype=np.float64),
+        )
+        return f.take(keep)
 
     def result(self, spec, partial: Front) -> Front:
         """The archive, with the box widths it was built with (``Front.widths``)."""
@@ -181,10 +179,6 @@ class EpsilonFront(Reducer):
             return b
         if len(b) == 0:
             return a
-        # Drop what the other side's boxes dominate before the archive of the union.
-        ba, bb = self.boxes(a.objectives), self.boxes(b.objectives)
-        a = a.take(np.flatnonzero(~dominated_by_any(bb, ba)))
-        b = b.take(np.flatnonzero(~dominated_by_any(ba, bb)))
         return self.archive(Front.concat(a, b))
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ... import _core
 from ...curve.bezier import METRICS
 from .. import exact
 from ..histogram import LogHistogram
@@ -47,6 +48,47 @@ class MetricStats:
             LogHistogram.of(v),
             int((~ok).sum()),
         )
+
+    @classmethod
+    def of_segments(cls, values: np.ndarray, offsets: np.ndarray) -> list[list[MetricStats]]:
+        """``out[j][c]``: the summary of row c of ``values`` (C, n) over its columns
+        ``offsets[j] … offsets[j + 1] − 1``; each the same as :meth:`of` of that slice (the
+        core computes them, in parallel)."""
+        values = np.ascontiguousarray(values, dtype=np.float64)
+        d = _core.segment_stats(values, np.ascontiguousarray(offsets, dtype=np.int64))
+        rows = values.shape[0]
+        ho, hid, hc = d["hist_offsets"], d["hist_ids"], d["hist_counts"]
+        out = []
+        for j in range(len(offsets) - 1):
+            row = []
+            for c in range(rows):
+                count, nonfinite = int(d["count"][j, c]), int(d["nonfinite"][j, c])
+                if count == 0:
+                    row.append(cls(nonfinite=nonfinite))
+                    continue
+                total = float(d["sum"][j, c])
+                if math.isnan(total):  # an intermediate overflow: math.fsum says so
+                    v = values[c, offsets[j] : offsets[j + 1]]
+                    total = math.fsum(v[np.isfinite(v)].tolist())
+                h0, h1 = ho[j * rows + c], ho[j * rows + c + 1]
+                hist = LogHistogram(
+                    hid[h0:h1].copy(),
+                    hc[h0:h1].copy(),
+                    int(d["zeros"][j, c]),
+                    int(d["negatives"][j, c]),
+                )
+                row.append(
+                    cls(
+                        count,
+                        float(d["min"][j, c]),
+                        float(d["max"][j, c]),
+                        [total],
+                        hist,
+                        nonfinite,
+                    )
+                )
+            out.append(row)
+        return out
 
     def merge(self, o: MetricStats) -> MetricStats:
         return MetricStats(
@@ -106,15 +148,14 @@ class MetricSummary(Reducer):
         return {}
 
     def block(self, data) -> dict:
-        vals: dict[str, list[np.ndarray]] = {n: [] for n in SUMMARY_METRICS}
+        cols = []
         for side in (0, 1):
             rows = data.valid_rows(side)
             met = data.metrics(side, rows)
-            for n in METRICS:
-                vals[n].append(met[n])
-            vals["op"].append(data.spec.op(met))
-        stats = {n: MetricStats.of(np.concatenate(v)) for n, v in vals.items()}
-        return {data.polygon: stats}
+            cols.append(np.stack([*(met[n] for n in METRICS), data.spec.op(met)]))
+        values = np.concatenate(cols, axis=1)  # (7, valid curves): side 0's, then side 1's
+        (stats,) = MetricStats.of_segments(values, np.array([0, values.shape[1]]))
+        return {data.polygon: dict(zip(SUMMARY_METRICS, stats, strict=True))}
 
     def merge(self, a: dict, b: dict) -> dict:
         out = dict(a)
