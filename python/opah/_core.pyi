@@ -79,6 +79,21 @@ def batch_metrics(
     cancel: CancelToken | None = None,
     accuracy: str = "default",
 ) -> dict[str, _F64]: ...
+def batch_evaluate_runs(
+    control_points: _F64,
+    index: npt.NDArray[np.int64],
+    shapes: _F64,
+    domain: str,
+    scene: SceneCore | None = None,
+    tool_radius: float = 0.0,
+    margin: float | None = None,
+    tolerance: float | None = None,
+    metrics: bool = True,
+    cancel: CancelToken | None = None,
+) -> dict[str, _F64]: ...
+def batch_jerk_energy_runs(
+    control_points: _F64, index: npt.NDArray[np.int64], shapes: _F64, domain: str
+) -> _F64: ...
 def batch_jerk_energy(control_points: _F64, shapes: _F64, domain: str) -> _F64: ...
 def batch_metrics_work(
     control_points: _F64, shapes: _F64, domain: str, accuracy: str = "default"
@@ -163,6 +178,14 @@ def epsilon_archive(
     widths: tuple[float, float, float, float],
     hint: _F64,
 ) -> npt.NDArray[np.int64]: ...
+def stream_shapes_batch(
+    entropy: list[int],
+    spawn_prefix: list[int],
+    pool_size: int,
+    keys: list[tuple[int, int, int]],
+    low: tuple[float, float, float],
+    high: tuple[float, float, float],
+) -> _F64: ...
 def unit_shapes(
     u: _F64, low: tuple[float, float, float], high: tuple[float, float, float]
 ) -> _F64: ...

@@ -296,7 +296,11 @@ class Objective:
         scale = self.scale
         if self.normalize == "chord":
             raw = raw * scale[primary]
-        op = raw @ np.asarray([self.values[i] for i in primary], dtype=float)
+        # Term by term, elementwise: a matrix product's rounding depends on how many rows
+        # share the call and where they sit, and a curve's OP must not.
+        op = np.zeros(raw.shape[:-1])
+        for j, i in enumerate(primary):
+            op = op + raw[..., j] * self.values[i]
         extra = None
         for i in self._weighted():
             part = np.asarray(metrics[self.terms[i].metric], dtype=float) * (

@@ -49,8 +49,10 @@ def reference(scenario):
 
 @pytest.fixture(scope="module")
 def brute(scenario):
-    """Every curve of the sweep evaluated at once, without the engine."""
-    from opah.objectives import op_value
+    """Every curve of the sweep evaluated at once, without the engine. OP is Eq. 7's weighted
+    sum taken term by term, left to right, for each curve on its own (a matrix product's
+    rounding would depend on the rows sharing it)."""
+    from opah.objectives import objective_terms
 
     spec = SweepSpec(
         scenario, Stream(np.random.SeedSequence(7), 600, scenario.shape_box, block_size=BLOCK)
@@ -63,7 +65,9 @@ def brute(scenario):
         for side, sh in ((0, a), (1, b)):
             ok = opah.check_obstacles(p, sh, scenario.obstacles, scenario.margin, domain="any")
             met = opah.batch_metrics(p, sh, domain="any")
-            op = op_value(met, scenario.weights, scenario.chord)
+            t = objective_terms(met, scenario.chord)
+            w = scenario.weights
+            op = ((t[:, 0] * w[0] + t[:, 1] * w[1]) + t[:, 2] * w[2]) + t[:, 3] * w[3]
             rows.append((k, side, sh, ok, met, op))
     return rows
 
@@ -359,13 +363,14 @@ def test_thread_count_from_the_environment(monkeypatch):
 
 
 def test_memory_does_not_grow_with_samples(scenario):
-    """The planner's reducers keep O(K) state: the partial of 40 blocks is as small as of 1."""
+    """The planner's reducers keep O(K) state: the partial of 40 blocks per polygon is as small
+    as of one block per polygon (counts are per polygon held)."""
     spec = SweepSpec(
         scenario,
         Stream(np.random.SeedSequence(1), 40 * BLOCK, scenario.shape_box, block_size=BLOCK),
     )
     reds = (ValidCounts(), BestPairs(10))
-    one = reduce_group(spec, spec.blocks()[:1], reds)
+    one = reduce_group(spec, [(k, 0) for k in range(spec.n_polygons)], reds)
     many = reduce_group(spec, spec.blocks(), reds)
     assert len(pickle.dumps(many)) <= len(pickle.dumps(one)) + 64
 

@@ -12,6 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..scene.clearance import batch_clearance
+from ..objectives import TERMS
+from .bound import op_lower_bound_rows
 from .cells import UNDECIDED
 from .spec import SweepSpec
 
@@ -19,11 +21,16 @@ SIDES = (0, 1)  # 0: the curve r(λ), 1: its partner r(λ*)
 
 
 class BlockData:
-    """The draws and the margin check of block ``block`` of polygon ``polygon``.
+    """The draws and the margin check of block ``block`` of polygon ``polygon``, or (with
+    :meth:`batch`) of several (polygon, block) pairs at once, their rows one after another.
 
     Attributes:
-        shapes: (2, n, 3) λ (side 0) and λ* (side 1) of the block's n pairs.
-        samples: (n,) the pairs' sample indices within the polygon.
+        pairs: the (polygon, block) pairs, in order; ``segments`` (len(pairs) + 1,) the
+            offsets of their rows.
+        polygon: the polygon of a single block (None for a batch); ``row_polygon`` (n,)
+            int64 the polygon of every row.
+        shapes: (2, n, 3) λ (side 0) and λ* (side 1) of the n pairs.
+        samples: (n,) the pairs' sample indices within their polygons.
         valid: (2, n) bool, clearance ≥ margin (certified).
         margin_clearance: (2, n) the margin pass's values (see :func:`opah.batch_clearance`);
             for curves decided by their λ-cell, margin + G when clear (a certified lower
@@ -31,19 +38,17 @@ class BlockData:
         hints: {reducer name: hint} from the sweep so far (see Reducer.hint), e.g. the
             current K-th best OP_sum: pairs whose certified bound exceeds it cannot enter
             the best K.
+
+    Every value is per curve: the same whichever block or batch the curve is computed in.
     """
 
     def __init__(
         self, spec: SweepSpec, polygon: int, block: int, hints: dict | None = None, cancel=None
     ):
-        self.spec = spec
-        self.cancel = cancel  # an opah.CancelToken: a running core call stops within a chunk
+        self._setup(spec, [(polygon, block)], hints, cancel)
         self.polygon = polygon
-        self.block = block
-        self.hints = dict(hints or {})
-        first, n = spec.stream.block_rows(block)
-        self.samples = np.arange(first, first + n, dtype=np.int64)
         self.shapes = spec.stream.pair_shapes(polygon, block)
+        n = self.n
         sc = spec.scenario
         p = spec.polygons[polygon]
         both = self.shapes.reshape(2 * n, 3)  # a view: λ rows, then λ* rows
@@ -67,10 +72,44 @@ class BlockData:
                     domain="any",
                     cancel=cancel,
                 )
+        self._finish(clear)
+
+    @classmethod
+    def batch(cls, spec: SweepSpec, pairs, hints: dict | None = None, cancel=None) -> BlockData:
+        """The blocks ``pairs`` [(polygon, block), …] as one: one core call per stage for all
+        of them. For polygons without λ-cells (:meth:`SweepSpec.batch_blocks` > 1)."""
+        self = cls.__new__(cls)
+        self._setup(spec, list(pairs), hints, cancel)
+        self.polygon = None
+        self.shapes = spec.stream.batch_shapes(self.pairs)
+        sc = spec.scenario
+        both = self.shapes.reshape(2 * self.n, 3)
+        clear = spec.evaluate_rows(
+            np.concatenate([self.row_polygon, self.row_polygon]), both, clearance=True
+        )["clearance"]
+        self._finish(clear)
+        return self
+
+    def _setup(self, spec: SweepSpec, pairs, hints, cancel) -> None:
+        self.spec = spec
+        self.cancel = cancel  # an opah.CancelToken: a running core call stops within a chunk
+        self.pairs = pairs
+        self.hints = dict(hints or {})
+        rows = [spec.stream.block_rows(b) for _, b in pairs]
+        self.segments = np.cumsum([0, *(n for _, n in rows)]).astype(np.int64)
+        self.samples = np.concatenate(
+            [np.arange(first, first + n, dtype=np.int64) for first, n in rows]
+        )
+        self.row_polygon = np.repeat(
+            np.array([k for k, _ in pairs], np.int64), np.diff(self.segments)
+        )
+
+    def _finish(self, clear: np.ndarray) -> None:
+        n = self.n
         self.margin_clearance = clear.reshape(2, n)
-        self.valid = self.margin_clearance >= sc.margin
+        self.valid = self.margin_clearance >= self.spec.scenario.margin
         # Only rows marked in have are ever read: no need to fill (and fault in) the rest.
-        self.columns = spec.metric_names  # METRICS, and the smoothness terms when weighed
+        self.columns = self.spec.metric_names  # METRICS, and the smoothness terms when weighed
         self._metrics = np.empty((2, n, len(self.columns)))
         self.have = np.zeros((2, n), bool)
         self._bound: np.ndarray | None = None
@@ -81,6 +120,8 @@ class BlockData:
 
     @property
     def control_points(self) -> np.ndarray:
+        """(4, 3) the polygon of a single block."""
+        assert self.polygon is not None, "a batch has several polygons"
         return self.spec.polygons[self.polygon]
 
     def _compute(self, need: list[np.ndarray]) -> None:
@@ -89,12 +130,30 @@ class BlockData:
         if not sum(counts):
             return
         shapes = np.concatenate([self.shapes[side, r] for side, r in enumerate(need)])
-        met = self.spec.batch_metrics(self.control_points, shapes, cancel=self.cancel)
+        if self.polygon is not None:
+            met = self.spec.batch_metrics(self.control_points, shapes, cancel=self.cancel)
+        else:
+            rows = np.concatenate([self.row_polygon[r] for r in need])
+            met = self.spec.evaluate_rows(rows, shapes, metrics=True, cancel=self.cancel)
         cols = np.stack([met[name] for name in self.columns], axis=1)
         self._metrics[0, need[0]] = cols[: counts[0]]
         self._metrics[1, need[1]] = cols[counts[0] :]
         for side, r in enumerate(need):
             self.have[side, r] = True
+
+    def _batch_bound(self) -> np.ndarray:
+        """(n,) the OP bound of the pairs of a batch, every polygon in one core call."""
+        obj = self.spec.scenario.objective
+        if not obj.bounded_by_paper_terms:
+            return np.full(self.n, -np.inf)
+        ids, local = np.unique(self.row_polygon, return_inverse=True)
+        both = op_lower_bound_rows(
+            self.spec.polygons[ids],
+            np.concatenate([local, local]),
+            self.shapes.reshape(-1, 3),
+            *obj.part(TERMS),
+        )
+        return both[: self.n] + both[self.n :]
 
     def _missing(self, side: int, rows: np.ndarray) -> np.ndarray:
         return rows[~self.have[side, rows]]
@@ -132,9 +191,12 @@ class BlockData:
         if self._bound is None:
             # Over the whole block once: cheaper than gathering the rows' λ first, and each
             # value is the same elementwise arithmetic either way.
-            bound = self.spec.bounds[self.polygon]
-            if bound is None:  # an objective without a certified bound: nothing is pruned
-                self._bound = np.full(len(self.shapes[0]), -np.inf)
+            if self.polygon is not None:
+                bound = self.spec.bound(self.polygon)
+                if bound is None:  # an objective without a certified bound: nothing is pruned
+                    self._bound = np.full(self.n, -np.inf)
+                else:
+                    self._bound = bound(self.shapes[0]) + bound(self.shapes[1])
             else:
-                self._bound = bound(self.shapes[0]) + bound(self.shapes[1])
+                self._bound = self._batch_bound()
         return self._bound[rows]

@@ -53,3 +53,21 @@ class OpBound:
 def op_lower_bound(p: np.ndarray, shapes: np.ndarray, weights, scale: np.ndarray) -> np.ndarray:
     """(n,) a certified lower bound of OP for curves on polygon ``p`` (4, 3)."""
     return OpBound.of(p, weights, scale)(shapes)
+
+
+def op_lower_bound_rows(
+    polygons: np.ndarray, index: np.ndarray, shapes: np.ndarray, weights, scale: np.ndarray
+) -> np.ndarray:
+    """(n,) :class:`OpBound`'s bound for row s of ``shapes`` (n, 3) on polygon
+    ``polygons[index[s]]`` ((u, 4, 3)), for many polygons in one core call. The constants are
+    taken row-wise, so they may differ from :meth:`OpBound.of` in the last bit; the 1e-6
+    allowance covers that, and a bound only decides what is evaluated, never the result."""
+    p = np.ascontiguousarray(polygons, dtype=np.float64)
+    chord = np.sqrt(((p[:, 3] - p[:, 0]) ** 2).sum(axis=1))
+    inner = np.sqrt(((p[:, 2] - p[:, 1]) ** 2).sum(axis=1))
+    w = np.asarray(weights, dtype=float) * scale
+    constant = w[2] * (chord + inner) + w[3] * chord
+    jerk = _core.batch_jerk_energy_runs(
+        p, np.ascontiguousarray(index, dtype=np.int64), np.ascontiguousarray(shapes), "any"
+    )
+    return (w[0] * jerk + constant[index]) * (1.0 - 1e-6)

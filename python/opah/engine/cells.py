@@ -57,6 +57,20 @@ UNDECIDED, CLEAR, BLOCKED = 0, 1, 2
 ENABLED = True
 
 
+def _finest(curves: int) -> int:
+    """Cells per axis of the finest grid for ``curves`` curves in the box."""
+    finest = 1
+    while finest < FINEST and (2 * finest) ** 3 * CURVES_PER_CELL <= curves:
+        finest *= 2
+    return finest
+
+
+def worth_building(curves: int) -> bool:
+    """False when :meth:`ClearCells.build` returns None for ``curves`` curves whatever the
+    polygon (too few curves to fill the coarsest useful grid)."""
+    return ENABLED and _finest(curves) >= 4
+
+
 _T = np.linspace(0.0, 1.0, 2001)
 _S = 1.0 - _T
 _W = np.stack([_S**3 * _T, 1.5 * _S**2 * _T**2, _S * _T**3], axis=1)  # (2001, 3) w_k(t)
@@ -185,9 +199,7 @@ class ClearCells:
         cp = np.asarray(control_points, dtype=np.float64)
         low = np.asarray(low, dtype=np.float64)
         high = np.asarray(high, dtype=np.float64)
-        finest = 1
-        while finest < FINEST and (2 * finest) ** 3 * CURVES_PER_CELL <= curves:
-            finest *= 2
+        finest = _finest(curves)
         if finest < 4 or len(scene) == 0:
             return None
         size = float(max(np.linalg.norm(a - b) for a in cp for b in cp))

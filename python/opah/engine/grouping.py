@@ -29,8 +29,13 @@ _SMOOTH = 0.3  # weight of the latest task in the running seconds per block
 class Groups:
     """Hands out consecutive groups of ``blocks``; :meth:`record` what each one took."""
 
-    def __init__(self, blocks: list, workers: int, task_cost: float, single: bool = False):
+    def __init__(
+        self, blocks: list, workers: int, task_cost: float, single: bool = False, unit: int = 1
+    ):
+        """``unit``: blocks a task runs as one batch (SweepSpec.batch_blocks); groups are
+        whole batches."""
         self.blocks = blocks
+        self.unit = max(1, unit)
         self.workers = max(1, workers)
         self.task_cost = task_cost
         self.single = single
@@ -56,6 +61,7 @@ class Groups:
             left = len(self.blocks) - self.taken
             n = max(1, min(n, math.ceil(left / (2 * self.workers))))
             self.size = n
+        n = self.unit * math.ceil(n / self.unit)
         group = self.blocks[self.taken : self.taken + n]
         self.taken += len(group)
         self.count += 1
@@ -82,7 +88,7 @@ class Lanes:
     most blocks left. :meth:`take` returns (group, worker address).
     """
 
-    def __init__(self, blocks: list, workers: list[str], task_cost: float):
+    def __init__(self, blocks: list, workers: list[str], task_cost: float, unit: int = 1):
         """``workers``: one address per worker thread (a worker of n threads n times)."""
         polygons = list(dict.fromkeys(k for k, _ in blocks))  # in the sweep's order
         lane_of = {k: i % len(workers) for i, k in enumerate(polygons)}
@@ -90,7 +96,7 @@ class Lanes:
         for kb in blocks:
             per_lane[lane_of[kb[0]]].append(kb)
         self.workers = workers
-        self.lanes = [Groups(b, 1, task_cost) for b in per_lane]
+        self.lanes = [Groups(b, 1, task_cost, unit=unit) for b in per_lane]
         self.pending = [0] * len(workers)  # tasks in flight per worker
         self.count = 0
 

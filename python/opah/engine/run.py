@@ -87,11 +87,19 @@ def reduce_group(spec: SweepSpec, blocks, reducers, hints=None, cancel=None, swe
     order = sorted(range(len(reducers)), key=lambda i: not reducers[i].needs_every_valid_curve)
     total = None
     hints = dict(hints or {})
-    for k, b in blocks:
+    # Small blocks of many polygons run as batches, one core call per stage for all of them
+    # (streamed rows go block by block).
+    unit = 1 if any(getattr(r, "streams", False) for r in reducers) else spec.batch_blocks
+    for i in range(0, len(blocks), unit):
         if cancel is not None and cancel.is_cancelled:
             raise Cancelled("the sweep was cancelled")
         hints = shared_hints(sweep_id, reducers, hints)
-        data = (spec.block_class or BlockData)(spec, k, b, hints, cancel)
+        batch = blocks[i : i + unit]
+        if len(batch) == 1:
+            (k, b) = batch[0]
+            data = (spec.block_class or BlockData)(spec, k, b, hints, cancel)
+        else:
+            data = BlockData.batch(spec, batch, hints, cancel)
         parts = [None] * len(reducers)
         for i in order:
             parts[i] = reducers[i].block(data)

@@ -13,7 +13,10 @@ from functools import cached_property
 
 import numpy as np
 
+from .. import _core
+from ..objectives import PRIMARY, SOURCES
 from ..scenario import Scenario
+from ..scene.scene import as_scene
 from . import cells as _cells
 from .bound import OpBound
 from .cells import ClearCells
@@ -50,11 +53,66 @@ class SweepSpec:
         nb = self.stream.blocks_per_polygon
         return [(k, b) for k in range(self.n_polygons) for b in range(nb)]
 
-    @cached_property
-    def bounds(self) -> tuple[OpBound | None, ...]:
-        """The certified lower bound of OP per polygon, from the scenario's objective."""
-        obj = self.scenario.objective
-        return tuple(OpBound.for_objective(p, obj) for p in self.polygons)
+    def bound(self, polygon: int) -> OpBound | None:
+        """The certified lower bound of OP of polygon ``polygon``, from the scenario's
+        objective (None: it has none); built on first use, as a scenario may have 10⁵
+        polygons and a pruned sweep needs few of them."""
+        cache = self.__dict__.setdefault("_bounds", {})
+        if polygon not in cache:
+            cache[polygon] = OpBound.for_objective(self.polygons[polygon], self.scenario.objective)
+        return cache[polygon]
+
+    @property
+    def batch_blocks(self) -> int:
+        """Blocks a task runs as one batch (:meth:`BlockData.batch`): as many as fill
+        :attr:`Stream.block_size` pairs when every polygon has one block too small for λ-cells
+        (many polygons, few samples each), else 1. Only the work depends on it."""
+        st = self.stream
+        if self.block_class is not None:  # a spec with blocks of its own kind
+            return 1
+        if st.blocks_per_polygon != 1 or _cells.worth_building(2 * st.samples):
+            return 1
+        return max(1, st.block_size // max(1, st.samples))
+
+    def evaluate_rows(
+        self, row_polygon, shapes, *, metrics=False, clearance=False, cancel=None
+    ) -> dict[str, np.ndarray]:
+        """Per row s, the :attr:`metric_names` columns (``metrics``) and the margin pass's
+        clearance (``clearance``, as :func:`opah.batch_clearance` with the scenario's margin)
+        of the curve ``shapes[s]`` on polygon ``row_polygon[s]``: the values the one-polygon
+        calls give, in one core call for all polygons (the columns of other sources than
+        the metrics, e.g. the smoothness terms, one call per polygon)."""
+        row_polygon = np.asarray(row_polygon, dtype=np.int64)
+        ids, local = np.unique(row_polygon, return_inverse=True)
+        cp = np.ascontiguousarray(self.polygons[ids], dtype=np.float64)
+        sc = self.scenario
+        shapes = np.ascontiguousarray(shapes, dtype=np.float64)
+        out = dict(
+            _core.batch_evaluate_runs(
+                cp,
+                np.ascontiguousarray(local, dtype=np.int64),
+                shapes,
+                "any",
+                as_scene(sc.obstacles).core if clearance else None,
+                float(sc.tool_radius),
+                float(sc.margin) if clearance else None,
+                None,
+                metrics,
+                cancel,
+            )
+        )
+        for s in sc.objective.sources if metrics else ():
+            if s == PRIMARY:
+                continue
+            src = SOURCES[s]
+            extra = {n: np.empty(len(row_polygon)) for n in src.columns}
+            for j, k in enumerate(ids):
+                rows = np.flatnonzero(local == j)
+                got = src.compute(self.polygons[k], shapes[rows], cancel=cancel)
+                for n in src.columns:
+                    extra[n][rows] = got[n]
+            out.update(extra)
+        return out
 
     def cells(self, polygon: int, cancel=None) -> ClearCells | None:
         """The certified λ-cells of polygon ``polygon``, built on demand in each process.

@@ -180,6 +180,17 @@ class Stream:
         u = np.ascontiguousarray(self.unit(polygon, block))
         return _core.unit_shapes(u, box.low, box.high)
 
+    def batch_shapes(self, pairs) -> np.ndarray:
+        """(2, N, 3): :meth:`pair_shapes` of the blocks ``pairs`` [(polygon, block), …], one
+        after another (one core call for uniform draws)."""
+        box = self.box
+        s = self.seed
+        entropy, prefix = seed_words(s.entropy), seed_words(s.spawn_key)
+        if self.sampling != "uniform" or entropy is None or prefix is None:
+            return np.concatenate([self.pair_shapes(k, b) for k, b in pairs], axis=1)
+        keys = [(int(k), int(b), self.block_rows(b)[1]) for k, b in pairs]
+        return _core.stream_shapes_batch(entropy, prefix, s.pool_size, keys, box.low, box.high)
+
     def shapes(self, polygon: int, block: int) -> tuple[np.ndarray, np.ndarray]:
         """(λ (n, 3), λ* (n, 3)) of one block, C-contiguous."""
         both = self.pair_shapes(polygon, block)

@@ -252,8 +252,9 @@ def reduce_sweep(
         # Polygons dealt to Dask workers (each builds its polygons' cells once); streamed
         # partials need the canonical order, so they never take lanes.
         addrs = None if streaming else be.lanes()
-        lanes = Lanes(blocks, addrs, cost) if addrs and len(addrs) > 1 else None
-        groups = Groups(blocks, be.workers, cost, single=executor is None)
+        unit = 1 if streaming else spec.batch_blocks
+        lanes = Lanes(blocks, addrs, cost, unit) if addrs and len(addrs) > 1 else None
+        groups = Groups(blocks, be.workers, cost, single=executor is None, unit=unit)
         feed = lanes if lanes is not None else groups
         log.debug(
             "sweep: %d blocks of %d pairs on %s (%d workers, window %d, %.2f ms per task%s)",

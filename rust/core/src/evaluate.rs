@@ -42,6 +42,76 @@ pub fn batch_evaluate(
     Ok(Evaluated { metrics, clearance })
 }
 
+/// Runs of consecutive equal entries of `index`: (polygon, first row, end row).
+fn runs(index: &[usize]) -> Vec<(usize, usize, usize)> {
+    let mut out: Vec<(usize, usize, usize)> = Vec::new();
+    for (i, &k) in index.iter().enumerate() {
+        match out.last_mut() {
+            Some(r) if r.0 == k => r.2 = i + 1,
+            _ => out.push((k, i, i + 1)),
+        }
+    }
+    out
+}
+
+/// [`batch_evaluate`] over many polygons: row i of `shapes` is a curve on
+/// `polygons[index[i]]` (every index < polygons.len()). Consecutive rows of one polygon form a
+/// run; runs are evaluated in parallel, each as [`batch_evaluate`] on its polygon, so every
+/// curve's values are the ones a call on its own polygon gives. `metrics` false skips the
+/// metrics (then `Evaluated::metrics` is empty): the clearance alone.
+#[allow(clippy::too_many_arguments)]
+pub fn batch_evaluate_runs(
+    polygons: &[Polygon],
+    index: &[usize],
+    shapes: &[[f64; 3]],
+    domain: Domain,
+    tier: AccuracyTier,
+    scene: Option<(&Scene, BatchOptions)>,
+    metrics: bool,
+    cancel: &Cancel,
+) -> Result<Evaluated> {
+    use rayon::prelude::*;
+    let parts: Vec<(Vec<Metrics>, Option<Vec<f64>>)> = runs(index)
+        .into_par_iter()
+        .map(|(k, a, b)| {
+            let (p, rows) = (&polygons[k], &shapes[a..b]);
+            let met = if metrics { batch_metrics_with(p, rows, domain, tier, cancel)? } else { Vec::new() };
+            let clear = match scene {
+                Some((s, opt)) => {
+                    Some(batch_clearance_cancellable(p, rows, s, BatchOptions { domain, ..opt }, cancel)?)
+                }
+                None => None,
+            };
+            Ok((met, clear))
+        })
+        .collect::<Result<_>>()?;
+    let mut out =
+        Evaluated { metrics: Vec::new(), clearance: scene.map(|_| Vec::with_capacity(shapes.len())) };
+    for (met, clear) in parts {
+        out.metrics.extend(met);
+        if let (Some(all), Some(c)) = (out.clearance.as_mut(), clear) {
+            all.extend(c);
+        }
+    }
+    Ok(out)
+}
+
+/// The closed-form jerk energy of every curve of `shapes`, row i on `polygons[index[i]]`
+/// (as `curve::batch_jerk_energy` on each polygon), the runs of one polygon in parallel.
+pub fn batch_jerk_runs(
+    polygons: &[Polygon],
+    index: &[usize],
+    shapes: &[[f64; 3]],
+    domain: Domain,
+) -> Result<Vec<f64>> {
+    use rayon::prelude::*;
+    let parts: Vec<Vec<f64>> = runs(index)
+        .into_par_iter()
+        .map(|(k, a, b)| crate::curve::batch_jerk_energy(&polygons[k], &shapes[a..b], domain))
+        .collect::<Result<_>>()?;
+    Ok(parts.concat())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -79,5 +149,49 @@ mod tests {
             &Cancel::new(),
         );
         assert_eq!(none.metrics, fast.unwrap());
+    }
+
+    #[test]
+    fn runs_over_many_polygons_are_each_polygons_own_batch() {
+        let a = Polygon::new(&[0., 0., 0., 1., 2., 0., 3., 2., 1., 4., 0., 0.], 3).unwrap();
+        let b = Polygon::new(&[0., 0., 0., 1., -1., 0.5, 2., 2., 0., 3., 0., 1.], 3).unwrap();
+        let scene = Scene::new(vec![Obstacle::Sphere { center: [2.0, 3.0, 0.5], radius: 0.5 }]).unwrap();
+        let shapes: Vec<[f64; 3]> = (0..90).map(|i| [0.01 * i as f64, 0.5, 0.02 * i as f64]).collect();
+        let index: Vec<usize> = (0..90).map(|i| [0, 1, 0][i / 30]).collect();
+        let opt = BatchOptions { margin: Some(0.2), ..Default::default() };
+        let (d, t, c) = (Domain::Nonnegative, AccuracyTier::Default, Cancel::new());
+        let got = batch_evaluate_runs(
+            &[a.clone(), b.clone()],
+            &index,
+            &shapes,
+            d,
+            t,
+            Some((&scene, opt)),
+            true,
+            &c,
+        )
+        .unwrap();
+        let mut want = batch_evaluate(&a, &shapes[..30], d, t, Some((&scene, opt)), &c).unwrap();
+        for (p, r) in [(&b, 30..60), (&a, 60..90)] {
+            let e = batch_evaluate(p, &shapes[r], d, t, Some((&scene, opt)), &c).unwrap();
+            want.metrics.extend(e.metrics);
+            want.clearance.as_mut().unwrap().extend(e.clearance.unwrap());
+        }
+        assert_eq!(got, want);
+        let clear = batch_evaluate_runs(
+            &[a.clone(), b.clone()],
+            &index,
+            &shapes,
+            d,
+            t,
+            Some((&scene, opt)),
+            false,
+            &c,
+        )
+        .unwrap();
+        assert!(clear.metrics.is_empty());
+        assert_eq!(clear.clearance, want.clearance);
+        let jerk: Vec<f64> = want.metrics.iter().map(|m| m.jerk_energy).collect();
+        assert_eq!(batch_jerk_runs(&[a, b], &index, &shapes, d).unwrap(), jerk);
     }
 }

@@ -204,9 +204,54 @@ pub fn block_shapes(ss: &SeedSequence, n: usize, map: &UnitMap) -> [Vec<[f64; 3]
     [a, b]
 }
 
+/// The (λ, λ*) of many blocks, one after another: block (k, b, n) of `keys` draws from the
+/// SeedSequence of `entropy` with spawn key `prefix` + words(k) + words(b), as
+/// [`block_shapes`] does for it alone. Blocks are drawn in parallel.
+pub fn batch_shapes(
+    entropy: &[u32],
+    prefix: &[u32],
+    pool_size: usize,
+    keys: &[(u64, u64, usize)],
+    map: &UnitMap,
+) -> Result<[Vec<[f64; 3]>; 2]> {
+    use rayon::prelude::*;
+    let parts: Vec<[Vec<[f64; 3]>; 2]> = keys
+        .par_iter()
+        .map(|&(k, b, n)| {
+            let mut spawn = prefix.to_vec();
+            spawn.extend(int_words(k));
+            spawn.extend(int_words(b));
+            Ok(block_shapes(&SeedSequence::new(entropy, &spawn, pool_size)?, n, map))
+        })
+        .collect::<Result<_>>()?;
+    let mut out: [Vec<[f64; 3]>; 2] = Default::default();
+    for [a, b] in parts {
+        out[0].extend(a);
+        out[1].extend(b);
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn batch_shapes_are_each_blocks_own() {
+        let map = UnitMap::new([0.0; 3], [1.0; 3]);
+        let keys = [(0, 0, 5), (7, 1, 3), (1 << 40, 2, 4)];
+        let got = batch_shapes(&[42], &[], 4, &keys, &map).unwrap();
+        let mut want: [Vec<[f64; 3]>; 2] = Default::default();
+        for &(k, b, n) in &keys {
+            let spawn = [int_words(k), int_words(b)].concat();
+            let [x, y] = block_shapes(&SeedSequence::new(&[42], &spawn, 4).unwrap(), n, &map);
+            want[0].extend(x);
+            want[1].extend(y);
+        }
+        assert_eq!(got, want);
+        assert_eq!(int_words(0), vec![0]);
+        assert_eq!(int_words(1 << 40), vec![0, 256]);
+    }
 
     // Values printed by numpy 2 (`SeedSequence(0).pool`, `.generate_state(4, np.uint64)`,
     // `PCG64(SeedSequence(0)).random_raw(2)`, `default_rng(0).random(2)`); the Python tests

@@ -2,7 +2,7 @@
 
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray2, PyArray3, PyReadonlyArrayDyn};
-use opah_core::stream::{block_shapes, block_unit, SeedSequence, UnitMap};
+use opah_core::stream::{batch_shapes, block_shapes, block_unit, SeedSequence, UnitMap};
 use pyo3::prelude::*;
 
 use crate::convert::slice;
@@ -51,6 +51,24 @@ pub fn stream_shapes<'py>(
     Ok(pairs_out(py, rows))
 }
 
+/// stream_shapes_batch(entropy, spawn_prefix, pool_size, keys, low, high) -> (2, N, 3): the
+/// blocks `keys` [(polygon, block, n), …] of `stream_shapes` one after another, block (k, b)
+/// with spawn key `spawn_prefix` + k's words + b's words; drawn in parallel, GIL released.
+#[pyfunction]
+pub fn stream_shapes_batch<'py>(
+    py: Python<'py>,
+    entropy: Vec<u32>,
+    spawn_prefix: Vec<u32>,
+    pool_size: usize,
+    keys: Vec<(u64, u64, usize)>,
+    low: [f64; 3],
+    high: [f64; 3],
+) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    let map = UnitMap::new(low, high);
+    let rows = py.detach(|| batch_shapes(&entropy, &spawn_prefix, pool_size, &keys, &map)).map_err(to_py)?;
+    Ok(pairs_out(py, rows))
+}
+
 /// unit_shapes(u (n, 6), low, high) -> (2, n, 3): the map of `stream_shapes` on given variates
 /// (e.g. a Sobol block).
 #[pyfunction]
@@ -70,6 +88,7 @@ pub fn unit_shapes<'py>(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stream_unit, m)?)?;
     m.add_function(wrap_pyfunction!(stream_shapes, m)?)?;
+    m.add_function(wrap_pyfunction!(stream_shapes_batch, m)?)?;
     m.add_function(wrap_pyfunction!(unit_shapes, m)?)?;
     Ok(())
 }

@@ -123,9 +123,11 @@ class BestPairs(Reducer):
         then comes from a good polygon's pairs early, and the other polygons' blocks evaluate
         only the pairs whose bound is below it."""
         box = spec.stream.box
-        centre = ((np.asarray(box.low, float) + np.asarray(box.high, float)) / 2)[None]
-        op = [float(spec.op(spec.batch_metrics(p, centre))[0]) for p in spec.polygons]
-        return sorted(range(len(op)), key=lambda k: (op[k], k))
+        centre = (np.asarray(box.low, float) + np.asarray(box.high, float)) / 2
+        m = spec.n_polygons
+        # Every polygon's centre curve in one core call: the same values as one call each.
+        op = spec.op(spec.evaluate_rows(np.arange(m), np.tile(centre, (m, 1)), metrics=True))
+        return np.lexsort((np.arange(m), op)).tolist()
 
     def _evaluate(self, data, rows: np.ndarray) -> PairTable:
         metrics = data.pair_metric_array(rows)
@@ -137,7 +139,7 @@ class BestPairs(Reducer):
             axis=1,
         )
         return PairTable(
-            np.full(len(rows), data.polygon, np.int64),
+            data.row_polygon[rows],
             data.samples[rows],
             data.shapes[:, rows].transpose(1, 0, 2).copy(),
             metrics,

@@ -1,12 +1,18 @@
-"""Counts per polygon: curves drawn, valid curves, valid pairs (both curves valid)."""
+"""Counts per polygon: curves drawn, valid curves, valid pairs (both curves valid).
+
+A block's partial is sparse, the counts of the polygons it holds only, so a sweep over 10⁵
+polygons neither allocates nor adds 10⁵-long arrays per block; the result is dense.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .base import Reducer
+
+_FIELDS = ("curves", "valid_curves", "valid_pairs")
 
 
 @dataclass
@@ -20,28 +26,80 @@ class Counts:
     def __eq__(self, other) -> bool:
         if not isinstance(other, Counts):
             return NotImplemented
-        return all(
-            np.array_equal(getattr(self, k), getattr(other, k))
-            for k in ("curves", "valid_curves", "valid_pairs")
-        )
+        return all(np.array_equal(getattr(self, k), getattr(other, k)) for k in _FIELDS)
+
+
+@dataclass
+class SparseCounts:
+    """A partial: ``polygons`` (sorted, distinct int64) and their counts, (3, len) int64 in
+    the order curves, valid curves, valid pairs. ``polygons`` None: dense, every polygon
+    0 … size − 1 (a merge goes dense once it holds an eighth of them: adding a block to a dense
+    total is then one scatter, not a sorted union)."""
+
+    polygons: np.ndarray | None = field(default_factory=lambda: np.zeros(0, np.int64))
+    counts: np.ndarray = field(default_factory=lambda: np.zeros((3, 0), np.int64))
+    size: int = 0
+
+    @classmethod
+    def of(cls, polygons: np.ndarray, counts: np.ndarray, size: int) -> SparseCounts:
+        """Sums the columns of ``counts`` (3, n) that share a polygon."""
+        ids, inv = np.unique(np.asarray(polygons, np.int64), return_inverse=True)
+        out = np.zeros((3, len(ids)), np.int64)
+        np.add.at(out, (slice(None), inv), np.asarray(counts, np.int64))
+        return cls(ids, out, size)
+
+    def __len__(self) -> int:
+        return self.counts.shape[1]
+
+    def dense(self) -> np.ndarray:
+        """(3, size) the counts of every polygon."""
+        if self.polygons is None:
+            return self.counts
+        out = np.zeros((3, self.size), np.int64)
+        out[:, self.polygons] = self.counts
+        return out
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, SparseCounts):
+            return NotImplemented
+        return self.size == other.size and np.array_equal(self.dense(), other.dense())
 
 
 class ValidCounts(Reducer):
     name = "counts"
 
-    def empty(self, spec) -> Counts:
-        m = spec.n_polygons
-        return Counts(*(np.zeros(m, np.int64) for _ in range(3)))
+    def empty(self, spec) -> SparseCounts:
+        return SparseCounts(size=spec.n_polygons)
 
-    def block(self, data) -> Counts:
-        out = self.empty(data.spec)
-        k = data.polygon
-        out.curves[k] = 2 * data.n
-        out.valid_curves[k] = int(data.valid.sum())
-        out.valid_pairs[k] = int((data.valid[0] & data.valid[1]).sum())
-        return out
+    def block(self, data) -> SparseCounts:
+        seg = data.segments
+        valid = data.valid
+        vc = np.add.reduceat(valid.sum(axis=0), seg[:-1])
+        vp = np.add.reduceat(valid[0] & valid[1], seg[:-1])
+        counts = np.stack([2 * np.diff(seg), vc, vp]).astype(np.int64)
+        polygons = np.array([k for k, _ in data.pairs], np.int64)
+        return SparseCounts.of(polygons, counts, data.spec.n_polygons)
 
-    def merge(self, a: Counts, b: Counts) -> Counts:
-        return Counts(
-            a.curves + b.curves, a.valid_curves + b.valid_curves, a.valid_pairs + b.valid_pairs
-        )
+    def merge(self, a: SparseCounts, b: SparseCounts) -> SparseCounts:
+        if not len(a):
+            return b
+        if not len(b):
+            return a
+        if a.polygons is None or b.polygons is None:
+            big, small = (a, b) if a.polygons is None else (b, a)
+            out = big.counts.copy()
+            if small.polygons is None:
+                out += small.counts
+            else:
+                out[:, small.polygons] += small.counts  # distinct polygons
+            return SparseCounts(None, out, big.size)
+        ids = np.union1d(a.polygons, b.polygons)
+        if 8 * len(ids) >= a.size:
+            return self.merge(SparseCounts(None, a.dense(), a.size), b)
+        out = np.zeros((3, len(ids)), np.int64)
+        out[:, np.searchsorted(ids, a.polygons)] += a.counts  # distinct within each partial
+        out[:, np.searchsorted(ids, b.polygons)] += b.counts
+        return SparseCounts(ids, out, a.size)
+
+    def result(self, spec, partial: SparseCounts) -> Counts:
+        return Counts(*partial.dense())

@@ -165,7 +165,7 @@ class EpsilonFront(Reducer):
             rows, obj = rows[ok], obj[ok]
             parts.append(
                 Front(
-                    np.full(len(rows), data.polygon, np.int64),
+                    data.row_polygon[rows],
                     data.samples[rows],
                     np.full(len(rows), side, np.int64),
                     obj,

@@ -148,16 +148,34 @@ class MetricSummary(Reducer):
         return {}
 
     def block(self, data) -> dict:
+        # Per (polygon, block) of the data, its valid curves: side 0's, then side 1's (the
+        # order of the exact per-block sums is part of the result's definition).
+        order, offsets = [], [0]
+        for a, b in zip(data.segments[:-1], data.segments[1:], strict=True):
+            for side in (0, 1):
+                order.append(side * data.n + a + np.flatnonzero(data.valid[side, a:b]))
+            offsets.append(offsets[-1] + sum(len(o) for o in order[-2:]))
+        flat = np.concatenate(order) if order else np.zeros(0, np.int64)
         cols = []
         for side in (0, 1):
-            rows = data.valid_rows(side)
+            rows = flat[(flat >= data.n) == bool(side)] - side * data.n
             met = data.metrics(side, rows)
             cols.append(np.stack([*(met[n] for n in METRICS), data.spec.op(met)]))
-        values = np.concatenate(cols, axis=1)  # (7, valid curves): side 0's, then side 1's
-        (stats,) = MetricStats.of_segments(values, np.array([0, values.shape[1]]))
-        return {data.polygon: dict(zip(SUMMARY_METRICS, stats, strict=True))}
+        # Gather back into the per-segment order.
+        both = np.concatenate(cols, axis=1)
+        pos = np.empty(len(flat), np.int64)
+        pos[np.argsort(flat >= data.n, kind="stable")] = np.arange(len(flat))
+        values = both[:, pos]
+        stats = MetricStats.of_segments(values, np.array(offsets))
+        out: dict = {}
+        for (k, _), st in zip(data.pairs, stats, strict=True):
+            part = dict(zip(SUMMARY_METRICS, st, strict=True))
+            out[k] = _merge_maps(out[k], part) if k in out else part
+        return out
 
     def merge(self, a: dict, b: dict) -> dict:
+        if len(a) < len(b):  # copy the smaller: merging into a sweep's total stays O(block)
+            a, b = b, a
         out = dict(a)
         for k, v in b.items():
             out[k] = _merge_maps(out[k], v) if k in out else v
