@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..scene.clearance import batch_clearance
 from ..objectives import TERMS
+from ..scene.clearance import batch_clearance
 from .bound import op_lower_bound_rows
 from .cells import UNDECIDED
 from .spec import SweepSpec
@@ -82,7 +82,6 @@ class BlockData:
         self._setup(spec, list(pairs), hints, cancel)
         self.polygon = None
         self.shapes = spec.stream.batch_shapes(self.pairs)
-        sc = spec.scenario
         both = self.shapes.reshape(2 * self.n, 3)
         clear = spec.evaluate_rows(
             np.concatenate([self.row_polygon, self.row_polygon]), both, clearance=True
