@@ -46,7 +46,7 @@ class BlockData:
         self, spec: SweepSpec, polygon: int, block: int, hints: dict | None = None, cancel=None
     ):
         self._setup(spec, [(polygon, block)], hints, cancel)
-        self.polygon = polygon
+        self.polygon: int | None = polygon
         self.shapes = spec.stream.pair_shapes(polygon, block)
         n = self.n
         sc = spec.scenario

@@ -29,6 +29,13 @@ class Counts:
         return all(np.array_equal(getattr(self, k), getattr(other, k)) for k in _FIELDS)
 
 
+def _sum_by(inv: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
+    """(n,) int64: the sum of ``values`` at each index of ``inv``."""
+    out = np.zeros(n, np.int64)
+    np.add.at(out, inv, np.asarray(values, np.int64))
+    return out
+
+
 @dataclass
 class SparseCounts:
     """A partial: ``polygons`` (sorted, distinct int64) and their counts, (3, len) int64 in
@@ -45,7 +52,8 @@ class SparseCounts:
         """Sums the columns of ``counts`` (3, n) that share a polygon."""
         ids, inv = np.unique(np.asarray(polygons, np.int64), return_inverse=True)
         out = np.zeros((3, len(ids)), np.int64)
-        np.add.at(out, (slice(None), inv), np.asarray(counts, np.int64))
+        for i in range(3):
+            out[i] = _sum_by(inv, counts[i], len(ids))
         return cls(ids, out, size)
 
     def __len__(self) -> int:

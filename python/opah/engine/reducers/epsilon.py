@@ -112,6 +112,7 @@ class EpsilonFront(Reducer):
         box that a box of ``hint`` (boxes holding valid curves) dominates are left out.
         Computed by the core (``opah._core.epsilon_archive``)."""
         self._check_prepared()
+        assert self.lo is not None and self.widths is not None
         if len(f) == 0:
             return f
         keep = _core.epsilon_archive(

@@ -167,7 +167,7 @@ pub fn segment_stats(values: &[f64]) -> Stats {
 /// in parallel (each value depends only on its segment).
 pub fn batch_segment_stats(values: &[f64], rows: usize, offsets: &[usize]) -> Vec<Stats> {
     use rayon::prelude::*;
-    let n = if rows == 0 { 0 } else { values.len() / rows };
+    let n = values.len().checked_div(rows).unwrap_or(0);
     let segments = offsets.len().saturating_sub(1);
     (0..segments * rows)
         .into_par_iter()
