@@ -188,8 +188,13 @@ def test_refinement_improves_or_keeps_the_sample(example1):
 
 def test_progress_is_reported():
     calls = []
-    opah.plan(paper(2), samples=50, progress=lambda d, t: calls.append((d, t)))
+    opah.plan(paper(2), samples=500, progress=lambda d, t: calls.append((d, t)))
     assert calls == [(k, 10) for k in range(1, 11)]
+    # Blocks too small for λ-cells run in batches: progress comes per batch, up to the total.
+    calls.clear()
+    opah.plan(paper(2), samples=50, progress=lambda d, t: calls.append((d, t)))
+    done = [d for d, _ in calls]
+    assert done == sorted(set(done)) and calls[-1] == (10, 10)
 
 
 def test_surfaces_from_a_plan(example1):
