@@ -67,6 +67,19 @@ class SparseCounts:
         out[:, self.polygons] = self.counts
         return out
 
+    @property
+    def curves(self) -> np.ndarray:
+        """(size,) as :attr:`Counts.curves`."""
+        return self.dense()[0]
+
+    @property
+    def valid_curves(self) -> np.ndarray:
+        return self.dense()[1]
+
+    @property
+    def valid_pairs(self) -> np.ndarray:
+        return self.dense()[2]
+
     def __eq__(self, other) -> bool:
         if not isinstance(other, SparseCounts):
             return NotImplemented
