@@ -151,7 +151,7 @@ def test_the_op_bound_reads_the_objective_and_stays_below_op():
     obj = Objective({"jerk": 0.5, "minus_length": 0.5}, 3.0, terms=(*KNOWN_TERMS, signed))
     assert OpBound.for_objective(p, obj) is None
     spec = SweepSpec(sc, None)  # type: ignore[arg-type]
-    assert all(spec.bound(k) is not None for k in range(spec.n_polygons))
+    assert all(spec.polygon_bound(k) is not None for k in range(spec.n_polygons))
 
 
 def test_a_result_that_weighs_a_geometric_term_reads_back(tmp_path):

@@ -191,7 +191,7 @@ class BlockData:
             # Over the whole block once: cheaper than gathering the rows' λ first, and each
             # value is the same elementwise arithmetic either way.
             if self.polygon is not None:
-                bound = self.spec.bound(self.polygon)
+                bound = self.spec.polygon_bound(self.polygon)
                 if bound is None:  # an objective without a certified bound: nothing is pruned
                     self._bound = np.full(self.n, -np.inf)
                 else:

@@ -151,6 +151,10 @@ class FreeBlockData:
         first, n = spec.stream.block_rows(block)
         self.samples = np.arange(first, first + n, dtype=np.int64)
         self.shapes, self.points = spec.stream.draw(block)
+        # The layout the reducers read (one (polygon, block) here; BlockData.batch has many).
+        self.pairs = [(polygon, block)]
+        self.segments = np.array([0, n], np.int64)
+        self.row_polygon = np.full(n, polygon, np.int64)
         sc = spec.scenario
         both = self.shapes.reshape(2 * n, 3)  # λ rows, then λ* rows
         polys = np.concatenate([self.points, self.points])

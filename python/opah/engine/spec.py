@@ -53,7 +53,7 @@ class SweepSpec:
         nb = self.stream.blocks_per_polygon
         return [(k, b) for k in range(self.n_polygons) for b in range(nb)]
 
-    def bound(self, polygon: int) -> OpBound | None:
+    def polygon_bound(self, polygon: int) -> OpBound | None:
         """The certified lower bound of OP of polygon ``polygon``, from the scenario's
         objective (None: it has none); built on first use, as a scenario may have 10⁵
         polygons and a pruned sweep needs few of them."""
