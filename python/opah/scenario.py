@@ -15,13 +15,16 @@ A scenario is a :class:`Scenario` object or a TOML/JSON file with the same keys:
     seed = 0
     # via = [[30, 15, 20]]               # optional: the path passes these points, in order
     # control_region = { type = "box", low = [20, 0, 5], high = [45, 35, 35] }  # "free" only
+    # placement = { units = "cm", offset = [0.25, -0.19, 0.13] }  # optional: robot base frame
     [[obstacles]]
     type = "point"
     at = [31, 19, 18]
 
 ``via`` points (each at least margin + tool radius from every obstacle) make the plan a path
 of one segment per leg; a scenario without point obstacles is planned around its obstacles
-(:mod:`opah.planning.route`).
+(:mod:`opah.planning.route`). ``placement`` (an :class:`opah.robot.Placement`) maps it
+into the robot's base frame; without one, a scenario named like a paper example gets the one
+shipped for it (:func:`opah.robot.shipped_placement`; not written back: the name brings it).
 
 Candidate polygons are (start, A, B, goal). The paper's families take A, B from the
 *point* obstacles in the order listed: ``"rows"`` pairs them as consecutive rows (points
@@ -58,6 +61,7 @@ from .curve.shape import PAPER_BOX, ShapeBox
 from .errors import MissingFileError, OpahError, ScenarioError
 from .objectives import NORMALIZE_MODES as NORMALIZE_MODES  # re-exported: it was defined here
 from .objectives import SMOOTHNESS_TERMS, WEIGHT_NAMES, Objective, parse_weights
+from .robot.placement import Placement, shipped_placement
 from .scene.kinds import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
 from .scene.kinds import Obstacle, Point
 from .scene.scene import Scene
@@ -94,6 +98,7 @@ KEYS = (
     "units",
     "via",
     "control_region",
+    "placement",
 )
 
 
@@ -191,6 +196,7 @@ class Scenario:
     via: np.ndarray | None = None
     control_region: ControlRegion | None = None
     name: str | None = None
+    placement: Placement | None = None
     source: str | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
@@ -228,6 +234,7 @@ class Scenario:
         if self.via is not None:
             need = self.margin + self.tool_radius
             set_(self, "via", via_points(self.via, _reader(src), self.obstacles, need))
+        set_(self, "placement", self._placement(self.placement))
         self.polygons()  # fails now if there are too few point obstacles
 
     def __reduce__(self):
@@ -278,6 +285,15 @@ class Scenario:
             lambda v, fld: _number(v, self.source, fld),
             lambda fld, msg: _fail(self.source, fld, msg),
         )
+
+    def _placement(self, p) -> Placement | None:
+        """The one given (a Placement or a table), else the one shipped for its name."""
+        if p is None:
+            return shipped_placement(self.name)
+        try:
+            return Placement.coerce(p)
+        except OpahError as exc:
+            _fail(self.source, "placement", str(exc))
 
     def _candidates(self, c):
         if isinstance(c, str):
@@ -415,6 +431,9 @@ class Scenario:
             d["control_region"] = self.control_region.to_dict()
         if self.name is not None:
             d["name"] = self.name
+        # Only a placement of its own: the one shipped for its name comes back from the name.
+        if self.placement is not None and self.placement != shipped_placement(self.name):
+            d["placement"] = self.placement.to_dict()
         return d
 
     @classmethod

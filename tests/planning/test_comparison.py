@@ -72,14 +72,16 @@ def test_no_pair_no_comparison():
     assert bad.status == "infeasible" and bad.comparison() is None
 
 
-def test_placements_are_registered_by_the_paper_package():
+def test_the_paper_examples_carry_their_placements_and_others_the_default():
     for k in (1, 2, 3):
         assert placement_for(opah.examples.paper(k)) == paper_placement(k)
     sc = opah.examples.paper(1, name="bench cell")
     assert placement_for(sc) == Placement("cm")
-    register_placement("bench cell", Placement("mm", offset=(0.4, 0.0, 0.1)))
+    sc = sc.replace(placement=Placement("mm", offset=(0.4, 0.0, 0.1)))
     assert placement_for(sc) == Placement("mm", offset=(0.4, 0.0, 0.1))
-    with pytest.raises(opah.OpahError, match="name"):
-        register_placement("  ", Placement())
-    with pytest.raises(opah.OpahError, match="placement"):
-        register_placement("x", "cm")
+    with pytest.warns(DeprecationWarning):
+        with pytest.raises(opah.OpahError, match="name"):
+            register_placement("  ", Placement())
+    with pytest.warns(DeprecationWarning):
+        with pytest.raises(opah.OpahError, match="placement"):
+            register_placement("x", "cm")

@@ -5,7 +5,8 @@
 - :mod:`opah.paper.reproduce`: its Tables I–VI recomputed (``opah reproduce``);
 - :mod:`opah.paper.figures`: its figure set and the ``opah figures`` driver;
 - :mod:`opah.paper.placements`: where each example sits in front of a Gen3
-  (:func:`paper_placement`; registered for :func:`opah.robot.placement_for`);
+  (:func:`paper_placement`; the same data a scenario of an example's name gets as its
+  :attr:`~opah.Scenario.placement`);
 - :mod:`opah.paper.datafiles`: the shipped numbers (``opah/paper/data/*.json``).
 
 Dependency rule: :mod:`opah.paper` may use the planner, the figures, the robot and the

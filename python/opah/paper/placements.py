@@ -1,16 +1,15 @@
 """Where the paper's examples sit in front of a Kinova Gen3 (``paper/data/paper_placements.json``).
 
-Importing :mod:`opah.paper` registers them with :func:`opah.robot.register_placement`, so
-:func:`opah.robot.placement_for` (the default of :func:`opah.plan`'s arm stage and of
-:meth:`opah.PlanResult.joint_trajectory`) finds them by the scenario's name.
+The placements are data: a scenario named "paper example 1|2|3" (as
+:func:`opah.examples.paper` names them) gets its example's placement when it is built
+(:attr:`opah.Scenario.placement`, from :func:`opah.robot.shipped_placement`, which reads the
+same file), so :func:`opah.robot.placement_for` finds it whatever has been imported.
 """
 
 from __future__ import annotations
 
-from functools import partial
-
 from ..errors import OpahError
-from ..robot.placement import Placement, register_placement
+from ..robot.placement import Placement
 from .datafiles import load
 
 __all__ = ["paper_placement"]
@@ -29,7 +28,3 @@ def paper_placement(example) -> Placement:
     if key not in data:
         raise OpahError(f"example: expected one of {sorted(data)}, got {example!r}")
     return Placement.from_dict(data[key])
-
-
-for _k in ("1", "2", "3"):
-    register_placement(f"paper example {_k}", partial(paper_placement, _k))

@@ -23,7 +23,13 @@ from .joint_path import arc_length_points
 from .joint_trajectory import JointTrajectory
 from .model import GEN3_HOME, GEN3_MAX_ACCELERATION, GEN3_MOVEIT_ACCELERATION, Robot, gen3
 from .motion import TIME_LAWS, path_motion
-from .placement import Placement, find_placement, placement_for, register_placement
+from .placement import (
+    Placement,
+    find_placement,
+    placement_for,
+    register_placement,
+    shipped_placement,
+)
 from .timing import jerk_limited, time_optimal, trapezoidal
 from .tool import Tool, ToolCapsule
 from .urdf import URDFError, URDFJoint, parse_urdf
@@ -55,6 +61,7 @@ __all__ = [
     "path_motion",
     "placement_for",
     "register_placement",
+    "shipped_placement",
     "solve_ik",
     "time_optimal",
     "trapezoidal",

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import json
+import warnings
+from collections.abc import Callable, Mapping
+from functools import cache
+from importlib import resources
 
 import numpy as np
 
@@ -82,7 +86,20 @@ class Placement:
         }
 
     @classmethod
-    def from_dict(cls, d: dict) -> Placement:
+    def coerce(cls, value) -> Placement:
+        """``value`` as a Placement: one already, or a table of ``units``, ``offset`` and
+        ``rotation`` (as :meth:`to_dict` writes; each optional)."""
+        if isinstance(value, Placement):
+            return value
+        if not isinstance(value, Mapping):
+            raise OpahError(f"expected a table {{units, offset, rotation}}, got {value!r}")
+        unknown = sorted(set(value) - {"units", "offset", "rotation"})
+        if unknown:
+            raise OpahError(f"unknown key {unknown[0]!r}; expected units, offset, rotation")
+        return cls.from_dict(value)
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> Placement:
         return cls(
             units=d.get("units", "cm"),
             offset=d.get("offset", (0, 0, 0)),
@@ -166,18 +183,46 @@ def find_placement(
     raise OpahError("points: no candidate placement makes the hull reachable; try other units")
 
 
-# Named placements: a scenario whose name is a key gets that placement by default. The paper
-# package registers its examples' here (robot must not import the paper: the dependency runs
-# one way, paper → robot).
+@cache
+def _shipped() -> dict:
+    # Package data, not code: the paper's file is read, opah.paper is not imported.
+    path = resources.files("opah").joinpath("paper").joinpath("data")
+    return json.loads(path.joinpath("paper_placements.json").read_text(encoding="utf-8"))
+
+
+def shipped_placement(name) -> Placement | None:
+    """The placement shipped for a scenario named ``name``, or None.
+
+    The paper's examples ("paper example 1|2|3", the names :func:`opah.examples.paper`
+    gives) have one, kept as data in ``opah/paper/data/paper_placements.json`` (its
+    ``names`` table maps a scenario name to an example's placement). A pure function of the
+    name: it reads that file and depends on nothing imported before it.
+    """
+    if not isinstance(name, str):
+        return None
+    data = _shipped()
+    key = data["names"].get(name.strip())
+    return None if key is None else Placement.from_dict(data["examples"][key])
+
+
+# Deprecated: names registered by register_placement (nothing inside opah registers any).
 _NAMED: dict[str, Callable[[], Placement]] = {}
 
 
 def register_placement(name: str, placement: Placement | Callable[[], Placement]) -> None:
-    """Makes :func:`placement_for` return ``placement`` for a scenario named ``name``.
+    """Deprecated: give the scenario its placement (``Scenario(..., placement=...)``, or
+    ``placement = {units, offset, rotation}`` in its file) instead.
 
-    ``placement`` is a :class:`Placement` or a function of no arguments returning one (read
-    when it is first needed). :mod:`opah.paper` registers "paper example 1|2|3" this way.
+    Makes :func:`placement_for` return ``placement`` for a scenario named ``name`` that has
+    no placement of its own. ``placement`` is a :class:`Placement` or a function of no
+    arguments returning one.
     """
+    warnings.warn(
+        "opah.robot.register_placement is deprecated: give the scenario its placement "
+        "(Scenario(..., placement=Placement(...)), or a placement table in its file)",
+        DeprecationWarning,
+        stacklevel=2,
+    )
     if not isinstance(name, str) or not name.strip():
         raise OpahError(f"name: expected a scenario name, got {name!r}")
     if not (isinstance(placement, Placement) or callable(placement)):
@@ -187,12 +232,18 @@ def register_placement(name: str, placement: Placement | Callable[[], Placement]
 
 
 def placement_for(scenario) -> Placement:
-    """The default placement of a scenario: the registered one for its name (the shipped one
-    for a paper example, a scenario named "paper example 1|2|3" as :func:`opah.examples.paper`
-    makes; see :func:`register_placement`), else ``Placement`` with the scenario's ``units``
-    (default "cm") and no offset."""
+    """The placement of a scenario: its own (``scenario.placement``: the one it was given,
+    or the one shipped for its name, :func:`shipped_placement`, as for the paper's
+    examples), else ``Placement`` with the scenario's ``units`` (default "cm") and no
+    offset. It depends on the scenario alone, not on what has been imported."""
+    own = getattr(scenario, "placement", None)
+    if isinstance(own, Placement):
+        return own
     name = str(getattr(scenario, "name", None) or "").strip()
     if name in _NAMED:
         return _NAMED[name]()
+    shipped = shipped_placement(name)  # an object that is not a Scenario, named like one
+    if shipped is not None:
+        return shipped
     units = getattr(scenario, "units", None) or "cm"
     return Placement(units=units)
