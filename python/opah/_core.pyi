@@ -12,6 +12,8 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "METRIC_NAMES",
+    "SMOOTHNESS_NAMES",
     "ArmCore",
     "ArrayShapeError",
     "CancelToken",
@@ -44,6 +46,10 @@ __all__ = [
 ]
 
 __version__: str
+#: The columns of batch_metrics, in order.
+METRIC_NAMES: tuple[str, ...]
+#: The columns of batch_smoothness, in order.
+SMOOTHNESS_NAMES: tuple[str, ...]
 
 class OpahError(ValueError):
     arg: str | None

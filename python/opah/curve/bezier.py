@@ -13,14 +13,10 @@ from .._validate import as_array
 from ..errors import OpahError
 from .shape import DOMAINS
 
-METRICS = (
-    "length",
-    "curvature_energy",
-    "jerk_energy",
-    "mean_curvature",
-    "mean_abs_torsion",
-    "distance_objective",
-)
+#: The columns of :func:`opah.batch_metrics` and keys of :meth:`Curve.metrics`, in order:
+#: ("length", "curvature_energy", "jerk_energy", "mean_curvature", "mean_abs_torsion",
+#: "distance_objective"), as the core names them (one list, in the binding).
+METRICS: tuple[str, ...] = tuple(_core.METRIC_NAMES)
 
 
 def check_domain(domain: str) -> str:

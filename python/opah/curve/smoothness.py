@@ -23,8 +23,8 @@ from .._validate import as_array, cancel_token
 from ..errors import OpahError
 from .shape import DOMAINS
 
-#: The columns of :func:`batch_smoothness`.
-SMOOTHNESS = ("arc_jerk", "max_curvature")
+#: The columns of :func:`batch_smoothness`: ("arc_jerk", "max_curvature"), as the core names them.
+SMOOTHNESS: tuple[str, ...] = tuple(_core.SMOOTHNESS_NAMES)
 
 
 def batch_smoothness(

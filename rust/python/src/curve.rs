@@ -6,7 +6,7 @@ use opah_core::curve::arclength::arc_length_points;
 use opah_core::curve::{basis as core_basis, check_ts, Curve, Domain, Metrics};
 use opah_core::Error;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::{points_out, polygon_from, slice};
 use crate::error::to_py;
@@ -178,6 +178,8 @@ impl CurveCore {
     }
 }
 
+/// The columns of the batch metrics, in order: the one list of their names (Python's
+/// `opah.METRICS` is this tuple).
 pub const METRIC_NAMES: [&str; 6] =
     ["length", "curvature_energy", "jerk_energy", "mean_curvature", "mean_abs_torsion", "distance_objective"];
 
@@ -195,5 +197,6 @@ pub fn metric_fields(m: &Metrics) -> [(&'static str, f64); 6] {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CurveCore>()?;
     m.add_function(wrap_pyfunction!(basis, m)?)?;
+    m.add("METRIC_NAMES", PyTuple::new(m.py(), METRIC_NAMES)?)?;
     Ok(())
 }

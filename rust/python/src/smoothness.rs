@@ -3,11 +3,14 @@
 use numpy::{PyArray1, PyReadonlyArrayDyn};
 use opah_core::curve::{batch_smoothness as core_smoothness, Domain};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::cancel::{token, CancelToken};
 use crate::convert::{polygon_from, rows3};
 use crate::error::to_py;
+
+/// The columns of `batch_smoothness`, in order (Python's `opah.curve.SMOOTHNESS`).
+pub const SMOOTHNESS_NAMES: [&str; 2] = ["arc_jerk", "max_curvature"];
 
 /// batch_smoothness(control_points, shapes, domain, cancel=None) -> dict of (S,) arrays:
 /// "arc_jerk" (J = ∫‖d³r/ds³‖² ds) and "max_curvature" (max κ over t ∈ [0, 1]). Releases the
@@ -27,12 +30,13 @@ pub fn batch_smoothness<'py>(
     let domain = Domain::parse(domain).map_err(to_py)?;
     let out = py.detach(|| core_smoothness(&polygon, rows, domain, &cancel)).map_err(to_py)?;
     let d = PyDict::new(py);
-    d.set_item("arc_jerk", PyArray1::from_vec(py, out.iter().map(|m| m.arc_jerk).collect()))?;
-    d.set_item("max_curvature", PyArray1::from_vec(py, out.iter().map(|m| m.max_curvature).collect()))?;
+    d.set_item(SMOOTHNESS_NAMES[0], PyArray1::from_vec(py, out.iter().map(|m| m.arc_jerk).collect()))?;
+    d.set_item(SMOOTHNESS_NAMES[1], PyArray1::from_vec(py, out.iter().map(|m| m.max_curvature).collect()))?;
     Ok(d)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch_smoothness, m)?)?;
+    m.add("SMOOTHNESS_NAMES", PyTuple::new(m.py(), SMOOTHNESS_NAMES)?)?;
     Ok(())
 }

@@ -19,10 +19,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ...objectives import PAPER_TERMS
 from ..pareto import dominated_by_any, elite, merge_fronts, nondominated
 from .base import Reducer
 
-OBJECTIVES = ("jerk_energy", "curvature_energy", "distance_objective", "length")
+#: The metric columns of the paper's four objective terms (O_J, O_κ, O_d, O_L), in order.
+OBJECTIVES = tuple(t.metric for t in PAPER_TERMS)
 
 
 @dataclass
