@@ -13,7 +13,7 @@ import numpy as np
 
 from ..curve.bezier import Curve
 from ..errors import OpahError
-from ..planning.result import as_result
+from ..planning.result import PlanResult, as_result
 from ..plot.joints import trajectory_arrays
 from ..scene.tessellation import obstacle_geometry
 from ..style import PALETTE, html_name
@@ -232,15 +232,20 @@ def surface_figure(result, *, nt: int = 201, _cache=None):
 
     Returns:
         A plotly Figure whose trace "ruled surface" has y = ``result.surface()
-        .developability(t)`` at t = linspace(0, 1, nt); None without a chosen pair.
+        .developability(t)`` at t = linspace(0, 1, nt); None without a chosen pair (or for
+        the chord, whose pair spans no surface).
     """
+    return surface_figure_of(as_result(result), nt=nt, cache=_cache)
+
+
+def surface_figure_of(res: PlanResult, *, nt: int = 201, cache=None):
+    """:func:`surface_figure` of a result already checked (the report page's)."""
     go = plotly_go()
-    res = as_result(result)
     if res.pair is None:
         return None
     t = np.linspace(0.0, 1.0, int(nt))
     fig = go.Figure()
-    ruled, dev = pair_surfaces(res, True, _cache)
+    ruled, dev = pair_surfaces(res, True, cache)
     if ruled is None:
         return None
     fig.add_trace(go.Scatter(x=t, y=ruled.developability(t), name="ruled surface"))
@@ -328,10 +333,14 @@ def dendrogram_figure(result, *, truncate: int | None = None):
         truncate_mode="lastp", p=...)`` U-shapes (icoord, dcoord) and, when the cut is known,
         a dashed "cut" line between the merge heights; None without a linkage.
     """
+    return dendrogram_figure_of(as_result(result), truncate=truncate)
+
+
+def dendrogram_figure_of(res: PlanResult, *, truncate: int | None = None):
+    """:func:`dendrogram_figure` of a result already checked (the report page's)."""
     from scipy.cluster import hierarchy
 
     go = plotly_go()
-    res = as_result(result)
     if res.linkage is None or len(res.linkage) == 0:
         return None
     z = np.asarray(res.linkage, dtype=float)

@@ -10,7 +10,13 @@ from .. import _atomic
 from ..planning.result import as_result
 from ..style import html_name
 from .fallback import fallback_png, scene_html
-from .figures import dendrogram_figure, pair_names, profiles_figure, scene_figure, surface_figure
+from .figures import (
+    dendrogram_figure_of,
+    pair_names,
+    profiles_figure,
+    scene_figure,
+    surface_figure_of,
+)
 from .pareto import pareto_section
 from .tables import (
     arm_table,
@@ -124,10 +130,10 @@ def report_html(
     if res.ok:
         parts.append("<h2>Robot-pose ruled surfaces</h2>")
         parts.append(surface_table(res, cache))
-        developability = surface_figure(res, _cache=cache)
+        developability = surface_figure_of(res, cache=cache)
         if developability is not None:  # None for the chord, whose pair spans no surface
             parts.append(fig_div(developability, "developability"))
-    dendro = dendrogram_figure(res)
+    dendro = dendrogram_figure_of(res)
     if dendro is not None:
         parts.append("<h2>Clustering of the best pairs (dendrogram)</h2>")
         parts.append(
@@ -204,17 +210,13 @@ def write_report(
     Returns:
         The path written. An infeasible result gives a page with the scene and the reason.
     """
-    p = Path(path)
-    _atomic.write_text(
-        p,
-        report_html(
-            result,
-            trajectories,
-            time_optimal=time_optimal,
-            arm=arm,
-            top=top,
-            title=title,
-            front=front,
-        ),
+    text = report_html(
+        result,
+        trajectories,
+        time_optimal=time_optimal,
+        arm=arm,
+        top=top,
+        title=title,
+        front=front,
     )
-    return p
+    return _atomic.write_text(Path(path), text)
