@@ -5,7 +5,13 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Matrix6xX;
-use opah_core::robot::{fk_jacobian_unchecked, fk_unchecked, gen3, solve_path, IkOptions, Orientation};
+use opah_core::robot::{fk_jacobian_unchecked, fk_unchecked, solve_path, IkOptions, Orientation};
+use opah_core::robot::{Chain, JointKind, JointSpec};
+
+// The Gen3 chain from the shipped URDF, the same reader as the core's tests.
+#[path = "../rust/core/src/robot/gen3_urdf.rs"]
+mod gen3_urdf;
+use gen3_urdf::gen3;
 
 /// A 500-point cubic Bézier in front of the arm (about the size of the paper's Example 1 at cm).
 fn path() -> Vec<[f64; 3]> {

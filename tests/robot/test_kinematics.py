@@ -1,5 +1,8 @@
 """Forward kinematics and Jacobian of the Gen3 and of URDF chains, against numpy written here."""
 
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -7,17 +10,27 @@ import opah
 from opah.robot import Robot, URDFError, gen3
 
 PI = np.pi
-# docs/design.md §5: (xyz, roll) of joints 1..7, all axes z, then the fixed tool.
-GEN3_TABLE = [
-    ((0, 0, 0.15643), PI),
-    ((0, 0.005375, -0.12838), PI / 2),
-    ((0, -0.21038, -0.006375), -PI / 2),
-    ((0, 0.006375, -0.21038), PI / 2),
-    ((0, -0.20843, -0.006375), -PI / 2),
-    ((0, 0.00017505, -0.10593), PI / 2),
-    ((0, -0.10593, -0.00017505), -PI / 2),
-]
-TOOL = ((0, 0, -0.061525), PI)
+URDF = Path(opah.__file__).parent / "data" / "gen3.urdf"
+
+
+def _urdf_table():
+    """(xyz, roll) of joints 1..7 and of the fixed tool, read from the shipped URDF with the
+    standard library's XML parser (not opah's): the one copy of the numbers, every axis z."""
+    joints = ET.parse(URDF).getroot().findall("joint")
+    rows = []
+    for j in joints:
+        o = j.find("origin")
+        xyz = tuple(float(v) for v in o.get("xyz").split())
+        r, p, y = (float(v) for v in o.get("rpy").split())
+        assert p == y == 0.0
+        axis = j.find("axis")
+        assert axis is None or axis.get("xyz") == "0 0 1"
+        rows.append((xyz, r))
+    assert [j.get("type") for j in joints][-1] == "fixed"
+    return rows[:-1], rows[-1]
+
+
+GEN3_TABLE, TOOL = _urdf_table()
 
 
 def trans(xyz):
@@ -209,3 +222,20 @@ PC = "<parent link='a'/><child link='b'/>"
 def test_bad_urdf_is_named(text, match):
     with pytest.raises(URDFError, match=match):
         Robot.from_urdf(text)
+
+
+def test_the_design_docs_joint_table_is_the_urdfs():
+    # docs/design.md §5 prints the table for readers; the URDF is the copy code reads.
+    doc = (Path(__file__).parents[2] / "docs" / "design.md").read_text(encoding="utf-8")
+    names = {"π": PI, "π/2": PI / 2, "-π/2": -PI / 2}
+    section = doc[doc.index("## §5") :]
+    section = section[: section.index("\n## ", 1)]
+    rows = [
+        ln.split("|")[1:-1]
+        for ln in section.splitlines()
+        if ln.startswith("| ") and ln.split("|")[1].strip() in {*"1234567", "tool (fixed)"}
+    ]
+    got = [
+        (tuple(float(v) for v in r[1].split(",")), names[r[2].split(",")[0].strip()]) for r in rows
+    ]
+    assert got == [*GEN3_TABLE, TOOL]

@@ -205,35 +205,3 @@ fn reach_ball(joints: &[Joint], tool: &Frame) -> (Vector3<f64>, f64) {
         (Vector3::zeros(), tail(0))
     }
 }
-
-/// The Kinova Gen3 7-DOF chain of docs/design.md §5 (Kinova's published URDF, also shipped as
-/// `python/opah/data/gen3.urdf`): joint origins in m, all axes z, continuous joints 1, 3, 5, 7;
-/// position limits the tightest a Kinova source documents (ros_kortex's and ros2_kortex's
-/// 7-DOF `gen3_macro.xacro`; see `opah.robot.gen3`).
-pub fn gen3() -> Chain {
-    use std::f64::consts::PI;
-    let c = JointKind::Continuous;
-    let r = JointKind::Revolute;
-    let rows: [(JointKind, [f64; 3], f64, f64); 8] = [
-        (c, [0.0, 0.0, 0.15643], PI, 0.0),
-        (r, [0.0, 0.005375, -0.12838], PI / 2.0, 2.24),
-        (c, [0.0, -0.21038, -0.006375], -PI / 2.0, 0.0),
-        (r, [0.0, 0.006375, -0.21038], PI / 2.0, 2.57),
-        (c, [0.0, -0.20843, -0.006375], -PI / 2.0, 0.0),
-        (r, [0.0, 0.00017505, -0.10593], PI / 2.0, 2.09),
-        (c, [0.0, -0.10593, -0.00017505], -PI / 2.0, 0.0),
-        (JointKind::Fixed, [0.0, 0.0, -0.061525], PI, 0.0),
-    ];
-    let specs: Vec<JointSpec> = rows
-        .iter()
-        .map(|&(kind, xyz, roll, lim)| JointSpec {
-            kind,
-            xyz,
-            rpy: [roll, 0.0, 0.0],
-            axis: [0.0, 0.0, 1.0],
-            lower: -lim,
-            upper: lim,
-        })
-        .collect();
-    Chain::new(&specs).expect("the Gen3 table is a valid chain")
-}

@@ -533,7 +533,7 @@ fn max_jump(a: &[f64], b: &[f64], bound: f64) -> Option<Reason> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::chain::gen3;
+    use crate::robot::gen3;
     use crate::robot::kinematics::fk;
 
     fn home() -> Vec<f64> {

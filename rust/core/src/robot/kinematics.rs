@@ -85,7 +85,7 @@ pub fn jacobian(chain: &Chain, q: &[f64]) -> Result<Matrix6xX<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::chain::gen3;
+    use crate::robot::gen3;
 
     #[test]
     fn home_pose_matches_kinova() {
