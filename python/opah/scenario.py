@@ -234,7 +234,15 @@ class Scenario:
         if self.via is not None:
             need = self.margin + self.tool_radius
             set_(self, "via", via_points(self.via, _reader(src), self.obstacles, need))
-        set_(self, "placement", self._placement(self.placement))
+        try:  # the one given (a Placement or a table), else the one shipped for its name
+            pl = self.placement
+            set_(
+                self,
+                "placement",
+                shipped_placement(self.name) if pl is None else Placement.coerce(pl),
+            )
+        except OpahError as exc:
+            _fail(src, "placement", str(exc))
         self.polygons()  # fails now if there are too few point obstacles
 
     def __reduce__(self):
@@ -285,15 +293,6 @@ class Scenario:
             lambda v, fld: _number(v, self.source, fld),
             lambda fld, msg: _fail(self.source, fld, msg),
         )
-
-    def _placement(self, p) -> Placement | None:
-        """The one given (a Placement or a table), else the one shipped for its name."""
-        if p is None:
-            return shipped_placement(self.name)
-        try:
-            return Placement.coerce(p)
-        except OpahError as exc:
-            _fail(self.source, "placement", str(exc))
 
     def _candidates(self, c):
         if isinstance(c, str):
@@ -431,7 +430,6 @@ class Scenario:
             d["control_region"] = self.control_region.to_dict()
         if self.name is not None:
             d["name"] = self.name
-        # Only a placement of its own: the one shipped for its name comes back from the name.
         if self.placement is not None and self.placement != shipped_placement(self.name):
             d["placement"] = self.placement.to_dict()
         return d
