@@ -56,16 +56,17 @@ import tomli_w
 from . import _atomic
 from ._reader import FieldReader, file_size, read_text_file
 from ._validate import MAX_COORDINATE, magnitude_message
-from .control_region import ControlRegion, region_of
+from .control_region import ControlRegion
 from .curve.shape import PAPER_BOX, ShapeBox
 from .errors import MissingFileError, OpahError, ScenarioError
 from .objectives import NORMALIZE_MODES as NORMALIZE_MODES  # re-exported: it was defined here
 from .objectives import SMOOTHNESS_TERMS, WEIGHT_NAMES, Objective, parse_weights
 from .robot.placement import Placement, shipped_placement
+from .scenario_summary import scenario_summary
 from .scene.kinds import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
 from .scene.kinds import Obstacle, Point
 from .scene.scene import Scene
-from .via_points import route_summary, via_points
+from .via_points import via_points
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -482,33 +483,8 @@ class Scenario:
         return p
 
     def summary(self) -> str:
-        kinds: dict[str, int] = {}
-        for ob in self.obstacles:
-            kinds[ob.TYPE] = kinds.get(ob.TYPE, 0) + 1
-        obs = ", ".join(f"{n} {k}" for k, n in kinds.items()) or "none"
-        cand = (
-            self.candidates
-            if isinstance(self.candidates, str)
-            else f"{len(self.candidates)} explicit"
-        )
-        lines = [
-            f"scenario: {self.name or self.source or '(in memory)'}",
-            f"  start {self.start.tolist()}  goal {self.goal.tolist()}  chord D = {self.chord:.6g}"
-            + (f" {self.units}" if self.units else ""),
-            f"  obstacles: {obs}",
-            f"  candidate polygons: {len(self.index_pairs())} ({cand})"
-            + (f", A and B drawn per sample in the {region_of(self).describe()}" * (cand == "free"))
-            + route_summary(self.via, bool(self.index_pairs())),
-            f"  margin {self.margin:g}, tool radius {self.tool_radius:g}",
-            f"  λ box {self.shape_box.as_list()}, {self.samples} (λ, λ*) pairs per polygon, seed {self.seed}",
-            (
-                f"  weights (jerk, curvature, distance, length) = {list(self.weights)}"
-                if not any(self.smoothness_weights)
-                else f"  weights {self.objective.record()}"
-            )
-            + f", normalize = {self.normalize!r}",
-        ]
-        return "\n".join(lines)
+        """A few lines saying what the scenario is (``opah check``, the report page)."""
+        return scenario_summary(self)
 
 
 def _from_fields(kw: dict) -> Scenario:
