@@ -15,13 +15,16 @@ A scenario is a :class:`Scenario` object or a TOML/JSON file with the same keys:
     seed = 0
     # via = [[30, 15, 20]]               # optional: the path passes these points, in order
     # control_region = { type = "box", low = [20, 0, 5], high = [45, 35, 35] }  # "free" only
+    # placement = { units = "cm", offset = [0.25, -0.19, 0.13] }  # optional: robot base frame
     [[obstacles]]
     type = "point"
     at = [31, 19, 18]
 
 ``via`` points (each at least margin + tool radius from every obstacle) make the plan a path
 of one segment per leg; a scenario without point obstacles is planned around its obstacles
-(:mod:`opah.planning.route`).
+(:mod:`opah.planning.route`). ``placement`` (an :class:`opah.robot.Placement`) maps it
+into the robot's base frame; without one, a scenario named like a paper example gets the one
+shipped for it (:func:`opah.robot.shipped_placement`; not written back: the name brings it).
 
 Candidate polygons are (start, A, B, goal). The paper's families take A, B from the
 *point* obstacles in the order listed: ``"rows"`` pairs them as consecutive rows (points
@@ -53,15 +56,17 @@ import tomli_w
 from . import _atomic
 from ._reader import FieldReader, file_size, read_text_file
 from ._validate import MAX_COORDINATE, magnitude_message
-from .control_region import ControlRegion, region_of
+from .control_region import ControlRegion
 from .curve.shape import PAPER_BOX, ShapeBox
 from .errors import MissingFileError, OpahError, ScenarioError
 from .objectives import NORMALIZE_MODES as NORMALIZE_MODES  # re-exported: it was defined here
 from .objectives import SMOOTHNESS_TERMS, WEIGHT_NAMES, Objective, parse_weights
+from .robot.placement import Placement, shipped_placement
+from .scenario_summary import scenario_summary
 from .scene.kinds import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
 from .scene.kinds import Obstacle, Point
 from .scene.scene import Scene
-from .via_points import route_summary, via_points
+from .via_points import via_points
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -94,6 +99,7 @@ KEYS = (
     "units",
     "via",
     "control_region",
+    "placement",
 )
 
 
@@ -191,6 +197,7 @@ class Scenario:
     via: np.ndarray | None = None
     control_region: ControlRegion | None = None
     name: str | None = None
+    placement: Placement | None = None
     source: str | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
@@ -228,6 +235,15 @@ class Scenario:
         if self.via is not None:
             need = self.margin + self.tool_radius
             set_(self, "via", via_points(self.via, _reader(src), self.obstacles, need))
+        try:  # the one given (a Placement or a table), else the one shipped for its name
+            pl = self.placement
+            set_(
+                self,
+                "placement",
+                shipped_placement(self.name) if pl is None else Placement.coerce(pl),
+            )
+        except OpahError as exc:
+            _fail(src, "placement", str(exc))
         self.polygons()  # fails now if there are too few point obstacles
 
     def __reduce__(self):
@@ -415,6 +431,8 @@ class Scenario:
             d["control_region"] = self.control_region.to_dict()
         if self.name is not None:
             d["name"] = self.name
+        if self.placement is not None and self.placement != shipped_placement(self.name):
+            d["placement"] = self.placement.to_dict()
         return d
 
     @classmethod
@@ -465,33 +483,8 @@ class Scenario:
         return p
 
     def summary(self) -> str:
-        kinds: dict[str, int] = {}
-        for ob in self.obstacles:
-            kinds[ob.TYPE] = kinds.get(ob.TYPE, 0) + 1
-        obs = ", ".join(f"{n} {k}" for k, n in kinds.items()) or "none"
-        cand = (
-            self.candidates
-            if isinstance(self.candidates, str)
-            else f"{len(self.candidates)} explicit"
-        )
-        lines = [
-            f"scenario: {self.name or self.source or '(in memory)'}",
-            f"  start {self.start.tolist()}  goal {self.goal.tolist()}  chord D = {self.chord:.6g}"
-            + (f" {self.units}" if self.units else ""),
-            f"  obstacles: {obs}",
-            f"  candidate polygons: {len(self.index_pairs())} ({cand})"
-            + (f", A and B drawn per sample in the {region_of(self).describe()}" * (cand == "free"))
-            + route_summary(self.via, bool(self.index_pairs())),
-            f"  margin {self.margin:g}, tool radius {self.tool_radius:g}",
-            f"  λ box {self.shape_box.as_list()}, {self.samples} (λ, λ*) pairs per polygon, seed {self.seed}",
-            (
-                f"  weights (jerk, curvature, distance, length) = {list(self.weights)}"
-                if not any(self.smoothness_weights)
-                else f"  weights {self.objective.record()}"
-            )
-            + f", normalize = {self.normalize!r}",
-        ]
-        return "\n".join(lines)
+        """A few lines saying what the scenario is (``opah check``, the report page)."""
+        return scenario_summary(self)
 
 
 def _from_fields(kw: dict) -> Scenario:
