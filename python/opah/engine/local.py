@@ -65,7 +65,11 @@ def local_cluster(workers: int, dashboard_address: str | None = ":0") -> Iterato
                 threads_per_worker=1,
                 processes=True,
                 dashboard_address=dashboard_address,
-                silence_logs=logging.ERROR,  # the workers' warnings, e.g. on a cancelled task
+                # The workers' own log lines, e.g. a task of a sweep stopped by Ctrl-C asking
+                # for the shipped spec the client already dropped ("Could not find data"):
+                # a task's real failure reaches the client as its exception, and the CLI
+                # reports it in one line.
+                silence_logs=logging.CRITICAL,
             )
         with cluster:
             try:
