@@ -20,7 +20,56 @@ from .spec import SweepSpec
 SIDES = (0, 1)  # 0: the curve r(λ), 1: its partner r(λ*)
 
 
-class BlockData:
+class CachedMetrics:
+    """Metrics on demand, cached per curve: what a block of any family gives the reducers.
+
+    A subclass holds ``spec``, ``columns``, ``valid`` (2, n), ``have`` (2, n) bool and
+    ``_metrics`` (2, n, C), and fills the rows it is asked for in ``_compute(need)`` (need: the
+    missing rows of each side).
+    """
+
+    spec: SweepSpec
+    columns: tuple[str, ...]
+    valid: np.ndarray
+    have: np.ndarray
+    _metrics: np.ndarray
+
+    def _compute(self, need: list[np.ndarray]) -> None:
+        raise NotImplementedError
+
+    def _missing(self, side: int, rows: np.ndarray) -> np.ndarray:
+        return rows[~self.have[side, rows]]
+
+    def metrics(self, side: int, rows: np.ndarray) -> dict[str, np.ndarray]:
+        """Metrics of the curves ``rows`` of one side, {name: (len(rows),)}."""
+        rows = np.asarray(rows, dtype=np.int64)
+        need = [np.zeros(0, np.int64), np.zeros(0, np.int64)]
+        need[side] = self._missing(side, rows)
+        self._compute(need)
+        vals = self._metrics[side, rows]
+        return {name: vals[:, j] for j, name in enumerate(self.columns)}
+
+    def pair_metric_array(self, rows: np.ndarray) -> np.ndarray:
+        """(len(rows), 2, C) the metrics of both curves of the pairs ``rows`` (columns as
+        :attr:`columns`: :data:`opah.METRICS`, C = 6, unless the scenario weighs the
+        smoothness terms), computed in one core call where missing."""
+        rows = np.asarray(rows, dtype=np.int64)
+        self._compute([self._missing(side, rows) for side in SIDES])
+        return self._metrics[:, rows].transpose(1, 0, 2).copy()
+
+    def op(self, side: int, rows: np.ndarray) -> np.ndarray:
+        """(len(rows),) OP of the curves ``rows`` of one side."""
+        return self.spec.op(self.metrics(side, rows))
+
+    def valid_rows(self, side: int) -> np.ndarray:
+        return np.flatnonzero(self.valid[side])
+
+    def valid_pairs(self) -> np.ndarray:
+        """Rows whose two curves are both valid."""
+        return np.flatnonzero(self.valid[0] & self.valid[1])
+
+
+class BlockData(CachedMetrics):
     """The draws and the margin check of block ``block`` of polygon ``polygon``, or (with
     :meth:`batch`) of several (polygon, block) pairs at once, their rows one after another.
 
@@ -153,37 +202,6 @@ class BlockData:
             *obj.part(TERMS),
         )
         return both[: self.n] + both[self.n :]
-
-    def _missing(self, side: int, rows: np.ndarray) -> np.ndarray:
-        return rows[~self.have[side, rows]]
-
-    def metrics(self, side: int, rows: np.ndarray) -> dict[str, np.ndarray]:
-        """Metrics of the curves ``rows`` of one side, {name: (len(rows),)}."""
-        rows = np.asarray(rows, dtype=np.int64)
-        need = [np.zeros(0, np.int64), np.zeros(0, np.int64)]
-        need[side] = self._missing(side, rows)
-        self._compute(need)
-        vals = self._metrics[side, rows]
-        return {name: vals[:, j] for j, name in enumerate(self.columns)}
-
-    def pair_metric_array(self, rows: np.ndarray) -> np.ndarray:
-        """(len(rows), 2, C) the metrics of both curves of the pairs ``rows`` (columns as
-        :attr:`columns`: :data:`opah.METRICS`, C = 6, unless the scenario weighs the
-        smoothness terms), computed in one core call where missing."""
-        rows = np.asarray(rows, dtype=np.int64)
-        self._compute([self._missing(side, rows) for side in SIDES])
-        return self._metrics[:, rows].transpose(1, 0, 2).copy()
-
-    def op(self, side: int, rows: np.ndarray) -> np.ndarray:
-        """(len(rows),) OP of the curves ``rows`` of one side."""
-        return self.spec.op(self.metrics(side, rows))
-
-    def valid_rows(self, side: int) -> np.ndarray:
-        return np.flatnonzero(self.valid[side])
-
-    def valid_pairs(self) -> np.ndarray:
-        """Rows whose two curves are both valid."""
-        return np.flatnonzero(self.valid[0] & self.valid[1])
 
     def op_lower_bound(self, rows: np.ndarray) -> np.ndarray:
         """(len(rows),) certified lower bound of OP_sum of the pairs ``rows``."""

@@ -39,6 +39,7 @@ from ..per_polygon import (
     batch_smoothness_per_polygon,
 )
 from ..scenario import Scenario
+from .block import CachedMetrics
 from .bound import OpBound
 from .free_stream import FreeStream
 from .spec import SweepSpec
@@ -138,9 +139,11 @@ class FreeSweepSpec(SweepSpec):
         return np.asarray(self.objective.op(metrics), dtype=float)
 
 
-class FreeBlockData:
+class FreeBlockData(CachedMetrics):
     """Block ``block`` of the free family: the interface of
     :class:`~opah.engine.block.BlockData`, with ``points`` (n, 4, 3) the samples' polygons."""
+
+    spec: FreeSweepSpec
 
     def __init__(self, spec: FreeSweepSpec, polygon: int, block: int, hints=None, cancel=None):
         self.spec = spec
@@ -189,31 +192,6 @@ class FreeBlockData:
         self._metrics[1, need[1]] = cols[counts[0] :]
         for side, r in enumerate(need):
             self.have[side, r] = True
-
-    def _missing(self, side: int, rows: np.ndarray) -> np.ndarray:
-        return rows[~self.have[side, rows]]
-
-    def metrics(self, side: int, rows: np.ndarray) -> dict[str, np.ndarray]:
-        rows = np.asarray(rows, dtype=np.int64)
-        need = [np.zeros(0, np.int64), np.zeros(0, np.int64)]
-        need[side] = self._missing(side, rows)
-        self._compute(need)
-        vals = self._metrics[side, rows]
-        return {name: vals[:, j] for j, name in enumerate(self.columns)}
-
-    def pair_metric_array(self, rows: np.ndarray) -> np.ndarray:
-        rows = np.asarray(rows, dtype=np.int64)
-        self._compute([self._missing(side, rows) for side in SIDES])
-        return self._metrics[:, rows].transpose(1, 0, 2).copy()
-
-    def op(self, side: int, rows: np.ndarray) -> np.ndarray:
-        return self.spec.op(self.metrics(side, rows))
-
-    def valid_rows(self, side: int) -> np.ndarray:
-        return np.flatnonzero(self.valid[side])
-
-    def valid_pairs(self) -> np.ndarray:
-        return np.flatnonzero(self.valid[0] & self.valid[1])
 
     def op_lower_bound(self, rows: np.ndarray) -> np.ndarray:
         """(len(rows),) certified lower bound of OP_sum of the pairs ``rows``."""
