@@ -17,7 +17,7 @@ dense minimum, no link the dense sweep finds within the margin may be proved cle
 mode the measured distance of the 10⁴-sample motions must be within 1e-6 m + the tolerance of
 it.
 
-Run (the machine is shared): flock /tmp/opah-bench.lock python benches/arm_clearance_bench.py
+Run: python benches/arm_clearance_bench.py
 """
 
 from __future__ import annotations

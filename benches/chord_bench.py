@@ -6,7 +6,7 @@ won, the length ratio, the certified clearance and the median and worst of ``--r
 after one warm-up plan. Beside it, the paper's ``rows`` plan at the scenario's 10⁴ samples.
 
 Run (on a shared machine, under the lock):
-    flock /tmp/opah-bench.lock python benches/chord_bench.py [--repeat 50]
+    python benches/chord_bench.py [--repeat 50]
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ polygon), waits until its two Dask worker processes have used 2 CPU-seconds, sen
 and times until the command's process exits; it then checks the exit code (130), the one
 line on stderr and that no worker process is left. The standard: within a second.
 
-    flock /tmp/opah-bench.lock nice python benches/stop_bench.py [--runs 5]
+    python benches/stop_bench.py [--runs 5]
 """
 
 from __future__ import annotations

@@ -1,10 +1,8 @@
-"""Shared fixtures: the paper's examples and tables as shipped inside the package."""
+"""Shared fixtures: the paper's examples and tables as shipped inside the package, and a
+two-segment route scenario in front of the Gen3."""
 
 from __future__ import annotations
 
-import signal
-
-import numpy as np
 import pytest
 from hypothesis import settings
 
@@ -28,20 +26,18 @@ def paper_tables():
     return _data("paper_tables.json")["tables"]
 
 
-def polygon(examples, example: int, row: int) -> np.ndarray:
-    """(4, 3) control points of curve r_row (and r_{row+10}) of a paper example."""
-    e = examples[str(example)]
-    a, b = e["rows"][row - 1]
-    return np.array([e["start"], a, b, e["goal"]], dtype=float)
-
-
-def row_of(curve_name: str) -> int:
-    """'r_14' -> 4: r_k and r_{k+10} share obstacle row k."""
-    return (int(curve_name.split("_")[1]) - 1) % 10 + 1
-
-
-def default_sigint() -> None:
-    """``preexec_fn`` for a child that a test sends SIGINT: Ctrl-C at a terminal always has the
-    default disposition, but a suite started in the background (``nohup``, ``&``) inherits SIGINT
-    ignored, and Python then installs no KeyboardInterrupt handler in the child."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
+@pytest.fixture(scope="session")
+def two_legs():
+    """A route scenario of two segments through a via point, in front of the Gen3 (base
+    frame, m), one box below the path."""
+    return {
+        "name": "two legs",
+        "units": "m",
+        "start": [0.45, 0.2, 0.3],
+        "via": [[0.5, 0.0, 0.36]],
+        "goal": [0.45, -0.2, 0.3],
+        "margin": 0.05,
+        "obstacles": [
+            {"type": "box", "center": [0.45, 0.0, 0.12], "half_extents": [0.1, 0.1, 0.02]}
+        ],
+    }

@@ -25,12 +25,30 @@ def _fmt(v) -> str:
     return "[" + ", ".join(f"{x:.6g}" for x in v) + "]"
 
 
+# The arm cell the shelf is planned for: the Gen3 with its usual gripper, pointing into the
+# shelf (+x of the base frame) all the way, the roll free, within 2° (0.0349066 rad).
+SHELF_CELL = [
+    "",
+    "# The arm cell: the Robotiq 2F-85 on the Gen3's flange, its fingertips pointing into the",
+    "# shelf (+x) all the way, within 2 degrees (tolerance in rad).",
+    'tool = "robotiq_2f85"',
+    "tool_orientation = { axis = [1, 0, 0], tolerance = 0.0349066 }",
+]
+
+
 def _write(
-    name: str, title: str, hard: str, start, goal, margin: float, obstacles: list[dict]
+    name: str,
+    title: str,
+    hard: str,
+    start,
+    goal,
+    margin: float,
+    obstacles: list[dict],
+    cell: list[str] = (),
 ) -> None:
     lines = [f"# {title}", f"# What makes it hard: {hard}", "# Units: metres.", ""]
     lines += [f'name = "{name}"', f"start = {_fmt(start)}", f"goal = {_fmt(goal)}"]
-    lines += [f"margin = {margin:g}", 'units = "m"', ""]
+    lines += [f"margin = {margin:g}", 'units = "m"', *cell, ""]
     for ob in obstacles:
         lines.append("[[obstacles]]")
         for k, v in ob.items():
@@ -97,8 +115,11 @@ def bug_trap(t=0.02) -> list[dict]:
 
 
 def shelf(t=0.02) -> list[dict]:
-    # Two compartments in front of the arm: x 0.45..0.75, y -0.3..0.3, boards at z 0, 0.3, 0.6.
-    x0, x1, y = 0.45, 0.75, 0.3
+    # Two compartments in front of the arm: x 0.65..0.95, y -0.3..0.3, boards at z 0, 0.3, 0.6.
+    # The front edge is where a Gen3 with a Robotiq 2F-85 still reaches with the gripper
+    # horizontal (pointing +x) at the height of the middle board; nearer, joint 4 is at its
+    # limit before the TCP gets round the board.
+    x0, x1, y = 0.65, 0.95, 0.3
     return _boxes(
         [
             ((x0, -y, -t), (x1, y, 0.0)),  # bottom board
@@ -153,10 +174,11 @@ def main() -> None:
         "shelf",
         "A two-level shelf in front of a Kinova Gen3 (base frame, metres).",
         "the middle board separates start and goal; the path leaves one compartment and enters the other.",
-        (0.6, 0.1, 0.45),
-        (0.6, -0.1, 0.15),
-        0.03,
+        (0.8, 0.1, 0.45),
+        (0.8, -0.1, 0.15),
+        0.1,
         shelf(),
+        SHELF_CELL,
     )
 
 

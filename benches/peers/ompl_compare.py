@@ -1,13 +1,15 @@
 """opah against OMPL (RRT-Connect, BIT*; simplifyMax + smoothBSpline) on the paper's three
 scenes and the five scenes beyond the paper. Needs ``pip install '.[bench]'`` (OMPL 2).
 
-    flock /tmp/opah-bench.lock python benches/peers/ompl_compare.py --out docs/peers_table.md
+    python benches/peers/ompl_compare.py --out docs/peers_table.md
 
 Per scene and run: success, wall time, length, ∫κ² ds, max κ, J = ∫|d³r/ds³|² ds and the
 minimum clearance.
 
 * opah: ``opah.plan`` at its defaults, and with ``time_budget`` equal to OMPL's (the route
-  stage's search; the paper's polygon sweep takes no budget). Its path's metrics are computed
+  stage's search; the paper's polygons are run as the paper has them, without a budget).
+  ``--families free`` adds rows "opah free": the scenario with ``candidates = "free"`` (inner
+  control points drawn in its control region), at the default and at every budget. Its path's metrics are computed
   here in numpy from the curves' exact derivatives (Gauss–Legendre, 32 panels × 16 nodes per
   segment; max κ on 4001 samples per segment, then refined by a bounded scalar search); the
   clearance is opah's certified lower bound.
@@ -54,6 +56,8 @@ from opah.scene.clearance import point_clearance, polyline_clearance
 PAPER = ("paper1", "paper2", "paper3")
 SCENES = PAPER + opah.examples.SCENES
 BUDGETS = (0.05, 0.5, 5.0)
+#: opah's rows: the scenario as given, and its free control polygons.
+FAMILIES = ("default", "free")
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 
@@ -208,7 +212,11 @@ def _points(path) -> np.ndarray:
     )
 
 
-def opah_run(sc, seed: int, budget: float | None) -> dict:
+def opah_run(sc, seed: int, budget: float | None, family: str = "default") -> dict:
+    """One opah plan: ``family`` "default" (the scenario as it is) or "free" (its candidates
+    set to the free control polygons, ``candidates = "free"``)."""
+    if family == "free":
+        sc = sc.replace(candidates="free")
     t0 = time.perf_counter()
     try:
         r = opah.plan(sc, seed=seed, time_budget=budget)
@@ -222,6 +230,10 @@ def opah_run(sc, seed: int, budget: float | None) -> dict:
     out["clearance"] = opah.clearance(r.path, sc.obstacles, sc.tool_radius).lower_bound
     out["family"] = r.settings.get("family", "polygons")
     return out
+
+
+def _label(family: str) -> str:
+    return "opah" if family == "default" else f"opah {family}"
 
 
 # -- the table ----------------------------------------------------------------------------
@@ -264,6 +276,14 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--budgets", type=float, nargs="+", default=list(BUDGETS))
     ap.add_argument("--scenes", nargs="+", default=list(SCENES), choices=SCENES)
+    ap.add_argument(
+        "--families",
+        nargs="+",
+        default=["default"],
+        choices=FAMILIES,
+        help='opah\'s rows: "default" (the scenario as given) and/or "free" (candidates = '
+        '"free": inner control points drawn in the control region)',
+    )
     ap.add_argument("--out", help="write the markdown table here")
     ap.add_argument("--json", help="write every run here")
     args = ap.parse_args()
@@ -274,10 +294,17 @@ def main() -> None:
     results: dict = {}
     for scene in args.scenes:
         sc = scenario(scene)
-        results[(scene, "opah", None)] = [opah_run(sc, s, None) for s in range(args.seeds)]
+        for fam in args.families:
+            results[(scene, _label(fam), None)] = [
+                opah_run(sc, s, None, fam) for s in range(args.seeds)
+            ]
         for b in args.budgets:
-            if scene not in PAPER:  # the paper's sweep takes no budget
-                results[(scene, "opah", b)] = [opah_run(sc, s, b) for s in range(args.seeds)]
+            for fam in args.families:
+                if scene in PAPER and fam == "default":
+                    continue  # the paper's method is run as the paper has it, without a budget
+                results[(scene, _label(fam), b)] = [
+                    opah_run(sc, s, b, fam) for s in range(args.seeds)
+                ]
             for planner in ("RRTConnect", "BITstar"):
                 results[(scene, f"OMPL {planner}", b)] = [
                     ompl_run(sc, planner, b, s) for s in range(args.seeds)

@@ -43,6 +43,7 @@ __all__ = [
     "cells_lookup",
     "clearance",
     "epsilon_archive",
+    "point_bound",
     "segment_stats",
     "stream_shapes",
     "stream_shapes_batch",
@@ -145,6 +146,7 @@ class SceneCore:
 def clearance(
     control_points: _F64, shape: _F64, scene: SceneCore, domain: str, tolerance: float | None = None
 ) -> tuple[float, float, float, tuple[float, float, float], int | None, float]: ...
+def point_bound(point: _F64, scene: SceneCore) -> float: ...
 def batch_nearest(
     control_points: _F64,
     shapes: _F64,

@@ -146,8 +146,8 @@ class Objective:
         chord: D, the length scale of the "chord" normalisation.
         normalize: "chord" or "none".
         terms: the :class:`Term` s (default :data:`KNOWN_TERMS`); the terms of the "metrics"
-            source are summed as one matrix product (the bits OP always had), the others
-            added one by one, in order, when weighted.
+            source are summed first, in the order of :meth:`op` (the bits OP always had),
+            the others added one by one, in order, when weighted.
     """
 
     weights: Mapping[str, float] | Sequence[float]
@@ -296,11 +296,22 @@ class Objective:
         scale = self.scale
         if self.normalize == "chord":
             raw = raw * scale[primary]
-        # Term by term, elementwise: a matrix product's rounding depends on how many rows
-        # share the call and where they sit, and a curve's OP must not.
-        op = np.zeros(raw.shape[:-1])
-        for j, i in enumerate(primary):
-            op = op + raw[..., j] * self.values[i]
+        # Elementwise, in a fixed order: a matrix product's rounding depends on how many rows
+        # share the call and where they sit, and a row's OP must not. The orders are those
+        # the matrix product (raw·scale) @ w of earlier versions rounded in, so OP keeps its
+        # bits: one curve's terms (floats, as Curve.metrics gives them) in order,
+        # ((O_J + O_κ) + O_d) + O_L; a batch's rows in two lanes, the even-indexed terms and
+        # the odd-indexed ones each in order, then added: (O_J + O_d) + (O_κ + O_L).
+        parts = [raw[..., j] * self.values[i] for j, i in enumerate(primary)]
+        if np.ndim(raw) == 1:
+            op = np.float64(0.0)
+            for part in parts:
+                op = op + part
+        else:
+            lanes = [np.zeros(raw.shape[:-1]), np.zeros(raw.shape[:-1])]
+            for j, part in enumerate(parts):
+                lanes[j % 2] = part if j < 2 else lanes[j % 2] + part
+            op = lanes[0] + lanes[1]
         extra = None
         for i in self._weighted():
             part = np.asarray(metrics[self.terms[i].metric], dtype=float) * (

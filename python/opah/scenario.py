@@ -16,6 +16,8 @@ A scenario is a :class:`Scenario` object or a TOML/JSON file with the same keys:
     # via = [[30, 15, 20]]               # optional: the path passes these points, in order
     # control_region = { type = "box", low = [20, 0, 5], high = [45, 35, 35] }  # "free" only
     # placement = { units = "cm", offset = [0.25, -0.19, 0.13] }  # optional: robot base frame
+    # tool = "robotiq_2f85"              # optional: the tool on the Gen3's flange ("none")
+    # tool_orientation = { axis = [1, 0, 0], tolerance = 0.0349 }  # optional: held (rad)
     [[obstacles]]
     type = "point"
     at = [31, 19, 18]
@@ -25,6 +27,13 @@ of one segment per leg; a scenario without point obstacles is planned around its
 (:mod:`opah.planning.route`). ``placement`` (an :class:`opah.robot.Placement`) maps it
 into the robot's base frame; without one, a scenario named like a paper example gets the one
 shipped for it (:func:`opah.robot.shipped_placement`; not written back: the name brings it).
+``tool`` and ``tool_orientation`` describe the arm cell: the tool on the Kinova Gen3's flange
+(a name in :data:`opah.robot.tool.TOOLS`, whose TCP then follows the path) and the orientation
+its TCP holds along the motion, in the robot's base frame (an
+:class:`opah.robot.ToolOrientation`: ``axis``, the tool's z axis with the roll free, or a
+whole ``rotation``, and ``tolerance`` in rad, default 2°). The whole-arm stage
+(:func:`opah.plan` with ``arm_clearance``), :meth:`opah.PlanResult.joint_trajectory` and the
+CLI's ``plan``, ``motion`` and ``report`` use them unless told otherwise.
 
 Candidate polygons are (start, A, B, goal). The paper's families take A, B from the
 *point* obstacles in the order listed: ``"rows"`` pairs them as consecutive rows (points
@@ -48,20 +57,31 @@ from dataclasses import dataclass, field, fields, replace
 from functools import cached_property
 from itertools import combinations, permutations
 from pathlib import Path
-from typing import NoReturn
 
 import numpy as np
 import tomli_w
 
 from . import _atomic
-from ._reader import FieldReader, file_size, read_text_file
-from ._validate import MAX_COORDINATE, magnitude_message
+from ._reader import read_text_file
 from .control_region import ControlRegion
 from .curve.shape import PAPER_BOX, ShapeBox
 from .errors import MissingFileError, OpahError, ScenarioError
 from .objectives import NORMALIZE_MODES as NORMALIZE_MODES  # re-exported: it was defined here
 from .objectives import SMOOTHNESS_TERMS, WEIGHT_NAMES, Objective, parse_weights
+from .robot.orientation import ToolOrientation
 from .robot.placement import Placement, shipped_placement
+from .scenario_fields import MAX_SAMPLES as MAX_SAMPLES  # re-exported: it was defined here
+from .scenario_fields import (
+    check_chord,
+    distance_field,
+    fail_field,
+    field_reader,
+    number_field,
+    point3,
+    samples_field,
+    tool_field,
+    tool_orientation_field,
+)
 from .scenario_summary import scenario_summary
 from .scene.kinds import OBSTACLE_KEYS as OBSTACLE_KEYS  # re-exported: it was defined here
 from .scene.kinds import Obstacle, Point
@@ -100,74 +120,9 @@ KEYS = (
     "via",
     "control_region",
     "placement",
+    "tool",
+    "tool_orientation",
 )
-
-
-def _reader(source: str | None) -> FieldReader:
-    return FieldReader(source, ScenarioError)
-
-
-def _fail(source: str | None, fld: str, msg: str) -> NoReturn:
-    _reader(source).fail(fld, msg)
-
-
-# A (λ, λ*) pair per sample: the most a polygon may draw. Beyond it the planner would run
-# for days (about a microsecond per curve and core), and one block of draws would not fit
-# in memory; a typo such as 1e12 is caught here instead of as a MemoryError.
-MAX_SAMPLES = 10**9
-# The bytes one (λ, λ*) pair costs while it is drawn and certified (two λ, two clearances).
-_BYTES_PER_SAMPLE = 2 * 3 * 8 + 2 * 8
-
-
-def _point3(value, source, fld) -> np.ndarray:
-    p = _reader(source).numbers(value, fld, shape=(3,), want="[x, y, z]")
-    big = np.flatnonzero(np.abs(p) > MAX_COORDINATE)
-    if len(big):  # as the core says it of a polygon's control points
-        k = int(big[0])
-        _fail(source, f"{fld}[{k}]", magnitude_message(float(p[k])).removeprefix("= "))
-    return p
-
-
-def _number(value, source, fld, *, minimum=None, integer=False):
-    # An integral float (1e6 in TOML) is a count; 2.5 or 1e300 is not.
-    return _reader(source).number(value, fld, minimum=minimum, integer=integer, integral_float=True)
-
-
-def _samples(value, source) -> int:
-    n = _number(value, source, "samples", minimum=1, integer=True)
-    if n > MAX_SAMPLES:
-        need = 2 * float(min(n, 10**300)) * _BYTES_PER_SAMPLE  # an int beyond float64 too
-        _fail(
-            source,
-            "samples",
-            f"{n} (λ, λ*) pairs per polygon would need {file_size(need)} to hold their draws "
-            f"and clearances; at most {MAX_SAMPLES:.0e} per polygon",
-        )
-    return n
-
-
-def _distance(value, source, fld) -> float:
-    # A margin or radius: ≥ 0 and, like a coordinate, at most MAX_COORDINATE.
-    x = _number(value, source, fld, minimum=0.0)
-    if x > MAX_COORDINATE:
-        _fail(source, fld, magnitude_message(x).removeprefix("= "))
-    return x
-
-
-def _check_chord(start: np.ndarray, goal: np.ndarray, source) -> None:
-    """Start and goal distinct, and far enough apart to resolve at their magnitude."""
-    chord = float(np.linalg.norm(goal - start))
-    size = float(max(np.abs(start).max(), np.abs(goal).max()))
-    if chord <= 16 * np.spacing(size):  # equal up to the rounding of their coordinates
-        _fail(source, "goal", "start and goal coincide: the path goes nowhere")
-    if chord <= 1e-12 * max(1.0, size):
-        _fail(
-            source,
-            "goal",
-            f"start and goal are {chord:.3g} apart at coordinates of magnitude {size:.3g}: "
-            "float64 cannot resolve a path that short there (move the scene towards the "
-            "origin or rescale its units)",
-        )
 
 
 @dataclass(frozen=True)
@@ -198,43 +153,47 @@ class Scenario:
     control_region: ControlRegion | None = None
     name: str | None = None
     placement: Placement | None = None
+    tool: str | None = None
+    tool_orientation: ToolOrientation | None = None
     source: str | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self):
         src = self.source
-        start = _point3(self.start, src, "start")
-        goal = _point3(self.goal, src, "goal")
-        _check_chord(start, goal, src)
+        start = point3(self.start, src, "start")
+        goal = point3(self.goal, src, "goal")
+        check_chord(start, goal, src)
         set_ = object.__setattr__
         set_(self, "start", start)
         set_(self, "goal", goal)
         set_(self, "obstacles", self._scene(self.obstacles))
-        set_(self, "margin", _distance(self.margin, src, "margin"))
-        set_(self, "tool_radius", _distance(self.tool_radius, src, "tool_radius"))
+        set_(self, "margin", distance_field(self.margin, src, "margin"))
+        set_(self, "tool_radius", distance_field(self.tool_radius, src, "tool_radius"))
         if not isinstance(self.shape_box, ShapeBox):
-            _reader(src).numbers(
+            field_reader(src).numbers(
                 self.shape_box, "shape_box", want="[[low1, low2, low3], [high1, high2, high3]]"
             )
         try:
             set_(self, "shape_box", ShapeBox.coerce(self.shape_box))
         except OpahError as exc:
-            _fail(src, "shape_box", str(exc).removeprefix("shape_box: "))
+            fail_field(src, "shape_box", str(exc).removeprefix("shape_box: "))
         ws, smooth = self._weights(self.weights)
         set_(self, "weights", ws)
         set_(self, "smoothness_weights", smooth)
         if not isinstance(self.normalize, str) or self.normalize not in NORMALIZE_MODES:
-            _fail(src, "normalize", f"expected one of {NORMALIZE_MODES}, got {self.normalize!r}")
-        set_(self, "samples", _samples(self.samples, src))
-        set_(self, "seed", _number(self.seed, src, "seed", minimum=0, integer=True))
+            fail_field(
+                src, "normalize", f"expected one of {NORMALIZE_MODES}, got {self.normalize!r}"
+            )
+        set_(self, "samples", samples_field(self.samples, src))
+        set_(self, "seed", number_field(self.seed, src, "seed", minimum=0, integer=True))
         if self.units is not None and not (isinstance(self.units, str) and self.units in UNITS):
-            _fail(src, "units", f"expected one of {', '.join(UNITS)}, got {self.units!r}")
+            fail_field(src, "units", f"expected one of {', '.join(UNITS)}, got {self.units!r}")
         set_(self, "candidates", self._candidates(self.candidates))
         if self.control_region is not None:
-            region = ControlRegion.from_value(self.control_region, self.chord, _reader(src))
+            region = ControlRegion.from_value(self.control_region, self.chord, field_reader(src))
             set_(self, "control_region", region)
         if self.via is not None:
             need = self.margin + self.tool_radius
-            set_(self, "via", via_points(self.via, _reader(src), self.obstacles, need))
+            set_(self, "via", via_points(self.via, field_reader(src), self.obstacles, need))
         try:  # the one given (a Placement or a table), else the one shipped for its name
             pl = self.placement
             set_(
@@ -243,7 +202,9 @@ class Scenario:
                 shipped_placement(self.name) if pl is None else Placement.coerce(pl),
             )
         except OpahError as exc:
-            _fail(src, "placement", str(exc))
+            fail_field(src, "placement", str(exc))
+        set_(self, "tool", tool_field(self.tool, src))
+        set_(self, "tool_orientation", tool_orientation_field(self.tool_orientation, src))
         self.polygons()  # fails now if there are too few point obstacles
 
     def __reduce__(self):
@@ -267,20 +228,22 @@ class Scenario:
         if isinstance(obstacles, np.ndarray):
             obstacles = [Point(p) for p in obstacles]
         if not isinstance(obstacles, Sequence):
-            _fail(self.source, "obstacles", "expected a list of obstacles")
+            fail_field(self.source, "obstacles", "expected a list of obstacles")
         # Mesh and cloud files are relative to the scenario file.
         base = None if self.source is None else Path(self.source).parent
         items = []
         for i, ob in enumerate(obstacles):
             if not isinstance(ob, (Obstacle, Mapping)):
-                _fail(self.source, f"obstacles[{i}]", f"expected a table with a 'type', got {ob!r}")
+                fail_field(
+                    self.source, f"obstacles[{i}]", f"expected a table with a 'type', got {ob!r}"
+                )
             try:
                 items.append(ob if isinstance(ob, Obstacle) else Obstacle.from_dict(ob, base))
             except MissingFileError as exc:  # stays a FileNotFoundError, now naming the entry
                 where = f"{self.source}: " if self.source else ""
                 raise MissingFileError(f"{where}obstacles[{i}]: {exc}") from None
             except OpahError as exc:
-                _fail(self.source, f"obstacles[{i}]", str(exc))
+                fail_field(self.source, f"obstacles[{i}]", str(exc))
         try:
             return Scene(items)
         except OpahError as exc:  # the core's checks (magnitudes): it names obstacles[i].field
@@ -291,31 +254,31 @@ class Scenario:
         return parse_weights(
             w,
             self.smoothness_weights,
-            lambda v, fld: _number(v, self.source, fld),
-            lambda fld, msg: _fail(self.source, fld, msg),
+            lambda v, fld: number_field(v, self.source, fld),
+            lambda fld, msg: fail_field(self.source, fld, msg),
         )
 
     def _candidates(self, c):
         if isinstance(c, str):
             if c not in CANDIDATE_MODES:
-                _fail(
+                fail_field(
                     self.source,
                     "candidates",
                     f"expected one of {CANDIDATE_MODES} or [[i, j], ...], got {c!r}",
                 )
             return c
         if isinstance(c, (bytes, Mapping)) or not isinstance(c, (Sequence, np.ndarray)):
-            _fail(self.source, "candidates", f"expected index pairs [[i, j], ...], got {c!r}")
+            fail_field(self.source, "candidates", f"expected index pairs [[i, j], ...], got {c!r}")
         if len(c) == 0:
-            _fail(self.source, "candidates", "the list of index pairs is empty")
-        arr = _reader(self.source).numbers(
+            fail_field(self.source, "candidates", "the list of index pairs is empty")
+        arr = field_reader(self.source).numbers(
             c, "candidates", integer=True, want="index pairs [[i, j], ...]"
         )
         if arr.ndim != 2 or arr.shape[1] != 2:
-            _fail(self.source, "candidates", f"expected index pairs [[i, j], ...], got {c!r}")
+            fail_field(self.source, "candidates", f"expected index pairs [[i, j], ...], got {c!r}")
         rows = tuple((int(a), int(b)) for a, b in arr)
         if not rows:
-            _fail(self.source, "candidates", "the list of index pairs is empty")
+            fail_field(self.source, "candidates", "the list of index pairs is empty")
         return rows
 
     # -- derived -----------------------------------------------------------------------
@@ -335,6 +298,13 @@ class Scenario:
         """The (i, j) indices into :attr:`waypoints` of each candidate polygon's P1, P2;
         :data:`CHORD` for the chord, :data:`FREE` for the free family's one slot; ``"auto"``:
         the chord, the free slot, then every pair (what :func:`opah.plan` may try)."""
+        # Built once per scenario (400 points: 159,600 permutations; the planner asks often).
+        pairs = self.__dict__.get("_index_pairs")
+        if pairs is None:
+            pairs = self.__dict__["_index_pairs"] = tuple(self._build_index_pairs())
+        return list(pairs)
+
+    def _build_index_pairs(self) -> list[tuple[int, int]]:
         n = len(self.waypoints)
         c = self.candidates
         if c == "chord":
@@ -350,14 +320,14 @@ class Scenario:
         need = {"rows": 2, "pairs": 2, "permutations": 2}
         if isinstance(c, str):
             if n < need[c]:
-                _fail(
+                fail_field(
                     self.source,
                     "obstacles",
                     f"candidates = {c!r} needs at least 2 point obstacles, found {n}",
                 )
             if c == "rows":
                 if n % 2:
-                    _fail(
+                    fail_field(
                         self.source,
                         "obstacles",
                         f'candidates = "rows" needs an even number of point obstacles (consecutive pairs), found {n}',
@@ -368,7 +338,7 @@ class Scenario:
             return list(permutations(range(n), 2))
         for k, (i, j) in enumerate(c):
             if not (0 <= i < n and 0 <= j < n):
-                _fail(
+                fail_field(
                     self.source,
                     f"candidates[{k}]",
                     f"index out of range for {n} point obstacles: [{i}, {j}]",
@@ -376,17 +346,33 @@ class Scenario:
         return list(c)
 
     def polygons(self) -> np.ndarray:
-        """(m, 4, 3) the candidate control polygons (start, A, B, goal)."""
-        w = self.waypoints
-        pairs = self.index_pairs()
-        out = np.empty((len(pairs), 4, 3))
-        for k, (i, j) in enumerate(pairs):
-            if (i, j) in (CHORD, FREE):  # the free slot's stand-in is the chord
-                d = self.goal - self.start
-                out[k] = [self.start, self.start + d / 3, self.start + 2 * d / 3, self.goal]
-            else:
-                out[k] = [self.start, w[i], w[j], self.goal]
+        """(m, 4, 3) the candidate control polygons (start, A, B, goal), read-only.
+
+        Built once per scenario, vectorised (the permutations of 400 points are 159,600
+        polygons, and the planner asks for them several times); copy it to change it."""
+        out = self.__dict__.get("_polygons")
+        if out is None:
+            out = self.__dict__["_polygons"] = self._build_polygons()
         return out
+
+    def _build_polygons(self) -> np.ndarray:
+        w = self.waypoints
+        ij = np.array(self.index_pairs(), dtype=np.int64).reshape(-1, 2)
+        out = np.empty((len(ij), 4, 3))
+        out[:, 0], out[:, 3] = self.start, self.goal
+        # The chord and the free slot (whose stand-in is the chord) have no waypoints.
+        slot = (ij[:, None, :] == np.array([CHORD, FREE])[None]).all(axis=2).any(axis=1)
+        pick = ~slot
+        out[pick, 1], out[pick, 2] = w[ij[pick, 0]], w[ij[pick, 1]]
+        out[slot] = self.chord_polygon
+        out.flags.writeable = False
+        return out
+
+    @property
+    def chord_polygon(self) -> np.ndarray:
+        """(4, 3) the straight polygon (start, start + D/3, start + 2D/3, goal), D = goal − start."""
+        d = self.goal - self.start
+        return np.array([self.start, self.start + d / 3, self.start + 2 * d / 3, self.goal])
 
     @property
     def chord(self) -> float:
@@ -433,18 +419,22 @@ class Scenario:
             d["name"] = self.name
         if self.placement is not None and self.placement != shipped_placement(self.name):
             d["placement"] = self.placement.to_dict()
+        if self.tool is not None:
+            d["tool"] = self.tool
+        if self.tool_orientation is not None:
+            d["tool_orientation"] = self.tool_orientation.to_dict()
         return d
 
     @classmethod
     def from_dict(cls, d: Mapping, source: str | None = None) -> Scenario:
         if not isinstance(d, Mapping):
-            _fail(source, "(top level)", "expected a table of scenario keys")
+            fail_field(source, "(top level)", "expected a table of scenario keys")
         unknown = sorted(set(d) - set(KEYS))
         if unknown:
-            _fail(source, unknown[0], f"unknown key; expected one of {', '.join(KEYS)}")
+            fail_field(source, unknown[0], f"unknown key; expected one of {', '.join(KEYS)}")
         for req in ("start", "goal"):
             if req not in d:
-                _fail(source, req, REQUIRED)
+                fail_field(source, req, REQUIRED)
         kw = dict(d)
         kw.setdefault("obstacles", [])
         return cls(**kw, source=source)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from .control_region import region_of
+from .robot.placement import placement_for, shipped_placement
 from .via_points import route_summary
 
 
@@ -29,5 +30,27 @@ def scenario_summary(sc) -> str:
             else f"  weights {sc.objective.record()}"
         )
         + f", normalize = {sc.normalize!r}",
+        f"  robot placement: {placement_line(sc)}",
     ]
+    if sc.tool is not None or sc.tool_orientation is not None:
+        lines.append(f"  arm cell: {cell_line(sc)}")
     return "\n".join(lines)
+
+
+def cell_line(sc) -> str:
+    """The tool on the flange and the orientation it holds, as the scenario gives them."""
+    held = sc.tool_orientation
+    tool = f"tool {sc.tool}" if sc.tool is not None else "the bare flange"
+    if held is None:
+        return f"{tool}, position-only IK"
+    return f"{tool}, {held.describe()}"
+
+
+def placement_line(sc) -> str:
+    """Where the scenario sits in the robot's base frame, and where that placement comes from."""
+    pl = placement_for(sc)
+    if sc.placement is None:
+        return f"{pl!r} (the default)"
+    if sc.name and sc.placement == shipped_placement(sc.name):
+        return f"{pl!r} (shipped for {sc.name!r})"
+    return f"{pl!r} (the scenario's)"

@@ -41,7 +41,7 @@ def scene(name: str, **changes) -> Scenario:
     Example:
         >>> sc = scene("shelf")
         >>> sc.units, len(sc.obstacles), sc.margin
-        ('m', 6, 0.03)
+        ('m', 6, 0.1)
     """
     with resources.as_file(scene_path(name)) as p:
         sc = Scenario.from_file(p)

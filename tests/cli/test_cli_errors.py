@@ -17,7 +17,7 @@ import time
 import pytest
 
 import opah
-from conftest import default_sigint
+from child_signals import default_sigint
 from opah.cli import main
 
 SCENARIO = """

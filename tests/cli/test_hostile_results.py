@@ -81,6 +81,8 @@ def test_every_edited_field_is_exit_0_1_or_2_never_3(tmp_path, capsys, result_di
         (lambda d: d["pair"].update(partner_op=d["pair"]["partner_op"] * 1.01), "pair.partner_op"),
         (lambda d: d["best"].update(shape=[float("nan"), 0, 0]), "best.shape"),
         (lambda d: d["scenario"].update(units="furlong"), "units"),
+        (lambda d: d["settings"].update(arm_clearance="x"), "settings.arm_clearance"),
+        (lambda d: d["settings"].update(arm_clearance=[1]), "settings.arm_clearance"),
     ],
 )
 def test_an_edited_result_is_refused_by_every_reader(

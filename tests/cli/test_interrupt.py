@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from conftest import default_sigint
+from child_signals import default_sigint, stop
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
@@ -39,10 +39,7 @@ def test_sigint_stops_a_big_plan_quickly_and_leaves_no_file(tmp_path):
         # Let it get past the imports and into the sweep (10^8 curves: minutes of work).
         time.sleep(6.0)
         assert proc.poll() is None, proc.communicate()
-        t0 = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=30)
-        elapsed = time.monotonic() - t0
+        _, err, elapsed = stop(proc, signal.SIGINT, timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import opah
+from opah.engine.local import NO_DASHBOARD
 from opah.paper.examples import paper
 
 
@@ -73,7 +74,11 @@ def test_plan_on_a_local_cluster_matches_in_process(tmp_path):
 def test_sweep_command_on_a_running_scheduler(tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(
-        n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None
+        n_workers=1,
+        threads_per_worker=2,
+        processes=True,
+        dashboard_address=None,
+        scheduler_kwargs=NO_DASHBOARD,  # its HTTP routes off the default port 8787
     ) as cluster:
         args = ("sweep", "--samples", "700", "--quiet", "--keep", "5")
         remote = _opah(*args, "--scheduler", cluster.scheduler_address, cwd=tmp_path)

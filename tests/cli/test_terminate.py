@@ -15,6 +15,8 @@ from pathlib import Path
 
 import pytest
 
+from child_signals import stop
+
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 
 # Enough work to be stopped mid-run: Example 1 at 2×10^6 pairs per polygon takes minutes.
@@ -51,13 +53,8 @@ def _wait_until(cond, proc, limit=90.0) -> None:
 
 
 def _terminate(proc) -> tuple[str, str]:
-    proc.send_signal(signal.SIGTERM)
-    try:
-        return proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+    out, err, _ = stop(proc, signal.SIGTERM)
+    return out, err
 
 
 def test_sigterm_during_a_parquet_sweep_leaves_no_temporary_file(tmp_path):

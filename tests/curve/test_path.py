@@ -14,6 +14,7 @@ import opah
 from opah.curve.path import G1_TOLERANCE, Path
 from opah.curve.reference import ReferenceCurve
 from opah.planning.fit import fit_route, fit_vias
+from opah.robot.joint_path import arc_length_points
 from opah.scene.clearance import PathClearance
 
 
@@ -93,6 +94,24 @@ def test_one_segment_is_the_curve():
     u = np.linspace(0, 1, 17)
     assert np.array_equal(p.evaluate(u), c.evaluate(u))  # u is t, bit for bit
     assert p.segments == (c,) and p.joins == () and p.length() == c.length()
+
+
+def test_arc_length_points_of_a_path_are_its_segments_exact_ones():
+    a = opah.Curve([[0, 0, 0], [1, 0, 0], [2, 1, 0], [2, 2, 0]])
+    b = opah.Curve([[2, 2, 0], [2, 3, 0], [3, 4, 0], [4, 4, 0]], (0.3, 0, -0.2))
+    p = Path([a, b])
+    u, s = p.arc_length_points(9)
+    # The joint path's exact placement of a Path is the same (each segment's own inversion).
+    eu, es = arc_length_points(p, 9, exact=True)
+    assert np.array_equal(u, eu) and np.array_equal(s, es)
+    # Independent: the arc length up to each point, as a dense polyline's (error ~1e-10).
+    total = p.length()
+    for ui, si in zip(u[1:-1], s[1:-1], strict=True):
+        pts = p.evaluate(np.linspace(0.0, ui, 20001))
+        done = np.linalg.norm(np.diff(pts, axis=0), axis=1).sum()
+        assert done == pytest.approx(si * total, rel=1e-8)
+    with pytest.raises(opah.OpahError, match=r"^n_points: at most"):
+        p.arc_length_points(10**9)
 
 
 def test_bad_paths_name_the_segment():

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from engine_sweeps import many_polygons as _many
 
 import opah
 from opah import _core
@@ -18,20 +19,6 @@ from opah.engine.reducers.counts import SparseCounts
 from opah.engine.reducers.front import Front
 from opah.engine.spec import SweepSpec
 from opah.engine.stream import Stream, root_seed
-from opah.scenario import Scenario
-
-
-def _many(points: int = 12, samples: int = 10) -> Scenario:
-    rng = np.random.default_rng(0)
-    pts = rng.uniform([25, 5, 10], [40, 30, 30], (points, 3))
-    return Scenario(
-        start=[27.25, 9, 14],
-        goal=[37.25, 29, 29],
-        obstacles=pts,
-        candidates="permutations",
-        samples=samples,
-        seed=1,
-    )
 
 
 @pytest.fixture(scope="module")

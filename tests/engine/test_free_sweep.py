@@ -6,16 +6,13 @@ per-polygon core batches against the numpy reference and the one-polygon batches
 
 from __future__ import annotations
 
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
-
 import numpy as np
 import pytest
+from engine_sweeps import BLOCK
 
 import opah
 from opah.control_region import ControlRegion
 from opah.curve.reference import vectorized_metrics
-from opah.engine import BestPairs, MetricSummary, ParetoFront, ValidCounts
 from opah.engine.free_block import FreeSweepSpec
 from opah.engine.free_stream import FreeStream
 from opah.paper.examples import paper
@@ -27,7 +24,7 @@ from opah.per_polygon import (
 )
 from opah.scene import Point, Scene, Sphere
 
-BLOCK = 256
+BEST_K = 20
 
 
 @pytest.fixture(scope="module")
@@ -37,56 +34,22 @@ def scenario():
     return paper(1, candidates="free", control_region=region, samples=700, seed=3)
 
 
-def _reducers(k=20):
-    return (ValidCounts(), MetricSummary(), ParetoFront(), BestPairs(k))
-
-
-def _sweep(sc, **kw):
-    kw.setdefault("reducers", _reducers())
-    return opah.sweep(sc, block_size=BLOCK, **kw)
-
-
-@pytest.fixture(scope="module")
-def reference(scenario):
-    return _sweep(scenario, threads=1)
-
-
 def test_free_sweep_keeps_valid_pairs(reference):
     c = reference.counts
     assert c.valid_pairs.shape == (1,) and 0 < c.valid_pairs[0] < 700
     assert len(reference.best) == 20
 
 
-def test_threads_do_not_change_the_free_result(scenario, reference):
-    assert _sweep(scenario, threads=2) == reference
+def test_threads_do_not_change_the_free_result(executors_agree):
+    executors_agree("threads")
 
 
-def test_process_pool_gives_the_same_free_result(scenario, reference):
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(2, mp_context=ctx) as ex:
-        r = _sweep(scenario, executor=ex)
-    assert r.stats["executor"] == "ProcessPoolExecutor"
-    assert r == reference
+def test_process_pool_gives_the_same_free_result(executors_agree):
+    executors_agree("processes")
 
 
-def test_dask_local_cluster_gives_the_same_free_result(scenario, reference):
-    distributed = pytest.importorskip("distributed")
-    with (
-        distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
-        r = _sweep(scenario, executor=client)
-        assert r.stats["executor"] == "dask" and r.stats["workers"] == 2
-        assert r == reference
-        a = opah.plan(scenario, keep=30)
-        b = opah.plan(scenario, keep=30, executor=client)
-    da, db = a.to_dict(), b.to_dict()
-    for d in (da, db):
-        d.pop("timings")
-        d["settings"].pop("evaluated_pairs")
-    assert a.status == "ok" and da == db
+def test_dask_local_cluster_gives_the_same_free_result(executors_agree, dask_client):
+    executors_agree(dask_client)
 
 
 def _every_sample(sc):
@@ -241,3 +204,23 @@ def test_per_polygon_bad_input_names_the_argument(cp, shapes, match):
         batch_metrics_per_polygon(cp, shapes, domain="any")
     with pytest.raises(opah.OpahError, match=match):
         batch_clearance_per_polygon(cp, shapes, Scene([Point([1, 1, 1])]), domain="any")
+
+
+def test_the_epsilon_pilot_of_a_free_sweep_is_on_the_drawn_polygons():
+    from opah.engine.reducers.epsilon import PILOT_PAIRS, pilot_objectives
+    from opah.engine.reducers.front import OBJECTIVES
+
+    sc = opah.examples.scene("wall_hole").replace(candidates="free")
+    spec = FreeSweepSpec.of(sc, np.random.SeedSequence(3), "uniform", 8192)
+    got = pilot_objectives(spec)
+    shapes, polys = spec.stream.draw(0)
+    want = []
+    for side in (0, 1):  # λ rows, then λ* rows, each on its sample's own polygon
+        for i in range(PILOT_PAIRS):
+            met = opah.batch_metrics(polys[i], shapes[side, i][None], domain="any")
+            want.append([met[n][0] for n in OBJECTIVES])
+    want = np.array(want)
+    want = want[np.isfinite(want).all(axis=1)]
+    np.testing.assert_array_equal(got, want)  # the one-polygon batch's bits, row by row
+    # The chord stand-in would give no spread in length: the drawn polygons do.
+    assert np.ptp(got[:, OBJECTIVES.index("length")]) > 0.1

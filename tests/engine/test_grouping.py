@@ -12,7 +12,7 @@ import textwrap
 import pytest
 
 from opah.engine import BestPairs, EpsilonFront
-from opah.engine.grouping import MAX_GROUP, OVERHEAD, Groups
+from opah.engine.grouping import GROWTH, MAX_GROUP, OVERHEAD, STEADY, TAIL, Groups
 from opah.engine.run import LIVE_SWEEPS, shared_hints, tighter
 
 
@@ -34,20 +34,62 @@ def test_groups_cover_every_block_once_in_order():
             assert all(1 <= len(g) <= MAX_GROUP for g in groups)
 
 
-def test_groups_start_with_one_block_grow_by_doubling_and_reach_the_target():
+def test_groups_start_with_one_block_grow_step_by_step_and_reach_the_target():
     blocks = list(range(100_000))
     g = Groups(blocks, 2, task_cost=4e-3)
     sizes = [len(x) for x in _all_groups(g, 3e-3)]
-    assert sizes[:4] == [1, 2, 4, 8]
-    want = math.ceil(4e-3 / OVERHEAD / 3e-3)  # cost per task = 2 % of the task's time
+    assert sizes[:4] == [1, GROWTH, GROWTH**2, GROWTH**3]
+    want = math.ceil(4e-3 / STEADY / 3e-3)  # cost per task = STEADY of the task's time
     assert max(sizes) == want
-    assert all(b <= 2 * a for a, b in itertools.pairwise(sizes))
-    # The end: no group is larger than what is left over twice the workers.
+    assert all(b <= GROWTH * a for a, b in itertools.pairwise(sizes))
+    # The end: no group is larger than what is left over twice the workers, nor smaller
+    # than the size at which the cost per task is TAIL of the task's time (but the rest).
+    floor = math.ceil(4e-3 / TAIL / 3e-3)
     left = len(blocks)
-    for s in sizes:
-        assert s <= max(1, math.ceil(left / 4))
+    for i, s in enumerate(sizes):
+        assert s <= max(floor, math.ceil(left / 4))
+        if i >= sizes.index(want):
+            assert s >= min(floor, left)
         left -= s
-    assert sizes[-1] == 1
+    assert 1 < sizes[-1] <= floor
+
+
+def _lanes_share(polygons: int, per_polygon: int, cost: float, per_block: float) -> float:
+    """The scheduling share of a sweep on two 1-thread workers (the benchmarks' cluster), as
+    the engine runs it: the seed task alone, then a window of 2 tasks per worker, each task
+    taking ``per_block`` seconds per block."""
+    from collections import deque
+
+    from opah.engine.grouping import Lanes
+
+    blocks = [(k, b) for k in range(polygons) for b in range(per_polygon)]
+    lanes = Lanes(blocks, ["tcp://a:1", "tcp://b:1"], cost)
+    inflight: deque = deque()
+    while lanes or inflight:
+        while lanes and len(inflight) < (4 if lanes.count else 1):
+            group, w, lane = lanes.take()
+            inflight.append((w, lane, len(group)))
+        w, lane, n = inflight.popleft()
+        lanes.record(w, lane, n, per_block * n)
+    return cost * lanes.count / (len(blocks) * per_block)
+
+
+@pytest.mark.parametrize(
+    ("per_polygon", "ratio"),
+    [
+        # Sweeps with the default reducers at 10⁵, 2×10⁵, 10⁶ and 10⁷ pairs per polygon
+        # (13, 25, 123, 1221 blocks): blocks of 50-100 ms, tasks of 2.6-12.7 ms measured.
+        *[(n, r) for n in (13, 25, 123, 1221) for r in (1 / 40, 1 / 12)],
+        # Plans at 10⁶ and 10⁷: pruned blocks of 4-9 ms.
+        (123, 0.3),
+        (123, 0.625),
+        (1221, 1.25),
+    ],
+)
+def test_scheduling_takes_at_most_its_share_at_the_benchmark_sizes(per_polygon, ratio):
+    # cost / per_block = ratio: the grouping depends only on it.
+    share = _lanes_share(10, per_polygon, cost=ratio * 0.06, per_block=0.06)
+    assert share <= OVERHEAD, share
 
 
 def test_in_process_groups_are_single_blocks():
@@ -124,7 +166,7 @@ def test_lanes_deal_polygons_to_workers_and_cover_every_block_once():
     from opah.engine.grouping import Lanes
 
     order = [3, 0, 2, 1, 4]  # the sweep's polygon order
-    blocks = [(k, b) for k in order for b in range(40)]
+    blocks = [(k, b) for k in order for b in range(200)]
     lanes = Lanes(blocks, ["tcp://a:1", "tcp://b:1"], task_cost=1e-3)
     seen, where = [], {}
     inflight: deque = deque()

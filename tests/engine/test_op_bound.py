@@ -136,3 +136,104 @@ def test_the_distance_bound_is_tight_when_the_inner_points_are_the_ends():
             lb = op_lower_bound(p, lam, ONE_HOT[2], _scale(chord, normalize))
             op = _true_op(p, lam, ONE_HOT[2], chord, normalize)
             np.testing.assert_allclose(lb / op, 1 - 1e-6, rtol=1e-9)
+
+
+@given(
+    log_chords=st.lists(st.floats(-3.0, 3.0), min_size=1, max_size=4),
+    normalize=st.sampled_from(["chord", "none"]),
+    weights=weights_st,
+    seed=st.integers(0, 2**32 - 1),
+)
+@example(log_chords=[-3.0, 3.0], normalize="chord", weights=ONE_HOT[3], seed=6)
+@example(log_chords=[-1.0, 2.0, 0.0], normalize="none", weights=ONE_HOT[2], seed=7)
+@example(log_chords=[1.5, -2.5], normalize="chord", weights=ONE_HOT[0], seed=8)
+def test_the_batched_bound_is_each_polygons_own_and_below_every_op(
+    log_chords, normalize, weights, seed
+):
+    # The batched sweep bounds the pairs of many polygons in one call: row s on polygon
+    # index[s]. Each row is below the true OP of its curve, on its own polygon, and is the
+    # one-polygon bound (its constants taken row-wise, equal to a few ulps), so it is as
+    # tight as OpBound's: the rows interleave polygons of chords 1e-3..1e3.
+    rng = np.random.default_rng(seed)
+    polygons = np.array([_polygon(rng, 10.0**c) for c in log_chords])
+    n = 40 * len(polygons)
+    index = rng.integers(0, len(polygons), n)
+    lam = rng.uniform(-0.5, 1.5, (n, 3))
+    lam[:3] = 0.0
+    # One objective scale for every row, as a sweep has: the first polygon's chord.
+    chord0 = float(np.linalg.norm(polygons[0, 3] - polygons[0, 0]))
+    scale = _scale(chord0, normalize)
+    lb = B.op_lower_bound_rows(polygons, index, lam, weights, scale)
+    assert lb.shape == (n,) and np.all(np.isfinite(lb))
+    for k, p in enumerate(polygons):
+        at = index == k
+        if not at.any():
+            continue
+        own = op_lower_bound(p, lam[at], weights, scale)
+        np.testing.assert_allclose(lb[at], own, rtol=1e-12, atol=0)
+        met = opah.batch_metrics(p, lam[at], domain="any")
+        op = Objective(dict(zip(TERMS, weights, strict=True)), chord0, normalize).op(met)
+        assert np.all(lb[at] <= op), (lb[at] - op).max()
+
+
+@pytest.mark.parametrize("term", range(4))
+@pytest.mark.parametrize("normalize", ["chord", "none"])
+def test_the_batched_bound_is_tight_where_the_single_one_is(term, normalize):
+    # The straight polygon (length), the inner points at the ends (distance) and any polygon
+    # with jerk only make the bound OP × (1 − 1e-6); curvature alone has the bound 0 (O_κ ≥ 0
+    # is all it uses). Two polygons of chords 1e-3 and 1e3 in one call.
+    rng = np.random.default_rng(9)
+    out = []
+    for chord in (1e-3, 1e3):
+        u = np.array([0.6, 0.8, 0.0]) * chord
+        if term == 2:
+            p = np.array([0 * u, 0 * u, u, u])
+        elif term == 3:
+            p = np.outer([0.0, 1 / 3, 2 / 3, 1.0], u)
+        else:
+            p = _polygon(rng, chord)
+        out.append(p)
+    polygons = np.array(out)
+    lam = np.zeros((4, 3)) if term != 0 else rng.uniform(-1, 1, (4, 3))
+    index = np.array([0, 1, 1, 0])
+    lb = B.op_lower_bound_rows(polygons, index, lam, ONE_HOT[term], np.ones(4))
+    for s, k in enumerate(index):
+        op = _true_op(polygons[k], lam[s : s + 1], ONE_HOT[term], 1.0, "none")[0]
+        if term == 1:
+            assert lb[s] == 0.0
+        else:
+            assert lb[s] / op == pytest.approx(1 - 1e-6, rel=1e-9)
+    # With a scale, the same rows weigh each term by its factor (the sweep's normalisation).
+    scale = _scale(7.0, normalize)
+    scaled = B.op_lower_bound_rows(polygons, index, lam, ONE_HOT[term], scale)
+    np.testing.assert_allclose(scaled, lb * scale[term], rtol=1e-12, atol=0)
+
+
+def test_the_bounds_read_integer_polygons_and_indices_as_numbers():
+    # The core's batch functions take float64 points and int64 indices only.
+    p = np.array([[0, 0, 0], [1, 2, 0], [3, 1, 1], [4, 0, 0]])
+    lam = np.array([[0.2, -0.1, 0.4], [0.0, 0.0, 0.0]])
+    w, scale = (1, 0, 1, 1), _scale(4.0, "chord")
+    want = op_lower_bound(p.astype(float), lam, w, scale)
+    np.testing.assert_array_equal(op_lower_bound(p, lam, w, scale), want)
+    rows = B.op_lower_bound_rows(p[None], np.array([0, 0], dtype=np.int32), lam, w, scale)
+    np.testing.assert_allclose(rows, want, rtol=1e-15)
+
+
+def test_an_objective_with_a_term_that_may_be_negative_has_no_bound():
+    # A weighted term outside the paper's four counts as 0 in the bound, which only holds for
+    # a term that is ≥ 0; with another, nothing is pruned (None), and with the paper's four
+    # the bound is OpBound.of's.
+    from opah.objectives import PAPER_TERMS, Term
+
+    p = _polygon(np.random.default_rng(10), 3.0)
+    signed = Term("signed", "length", 1, nonnegative=False)
+    terms = (*PAPER_TERMS, signed)
+    paper_only = Objective({"jerk": 0.5, "length": 0.5}, 3.0, terms=terms)
+    with_signed = Objective({"jerk": 0.5, "signed": 0.5}, 3.0, terms=terms)
+    unweighted = Objective({"jerk": 0.5, "length": 0.5, "signed": 0.0}, 3.0, terms=terms)
+    assert B.OpBound.for_objective(p, with_signed) is None
+    for obj in (paper_only, unweighted):
+        b = B.OpBound.for_objective(p, obj)
+        want = B.OpBound.of(p, *obj.part(TERMS))
+        assert b is not None and (b.constant, b.jerk_weight) == (want.constant, want.jerk_weight)

@@ -53,3 +53,51 @@ def test_the_summary_as_a_dict_names_its_statistics():
     empty = MetricStats().as_dict()
     assert empty["count"] == 0
     assert all(math.isnan(empty[k]) for k in ("min", "max", "mean", "p05", "median", "p95"))
+
+
+def test_fronts_and_pair_tables_are_equal_only_when_every_field_is():
+    # The determinism tests compare results with ==: an equality that ignores a field would
+    # let a change of the result through.
+    from opah.engine.reducers.best import PairTable
+    from opah.engine.reducers.front import Front
+
+    rng = np.random.default_rng(2)
+    n = 5
+    f = Front(
+        np.arange(n, dtype=np.int64),
+        np.arange(n, dtype=np.int64) * 3,
+        np.zeros(n, np.int64),
+        rng.uniform(size=(n, 4)),
+        rng.uniform(size=(n, 3)),
+    )
+    same = Front(
+        f.polygon.copy(), f.sample.copy(), f.side.copy(), f.objectives.copy(), f.shape.copy()
+    )
+    assert f == same and not (f != same)
+    for field in ("polygon", "sample", "side", "objectives", "shape"):
+        other = Front(**{k: getattr(f, k).copy() for k in Front._FIELDS})
+        getattr(other, field)[2] += 1
+        assert f != other, field
+    assert f != Front(**{k: getattr(f, k) for k in Front._FIELDS}, widths=np.ones(4))
+    a = Front(**{k: getattr(f, k) for k in Front._FIELDS}, widths=np.ones(4))
+    assert a == Front(**{k: getattr(f, k) for k in Front._FIELDS}, widths=np.ones(4))
+    assert a != Front(**{k: getattr(f, k) for k in Front._FIELDS}, widths=np.full(4, 2.0))
+    assert a.take([0, 2]) == Front(*(getattr(a, k)[[0, 2]] for k in Front._FIELDS))
+    assert Front.concat(f.take([0, 1]), f.take([2, 3, 4])) == f
+    assert f.take(rng.permutation(n)).canonical() == f
+
+    t = PairTable(
+        np.arange(n, dtype=np.int64),
+        np.arange(n, dtype=np.int64),
+        rng.uniform(size=(n, 2, 3)),
+        rng.uniform(size=(n, 2, 6)),
+        rng.uniform(size=(n, 2)),
+        evaluated=7,
+    )
+    for field in ("polygon", "sample", "shape", "metrics", "op"):
+        other = t.take(np.arange(n))
+        setattr(other, field, getattr(t, field).copy())
+        getattr(other, field)[1] += 1
+        assert t != other, field
+    # The work done is not part of the result.
+    assert t == PairTable(t.polygon, t.sample, t.shape, t.metrics, t.op, evaluated=3)

@@ -4,13 +4,12 @@ against brute force; pickling of everything a task carries."""
 from __future__ import annotations
 
 import math
-import multiprocessing
 import pickle
 import random
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pytest
+from engine_sweeps import BLOCK, reducers
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -24,8 +23,6 @@ from opah.engine.spec import SweepSpec
 from opah.engine.stream import Stream
 from opah.paper.examples import paper
 
-BLOCK = 256  # small blocks: many of them on a small sweep
-
 
 @pytest.fixture(scope="module")
 def scenario():
@@ -33,25 +30,12 @@ def scenario():
     return paper(1, candidates=[[0, 1], [14, 15], [16, 17]], samples=600, seed=7)
 
 
-def _reducers(k=25):
-    return (ValidCounts(), MetricSummary(), ParetoFront(), BestPairs(k))
-
-
-def _sweep(sc, **kw):
-    kw.setdefault("reducers", _reducers())
-    return opah.sweep(sc, block_size=BLOCK, **kw)
-
-
-@pytest.fixture(scope="module")
-def reference(scenario):
-    return _sweep(scenario, threads=1)
-
-
 @pytest.fixture(scope="module")
 def brute(scenario):
     """Every curve of the sweep evaluated at once, without the engine. OP is Eq. 7's weighted
-    sum taken term by term, left to right, for each curve on its own (a matrix product's
-    rounding would depend on the rows sharing it)."""
+    sum for each row on its own, in the batch order (two lanes: (O_J + O_d) + (O_κ + O_L),
+    the order earlier versions' matrix product rounded in; a matrix product's rounding here
+    would depend on the rows sharing it)."""
     from opah.objectives import objective_terms
 
     spec = SweepSpec(
@@ -67,7 +51,7 @@ def brute(scenario):
             met = opah.batch_metrics(p, sh, domain="any")
             t = objective_terms(met, scenario.chord)
             w = scenario.weights
-            op = ((t[:, 0] * w[0] + t[:, 1] * w[1]) + t[:, 2] * w[2]) + t[:, 3] * w[3]
+            op = (t[:, 0] * w[0] + t[:, 2] * w[2]) + (t[:, 1] * w[1] + t[:, 3] * w[3])
             rows.append((k, side, sh, ok, met, op))
     return rows
 
@@ -76,7 +60,7 @@ def test_partials_merge_to_the_same_result_in_any_order_and_grouping(scenario, r
     spec = SweepSpec(
         scenario, Stream(np.random.SeedSequence(7), 600, scenario.shape_box, block_size=BLOCK)
     )
-    reds = _reducers()
+    reds = reducers()
     blocks = spec.blocks()
     assert len(blocks) == 9
     one = reduce_group(spec, blocks, reds)  # every block in one task
@@ -150,11 +134,11 @@ class _ReversedBest(BestPairs):
         return super().polygon_order(spec)[::-1]
 
 
-def test_polygon_order_changes_the_work_not_the_result(scenario, reference):
+def test_polygon_order_changes_the_work_not_the_result(scenario, reference, small_sweep):
     # The sweep visits polygons best-first for the threshold; any other order merges to the
     # same partials, bit for bit.
     reducers = (ValidCounts(), MetricSummary(), ParetoFront(), _ReversedBest(25))
-    assert _sweep(scenario, threads=1, reducers=reducers) == reference
+    assert small_sweep(scenario, threads=1, reducers=reducers) == reference
 
 
 def test_best_pairs_order_polygons_by_the_centre_curve_op(scenario):
@@ -177,43 +161,16 @@ def test_best_pairs_order_polygons_by_the_centre_curve_op(scenario):
     assert BestPairs(25).polygon_order(spec) == sorted(range(len(op)), key=lambda k: op[k])
 
 
-def test_threads_do_not_change_the_result(scenario, reference):
-    assert _sweep(scenario, threads=2) == reference
+def test_threads_do_not_change_the_result(executors_agree):
+    executors_agree("threads")
 
 
-def test_process_pool_gives_the_same_result(scenario, reference):
-    # spawn: the parent's rayon threads must not be forked.
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(2, mp_context=ctx) as ex:
-        r = _sweep(scenario, executor=ex)
-    assert r.stats["executor"] == "ProcessPoolExecutor"
-    assert r == reference
+def test_process_pool_gives_the_same_result(executors_agree):
+    executors_agree("processes")
 
 
-@pytest.fixture(scope="module")
-def dask_client():
-    distributed = pytest.importorskip("distributed")
-    with (
-        distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
-        yield client
-
-
-def test_dask_local_cluster_gives_the_same_result(scenario, reference, dask_client):
-    r = _sweep(scenario, executor=dask_client)
-    assert r.stats["executor"] == "dask" and r.stats["workers"] == 2
-    assert r == reference
-    # The planner on the cluster: the same plan as in-process.
-    a = opah.plan(scenario, keep=30)
-    b = opah.plan(scenario, keep=30, executor=dask_client)
-    da, db = a.to_dict(), b.to_dict()
-    for d in (da, db):
-        d.pop("timings")
-        d["settings"].pop("evaluated_pairs")
-    assert da == db
+def test_dask_local_cluster_gives_the_same_result(executors_agree, dask_client):
+    executors_agree(dask_client)
 
 
 def test_best_k_equals_brute_force(reference, brute, scenario):

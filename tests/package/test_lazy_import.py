@@ -18,7 +18,7 @@ import textwrap
 from pathlib import Path
 
 import opah
-from conftest import default_sigint
+from child_signals import default_sigint, stop
 
 ROOT = Path(opah.__file__).parent
 
@@ -105,8 +105,7 @@ def test_ctrl_c_while_the_command_line_imports_is_one_line_and_exit_130():
     )
     try:
         assert proc.stdout.readline() == "importing numpy\n", proc.communicate()
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
+        _, err, _ = stop(proc, signal.SIGINT)
     finally:
         if proc.poll() is None:
             proc.kill()

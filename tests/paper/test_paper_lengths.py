@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import opah
-from conftest import polygon, row_of
+from paper_rows import polygon, row_of
 
 # (table, curve, λ) -> measured opah − paper length.
 KNOWN_MISMATCHES = {

@@ -100,6 +100,19 @@ def test_result_and_candidates_fail_together(tmp_path, result, monkeypatch):
     assert (res.read_bytes(), cand.read_bytes()) == before
 
 
+def test_a_result_folder_made_for_files_that_fail_is_removed(tmp_path, result, monkeypatch):
+    # On a full disk `opah plan --out new/folder` leaves no empty folder behind; one that
+    # existed stays (with its files unchanged, as above).
+    _disk_full_after(monkeypatch, 10)
+    with pytest.raises(OSError, match="No space"):
+        result.write(tmp_path / "new")
+    assert not (tmp_path / "new").exists()
+    (tmp_path / "old").mkdir()
+    with pytest.raises(OSError, match="No space"):
+        result.write(tmp_path / "old")
+    assert (tmp_path / "old").is_dir() and list((tmp_path / "old").iterdir()) == []
+
+
 def test_result_json_survives_full_disk(tmp_path, result, monkeypatch):
     p = tmp_path / "result.json"
     result.to_json(p)

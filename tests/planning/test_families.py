@@ -136,3 +136,24 @@ def test_cli_report_of_a_chord_result(tmp_path):
     r = _cli("report", str(tmp_path / "out" / "result.json"), "--out", str(tmp_path / "r.html"))
     assert r.returncode == 0, r.stderr
     assert "chord" in (tmp_path / "r.html").read_text(encoding="utf-8")
+
+
+def test_plan_output_of_a_hand_over_says_what_ran():
+    from opah.cli.plan import format_plan
+    from opah.scene import Point
+
+    sc = opah.examples.scene("bug_trap")
+    # Two points beside the trap: "auto" sweeps the chord, free polygons and the pairs over
+    # the points, none of which clears the trap, then hands over to the route stage.
+    points = [Point([-0.3, -0.3, 0.1]), Point([-0.35, -0.3, 0.12])]
+    r = opah.plan(sc.replace(obstacles=[*sc.obstacles, *points], candidates="auto"), samples=500)
+    assert r.ok and r.settings["family"] == "route" and r.settings["swept"]["family"] == "pairs"
+    text = format_plan(r)
+    n = len(r.path)
+    ran = (
+        f"the route stage ('route', {n} segment(s)), after the chord (blocked), 'free' "
+        "(500 polygons, no pair clears) and 'pairs' (1,000 curves, no valid pair)"
+    )
+    assert f"  candidates 'auto': {ran}\n" in text and f"what ran: {ran}\n" in text
+    assert "candidate polygons:" not in text  # the scenario's count is not what ran
+    assert text.rstrip().splitlines()[-1].startswith(f"status: ok   ({n} segment(s) in ")

@@ -76,6 +76,16 @@ def test_a_free_plan_keeps_the_margin_by_a_dense_numpy_check(blocked):
     assert r.pair.best_op == pytest.approx(want, rel=1e-12)
 
 
+def test_a_free_plan_takes_the_tool_radius_off_each_polygons_clearance(blocked):
+    # Every kept pair on its own polygon, certified in one core call, less the tool's radius.
+    sc = blocked.replace(candidates="free", tool_radius=0.3, samples=400)
+    r = opah.plan(sc, keep=60)
+    assert r.status == "ok"
+    for c, clear in ((r.pair.curve, r.pair.clearance), (r.pair.partner, r.pair.partner_clearance)):
+        dense = _dense_clearance(c, sc)
+        assert clear <= dense + 1e-9 and dense - clear < 1e-3
+
+
 def test_auto_sweeps_free_polygons_when_the_chord_is_blocked(blocked):
     # With a point obstacle (a scene without any goes to the route stage).
     sc = blocked.replace(obstacles=[*blocked.obstacles, Point([5, 8, 0])])
@@ -242,3 +252,61 @@ def test_the_default_region_reaches_past_the_obstacles_near_the_chord():
     pad = 0.2 + 0.1 + 10 / 4
     assert np.allclose(lo, [-pad, -1.5 - pad, -1.5 - pad])
     assert np.allclose(hi, [10 + pad, 1.5 + pad, 1.5 + pad])
+
+
+def test_a_free_results_tables_and_figures_carry_each_rows_polygon(blocked, tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from opah.engine.free_stream import FreeStream  # noqa: F401 - the stream regenerates below
+    from opah.planning.free_family import candidate_polygons, cbc_polygons, row_polygons
+    from opah.plot.plan import plot_candidates
+
+    sc = blocked.replace(candidates="free", samples=400)
+    r = opah.plan(sc, keep=50)
+    c = r.candidates
+    # A and B per row: the polygon the sample index regenerates (bit for bit).
+    regen = row_polygons(sc, c.sample, np.random.SeedSequence(sc.seed), "uniform", 8192)
+    np.testing.assert_array_equal(c.a, regen[:, 1])
+    np.testing.assert_array_equal(c.b, regen[:, 2])
+    np.testing.assert_array_equal(candidate_polygons(r), regen)
+    # The CSV has them, so a row's curve is rebuilt from the file alone.
+    path = c.write_csv(tmp_path / "candidates.csv")
+    rows = np.genfromtxt(path, delimiter=",", names=True)
+    i = 3
+    poly = np.array(
+        [
+            sc.start,
+            [rows[f"a_{j}"][i] for j in (1, 2, 3)],
+            [rows[f"b_{j}"][i] for j in (1, 2, 3)],
+            sc.goal,
+        ]
+    )
+    lam = [rows[f"shape_{j}"][i] for j in (1, 2, 3)]
+    assert np.isclose(opah.Curve(poly, lam, domain="any").length(), rows["length"][i], rtol=1e-12)
+    # The CBC row is the chosen polygon's λ = 0 curve, not the chord's.
+    chosen = r.pair.best.control_points
+    np.testing.assert_array_equal(cbc_polygons(r)[0], chosen)
+    cbc = opah.Curve(chosen, (0.0, 0.0, 0.0), domain="any")
+    assert r.cbc["length"][0] == pytest.approx(cbc.length(), rel=1e-12)
+    assert r.cbc["length"][0] > 1.0001 * 10.0  # the chord would be 10
+    # The figure draws the CBC and every candidate on the row's own polygon.
+    fig = plot_candidates(r, max_pairs=5)
+    lines = {ln.get_gid(): ln for ln in fig.axes[0].lines}
+    x, y, z = lines["cbc:0"].get_data_3d()
+    np.testing.assert_allclose(np.c_[x, y, z], cbc.evaluate(np.linspace(0, 1, 101)), atol=1e-12)
+    j = int(np.flatnonzero(c.is_candidate)[0])
+    x, y, z = lines[f"candidate:{j}"].get_data_3d()
+    want = opah.Curve(regen[j], c.shape[j], domain="any").evaluate(np.linspace(0, 1, 101))
+    np.testing.assert_allclose(np.c_[x, y, z], want, atol=1e-12)
+    # The result file keeps A and B; an edited one outside the region is named.
+    text = r.to_json()
+    assert PlanResult.from_json(text).candidates == c
+    bad = json.loads(text)
+    bad["candidates"]["a"][2] = [50.0, 50.0, 50.0]
+    with pytest.raises(opah.OpahError, match=r"candidates\.a\[2\]"):
+        PlanResult.from_json(json.dumps(bad))
+    # The paper's families have no A, B columns (their tables are as before).
+    assert paper(1).replace(samples=200).candidates != "free"
+    r1 = opah.plan(paper(1), samples=200)
+    assert r1.candidates.a is None and "a_1" not in r1.candidates.csv().split("\n")[0]

@@ -84,7 +84,8 @@ def test_op_is_the_weighted_sum_of_the_scaled_terms(normalize):
     paper_only = opah.batch_metrics(p, shapes, domain="any")
     np.testing.assert_array_equal(sc.objective.op(paper_only, p, shapes), got)
     one = {k: float(v[0]) for k, v in met.items()}
-    assert isinstance(sc.objective.op(one), float) and sc.objective.op(one) == got[0]
+    assert isinstance(sc.objective.op(one), float)
+    assert sc.objective.op(one) == pytest.approx(got[0], rel=4e-16, abs=0)
     # A curve's own metrics, as Curve.metrics gives them, and the lazy geometric columns.
     c = opah.Curve(p, shapes[0], domain="any")
     assert sc.objective.op(c.metrics(), p, shapes[0]) == pytest.approx(got[0], rel=1e-12)
@@ -166,3 +167,30 @@ def test_a_result_that_weighs_a_geometric_term_reads_back(tmp_path):
 
 def _curve(c):
     return c.control_points, c.shape
+
+
+def test_op_sums_in_the_orders_earlier_versions_rounded_in():
+    # A batch's rows: two lanes, (O_J + O_d) + (O_κ + O_L), as the matrix product of many
+    # rows rounded; one curve's terms in order, as a one-row product did. Both orders are
+    # fixed per row, so a row's OP does not depend on the rows sharing its call.
+    sc, _, _, met = _metrics()
+    sc = sc.replace(weights=[0.3, 0.2, 0.15, 0.35])
+    D, w = sc.chord, np.array(sc.weights)
+    t = np.stack(
+        [
+            met["jerk_energy"] * D**-2,
+            met["curvature_energy"] * D**2,
+            met["distance_objective"] * (1.0 / D),
+            met["length"] * (1.0 / D),
+        ],
+        axis=1,
+    )
+    t = t * w
+    got = sc.objective.op(met)
+    np.testing.assert_array_equal(got, (t[:, 0] + t[:, 2]) + (t[:, 1] + t[:, 3]))
+    for k in (0, 1, len(got) - 1):
+        np.testing.assert_array_equal(
+            sc.objective.op({n: v[k : k + 1] for n, v in met.items()}), got[k : k + 1]
+        )
+        one = sc.objective.op({n: float(v[k]) for n, v in met.items()})
+        assert one == ((t[k, 0] + t[k, 1]) + t[k, 2]) + t[k, 3]

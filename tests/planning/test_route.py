@@ -228,11 +228,12 @@ def test_commands_that_need_a_pair_say_so(tmp_path, capsys):
     assert main(["plan", str(opah.scenes.scene_path("shelf")), "--out", str(out)]) == 0
     capsys.readouterr()
     res = out / "result.json"
-    for argv in (["surface", str(res)], ["report", str(res), "--out", str(tmp_path / "r.html")]):
-        assert main(argv) == 1
-        err = capsys.readouterr().err.strip()
-        assert len(err.splitlines()) == 1 and "route stage" in err
-    assert not (tmp_path / "r.html").exists()
+    assert main(["surface", str(res)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "route stage" in err
+    # The report and the motion take a route (tests/cli/test_route_motion.py reads them).
+    assert main(["report", str(res), "--out", str(tmp_path / "r.html")]) == 0
+    assert (tmp_path / "r.html").exists()
 
 
 def test_an_edited_route_result_is_refused(tmp_path):

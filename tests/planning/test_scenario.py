@@ -55,6 +55,22 @@ def test_candidate_modes():
     np.testing.assert_array_equal(sc2.polygons()[1][1], sc.waypoints[7])
 
 
+def test_polygons_are_start_waypoints_goal_built_once_and_read_only():
+    sc = paper(1).replace(candidates="auto")
+    got = sc.polygons()
+    w = sc.waypoints
+    chord = [sc.start, sc.start + (sc.goal - sc.start) / 3, sc.start + 2 * (sc.goal - sc.start) / 3]
+    for k, (i, j) in enumerate(sc.index_pairs()):
+        want = [*chord, sc.goal] if i < 0 else [sc.start, w[i], w[j], sc.goal]
+        np.testing.assert_array_equal(got[k], want)  # bit for bit
+    assert sc.polygons() is got  # the planner asks often; 400 points make 159,600
+    with pytest.raises(ValueError):
+        got[0, 0, 0] = 1.0
+    pairs = sc.index_pairs()
+    pairs.append((0, 0))  # a copy: the scenario's own list is untouched
+    assert len(sc.index_pairs()) == len(got)
+
+
 def test_mesh_file_is_relative_to_the_scenario(tmp_path):
     trimesh = pytest.importorskip("trimesh")
     sub = tmp_path / "meshes"

@@ -253,6 +253,28 @@ def test_stage_keeps_the_first_candidate_whose_arm_is_clear(robot):
     assert none.chosen is None and "forearm_link" in none.reason()
 
 
+def test_stage_holds_the_tool_axis(robot):
+    from opah import Curve
+    from opah.planning.arm_stage import ArmCandidate, arm_clearance_stage
+
+    home = robot.positions(robot.home)
+    end = home + np.array([-0.1, -0.3, 0.0])
+    curve = Curve(np.array([home + k * (end - home) / 3 for k in range(4)]), (0, 0, 0))
+    z0 = robot.fk(robot.home)[:3, 2]
+    far = [Sphere((-0.5, 0.0, 0.2), 0.01)]
+    kw = {"robot": robot, "placement": Placement("m"), "motion_options": {"n_points": 50}}
+    held = arm_clearance_stage(
+        [ArmCandidate(5, 0, 3.0, curve)], far, 0.0, **kw, orientation={"axis": z0}
+    )
+    assert held.chosen == 5 and held.attempts[0]["status"] == "clear"
+    assert held.to_dict()["orientation"]["axis"] == pytest.approx(z0.tolist(), abs=1e-12)
+    # The flange pointing back at the base along the whole line: no motion holds that.
+    back = arm_clearance_stage(
+        [ArmCandidate(5, 0, 3.0, curve)], far, 0.0, **kw, orientation={"axis": -z0}
+    )
+    assert back.chosen is None and back.attempts[0]["status"] == "unreachable"
+
+
 def test_plan_with_arm_clearance():
     from opah.paper.examples import paper
 

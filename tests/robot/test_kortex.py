@@ -166,3 +166,22 @@ def test_to_kortex_checks_the_gen3_without_a_robot():
     with pytest.raises(Exception, match="max_acceleration"):
         KortexLimits(max_acceleration=float("nan"))
     assert json.loads(to_kortex(tr))["mode"] == "TRAJECTORY_CONTINUITY_MODE_POSITION"
+
+
+def test_a_route_exports_to_kortex(tmp_path, two_legs):
+    pytest.importorskip("ompl")
+    (tmp_path / "via.json").write_text(json.dumps(two_legs), encoding="utf-8")
+    r = run("plan", "via.json", "--out", ".", "--quiet", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    args = ("motion", "result.json", "--format", "kortex", "--out", "route.json")
+    r = run(*args, "--max-accel", "4.94", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert not (tmp_path / "route_partner.json").exists()  # one motion over both segments
+    back, t, q, qd, qdd = read_back(tmp_path / "route.json")
+    check_documented_constraints(back, t, q, qd, qdd, amax=math.degrees(4.94))
+    result = PlanResult.from_json(tmp_path / "result.json")
+    assert len(result.path) == 2
+    # The first and last points put the flange on the route's start and goal.
+    robot = gen3()
+    ends = [robot.fk(np.radians(q[k].astype(np.float64)))[:3, 3] for k in (0, -1)]
+    np.testing.assert_allclose(ends, [two_legs["start"], two_legs["goal"]], atol=2e-5)

@@ -93,3 +93,20 @@ def test_registering_a_placement_by_name_is_deprecated_but_still_works():
     with pytest.warns(DeprecationWarning, match="register_placement"):
         opah.robot.register_placement("deprecated cell", Placement("mm"))
     assert placement_for(sc) == Placement("mm")
+
+
+def test_the_summary_says_where_the_scenario_sits_and_why():
+    k = 3
+    offset = _expected(k)["offset"]
+    line = opah.examples.paper(k).summary().splitlines()[-1]
+    # The shipped offset, as the data file has it, to the 4 digits the summary prints.
+    assert line.startswith("  robot placement: Placement(units='cm', offset=(")
+    shown = [float(v) for v in line.split("offset=(")[1].split(")")[0].split(", ")]
+    assert shown == pytest.approx(offset, rel=1e-3)
+    assert line.endswith("(shipped for 'paper example 3')")
+    free = opah.Scenario(start=[0, 0, 0], goal=[1, 0, 0], units="m")
+    assert free.summary().splitlines()[-1] == (
+        "  robot placement: Placement(units='m', offset=(0, 0, 0)) (the default)"
+    )
+    own = free.replace(placement=Placement("m", (0.5, 0.0, 0.0)))
+    assert own.summary().splitlines()[-1].endswith("offset=(0.5, 0, 0)) (the scenario's)")

@@ -56,6 +56,18 @@ def test_a_closed_mesh_with_zero_area_faces_is_solid_with_a_note():
     assert len(m.faces) == 320  # the degenerate faces are not part of the solid's surface
 
 
+@pytest.mark.parametrize("unused", [[0.0, 0.0, 0.0], [0.0, 0.0, 25.0]])
+def test_vertices_no_face_uses_do_not_make_the_mesh_a_surface(unused):
+    # OBJ files often list vertices no face uses; trimesh calls such a mesh not convex, which
+    # once turned the sphere with zero-area faces into a surface (a curve inside it "clear").
+    v, f = _sphere_with_degenerate_faces()
+    with pytest.warns(OpahWarning, match="dropped 2 faces of zero area"):
+        m = Mesh(np.vstack([v, [unused]]), f)
+    assert m.solid and len(m.faces) == 320
+    cp = np.array([[-3.0, 0, 0], [-1, 2, 0], [1, 2, 0], [3.0, 0, 0]])
+    assert opah.clearance(opah.Curve(cp, (0.0, 0.0, 0.0)), [m]).distance <= 0.0
+
+
 def test_a_curve_inside_the_repaired_solid_has_clearance_zero():
     v, f = _sphere_with_degenerate_faces()
     with warnings.catch_warnings():

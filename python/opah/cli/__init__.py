@@ -86,10 +86,17 @@ def _handle_sigterm() -> None:
 def _skip_the_final_collection() -> None:
     """At exit, the interpreter's last garbage collection walks every object still alive: a
     second or more after a Dask cluster ran here (its scheduler's state), on a loaded machine.
-    Freezing them first skips that walk; the process is ending, nothing needs collecting."""
-    if gc.freeze not in _at_exit:
-        atexit.register(gc.freeze)
-        _at_exit.append(gc.freeze)
+    Freezing them first skips that walk, but only when Dask was loaded and OMPL was not:
+    without that final collection, OMPL's objects held in reference cycles outlive its
+    module, and its bindings print a page of "leaked instance" lines after a route plan."""
+    if _freeze_after_dask not in _at_exit:
+        atexit.register(_freeze_after_dask)
+        _at_exit.append(_freeze_after_dask)
+
+
+def _freeze_after_dask() -> None:
+    if "distributed" in sys.modules and "ompl" not in sys.modules:
+        gc.freeze()
 
 
 _at_exit: list = []

@@ -25,6 +25,8 @@ DEFAULTS = {
     "normalize": '"chord": every objective term made dimensionless with the chord',
     "samples": "10000 (λ, λ*) pairs per polygon",
     "seed": "0",
+    "tool": "none: the bare flange of the Gen3 (opah plan --tool gives one)",
+    "tool_orientation": "none: position-only IK (opah plan --tool-axis holds one)",
 }
 
 

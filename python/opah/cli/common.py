@@ -257,8 +257,11 @@ def lam_text(v) -> str:
 
 
 def trajectories_or_none(result, **options):
-    """The pair's joint trajectories for figures and reports, or None if unreachable."""
+    """The pair's joint trajectories for figures and reports (a route's one trajectory over
+    its whole path), or None if unreachable."""
     try:
+        if result.pair is None and result.route_path is not None:
+            return result.path_trajectory(**options)
         return result.joint_trajectory(**options)
     except UnreachableError as exc:
         print(f"opah: note: no joint profiles: {exc}", file=sys.stderr)

@@ -1,4 +1,5 @@
-"""``opah motion``: joint-space motion of a Kinova Gen3 along a plan's pair."""
+"""``opah motion``: joint-space motion of a Kinova Gen3 along a plan's pair, or along a
+route's whole path (every segment, one motion)."""
 
 from __future__ import annotations
 
@@ -15,7 +16,9 @@ from ..planning import PlanResult
 from ..robot import gen3
 from ..robot.export import FORMATS, KORTEX_LIMITS, render
 from ..robot.move import prepend_move
+from ..robot.tool import TOOLS
 from .common import add_command, check_out_file, count
+from .orientation import add_orientation_arguments, orientation_from
 
 LAWS = ("trapezoidal", "jerk-limited", "time-optimal")
 # IK per point takes tens of µs and the samples of a trajectory grow with it: 10⁵ is minutes,
@@ -61,7 +64,9 @@ configuration.__name__ = "degrees"
 
 
 def add_parser(sub) -> None:
-    p = add_command(sub, "motion", help="joint-space motion of a Kinova Gen3 along a plan's pair")
+    p = add_command(
+        sub, "motion", help="joint-space motion of a Kinova Gen3 along a plan's pair or route"
+    )
     p.add_argument("result", help="result.json written by opah plan --out")
     p.add_argument(
         "--law",
@@ -102,10 +107,15 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--tool",
-        choices=("none", "robotiq_2f85"),
+        choices=("none", *TOOLS),
         default=None,
         help="the tool on the flange: its TCP follows the path (default: the tool the plan "
-        "was made with, opah plan --tool; none: the bare flange)",
+        "was made with, opah plan --tool, else the scenario's tool; none: the bare flange)",
+    )
+    add_orientation_arguments(
+        p,
+        "instead of the orientation the plan held (opah plan --tool-axis, else the "
+        "scenario's tool_orientation): ",
     )
     p.add_argument(
         "--format",
@@ -115,18 +125,26 @@ def add_parser(sub) -> None:
         "(PlayPreComputedJointTrajectory JSON: 1 ms steps, degrees, time-optimal within the "
         "tighter of the arm's and Kortex's limits)",
     )
-    p.add_argument("--out", help="file of the optimal curve's trajectory (the partner's beside it)")
+    p.add_argument(
+        "--out",
+        help="file of the optimal curve's trajectory (the partner's beside it); for a route, "
+        "of the whole path's",
+    )
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
-    if args.out:
-        out = Path(args.out)
-        check_out_file(out)
-        check_out_file(out.with_name(out.stem + "_partner" + out.suffix))
     result = PlanResult.from_json(args.result)
     if not result.ok:
         raise OpahError(f"{args.result}: the plan is {result.status}: {result.reason}")
+    # A route has one path (every segment, one motion); a pair has the optimal curve and
+    # its partner, written side by side.
+    route = result.pair is None and result.route_path is not None
+    if args.out:
+        out = Path(args.out)
+        check_out_file(out)
+        if not route:
+            check_out_file(out.with_name(out.stem + "_partner" + out.suffix))
     if args.time_optimal and args.law not in (None, "time-optimal"):
         raise OpahError(f"--time-optimal contradicts --law {args.law}")
     default_law = "time_optimal" if args.format == "kortex" else "trapezoidal"
@@ -158,19 +176,34 @@ def run(args) -> int:
         dt = limits.step
         options["dt"] = dt
     options.update(max_velocity=vmax, max_acceleration=amax)
-    best, partner = result.joint_trajectory(robot=robot, time_law=law, **options)
+    given, held = orientation_from(args)
+    if not given:
+        try:
+            held = result.orientation()
+        except OpahError as exc:
+            raise OpahError(f"{args.result}: {exc}") from None
+    options["orientation"] = held
+    if route:
+        path = result.route_path
+        assert path is not None
+        trajs = [result.path_trajectory(robot=robot, time_law=law, **options)]
+        joins = f", joins {'/'.join(path.continuity)}" if len(path) > 1 else ""
+        names = [f"route ({len(path)} segment(s){joins})"]
+    else:
+        trajs = list(result.joint_trajectory(robot=robot, time_law=law, **options))
+        cmp_ = result.comparison()
+        assert cmp_ is not None  # an ok plan has its pair
+        names = [cmp_.optimal.label, cmp_.pair.label]
     if args.q_from is not None:
-        best, partner = (
+        trajs = [
             prepend_move(traj, args.q_from, robot, max_velocity=vmax, max_acceleration=amax, dt=dt)
-            for traj in (best, partner)
-        )
-    cmp_ = result.comparison()
-    assert cmp_ is not None  # an ok plan has its pair
-    names = [cmp_.optimal.label, cmp_.pair.label]
+            for traj in trajs
+        ]
     print(
-        f"{law.replace('_', '-')} joint motion of a Kinova Gen3, placement {best.info['placement']!r}"
+        f"{law.replace('_', '-')} joint motion of a Kinova Gen3, placement "
+        f"{trajs[0].info['placement']!r}" + ("" if held is None else f", the tool holding {held!r}")
     )
-    for name, traj in zip(names, (best, partner), strict=True):
+    for name, traj in zip(names, trajs, strict=True):
         dev = traj.info.get("path_deviation")
         extra = f", max deviation from the path {dev * 1e3:.2f} mm" if dev is not None else ""
         move = traj.info.get("move_duration")
@@ -182,12 +215,12 @@ def run(args) -> int:
         )
     if args.out:
         out = Path(args.out)
-        other = out.with_name(out.stem + "_partner" + out.suffix)
+        files = [out] if route else [out, out.with_name(out.stem + "_partner" + out.suffix)]
         # Validate both before writing either, and replace both together: no half-exported
         # pair (a full disk while writing leaves the previous files as they were).
-        texts = [render(traj, args.format, robot=robot, limits=limits) for traj in (best, partner)]
+        texts = [render(traj, args.format, robot=robot, limits=limits) for traj in trajs]
         with _atomic.replacing() as stage:
-            for path, text in zip((out, other), texts, strict=True):
-                stage(path).write_text(text, encoding="utf-8")
-        print(f"wrote {out} and {other} ({args.format})")
+            for file, text in zip(files, texts, strict=True):
+                stage(file).write_text(text, encoding="utf-8")
+        print(f"wrote {' and '.join(map(str, files))} ({args.format})")
     return 0

@@ -11,6 +11,7 @@ import numpy as np
 from ..paper.examples import paper
 from ..planning import plan
 from ..planning.ompl_route import RouteNotFound
+from ..robot.tool import TOOLS
 from ..scenario import Scenario
 from .common import (
     EXIT_INFEASIBLE,
@@ -23,6 +24,7 @@ from .common import (
     lam_text,
 )
 from .executor import add_arguments, executor_from
+from .orientation import add_orientation_arguments, orientation_from
 
 FILES = ("result.json", "candidates.csv")
 
@@ -85,10 +87,13 @@ def add_parser(sub) -> None:
     )
     p.add_argument(
         "--tool",
-        choices=("none", "robotiq_2f85"),
-        default="none",
+        choices=("none", *TOOLS),
         help="with --arm-clearance: the tool on the Gen3's flange (its TCP follows the path, "
-        "its capsules are checked with the links)",
+        "its capsules are checked with the links); overrides the scenario file's tool "
+        "(default: the file's, else none)",
+    )
+    add_orientation_arguments(
+        p, "with --arm-clearance: ", "the scenario file's tool_orientation (default: the file's)"
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument(
@@ -143,7 +148,15 @@ def format_plan(result, top: int = 10) -> str:
     """Tables in the manner of the paper's Table I (best pairs) and Tables II/IV/VI (CBC),
     and the path's segments with the family that won."""
     sc = result.scenario
-    out = [sc.summary(), ""]
+    ran = what_ran(result)
+    summary = sc.summary().split("\n")
+    if ran is not None and sc.candidates == "auto":
+        # A hand-over: the scenario is the one asked for, whose candidate count did not run.
+        summary = [
+            f"  candidates 'auto': {ran}" if ln.startswith("  candidate polygons:") else ln
+            for ln in summary
+        ]
+    out = ["\n".join(summary), ""]
     c = result.candidates
     if c.rows:
         cand = np.flatnonzero(c.is_candidate)[:top]
@@ -186,8 +199,10 @@ def format_plan(result, top: int = 10) -> str:
         verdict = (
             f"row {arm['chosen']} keeps it" if arm.get("chosen") is not None else "no row keeps it"
         )
+        held = result.orientation()  # checked when the result was read
+        holding = "" if held is None else f", {held.describe()}"
         out.append(
-            f"Whole arm (margin {arm['margin'] * 1e3:.1f} mm): {verdict}, "
+            f"Whole arm (margin {arm['margin'] * 1e3:.1f} mm{holding}): {verdict}, "
             f"{len(tried)} candidate(s) tried"
         )
         for a in tried:
@@ -198,6 +213,8 @@ def format_plan(result, top: int = 10) -> str:
         out.append(
             f"candidate family: {family}" + (f" (asked for {asked!r})" if asked != family else "")
         )
+    if ran is not None:
+        out.append(f"what ran: {ran}")
     budget = result.settings.get("time_budget")
     if budget is not None:
         out.append(
@@ -205,12 +222,46 @@ def format_plan(result, top: int = 10) -> str:
             f"blocks evaluated" + ("" if budget["complete"] else " (the rest did not fit)")
         )
     t = result.timings
+    work = (
+        f"{len(result.path)} segment(s)"
+        if result.settings.get("family") in ROUTE_FAMILIES and result.path is not None
+        else f"{result.settings.get('curves', 0):,} curves"
+    )
     out.append(
         f"status: {result.status}"
         + (f" — {result.reason}" if result.reason else "")
-        + f"   ({result.settings.get('curves', 0):,} curves in {t.get('total', 0):.2f} s)"
+        + f"   ({work} in {t.get('total', 0):.2f} s)"
     )
     return "\n".join(out)
+
+
+#: The route stage's constructions (``settings["family"]``): its result is segments, not a
+#: sweep's curves.
+ROUTE_FAMILIES = ("route", "straight", "via")
+
+
+def what_ran(result) -> str | None:
+    """For a plan of ``candidates = "auto"``: the family that produced the result with its
+    count (curves swept, or the route's segments), then what was tried before it; None for
+    any other plan."""
+    s = result.settings
+    family = s.get("family")
+    if s.get("candidates") != "auto" or family is None:
+        return None
+    if family in ROUTE_FAMILIES:
+        n = len(result.path) if result.path is not None else s.get("segments", 0)
+        head = f"the route stage ({family!r}, {n} segment(s))"
+    elif family == "chord":
+        return "the chord (one certified segment)"
+    else:
+        head = f"the {family!r} family ({s.get('curves', 0):,} curves)"
+    tried = ["the chord (blocked)"]
+    if "free" in s:
+        tried.append(f"'free' ({result.scenario.samples:,} polygons, no pair clears)")
+    swept = s.get("swept")
+    if swept and swept.get("family") not in (None, "free"):
+        tried.append(f"{swept['family']!r} ({swept['curves']:,} curves, no valid pair)")
+    return f"{head}, after {', '.join(tried[:-1])}{' and ' if len(tried) > 1 else ''}{tried[-1]}"
 
 
 def run(args) -> int:
@@ -226,17 +277,25 @@ def run(args) -> int:
     samples = sc.samples if args.samples is None else args.samples
     if args.arm_candidates is not None and args.arm_clearance is None:
         raise UsageError("argument --arm-candidates: needs --arm-clearance")
-    if args.tool != "none" and args.arm_clearance is None:
+    if args.tool is not None and args.arm_clearance is None:
         raise UsageError("argument --tool: needs --arm-clearance")
-    arm_options: dict | None = None
-    if args.arm_candidates is not None or args.tool != "none":
+    given, held = orientation_from(args)
+    if given and args.arm_clearance is None:
+        raise UsageError("argument --tool-axis: needs --arm-clearance")
+    # What the options say overrides the scenario's tool and tool_orientation (cell_options).
+    arm_options: dict = {}
+    if args.arm_candidates is not None:
+        arm_options["max_candidates"] = args.arm_candidates
+    if args.tool is not None:
         from ..robot import gen3
 
-        arm_options = {}
-        if args.arm_candidates is not None:
-            arm_options["max_candidates"] = args.arm_candidates
-        if args.tool != "none":
-            arm_options["robot"] = gen3(tool=args.tool)
+        arm_options["robot"] = gen3(tool=None if args.tool == "none" else args.tool)
+    if given:
+        arm_options["orientation"] = held
+    if args.time_budget is not None:  # the budget is the planning's, not the imports'
+        from ..planning.preload import preload
+
+        preload()
     bar = Progress("planning", not args.quiet, curves=2 * samples * len(sc.index_pairs()))
     with executor_from(args) as executor:
         try:

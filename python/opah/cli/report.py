@@ -23,19 +23,21 @@ def run(args) -> int:
     from ..errors import OpahError
     from ..planning import PlanResult
     from ..report import write_report
-    from ..robot import arm_clearance
+    from ..robot import JointTrajectory, arm_clearance
 
     check_out_file(args.out, suffixes=(".html", ".htm"))
     result = PlanResult.from_json(args.result)
     try:
         robot = result.robot()  # with the tool the plan's arm stage carried
+        result.orientation()  # and the orientation it held: checked here, to name the file
     except OpahError as exc:
         raise OpahError(f"{args.result}: {exc}") from None
     traj = trajectories_or_none(result, robot=robot) if result.ok else None
     fast = arm = None
     if traj is not None:
         fast = trajectories_or_none(result, robot=robot, time_law="time_optimal")
-        arm = arm_clearance(robot, traj[0], result.scenario.obstacles, traj[0].info["placement"])
+        first = traj if isinstance(traj, JointTrajectory) else traj[0]  # a route's, the optimal's
+        arm = arm_clearance(robot, first, result.scenario.obstacles, first.info["placement"])
     front = None
     if args.pareto:
         from ..engine import sweep

@@ -70,6 +70,11 @@ def _tangent_angle(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.arctan2(cross, float(ua @ ub)))
 
 
+#: The most points :meth:`Path.arc_length_points` (and a joint motion) samples: each is an
+#: IK solve and a trajectory sample downstream.
+MAX_POINTS = 1_000_000
+
+
 class Path:
     """k ≥ 1 shape-parameter cubics joined end to end, G1 at every join.
 
@@ -220,6 +225,39 @@ class Path:
     def length(self) -> float:
         """The arc length, the sum of the segments' lengths (each to 1e-13 relative)."""
         return float(self._lengths.sum())
+
+    def arc_length_points(self, n_points: int) -> tuple[np.ndarray, np.ndarray]:
+        """(u (n,), s (n,)): n points of constant arc-length spacing over the whole path, s =
+        i/(n−1) normalised; u the path parameters (:meth:`evaluate` takes them).
+
+        Each point's local t is its segment's :meth:`opah.Curve.parameter_at_length` (to
+        1e-13 of the segment's length); u_0 = 0 and u_{n−1} = 1, and a point on a join is
+        the next segment's start.
+
+        >>> a = Curve([[0, 0, 0], [1, 0, 0], [2, 1, 0], [2, 2, 0]])
+        >>> b = Curve([[2, 2, 0], [2, 3, 0], [3, 4, 0], [4, 4, 0]])
+        >>> u, s = Path([a, b]).arc_length_points(5)
+        >>> bool(abs(u[2] - 0.5) < 1e-12), s.tolist()  # the two halves have equal length
+        (True, [0.0, 0.25, 0.5, 0.75, 1.0])
+        """
+        if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)):
+            raise OpahError(f"n_points: expected an integer, got {n_points!r}")
+        if n_points < 2:
+            raise OpahError(f"n_points: at least 2, got {n_points}")
+        if n_points > MAX_POINTS:
+            raise OpahError(f"n_points: at most {MAX_POINTS:_}, got {int(n_points):_}")
+        s = np.linspace(0.0, 1.0, int(n_points))
+        idx, _ = self.locate(s)  # breaks are the normalised arc length before each segment
+        u = np.empty_like(s)
+        total = self.length()
+        for i in np.unique(idx):
+            m = idx == i
+            lo, hi = self._breaks[i], self._breaks[i + 1]
+            local = np.clip((s[m] - lo) * total, 0.0, self._lengths[i])
+            t = np.asarray(self._segments[i].parameter_at_length(local), dtype=float)
+            u[m] = lo + t * (hi - lo)
+        u[0], u[-1] = 0.0, 1.0
+        return u, s
 
     def segment_lengths(self) -> np.ndarray:
         """(k,) each segment's length."""

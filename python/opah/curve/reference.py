@@ -8,6 +8,8 @@ the power-form bookkeeping of the core. Integrals use scipy's adaptive QUADPACK 
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from numpy.polynomial import Polynomial as P
 from scipy.integrate import quad
@@ -158,6 +160,18 @@ def arc_length_table(curve, n: int, grid: int = 2048) -> np.ndarray:
     return t
 
 
+@lru_cache(maxsize=8)
+def _unit_rule(nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """The ``nodes``-point Gauss–Legendre rule on [0, 1], (nodes,) nodes and weights, read-only.
+
+    Cached: ``leggauss`` solves an eigenproblem, over a second at 1024 nodes, and tests call
+    :func:`vectorized_metrics` per curve."""
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    t, w = 0.5 * (x + 1.0), 0.5 * w
+    t.flags.writeable = w.flags.writeable = False
+    return t, w
+
+
 def vectorized_metrics(control_points, shapes, nodes: int = 64) -> dict[str, np.ndarray]:
     """The metrics of many λ at once with fixed Gauss–Legendre nodes, vectorised over samples.
 
@@ -170,9 +184,7 @@ def vectorized_metrics(control_points, shapes, nodes: int = 64) -> dict[str, np.
     if p.shape[1] == 2:
         p = np.concatenate([p, np.zeros((4, 1))], axis=1)
     lam = np.asarray(shapes, dtype=float)
-    x, w = np.polynomial.legendre.leggauss(nodes)
-    t = 0.5 * (x + 1.0)
-    w = 0.5 * w
+    t, w = _unit_rule(int(nodes))
     l1, l2, l3 = (lam[:, k : k + 1] for k in range(3))  # (S, 1)
     s = 1.0 - t
     e1, e2, e3 = p[1] - p[0], p[2] - p[1], p[3] - p[2]
@@ -251,6 +263,17 @@ def link_frames(joints, q) -> list[tuple[np.ndarray, np.ndarray]]:
     return frames
 
 
+def end_frame(joints, q) -> tuple[np.ndarray, np.ndarray]:
+    """(R (3, 3), p (3,)) after every joint, the fixed ones at the end included (a tool's
+    TCP), for one q (dof,)."""
+    rot, pos = link_frames(joints, q)[-1]
+    last = max(i for i, j in enumerate(joints) if j.type != "fixed")
+    for j in joints[last + 1 :]:
+        pos = pos + rot @ np.asarray(j.xyz, float)
+        rot = rot @ _rot_rpy(j.rpy)
+    return rot, pos
+
+
 def capsule_segments(robot, q) -> np.ndarray:
     """(k, 2, 3) end points of the robot's collision capsules in the base frame at q (dof,)."""
     frames = link_frames(robot.joints, q)
@@ -267,3 +290,28 @@ def segment_point_distance(a, b, p) -> np.ndarray:
     l2 = np.maximum((ab * ab).sum(-1), 1e-300)
     u = np.clip(((p - a) * ab).sum(-1) / l2, 0.0, 1.0)
     return np.linalg.norm(p - (a + u[..., None] * ab), axis=-1)
+
+
+def segment_box_distance(a, b, center, half_extents, iterations: int = 80) -> np.ndarray:
+    """Distances from the segments a–b (..., 3) to an axis-aligned box (0 inside), broadcast.
+
+    The distance of a + u (b − a) to a convex set is convex in u, so a golden-section search
+    over u ∈ [0, 1] finds its minimum; 80 steps shrink the bracket to 0.618⁸⁰ ≈ 2e-17 of the
+    segment. A numpy reference for tests, independent of the core's closed form.
+    """
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    c, h = np.asarray(center, float), np.asarray(half_extents, float)
+
+    def dist(u):
+        p = a + u[..., None] * (b - a)
+        return np.linalg.norm(np.maximum(np.abs(p - c) - h, 0.0), axis=-1)
+
+    shape = np.broadcast_shapes(a.shape, b.shape)[:-1]
+    lo, hi = np.zeros(shape), np.ones(shape)
+    g = (np.sqrt(5.0) - 1.0) / 2.0
+    for _ in range(iterations):
+        x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+        left = dist(x1) <= dist(x2)  # a minimum lies in [lo, x2]
+        hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
+    u = 0.5 * (lo + hi)
+    return np.minimum(dist(u), np.minimum(dist(np.zeros(shape)), dist(np.ones(shape))))

@@ -61,6 +61,23 @@ class CachedMetrics:
         """(len(rows),) OP of the curves ``rows`` of one side."""
         return self.spec.op(self.metrics(side, rows))
 
+    def valid_metrics(self, side: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(rows, values, op) of the valid curves of one side, computed once per block and
+        shared by the reducers that read every valid curve: rows (n,) int64 ascending,
+        values (n, C) their metric columns (:attr:`columns`), op (n,) their OP (elementwise,
+        so the same bits as :meth:`op` of any subset)."""
+        cache = self.__dict__.setdefault("_valid_metrics", {})
+        got = cache.get(side)
+        if got is None:
+            rows = self.valid_rows(side)
+            need = [np.zeros(0, np.int64), np.zeros(0, np.int64)]
+            need[side] = self._missing(side, rows)
+            self._compute(need)
+            values = self._metrics[side, rows]
+            op = self.spec.op({name: values[:, j] for j, name in enumerate(self.columns)})
+            got = cache[side] = (rows, values, op)
+        return got
+
     def valid_rows(self, side: int) -> np.ndarray:
         return np.flatnonzero(self.valid[side])
 

@@ -24,8 +24,11 @@ shipping arguments and results), from which the engine sizes its groups of block
 
 from __future__ import annotations
 
+import asyncio
 import concurrent.futures as cf
+import logging
 import os
+import statistics
 import time
 import uuid
 
@@ -33,17 +36,30 @@ from .. import _core
 from ..errors import OpahError
 from .run import Shipped, cancel_sweep, noop, run_group
 
-#: Empty tasks timed by :meth:`task_cost` (submitted together, as a sweep's window is).
-COST_PROBES = 8
+log = logging.getLogger(__name__)
+
+#: Empty tasks timed by :meth:`task_cost` per round (submitted together, as a sweep's window
+#: is), and the rounds, of which the median counts: one round of 8 measured 2.6–12.7 ms per
+#: task on a loaded 2-core machine.
+COST_PROBES = 4
+COST_ROUNDS = 3
+#: Seconds :meth:`Dask.cancel` waits for the workers to confirm the cancel. A worker that
+#: does not answer by then (hung, stopped, its node unreachable) is not waited for: the stop
+#: must not hang on it, and its task's result is dropped anyway.
+CANCEL_TIMEOUT = 0.5
 _POLL = 0.01  # seconds between looks at a Dask window's futures (tasks queue behind them)
 
 
 def _probe(submit, wait_all) -> float:
-    """Seconds per task of ``COST_PROBES`` empty tasks submitted at once (after one warm-up)."""
+    """Seconds per task: the median over ``COST_ROUNDS`` rounds of ``COST_PROBES`` empty tasks
+    submitted at once (after one warm-up task)."""
     wait_all([submit()])
-    t0 = time.perf_counter()
-    wait_all([submit() for _ in range(COST_PROBES)])
-    return (time.perf_counter() - t0) / COST_PROBES
+    rounds = []
+    for _ in range(COST_ROUNDS):
+        t0 = time.perf_counter()
+        wait_all([submit() for _ in range(COST_PROBES)])
+        rounds.append((time.perf_counter() - t0) / COST_PROBES)
+    return statistics.median(rounds)
 
 
 class InProcess:
@@ -202,8 +218,19 @@ class Dask:
         self.client.cancel(list(futures))
         # A cancelled future's task that already runs goes on to its end (a group may take
         # seconds) and holds its worker, which then closes slowly: its cancel token stops it
-        # within one chunk of samples.
-        self.client.run(cancel_sweep, self.sweep_id, on_error="ignore")
+        # within one chunk of samples. Workers that are gone are ignored; ones that do not
+        # answer within CANCEL_TIMEOUT are not waited for (``callback_timeout`` bounds the
+        # synchronous call; the message still reaches them if they come back).
+        try:
+            self.client.run(
+                cancel_sweep, self.sweep_id, on_error="ignore", callback_timeout=CANCEL_TIMEOUT
+            )
+        except (TimeoutError, asyncio.TimeoutError):  # the same class from Python 3.11 on
+            log.debug(
+                "sweep %s: not every worker confirmed the cancel within %.1f s",
+                self.sweep_id,
+                CANCEL_TIMEOUT,
+            )
 
     def close(self):
         self._finished.clear()

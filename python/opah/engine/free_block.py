@@ -10,9 +10,10 @@ executor, worker or thread count.
 Per block, as for the paper's families:
 
 * the certified margin check of both curves of every sample on the sample's own polygon
-  (:func:`opah.per_polygon.batch_clearance_per_polygon`); the drawn A, B are not obstacles;
-* metrics only where a reducer asks for them, in one core call per request
-  (:func:`opah.per_polygon.batch_metrics_per_polygon`, and the smoothness terms when
+  (the core's per-polygon clearance batch, as
+  :func:`opah.per_polygon.batch_clearance_per_polygon`); the drawn A, B are not obstacles;
+* metrics only where a reducer asks for them, in one core call per request (as
+  :func:`opah.per_polygon.batch_metrics_per_polygon`, and the smoothness terms when
   weighed);
 * OP under the scenario's objective, which for ``candidates = "free"`` has the distance
   term's weight moved onto length (:attr:`opah.Scenario.objective`), and its certified lower
@@ -30,14 +31,9 @@ from functools import cached_property
 
 import numpy as np
 
+from .. import _core
 from ..control_region import region_of
 from ..objectives import TERMS, Objective
-from ..per_polygon import (
-    batch_clearance_per_polygon,
-    batch_jerk_energy_per_polygon,
-    batch_metrics_per_polygon,
-    batch_smoothness_per_polygon,
-)
 from ..scenario import Scenario
 from .block import CachedMetrics
 from .bound import OpBound
@@ -59,10 +55,11 @@ def sweep_spec(
 
 
 def _per_polygon_source(source: str, points, shapes, cancel):
+    # The stream's polygons and λ are checked: they go to the core as they are.
     if source == "metrics":
-        return batch_metrics_per_polygon(points, shapes, domain="any", cancel=cancel)
+        return _core.batch_metrics_per_polygon(points, shapes, "any", cancel=cancel)
     if source == "smoothness":
-        return batch_smoothness_per_polygon(points, shapes, domain="any", cancel=cancel)
+        return _core.batch_smoothness_per_polygon(points, shapes, "any", cancel=cancel)
     raise NotImplementedError(f"the free family has no per-polygon batch for {source!r}")
 
 
@@ -96,9 +93,7 @@ class FreeSweepSpec(SweepSpec):
     def polygons(self) -> np.ndarray:
         """(1, 4, 3) the chord polygon: the slot's stand-in where the engine asks for one
         polygon per slot (ordering slots, pilots); no curve is evaluated on it."""
-        s, g = self.scenario.start, self.scenario.goal
-        d = g - s
-        return np.array([[s, s + d / 3, s + 2 * d / 3, g]])
+        return self.scenario.chord_polygon[None]
 
     @property
     def objective(self) -> Objective:
@@ -161,8 +156,8 @@ class FreeBlockData(CachedMetrics):
         sc = spec.scenario
         both = self.shapes.reshape(2 * n, 3)  # λ rows, then λ* rows
         polys = np.concatenate([self.points, self.points])
-        clear = batch_clearance_per_polygon(
-            polys, both, sc.obstacles, sc.tool_radius, sc.margin, domain="any", cancel=cancel
+        clear = _core.batch_clearance_per_polygon(
+            polys, both, sc.obstacles.core, "any", sc.tool_radius, sc.margin, None, cancel=cancel
         )
         self.margin_clearance = clear.reshape(2, n)
         self.valid = self.margin_clearance >= sc.margin
@@ -201,7 +196,7 @@ class FreeBlockData(CachedMetrics):
                 self._bound = np.full(self.n, -np.inf)
             else:
                 j = [
-                    batch_jerk_energy_per_polygon(self.points, self.shapes[side], domain="any")
+                    _core.batch_jerk_energy_per_polygon(self.points, self.shapes[side], "any")
                     for side in SIDES
                 ]
                 one = [(b.jerk_weight * x + b.constant) * (1.0 - 1e-6) for x in j]

@@ -26,7 +26,6 @@ executor.
 
 from __future__ import annotations
 
-import math
 import warnings
 from dataclasses import dataclass
 
@@ -35,7 +34,7 @@ import numpy as np
 from .. import _core
 from ..control_region import ControlRegion
 from ..curve.shape import ShapeBox
-from .stream import BLOCK_SIZE, SAMPLINGS, Stream
+from .stream import BLOCK_SIZE, SAMPLINGS, Blocks, Stream, block_seed
 
 #: The first spawn-key word of the free family's blocks ("free" in ASCII).
 FREE_KEY = 0x66726565
@@ -44,7 +43,7 @@ WIDTH = 12
 
 
 @dataclass(frozen=True)
-class FreeStream:
+class FreeStream(Blocks):
     """The free family's draws: root seed, samples, the λ box, the control region, the
     chord's ends, the method and the block size (see the module doc)."""
 
@@ -63,20 +62,8 @@ class FreeStream:
         if self.sampling not in SAMPLINGS:  # pragma: no cover - Stream checked it
             raise AssertionError(self.sampling)
 
-    @property
-    def blocks_per_polygon(self) -> int:
-        return math.ceil(self.samples / self.block_size)
-
-    def block_rows(self, block: int) -> tuple[int, int]:
-        """(first sample index, number of samples) of a block."""
-        first = block * self.block_size
-        return first, min(self.block_size, self.samples - first)
-
     def _key(self, *key: int) -> np.random.SeedSequence:
-        s = self.seed
-        return np.random.SeedSequence(
-            s.entropy, spawn_key=(*s.spawn_key, FREE_KEY, *key), pool_size=s.pool_size
-        )
+        return block_seed(self.seed, FREE_KEY, *key)
 
     def unit(self, block: int) -> np.ndarray:
         """(n, 12) the block's uniform variates in [0, 1)."""

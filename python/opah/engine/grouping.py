@@ -3,13 +3,20 @@ executor's cost per task asks, and small again at the end.
 
 * The first task is one block, run alone: it gives the pruning hints (the best-K threshold,
   front points) before the other tasks start, instead of a first wave of tasks with none.
-* Then groups at most double, towards the size at which the executor's measured cost per
-  task (:meth:`task_cost` of the backends in :mod:`opah.engine.executors`) is
-  :data:`OVERHEAD` of the task's time, from the seconds the finished tasks took per block.
-  Small early groups carry the hints as they tighten; large later ones keep the scheduler's
-  share small.
+* Then groups grow at most :data:`GROWTH`-fold per task, towards the size at which the
+  executor's measured cost per task (:meth:`task_cost` of the backends in
+  :mod:`opah.engine.executors`) is :data:`STEADY` of the task's time, from the seconds the
+  finished tasks took per block. Small early groups carry the hints as they tighten; large
+  later ones keep the scheduler's share small.
 * No group is larger than the remaining blocks over twice the workers, so the last tasks
-  end close together.
+  end close together; nor, at the end, smaller than the size at which the cost per task is
+  :data:`TAIL` of the task's time.
+
+The steady size aims at half of :data:`OVERHEAD` because the small tasks of the start and
+the end cost about as much again. Sized at the whole 2 %, a lane of 125 blocks of 60 ms (a
+sweep at 2×10⁵ pairs per polygon on two workers, 4.6 ms per task) spent 2.1 % of its time
+being scheduled; as here, 1.2 % (tests/engine/test_grouping.py checks the 2 % over the
+sizes the benchmarks run).
 
 In-process (a thread pool: no cost per task to speak of) every task is one block. Groups
 change only the work pruning saves, never the result: merges are exact.
@@ -19,8 +26,15 @@ from __future__ import annotations
 
 import math
 
-#: Largest share of a task's time its scheduling should take.
+#: Largest share of the tasks' time their scheduling should take, every task counted.
 OVERHEAD = 0.02
+#: The share a task of the steady size aims at (see the module's docstring).
+STEADY = OVERHEAD / 2
+#: The largest share the smallest tasks of the end may take: tasks of one 5 ms block (a
+#: pruned plan's) would spend about as long being scheduled as running.
+TAIL = 0.1
+#: A group is at most this many times the one before it.
+GROWTH = 4
 #: Blocks per task at most (a task's partials and memory stay small).
 MAX_GROUP = 256
 _SMOOTH = 0.3  # weight of the latest task in the running seconds per block
@@ -47,19 +61,22 @@ class Groups:
     def __bool__(self) -> bool:
         return self.taken < len(self.blocks)
 
-    def target(self) -> int:
-        """Blocks per task at which the cost per task is OVERHEAD of the task's time."""
+    def target(self, share: float = STEADY) -> int:
+        """Blocks per task at which the cost per task is ``share`` of the task's time."""
         if self.per_block is None or self.per_block <= 0:
             return self.size
-        return math.ceil(self.task_cost / OVERHEAD / self.per_block)
+        return math.ceil(self.task_cost / share / self.per_block)
 
     def take(self) -> list:
         """The next group (non-empty; only while ``self`` is true)."""
         n = 1
-        if not self.single and self.count:
-            n = min(self.target(), 2 * self.size, MAX_GROUP)
+        # One block first, unless the seconds per block are known already (a lane that starts
+        # after the seed task, see Lanes).
+        if not self.single and (self.count or self.per_block is not None):
+            n = min(self.target(), GROWTH * self.size, MAX_GROUP)
             left = len(self.blocks) - self.taken
-            n = max(1, min(n, math.ceil(left / (2 * self.workers))))
+            end = max(math.ceil(left / (2 * self.workers)), self.target(TAIL))
+            n = max(1, min(n, end))
             self.size = n
         n = self.unit * math.ceil(n / self.unit)
         group = self.blocks[self.taken : self.taken + n]
@@ -117,7 +134,12 @@ class Lanes:
         )
         if self.count == 0:  # the seed task: the first block of the first polygon
             lane = w = 0
-        group = self.lanes[lane].take()
+        g = self.lanes[lane]
+        if g.per_block is None:  # a lane's first task: sized from the lanes that ran (the seed)
+            known = [x.per_block for x in self.lanes if x.per_block is not None]
+            if known:
+                g.per_block = sum(known) / len(known)
+        group = g.take()
         self.pending[w] += 1
         self.count += 1
         return group, w, lane

@@ -36,6 +36,11 @@ QUIET = {
 }
 
 
+#: ``scheduler_kwargs`` of a LocalCluster with ``dashboard_address=None``: its scheduler still
+#: serves HTTP (health, metrics), by default on port 8787; this puts it on any free port.
+NO_DASHBOARD = {"dashboard_address": ":0"}
+
+
 def _kill_workers(cluster) -> None:
     for nanny in list(getattr(cluster, "workers", {}).values()):
         pid = getattr(nanny, "pid", None)
@@ -49,7 +54,9 @@ def local_cluster(workers: int, dashboard_address: str | None = ":0") -> Iterato
     """A ``dask.distributed.Client`` of a new LocalCluster: ``workers`` processes × 1 thread,
     with :data:`QUIET`; closed on exit, its workers killed first when the body raised.
 
-    ``dashboard_address``: ``":0"`` any free port (never the busy default 8787), None none.
+    ``dashboard_address``: ``":0"`` any free port (never the busy default 8787), None none
+    (the scheduler's other HTTP routes, e.g. its health check, then on any free port: Dask
+    would put them on 8787 and warn when that port is taken).
     """
     import dask
     from distributed import Client, LocalCluster
@@ -65,6 +72,7 @@ def local_cluster(workers: int, dashboard_address: str | None = ":0") -> Iterato
                 threads_per_worker=1,
                 processes=True,
                 dashboard_address=dashboard_address,
+                scheduler_kwargs=NO_DASHBOARD if dashboard_address is None else None,
                 # The workers' own log lines, e.g. a task of a sweep stopped by Ctrl-C asking
                 # for the shipped spec the client already dropped ("Could not find data"):
                 # a task's real failure reaches the client as its exception, and the CLI

@@ -41,7 +41,11 @@ class ParquetSink:
         tmp = self._stage.__enter__()
         meta = {f"opah.{k}": json.dumps(v) for k, v in self.metadata.items()}
         self._schema = _schema(pa).with_metadata(meta)
-        self._writer = pq.ParquetWriter(tmp, self._schema, compression="zstd")
+        try:
+            self._writer = pq.ParquetWriter(tmp, self._schema, compression="zstd")
+        except BaseException as exc:  # e.g. a full disk: no temporary file, the file named
+            self._stage.__exit__(type(exc), exc, exc.__traceback__)
+            raise
         return self
 
     def write(self, rows: dict[str, np.ndarray]) -> None:

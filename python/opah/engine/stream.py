@@ -52,6 +52,14 @@ def root_seed(seed) -> np.random.SeedSequence:
     return np.random.SeedSequence(int(seed))
 
 
+def block_seed(root: np.random.SeedSequence, *key: int) -> np.random.SeedSequence:
+    """The SeedSequence of the draws named by ``key`` (a polygon and a block, say): ``root``'s
+    entropy and pool size, its spawn key extended by ``key``."""
+    return np.random.SeedSequence(
+        root.entropy, spawn_key=(*root.spawn_key, *key), pool_size=root.pool_size
+    )
+
+
 def seed_record(seed: np.random.SeedSequence):
     """A JSON value naming the root seed: the integer itself, or entropy and spawn key."""
     if not seed.spawn_key and isinstance(seed.entropy, int) and seed.pool_size == 4:
@@ -97,8 +105,24 @@ def seed_words(value) -> list[int] | None:
     return out
 
 
+class Blocks:
+    """``samples`` draws cut into blocks of ``block_size`` (a stream's layout)."""
+
+    samples: int
+    block_size: int
+
+    @property
+    def blocks_per_polygon(self) -> int:
+        return math.ceil(self.samples / self.block_size)
+
+    def block_rows(self, block: int) -> tuple[int, int]:
+        """(first sample index, number of samples) of a block."""
+        first = block * self.block_size
+        return first, min(self.block_size, self.samples - first)
+
+
 @dataclass(frozen=True)
-class Stream:
+class Stream(Blocks):
     """The draws of one sweep: root seed, samples per polygon, the λ box and the method."""
 
     seed: np.random.SeedSequence
@@ -116,20 +140,8 @@ class Stream:
         if isinstance(b, bool) or not isinstance(b, int) or b < 1:
             raise OpahError(f"block_size: expected an integer ≥ 1, got {b!r}")
 
-    @property
-    def blocks_per_polygon(self) -> int:
-        return math.ceil(self.samples / self.block_size)
-
-    def block_rows(self, block: int) -> tuple[int, int]:
-        """(first sample index, number of pairs) of a block."""
-        first = block * self.block_size
-        return first, min(self.block_size, self.samples - first)
-
     def _key(self, *key: int) -> np.random.SeedSequence:
-        s = self.seed
-        return np.random.SeedSequence(
-            s.entropy, spawn_key=(*s.spawn_key, *key), pool_size=s.pool_size
-        )
+        return block_seed(self.seed, *key)
 
     def _core_key(self, *key: int) -> tuple[list[int], list[int], int] | None:
         """(entropy words, spawn key words, pool size) of a block's SeedSequence for the core,

@@ -11,14 +11,16 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..curve.path import Path
 from ..errors import OpahError, UnreachableError
 from ..robot.arm import scene_arm_clearance
 from ..robot.model import gen3
 from ..robot.motion import path_motion
+from ..robot.orientation import ToolOrientation
 from ..scene.scene import Scene, as_scene
 
 log = logging.getLogger(__name__)
@@ -48,10 +50,13 @@ class ArmStageResult:
             (``arm_clearance``).
         tool: the :class:`opah.robot.Tool` on the arm's flange (None: the bare flange);
             :meth:`opah.PlanResult.robot` rebuilds the arm from it.
+        orientation: the :class:`opah.robot.ToolOrientation` the motions held (None:
+            position-only IK); :meth:`opah.PlanResult.joint_trajectory` holds it again.
     """
 
     margin: float
     tool: Any = None  # the opah.robot.Tool the arm carried, or None
+    orientation: Any = None  # the opah.robot.ToolOrientation held along the path, or None
     chosen: int | None = None
     attempts: list = field(default_factory=list)
     timings: dict = field(default_factory=lambda: {"arm_motion": 0.0, "arm_clearance": 0.0})
@@ -67,6 +72,7 @@ class ArmStageResult:
         return {
             "margin": self.margin,
             "tool": None if self.tool is None else self.tool.to_dict(),
+            "orientation": None if self.orientation is None else self.orientation.to_dict(),
             "chosen": self.chosen,
             "attempts": self.attempts,
             "timings": dict(self.timings),
@@ -93,6 +99,7 @@ def scene_arm_stage(
     time_law: str = "trapezoidal",
     max_candidates: int | None = None,
     motion_options: dict | None = None,
+    orientation=None,
 ) -> ArmStageResult:
     """:func:`arm_clearance_stage` for a scenario's validated scene.
 
@@ -104,15 +111,14 @@ def scene_arm_stage(
             ``Placement()``).
         time_law, motion_options: passed to :func:`opah.robot.path_motion`.
         max_candidates: stop after this many (default all).
+        orientation: a :class:`opah.robot.ToolOrientation` (or its dict; base frame) the tool
+            holds along every motion, within its tolerance; None: position-only IK.
 
     Returns:
         :class:`ArmStageResult`; ``chosen`` is None when no candidate passes.
     """
-    m = float(margin)
-    if not m == m or m in (float("inf"), float("-inf")):
-        raise OpahError(f"arm_clearance: expected a finite margin in metres, got {margin!r}")
-    robot = gen3() if robot is None else robot
-    out = ArmStageResult(margin=m, tool=getattr(robot, "tool", None))
+    robot, out, options = _start(margin, robot, orientation, motion_options)
+    m = out.margin
     for n, cand in enumerate(candidates):
         if max_candidates is not None and n >= max_candidates:
             break
@@ -123,7 +129,7 @@ def scene_arm_stage(
         }
         t0 = time.perf_counter()
         try:
-            traj = path_motion(cand.curve, robot, placement, time_law, **(motion_options or {}))
+            traj = path_motion(cand.curve, robot, placement, time_law, **options)
         except UnreachableError as exc:
             dt = time.perf_counter() - t0
             out.timings["arm_motion"] += dt
@@ -160,50 +166,76 @@ def route_arm_stage(
     time_law: str = "trapezoidal",
     motion_options: dict | None = None,
     max_candidates: int | None = None,
+    orientation=None,
 ) -> ArmStageResult:
     """The whole-arm check of a route: there is one path, not candidates to choose from.
 
-    Each segment's motion (:func:`opah.robot.path_motion`, IK seeded with the previous
-    segment's last configuration) is checked like a candidate's; the route is ``clear``
-    (``chosen`` = 0) only when every segment is proved to keep ``margin``. One attempt (row 0)
-    holds the verdict, the first failing segment's reason and every segment's links.
-    ``max_candidates`` is accepted for the planner's options and has no effect here.
+    The motion along the whole path (:func:`opah.robot.path_motion` of the
+    :class:`opah.Path` of ``segments``: IK continuous across the joins, one time law; what
+    :meth:`opah.PlanResult.path_trajectory` and ``opah motion`` export) is checked like a
+    candidate's; the route is ``clear`` (``chosen`` = 0) only when it is proved to keep
+    ``margin``. One attempt (row 0) holds the verdict, the reason and the links.
+    ``max_candidates`` is accepted for the planner's options and has no effect here;
+    ``orientation`` as for :func:`scene_arm_stage`.
     """
-    m = float(margin)
-    if not m == m or m in (float("inf"), float("-inf")):
-        raise OpahError(f"arm_clearance: expected a finite margin in metres, got {margin!r}")
-    robot = gen3() if robot is None else robot
-    out = ArmStageResult(margin=m, tool=getattr(robot, "tool", None))
-    options = dict(motion_options or {})
-    q0 = options.pop("q0", None)
-    entry: dict[str, Any] = {"row": 0, "polygon": None, "op_sum": None, "segments": []}
-    status, reason = "clear", None
-    t_start = time.perf_counter()
-    for k, seg in enumerate(segments):
-        t0 = time.perf_counter()
-        try:
-            traj = path_motion(seg, robot, placement, time_law, q0=q0, **options)
-        except UnreachableError as exc:
-            out.timings["arm_motion"] += time.perf_counter() - t0
-            status, reason = "unreachable", f"segment {k}: unreachable: {exc}"
-            break
+    robot, out, options = _start(margin, robot, orientation, motion_options)
+    m = out.margin
+    segs = tuple(segments)
+    curve = segs[0] if len(segs) == 1 else Path(segs)
+    entry: dict[str, Any] = {"row": 0, "polygon": None, "op_sum": None}
+    t0 = time.perf_counter()
+    try:
+        traj = path_motion(curve, robot, placement, time_law, **options)
+    except UnreachableError as exc:
+        out.timings["arm_motion"] += time.perf_counter() - t0
+        status, reason = "unreachable", f"unreachable: {exc}"
+    else:
         t1 = time.perf_counter()
         res = scene_arm_clearance(robot, traj, scene, traj.info.get("placement"), margin=m)
         out.timings["arm_motion"] += t1 - t0
         out.timings["arm_clearance"] += time.perf_counter() - t1
-        entry["segments"].append(
-            {"reason": res.reason(), "links": [lc.to_dict() for lc in res.links]}
-        )
-        q0 = traj.q[-1]
-        if not res.ok:
-            status, reason = "collides", f"segment {k}: {res.reason()}"
-            break
-    if reason is None:
-        n = len(entry["segments"])
-        reason = f"every link keeps {m * 1e3:.1f} mm over the route's {n} segment(s)"
-    entry.update(status=status, reason=reason, seconds=time.perf_counter() - t_start)
+        entry["links"] = [lc.to_dict() for lc in res.links]
+        status = "clear" if res.ok else "collides"
+        reason = res.reason()
+        if res.ok:
+            reason += f" over the route's {len(segs)} segment(s)"
+    entry.update(status=status, reason=reason, seconds=time.perf_counter() - t0)
     out.attempts.append(entry)
     log.info("arm: route: %s", reason)
     if status == "clear":
         out.chosen = 0
     return out
+
+
+def cell_options(scenario, arm_options) -> dict:
+    """``arm_options`` (a dict, or None) with the scenario's arm cell where it says nothing:
+    ``robot`` the Gen3 with the scenario's ``tool``, ``orientation`` its
+    ``tool_orientation``. A key given, even as None, overrides the scenario's."""
+    if arm_options is not None and not isinstance(arm_options, Mapping):
+        raise OpahError(f"arm_options: expected a dict, got {type(arm_options).__name__}")
+    options = dict(arm_options or {})
+    if "robot" not in options and scenario.tool is not None:
+        options["robot"] = gen3(tool=scenario.tool)
+    if "orientation" not in options and scenario.tool_orientation is not None:
+        options["orientation"] = scenario.tool_orientation
+    return options
+
+
+def _start(margin, robot, orientation, motion_options):
+    """(robot, an empty ArmStageResult, path_motion's keywords) after checking the margin
+    and the orientation (``arm_options.orientation`` in errors)."""
+    m = float(margin)
+    if not m == m or m in (float("inf"), float("-inf")):
+        raise OpahError(f"arm_clearance: expected a finite margin in metres, got {margin!r}")
+    robot = gen3() if robot is None else robot
+    held = ToolOrientation.coerce(orientation, "arm_options.orientation.")
+    options = dict(motion_options or {})
+    if "orientation" in options:  # it would be held but not recorded with the result
+        raise OpahError(
+            "arm_options.motion_options.orientation: give the orientation as "
+            "arm_options.orientation, which the result records"
+        )
+    if held is not None:
+        options["orientation"] = held
+    out = ArmStageResult(margin=m, tool=getattr(robot, "tool", None), orientation=held)
+    return robot, out, options

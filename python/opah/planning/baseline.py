@@ -6,42 +6,44 @@ import numpy as np
 
 from .. import _core
 from ..curve.bezier import METRICS
-from ..objectives import PRIMARY
 
 
-def cbc_table(sc) -> dict:
-    """{polygon, length, op, clearance, valid}: one entry per polygon.
+def cbc_table(sc, polygons=None) -> dict:
+    """{polygon, length, op, clearance, valid}: one entry per polygon of ``sc`` (or of
+    ``polygons`` (m, 4, 3): a free result's, whose one slot has no polygon of its own).
 
     The scenario is already validated, so its values go to the core as they are. Every
     polygon's λ = 0 curve in one core call per pass (the values of one call per polygon)."""
-    polygons = np.ascontiguousarray(sc.polygons(), dtype=np.float64)
+    polygons = np.ascontiguousarray(
+        sc.polygons() if polygons is None else polygons, dtype=np.float64
+    )
     m = len(polygons)
-    index = np.arange(m, dtype=np.int64)
     zero = np.zeros((m, 3))
     scene, rho = sc.obstacles.core, sc.tool_radius
-    met = _core.batch_evaluate_runs(polygons, index, zero, "any", scene, rho, None)
+    # Row by row on its own polygon (one polygon per curve: the per-row batches are cheaper
+    # than runs of one row each).
+    met = _core.batch_metrics_per_polygon(polygons, zero, "any")
+    clearance = _core.batch_clearance_per_polygon(polygons, zero, scene, "any", rho, None)
     # Validity from the margin pass: a clearance within the tolerance of the margin fails.
-    ok = _core.batch_evaluate_runs(polygons, index, zero, "any", scene, rho, sc.margin, None, False)
+    margin = _core.batch_clearance_per_polygon(polygons, zero, scene, "any", rho, sc.margin)
     return {
-        "polygon": index.copy(),
+        "polygon": np.arange(m, dtype=np.int64),
         "length": np.asarray(met["length"], dtype=float),
         "op": _op(sc, met, polygons),
-        "clearance": np.asarray(met["clearance"], dtype=float),
-        "valid": np.asarray(ok["clearance"] >= sc.margin),
+        "clearance": np.asarray(clearance, dtype=float),
+        "valid": np.asarray(margin >= sc.margin),
     }
 
 
 def _op(sc, met, polygons) -> np.ndarray:
-    """(m,) OP of each polygon's λ = 0 curve; the columns of other sources than the metrics
-    (e.g. the smoothness terms), when weighed, per polygon."""
+    """(m,) OP of each polygon's λ = 0 curve, each a curve on its own (as
+    :meth:`opah.Curve.metrics` gives its metrics); the columns of other sources than the
+    metrics (e.g. the smoothness terms), when weighed, for its polygon."""
     obj = sc.objective
-    cols = {n: met[n] for n in METRICS}
-    if all(s == PRIMARY for s in obj.sources):
-        return np.asarray(obj.op(cols), dtype=float)  # elementwise: each row its own
-    zero = np.zeros((1, 3))
+    zero = np.zeros(3)
     return np.array(
         [
-            float(obj.op({n: v[k : k + 1] for n, v in cols.items()}, p, zero)[0])
+            float(obj.op({n: float(met[n][k]) for n in METRICS}, p, zero))
             for k, p in enumerate(polygons)
         ]
     )

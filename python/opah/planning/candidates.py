@@ -17,6 +17,8 @@ from .. import _atomic
 
 PAIR_COLUMNS = (
     "polygon",
+    "a",
+    "b",
     "shape",
     "partner_shape",
     "length",
@@ -39,11 +41,16 @@ class Candidates(Mapping):
     polygon, sample (n,) int; shape, partner_shape (n, 3) λ and λ*; length, partner_length,
     op, partner_op, op_sum (n,); clearance, partner_clearance (n,) certified, scenario
     units, after the tool radius; cluster, partner_cluster (n,) int labels at the cut;
-    is_candidate (n,) bool, both curves in one cluster.
+    is_candidate (n,) bool, both curves in one cluster; for the free family only, a, b (n, 3)
+    each pair's inner control points A and B (its polygon is start, A, B, goal; CSV columns
+    a_1 … b_3), which the paper's families leave out (their polygon is the scenario's
+    ``polygons()[polygon]``).
     """
 
     polygon: np.ndarray | None = None
     sample: np.ndarray | None = None
+    a: np.ndarray | None = None
+    b: np.ndarray | None = None
     shape: np.ndarray | None = None
     partner_shape: np.ndarray | None = None
     length: np.ndarray | None = None

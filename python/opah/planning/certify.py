@@ -7,6 +7,8 @@ scenario is already validated, so each polygon's curves go to the core as one ba
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from .. import _core
@@ -35,3 +37,30 @@ def certify(scenario, ranked: Ranked, polygons=None) -> tuple[np.ndarray, np.nda
                 polys[k], shapes[sel], sc.obstacles.core, "any", sc.tool_radius
             )
     return out
+
+
+#: Kept pairs certified first when time is short, to measure the rate of the rest.
+PILOT = 128
+#: The share of the time left the rest of the certification may take: clustering the rows
+#: certified costs about as much again (both ~6 µs a pair at K = 1000 on Example 1).
+CERTIFY_SHARE = 0.4
+
+
+def certify_by(scenario, ranked: Ranked, polygons, end: float):
+    """(n, clearance (n,), partner_clearance (n,)): :func:`certify` of the best n kept pairs
+    that the time before ``end`` (a ``time.perf_counter()`` value) allows, a time budget's
+    certification. The first :data:`PILOT` pairs are certified whatever the clock, and give
+    the rate; then as many more as fit in :data:`CERTIFY_SHARE` of the time left. Each row's
+    clearance is the one :func:`certify` gives it (the rows are independent), so when every
+    row fits, the result is :func:`certify`'s."""
+    k = len(ranked)
+    n0 = min(k, PILOT)
+    t0 = time.perf_counter()
+    first = certify(scenario, ranked.rows(0, n0), None if polygons is None else polygons[:n0])
+    rate = (time.perf_counter() - t0) / max(n0, 1)
+    room = CERTIFY_SHARE * (end - time.perf_counter())
+    n = n0 if room <= 0 else min(k, n0 + int(room / max(rate, 1e-9)))
+    if n == n0:
+        return n0, first[0], first[1]
+    rest = certify(scenario, ranked.rows(n0, n), None if polygons is None else polygons[n0:n])
+    return n, np.concatenate([first[0], rest[0]]), np.concatenate([first[1], rest[1]])

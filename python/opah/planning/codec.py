@@ -188,6 +188,26 @@ class _ResultReader(FieldReader):
                 )
         return curve
 
+    def inner_points(self, candidates: dict, scenario: Scenario) -> None:
+        """A free result's table has both A and B (``a``, ``b``) or neither (a file written
+        before the columns were), in the control region; the paper's families have neither."""
+        have = [k for k in ("a", "b") if k in candidates]
+        if scenario.candidates != "free":
+            if have:
+                self.fail(f"candidates.{have[0]}", "only a free result's table has A and B")
+            return
+        if len(have) == 1:
+            missing = "b" if have == ["a"] else "a"
+            self.fail(f"candidates.{missing}", "missing (a free result's table has A and B)")
+        lo, hi = region_of(scenario).bounds()
+        slack = 1e-12 * float(np.max(hi - lo))
+        for k in have:
+            pts = np.asarray(candidates[k], dtype=float)
+            out = np.flatnonzero(((pts < lo - slack) | (pts > hi + slack)).any(axis=1))
+            if len(out):
+                i = int(out[0])
+                self.fail(f"candidates.{k}[{i}]", "outside the scenario's control region")
+
     def free_polygon(self, cp: np.ndarray, scenario: Scenario, fld: str) -> None:
         """A free polygon's ends are the scenario's start and goal, its A and B in the
         scenario's control region (to 1e-12 of the region's size)."""
@@ -321,6 +341,8 @@ class _ResultReader(FieldReader):
             if "shape" in ref:
                 self.array(ref["shape"], "refinement.shape", ndim=1, rows=3)
         spec = {
+            "a": ("iuf", 2, 3),
+            "b": ("iuf", 2, 3),
             "shape": ("iuf", 2, 3),
             "partner_shape": ("iuf", 2, 3),
             "is_candidate": ("b", 1, None),
@@ -334,6 +356,7 @@ class _ResultReader(FieldReader):
             if bad.any():
                 i = int(np.flatnonzero(bad)[0])
                 self.fail(f"candidates.polygon[{i}]", f"expected an index in [0, {m})")
+        self.inner_points(candidates, scenario)
         cbc_spec = {"valid": ("b", 1, None), "polygon": ("iu", 1, None)}
         cbc = self.table(
             self.get(d, "cbc", "cbc", False), "cbc", cbc_spec, rows=m if d.get("cbc") else None
@@ -352,6 +375,9 @@ class _ResultReader(FieldReader):
         for fld, v in (("timings", timings), ("settings", settings)):
             if not isinstance(v, dict):
                 self.fail(fld, f"expected a table, got {type(v).__name__}")
+        arm = settings.get("arm_clearance")
+        if arm is not None and not isinstance(arm, dict):  # the arm stage's record
+            self.fail("settings.arm_clearance", f"expected a table, got {type(arm).__name__}")
         self.best(d, pair, ref, route_path)
         return dict(
             status=status,

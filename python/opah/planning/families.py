@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -51,40 +52,64 @@ def blocking_obstacle(sc: Scenario, polygon: np.ndarray) -> tuple[int, float]:
     return int(nearest[0]), float(distance[0]) - sc.tool_radius
 
 
+@dataclass(frozen=True)
+class ChordStage:
+    """The chord's outcome: ``won`` when it is the answer; the parts of its
+    :class:`PlanResult` (built by :meth:`result`, once, with the plan's timings)."""
+
+    scenario: Scenario
+    status: str
+    reason: str | None
+    won: bool
+    settings: dict
+    timings: dict
+    parts: dict
+
+    def result(self, timings: dict) -> PlanResult:
+        return PlanResult(
+            self.status,
+            self.scenario,
+            self.reason,
+            timings=timings,
+            settings=self.settings,
+            **self.parts,
+        )
+
+
 def plan_chord(sc: Scenario, settings: dict, arm_stage: Callable | None = None):
-    """(result, won): the chord's result and whether it is the answer (clear, and through
-    ``arm_stage(chord scenario, table, timings, settings) -> (row or None, reason)`` if
-    given); when it is not, the result is "infeasible" and says what blocked it."""
+    """(result, won): :func:`chord_stage` as a :class:`PlanResult`."""
+    stage = chord_stage(sc, settings, arm_stage)
+    return stage.result(stage.timings), stage.won
+
+
+def chord_stage(sc: Scenario, settings: dict, arm_stage: Callable | None = None) -> ChordStage:
+    """The chord's outcome: the answer when it is clear (and through ``arm_stage(chord
+    scenario, table, timings, settings) -> (row or None, reason)`` if given); when it is not,
+    "infeasible" with what blocked it."""
     t0 = time.perf_counter()
     csc = chord_scenario(sc)
-    polygon = csc.polygons()[0]
-    # The scenario is validated: its values go to the core as they are. The margin pass
-    # decides validity (a clearance within the tolerance of the margin fails); the full
-    # certified value goes into the table.
-    scene, rho = sc.obstacles.core, sc.tool_radius
-    margin_pass = _core.batch_clearance(polygon, ZERO, scene, "any", rho, sc.margin)
-    clear = float(_core.batch_clearance(polygon, ZERO, scene, "any", rho)[0])
-    valid = bool(margin_pass[0] >= sc.margin)
-    met = _core.batch_metrics(polygon, ZERO, "any")
-    op = float(sc.objective.op(met, polygon, ZERO)[0])
-    length = float(met["length"][0])
+    # The chord's one curve is the CBC table's one row (the scenario is validated: the
+    # table hands its values to the core as they are). Validity is the margin pass's (a
+    # clearance within the tolerance of the margin fails); the full certified value goes
+    # into the table.
+    cbc = cbc_table(csc)
+    valid = bool(cbc["valid"][0])
+    clear, op, length = (float(cbc[k][0]) for k in ("clearance", "op", "length"))
     settings = {**settings, "family": "chord", "curves": 1, "evaluated_pairs": int(valid)}
     timings = {"chord": time.perf_counter() - t0}
     counts = {"valid_curves": np.array([int(valid)]), "valid_pairs": np.array([int(valid)])}
-    cbc = cbc_table(csc)
 
-    def build(status: str, reason: str | None = None, **parts) -> PlanResult:
-        return PlanResult(
-            status, csc, reason, cbc=cbc, counts=counts, timings=timings, settings=settings, **parts
-        )
+    def build(status: str, reason: str | None = None, won: bool = False, **parts) -> ChordStage:
+        parts = {"cbc": cbc, "counts": counts, **parts}
+        return ChordStage(csc, status, reason, won, settings, timings, parts)
 
     if not valid:
-        i, c = blocking_obstacle(sc, polygon)
+        i, c = blocking_obstacle(sc, sc.chord_polygon)
         why = (
             f"the chord (the straight segment start→goal) is blocked: obstacles[{i}] "
             f"({sc.obstacles[i].TYPE}) is {c:.6g} from it, below the margin {sc.margin:g}"
         )
-        return build("infeasible", why), False
+        return build("infeasible", why)
     one = np.array([0])
     table = Candidates(
         polygon=one,
@@ -105,10 +130,10 @@ def plan_chord(sc: Scenario, settings: dict, arm_stage: Callable | None = None):
     if arm_stage is not None:
         chosen, why = arm_stage(csc, table, timings, settings)
         if chosen is None:
-            return build("infeasible", why, candidates=table), False
-    curve = Curve.of_checked(polygon, ZERO[0], "any")
+            return build("infeasible", why, candidates=table)
+    curve = Curve.of_checked(sc.chord_polygon, ZERO[0], "any")
     pair = Pair(0, curve, curve, op, op, clear, clear)
-    return build("ok", pair=pair, candidates=table), True
+    return build("ok", won=True, pair=pair, candidates=table)
 
 
 def fallback_family(sc: Scenario) -> Scenario | None:

@@ -34,6 +34,7 @@ core and return segments, for :func:`opah.planning.route.route_plan`.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -181,11 +182,19 @@ def _bulges(a, c, b, start_free: bool, end_free: bool) -> list[Segment]:
 
 
 def _best_corner(
-    a_max, c, b_max, need: _Need, slack: float, start_free: bool = False, end_free: bool = False
+    a_max,
+    c,
+    b_max,
+    need: _Need,
+    slack: float,
+    start_free: bool = False,
+    end_free: bool = False,
+    deadline: float | None = None,
 ) -> tuple[Segment, float]:
     """The smoothest certified blend at corner c (least ∫κ² ds among the first few reach
-    pairs that clear), and the larger reach fraction used. ``start_free``/``end_free``: a_max
-    is the path's start / b_max its goal, where no tangent is prescribed."""
+    pairs that clear; once ``deadline``, a ``time.perf_counter()`` value, has passed, one
+    blend per reach pair and the first that clears), and the larger reach fraction used. ``start_free``/``end_free``: a_max is the
+    path's start / b_max its goal, where no tangent is prescribed."""
     da, db = np.linalg.norm(a_max - c), np.linalg.norm(b_max - c)
     reaches = list(_REACH)
     # Geometry guarantees the last one: its triangle lies within the slack of c.
@@ -202,13 +211,17 @@ def _best_corner(
     for fa, fb in pairs:
         a = a_max if fa == 1.0 else c + fa * (a_max - c)
         b = b_max if fb == 1.0 else c + fb * (b_max - c)
-        options = [_corner(a, c, b, beta, ends) for beta in _BETA for ends in _ENDS]
-        options += _bulges(a, c, b, start_free and fa == 1.0, end_free and fb == 1.0)
+        if deadline is not None and time.perf_counter() > deadline:
+            # Out of time: one blend per reach pair, the longest that clears is kept.
+            options = [_corner(a, c, b, 0.5)]
+        else:
+            options = [_corner(a, c, b, beta, ends) for beta in _BETA for ends in _ENDS]
+            options += _bulges(a, c, b, start_free and fa == 1.0, end_free and fb == 1.0)
         level = [(cv, max(fa, fb)) for cv in options if need.clears(cv)]
         if level:
             found += level
             levels += 1
-            if levels == _LEVELS:
+            if levels == _LEVELS or (deadline is not None and time.perf_counter() > deadline):
                 break
         elif fa == fb == reaches[-1]:
             break
@@ -241,10 +254,16 @@ def fit_route(points, scene: Scene, clearance_needed: float, slack: float) -> Pa
 
 
 def route_segments(
-    pts: np.ndarray, scene: _core.SceneCore, clearance_needed: float, slack: float
+    pts: np.ndarray,
+    scene: _core.SceneCore,
+    clearance_needed: float,
+    slack: float,
+    deadline: float | None = None,
 ) -> list[Segment]:
     """The segments of :func:`fit_route` for the route ``pts`` (n, 3) float64 and the scene's
-    core ``scene``."""
+    core ``scene``; past ``deadline`` (a ``time.perf_counter()`` value) each corner tries one
+    blend per reach pair, the longest first, and keeps the first that clears (a time
+    budget's fit)."""
     keep = [0] + [i for i in range(1, len(pts)) if not np.array_equal(pts[i], pts[i - 1])]
     pts = pts[keep]
     need = _Need(scene, clearance_needed)
@@ -263,7 +282,14 @@ def route_segments(
         a_max = pts[0] if j == 1 else mids[j - 1]
         b_max = pts[-1] if j == n - 2 else mids[j]
         blend, _reach = _best_corner(
-            a_max, pts[j], b_max, need, slack, start_free=j == 1, end_free=j == n - 2
+            a_max,
+            pts[j],
+            b_max,
+            need,
+            slack,
+            start_free=j == 1,
+            end_free=j == n - 2,
+            deadline=deadline,
         )
         a = blend.control_points[0]
         if not np.array_equal(a, cursor):

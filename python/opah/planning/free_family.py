@@ -40,3 +40,24 @@ def free_reason(sc: Scenario) -> str:
         f"{region_of(sc).describe()}) keeps the margin {sc.margin:g}; set control_region, "
         "draw more samples, or give via points"
     )
+
+
+def candidate_polygons(result) -> np.ndarray:
+    """(K, 4, 3) the polygon of each row of ``result.candidates``: for the free family the
+    row's own (start, A, B, goal, from its ``a``, ``b`` columns), else the scenario's polygon
+    the row names."""
+    sc, c = result.scenario, result.candidates
+    if c.a is not None and c.b is not None:
+        k = len(c.a)
+        return np.stack(
+            [np.broadcast_to(sc.start, (k, 3)), c.a, c.b, np.broadcast_to(sc.goal, (k, 3))], axis=1
+        )
+    return sc.polygons()[np.asarray(c.polygon, dtype=np.int64)]
+
+
+def cbc_polygons(result) -> np.ndarray:
+    """(m, 4, 3) the polygons of ``result.cbc``'s rows: for a free result with a pair, the
+    chosen pair's own polygon (what its CBC row describes), else the scenario's."""
+    if is_free(result.scenario) and result.pair is not None:
+        return np.asarray(result.pair.best.control_points, dtype=np.float64)[None]
+    return result.scenario.polygons()

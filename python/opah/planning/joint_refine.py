@@ -34,7 +34,7 @@ from scipy.optimize import minimize
 
 from ..curve.bezier import Curve
 from ..scene.clearance import batch_clearance
-from .refinement import Refinement
+from .refinement import Refinement, stop_at
 
 log = logging.getLogger(__name__)
 
@@ -79,10 +79,13 @@ def _certified_step(x0, x, f0, op_of, unpack, sc):
     return x0, f0, False
 
 
-def refine_joint(scenario, start: Curve, *, maxiter: int = 100) -> Refinement:
+def refine_joint(
+    scenario, start: Curve, *, maxiter: int = 100, deadline: float | None = None
+) -> Refinement:
     """Refines the curve ``start`` (the chosen pair's optimal one) over (A, B, λ) under
     ``scenario``: a :class:`~opah.planning.refinement.Refinement` with ``mode`` = "joint"
-    (its ``curve`` has the moved control points)."""
+    (its ``curve`` has the moved control points); ``deadline`` (a ``time.perf_counter()``
+    value) ends SLSQP at its next iteration."""
     sc = scenario
     p0 = np.asarray(start.control_points, dtype=float)
     lo = np.array(sc.shape_box.low)
@@ -128,6 +131,7 @@ def refine_joint(scenario, start: Curve, *, maxiter: int = 100) -> Refinement:
         bounds=list(zip(blo / scale, bhi / scale, strict=True)),
         constraints=[{"type": "ineq", "fun": lambda z: clear_of(z * scale) - target}],
         options={"maxiter": maxiter, "ftol": 1e-12},
+        callback=stop_at(deadline),
     )
     x, f, certified = _certified_step(x0, np.clip(res.x * scale, blo, bhi), f0, op_of, unpack, sc)
     improved = bool(certified and f < f0)

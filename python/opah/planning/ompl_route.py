@@ -25,31 +25,31 @@ import logging
 import math
 import threading
 import time
-from typing import Any
 
 import numpy as np
 
+from .. import _core
 from .._validate import as_array
 from ..errors import OpahError
-from ..scene.clearance import point_bound
 from ..scene.kinds import Box, Capsule, ConvexHull, Mesh, Point, PointCloud, Sphere
 from ..scene.scene import Scene, as_scene
-from .fit import Segment, line_points
 
 log = logging.getLogger(__name__)
 
 __all__ = [
     "PLANNERS",
     "RouteNotFound",
-    "anytime_route",
     "check_ends",
     "find_route",
     "ompl_seed",
     "route_available",
     "route_vertices",
     "scene_bounds",
-    "shortest_route",
+    "timed_route",
 ]
+
+#: Passes of vertex shortcuts after a simplification cut short by its deadline.
+_MERGE_PASSES = 8
 
 #: The OMPL planners :func:`find_route` can use, by the names opah gives them.
 PLANNERS = ("rrtconnect", "bitstar")
@@ -214,9 +214,34 @@ def route_vertices(
     simplify: bool = True,
     bounds: np.ndarray | None = None,
     work: int | None = None,
+    deadline: float | None = None,
 ) -> np.ndarray:
     """:func:`find_route` for values already checked (a validated scene, start ``a`` and
-    goal ``b`` (3,) float64, ``need`` the clearance, a known planner and a budget > 0)."""
+    goal ``b`` (3,) float64, ``need`` the clearance, a known planner and a budget > 0).
+
+    ``deadline`` (a ``time.perf_counter()`` value): the simplification stops there (OMPL's
+    ``PathSimplifier.simplify`` under a termination condition; every step it completed is
+    kept, each certified as every motion is); None: ``simplifyMax``, to the end."""
+    return timed_route(
+        scene,
+        a,
+        b,
+        need,
+        vertex_clearance=vertex_clearance,
+        limits=(time_budget, work, deadline),
+        seed=seed,
+        stream=stream,
+        planner=planner,
+        simplify=simplify,
+        bounds=bounds,
+    )[0]
+
+
+def timed_route(
+    scene, a, b, need, *, vertex_clearance, limits, seed, stream, planner, simplify, bounds
+):
+    """(vertices, seconds the simplification took) of :func:`route_vertices`; ``limits`` is
+    (time_budget, work, deadline)."""
     ob, og, ou = _ompl()
     box = scene_bounds(scene, a, b) if bounds is None else bounds
     corner = need if vertex_clearance is None else max(vertex_clearance, need)
@@ -227,22 +252,24 @@ def route_vertices(
         # generators draws its seed from the reseeded sequence, in the same order each time.
         ou.RNG.setSeed(ompl_seed(seed, stream))
         pts, counts, elapsed = _search(
-            ob, og, scene.core, a, b, (need, corner), box, (time_budget, work), planner, simplify
+            ob, og, scene.core, a, b, (need, corner), box, limits, planner, simplify
         )
     log.info(
-        "route: OMPL %s, %d vertices after simplification, %d state and %d motion checks, %.3f s",
+        "route: OMPL %s, %d vertices after simplification, %d state and %d motion checks, "
+        "%.3f s and %.3f s simplifying",
         planner,
         len(pts),
         counts["states"],
         counts["motions"],
         elapsed,
+        counts["simplify"],
     )
-    return pts
+    return pts, counts["simplify"]
 
 
 def _search(ob, og, core, a, b, needs, box, limits, planner, simplify):
     need, corner = needs
-    time_budget, work = limits
+    time_budget, work, deadline = limits
     ends = (tuple(a.tolist()), tuple(b.tolist()))
     space = ob.RealVectorStateSpace(3)
     rb = ob.RealVectorBounds(3)
@@ -252,21 +279,28 @@ def _search(ob, og, core, a, b, needs, box, limits, planner, simplify):
     space.setBounds(rb)
     ss = og.SimpleSetup(space)
     si = ss.getSpaceInformation()
-    counts = {"states": 0, "motions": 0}
+    counts = {"states": 0, "motions": 0, "simplify": 0.0}
+    # A state's validity, by its coordinates: the motions of a search share their end states
+    # (BIT* tries many edges at each vertex). Every call still counts as a check, so a
+    # search stopped by ``work`` goes exactly as far as without the memo.
+    known = {}
 
     def valid(state) -> bool:
         counts["states"] += 1
         p = (state[0], state[1], state[2])
-        return point_bound(np.array(p), core) >= (need if p in ends else corner)
+        ok = known.get(p)
+        if ok is None:
+            ok = known[p] = _core.point_bound(np.array(p), core) >= (need if p in ends else corner)
+        return ok
 
     class ExactMotion(ob.MotionValidator):
         def checkMotion(self, s1, s2):  # OMPL's name
             counts["motions"] += 1
-            p = np.array([s1[0], s1[1], s1[2]])
-            q = np.array([s2[0], s2[1], s2[2]])
-            if not (valid(s1) and (np.array_equal(p, q) or valid(s2))):
+            p = (s1[0], s1[1], s1[2])
+            q = (s2[0], s2[1], s2[2])
+            if not (valid(s1) and (p == q or valid(s2))):
                 return False
-            return bool(np.array_equal(p, q) or Segment.of(line_points(p, q)).bound(core) >= need)
+            return p == q or _segment_bound(p, q, core) >= need
 
     ss.setStateValidityChecker(valid)
     motion = ExactMotion(si)
@@ -289,8 +323,25 @@ def _search(ob, og, core, a, b, needs, box, limits, planner, simplify):
             f"within {time_budget:g} s; give it more time (--time-budget) or check the scene"
         )
     path = ss.getSolutionPath()
-    if simplify:
+    t1 = time.perf_counter()
+    if simplify and deadline is None:
         og.PathSimplifier(si).simplifyMax(path)
+    elif simplify:
+        # One pass of vertex shortcuts at least (at most one motion check per vertex): a
+        # route left raw has every corner of the search, each of which the fit must blend.
+        ps = og.PathSimplifier(si)
+        ps.reduceVertices(path)
+        if deadline > time.perf_counter():
+            ps.simplify(
+                path, ob.timedPlannerTerminationCondition(deadline - time.perf_counter()), False
+            )
+            # Cut short, OMPL's simplification can end on its B-spline subdivision (it smooths
+            # before it shortcuts again): a hundred close vertices. Passes of vertex
+            # shortcuts merge them back (each at most one motion check per vertex).
+            for _ in range(_MERGE_PASSES):
+                if path.getStateCount() <= 3 or not ps.reduceVertices(path):
+                    break
+    counts["simplify"] = time.perf_counter() - t1
     pts = np.array(
         [[path.getState(i)[j] for j in range(3)] for i in range(path.getStateCount())],
         dtype=np.float64,
@@ -299,158 +350,41 @@ def _search(ob, og, core, a, b, needs, box, limits, planner, simplify):
     return pts, counts, elapsed
 
 
+# The motion check runs thousands of times per search: it computes in Python floats what
+# Segment.of(line_points(p, q)).bound computes in numpy (the same operations in the same
+# order, so the same bits), without numpy's per-call cost on (3,) arrays.
+_ZERO3 = np.zeros(3)
+
+
+def _segment_bound(p: tuple[float, float, float], q: tuple[float, float, float], core) -> float:
+    """The certified clearance of the straight segment p–q (control points at the thirds,
+    λ = 0): ``Segment.of(line_points(p, q)).bound(core)``."""
+    (ax, ay, az), (bx, by, bz) = p, q
+    dx, dy, dz = bx - ax, by - ay, bz - az
+    cp = np.array(
+        [
+            p,
+            (ax + dx / 3.0, ay + dy / 3.0, az + dz / 3.0),
+            (ax + 2.0 * dx / 3.0, ay + 2.0 * dy / 3.0, az + 2.0 * dz / 3.0),
+            q,
+        ]
+    )
+    return _core.clearance(cp, _ZERO3, core, "nonnegative", None)[1]
+
+
 def check_ends(scene: Scene, start: np.ndarray, goal: np.ndarray, clearance: float) -> None:
     """Raises an OpahError naming ``start`` or ``goal`` when it is closer than ``clearance``
     to the obstacles (inside one, or within the margin + tool radius): no path from it can
     keep the margin, and no search should be spent finding that out. ``start``, ``goal``:
     (3,) float64, checked."""
     for name, p in (("start", start), ("goal", goal)):
-        d = point_bound(p, scene.core)
+        d = _core.point_bound(p, scene.core)
         if d < clearance:
             where = "inside an obstacle" if d <= 0.0 else f"{d:.6g} from the obstacles"
             raise OpahError(
                 f"{name}: ({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}) is {where}, closer than the "
                 f"margin + tool radius {clearance:.6g}; no path from it keeps the margin"
             )
-
-
-def shortest_route(
-    scene: Scene,
-    start: np.ndarray,
-    goal: np.ndarray,
-    clearance: float,
-    *,
-    vertex_clearance: float | None = None,
-    restarts: int = 8,
-    seed: int = 0,
-    time_limit: float = 1.0,
-    planner: str = "rrtconnect",
-    work: int | None = None,
-) -> np.ndarray:
-    """The shortest of ``restarts`` simplified routes (:func:`route_vertices`, values already
-    checked), search i seeded with (``seed``, i).
-
-    Every search runs, each within ``work`` validity checks and ``time_limit`` seconds of
-    its own, so with RRT-Connect (which stops at its first solution) the result is a pure
-    function of the arguments: it depends on the clock only when a search runs out of its
-    time before its work (then it is skipped).
-
-    Raises:
-        :class:`RouteNotFound` when no search finds a route.
-    """
-    best = None
-    for i in range(int(restarts)):
-        try:
-            pts = route_vertices(
-                scene,
-                start,
-                goal,
-                clearance,
-                vertex_clearance=vertex_clearance,
-                time_budget=time_limit,
-                seed=seed,
-                stream=i,
-                planner=planner,
-                work=work,
-            )
-        except RouteNotFound:
-            continue
-        if best is None or _length(pts) < _length(best):
-            best = pts
-    if best is None:
-        raise RouteNotFound(
-            f"route: OMPL ({planner}) found no path keeping {clearance:.6g} from the obstacles "
-            f"in {restarts} searches of {time_limit:g} s; give it more time (--time-budget) "
-            "or check the scene"
-        )
-    return best
-
-
-def anytime_route(
-    scene: Scene,
-    start: np.ndarray,
-    goal: np.ndarray,
-    clearance: float,
-    *,
-    vertex_clearance: float | None = None,
-    time_budget: float,
-    seed: int = 0,
-) -> np.ndarray:
-    """The shorter of an RRT-Connect route and a BIT* route (:func:`route_vertices`, values
-    already checked), both found within ``time_budget`` seconds in all.
-
-    RRT-Connect stops at its first solution, which it usually finds quickest; in a budget of
-    0.25 s or more each attempt has at most a quarter of it, and one that finds nothing is
-    restarted with the next stream (0, 1, …) while half of the budget is left; in a shorter
-    budget one attempt has it all. BIT* (its own stream) then
-    improves a route of its own in the time that is left (when at least a tenth of the
-    budget is). Both are
-    simplified. The result depends on how far BIT* got:
-    on the clock, unlike :func:`shortest_route`.
-
-    Raises:
-        :class:`RouteNotFound` when neither finds a route in the budget.
-    """
-    t0 = time.perf_counter()
-    kw: dict[str, Any] = {"vertex_clearance": vertex_clearance, "seed": seed}
-    found: list[np.ndarray] = []
-    stream = 0
-    # RRT-Connect's time to a first solution has a long tail: restarts (a fresh stream each)
-    # of at most a quarter of the budget cut it.
-    # BIT* keeps at least half of a budget of 0.25 s or more (some scenes it solves sooner
-    # than RRT-Connect); in a shorter one it would hardly find a route, RRT-Connect may.
-    keep, attempt = (0.5, 0.25) if time_budget >= 0.25 else (0.05, 1.0)
-    while not found:
-        left = time_budget - (time.perf_counter() - t0)
-        if left < keep * time_budget:
-            break
-        try:
-            found.append(
-                route_vertices(
-                    scene,
-                    start,
-                    goal,
-                    clearance,
-                    time_budget=min(left, attempt * time_budget),
-                    stream=stream,
-                    planner="rrtconnect",
-                    **kw,
-                )
-            )
-        except RouteNotFound:
-            stream += 1
-    left = time_budget - (time.perf_counter() - t0)
-    if left >= 0.1 * time_budget:
-        try:
-            found.append(
-                route_vertices(
-                    scene,
-                    start,
-                    goal,
-                    clearance,
-                    time_budget=left,
-                    stream=_BITSTAR_STREAM,
-                    planner="bitstar",
-                    **kw,
-                )
-            )
-        except RouteNotFound:
-            pass
-    if not found:
-        raise RouteNotFound(
-            f"route: OMPL found no path keeping {clearance:.6g} from the obstacles within the "
-            f"time budget of {time_budget:g} s; give it more time (--time-budget) or check "
-            "the scene"
-        )
-    return min(found, key=_length)
-
-
-#: BIT*'s stream in :func:`anytime_route` (apart from RRT-Connect's restarts 0, 1, …).
-_BITSTAR_STREAM = 1000
-
-
-def _length(pts: np.ndarray) -> float:
-    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
 
 
 # OMPL's seed sequence is one per process: a search reseeds it and makes its objects under

@@ -20,7 +20,6 @@ m the number of polygons.
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 import time
 from collections.abc import Callable
@@ -28,22 +27,29 @@ from collections.abc import Callable
 import numpy as np
 
 from ..curve.bezier import Curve
+from ..curve.path import Path
 from ..engine.sweep import as_scenario
 from ..errors import OpahError
 from ..robot import placement_for
-from .arm_stage import ArmCandidate, ArmStageResult, route_arm_stage, scene_arm_stage
+from .arm_stage import (
+    ArmCandidate,
+    ArmStageResult,
+    cell_options,
+    route_arm_stage,
+    scene_arm_stage,
+)
 from .baseline import cbc_table
-from .candidates import Candidates
-from .certify import certify
+from .certify import certify, certify_by
 from .choose import choose
 from .cluster import cluster
 from .diagnose import diagnose
-from .families import RESOLVED_FAMILIES, fallback_family, plan_chord
+from .families import RESOLVED_FAMILIES, chord_stage, fallback_family
 from .free_family import free_reason, is_free, row_polygons
 from .ompl_route import check_ends
-from .rank import Ranked, rank
+from .plan_options import PlanOptions, with_tail
+from .rank import candidates_table, rank
 from .result import PlanResult
-from .route import check_budget, needs_route, route_plan
+from .route import check_budget, route_stage
 from .screen import screen
 
 log = logging.getLogger(__name__)
@@ -94,17 +100,22 @@ def plan(
             continuous whole-arm clearance). The candidates tried and why they failed are in
             ``settings["arm_clearance"]``, its cost in ``timings["arm_motion"]`` and
             ``timings["arm_clearance"]``; no candidate passing makes the plan infeasible.
-        arm_options: keywords of the stage (robot, placement — default
-            :func:`opah.robot.placement_for` the scenario — time_law, max_candidates,
-            motion_options).
+        arm_options: keywords of the stage (robot — default the Gen3 with the scenario's
+            ``tool`` —, orientation — default its ``tool_orientation``; None holds none —,
+            placement — default :func:`opah.robot.placement_for` the scenario —, time_law,
+            max_candidates, motion_options).
         time_budget: seconds; for the route stage, the whole stage, anytime (default: a fixed
             amount of search work, so the route is a pure function of scenario and seed).
             For a sweep, an anytime plan: the chord ("chord"/"auto") is checked first, the
             sweep then runs blocks (best polygons first) until :data:`SWEEP_SHARE` of the
             budget has passed and cancels the running ones, and the later stages work on
-            the blocks that completed: the best certified result found so far.
-            ``settings["time_budget"]`` records the budget, whether every block ran and the
-            (polygon, block) pairs that did. The result then depends on timing; without a
+            the blocks that completed: the best certified result found so far. Those stages
+            keep to the end of the budget too: certify takes the best kept pairs it can
+            (:func:`~opah.planning.certify.certify_by`; clustering gets the same rows), the
+            arm stage tries no candidate after the first once it has passed, and refine
+            stops at its next iteration. ``settings["time_budget"]`` records the budget,
+            whether every block ran, the (polygon, block) pairs that did and how many kept
+            pairs were certified (``certified``). The result then depends on timing; without a
             budget it is a pure function of (scenario, samples, seed).
 
     A scenario with ``via`` points, or without point obstacles for the paper's polygons, is
@@ -123,81 +134,58 @@ def plan(
         sc = sc.replace(samples=samples)
     if seed is not None and not isinstance(seed, np.random.SeedSequence):
         sc = sc.replace(seed=seed)
-    # The scenario's seed is validated; a SeedSequence given is the root as it is.
-    root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(sc.seed)
     if isinstance(keep, bool) or not isinstance(keep, (int, np.integer)) or int(keep) < 1:
         raise OpahError(f"keep: must be an integer ≥ 1, got {keep!r}")
-    keep = int(keep)
     if refine not in (False, True, "lambda", "joint"):
         raise OpahError(f'refine: expected False, True, "lambda" or "joint", got {refine!r}')
-    if needs_route(sc):
-        result = route_plan(sc, seed=sc.seed, time_budget=time_budget)
-        if arm_clearance is not None and result.ok:
-            result = _route_arm(sc, result, arm_clearance, arm_options or {})
-        result.timings["total"] = time.perf_counter() - t_start
-        return result
-    deadline = _deadline(t_start, time_budget)
-    timings: dict = {}
-    family: dict = {}
-    asked = sc
-
-    def after_free(reason: str) -> PlanResult:
-        """ "auto" when no free polygon clears: the paper's pairs over the point obstacles,
-        else the route stage."""
-        log.info("no free polygon clears (%s); trying the next family", reason)
-        left = (
-            None
-            if time_budget is None
-            else max(time_budget - (time.perf_counter() - t_start), 1e-3)
-        )
-        nxt = fallback_family(asked)
-        if nxt is None:
-            res = route_plan(asked, seed=sc.seed, time_budget=left)
-            if arm_clearance is not None and res.ok:
-                res = _route_arm(asked, res, arm_clearance, arm_options or {})
-        else:
-            res = plan(
-                nxt,
-                None,
-                seed,
-                refine,
-                progress,
-                keep=keep,
-                clusters=clusters,
-                distance=distance,
-                method=method,
-                sampling=sampling,
-                executor=executor,
-                threads=threads,
-                arm_clearance=arm_clearance,
-                arm_options=arm_options,
-                time_budget=left,
-            )
-            if not res.ok and arm_clearance is None and _ends_problem(asked) is None:
-                swept = {**res.settings, "family": res.scenario.candidates}
-                why = res.reason or "no pair clears"
-                res = _route_after_sweep(asked, why, swept, res.timings, t_start, time_budget)
-        res.settings.update(candidates="auto", free=reason)
-        res.settings.setdefault("family", res.scenario.candidates)
-        res.timings["total"] = time.perf_counter() - t_start
-        return res
-
-    if sc.candidates in RESOLVED_FAMILIES:
-        resolved = _resolve_family(sc, family, t_start, arm_clearance, arm_options, keep)
-        if isinstance(resolved, PlanResult):
-            return resolved
-        sc = resolved
-
-    if is_free(sc):
-        family.setdefault("family", "free")
-    t0 = time.perf_counter()
-    swept = screen(
-        sc,
-        keep=keep,
+    o = PlanOptions(
+        seed=seed,
+        refine=refine,
+        progress=progress,
+        keep=int(keep),
+        clusters=clusters,
+        distance=distance,
+        method=method,
         sampling=sampling,
         executor=executor,
         threads=threads,
-        progress=progress,
+        arm_clearance=arm_clearance,
+        arm_options=cell_options(sc, arm_options),
+        time_budget=time_budget,
+        t_start=t_start,
+        t_plan=t_start,
+    )
+    return _plan(sc, o, {})
+
+
+def _plan(sc, o: PlanOptions, tail: dict, then: Callable | None = None) -> PlanResult:
+    """:func:`plan` on the checked scenario ``sc``; ``tail``: settings every exit adds (what
+    "auto" asked for); ``then(reason, settings, timings)``: the result instead of an
+    infeasible one (the route after "auto"'s pairs)."""
+    if sc.needs_route:
+        return _route(sc, o, o.time_budget, tail)
+    deadline = _deadline(o.t_start, o.time_budget)
+    # The end of the budget: the stages after the sweep stop there with what they have.
+    end = None if o.time_budget is None else o.t_start + float(o.time_budget)
+    family: dict = {}
+    asked = sc
+    if sc.candidates in RESOLVED_FAMILIES:
+        resolved = _resolve_family(sc, o, family)
+        if isinstance(resolved, PlanResult):
+            return resolved
+        sc = resolved
+    if is_free(sc):
+        family.setdefault("family", "free")
+    root = o.root(sc)
+    timings: dict = {}
+    t0 = time.perf_counter()
+    swept = screen(
+        sc,
+        keep=o.keep,
+        sampling=o.sampling,
+        executor=o.executor,
+        threads=o.threads,
+        progress=o.progress,
         seed=root,
         deadline=deadline,
     )
@@ -205,19 +193,19 @@ def plan(
     settings = {
         "samples": sc.samples,
         "seed": swept.seed,
-        "keep": keep,
-        "clusters": clusters,
-        "distance": distance,
-        "method": method,
-        "sampling": sampling,
+        "keep": o.keep,
+        "clusters": o.clusters,
+        "distance": o.distance,
+        "method": o.method,
+        "sampling": o.sampling,
         "curves": 2 * sc.samples * len(sc.index_pairs()),
         "evaluated_pairs": swept.stats["evaluated_pairs"],
         "block_size": swept.block_size,
         **family,
     }
-    if time_budget is not None:
+    if o.time_budget is not None:
         settings["time_budget"] = {
-            "seconds": float(time_budget),
+            "seconds": float(o.time_budget),
             "complete": bool(swept.stats["complete"]),
             "blocks": len(swept.stats["done"]),
             "blocks_total": swept.stats["blocks"],
@@ -235,49 +223,63 @@ def plan(
     )
     cbc = cbc_table(sc)
     counts = {"valid_curves": c.valid_curves.copy(), "valid_pairs": c.valid_pairs.copy()}
+    auto = family.get("candidates") == "auto"
 
     def finish(status: str, reason: str | None = None, **parts) -> PlanResult:
         """The one PlanResult of this plan, built at its exit."""
-        if status == "infeasible" and is_free(sc) and family.get("candidates") == "auto":
-            return after_free(reason or "infeasible")
-        timings["total"] = time.perf_counter() - t_start
+        if status == "infeasible" and is_free(sc) and auto:
+            return _after_free(asked, o, reason or "infeasible")
+        if status == "infeasible" and then is not None:
+            return then(reason, settings, timings)
+        done = o.total(timings)
         if reason is None:
-            log.info("plan: %s in %.2f s", status, timings["total"])
+            log.info("plan: %s in %.2f s", status, done["total"])
         else:
             log.info("%s: %s", status, reason)
+        table = cbc
+        if is_free(sc) and parts.get("pair") is not None:  # the CBC of the chosen polygon
+            table = cbc_table(sc, parts["pair"].best.control_points[None])
         return PlanResult(
-            status, sc, reason, cbc=cbc, counts=counts, timings=timings, settings=settings, **parts
+            status,
+            sc,
+            reason,
+            cbc=table,
+            counts=counts,
+            timings=done,
+            settings=with_tail(settings, tail, sc),
+            **parts,
         )
 
-    if len(best) == 0 and time_budget is not None and not swept.stats["done"]:
+    if len(best) == 0 and o.time_budget is not None and not swept.stats["done"]:
         why = (
-            f"the time budget of {time_budget:g} s ran out before any block of the sweep "
+            f"the time budget of {o.time_budget:g} s ran out before any block of the sweep "
             "completed; give more time or fewer samples"
         )
         return finish("infeasible", why)
     if len(best) == 0:
-        why = free_reason(sc) if is_free(sc) else diagnose(sc, root, sampling)
-        if family.get("candidates") == "auto" and arm_clearance is None and not is_free(sc):
-            ends = _ends_problem(asked)
-            if ends is None:
-                return _route_after_sweep(asked, why, settings, timings, t_start, time_budget)
-            why = f"{why}; no route either: {ends}"
+        why = free_reason(sc) if is_free(sc) else diagnose(sc, root, o.sampling)
         return finish("infeasible", why)
 
     ranked = rank(best)
     # The free family: each kept pair's own polygon, regenerated from its sample index.
-    polys = row_polygons(sc, ranked.sample, root, sampling, swept.block_size)
+    polys = row_polygons(sc, ranked.sample, root, o.sampling, swept.block_size)
     t1 = time.perf_counter()
-    clear, partner_clear = certify(sc, ranked, polys)
+    if end is None:
+        clear, partner_clear = certify(sc, ranked, polys)
+    else:  # the best pairs that the budget lets certify and cluster
+        n, clear, partner_clear = certify_by(sc, ranked, polys, end)
+        settings["time_budget"]["certified"] = n
+        ranked = ranked.rows(0, n)
+        polys = None if polys is None else polys[:n]
     t2 = time.perf_counter()
     timings["certify"] = t2 - t1
     log.info("certify: the clearance of %d kept curves in %.2f s", 2 * len(ranked), t2 - t1)
     labels, partner_labels, link = cluster(
-        ranked, method=method, clusters=clusters, distance=distance
+        ranked, method=o.method, clusters=o.clusters, distance=o.distance
     )
     timings["clustering"] = time.perf_counter() - t2
     is_cand = labels == partner_labels
-    table = _table(ranked, clear, partner_clear, labels, partner_labels, is_cand)
+    table = candidates_table(ranked, clear, partner_clear, labels, partner_labels, is_cand, polys)
     log.info(
         "cluster: %d curves into %d clusters, %d pair candidates, in %.2f s",
         2 * len(ranked),
@@ -286,8 +288,8 @@ def plan(
         timings["clustering"],
     )
     row = None
-    if arm_clearance is not None:
-        stage = _arm_stage(sc, table, arm_clearance, arm_options or {}, polys)
+    if o.arm_clearance is not None:
+        stage = _arm_stage(sc, table, o.arm_clearance, o.arm_options, polys, end)
         timings.update(stage.timings)
         settings["arm_clearance"] = stage.to_dict()
         if stage.chosen is None:
@@ -313,20 +315,39 @@ def plan(
         pair.partner_op,
     )
     refinement = None
-    if refine and deadline is not None and time.perf_counter() > deadline:
+    if o.refine and deadline is not None and time.perf_counter() > deadline:
         settings["refine"] = "skipped: the time budget was spent"
-    elif refine:
+    elif o.refine:
         # Lazy: opah.planning.refine imports scipy.optimize (about 0.5 s on top of `import opah`),
         # which only refine=True needs.
         from .refine import refine as refine_fn
 
-        if refine == "joint":
+        if o.refine == "joint":
             from .joint_refine import refine_joint as refine_fn
 
         t3 = time.perf_counter()
-        refinement = refine_fn(sc, pair.best)
+        refinement = refine_fn(sc, pair.best, deadline=end)
         timings["refinement"] = time.perf_counter() - t3
     return finish("ok", pair=pair, candidates=table, linkage=link, refinement=refinement)
+
+
+def _after_free(asked, o: PlanOptions, reason: str) -> PlanResult:
+    """ "auto" when no free polygon clears: the paper's pairs over the point obstacles (and
+    the route stage when no pair clears either), else the route stage."""
+    log.info("no free polygon clears (%s); trying the next family", reason)
+    tail = {"candidates": "auto", "free": reason}
+    budget = o.left(1e-3)
+    nxt = fallback_family(asked)
+    if nxt is None:
+        return _route(asked, o, budget, tail)
+    then = None
+    if o.arm_clearance is None and _ends_problem(asked) is None:
+
+        def then(why, settings: dict, timings: dict) -> PlanResult:
+            swept = {"family": nxt.candidates, "curves": settings["curves"], "valid_pairs": 0}
+            return _route_after_sweep(asked, o, why or "no pair clears", swept, timings, tail)
+
+    return _plan(nxt, o.restarted(budget), tail, then)
 
 
 #: The share of a time budget the sweep may use; certify, clustering and choice follow.
@@ -357,100 +378,102 @@ def _ends_problem(sc) -> str | None:
     return None
 
 
-def _route_after_sweep(asked, why: str, swept: dict, timings: dict, t_start: float, budget):
-    """ "auto" when neither the chord nor any curve of the swept family clears: the route
-    stage (:func:`opah.planning.route.route_plan`) plans ``asked`` around the obstacles, within
-    what is left of the budget (at least a tenth of it). ``settings["swept"]`` records what
-    the sweep tried and why it found nothing."""
-    left = None
-    if budget is not None:
-        left = max(float(budget) - (time.perf_counter() - t_start), 0.1 * float(budget))
+def _route_after_sweep(asked, o: PlanOptions, why: str, swept: dict, timings: dict, tail: dict):
+    """ "auto" when neither the chord nor any curve of the swept families clears: the route
+    stage plans ``asked`` around the obstacles, within what is left of the budget (at least a
+    tenth of it). ``settings["swept"]`` records what the sweep tried and why it found
+    nothing."""
     log.info("no swept curve clears (%s); planning a route", why)
-    result = route_plan(asked, seed=asked.seed, time_budget=left)
-    result.settings["candidates"] = asked.candidates
-    result.settings["curves"] = swept["curves"]
-    result.settings["swept"] = {
-        "family": swept.get("family"),
+    budget = None if o.time_budget is None else o.left(0.1 * float(o.time_budget))
+    settings = {
+        "candidates": asked.candidates,
         "curves": swept["curves"],
-        "valid_pairs": 0,
-        "reason": why,
+        "swept": {**swept, "reason": why},
     }
-    result.timings["sweep"] = timings["sweep"]
-    result.timings["total"] = time.perf_counter() - t_start
-    return result
+    return _route(asked, o, budget, tail, settings, {"sweep": timings["sweep"]})
 
 
-def _resolve_family(sc, family, t_start, arm_clearance, arm_options, keep):
+def _route(sc, o: PlanOptions, budget, tail: dict, settings=None, timings=None) -> PlanResult:
+    """The route stage's result (:func:`opah.planning.route.route_stage`) within ``budget``,
+    its path checked for whole-arm clearance when the plan asks; a route the arm cannot
+    follow clear is infeasible, with the reason. ``settings``, ``timings``: what an earlier
+    stage adds."""
+    stage = route_stage(sc, seed=sc.seed, time_budget=budget)
+    status, reason = stage.status, stage.reason
+    clock = dict(stage.timings)
+    arm = None
+    if stage.ok and o.arm_clearance is not None:
+        options = dict(o.arm_options)
+        options.setdefault("placement", placement_for(sc))
+        arm = route_arm_stage(stage.curves, sc.obstacles, o.arm_clearance, **options)
+        clock.update(arm.timings)
+        if arm.chosen is None:
+            why = arm.attempts[0]["reason"]
+            margin = o.arm_clearance * 1e3
+            status, reason = (
+                "infeasible",
+                f"the arm cannot follow the route {margin:.1f} mm clear: {why}",
+            )
+    path = Path(stage.curves) if stage.ok else None
+    out = stage.settings if path is None else stage.settings_for(path)
+    if arm is not None:
+        out = {**out, "arm_clearance": arm.to_dict()}
+    out = {**out, **(settings or {})}
+    clock.update(timings or {})
+    return PlanResult(
+        status,
+        sc,
+        reason,
+        timings=o.total(clock),
+        settings=with_tail(out, tail, sc),
+        route_path=path if status == "ok" else None,
+    )
+
+
+def _resolve_family(sc, o: PlanOptions, family: dict):
     """ "chord" and "auto" (:mod:`opah.planning.families`): the chord's result when it is the
     answer (or when nothing else may be tried), else the scenario to sweep; ``family`` gets
     the settings that say what was asked and what won."""
-    settings = {"candidates": sc.candidates, "keep": keep, "samples": sc.samples, "seed": sc.seed}
+    settings = {"candidates": sc.candidates, "keep": o.keep, "samples": sc.samples, "seed": sc.seed}
 
-    def arm(csc, table, timings, settings):
-        stage = _arm_stage(csc, table, arm_clearance, arm_options or {})
-        timings.update(stage.timings)
-        settings["arm_clearance"] = stage.to_dict()
-        return stage.chosen, (stage.reason() if stage.attempts else "the chord fails the arm check")
+    arm: Callable | None = None
+    if o.arm_clearance is not None:
+        margin = o.arm_clearance
 
-    chord, won = plan_chord(sc, settings, None if arm_clearance is None else arm)
-    if won or sc.candidates != "auto":
-        chord.timings["total"] = time.perf_counter() - t_start
-        log.info("plan: the chord, %s in %.4f s", chord.status, chord.timings["total"])
-        return chord
+        def arm(csc, table, timings, settings):
+            stage = _arm_stage(csc, table, margin, o.arm_options)
+            timings.update(stage.timings)
+            settings["arm_clearance"] = stage.to_dict()
+            why = stage.reason() if stage.attempts else "the chord fails the arm check"
+            return stage.chosen, why
+
+    chord = chord_stage(sc, settings, arm)
+    if chord.won or sc.candidates != "auto":
+        result = chord.result(o.total(chord.timings))
+        log.info("plan: the chord, %s in %.4f s", result.status, result.timings["total"])
+        return result
     log.info("the chord is blocked (%s); sweeping the 'free' family", chord.reason)
     family.update(candidates=sc.candidates, family="free")
     return sc.replace(candidates="free")
 
 
-def _table(ranked: Ranked, clear, partner_clear, labels, partner_labels, is_cand) -> Candidates:
-    """The candidates table from the stages' outputs: one row per kept pair."""
-    return Candidates(
-        polygon=ranked.polygon,
-        sample=ranked.sample,
-        shape=ranked.shape,
-        partner_shape=ranked.partner_shape,
-        length=ranked.features["length"],
-        partner_length=ranked.partner_features["length"],
-        op=ranked.op,
-        partner_op=ranked.partner_op,
-        op_sum=ranked.op_sum,
-        clearance=clear,
-        partner_clearance=partner_clear,
-        cluster=labels,
-        partner_cluster=partner_labels,
-        is_candidate=is_cand,
-    )
-
-
-def _route_arm(sc, result: PlanResult, margin, options: dict) -> PlanResult:
-    """The whole-arm check of a route's path; a route the arm cannot follow clear is
-    infeasible, with the reason."""
-    options = dict(options)
-    options.setdefault("placement", placement_for(sc))
-    path = result.path
-    assert path is not None  # an "ok" route result has its path
-    stage = route_arm_stage(path.segments, sc.obstacles, margin, **options)
-    settings = {**result.settings, "arm_clearance": stage.to_dict()}
-    timings = {**result.timings, **stage.timings}
-    if stage.chosen is None:
-        why = stage.attempts[0]["reason"]
-        reason = f"the arm cannot follow the route {margin * 1e3:.1f} mm clear: {why}"
-        return PlanResult("infeasible", sc, reason, timings=timings, settings=settings)
-    return dataclasses.replace(result, settings=settings, timings=timings)
-
-
-def _arm_stage(sc, table, margin, options: dict, rows=None) -> ArmStageResult:
+def _arm_stage(sc, table, margin: float, options: dict, rows=None, end=None) -> ArmStageResult:
     """Runs the whole-arm stage on the pair candidates of ``table``, in OP_sum order;
-    ``rows`` (K, 4, 3): each row's own polygon (the free family)."""
+    ``rows`` (K, 4, 3): each row's own polygon (the free family); past ``end`` (a time
+    budget's, a ``time.perf_counter()`` value) no further candidate is tried after the
+    first."""
     polys = sc.polygons()
 
     def candidates():
-        for i in np.flatnonzero(table.is_candidate):
+        for n, i in enumerate(np.flatnonzero(table.is_candidate)):
+            if n and end is not None and time.perf_counter() > end:
+                return
             k = int(table.polygon[i])
             a, b = table.shape[i], table.partner_shape[i]
             best = a if table.op[i] <= table.partner_op[i] else b
             p = polys[k] if rows is None else rows[i]
-            yield ArmCandidate(int(i), k, float(table.op_sum[i]), Curve(p, best, domain="any"))
+            curve = Curve.of_checked(p, best, "any")  # the table's λ and polygons are checked
+            yield ArmCandidate(int(i), k, float(table.op_sum[i]), curve)
 
     options = dict(options)
     options.setdefault("placement", placement_for(sc))

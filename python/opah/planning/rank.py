@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..engine import PairTable
+from .candidates import Candidates
 from .clustering import FEATURES
 
 
@@ -38,6 +39,20 @@ class Ranked:
     def op_sum(self) -> np.ndarray:
         return self.op + self.partner_op
 
+    def rows(self, start: int, stop: int) -> Ranked:
+        """The kept pairs ``start`` to ``stop`` (the best first)."""
+        cut = slice(start, stop)
+        return Ranked(
+            polygon=self.polygon[cut],
+            sample=self.sample[cut],
+            shape=self.shape[cut],
+            partner_shape=self.partner_shape[cut],
+            op=self.op[cut],
+            partner_op=self.partner_op[cut],
+            features={n: v[cut] for n, v in self.features.items()},
+            partner_features={n: v[cut] for n, v in self.partner_features.items()},
+        )
+
 
 def rank(best: PairTable) -> Ranked:
     return Ranked(
@@ -49,4 +64,29 @@ def rank(best: PairTable) -> Ranked:
         partner_op=best.op[:, 1].copy(),
         features={n: best.metric(n, 0) for n in (*FEATURES,)},
         partner_features={n: best.metric(n, 1) for n in (*FEATURES,)},
+    )
+
+
+def candidates_table(
+    ranked: Ranked, clear, partner_clear, labels, partner_labels, is_cand, polys=None
+) -> Candidates:
+    """The candidates table from the stages' outputs: one row per kept pair; ``polys``
+    (K, 4, 3), the free family's own polygons, give the rows' A and B."""
+    return Candidates(
+        polygon=ranked.polygon,
+        sample=ranked.sample,
+        a=None if polys is None else polys[:, 1].copy(),
+        b=None if polys is None else polys[:, 2].copy(),
+        shape=ranked.shape,
+        partner_shape=ranked.partner_shape,
+        length=ranked.features["length"],
+        partner_length=ranked.partner_features["length"],
+        op=ranked.op,
+        partner_op=ranked.partner_op,
+        op_sum=ranked.op_sum,
+        clearance=clear,
+        partner_clearance=partner_clear,
+        cluster=labels,
+        partner_cluster=partner_labels,
+        is_candidate=is_cand,
     )

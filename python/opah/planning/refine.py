@@ -17,13 +17,16 @@ from scipy.optimize import minimize
 from .. import _core
 from ..curve.bezier import Curve
 from ..scenario import Scenario
-from .refinement import Refinement
+from .refinement import Refinement, stop_at
 
 log = logging.getLogger(__name__)
 
 
-def refine(scenario: Scenario, start: Curve, *, maxiter: int = 100) -> Refinement:
-    """Refines the curve ``start`` (the chosen pair's optimal one) under ``scenario``.
+def refine(
+    scenario: Scenario, start: Curve, *, maxiter: int = 100, deadline: float | None = None
+) -> Refinement:
+    """Refines the curve ``start`` (the chosen pair's optimal one) under ``scenario``;
+    ``deadline`` (a ``time.perf_counter()`` value) ends SLSQP at its next iteration.
 
     Returns:
         A :class:`~opah.planning.refinement.Refinement` comparing the refined curve, the
@@ -58,6 +61,7 @@ def refine(scenario: Scenario, start: Curve, *, maxiter: int = 100) -> Refinemen
         bounds=bounds,
         constraints=[{"type": "ineq", "fun": lambda x: clear_of(x) - sc.margin}],
         options={"maxiter": maxiter, "ftol": 1e-12},
+        callback=stop_at(deadline),
     )
     x = np.clip(res.x, [b[0] for b in bounds], [b[1] for b in bounds])
     certified = clear_of(x, sc.margin) >= sc.margin

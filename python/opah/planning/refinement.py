@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+import time
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, fields
 
 from ..curve.bezier import Curve
@@ -64,3 +65,18 @@ class Refinement(Mapping):
             else {"control_points": c.control_points.tolist(), "shape": list(c.shape)}
         )
         return d
+
+
+def stop_at(deadline: float | None) -> Callable | None:
+    """A ``scipy.optimize.minimize`` callback that ends the optimisation once ``deadline``
+    (a ``time.perf_counter()`` value) has passed (scipy stops at a ``StopIteration`` raised
+    by the callback and returns its last iterate, which the refinement certifies as any), or
+    None without a deadline."""
+    if deadline is None:
+        return None
+
+    def callback(*_):
+        if time.perf_counter() > deadline:
+            raise StopIteration
+
+    return callback

@@ -9,6 +9,7 @@ and an optional :class:`~opah.planning.refinement.Refinement`. JSON lives in
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -139,8 +140,9 @@ class PlanResult:
             raise OpahError(
                 f"the plan is a path of {len(self.route_path)} segment(s) from the route stage "
                 f"(family {self.settings.get('family', 'route')!r}), not a pair of curves: "
-                "surfaces, the pair's joint motion and the report need the paper's method "
-                "(a scenario with point obstacles and no via points)"
+                "surfaces and the pair's joint motion need the paper's method (a scenario "
+                "with point obstacles and no via points); the route's motion is "
+                "path_trajectory() (opah motion)"
             )
         if self.pair is None:
             raise OpahError(f"the plan is {self.status}: {self.reason}")
@@ -170,7 +172,8 @@ class PlanResult:
 
     def robot(self):
         """The Kinova Gen3 this plan was made for: with the tool its whole-arm stage carried
-        (``settings["arm_clearance"]["tool"]``, ``opah plan --tool``), else the bare flange.
+        (``settings["arm_clearance"]["tool"]``, ``opah plan --tool``); without an arm stage,
+        the scenario's ``tool``; else the bare flange.
 
         >>> import opah
         >>> opah.plan(opah.examples.paper(1), samples=20).robot().tool is None
@@ -178,10 +181,48 @@ class PlanResult:
         """
         from ..robot import Tool, gen3
 
-        tool = (self.settings.get("arm_clearance") or {}).get("tool")
+        if "arm_clearance" not in self.settings:  # no arm stage: the scenario's cell
+            return gen3(tool=self.scenario.tool)
+        tool = (self.settings["arm_clearance"] or {}).get("tool")
         if tool is None:
             return gen3()
         return gen3(tool=Tool.from_dict(tool, "settings.arm_clearance.tool"))
+
+    def orientation(self):
+        """The :class:`opah.robot.ToolOrientation` the plan's whole-arm stage held along the
+        path (``settings["arm_clearance"]["orientation"]``, ``opah plan --tool-axis``);
+        without an arm stage, the scenario's ``tool_orientation``; or None (position-only IK).
+        :meth:`joint_trajectory` and :meth:`path_trajectory` hold it again.
+
+        >>> import opah
+        >>> opah.plan(opah.examples.paper(1), samples=20).orientation() is None
+        True
+        """
+        from ..robot import ToolOrientation
+
+        if "arm_clearance" not in self.settings:  # no arm stage: the scenario's cell
+            return self.scenario.tool_orientation
+        held = (self.settings["arm_clearance"] or {}).get("orientation")
+        if held is None:
+            return None
+        return ToolOrientation.from_dict(held, "settings.arm_clearance.orientation.")
+
+    def path_trajectory(self, robot=None, placement=None, time_law: str = "trapezoidal", **options):
+        """Joint-space motion of the plan's Kinova Gen3 (:meth:`robot`) along :attr:`path`:
+        the optimal curve of a pair, or a route's every segment as one motion (IK continuous
+        across the G1 joins, one time law over the whole path, ``n_points`` spread by arc
+        length over all segments). With the stage's time law and point count (the defaults),
+        it is the motion the route stage's whole-arm check proves clear; other options give
+        another motion, unchecked. Options as :meth:`joint_trajectory`.
+        """
+        path = self.path
+        if path is None:
+            raise OpahError(f"the plan is {self.status}: {self.reason}")
+        placement = placement or placement_for(self.scenario)
+        robot = self.robot() if robot is None else robot
+        options.setdefault("orientation", self.orientation())
+        curve = path.segments[0] if len(path) == 1 else path
+        return path_motion(curve, robot, placement, time_law, **options)
 
     def joint_trajectory(
         self, robot=None, placement=None, time_law: str = "trapezoidal", **options
@@ -194,12 +235,14 @@ class PlanResult:
         ``placement`` maps scenario coordinates into the robot base frame; by default the
         placement shipped for a paper example (:func:`opah.robot.placement_for`).
         ``time_law`` is "trapezoidal" or "time_optimal"; ``options`` go to
-        :func:`opah.robot.path_motion`. Raises UnreachableError naming the first point the arm
-        cannot reach.
+        :func:`opah.robot.path_motion`; the orientation the whole-arm stage held
+        (:meth:`orientation`) unless ``orientation`` is given. Raises UnreachableError naming
+        the first point the arm cannot reach.
         """
         p = self._need_pair()
         placement = placement or placement_for(self.scenario)
         robot = self.robot() if robot is None else robot
+        options.setdefault("orientation", self.orientation())
         best = path_motion(self.best, robot, placement, time_law, **options)
         partner = path_motion(p.other, robot, placement, time_law, **options)
         return best, partner
@@ -212,13 +255,20 @@ class PlanResult:
         result, a full disk, Ctrl-C) leaves the previous pair of files as it was.
         """
         out = Path(folder)
-        out.mkdir(parents=True, exist_ok=True)
         res, cand = out / "result.json", out / "candidates.csv"
         text = self.to_json()  # raises on a non-finite value before any file is touched
         csv_text = self.candidates.csv()
-        with _atomic.replacing() as stage:
-            stage(res).write_text(text + "\n", encoding="utf-8")
-            stage(cand).write_text(csv_text, encoding="utf-8")
+        created = not out.exists()
+        out.mkdir(parents=True, exist_ok=True)
+        try:
+            with _atomic.replacing() as stage:
+                stage(res).write_text(text + "\n", encoding="utf-8")
+                stage(cand).write_text(csv_text, encoding="utf-8")
+        except BaseException:
+            if created:  # a folder made for these files goes with them (rmdir: only if empty)
+                with contextlib.suppress(OSError):
+                    out.rmdir()
+            raise
         return res, cand
 
     def to_dict(self) -> dict:

@@ -17,7 +17,7 @@ Without a time budget the route is BIT* stopped after :data:`DEFAULT_ROUTE_WORK`
 checks (RRT-Connect restarts when BIT* found none), so the result is a pure function of
 (scenario, seed) in any process and order (OMPL is reseeded for every search,
 :func:`opah.planning.ompl_route.ompl_seed`). With a budget it is anytime
-(:func:`opah.planning.ompl_route.anytime_route`), and depends on the clock.
+(:func:`opah.planning.route_search.anytime_route`), and depends on the clock.
 
 The result's :attr:`~opah.planning.result.PlanResult.path` is the :class:`opah.Path`;
 ``settings["family"]`` says which construction won ("via", "straight" or "route") and
@@ -34,6 +34,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -42,13 +43,21 @@ from ..curve.path import Path
 from ..errors import OpahError
 from ..scenario import Scenario
 from .fit import FitError, Segment, line_points, route_segments, via_segments
-from .ompl_route import RouteNotFound, anytime_route, check_ends, route_vertices, shortest_route
+from .ompl_route import RouteNotFound, check_ends, route_vertices
 from .result import PlanResult
+from .route_search import anytime_route, shortest_route
 from .single_cubic import single_segment
 
 log = logging.getLogger(__name__)
 
-__all__ = ["DEFAULT_ROUTE_BUDGET", "check_budget", "needs_route", "route_plan"]
+__all__ = [
+    "DEFAULT_ROUTE_BUDGET",
+    "RouteStage",
+    "check_budget",
+    "needs_route",
+    "route_plan",
+    "route_stage",
+]
 
 #: Without a time budget: the validity checks (states and motions) BIT* spends on a route.
 DEFAULT_ROUTE_WORK = 6000
@@ -63,10 +72,15 @@ DEFAULT_RESTARTS = 8
 
 
 def _fit_reserve(budget: float) -> float:
-    """Seconds of a time budget kept back for the fit: a fifth of a budget under 0.25 s
-    (the blends, milliseconds; the search needs the rest to find a route at all), else 40 %
-    of it up to 1 s (the optimised single cubic, 0.05–0.3 s, is what makes the path smooth)."""
-    return 0.2 * budget if budget < 0.25 else min(0.4 * budget, 1.0)
+    """Seconds of a time budget kept back for the fit: a tenth of a budget under 0.25 s (the
+    blends, milliseconds; a route at all needs the rest), else a quarter of it up to 1 s. The
+    optimised single cubic (0.02–0.3 s on a quiet machine, several times that under load)
+    makes the path smooth and stops at 0.95 of the budget with the smoothest certified curve
+    so far, else the blends stay; a narrow passage needs what the search can have (at the
+    same budget OMPL's BIT* alone searches all of it): measured on a loaded 2-core machine, a
+    tenth left the single cubic too little at 0.5 s and 5 s (∫κ² ds 2–7× the default's),
+    40 % left `narrow_slot`'s slot unfound at 0.5 s."""
+    return 0.1 * budget if budget < 0.25 else min(0.25 * budget, 1.0)
 
 
 def check_budget(budget) -> float | None:
@@ -144,6 +158,34 @@ def _search(sc, need: float, slack: float, seed: int, time_budget, planner):
     return pts, ("rrtconnect", DEFAULT_ROUTE_BUDGET)
 
 
+@dataclass(frozen=True)
+class RouteStage:
+    """What the route stage found: ``status`` "ok" with the certified segments
+    (:attr:`curves`, each an :class:`opah.Curve`, and their common certificate
+    :attr:`clearance`), or "infeasible" with the ``reason``; ``settings`` and ``timings`` as
+    :attr:`PlanResult.settings`/``timings`` record them (:meth:`settings_for` adds the path's)."""
+
+    status: str
+    reason: str | None
+    settings: dict
+    timings: dict
+    curves: tuple = ()
+    clearance: float | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def settings_for(self, path: Path) -> dict:
+        """The settings of the result whose path is ``path`` (the :attr:`curves` joined)."""
+        return {
+            **self.settings,
+            "segments": len(path),
+            "continuity": list(path.continuity),
+            "clearance": self.clearance,
+        }
+
+
 def route_plan(
     sc: Scenario,
     *,
@@ -151,16 +193,36 @@ def route_plan(
     time_budget: float | None = None,
     planner: str | None = None,
 ) -> PlanResult:
+    """Plans ``sc`` with the route stage alone: :func:`route_stage` as a :class:`PlanResult`
+    (status "ok" with ``path`` set, or "infeasible" with the reason)."""
+    stage = route_stage(sc, seed=seed, time_budget=time_budget, planner=planner)
+    if not stage.ok:
+        return PlanResult(
+            stage.status, sc, stage.reason, timings=stage.timings, settings=stage.settings
+        )
+    path = Path(stage.curves)
+    settings = stage.settings_for(path)
+    return PlanResult("ok", sc, timings=stage.timings, settings=settings, route_path=path)
+
+
+def route_stage(
+    sc: Scenario,
+    *,
+    seed: int,
+    time_budget: float | None = None,
+    planner: str | None = None,
+) -> RouteStage:
     """Plans ``sc`` with the route stage; see the module docstring.
 
     Args:
-        sc: the scenario.
+        sc: the scenario (validated: its scene's core, start, goal and via go to the fit and
+            OMPL as they are).
         seed: the routes' seed (an int ≥ 0; with no budget the result is a pure function of
             the scenario and it).
         time_budget: seconds for the whole stage. None (default): BIT* for
             :data:`DEFAULT_ROUTE_WORK` validity checks (RRT-Connect restarts if it found
             nothing), simplified, and the fit. A number: the search
-            (:func:`~opah.planning.ompl_route.anytime_route`) gets all of it but what
+            (:func:`~opah.planning.route_search.anytime_route`) gets all of it but what
             :func:`_fit_reserve` keeps for the fit (the optimised single cubic stops at 95 %
             of the budget with the best certified curve so far; the blends take
             milliseconds).
@@ -168,8 +230,8 @@ def route_plan(
             RRT-Connect is the shortest of :data:`DEFAULT_RESTARTS` restarts).
 
     Returns:
-        A :class:`PlanResult`: status "ok" with ``path`` set, or "infeasible" with the reason
-        when no certified segment fits a leg.
+        A :class:`RouteStage`: "ok" with its path, or "infeasible" with the reason when no
+        certified segment fits a leg.
 
     Raises:
         OpahError naming ``opah[route]`` when a route is needed and OMPL is not installed,
@@ -177,7 +239,7 @@ def route_plan(
         :class:`~opah.planning.ompl_route.RouteNotFound` when OMPL finds none in the budget.
     """
     t0 = time.perf_counter()
-    check_budget(time_budget)
+    seconds = check_budget(time_budget)  # the stage's budget (None: a fixed amount of work)
     need = sc.margin + sc.tool_radius
     check_ends(sc.obstacles, sc.start, sc.goal, need)
     scene = sc.obstacles.core
@@ -204,11 +266,14 @@ def route_plan(
                 "vertices": pts.tolist(),
             }
             t2 = time.perf_counter()
-            segments = route_segments(pts, scene, need, slack)
+            end = None if seconds is None else t0 + seconds
+            segments = route_segments(pts, scene, need, slack, deadline=end)
             # A single cubic can follow a route of a few corners at most.
-            deadline = None if time_budget is None else t0 + 0.95 * float(time_budget)
+            deadline = None if seconds is None else t0 + 0.95 * seconds
             single = (
-                single_segment(pts, scene, need, deadline=deadline) if 2 < len(pts) <= 12 else None
+                single_segment(pts, scene, need, deadline=deadline)
+                if 2 < len(pts) <= 12 and (deadline is None or time.perf_counter() < deadline)
+                else None
             )
             # One optimised cubic replaces the blends when it is smoother (then there is no
             # join at all); the blends are kept otherwise.
@@ -217,23 +282,23 @@ def route_plan(
             timings["fit"] = time.perf_counter() - t2
     except FitError as exc:
         timings["total"] = time.perf_counter() - t0
-        return PlanResult("infeasible", sc, str(exc), timings=timings, settings=settings)
+        return RouteStage("infeasible", str(exc), settings, timings)
     # The path's certificate: every segment's, less the tool (as opah.clearance(path) gives).
     bounds = [s.bound(scene) - sc.tool_radius for s in segments]
     lower = min(bounds)
-    path = Path([s.curve() for s in segments])
-    settings["segments"] = len(path)
-    settings["continuity"] = list(path.continuity)
-    settings["clearance"] = lower
+    curves = tuple(s.curve() for s in segments)
     if not lower >= sc.margin:  # pragma: no cover - every segment was certified
         reason = f"segment {int(np.argmin(bounds))} of the fitted path is closer than the margin"
-        return PlanResult("infeasible", sc, reason, timings=timings, settings=settings)
+        settings = RouteStage("ok", None, settings, timings, curves, lower).settings_for(
+            Path(curves)
+        )
+        return RouteStage("infeasible", reason, settings, timings)
     timings["total"] = time.perf_counter() - t0
     log.info(
         "route: %s, %d segment(s), certified clearance %.6g, in %.3f s",
         settings["family"],
-        len(path),
+        len(curves),
         lower,
         timings["total"],
     )
-    return PlanResult("ok", sc, timings=timings, settings=settings, route_path=path)
+    return RouteStage("ok", None, settings, timings, curves, lower)

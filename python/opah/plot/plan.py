@@ -9,6 +9,7 @@ from scipy.cluster import hierarchy
 
 from ..curve.bezier import Curve
 from ..errors import OpahError
+from ..planning.free_family import candidate_polygons, cbc_polygons
 from ..planning.result import as_result
 from ..style import tex_name as tex
 from ._base import axes3d, draw_obstacles, equal_3d, new_figure, t_grid, xyz_labels
@@ -31,11 +32,12 @@ def plot_candidates(result, *, max_pairs: int = 60, n: int = 101, elev=22, azim=
 
     Returns:
         The Figure. Lines carry gids: ``"cbc:k"``, ``"candidate:i"`` / ``"candidate*:i"``
-        (row i of ``result.candidates``), ``"optimal"`` and ``"partner"``.
+        (row i of ``result.candidates``), ``"optimal"`` and ``"partner"``; for a route-stage
+        result, ``"route"`` (its whole path).
     """
     res = as_result(result)
     sc = res.scenario
-    polys = sc.polygons()
+    polys = cbc_polygons(res)
     t = t_grid(n)
     fig = new_figure((8.0, 6.4))
     ax = axes3d(fig)
@@ -54,11 +56,12 @@ def plot_candidates(result, *, max_pairs: int = 60, n: int = 101, elev=22, azim=
         extent.append(r)
     c = res.candidates
     if c.rows:
+        own = candidate_polygons(res)  # each row's polygon
         rows = np.flatnonzero(c["is_candidate"])[: int(max_pairs)]
         for i in rows:
             k = int(c["polygon"][i])
             for key, tag in (("shape", "candidate"), ("partner_shape", "candidate*")):
-                r = Curve(polys[k], c[key][i], domain="any").evaluate(t)
+                r = Curve(own[i], c[key][i], domain="any").evaluate(t)
                 (line,) = ax.plot(*r.T, color=f"C{k % 10}", lw=0.5, alpha=0.45)
                 line.set_gid(f"{tag}:{i}")
     cmp_ = res.comparison()
@@ -72,6 +75,11 @@ def plot_candidates(result, *, max_pairs: int = 60, n: int = 101, elev=22, azim=
             r = curve.evaluate(t)
             (line,) = ax.plot(*r.T, label=f"{name} ({gid})", **style)
             line.set_gid(gid)
+    elif res.path is not None:  # a route: one line over its segments
+        r = res.path.evaluate(np.linspace(0.0, 1.0, max(int(n), 50 * len(res.path))))
+        (line,) = ax.plot(*r.T, color="r", lw=2.6, label=f"route ({len(res.path)} segment(s))")
+        line.set_gid("route")
+        extent.append(r)
     ends = np.vstack([sc.start, sc.goal])
     ax.scatter(*ends.T, c=["g", "r"], s=50, marker="D", depthshade=False)
     ax.text(*sc.start, "  start")

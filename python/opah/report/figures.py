@@ -13,6 +13,7 @@ import numpy as np
 
 from ..curve.bezier import Curve
 from ..errors import OpahError
+from ..planning.free_family import cbc_polygons
 from ..planning.result import PlanResult, as_result
 from ..plot.joints import trajectory_arrays
 from ..scene.tessellation import obstacle_geometry
@@ -129,7 +130,7 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
                 legendgroup="obstacles",
             )
         )
-    for k, poly in enumerate(sc.polygons()):
+    for k, poly in enumerate(cbc_polygons(res)):
         r = Curve(poly, (0.0, 0.0, 0.0), domain="any").evaluate(t)
         traces.append(
             _line(
@@ -196,6 +197,22 @@ def scene_figure(result, *, n: int = 201, surface_grid=(11, 101), developable=Tr
                     flatshading=True,
                 )
             )
+    elif res.path is not None:  # a route: its segments, the via points marked
+        u = np.linspace(0.0, 1.0, max(int(n), 50 * len(res.path)))
+        traces.append(
+            _line(go, res.path.evaluate(u), line={"color": "#d62728", "width": 7}, name="route")
+        )
+        vp = res.path.via_points
+        traces.append(
+            go.Scatter3d(
+                x=vp[:, 0],
+                y=vp[:, 1],
+                z=vp[:, 2],
+                mode="markers",
+                marker={"size": 4, "color": "#999"},
+                name="via points",
+            )
+        )
     for label, q, color in (("start", sc.start, "#2ca02c"), ("goal", sc.goal, "#d62728")):
         traces.append(
             go.Scatter3d(

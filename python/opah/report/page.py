@@ -24,6 +24,7 @@ from .tables import (
     comparison_table,
     pairs_table,
     profiles_caption,
+    route_table,
     surface_table,
 )
 
@@ -88,10 +89,19 @@ def report_html(
             f"{res.pair.polygon + 1}), its pair {html_name(other)}; OP_sum = "
             f"{res.pair.op_sum:.4f}.</p>"
         )
+    elif res.ok and res.path is not None:  # the route stage: one path, no pair
+        path = res.path
+        joins = f", joins {'/'.join(path.continuity)}" if len(path) > 1 else ""
+        parts.append(
+            f"<p>Status: <b>{status}</b>. A route of {len(path)} segment(s) (family "
+            f"{html.escape(repr(res.settings.get('family', 'route')))}), length "
+            f"{path.length():.6g}{joins}.</p>"
+        )
     else:
         parts.append(
             f"<p class='bad'>Status: <b>{status}</b> — {html.escape(res.reason or '')}</p>"
         )
+    route = res.pair is None and res.route_path is not None
     if arm is not None:
         # The arm's verdict beside the plan's: a plan can be ok for the end effector while a
         # link touches an obstacle.
@@ -120,14 +130,18 @@ def report_html(
     scene = scene_figure(res, _cache=cache)
     eye = scene.layout.scene.camera.eye.to_plotly_json()
     parts.append(scene_html(scene, fallback_png(res, eye), "scene3d", config))
-    if res.ok:
+    if route:
+        parts.append("<h2>Route segments</h2>")
+        parts.append(route_table(res))
+    if res.ok and not route:
         parts.append("<h2>Optimal path against the CBC (as the paper's Tables II, IV, VI)</h2>")
         parts.append(comparison_table(res))
-    parts.append("<h2>Best pairs (as the paper's Table I)</h2>")
-    parts.append(pairs_table(res, top))
-    parts.append("<h2>Every polygon's classical curve</h2>")
-    parts.append(cbc_table(res))
-    if res.ok:
+    if not route:
+        parts.append("<h2>Best pairs (as the paper's Table I)</h2>")
+        parts.append(pairs_table(res, top))
+        parts.append("<h2>Every polygon's classical curve</h2>")
+        parts.append(cbc_table(res))
+    if res.ok and not route:
         parts.append("<h2>Robot-pose ruled surfaces</h2>")
         parts.append(surface_table(res, cache))
         developability = surface_figure_of(res, cache=cache)
@@ -142,7 +156,7 @@ def report_html(
             "is a pair candidate.</p>"
         )
         parts.append(fig_div(dendro, "dendrogram"))
-    names = pair_names(res) if res.ok else ("path", "its pair")
+    names = ("route", "") if route else pair_names(res) if res.ok else ("path", "its pair")
     if front is not None:
         parts.extend(pareto_section(res, front, fig_div))
     if trajectories is not None:
@@ -163,8 +177,9 @@ def report_html(
             + html.escape(
                 f"Signed distance of every Kinova Gen3 link{tool} (capsules containing the "
                 "collision meshes; negative: the link enters an obstacle by that depth) from "
-                "the obstacles over the optimal path's motion: measured minimum and certified "
-                "bound between the samples (conservative advancement), in mm. "
+                f"the obstacles over the {'route' if route else 'optimal path'}'s motion: "
+                "measured minimum and certified bound between the samples (conservative "
+                "advancement), in mm. "
                 f"{arm.reason()}{verdict}."
             )
             + "</p>"

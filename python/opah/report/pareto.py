@@ -26,12 +26,12 @@ def pair_objectives(result) -> tuple[np.ndarray, tuple[str, str]]:
     """((2, 4) objectives of the chosen pair's optimal curve and partner, (their names)).
 
     ``result``: an :class:`opah.PlanResult` with a pair. The metrics come from
-    :func:`opah.batch_metrics` on the pair's polygon, as in a sweep.
+    :func:`opah.batch_metrics` on the pair's own polygon, as in a sweep.
     """
     from .figures import pair_names
 
     pair = result.pair
-    cp = result.scenario.polygons()[pair.polygon]
+    cp = np.ascontiguousarray(pair.best.control_points, dtype=np.float64)  # its polygon
     shapes = np.array([pair.best.shape, pair.other.shape], dtype=float)
     met = batch_metrics(cp, shapes, domain="any")
     return np.stack([met[n] for n in OBJECTIVES], axis=1), pair_names(result)

@@ -1,6 +1,6 @@
 """The HTML tables and captions of the report: best pairs, the optimal path against its pair
-and the CBC, every polygon's CBC, the surfaces, the whole-arm clearance, the joint profiles'
-time laws.
+and the CBC, every polygon's CBC, the surfaces, a route's segments, the whole-arm clearance,
+the joint profiles' time laws.
 """
 
 from __future__ import annotations
@@ -203,3 +203,27 @@ def surface_table(res, cache) -> str:
             f"{'yes' if d['developable'] else 'no'}</li>"
         )
     return "<ul>" + "".join(out) + "</ul>"
+
+
+def route_table(result) -> str:
+    """A route's segments: start, end, λ, length and the joins' continuity."""
+    path = as_result(result).path
+    assert path is not None  # only for an ok route result
+    rows = [
+        "<table><tr><th>#</th><th>from</th><th>to</th><th>λ</th><th>length</th>"
+        "<th>join after</th></tr>"
+    ]
+    joins = [*path.continuity, "—"]
+    for i, seg in enumerate(path.segments):
+        a, b = seg.control_points[0], seg.control_points[-1]
+        cells = [
+            str(i),
+            "(" + ", ".join(f"{v:.6g}" for v in a) + ")",
+            "(" + ", ".join(f"{v:.6g}" for v in b) + ")",
+            "(" + ", ".join(f"{v:.4f}" for v in seg.shape) + ")",
+            f"{seg.length():.6g}",
+            joins[i],
+        ]
+        rows.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>")
+    rows.append("</table>")
+    return "\n".join(rows)

@@ -8,6 +8,7 @@
   (TOPP-RA) → :class:`JointTrajectory` (t, q, qd, qdd), in :mod:`opah.robot.timing`; the
   curve → IK → joint path they time is :mod:`opah.robot.joint_path`;
 - :func:`path_motion`: curve → joint trajectory in one call (what ``PlanResult`` uses);
+  :class:`ToolOrientation`: hold the tool's axis (roll free) or whole rotation along it;
 - :func:`arm_clearance`: continuous clearance of every link's collision capsules from a scene
   over a motion (:mod:`opah.robot.collision` for the geometry; Gen3 capsules from Kinova's
   collision meshes);
@@ -23,6 +24,7 @@ from .joint_path import arc_length_points
 from .joint_trajectory import JointTrajectory
 from .model import GEN3_HOME, GEN3_MAX_ACCELERATION, GEN3_MOVEIT_ACCELERATION, Robot, gen3
 from .motion import TIME_LAWS, path_motion
+from .orientation import ToolOrientation
 from .placement import (
     Placement,
     find_placement,
@@ -49,6 +51,7 @@ __all__ = [
     "Robot",
     "Tool",
     "ToolCapsule",
+    "ToolOrientation",
     "URDFError",
     "URDFJoint",
     "arc_length_points",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -11,6 +12,7 @@ from .._core import ChainCore
 from .._validate import as_array, finite, positive
 from .._validate import points as _points
 from ..errors import ArrayShapeError, OpahError, UnreachableError
+from .orientation import ToolOrientation
 
 
 class KinematicChain(Protocol):
@@ -72,7 +74,9 @@ def solve_ik(
         robot: the arm.
         points: (n, 3) tool positions in the base frame (m), C-contiguous float64.
         orientation: None (position only, default); "fixed" (keep the tool rotation of fk(q0)
-            at every point); a (3, 3) rotation for every point; or (n, 3, 3), one per point.
+            at every point); a (3, 3) rotation for every point; (n, 3, 3), one per point; or a
+            :class:`opah.robot.ToolOrientation` (or its dict): its rotation, or its axis for
+            the tool's z axis with the roll free (``rot_error`` is then the axis's angle).
         q0: (dof,) seed and start configuration; default ``robot.home``.
         tol: position tolerance (m); rot_tol: orientation tolerance (rad).
         max_iter: iterations per target.
@@ -97,8 +101,15 @@ def solve_ik(
     if q0.shape != (dof,):
         raise ArrayShapeError(f"q0: expected shape ({dof},), got {q0.shape}")
     rotations = None
+    if isinstance(orientation, Mapping):
+        orientation = ToolOrientation.from_dict(orientation)
     if orientation is None:
         mode = "free"
+    elif isinstance(orientation, ToolOrientation):
+        if orientation.axis is not None:
+            mode, rotations = "axis", np.array(orientation.axis)
+        else:
+            mode, rotations = "fixed", np.ascontiguousarray(orientation.rotation)[None]
     elif isinstance(orientation, str):
         if orientation != "fixed":
             raise OpahError(
@@ -144,6 +155,10 @@ def solve_ik(
     )
     if index is not None:
         p = pts[index]
+        if isinstance(orientation, ToolOrientation):  # say what was held: the field to change
+            reason = f"{reason} (orientation: holding the tool {orientation!r})"
+        elif mode != "free":
+            reason = f"{reason} (orientation: holding the tool's rotation, {mode})"
         raise UnreachableError(
             f"points[{index}] = ({p[0]:.6g}, {p[1]:.6g}, {p[2]:.6g}) m is unreachable: {reason}",
             index=int(index),  # for callers that map it back to t

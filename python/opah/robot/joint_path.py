@@ -8,14 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..curve.path import MAX_POINTS, Path
 from ..errors import OpahError, UnreachableError
 from .placement import Placement
 
 __all__ = ["arc_length_points", "curve_joint_path"]
-
-
-#: The most path points a motion samples (each is an IK solve and a trajectory sample).
-MAX_POINTS = 1_000_000
 
 
 def arc_length_points(
@@ -25,7 +22,8 @@ def arc_length_points(
 
     The default is the core's one-sweep table (:meth:`opah.Curve.arc_length_points`: each
     point to 1e-13 relative in s). ``exact=True`` calls ``curve.parameter_at_length`` for each
-    point instead (the same tolerance, one integral from 0 per Newton step).
+    point instead (the same tolerance, one integral from 0 per Newton step). A multi-segment
+    :class:`opah.Path` always places its points that way, segment by segment.
     """
     if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)):
         raise OpahError(f"n_points: expected an integer, got {n_points!r}")
@@ -34,7 +32,7 @@ def arc_length_points(
         raise OpahError(f"n_points: at least 2, got {n_points}")
     if n > MAX_POINTS:  # 10¹² would make the core abort on a failed allocation
         raise OpahError(f"n_points: at most {MAX_POINTS:_}, got {n:_}")
-    if exact:
+    if exact and not isinstance(curve, Path):
         length = curve.length()
         s = np.linspace(0.0, length, n)
         t = np.asarray(curve.parameter_at_length(s), dtype=float)

@@ -7,96 +7,28 @@ rad/s, rad/s² (m, m/s, m/s² for prismatic joints).
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 
-from .._validate import as_array, finite, positive
+from .._validate import as_array, finite
 from ..curve.bezier import Curve
 from ..errors import ArrayShapeError, OpahError
 from .joint_path import curve_joint_path
 from .joint_trajectory import JointTrajectory
-from .model import check_joint_limits, gen3
-
-#: Joint positions the time laws accept, in rad (or m): the arm clearance's limit (the core's
-#: MAX_JOINT_MAGNITUDE), so that a displacement over a limit stays far inside float64.
-MAX_JOINT_POSITION = 1e6
-#: The most samples a time law writes (n_samples, or duration / dt).
-MAX_SAMPLES = 10_000_000
-#: The longest sampling step, in s (31 years, the arm clearance's time limit): squares of the
-#: stretched segment times then stay far inside float64.
-MAX_DT = 1e9
-
-
-def _limits(value, robot, attr: str, dof: int, name: str) -> np.ndarray:
-    if value is None:
-        if robot is None:
-            raise OpahError(f"{name}: give {name} or a robot to take it from")
-        value = getattr(robot, attr)
-    arr = as_array(value, name)
-    if not np.isfinite(arr).all():
-        raise OpahError(f"{name}: every joint needs a finite limit, got {value}")
-    if np.ndim(value) == 0:
-        arr = np.full(dof, float(np.reshape(arr, -1)[0]))
-    if arr.shape != (dof,):
-        raise ArrayShapeError(f"{name}: expected a number or shape ({dof},), got {arr.shape}")
-    return check_joint_limits(arr, name)
-
-
-def _joint_positions(q: np.ndarray, name: str) -> np.ndarray:
-    """``q`` (finite) with every entry within ±:data:`MAX_JOINT_POSITION`, or an OpahError."""
-    big = np.abs(q) > MAX_JOINT_POSITION
-    if big.any():
-        idx = tuple(int(i) for i in np.argwhere(big)[0])
-        raise OpahError(
-            f"{name}: {name}[{', '.join(map(str, idx))}] = {q[idx]:g} is beyond "
-            f"±{MAX_JOINT_POSITION:g} rad (or m)"
-        )
-    return q
-
-
-def _names(robot, dof: int) -> list[str]:
-    if robot is not None and len(robot.joint_names) == dof:
-        return list(robot.joint_names)
-    return [f"joint_{i + 1}" for i in range(dof)]
-
-
-def _time_grid(
-    duration: float, n_samples: int | None, dt: float | None
-) -> tuple[np.ndarray, float]:
-    """Sample times and the time stretch c ≥ 1 applied to the law (t_law = t / c).
-
-    ``n_samples`` (default 1000): exactly that many uniform samples on [0, duration], c = 1.
-    ``dt``: samples k·dt, k = 0..K with K = ceil(duration / dt); the law is slowed uniformly
-    by c = K·dt / duration so that it ends exactly on the last sample (slowing keeps every
-    velocity and acceleration limit). Both are strictly increasing.
-    """
-    if dt is not None:
-        if n_samples is not None:
-            raise OpahError("n_samples, dt: give one of them, not both")
-        dt = positive(dt, "dt")
-        if dt > MAX_DT:
-            raise OpahError(f"dt: at most {MAX_DT:g} s, got {dt:g}")
-        steps = duration / dt
-        if steps > MAX_SAMPLES:  # before ceil: 1e300 steps would not fit an int's repr
-            raise OpahError(
-                f"dt: {steps:.3g} samples for a {duration:.6g} s motion (at most "
-                f"{MAX_SAMPLES:_}); use a larger dt"
-            )
-        k = max(1, math.ceil(steps - 1e-9))
-        t = np.arange(k + 1, dtype=float) * dt
-        return t, (k * dt) / duration
-    try:
-        n = 1000 if n_samples is None else int(n_samples)
-    except (TypeError, ValueError, OverflowError):
-        raise OpahError(f"n_samples: an integer ≥ 2, got {n_samples!r}") from None
-    if n < 2 or (n_samples is not None and n != n_samples):
-        raise OpahError(f"n_samples: an integer ≥ 2, got {n_samples}")
-    if n > MAX_SAMPLES:
-        raise OpahError(f"n_samples: at most {MAX_SAMPLES:_}, got {n_samples}")
-    return np.linspace(0.0, duration, n), 1.0
-
+from .law_inputs import MAX_DT as MAX_DT
+from .law_inputs import MAX_JOINT_POSITION as MAX_JOINT_POSITION
+from .law_inputs import MAX_SAMPLES as MAX_SAMPLES
+from .law_inputs import (
+    check_joint_positions,
+    end_at_rest,
+    joint_limits,
+    joint_names_of,
+    limits_of,
+    time_grid,
+    waypoints_of,
+)
+from .model import gen3
 
 #: Default fraction of each trapezoidal segment spent accelerating (and as long decelerating),
 #: as MATLAB's trapveltraj.
@@ -139,16 +71,6 @@ def _trapezoid_profile(tau: np.ndarray, T: float, f: float):
     return s, sd, sdd
 
 
-def _waypoints(q_waypoints) -> np.ndarray:
-    q = finite(as_array(q_waypoints, "q_waypoints"), "q_waypoints")
-    if q.ndim != 2 or q.shape[0] < 2:
-        raise ArrayShapeError(f"q_waypoints: expected shape (k, dof) with k ≥ 2, got {q.shape}")
-    _joint_positions(q, "q_waypoints")
-    if not (np.abs(np.diff(q, axis=0)) > 0).any():
-        raise OpahError("q_waypoints: all waypoints are equal; there is no motion to time")
-    return q
-
-
 def _along_segments(q: np.ndarray, law_t: np.ndarray, starts, durations, profile):
     """(Q, QD, QDD) (m, dof) of the straight joint segments q_i → q_{i+1} timed by ``profile``.
 
@@ -179,17 +101,12 @@ def _along_segments(q: np.ndarray, law_t: np.ndarray, starts, durations, profile
     return Q, QD, QDD
 
 
-def _at_rest(qd: np.ndarray, qdd: np.ndarray) -> None:
-    """Every law ends at rest: the last sample's velocity and acceleration are 0 (the
-    deceleration ends there; the arm then holds still)."""
-    qd[-1] = 0.0
-    qdd[-1] = 0.0
-
-
 def _waypoint_trajectory(t, qs, robot, **kw) -> JointTrajectory:
     Q, QD, QDD = qs
-    _at_rest(QD, QDD)
-    return JointTrajectory(t=t, q=Q, qd=QD, qdd=QDD, joint_names=_names(robot, Q.shape[1]), **kw)
+    end_at_rest(QD, QDD)
+    return JointTrajectory(
+        t=t, q=Q, qd=QD, qdd=QDD, joint_names=joint_names_of(robot, Q.shape[1]), **kw
+    )
 
 
 def trapezoidal(
@@ -229,16 +146,20 @@ def trapezoidal(
         (the waypoints need not fall on samples). ``info``: limits, ``accel_fraction``,
         ``q_waypoints``, ``segment_durations``, ``time_scale``.
     """
-    q = _waypoints(q_waypoints)
-    dof = q.shape[1]
-    vmax = _limits(max_velocity, robot, "max_velocity", dof, "max_velocity")
-    amax = _limits(max_acceleration, robot, "max_acceleration", dof, "max_acceleration")
+    q = waypoints_of(q_waypoints)
+    vmax, amax = joint_limits(robot, q.shape[1], max_velocity, max_acceleration)
+    return trapezoid_law(q, vmax, amax, accel_fraction, robot, n_samples, dt)
+
+
+def trapezoid_law(q, vmax, amax, accel_fraction, robot, n_samples, dt) -> JointTrajectory:
+    """:func:`trapezoidal` on checked values: ``q`` as :func:`moving_waypoints` gives it,
+    ``vmax``, ``amax`` as :func:`joint_limits` does."""
     f = float(accel_fraction)
     if not 0.0 < f <= 0.5:
         raise OpahError(f"accel_fraction: expected a number in (0, 0.5], got {accel_fraction!r}")
     durations = _trapezoid_durations(q, vmax, amax, f)
     total = float(durations.sum())
-    t, c = _time_grid(total, n_samples, dt)
+    t, c = time_grid(total, n_samples, dt)
     durations = durations * c  # slowing uniformly: every segment by the same factor
     starts = np.concatenate([[0.0], np.cumsum(durations)])
     starts[-1] = t[-1]  # the same number, without the rounding of the sum
@@ -290,18 +211,29 @@ def jerk_limited(
 
     Requires the ``ruckig`` package (``pip install 'opah[jerk]'``).
     """
+    _ruckig()
+    q = waypoints_of(q_waypoints)
+    vmax, amax = joint_limits(robot, q.shape[1], max_velocity, max_acceleration)
+    return jerk_law(q, vmax, amax, max_jerk, robot, n_samples, dt)
+
+
+def _ruckig():
     try:
         from ruckig import InputParameter, Result, Ruckig, Trajectory
     except ImportError:  # pragma: no cover - ruckig is in the `jerk` extra
         raise OpahError("jerk_limited needs ruckig: pip install 'opah[jerk]'") from None
-    q = _waypoints(q_waypoints)
+    return InputParameter, Result, Ruckig, Trajectory
+
+
+def jerk_law(q, vmax, amax, max_jerk, robot, n_samples, dt) -> JointTrajectory:
+    """:func:`jerk_limited` on checked values: ``q`` as :func:`moving_waypoints` gives it,
+    ``vmax``, ``amax`` as :func:`joint_limits` does; ``max_jerk`` as given (or None)."""
+    InputParameter, Result, Ruckig, Trajectory = _ruckig()
     k, dof = q.shape
-    vmax = _limits(max_velocity, robot, "max_velocity", dof, "max_velocity")
-    amax = _limits(max_acceleration, robot, "max_acceleration", dof, "max_acceleration")
     if max_jerk is None:
         jmax = DEFAULT_JERK_PER_ACCELERATION * amax
     else:
-        jmax = _limits(max_jerk, None, "max_jerk", dof, "max_jerk")
+        jmax = limits_of(max_jerk, None, "max_jerk", dof, "max_jerk")
     # One degree of freedom per segment: the path parameter σ ∈ [0, 1] of
     # q = q_i + σ (q_{i+1} − q_i), whose limits are the tightest of the joints' (|Δq_j| σ̇ ≤ v_j,
     # and so on). This keeps the straight joint segment exactly; Ruckig's own multi-DOF phase
@@ -332,7 +264,7 @@ def jerk_limited(
             raise OpahError(f"jerk_limited: Ruckig failed on segment {i} ({result})")
         segments.append(traj)
     durations = np.array([0.0 if s is None else float(s.duration) for s in segments])
-    t, c = _time_grid(float(durations.sum()), n_samples, dt)
+    t, c = time_grid(float(durations.sum()), n_samples, dt)
     starts = np.concatenate([[0.0], np.cumsum(durations)])
 
     def profile(i, tau):
@@ -403,7 +335,7 @@ def _toppra_joint(
         float(np.sqrt(np.max(np.abs(traj(dense, 2)) / amax))),
     )
     for _ in range(4):  # the output samples can still exceed by a hair: slow a little more
-        t, c_grid = _time_grid(raw * c, n_samples, dt)
+        t, c_grid = time_grid(raw * c, n_samples, dt)
         scale = c * c_grid
         law_t = np.minimum(t / scale, raw)
         q = np.asarray(traj(law_t), dtype=float)
@@ -466,7 +398,7 @@ def time_optimal(
             raise ArrayShapeError(
                 f"path: expected a Curve or a (k, dof) joint path, got shape {q_path.shape}"
             )
-        _joint_positions(q_path, "path")
+        check_joint_positions(q_path, "path")
         if ss is None:
             seg = np.linalg.norm(np.diff(q_path, axis=0), axis=1)
             if (seg == 0).any():
@@ -477,15 +409,29 @@ def time_optimal(
             ss = finite(as_array(ss, "ss"), "ss")
             if ss.shape != (q_path.shape[0],) or (np.diff(ss) <= 0).any():
                 raise OpahError(f"ss: expected ({q_path.shape[0]},) strictly increasing")
+    vmax, amax = joint_limits(robot, q_path.shape[1], max_velocity, max_acceleration)
+    return toppra_law(q_path, ss, vmax, amax, gridpoints, robot, n_samples, dt, info)
+
+
+def toppra_law(
+    q_path, ss, vmax, amax, gridpoints, robot, n_samples, dt, info: dict
+) -> JointTrajectory:
+    """:func:`time_optimal` on checked values: ``q_path`` (k, dof) and ``ss`` (k,) increasing
+    (a curve's IK solution and normalised arc length, say), ``vmax``, ``amax`` as
+    :func:`joint_limits` gives them; ``info`` goes into the result's."""
     dof = q_path.shape[1]
-    vmax = _limits(max_velocity, robot, "max_velocity", dof, "max_velocity")
-    amax = _limits(max_acceleration, robot, "max_acceleration", dof, "max_acceleration")
     grid = max(200, 2 * q_path.shape[0]) if gridpoints is None else int(gridpoints)
     t, q, qd, qdd, extra = _toppra_joint(
         q_path, np.asarray(ss, float), vmax, amax, grid, n_samples, dt
     )
     info.update(extra, max_velocity=vmax, max_acceleration=amax, q_path=q_path)
-    _at_rest(qd, qdd)
+    end_at_rest(qd, qdd)
     return JointTrajectory(
-        t=t, q=q, qd=qd, qdd=qdd, joint_names=_names(robot, dof), law="time_optimal", info=info
+        t=t,
+        q=q,
+        qd=qd,
+        qdd=qdd,
+        joint_names=joint_names_of(robot, dof),
+        law="time_optimal",
+        info=info,
     )

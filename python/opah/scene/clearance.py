@@ -301,10 +301,6 @@ def point_clearance(point, scene, tool_radius: float = 0.0) -> float:
 
 def point_bound(p: np.ndarray, scene: _core.SceneCore) -> float:
     """:func:`point_clearance` without a tool, for values already checked: ``p`` (3,)
-    float64 finite, ``scene`` a scene's core (``Scene.core``)."""
-    step = 1e-10 * (1.0 + float(np.abs(p).max()))
-    q = p.copy()
-    q[0] += step
-    cp = np.array([p, p + (q - p) / 3.0, p + 2.0 * (q - p) / 3.0, q])
-    tol = max(step, 1e-12)
-    return float(_core.clearance(cp, np.zeros(3), scene, "nonnegative", tol)[1])
+    float64 finite, ``scene`` a scene's core (``Scene.core``); the core's
+    ``_core.point_bound``."""
+    return _core.point_bound(p, scene)

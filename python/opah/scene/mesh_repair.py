@@ -6,6 +6,7 @@ Vertices are (n, 3) float64, faces (m, 3) integer vertex indices.
 from __future__ import annotations
 
 import warnings
+from fractions import Fraction
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -54,18 +55,53 @@ def _covered(v: np.ndarray, face: np.ndarray, used: set, edges: set) -> bool:
     return bool(mid) and all(tuple(sorted(e)) in edges for e in ((a, mid[0]), (mid[0], b)))
 
 
-def _convex(v: np.ndarray, f: np.ndarray) -> bool:
-    try:
-        import trimesh
-    except ImportError:  # pragma: no cover - trimesh is an optional extra
+def _in_kernel(v: np.ndarray, f: np.ndarray, ids) -> bool:
+    """Whether the points ``v[ids]`` lie on or behind the plane of every face of the closed,
+    consistently wound surface ``f`` (outward by the sign of its volume), in exact arithmetic.
+
+    That set of points, the surface's kernel, is convex and inside the solid, so a segment
+    between two of them is inside too. It is the whole solid when the solid is convex. A
+    float test filters each sign (|n·(p − a)| above 1e-14 × its permanent is far beyond
+    the rounding of its differences and products); near zero it is settled with fractions.
+    """
+    if not closed_oriented(f):
         return False
-    return bool(trimesh.Trimesh(vertices=v.copy(), faces=f.copy(), process=False).is_convex)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    volume = float(np.einsum("ij,ij->", a, np.cross(b, c)))  # 6 × the signed volume
+    if not (np.isfinite(volume) and abs(volume) > 0.0):
+        return False
+    outward = 1.0 if volume > 0 else -1.0
+    u, w = b - a, c - a
+    n = np.cross(u, w)
+    # The permanent of n: |u_y w_z| + |u_z w_y| for n_x, and so on.
+    nabs = np.abs(u[:, [1, 2, 0]] * w[:, [2, 0, 1]]) + np.abs(u[:, [2, 0, 1]] * w[:, [1, 2, 0]])
+    for i in ids:
+        d = v[i] - a
+        side = outward * np.einsum("ij,ij->i", n, d)
+        bound = 1e-14 * np.einsum("ij,ij->i", nabs, np.abs(d))
+        if np.any(side > bound):
+            return False
+        for k in np.flatnonzero(np.abs(side) <= bound):
+            if outward * _exact_side(v[f[k, 0]], v[f[k, 1]], v[f[k, 2]], v[i]) > 0:
+                return False
+    return True
+
+
+def _exact_side(a, b, c, p) -> Fraction:
+    """(b − a) × (c − a) · (p − a), exactly (each float is a fraction)."""
+    a, b, c, p = ([Fraction(float(x)) for x in q] for q in (a, b, c, p))
+    u = [b[i] - a[i] for i in range(3)]
+    w = [c[i] - a[i] for i in range(3)]
+    d = [p[i] - a[i] for i in range(3)]
+    n = (u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0])
+    return n[0] * d[0] + n[1] * d[1] + n[2] * d[2]
 
 
 def drop_degenerate(v: np.ndarray, f: np.ndarray) -> np.ndarray | None:
     """The faces without the zero-area ones, when there are some and the rest is closed and
     dropping them loses nothing: each is a point or segment on the other faces' vertices
-    and edges, or the rest is convex (a segment between two of its vertices is inside).
+    and edges, or its vertices are the rest's and lie in the rest's kernel (on or behind
+    every face's plane, exactly: a convex solid's vertices all do), so it is inside.
     None otherwise.
 
     Exported STL and OBJ files often hold such faces; left in, they make a closed mesh
@@ -82,9 +118,12 @@ def drop_degenerate(v: np.ndarray, f: np.ndarray) -> np.ndarray | None:
         tuple(sorted(e))
         for e in np.concatenate([kept[:, [0, 1]], kept[:, [1, 2]], kept[:, [2, 0]]]).tolist()
     }
-    lost = any(not _covered(v, f[i], used, edges) for i in np.flatnonzero(bad))
-    if lost and not _convex(v, kept):
-        return None  # a segment joining two far vertices may pass outside a concave solid
+    lost = [i for i in np.flatnonzero(bad) if not _covered(v, f[i], used, edges)]
+    ends = sorted({int(j) for i in lost for j in f[i]})
+    if lost and not (used.issuperset(ends) and _in_kernel(v, kept, ends)):
+        # A segment joining two far vertices may pass outside a concave solid, and one to a
+        # vertex of no other face may reach outside any solid.
+        return None
     return kept
 
 

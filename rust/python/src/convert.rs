@@ -2,7 +2,7 @@
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use opah_core::curve::Polygon;
+use opah_core::curve::{Domain, Polygon};
 use opah_core::Error;
 use pyo3::prelude::*;
 
@@ -53,4 +53,16 @@ pub fn polygon_from(arr: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<Polygon> {
     })?;
     let dim = data.len() / 4;
     Polygon::new(data, dim).map_err(to_py)
+}
+
+/// The arguments every batch checks first, in this order: its control polygon(s) (`polygons`
+/// reads them: one `(4, 3)` polygon, or one per row), the λ rows `(S, 3)` and the domain.
+pub fn batch_args<'a, P>(
+    polygons: impl FnOnce() -> PyResult<P>,
+    shapes: &'a PyReadonlyArrayDyn<'_, f64>,
+    domain: &str,
+) -> PyResult<(P, &'a [[f64; 3]], Domain)> {
+    let p = polygons()?;
+    let rows = rows3(shapes, "shapes")?;
+    Ok((p, rows, Domain::parse(domain).map_err(to_py)?))
 }

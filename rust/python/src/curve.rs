@@ -183,6 +183,23 @@ impl CurveCore {
 pub const METRIC_NAMES: [&str; 6] =
     ["length", "curvature_energy", "jerk_energy", "mean_curvature", "mean_abs_torsion", "distance_objective"];
 
+/// The six metric columns of `out` into `d`, named as [`METRIC_NAMES`].
+pub fn set_metric_columns(d: &Bound<'_, PyDict>, out: &[Metrics]) -> PyResult<()> {
+    let mut cols: [Vec<f64>; 6] = Default::default();
+    for c in cols.iter_mut() {
+        c.reserve_exact(out.len());
+    }
+    for m in out {
+        for (c, (_, v)) in cols.iter_mut().zip(metric_fields(m)) {
+            c.push(v);
+        }
+    }
+    for (name, col) in METRIC_NAMES.iter().zip(cols) {
+        d.set_item(*name, PyArray1::from_vec(d.py(), col))?;
+    }
+    Ok(())
+}
+
 pub fn metric_fields(m: &Metrics) -> [(&'static str, f64); 6] {
     [
         (METRIC_NAMES[0], m.length),

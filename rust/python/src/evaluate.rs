@@ -11,10 +11,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::cancel::{token, CancelToken};
-use crate::convert::{polygon_from, rows3, slice};
-use crate::curve::{metric_fields, METRIC_NAMES};
+use crate::convert::{batch_args, polygon_from, rows3, slice};
+use crate::curve::set_metric_columns;
 use crate::error::to_py;
-use crate::scene::{options, SceneCore};
+use crate::scene::{options, options_of, SceneCore};
 
 /// batch_metrics(control_points, shapes, domain, scene=None, tool_radius=0.0, margin=None,
 /// tolerance=None, cancel=None, accuracy="default") -> dict of (S,) arrays. With a scene, adds
@@ -38,27 +38,14 @@ pub fn batch_metrics<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let tier = AccuracyTier::from_name(accuracy).map_err(to_py)?;
     let cancel = token(cancel);
-    let polygon = polygon_from(&control_points)?;
-    let rows = rows3(&shapes, "shapes")?;
-    let opt = options(domain, tool_radius, margin, tolerance)?;
-    let domain = opt.domain;
+    let (polygon, rows, domain) = batch_args(|| polygon_from(&control_points), &shapes, domain)?;
+    let opt = options_of(domain, tool_radius, margin, tolerance);
     let scene = scene.map(|s| s.inner.clone());
     let Evaluated { metrics: out, clearance: clear } = py
         .detach(|| batch_evaluate(&polygon, rows, domain, tier, scene.as_deref().map(|s| (s, opt)), &cancel))
         .map_err(to_py)?;
-    let mut cols: [Vec<f64>; 6] = Default::default();
-    for c in cols.iter_mut() {
-        c.reserve_exact(out.len());
-    }
-    for m in &out {
-        for (c, (_, v)) in cols.iter_mut().zip(metric_fields(m)) {
-            c.push(v);
-        }
-    }
     let d = PyDict::new(py);
-    for (name, col) in METRIC_NAMES.iter().zip(cols) {
-        d.set_item(*name, PyArray1::from_vec(py, col))?;
-    }
+    set_metric_columns(&d, &out)?;
     if let Some(clear) = clear {
         if let Some(m) = margin {
             let valid: Vec<bool> = clear.iter().map(|&c| c >= m).collect();
@@ -147,15 +134,7 @@ pub fn batch_evaluate_runs<'py>(
         .map_err(to_py)?;
     let d = PyDict::new(py);
     if metrics {
-        let mut cols: [Vec<f64>; 6] = Default::default();
-        for m in &out {
-            for (c, (_, v)) in cols.iter_mut().zip(metric_fields(m)) {
-                c.push(v);
-            }
-        }
-        for (name, col) in METRIC_NAMES.iter().zip(cols) {
-            d.set_item(*name, PyArray1::from_vec(py, col))?;
-        }
+        set_metric_columns(&d, &out)?;
     }
     if let Some(clear) = clear {
         d.set_item("clearance", PyArray1::from_vec(py, clear))?;
@@ -205,9 +184,7 @@ pub fn batch_jerk_energy<'py>(
     shapes: PyReadonlyArrayDyn<'py, f64>,
     domain: &str,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let polygon = polygon_from(&control_points)?;
-    let rows = rows3(&shapes, "shapes")?;
-    let domain = Domain::parse(domain).map_err(to_py)?;
+    let (polygon, rows, domain) = batch_args(|| polygon_from(&control_points), &shapes, domain)?;
     let out = py.detach(|| core_jerk_energy(&polygon, rows, domain)).map_err(to_py)?;
     Ok(PyArray1::from_vec(py, out))
 }

@@ -4,17 +4,18 @@
 use numpy::{PyArray1, PyReadonlyArrayDyn};
 use opah_core::curve::{
     batch_jerk_energy_per_polygon as core_jerk, batch_metrics_per_polygon as core_metrics,
-    batch_smoothness_per_polygon as core_smoothness, polygons_of_rows, AccuracyTier, Domain, Polygon,
+    batch_smoothness_per_polygon as core_smoothness, polygons_of_rows, AccuracyTier, Polygon,
 };
 use opah_core::scene::batch_clearance_per_polygon as core_clearance;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::cancel::{token, CancelToken};
-use crate::convert::{rows3, slice};
-use crate::curve::{metric_fields, METRIC_NAMES};
+use crate::convert::{batch_args, slice};
+use crate::curve::set_metric_columns;
 use crate::error::to_py;
-use crate::scene::{options, SceneCore};
+use crate::scene::{options_of, SceneCore};
+use crate::smoothness::smoothness_dict;
 
 /// An (S, 4, 3) array as one validated polygon per row.
 fn polygons(arr: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<Vec<Polygon>> {
@@ -40,20 +41,10 @@ pub fn batch_metrics_per_polygon<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let tier = AccuracyTier::from_name(accuracy).map_err(to_py)?;
     let cancel = token(cancel);
-    let polys = polygons(&control_points)?;
-    let rows = rows3(&shapes, "shapes")?;
-    let domain = Domain::parse(domain).map_err(to_py)?;
+    let (polys, rows, domain) = batch_args(|| polygons(&control_points), &shapes, domain)?;
     let out = py.detach(|| core_metrics(&polys, rows, domain, tier, &cancel)).map_err(to_py)?;
-    let mut cols: [Vec<f64>; 6] = Default::default();
-    for m in &out {
-        for (c, (_, v)) in cols.iter_mut().zip(metric_fields(m)) {
-            c.push(v);
-        }
-    }
     let d = PyDict::new(py);
-    for (name, col) in METRIC_NAMES.iter().zip(cols) {
-        d.set_item(*name, PyArray1::from_vec(py, col))?;
-    }
+    set_metric_columns(&d, &out)?;
     Ok(d)
 }
 
@@ -66,9 +57,7 @@ pub fn batch_jerk_energy_per_polygon<'py>(
     shapes: PyReadonlyArrayDyn<'py, f64>,
     domain: &str,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let polys = polygons(&control_points)?;
-    let rows = rows3(&shapes, "shapes")?;
-    let domain = Domain::parse(domain).map_err(to_py)?;
+    let (polys, rows, domain) = batch_args(|| polygons(&control_points), &shapes, domain)?;
     let out = py.detach(|| core_jerk(&polys, rows, domain)).map_err(to_py)?;
     Ok(PyArray1::from_vec(py, out))
 }
@@ -85,14 +74,9 @@ pub fn batch_smoothness_per_polygon<'py>(
     cancel: Option<&CancelToken>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cancel = token(cancel);
-    let polys = polygons(&control_points)?;
-    let rows = rows3(&shapes, "shapes")?;
-    let domain = Domain::parse(domain).map_err(to_py)?;
+    let (polys, rows, domain) = batch_args(|| polygons(&control_points), &shapes, domain)?;
     let out = py.detach(|| core_smoothness(&polys, rows, domain, &cancel)).map_err(to_py)?;
-    let d = PyDict::new(py);
-    d.set_item("arc_jerk", PyArray1::from_vec(py, out.iter().map(|m| m.arc_jerk).collect()))?;
-    d.set_item("max_curvature", PyArray1::from_vec(py, out.iter().map(|m| m.max_curvature).collect()))?;
-    Ok(d)
+    smoothness_dict(py, &out)
 }
 
 /// batch_clearance_per_polygon(control_points (S, 4, 3), shapes (S, 3), scene, domain,
@@ -113,9 +97,8 @@ pub fn batch_clearance_per_polygon<'py>(
     cancel: Option<&CancelToken>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let cancel = token(cancel);
-    let polys = polygons(&control_points)?;
-    let rows = rows3(&shapes, "shapes")?;
-    let opt = options(domain, tool_radius, margin, tolerance)?;
+    let (polys, rows, domain) = batch_args(|| polygons(&control_points), &shapes, domain)?;
+    let opt = options_of(domain, tool_radius, margin, tolerance);
     let scene = scene.inner.clone();
     let out = py.detach(|| core_clearance(&polys, rows, &scene, opt, &cancel)).map_err(to_py)?;
     Ok(PyArray1::from_vec(py, out))

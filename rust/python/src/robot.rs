@@ -152,7 +152,8 @@ impl ChainCore {
 
     /// ik(points (n, 3), q0 (dof,), mode, rotations (n|1, 3, 3) or None, options...)
     /// -> (q (n, dof), error (n,), rot_error (n,), iterations (n,), failed index or None, reason).
-    /// mode: "free" | "fixed" (rotations[0] for every point) | "per_point".
+    /// mode: "free" | "fixed" (rotations[0] for every point) | "per_point" | "axis" (rotations
+    /// is the tool z axis, (3,); the roll is free).
     #[allow(clippy::too_many_arguments)]
     #[pyo3(signature = (points, q0, mode, rotations, tol, rot_tol, max_iter, max_jump, max_subdivision, damping, max_step))]
     fn ik<'py>(
@@ -188,6 +189,10 @@ impl ChainCore {
                 }
             }
             ("per_point", Some(r)) => Orientation::PerPoint(rots(r)?),
+            ("axis", Some(r)) => {
+                let a = slice(r, "orientation", "(3,)", |s| s == [3])?;
+                Orientation::Axis(nalgebra::Vector3::new(a[0], a[1], a[2]))
+            }
             _ => return Err(to_py(Error::invalid("orientation", format!("bad mode {mode:?}")))),
         };
         let opts = IkOptions { tol, rot_tol, max_iter, max_jump, max_subdivision, damping, max_step };

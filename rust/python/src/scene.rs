@@ -3,8 +3,8 @@
 use numpy::{PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use opah_core::curve::{Curve, Domain};
 use opah_core::scene::{
-    batch_clearance_cancellable as core_batch, min_distance, BatchOptions, Obstacle, Scene, Workspace,
-    DEFAULT_RELATIVE_TOLERANCE,
+    batch_clearance_cancellable as core_batch, min_distance, point_bound as core_point_bound, BatchOptions,
+    Obstacle, Scene, Workspace, DEFAULT_RELATIVE_TOLERANCE,
 };
 use opah_core::Error;
 use pyo3::prelude::*;
@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use std::sync::Arc;
 
 use crate::cancel::{token, CancelToken};
-use crate::convert::{polygon_from, rows3, slice};
+use crate::convert::{batch_args, polygon_from, rows3, slice};
 use crate::error::to_py;
 
 fn field<'py>(d: &Bound<'py, PyDict>, i: usize, key: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -144,6 +144,14 @@ pub fn clearance(
     Ok((c.distance, c.lower_bound, c.t, c.point, c.obstacle, c.tolerance))
 }
 
+/// point_bound(point, scene) -> float: a certified lower bound of the distance from `point`
+/// (3,) to the scene (0 inside an obstacle), as the core's `scene::point_bound` gives it.
+#[pyfunction]
+pub fn point_bound(point: PyReadonlyArrayDyn<'_, f64>, scene: &SceneCore) -> PyResult<f64> {
+    let p = slice(&point, "point", "(3,)", |s| s == [3])?;
+    core_point_bound([p[0], p[1], p[2]], &scene.inner, &mut Workspace::new()).map_err(to_py)
+}
+
 /// batch_nearest(control_points, shapes, scene, domain, tolerance=None, cancel=None)
 ///   -> ((S,) raw distance, (S,) int64 nearest obstacle, -1 for an empty scene): the
 /// distance and obstacle of [`clearance`] for every curve, in parallel, GIL released.
@@ -160,9 +168,7 @@ pub fn batch_nearest<'py>(
     cancel: Option<&CancelToken>,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<i64>>)> {
     let cancel = token(cancel);
-    let polygon = polygon_from(&control_points)?;
-    let rows = rows3(&shapes, "shapes")?;
-    let domain = Domain::parse(domain).map_err(to_py)?;
+    let (polygon, rows, domain) = batch_args(|| polygon_from(&control_points), &shapes, domain)?;
     let tol = tolerance_or(tolerance, polygon.scale());
     let scene = scene.inner.clone();
     let found = py
@@ -190,6 +196,16 @@ pub fn options(
     Ok(BatchOptions { tool_radius, margin, tolerance, domain: Domain::parse(domain).map_err(to_py)? })
 }
 
+/// The batch options of a checked domain.
+pub fn options_of(
+    domain: Domain,
+    tool_radius: f64,
+    margin: Option<f64>,
+    tolerance: Option<f64>,
+) -> BatchOptions {
+    BatchOptions { tool_radius, margin, tolerance, domain }
+}
+
 /// batch_clearance(control_points, shapes, scene, domain, tool_radius, margin, tolerance,
 /// cancel=None) -> (S,) float64. Releases the GIL; a cancelled token raises Cancelled.
 #[pyfunction]
@@ -207,9 +223,8 @@ pub fn batch_clearance<'py>(
     cancel: Option<&CancelToken>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let cancel = token(cancel);
-    let polygon = polygon_from(&control_points)?;
-    let rows = rows3(&shapes, "shapes")?;
-    let opt = options(domain, tool_radius, margin, tolerance)?;
+    let (polygon, rows, domain) = batch_args(|| polygon_from(&control_points), &shapes, domain)?;
+    let opt = options_of(domain, tool_radius, margin, tolerance);
     let scene = scene.inner.clone();
     let out = py.detach(|| core_batch(&polygon, rows, &scene, opt, &cancel)).map_err(to_py)?;
     Ok(PyArray1::from_vec(py, out))
@@ -220,5 +235,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(clearance, m)?)?;
     m.add_function(wrap_pyfunction!(batch_clearance, m)?)?;
     m.add_function(wrap_pyfunction!(batch_nearest, m)?)?;
+    m.add_function(wrap_pyfunction!(point_bound, m)?)?;
     Ok(())
 }

@@ -1,12 +1,12 @@
 //! The geometric metrics for Python: arc-length jerk J and max κ of many λ on one polygon.
 
 use numpy::{PyArray1, PyReadonlyArrayDyn};
-use opah_core::curve::{batch_smoothness as core_smoothness, Domain};
+use opah_core::curve::{batch_smoothness as core_smoothness, Smoothness};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::cancel::{token, CancelToken};
-use crate::convert::{polygon_from, rows3};
+use crate::convert::{batch_args, polygon_from};
 use crate::error::to_py;
 
 /// The columns of `batch_smoothness`, in order (Python's `opah.curve.SMOOTHNESS`).
@@ -25,10 +25,13 @@ pub fn batch_smoothness<'py>(
     cancel: Option<&CancelToken>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cancel = token(cancel);
-    let polygon = polygon_from(&control_points)?;
-    let rows = rows3(&shapes, "shapes")?;
-    let domain = Domain::parse(domain).map_err(to_py)?;
+    let (polygon, rows, domain) = batch_args(|| polygon_from(&control_points), &shapes, domain)?;
     let out = py.detach(|| core_smoothness(&polygon, rows, domain, &cancel)).map_err(to_py)?;
+    smoothness_dict(py, &out)
+}
+
+/// The columns of `batch_smoothness` (and its per-polygon batch) as a dict of (S,) arrays.
+pub fn smoothness_dict<'py>(py: Python<'py>, out: &[Smoothness]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item(SMOOTHNESS_NAMES[0], PyArray1::from_vec(py, out.iter().map(|m| m.arc_jerk).collect()))?;
     d.set_item(SMOOTHNESS_NAMES[1], PyArray1::from_vec(py, out.iter().map(|m| m.max_curvature).collect()))?;

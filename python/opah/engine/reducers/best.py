@@ -147,10 +147,24 @@ class BestPairs(Reducer):
             len(rows),
         )
 
+    def _candidates(self, data, rows: np.ndarray) -> np.ndarray:
+        """The pairs ``rows`` whose OP_sum is at most the K-th least (ties kept), from the OP
+        the block already holds for every valid curve, when it does: the pair table is then
+        built for about K pairs, not the whole block. The top K of them is the top K of
+        ``rows`` (OP is elementwise: these are the bits :meth:`_evaluate` computes)."""
+        if len(rows) <= self.k:
+            return rows
+        (v0, _, op0), (v1, _, op1) = (data.valid_metrics(side) for side in (0, 1))
+        op_sum = op0[np.searchsorted(v0, rows)] + op1[np.searchsorted(v1, rows)]
+        kth = np.partition(op_sum, self.k - 1)[self.k - 1]
+        return rows[~(op_sum > kth)]  # NaN sums are kept, as top() orders them last
+
     def block(self, data) -> PairTable:
         rows = data.valid_pairs()
         if data.have[0, rows].all() and data.have[1, rows].all():
-            return self._evaluate(data, rows).top(self.k)
+            table = self._evaluate(data, self._candidates(data, rows)).top(self.k)
+            table.evaluated = len(rows)  # every valid pair's metrics were computed
+            return table
         lb = data.op_lower_bound(rows)
         t = data.hints.get(self.name, math.inf)
         keep = lb <= t

@@ -50,7 +50,12 @@ class SparseCounts:
     @classmethod
     def of(cls, polygons: np.ndarray, counts: np.ndarray, size: int) -> SparseCounts:
         """Sums the columns of ``counts`` (3, n) that share a polygon."""
-        ids, inv = np.unique(np.asarray(polygons, np.int64), return_inverse=True)
+        polygons = np.asarray(polygons, np.int64)
+        order = np.argsort(polygons, kind="stable")
+        ids = polygons[order]
+        if len(ids) < 2 or (ids[1:] > ids[:-1]).all():  # distinct (a batch): nothing to sum
+            return cls(ids, np.asarray(counts, np.int64)[:, order], size)
+        ids, inv = np.unique(polygons, return_inverse=True)
         out = np.zeros((3, len(ids)), np.int64)
         for i in range(3):
             out[i] = _sum_by(inv, counts[i], len(ids))

@@ -18,7 +18,8 @@ exact, associative and commutative, like the other reducers'.
 
 ε: by default 10⁻³ of each objective's range, the range (max − min) taken over a pilot of the
 sweep's own draws fixed by the stream: the first :data:`PILOT_PAIRS` pairs of block 0 of up to
-:data:`PILOT_POLYGONS` polygons, evenly spaced, both curves of each pair, valid or not. A user
+:data:`PILOT_POLYGONS` polygons, evenly spaced, both curves of each pair, valid or not (for
+the free family, each pair on its own drawn polygon). A user
 may give other relative values (``relative=``, one or four) or the widths themselves
 (``widths=``, four values in the objectives' units).
 
@@ -32,12 +33,13 @@ wide: on the paper's Example 1 (seed 3) the archive held 292 curves where the ex
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
 from ... import _core
 from ...errors import OpahError
-from ...evaluate import batch_metrics
-from ..pareto import elite
+from ..free_stream import FreeStream
 from .base import Reducer
 from .front import OBJECTIVES, Front
 
@@ -54,7 +56,16 @@ def pilot_objectives(spec) -> np.ndarray:
     rows = []
     for k in picks:
         shapes = spec.stream.pair_shapes(int(k), 0)[:, :PILOT_PAIRS].reshape(-1, 3)
-        met = batch_metrics(spec.polygons[k], np.ascontiguousarray(shapes), domain="any")
+        # The spec's polygons and its stream's λ are checked: they go to the core as they are.
+        shapes = np.ascontiguousarray(shapes)
+        met: Mapping[str, np.ndarray]
+        if isinstance(spec.stream, FreeStream):
+            # Each free sample has a polygon of its own (the spec's one polygon is the chord,
+            # a stand-in): the pilot's curves are on theirs, λ rows then λ* rows.
+            own = spec.stream.draw(0)[1][:PILOT_PAIRS]
+            met = _core.batch_metrics_per_polygon(np.concatenate([own, own]), shapes, "any")
+        else:
+            met = _core.batch_metrics(spec.polygons[k], shapes, "any")
         rows.append(np.stack([met[n] for n in OBJECTIVES], axis=1))
     obj = np.concatenate(rows)
     return obj[np.isfinite(obj).all(axis=1)]
@@ -111,20 +122,23 @@ class EpsilonFront(Reducer):
         """The archive of the curves of ``f``, sorted by (polygon, sample, side); curves in a
         box that a box of ``hint`` (boxes holding valid curves) dominates are left out.
         Computed by the core (``opah._core.epsilon_archive``)."""
-        self._check_prepared()
-        assert self.lo is not None and self.widths is not None
         if len(f) == 0:
             return f
-        keep = _core.epsilon_archive(
-            np.ascontiguousarray(f.objectives, dtype=np.float64),
-            np.ascontiguousarray(f.polygon, dtype=np.int64),
-            np.ascontiguousarray(f.sample, dtype=np.int64),
-            np.ascontiguousarray(f.side, dtype=np.int64),
+        return f.take(self._keep(f.objectives, f.polygon, f.sample, f.side, hint))
+
+    def _keep(self, objectives, polygon, sample, side, hint) -> np.ndarray:
+        """(k,) the rows :meth:`archive` keeps of curves given as arrays."""
+        self._check_prepared()
+        assert self.lo is not None and self.widths is not None
+        return _core.epsilon_archive(
+            np.ascontiguousarray(objectives, dtype=np.float64),
+            np.ascontiguousarray(polygon, dtype=np.int64),
+            np.ascontiguousarray(sample, dtype=np.int64),
+            np.ascontiguousarray(side, dtype=np.int64),
             tuple(self.lo.tolist()),
             tuple(self.widths.tolist()),
             np.ascontiguousarray(np.zeros((0, 4)) if hint is None else hint, dtype=np.float64),
         )
-        return f.take(keep)
 
     def result(self, spec, partial: Front) -> Front:
         """The archive, with the box widths it was built with (``Front.widths``)."""
@@ -151,29 +165,34 @@ class EpsilonFront(Reducer):
         b = self.boxes(partial.objectives) if len(partial) else np.zeros((0, 4))
         if previous is not None and len(previous):
             b = np.concatenate([previous, b])
-        return elite(b, self.hint_size)
+        return _least_sums(b, self.hint_size)
 
     def tighter(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return elite(np.concatenate([a, b]), self.hint_size)
+        if a is b:
+            return a
+        return _least_sums(np.concatenate([a, b]), self.hint_size)
 
     def block(self, data) -> Front:
-        parts = []
-        for side in (0, 1):
-            rows = data.valid_rows(side)
-            met = data.metrics(side, rows)
-            obj = np.stack([met[n] for n in OBJECTIVES], axis=1)
-            ok = np.isfinite(obj).all(axis=1)
-            rows, obj = rows[ok], obj[ok]
-            parts.append(
-                Front(
-                    data.row_polygon[rows],
-                    data.samples[rows],
-                    np.full(len(rows), side, np.int64),
-                    obj,
-                    data.shapes[side, rows],
-                )
-            )
-        return self.archive(Front.concat(*parts), data.hints.get(self.name))
+        # The core keeps few of the block's curves: only those are gathered into a Front.
+        cols = [data.columns.index(n) for n in OBJECTIVES]
+        rows, obj, side = [], [], []
+        for s in (0, 1):
+            r, values, _ = data.valid_metrics(s)
+            o = values[:, cols]
+            ok = np.isfinite(o).all(axis=1)
+            if not ok.all():
+                r, o = r[ok], o[ok]
+            rows.append(r)
+            obj.append(o)
+            side.append(np.full(len(r), s, np.int64))
+        rows_, obj_, side_ = (np.concatenate(x) for x in (rows, obj, side))
+        if len(rows_) == 0:
+            return Front()
+        keep = self._keep(
+            obj_, data.row_polygon[rows_], data.samples[rows_], side_, data.hints.get(self.name)
+        )
+        r, s = rows_[keep], side_[keep]
+        return Front(data.row_polygon[r], data.samples[r], s, obj_[keep], data.shapes[s, r])
 
     def merge(self, a: Front, b: Front) -> Front:
         if len(a) == 0:
@@ -181,6 +200,14 @@ class EpsilonFront(Reducer):
         if len(b) == 0:
             return a
         return self.archive(Front.concat(a, b))
+
+
+def _least_sums(boxes: np.ndarray, n: int) -> np.ndarray:
+    """Up to ``n`` of ``boxes`` with the least sums of their indices (those that dominate most
+    of the space; any subset is a valid hint, so ties may fall either way)."""
+    if len(boxes) <= n:
+        return boxes
+    return boxes[np.argpartition(boxes.sum(axis=1), n - 1)[:n]]
 
 
 def _positive4(v, name: str, broadcast: bool = False) -> np.ndarray:

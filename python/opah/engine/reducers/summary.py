@@ -150,23 +150,22 @@ class MetricSummary(Reducer):
     def block(self, data) -> dict:
         # Per (polygon, block) of the data, its valid curves: side 0's, then side 1's (the
         # order of the exact per-block sums is part of the result's definition).
-        order, offsets = [], [0]
-        for a, b in zip(data.segments[:-1], data.segments[1:], strict=True):
-            for side in (0, 1):
-                order.append(side * data.n + a + np.flatnonzero(data.valid[side, a:b]))
-            offsets.append(offsets[-1] + sum(len(o) for o in order[-2:]))
-        flat = np.concatenate(order) if order else np.zeros(0, np.int64)
-        cols = []
-        for side in (0, 1):
-            rows = flat[(flat >= data.n) == bool(side)] - side * data.n
-            met = data.metrics(side, rows)
-            cols.append(np.stack([*(met[n] for n in METRICS), data.spec.op(met)]))
-        # Gather back into the per-segment order.
-        both = np.concatenate(cols, axis=1)
-        pos = np.empty(len(flat), np.int64)
-        pos[np.argsort(flat >= data.n, kind="stable")] = np.arange(len(flat))
-        values = both[:, pos]
-        stats = MetricStats.of_segments(values, np.array(offsets))
+        cols = [data.columns.index(n) for n in METRICS]
+        tables = [data.valid_metrics(side) for side in (0, 1)]
+        values = np.concatenate(
+            [np.concatenate([v[:, cols].T, op[None]]) for _, v, op in tables], axis=1
+        )
+        segments = len(data.pairs)
+        if segments == 1:
+            offsets = np.array([0, values.shape[1]])
+        else:
+            # Segment-major; within a segment side 0's rows come first (stable sort).
+            seg = np.concatenate(
+                [np.searchsorted(data.segments, rows, side="right") - 1 for rows, _, _ in tables]
+            )
+            values = values[:, np.argsort(seg, kind="stable")]
+            offsets = np.concatenate([[0], np.cumsum(np.bincount(seg, minlength=segments))])
+        stats = MetricStats.of_segments(values, offsets)
         out: dict = {}
         for (k, _), st in zip(data.pairs, stats, strict=True):
             part = dict(zip(SUMMARY_METRICS, st, strict=True))

@@ -3,7 +3,6 @@
 //! with its least curve under (Σ (f − lo)/ε, f lexicographically, polygon, sample, side).
 
 use std::cmp::Ordering;
-use std::collections::HashMap;
 
 /// The curves of one archive call: row i is curve (polygon[i], sample[i], side[i]) with
 /// objectives `objectives[i]` (finite).
@@ -16,32 +15,84 @@ pub struct ArchiveInput<'a> {
     pub widths: [f64; 4],
 }
 
-/// Box a dominates box b: a ≤ b everywhere and a ≠ b.
+/// Box a dominates box b: a ≤ b everywhere and a ≠ b (branch-free: most checks fail late).
 fn dominates(a: &[f64; 4], b: &[f64; 4]) -> bool {
-    let mut strict = false;
-    for d in 0..4 {
-        if a[d] > b[d] {
-            return false;
-        }
-        strict |= a[d] < b[d];
-    }
-    strict
+    let le = (a[0] <= b[0]) & (a[1] <= b[1]) & (a[2] <= b[2]) & (a[3] <= b[3]);
+    let lt = (a[0] < b[0]) | (a[1] < b[1]) | (a[2] < b[2]) | (a[3] < b[3]);
+    le & lt
 }
 
-/// Some box of `by` dominates `b`; the one that does moves to the front of `by`.
-fn culled(by: &mut [[f64; 4]], b: &[f64; 4]) -> bool {
-    match by.iter().position(|a| dominates(a, b)) {
-        Some(k) => {
-            by[..=k].rotate_right(1);
-            true
+/// Boxes asked "does one of you dominate b?". A dominator of b is ≤ b on every axis, so it
+/// lies in the prefix of each axis's sorted order up to b's coordinate: only the shortest of
+/// the four prefixes is scanned, after the few boxes that answered last (neighbouring rows
+/// tend to share a dominator). Only the speed depends on these orders, never the answer.
+struct Dominators {
+    /// Per axis: the boxes sorted by their coordinate on that axis.
+    sorted: [Vec<[f64; 4]>; 4],
+    recent: Vec<[f64; 4]>,
+}
+
+/// Dominators tried first, most recent first.
+const RECENT: usize = 4;
+/// Rows of least scaled sum whose boxes cull the rest before the sort.
+const ELITE: usize = 64;
+
+impl Dominators {
+    fn new(boxes: &[[f64; 4]]) -> Self {
+        let sorted = std::array::from_fn(|d| {
+            let mut v = boxes.to_vec();
+            v.sort_by(|x, y| cmp(x[d], y[d]));
+            v
+        });
+        Dominators { sorted, recent: Vec::with_capacity(RECENT + 1) }
+    }
+
+    fn insert(&mut self, b: [f64; 4]) {
+        for (d, v) in self.sorted.iter_mut().enumerate() {
+            let at = v.partition_point(|x| x[d] <= b[d]);
+            v.insert(at, b);
         }
-        None => false,
+    }
+
+    fn remember(&mut self, a: [f64; 4]) {
+        self.recent.retain(|r| r != &a);
+        self.recent.insert(0, a);
+        self.recent.truncate(RECENT);
+    }
+
+    fn dominate(&mut self, b: &[f64; 4]) -> bool {
+        if let Some(at) = self.recent.iter().position(|a| dominates(a, b)) {
+            let a = self.recent[at];
+            self.remember(a);
+            return true;
+        }
+        let (axis, end) = (0..4)
+            .map(|d| (d, self.sorted[d].partition_point(|x| x[d] <= b[d])))
+            .min_by_key(|&(_, end)| end)
+            .expect("four axes");
+        match self.sorted[axis][..end].iter().find(|a| dominates(a, b)) {
+            Some(&a) => {
+                self.remember(a);
+                true
+            }
+            None => false,
+        }
     }
 }
 
 /// Floats compared as numpy's lexsort does for finite values (−0 equals +0).
 fn cmp(a: f64, b: f64) -> Ordering {
     a.partial_cmp(&b).unwrap_or(Ordering::Equal)
+}
+
+/// A key whose unsigned order is the numeric order of non-NaN floats, −0 and +0 one key.
+fn order_key(x: f64) -> u64 {
+    let bits = (x + 0.0).to_bits(); // −0 + 0 = +0
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | (1 << 63)
+    }
 }
 
 fn cmp4(a: &[f64; 4], b: &[f64; 4]) -> Ordering {
@@ -61,12 +112,24 @@ pub fn epsilon_archive(input: &ArchiveInput<'_>, hint: &[[f64; 4]]) -> Vec<usize
         boxes.push(s.map(f64::floor));
         scaled.push(((s[0] + s[1]) + s[2]) + s[3]); // numpy's sum over 4 columns
     }
-    // Hint boxes that cull a row move to the front: a dominated row usually falls to the
-    // first few tried.
-    let mut hint: Vec<[f64; 4]> = hint.to_vec();
-    let mut rows: Vec<usize> = (0..n).filter(|&i| !culled(&mut hint, &boxes[i])).collect();
-    // The least row of each box under the order within a box; then the boxes in
+    // Culled first by the hint and by the boxes of the rows of least scaled sum (boxes of this
+    // set: a row one of them dominates is in no archive of it), so that few rows are sorted.
+    let mut by = boxes.clone();
+    let head = ELITE.min(n);
+    if head > 0 && head < n {
+        let mut order: Vec<usize> = (0..n).collect();
+        order.select_nth_unstable_by(head - 1, |&i, &j| cmp(scaled[i], scaled[j]));
+        by = order[..head].iter().map(|&i| boxes[i]).collect();
+    }
+    by.truncate(head);
+    by.extend_from_slice(hint);
+    let mut culls = Dominators::new(&by);
+    // The least row of each box under the order within a box: rows sorted by box (then row),
+    // and of each run of equal boxes the least under that order. The boxes are then in
     // lexicographic order.
+    let mut keyed: Vec<([u64; 4], u32)> =
+        (0..n).filter(|&i| !culls.dominate(&boxes[i])).map(|i| (boxes[i].map(order_key), i as u32)).collect();
+    keyed.sort_unstable();
     let within = |i: usize, j: usize| {
         cmp(scaled[i], scaled[j])
             .then(cmp4(&input.objectives[i], &input.objectives[j]))
@@ -75,27 +138,24 @@ pub fn epsilon_archive(input: &ArchiveInput<'_>, hint: &[[f64; 4]]) -> Vec<usize
             .then(input.side[i].cmp(&input.side[j]))
             .then(i.cmp(&j))
     };
-    let mut least: HashMap<[u64; 4], usize> = HashMap::with_capacity(rows.len() / 4);
-    for i in rows.drain(..) {
-        let key = boxes[i].map(|b| (b + 0.0).to_bits()); // −0 and +0 are one box
-        least
-            .entry(key)
-            .and_modify(|j| {
-                if within(i, *j).is_lt() {
-                    *j = i;
+    let mut rows: Vec<usize> = Vec::new();
+    for (t, &(key, i)) in keyed.iter().enumerate() {
+        let i = i as usize;
+        match rows.last_mut() {
+            Some(last) if t > 0 && keyed[t - 1].0 == key => {
+                if within(i, *last).is_lt() {
+                    *last = i;
                 }
-            })
-            .or_insert(i);
+            }
+            _ => rows.push(i),
+        }
     }
-    rows.extend(least.into_values());
-    rows.sort_unstable_by(|&i, &j| cmp4(&boxes[i], &boxes[j]));
     // In lexicographic box order a dominator comes before what it dominates.
-    // Dominators found move to the front of `front` (its order is free).
-    let mut front: Vec<[f64; 4]> = Vec::new();
+    let mut front = Dominators::new(&[]);
     let mut kept: Vec<usize> = Vec::new();
     for i in rows {
-        if !culled(&mut front, &boxes[i]) {
-            front.push(boxes[i]);
+        if !front.dominate(&boxes[i]) {
+            front.insert(boxes[i]);
             kept.push(i);
         }
     }

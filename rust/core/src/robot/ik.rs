@@ -29,6 +29,9 @@ pub enum Orientation {
     Fixed(Matrix3<f64>),
     /// A rotation per point.
     PerPoint(Vec<Matrix3<f64>>),
+    /// The tool's z axis along this unit direction (base frame) at every point; the roll about
+    /// it is free (5 equations: a gripper pointing into a shelf, a drill along its bore).
+    Axis(Vector3<f64>),
 }
 
 /// Solver settings. Lengths in m, angles in rad.
@@ -140,6 +143,21 @@ pub fn wrap_angle(x: f64) -> f64 {
 struct Target {
     p: Vector3<f64>,
     r: Option<Matrix3<f64>>,
+    /// The tool z axis asked for (roll free); never together with `r`.
+    axis: Option<Vector3<f64>>,
+}
+
+impl Target {
+    /// Task rows: 3 (position), 5 (position and axis) or 6 (position and rotation).
+    fn rows(&self) -> usize {
+        if self.r.is_some() {
+            6
+        } else if self.axis.is_some() {
+            5
+        } else {
+            3
+        }
+    }
 }
 
 struct PointSolution {
@@ -155,6 +173,29 @@ struct Solver<'a> {
     jac: Matrix6xX<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
+}
+
+/// The rotation vector (angle in [0, π]) that turns the unit vector `from` onto `to`, about
+/// an axis perpendicular to both (any perpendicular axis when they are opposite).
+fn axis_error(from: &Vector3<f64>, to: &Vector3<f64>) -> Vector3<f64> {
+    let c = from.cross(to);
+    let s = c.norm();
+    let angle = s.atan2(from.dot(to));
+    if s > 1e-300 {
+        c * (angle / s)
+    } else if angle > 1.0 {
+        perpendicular(from) * PI
+    } else {
+        Vector3::zeros()
+    }
+}
+
+/// A unit vector perpendicular to the unit vector `z`.
+fn perpendicular(z: &Vector3<f64>) -> Vector3<f64> {
+    let k = z.iamin();
+    let mut e = Vector3::zeros();
+    e[k] = 1.0;
+    z.cross(&e).normalize()
 }
 
 fn rot_error(target: &Matrix3<f64>, current: &Matrix3<f64>) -> Vector3<f64> {
@@ -185,9 +226,23 @@ fn log_rotation(m: &Matrix3<f64>) -> Vector3<f64> {
 
 impl Solver<'_> {
     /// Error vector (linear, angular) at q, filling the Jacobian.
+    /// For an axis target, the angular rows are the two directions u, v perpendicular to
+    /// the tool's current z axis (row 5 is zero): turning about z changes nothing asked for.
     fn residual(&mut self, target: &Target, q: &[f64]) -> Vector6<f64> {
         let f = fk_jacobian_unchecked(self.chain, q, &mut self.jac);
         let ep = target.p - f.p;
+        if let Some(a) = target.axis.as_ref() {
+            let z: Vector3<f64> = f.r.column(2).into_owned();
+            let w = axis_error(&z, a);
+            let u = perpendicular(&z);
+            let v = z.cross(&u);
+            let jw = self.jac.rows(3, 3).into_owned();
+            let (ju, jv) = (u.transpose() * &jw, v.transpose() * &jw);
+            self.jac.row_mut(3).copy_from(&ju);
+            self.jac.row_mut(4).copy_from(&jv);
+            self.jac.row_mut(5).fill(0.0);
+            return Vector6::new(ep[0], ep[1], ep[2], u.dot(&w), v.dot(&w), 0.0);
+        }
         let ew = target.r.as_ref().map_or(Vector3::zeros(), |r| rot_error(r, &f.r));
         Vector6::new(ep[0], ep[1], ep[2], ew[0], ew[1], ew[2])
     }
@@ -228,7 +283,7 @@ impl Solver<'_> {
     /// Solves one target from the seed in `q` (overwritten with the result).
     fn solve(&mut self, target: &Target, q: &mut [f64]) -> PointSolution {
         let n = self.chain.dof();
-        let rows = if target.r.is_some() { 6 } else { 3 };
+        let rows = target.rows();
         let opts = self.opts;
         let mut dq = vec![0.0; n];
         let mut trial = vec![0.0; n];
@@ -283,7 +338,7 @@ impl Solver<'_> {
             }
         }
         let error = e.fixed_rows::<3>(0).norm();
-        let rot_error = if rows == 6 { e.fixed_rows::<3>(3).norm() } else { 0.0 };
+        let rot_error = if rows > 3 { e.fixed_rows::<3>(3).norm() } else { 0.0 };
         let failure = if done(&e) {
             None
         } else {
@@ -377,6 +432,15 @@ fn check_path_input(
                 check_rotation(&format!("orientation[{i}]"), r)?;
             }
         }
+        Orientation::Axis(a) => {
+            check_finite("orientation", a.as_slice(), 1)?;
+            if (a.norm() - 1.0).abs() > 1e-6 {
+                return Err(Error::invalid(
+                    "orientation",
+                    format!("the tool axis must be a unit vector (within 1e-6), its norm is {}", a.norm()),
+                ));
+            }
+        }
         Orientation::Free => {}
     }
     Ok(())
@@ -429,10 +493,14 @@ pub fn solve_path(
     };
     let target_r = |i: usize| -> Option<Matrix3<f64>> {
         match orientation {
-            Orientation::Free => None,
+            Orientation::Free | Orientation::Axis(_) => None,
             Orientation::Fixed(r) => Some(*r),
             Orientation::PerPoint(rs) => Some(rs[i]),
         }
+    };
+    let axis = match orientation {
+        Orientation::Axis(a) => Some(*a),
+        _ => None,
     };
     let mut prev_p = home.p;
     let mut prev_r = home.r;
@@ -462,6 +530,15 @@ pub fn solve_path(
                             *rt
                         } else {
                             interpolate_rotation(&prev_r, rt, frac)
+                        }
+                    }),
+                    // From the previous tool axis to the asked one, by the shortest turn.
+                    axis: axis.map(|a| {
+                        let z: Vector3<f64> = prev_r.column(2).into_owned();
+                        if s == pieces {
+                            a
+                        } else {
+                            Rotation3::new(axis_error(&z, &a) * frac) * z
                         }
                     }),
                 };
@@ -514,6 +591,8 @@ pub fn solve_path(
         prev_p = p;
         if let Some(rt) = r {
             prev_r = rt;
+        } else if axis.is_some() {
+            prev_r = fk_jacobian_unchecked(chain, &q, &mut solver.jac).r;
         }
     }
     Ok(out)
@@ -563,6 +642,38 @@ mod tests {
             let f = fk(&chain, &sol.q[i * 7..(i + 1) * 7]).unwrap();
             assert!((f.r - r0).abs().max() < 1e-8);
         }
+    }
+
+    #[test]
+    fn tool_axis_is_held_with_the_roll_free() {
+        let chain = gen3();
+        let a = Vector3::new(1.0, 0.0, -1.0).normalize();
+        let pts: Vec<[f64; 3]> = (0..30).map(|k| [0.5, -0.1 + 0.007 * k as f64, 0.3]).collect();
+        let sol = solve_path(&chain, &pts, &Orientation::Axis(a), &home(), &IkOptions::default()).unwrap();
+        assert!(sol.failure.is_none(), "{:?}", sol.failure);
+        let mut rolls = vec![];
+        for (i, p) in pts.iter().enumerate() {
+            let f = fk(&chain, &sol.q[i * 7..(i + 1) * 7]).unwrap();
+            assert!((f.p - Vector3::from(*p)).norm() < 1e-8);
+            let z: Vector3<f64> = f.r.column(2).into_owned();
+            assert!(z.cross(&a).norm() < 1e-8 && z.dot(&a) > 0.0, "{z:?}");
+            assert!((sol.rot_error[i] - z.cross(&a).norm().asin()).abs() < 1e-12);
+            rolls.push(f.r.column(0).into_owned());
+        }
+        // The roll is not pinned: the tool x axis turns about z along the line.
+        assert!((rolls[0] - rolls[29]).norm() > 1e-6);
+        let bad = Orientation::Axis(Vector3::new(1.0, 1.0, 0.0));
+        let err = solve_path(&chain, &pts, &bad, &home(), &IkOptions::default()).unwrap_err();
+        assert!(err.to_string().contains("unit vector"), "{err}");
+    }
+
+    #[test]
+    fn axis_error_turns_one_vector_onto_another() {
+        let (x, z) = (Vector3::x(), Vector3::z());
+        let w = axis_error(&z, &x);
+        assert!((Rotation3::new(w) * z - x).norm() < 1e-15);
+        assert!((axis_error(&z, &-z).norm() - PI).abs() < 1e-15);
+        assert_eq!(axis_error(&x, &x), Vector3::zeros());
     }
 
     #[test]

@@ -35,6 +35,7 @@ use crate::cancel::Cancel;
 use crate::curve::metrics::check_shapes;
 use crate::curve::polygon::{Coefficients, Polygon};
 use crate::curve::shape::Domain;
+use crate::curve::Curve;
 use crate::error::{check_magnitude, Error, Result};
 use crate::geom::{box_distance, horner, norm_robust, V3};
 use crate::scene::boxes::{BoxFilter, RootFilter, ROOTS};
@@ -963,6 +964,37 @@ pub fn min_distance(
         }
         Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
     }
+}
+
+/// A certified lower bound of the distance from the point `p` to the scene (0 inside an
+/// obstacle): the [`min_distance`] lower bound of the segment from `p` to `p` + step·x̂, step
+/// = 1e-10·(1 + max |pᵢ|), as a cubic with λ = 0 and a tolerance of max(step, 1e-12). The
+/// route search's validity checks call it for millions of points, with values already checked.
+///
+/// # Example
+/// ```
+/// use opah_core::scene::{point_bound, Obstacle, Scene, Workspace};
+/// let scene = Scene::new(vec![Obstacle::Point([0.0, 2.0, 0.0])]).unwrap();
+/// let d = point_bound([0.0; 3], &scene, &mut Workspace::new()).unwrap();
+/// assert!(d <= 2.0 && d > 2.0 - 1e-9);
+/// ```
+pub fn point_bound(p: [f64; 3], scene: &Scene, ws: &mut Workspace) -> Result<f64> {
+    if p.iter().any(|v| !v.is_finite()) {
+        return Err(Error::invalid("point", "must be finite"));
+    }
+    let step = 1e-10 * (1.0 + p.iter().fold(0.0_f64, |m, v| m.max(v.abs())));
+    let mut q = p;
+    q[0] += step;
+    let mut flat = [0.0; 12];
+    for i in 0..3 {
+        let d = q[i] - p[i];
+        flat[i] = p[i];
+        flat[3 + i] = p[i] + d / 3.0;
+        flat[6 + i] = p[i] + 2.0 * d / 3.0;
+        flat[9 + i] = q[i];
+    }
+    let curve = Curve::new(Polygon::new(&flat, 3)?, [0.0; 3], Domain::Nonnegative)?;
+    Ok(min_distance(curve.power_coefficients(), scene, step.max(1e-12), ws)?.lower_bound)
 }
 
 /// Paper Algorithm 3 on the raw distance: is the curve at distance ≥ `threshold` from every

@@ -18,6 +18,6 @@ mod test_rng;
 
 pub use clearance::{
     batch_clearance, batch_clearance_cancellable, batch_clearance_per_polygon, margin_check, min_distance,
-    BatchOptions, Clearance, MarginCheck, Workspace, DEFAULT_RELATIVE_TOLERANCE, MAX_PIECES,
+    point_bound, BatchOptions, Clearance, MarginCheck, Workspace, DEFAULT_RELATIVE_TOLERANCE, MAX_PIECES,
 };
 pub use obstacles::{Obstacle, Scene};

@@ -1,0 +1,93 @@
+"""The λ refinement's record against independent values: OP from the numpy reference curve,
+clearance from a dense numpy distance and the certified margin test, the λ box kept open, and
+a scenario whose objective weighs a term beyond the paper's (which needs the curve itself)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import opah
+from opah.curve.reference import ReferenceCurve
+from opah.curve.smoothness import batch_smoothness
+from opah.paper.examples import paper
+from opah.planning.refine import refine
+
+
+def _reference_op(curve, sc) -> float:
+    """Eq. 7, chord-normalised, from the numpy reference metrics; the arc-length jerk (a term
+    beyond the paper) from opah.batch_smoothness, dimension −3 (× D³)."""
+    m = ReferenceCurve(curve.control_points, curve.shape).metrics()
+    d = float(np.linalg.norm(sc.goal - sc.start))
+    terms = {
+        "jerk": m["jerk_energy"] / d**2,
+        "curvature": m["curvature_energy"] * d**2,
+        "distance": m["distance_objective"] / d,
+        "length": m["length"] / d,
+    }
+    op = sum(sc.objective.weight(k) * v for k, v in terms.items())
+    w = sc.objective.weight("arc_jerk")
+    if w:
+        s = batch_smoothness(curve.control_points, np.array([curve.shape]), domain="any")
+        op += w * float(s["arc_jerk"][0]) * d**3
+    return float(op)
+
+
+def _distance(curve, points) -> float:
+    t = np.linspace(0.0, 1.0, 20001)
+    return float(np.linalg.norm(curve.evaluate(t)[:, None] - points[None], axis=2).min())
+
+
+@pytest.mark.parametrize(
+    "weights",
+    [(0.25, 0.25, 0.25, 0.25), {"jerk": 0.4, "length": 0.3, "arc_jerk": 0.3}],
+    ids=["paper", "arc_jerk"],
+)
+def test_the_refinement_improves_on_the_sample_and_every_number_checks_out(weights):
+    sc = paper(1, weights=weights)
+    r = opah.plan(sc, samples=300, seed=2)
+    start = r.best
+    ref = refine(r.scenario, start)
+    sc = r.scenario
+    # The sample's and the classical curve's numbers.
+    assert ref.sample_shape == list(start.shape)
+    assert ref.sample_op == pytest.approx(_reference_op(start, sc), rel=1e-7)
+    assert ref.sample_length == pytest.approx(start.length(), rel=1e-12)
+    cbc = opah.Curve(start.control_points, (0.0, 0.0, 0.0))
+    assert ref.cbc_op == pytest.approx(_reference_op(cbc, sc), rel=1e-7)
+    assert ref.cbc_length == pytest.approx(cbc.length(), rel=1e-12)
+    # The paper's sweep leaves room: SLSQP finds a lower OP that is certified clear.
+    assert ref.improved and ref.iterations >= 1
+    assert ref.op < ref.sample_op
+    curve = ref.curve
+    assert list(curve.shape) == ref.shape
+    np.testing.assert_array_equal(curve.control_points, start.control_points)
+    assert ref.op == pytest.approx(_reference_op(curve, sc), rel=1e-7)
+    assert ref.length == pytest.approx(curve.length(), rel=1e-12)
+    # Strictly inside the (open) λ box.
+    lo, hi = np.asarray(sc.shape_box.low), np.asarray(sc.shape_box.high)
+    assert np.all(np.asarray(ref.shape) > lo) and np.all(np.asarray(ref.shape) < hi)
+    # Clear by the certified test at the margin, and by a dense numpy distance.
+    pts = sc.waypoints
+    assert opah.check_obstacles(
+        curve.control_points, [ref.shape], sc.obstacles, sc.margin, domain="any"
+    )[0]
+    assert _distance(curve, pts) >= sc.margin
+    assert ref.clearance == pytest.approx(_distance(curve, pts), abs=1e-6)
+
+
+def test_a_lower_op_that_is_not_certified_clear_keeps_the_sample(caplog):
+    # Example 1's best sample refined under a margin of 1.8, more than it has (1.79): SLSQP
+    # ends at a lower OP whose curve is not certified clear (the log says so), and the
+    # record keeps the sample: an uncertified curve is never reported.
+    r = opah.plan(paper(1), samples=300, seed=2)
+    sc = r.scenario.replace(margin=1.8)
+    with caplog.at_level("INFO", logger="opah.planning.refine"):
+        ref = refine(sc, r.best)
+    (line,) = [m for m in caplog.messages if m.startswith("refine: SLSQP")]
+    before, after = (float(x) for x in line.split("OP ")[1].split(" (")[0].split(" -> "))
+    assert after < before and line.endswith("(not certified clear)")
+    assert not ref.improved
+    assert ref.shape == ref.sample_shape == list(r.best.shape)
+    assert ref.op == ref.sample_op == pytest.approx(_reference_op(r.best, sc), rel=1e-7)
+    assert ref.curve is r.best
