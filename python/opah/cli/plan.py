@@ -216,23 +216,47 @@ def format_plan(result, top: int = 10) -> str:
     if ran is not None:
         out.append(f"what ran: {ran}")
     budget = result.settings.get("time_budget")
-    if budget is not None:
+    if budget is not None and budget.get("partial"):
+        out.append(
+            f"time budget {budget['seconds']:g} s: the first {budget['partial']:,} samples of "
+            f"block 1 of {budget['blocks_total']} evaluated (a whole block did not fit)"
+        )
+    elif budget is not None:
         out.append(
             f"time budget {budget['seconds']:g} s: {budget['blocks']} of {budget['blocks_total']} "
             f"blocks evaluated" + ("" if budget["complete"] else " (the rest did not fit)")
         )
     t = result.timings
-    work = (
-        f"{len(result.path)} segment(s)"
-        if result.settings.get("family") in ROUTE_FAMILIES and result.path is not None
-        else f"{result.settings.get('curves', 0):,} curves"
-    )
     out.append(
         f"status: {result.status}"
         + (f" — {result.reason}" if result.reason else "")
-        + f"   ({work} in {t.get('total', 0):.2f} s)"
+        + f"   ({work_done(result)} in {t.get('total', 0):.2f} s)"
     )
     return "\n".join(out)
+
+
+def _count(n: int, noun: str) -> str:
+    return f"{n:,} {noun}" + ("" if n == 1 else "s")
+
+
+def work_done(result) -> str:
+    """What the plan evaluated, for its status line: the route's segments; the chord (one
+    curve, certified); a budgeted sweep's curves of the blocks that completed, out of the
+    sweep's total; a full sweep's curves."""
+    s = result.settings
+    family = s.get("family")
+    if family in ROUTE_FAMILIES and result.path is not None:
+        return f"{len(result.path)} segment(s)"
+    if family == "chord":
+        return "the chord: 1 curve"
+    total = int(s.get("curves", 0))
+    budget = s.get("time_budget")
+    if budget is not None and "curves" in budget:
+        done = int(budget["curves"])
+        if done < total:
+            return f"{_count(done, 'curve')} of {total:,} evaluated"
+        return f"{_count(done, 'curve')} evaluated"
+    return _count(total, "curve")
 
 
 #: The route stage's constructions (``settings["family"]``): its result is segments, not a
@@ -254,7 +278,8 @@ def what_ran(result) -> str | None:
     elif family == "chord":
         return "the chord (one certified segment)"
     else:
-        head = f"the {family!r} family ({s.get('curves', 0):,} curves)"
+        budget = s.get("time_budget") or {}
+        head = f"the {family!r} family ({_count(int(budget.get('curves', s.get('curves', 0))), 'curve')})"
     tried = ["the chord (blocked)"]
     if "free" in s:
         tried.append(f"'free' ({result.scenario.samples:,} polygons, no pair clears)")

@@ -33,10 +33,11 @@ def row_polygons(
     return spec.stream.polygons_of(samples)
 
 
-def free_reason(sc: Scenario) -> str:
-    """The one line of an infeasible free sweep."""
+def free_reason(sc: Scenario, samples: int | None = None) -> str:
+    """The one line of an infeasible free sweep (of ``samples`` polygons: default all)."""
+    n = sc.samples if samples is None else samples
     return (
-        f"no pair of the {sc.samples} free polygons (A, B drawn in the "
+        f"no pair of the {n} free polygons (A, B drawn in the "
         f"{region_of(sc).describe()}) keeps the margin {sc.margin:g}; set control_region, "
         "draw more samples, or give via points"
     )
@@ -61,3 +62,43 @@ def cbc_polygons(result) -> np.ndarray:
     if is_free(result.scenario) and result.pair is not None:
         return np.asarray(result.pair.best.control_points, dtype=np.float64)[None]
     return result.scenario.polygons()
+
+
+#: A budgeted free sweep first evaluates this many samples (the start of block 0).
+PREFIX = 1024
+
+
+def prefix_sweep(sc: Scenario, sweep, deadline: float):
+    """(swept, samples evaluated) of a budgeted free sweep whose first block would not
+    complete by ``deadline``, or None to sweep the whole family.
+
+    A free sweep's first n samples are the first n rows of its block 0, whatever the number
+    of samples (:mod:`opah.engine.free_stream`: the block's variates are drawn in order), so
+    a sweep of ``sc`` with n samples evaluates a *partial first block*, the same curves.
+    ``sweep(scenario)`` runs one (the planner's screen, with the deadline). The first
+    :data:`PREFIX` samples are swept and timed; when the whole first block, at that rate,
+    would not fit in the time left, as many samples as fit in 80 % of it are swept instead
+    (the prefix's own result if they do not complete), and that is the sweep's result. A
+    budget that fits the first block sweeps the family as usual (the prefix's few
+    milliseconds are then spent twice)."""
+    import time
+
+    from ..engine.stream import BLOCK_SIZE
+
+    n = min(PREFIX, sc.samples)
+    t0 = time.perf_counter()
+    first = sweep(sc.replace(samples=n))
+    per = (time.perf_counter() - t0) / n
+    if not first.stats["complete"]:
+        return None
+    if n == sc.samples:
+        return first, n
+    left = deadline - time.perf_counter()
+    if per * min(BLOCK_SIZE, sc.samples) < left:
+        return None
+    more = min(int(0.8 * left / per), BLOCK_SIZE - 1, sc.samples)
+    if more > n:
+        bigger = sweep(sc.replace(samples=more))
+        if bigger.stats["complete"]:
+            return bigger, more
+    return first, n

@@ -44,9 +44,10 @@ from .choose import choose
 from .cluster import cluster
 from .diagnose import diagnose
 from .families import RESOLVED_FAMILIES, chord_stage, fallback_family
-from .free_family import free_reason, is_free, row_polygons
+from .free_family import free_reason, is_free, prefix_sweep, row_polygons
 from .ompl_route import check_ends
 from .plan_options import PlanOptions, with_tail
+from .preload import preload_seconds
 from .rank import candidates_table, rank
 from .result import PlanResult
 from .route import check_budget, route_stage
@@ -115,8 +116,12 @@ def plan(
             arm stage tries no candidate after the first once it has passed, and refine
             stops at its next iteration. ``settings["time_budget"]`` records the budget,
             whether every block ran, the (polygon, block) pairs that did and how many kept
-            pairs were certified (``certified``). The result then depends on timing; without a
-            budget it is a pure function of (scenario, samples, seed).
+            pairs were certified (``certified``) and the ``curves`` of the completed blocks.
+            The result then depends on timing; without a budget it is a pure function of
+            (scenario, samples, seed). The budget is the planning's: what the stages import
+            on first use (scipy's clustering and optimisers, OMPL, NLopt) is imported before
+            its clock starts (:func:`opah.planning.preload.preload`, once per process, its
+            seconds in ``timings["preload"]``, outside ``timings["total"]``).
 
     A scenario with ``via`` points, or without point obstacles for the paper's polygons, is
     planned by the route stage instead (:mod:`opah.planning.route`), as is an "auto" one
@@ -128,6 +133,10 @@ def plan(
         A :class:`PlanResult`, the same for any executor. A scenario in which no pair of
         curves clears the obstacles is a result with status "infeasible", not an exception.
     """
+    preloaded = 0.0
+    if check_budget(time_budget) is not None:
+        # What the stages import on first use, before the budget's clock starts (preload).
+        preloaded = preload_seconds()
     t_start = time.perf_counter()
     sc = as_scenario(scenario)
     if samples is not None:
@@ -154,6 +163,7 @@ def plan(
         time_budget=time_budget,
         t_start=t_start,
         t_plan=t_start,
+        preload=preloaded,
     )
     return _plan(sc, o, {})
 
@@ -179,16 +189,22 @@ def _plan(sc, o: PlanOptions, tail: dict, then: Callable | None = None) -> PlanR
     root = o.root(sc)
     timings: dict = {}
     t0 = time.perf_counter()
-    swept = screen(
-        sc,
-        keep=o.keep,
-        sampling=o.sampling,
-        executor=o.executor,
-        threads=o.threads,
-        progress=o.progress,
-        seed=root,
-        deadline=deadline,
-    )
+
+    def sweep(s):
+        return screen(
+            s,
+            keep=o.keep,
+            sampling=o.sampling,
+            executor=o.executor,
+            threads=o.threads,
+            progress=o.progress,
+            seed=root,
+            deadline=deadline,
+        )
+
+    # A budget too short for the free family's first block: a partial first block.
+    partial = prefix_sweep(sc, sweep, deadline) if deadline is not None and is_free(sc) else None
+    swept = sweep(sc) if partial is None else partial[0]
     timings["sweep"] = time.perf_counter() - t0
     settings = {
         "samples": sc.samples,
@@ -210,7 +226,18 @@ def _plan(sc, o: PlanOptions, tail: dict, then: Callable | None = None) -> PlanR
             "blocks": len(swept.stats["done"]),
             "blocks_total": swept.stats["blocks"],
             "done": [list(kb) for kb in swept.stats["done"]],
+            # The curves of the blocks that completed (two per pair): what was evaluated.
+            "curves": 2 * _rows_done(sc.samples, swept.block_size, swept.stats["done"]),
         }
+        if partial is not None and partial[1] < sc.samples:
+            # The first samples of block 0 only: the sweep is not complete.
+            settings["time_budget"].update(
+                complete=False,
+                partial=partial[1],
+                curves=2 * partial[1],
+                blocks=0,
+                blocks_total=-(-sc.samples // swept.block_size),
+            )
     c, best = swept.counts, swept.best
     if c is None or best is None:  # screen() always asks for both reducers
         raise AssertionError("screen() returned no counts or no best pairs")
@@ -257,7 +284,8 @@ def _plan(sc, o: PlanOptions, tail: dict, then: Callable | None = None) -> PlanR
         )
         return finish("infeasible", why)
     if len(best) == 0:
-        why = free_reason(sc) if is_free(sc) else diagnose(sc, root, o.sampling)
+        n = None if partial is None else partial[1]
+        why = free_reason(sc, n) if is_free(sc) else diagnose(sc, root, o.sampling)
         return finish("infeasible", why)
 
     ranked = rank(best)
@@ -350,21 +378,20 @@ def _after_free(asked, o: PlanOptions, reason: str) -> PlanResult:
     return _plan(nxt, o.restarted(budget), tail, then)
 
 
+def _rows_done(samples: int, block_size: int, done) -> int:
+    """The pairs in the (polygon, block) pairs ``done`` of a sweep of ``samples`` pairs per
+    polygon in blocks of ``block_size`` (the last block of a polygon may be short)."""
+    return sum(min(block_size, samples - b * block_size) for _, b in done)
+
+
 #: The share of a time budget the sweep may use; certify, clustering and choice follow.
 SWEEP_SHARE = 0.8
 
 
 def _deadline(t_start: float, budget) -> float | None:
+    # plan() has imported what the later stages need (preload) before the clock started.
     if check_budget(budget) is None:
         return None
-    # The later stages import scipy's and fastcluster's clustering on first use (about a
-    # second in a fresh process): do it now, inside the sweep's share, not after it.
-    import scipy.cluster.hierarchy  # noqa: F401
-
-    try:
-        import fastcluster  # noqa: F401
-    except ImportError:
-        pass
     return t_start + SWEEP_SHARE * float(budget)
 
 

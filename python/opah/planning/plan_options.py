@@ -31,7 +31,8 @@ class PlanOptions:
     arm_options: dict
     time_budget: float | None
     t_start: float  # when this (part of the) plan started: the sweep's deadline counts from it
-    t_plan: float  # when plan() was called: ``timings["total"]`` counts from it
+    t_plan: float  # when plan()'s clock started: ``timings["total"]`` counts from it
+    preload: float = 0.0  # seconds of imports before the clock started (a budget's)
 
     def restarted(self, time_budget: float | None) -> PlanOptions:
         """The options of a fallback family planned now within ``time_budget``."""
@@ -52,7 +53,10 @@ class PlanOptions:
 
     def total(self, timings: dict) -> dict:
         """``timings`` with ``total``: the seconds since :func:`plan` was called."""
-        return {**timings, "total": time.perf_counter() - self.t_plan}
+        out = {**timings, "total": time.perf_counter() - self.t_plan}
+        if self.preload:
+            out["preload"] = self.preload
+        return out
 
 
 def with_tail(settings: dict, tail: dict, sc) -> dict:

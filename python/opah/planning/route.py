@@ -45,7 +45,8 @@ from ..scenario import Scenario
 from .fit import FitError, Segment, line_points, route_segments, via_segments
 from .ompl_route import RouteNotFound, check_ends, route_vertices
 from .result import PlanResult
-from .route_search import anytime_route, shortest_route
+from .route_rank import best_candidate
+from .route_search import anytime_routes, shortest_route
 from .single_cubic import single_segment
 
 log = logging.getLogger(__name__)
@@ -115,7 +116,8 @@ def _energy(segments: list[Segment]) -> float:
 
 
 def _search(sc, need: float, slack: float, seed: int, time_budget, planner):
-    """(route vertices, planner used, seconds it had) for the route stage's search."""
+    """(routes, (planner used, seconds it had)) for the route stage's search: the routes'
+    vertices, in the order the fit takes them."""
     ends = (sc.obstacles, sc.start, sc.goal, need)
     corner = need + slack
     if time_budget is not None:
@@ -124,8 +126,8 @@ def _search(sc, need: float, slack: float, seed: int, time_budget, planner):
         kw: dict[str, Any] = {"vertex_clearance": corner, "time_budget": search, "seed": seed}
         try:
             if planner is None:
-                return anytime_route(*ends, **kw), ("rrtconnect+bitstar", search)
-            return route_vertices(*ends, planner=planner, **kw), (planner, search)
+                return anytime_routes(*ends, **kw), ("rrtconnect+bitstar", search)
+            return [route_vertices(*ends, planner=planner, **kw)], (planner, search)
         except RouteNotFound:
             raise RouteNotFound(
                 f"route: OMPL found no path keeping {need:.6g} from the obstacles within the "
@@ -142,7 +144,7 @@ def _search(sc, need: float, slack: float, seed: int, time_budget, planner):
                 planner="bitstar",
                 work=DEFAULT_ROUTE_WORK,
             )
-            return pts, ("bitstar", DEFAULT_ROUTE_BUDGET)
+            return [pts], ("bitstar", DEFAULT_ROUTE_BUDGET)
         except RouteNotFound:
             if planner == "bitstar":
                 raise
@@ -155,7 +157,40 @@ def _search(sc, need: float, slack: float, seed: int, time_budget, planner):
         planner="rrtconnect",
         work=RESTART_WORK,
     )
-    return pts, ("rrtconnect", DEFAULT_ROUTE_BUDGET)
+    return [pts], ("rrtconnect", DEFAULT_ROUTE_BUDGET)
+
+
+def _fit_routes(sc, routes, need: float, slack: float, t0: float, seconds):
+    """(segments, index of their route, candidates fitted): every route in turn fitted with
+    the blends and, for a route of a few corners, one cubic (the shortest, then the
+    smoothest near it: :func:`~opah.planning.single_cubic.single_segment`), the candidates
+    ranked by :func:`~opah.planning.route_rank.best_candidate`. Under a budget a route is
+    fitted only while time is left (the first always, with its blends), the blends to its
+    end and the single cubic to 95 % of it."""
+    scene = sc.obstacles.core
+    end = None if seconds is None else t0 + seconds
+    deadline = None if seconds is None else t0 + 0.95 * seconds
+    cands: list[tuple[list[Segment], int]] = []
+    failed: FitError | None = None
+    for i, pts in enumerate(routes):
+        if cands and deadline is not None and time.perf_counter() > deadline:
+            break
+        try:
+            cands.append((route_segments(pts, scene, need, slack, deadline=end), i))
+        except FitError as exc:
+            failed = exc
+            continue
+        # A single cubic can follow a route of a few corners at most.
+        if 2 < len(pts) <= 12 and (deadline is None or time.perf_counter() < deadline):
+            single = single_segment(pts, scene, need, deadline=deadline, shortest=True)
+            if single is not None:
+                cands.append(([single], i))
+    if not cands:
+        raise failed or FitError("route: no route to fit")
+    k = best_candidate(
+        [sum(s.length() for s in c) for c, _ in cands], [_energy(c) for c, _ in cands]
+    )
+    return cands[k][0], cands[k][1], len(cands)
 
 
 @dataclass(frozen=True)
@@ -257,28 +292,18 @@ def route_stage(
             settings["family"] = "route"
             slack = _slack(sc, need)
             t1 = time.perf_counter()
-            pts, (used, budget) = _search(sc, need, slack, seed, time_budget, planner)
+            routes, (used, budget) = _search(sc, need, slack, seed, time_budget, planner)
             timings["ompl"] = time.perf_counter() - t1
+            t2 = time.perf_counter()
+            segments, won, fitted = _fit_routes(sc, routes, need, slack, t0, seconds)
             settings["route"] = {
                 "planner": used,
                 "time_budget": budget,
                 "slack": slack,
-                "vertices": pts.tolist(),
+                "vertices": routes[won].tolist(),
+                "routes": len(routes),
+                "fitted": fitted,
             }
-            t2 = time.perf_counter()
-            end = None if seconds is None else t0 + seconds
-            segments = route_segments(pts, scene, need, slack, deadline=end)
-            # A single cubic can follow a route of a few corners at most.
-            deadline = None if seconds is None else t0 + 0.95 * seconds
-            single = (
-                single_segment(pts, scene, need, deadline=deadline)
-                if 2 < len(pts) <= 12 and (deadline is None or time.perf_counter() < deadline)
-                else None
-            )
-            # One optimised cubic replaces the blends when it is smoother (then there is no
-            # join at all); the blends are kept otherwise.
-            if single is not None and single.energy() < _energy(segments):
-                segments = [single]
             timings["fit"] = time.perf_counter() - t2
     except FitError as exc:
         timings["total"] = time.perf_counter() - t0

@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 
 from ..scene.scene import Scene
-from .ompl_route import RouteNotFound, route_vertices, timed_route
+from .ompl_route import RouteNotFound, checkpoint_routes, route_vertices, timed_route
 
-__all__ = ["SOLVE_SHARE", "anytime_route", "shortest_route"]
+__all__ = ["CHECKPOINTS", "SOLVE_SHARE", "anytime_route", "anytime_routes", "shortest_route"]
 
 
 def shortest_route(
@@ -79,8 +79,45 @@ def anytime_route(
     time_budget: float,
     seed: int = 0,
 ) -> np.ndarray:
-    """The shorter of an RRT-Connect route and a BIT* route (:func:`route_vertices`, values
-    already checked), both found **and simplified** within ``time_budget`` seconds in all.
+    """The shortest of :func:`anytime_routes`."""
+    found = anytime_routes(
+        scene,
+        start,
+        goal,
+        clearance,
+        vertex_clearance=vertex_clearance,
+        time_budget=time_budget,
+        seed=seed,
+    )
+    return min(found, key=_length)
+
+
+#: BIT*'s checkpoints in a budget of 0.25 s or more, in validity checks: the default's
+#: search (:data:`opah.planning.route.DEFAULT_ROUTE_WORK`, the same seed and stream), then
+#: twice as many each time.
+CHECKPOINTS = tuple(6000 * 2**k for k in range(12))
+
+
+def anytime_routes(
+    scene: Scene,
+    start: np.ndarray,
+    goal: np.ndarray,
+    clearance: float,
+    *,
+    vertex_clearance: float | None = None,
+    time_budget: float,
+    seed: int = 0,
+) -> list[np.ndarray]:
+    """Routes found **and simplified** within ``time_budget`` seconds in all (values already
+    checked), for the fit to choose from: BIT*'s first (the default's route, when its
+    checkpoint is reached), then RRT-Connect's, then BIT*'s later ones.
+
+    In a budget of 0.25 s or more BIT* (stream 0, as the default's search) reports its route
+    at each of :data:`CHECKPOINTS` it reaches and at the end of its time
+    (:func:`~opah.planning.ompl_route.checkpoint_routes`): its first is the route the plan
+    without a budget fits, so a budget that reaches it has every candidate of the default
+    (and a longer budget every checkpoint of a shorter one). In a shorter budget BIT* (its
+    own stream) reports its route at the end.
 
     RRT-Connect stops at its first solution, which it usually finds quickest; in a budget of
     0.25 s or more each attempt has at most a quarter of it, and one that finds nothing is
@@ -134,7 +171,23 @@ def anytime_route(
     # BIT*'s own route is near its shortest already: simplifying it takes a fraction of what
     # RRT-Connect's took, so it keeps twice that at most, and at most a tenth of the budget.
     solve = end - time.perf_counter() - min(2.0 * simplifying, 0.1 * time_budget)
-    if solve >= 0.1 * time_budget:
+    if long and solve >= 0.1 * time_budget:
+        try:
+            routes = checkpoint_routes(
+                scene,
+                start,
+                goal,
+                clearance,
+                vertex_clearance=vertex_clearance,
+                time_budget=solve,
+                seed=seed,
+                checkpoints=CHECKPOINTS,
+            )
+        except RouteNotFound:
+            routes = []
+        # The default's route first (when its checkpoint was reached), then the shortest.
+        found = routes[:1] + sorted(found + routes[1:], key=_length)
+    elif solve >= 0.1 * time_budget:
         try:
             found.append(
                 timed_route(
@@ -156,7 +209,9 @@ def anytime_route(
             f"time budget of {time_budget:g} s; give it more time (--time-budget) or check "
             "the scene"
         )
-    return min(found, key=_length)
+    if long:
+        return found
+    return sorted(found, key=_length)  # the fit takes them in order while time is left
 
 
 #: In a time budget under 0.25 s, the share of what is left an RRT-Connect attempt may

@@ -6,6 +6,7 @@ the certified clearance (the route stage's alternative to the blends of
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -107,27 +108,72 @@ def single_segment(
     stretch: float = 1.01,
     deadline: float | None = None,
     evaluations: int = SINGLE_EVALUATIONS,
+    shortest: bool = False,
 ) -> Segment | None:
     """The segment of :func:`fit_single` for the route ``pts`` (n, 3) float64 and the scene's
-    core ``scene``."""
+    core ``scene``.
+
+    ``shortest``: first the shortest certified cubic (COBYLA on the length, from the same
+    starts), then the smoothest certified cubic at most ``stretch`` × *its* length (from it
+    first): a route longer than the shortest path (a search stopped early) no longer sets
+    the length. Either phase keeps only certified curves; the second's is returned when it
+    finds one, else the first's."""
     nlopt = _nlopt()
-    a, b = pts[0], pts[-1]
-    # The route's length scales the problem (objective, constraints, steps); ``limit`` is
-    # only the length constraint, so the search does not change with ``stretch``.
     ell = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
-    limit = stretch * ell
     p1, p2 = _least_squares_inner(pts)
     q1, q2 = _least_squares_inner(pts, vertices=True)
-    starts = (
+    starts = [
         np.concatenate([q1, q2, np.zeros(3)]),
         np.concatenate([p1, p2, np.zeros(3)]),
         np.concatenate([_polyline_point(pts, 1 / 3), _polyline_point(pts, 2 / 3), np.zeros(3)]),
+    ]
+    if not shortest:
+        return _optimise(
+            nlopt,
+            pts,
+            scene,
+            clearance_needed,
+            starts,
+            stretch * ell,
+            ell,
+            "energy",
+            deadline,
+            evaluations,
+        )
+    short = _optimise(
+        nlopt, pts, scene, clearance_needed, starts, np.inf, ell, "length", deadline, evaluations
     )
+    if short is None:
+        return None
+    cp = short.control_points
+    first = np.concatenate([cp[1], cp[2], np.asarray(short.shape)])
+    smooth = _optimise(
+        nlopt,
+        pts,
+        scene,
+        clearance_needed,
+        [first],
+        stretch * short.length(),
+        ell,
+        "energy",
+        deadline,
+        evaluations,
+    )
+    return short if smooth is None else smooth
+
+
+def _optimise(
+    nlopt, pts, scene, clearance_needed, starts, limit, ell, objective, deadline, evaluations
+) -> Segment | None:
+    """The best certified segment COBYLA evaluates from the first of ``starts`` that gives
+    one: ``objective`` "energy" (∫κ² ds, length ≤ ``limit``) or "length"."""
+    a, b = pts[0], pts[-1]
     box = np.stack([pts.min(0) - ell, pts.max(0) + ell])
     lower = np.concatenate([box[0], box[0], [-2.9, -2.0, -1.0]])
     upper = np.concatenate([box[1], box[1], [1.0, 2.0, 2.9]])
     memo: dict[bytes, tuple] = {}
-    best: list = [None, np.inf]  # the smoothest certified segment of this start, its ∫κ² ds
+    best: list = [None, np.inf]  # the best certified segment of this start, its objective
+    loose = _LOOSE if math.isfinite(limit) else 0.0
 
     def evaluate(x) -> tuple:
         # (objective, clearance shortfall, length excess), NLopt's form (feasible: ≤ 0).
@@ -140,12 +186,13 @@ def single_segment(
             except OpahError:
                 memo[key] = (1e6, 1.0, 1.0)
             else:
-                e = c.energy() * ell
+                length = c.length()
+                e = c.energy() * ell if objective == "energy" else length / ell
                 gap = (clearance_needed - c.bound(scene)) / ell
-                over = (c.length() - limit) / ell
+                over = (length - limit) / ell if math.isfinite(limit) else -1.0
                 # The optimiser's length bound is looser than the one a kept curve meets:
                 # held to ``limit`` from an infeasible start it often ends nowhere.
-                memo[key] = (e, gap, over - _LOOSE)
+                memo[key] = (e, gap, over - loose)
                 if gap <= 0.0 and over <= 0.0 and e < best[1]:
                     best[:] = [c, e]
         return memo[key]
