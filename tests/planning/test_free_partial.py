@@ -11,7 +11,7 @@ import opah
 from opah.control_region import region_of
 from opah.engine.free_stream import FreeStream
 from opah.engine.stream import BLOCK_SIZE
-from opah.planning.free_family import prefix_sweep
+from opah.planning.free_family import PREFIX, prefix_sweep
 from opah.planning.preload import preload
 
 
@@ -65,8 +65,8 @@ def test_the_prefix_is_skipped_when_the_first_block_fits():
 
     # A minute left: the prefix's rate says the whole first block fits.
     assert prefix_sweep(sc, sweep, time.perf_counter() + 60.0) is None
-    assert calls == [1024]
-    # No time left: the prefix is the result (its 1024 samples).
+    assert calls == [PREFIX]
+    # No time left: the prefix is the result (its PREFIX samples).
     calls.clear()
     got = prefix_sweep(sc, sweep, time.perf_counter())
-    assert got is not None and got[1] == 1024 and calls == [1024]
+    assert got is not None and got[1] == PREFIX and calls == [PREFIX]

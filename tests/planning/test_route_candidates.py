@@ -10,8 +10,9 @@ import pytest
 
 import opah
 from opah.planning.fit import Segment, line_points
-from opah.planning.ompl_route import checkpoint_routes, route_vertices
-from opah.planning.route import DEFAULT_ROUTE_WORK, _slack
+from opah.planning.ompl_checkpoints import checkpoint_routes
+from opah.planning.ompl_route import route_vertices
+from opah.planning.route import DEFAULT_ROUTE_WORK, _energy, _fit_routes, _slack
 from opah.planning.route_rank import LENGTH_SLACK, best_candidate
 from opah.planning.route_search import CHECKPOINTS
 from opah.planning.single_cubic import single_segment
@@ -102,23 +103,37 @@ def test_the_first_checkpoint_route_is_the_defaults():
             assert min(s.bound(sc.obstacles.core) for s in edges) >= need
 
 
-def test_a_budget_is_never_worse_than_the_default():
+def test_more_routes_never_give_a_worse_path():
     # random_spheres' ∫κ² ds had been 15.0 at 5 s against 4.4 at the default: the budgeted
-    # stage fitted one route, the default another. Now a budget that reaches the default's
-    # checkpoint fits the default's route too and ranks every candidate the same way.
+    # stage fitted one route, the default another. A budget that reaches the first
+    # checkpoint has the default's route first (tested above); fitting more routes after it
+    # can only win by the ranking, never lose what the default's route gave.
     sc = opah.examples.scene("random_spheres")
+    need = sc.margin + sc.tool_radius
+    corner = need + _slack(sc, need)
     for seed in (0, 1):
         d = opah.plan(sc, seed=seed)
-        b = opah.plan(sc, seed=seed, time_budget=3.0)
-        assert d.ok and b.ok
-        assert b.settings["route"]["fitted"] >= 2
-        ld, lb = d.path.length(), b.path.length()
-        ed = sum(opah.planning.fit.arc_curvature_energy(c) for c in d.path.segments)
-        eb = sum(opah.planning.fit.arc_curvature_energy(c) for c in b.path.segments)
+        routes = checkpoint_routes(
+            sc.obstacles, sc.start, sc.goal, need, vertex_clearance=corner, time_budget=3.0,
+            seed=seed, checkpoints=CHECKPOINTS[:2],
+        )  # fmt: skip
+        alone, won_alone, _ = _fit_routes(sc, routes[:1], need, corner - need, 0.0, None)
+        every, _, fitted = _fit_routes(sc, routes, need, corner - need, 0.0, None)
+        assert fitted >= len(routes)
+        ld, lb = _path_length(alone), _path_length(every)
+        ed, eb = _energy(alone), _energy(every)
+        # The default's path is the first route's fit, bit for bit.
+        assert ld == d.path.length() and won_alone == 0
         # Smoother, or shorter than the default's path by more than the ranking's slack
         # (then the default's is no longer eligible) — and never longer than it by more.
-        assert eb <= ed * (1 + 1e-9) or lb * (1 + LENGTH_SLACK) < ld, (seed, ed, eb, ld, lb)
+        assert eb <= ed or lb * (1 + LENGTH_SLACK) < ld, (seed, ed, eb, ld, lb)
         assert lb <= ld * (1 + LENGTH_SLACK)
+        for seg in every:
+            assert seg.bound(sc.obstacles.core) >= need
+
+
+def _path_length(segments) -> float:
+    return sum(s.length() for s in segments)
 
 
 def test_best_candidate_is_the_smoothest_nearly_shortest():

@@ -65,7 +65,7 @@ def cbc_polygons(result) -> np.ndarray:
 
 
 #: A budgeted free sweep first evaluates this many samples (the start of block 0).
-PREFIX = 1024
+PREFIX = 256
 
 
 def prefix_sweep(sc: Scenario, sweep, deadline: float):

@@ -40,7 +40,6 @@ __all__ = [
     "PLANNERS",
     "RouteNotFound",
     "check_ends",
-    "checkpoint_routes",
     "find_route",
     "ompl_seed",
     "route_available",
@@ -268,7 +267,7 @@ def timed_route(
     return pts, counts["simplify"]
 
 
-def _search(ob, og, core, a, b, needs, box, limits, planner, simplify, checkpoints=None):
+def _search(ob, og, core, a, b, needs, box, limits, planner, simplify, then=None):
     need, corner = needs
     time_budget, work, deadline = limits
     ends = (tuple(a.tolist()), tuple(b.tolist()))
@@ -311,8 +310,8 @@ def _search(ob, og, core, a, b, needs, box, limits, planner, simplify, checkpoin
         s[i], g[i] = float(a[i]), float(b[i])
     ss.setStartAndGoalStates(s, g)
     ss.setPlanner(og.RRTConnect(si) if planner == "rrtconnect" else og.BITstar(si))
-    if checkpoints is not None:
-        return _checkpoints(ob, og, ss, si, (a, b), counts, time_budget, checkpoints)
+    if then is not None:  # the search run another way (opah.planning.ompl_checkpoints)
+        return then(og, ss, si, (a, b), counts)
     stop = ob.timedPlannerTerminationCondition(float(time_budget))
     if work is not None:
         spent = ob.PlannerTerminationCondition(lambda: counts["states"] + counts["motions"] >= work)
@@ -357,53 +356,6 @@ def _vertices(path, a, b) -> np.ndarray:
     return pts
 
 
-def _checkpoints(ob, og, ss, si, ends, counts, time_budget, checkpoints):
-    """One search continued through ``checkpoints`` (increasing numbers of the search's own
-    validity checks) within ``time_budget`` seconds: the route at each checkpoint reached,
-    copied and simplified with ``simplifyMax`` (its checks are not the search's), then the
-    route at the end of the time. A checkpoint's route is the one a search stopped there
-    (``work=``) gives, so a longer budget's routes include a shorter one's checkpoints."""
-    end = time.perf_counter() + float(time_budget)
-    simplifying = [0]  # the simplifications' checks, kept out of the search's work
-    routes: list[np.ndarray] = []
-
-    def spent() -> int:
-        return counts["states"] + counts["motions"] - simplifying[0]
-
-    def take() -> None:
-        if not ss.haveExactSolutionPath():
-            return
-        before = counts["states"] + counts["motions"]
-        t1 = time.perf_counter()
-        path = og.PathGeometric(ss.getSolutionPath())
-        og.PathSimplifier(si).simplifyMax(path)
-        counts["simplify"] += time.perf_counter() - t1
-        simplifying[0] += counts["states"] + counts["motions"] - before
-        routes.append(_vertices(path, *ends))
-
-    # The planner itself, continued: SimpleSetup.solve would drop the solutions found so far.
-    ss.setup()
-    planner = ss.getPlanner()
-    for work in [*checkpoints, None]:
-        left = end - time.perf_counter()
-        if left <= 0:
-            break
-        stop = ob.timedPlannerTerminationCondition(left)
-        if work is not None:
-            stop = ob.plannerOrTerminationCondition(
-                stop, ob.PlannerTerminationCondition(lambda w=work: spent() >= w)
-            )
-        planner.solve(stop)
-        take()
-        if work is not None and spent() < work:
-            break  # out of time before the checkpoint: that was the route at the end
-    unique: list[np.ndarray] = []
-    for pts in routes:  # BIT* keeps its route until it finds a better one
-        if not any(np.array_equal(pts, q) for q in unique):
-            unique.append(pts)
-    return unique, counts, 0.0
-
-
 # The motion check runs thousands of times per search: it computes in Python floats what
 # Segment.of(line_points(p, q)).bound computes in numpy (the same operations in the same
 # order, so the same bits), without numpy's per-call cost on (3,) arrays.
@@ -424,58 +376,6 @@ def _segment_bound(p: tuple[float, float, float], q: tuple[float, float, float],
         ]
     )
     return _core.clearance(cp, _ZERO3, core, "nonnegative", None)[1]
-
-
-def checkpoint_routes(
-    scene: Scene,
-    a: np.ndarray,
-    b: np.ndarray,
-    need: float,
-    *,
-    vertex_clearance: float | None,
-    time_budget: float,
-    seed: int,
-    stream: int = 0,
-    checkpoints: tuple[int, ...],
-) -> list[np.ndarray]:
-    """The simplified routes of one BIT* search (values already checked, as
-    :func:`route_vertices`) at each of ``checkpoints`` (its validity checks, increasing) it
-    reaches within ``time_budget`` seconds, then at the end of the time; distinct, in order
-    (the first the one :func:`route_vertices` gives with ``work=checkpoints[0]`` and the same
-    seed and stream). Raises :class:`RouteNotFound` when it has none."""
-    ob, og, ou = _ompl()
-    box = scene_bounds(scene, a, b)
-    corner = need if vertex_clearance is None else max(vertex_clearance, need)
-    check_ends(scene, a, b, need)
-    ou.setLogLevel(ou.LOG_NONE)
-    with _OMPL_SEEDING:
-        ou.RNG.setSeed(ompl_seed(seed, stream))
-        routes, counts, _ = _search(
-            ob,
-            og,
-            scene.core,
-            a,
-            b,
-            (need, corner),
-            box,
-            (time_budget, None, None),
-            "bitstar",
-            True,
-            checkpoints=checkpoints,
-        )
-    log.info(
-        "route: OMPL bitstar, %d routes at checkpoints %s, %d state and %d motion checks",
-        len(routes),
-        list(checkpoints),
-        counts["states"],
-        counts["motions"],
-    )
-    if not routes:
-        raise RouteNotFound(
-            f"route: OMPL (bitstar) found no path keeping {need:.6g} from the obstacles "
-            f"within {time_budget:g} s; give it more time (--time-budget) or check the scene"
-        )
-    return routes
 
 
 def check_ends(scene: Scene, start: np.ndarray, goal: np.ndarray, clearance: float) -> None:

@@ -116,12 +116,10 @@ def plan(
             arm stage tries no candidate after the first once it has passed, and refine
             stops at its next iteration. ``settings["time_budget"]`` records the budget,
             whether every block ran, the (polygon, block) pairs that did and how many kept
-            pairs were certified (``certified``) and the ``curves`` of the completed blocks.
-            The result then depends on timing; without a budget it is a pure function of
-            (scenario, samples, seed). The budget is the planning's: what the stages import
-            on first use (scipy's clustering and optimisers, OMPL, NLopt) is imported before
-            its clock starts (:func:`opah.planning.preload.preload`, once per process, its
-            seconds in ``timings["preload"]``, outside ``timings["total"]``).
+            pairs were certified (``certified``) and the ``curves`` evaluated. The result then
+            depends on timing; without a budget it is a pure function of (scenario, samples,
+            seed). What the stages import on first use is imported before the clock starts
+            (:mod:`opah.planning.preload`, ``timings["preload"]``).
 
     A scenario with ``via`` points, or without point obstacles for the paper's polygons, is
     planned by the route stage instead (:mod:`opah.planning.route`), as is an "auto" one
@@ -229,14 +227,10 @@ def _plan(sc, o: PlanOptions, tail: dict, then: Callable | None = None) -> PlanR
             # The curves of the blocks that completed (two per pair): what was evaluated.
             "curves": 2 * _rows_done(sc.samples, swept.block_size, swept.stats["done"]),
         }
-        if partial is not None and partial[1] < sc.samples:
-            # The first samples of block 0 only: the sweep is not complete.
+        if partial is not None and partial[1] < sc.samples:  # the first samples of block 0
+            n, total = partial[1], -(-sc.samples // swept.block_size)
             settings["time_budget"].update(
-                complete=False,
-                partial=partial[1],
-                curves=2 * partial[1],
-                blocks=0,
-                blocks_total=-(-sc.samples // swept.block_size),
+                complete=False, partial=n, curves=2 * n, blocks=0, blocks_total=total
             )
     c, best = swept.counts, swept.best
     if c is None or best is None:  # screen() always asks for both reducers
@@ -379,8 +373,7 @@ def _after_free(asked, o: PlanOptions, reason: str) -> PlanResult:
 
 
 def _rows_done(samples: int, block_size: int, done) -> int:
-    """The pairs in the (polygon, block) pairs ``done`` of a sweep of ``samples`` pairs per
-    polygon in blocks of ``block_size`` (the last block of a polygon may be short)."""
+    """The pairs of the (polygon, block) pairs ``done`` (a polygon's last block may be short)."""
     return sum(min(block_size, samples - b * block_size) for _, b in done)
 
 
@@ -389,7 +382,6 @@ SWEEP_SHARE = 0.8
 
 
 def _deadline(t_start: float, budget) -> float | None:
-    # plan() has imported what the later stages need (preload) before the clock started.
     if check_budget(budget) is None:
         return None
     return t_start + SWEEP_SHARE * float(budget)

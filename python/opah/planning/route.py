@@ -10,18 +10,21 @@ it has no point obstacles to build the paper's candidate polygons from:
   (:mod:`opah.planning.ompl_route`, ``pip install 'opah[route]'``) whose edges keep the
   margin + tool radius from every obstacle and whose inner vertices keep a slack more (the
   room the blends round the corners in), simplified, and the segments fitted along it
-  (:func:`opah.planning.fit.fit_route`, and one cubic, :func:`opah.planning.single_cubic.fit_single`,
-  when that is smoother).
+  (:func:`opah.planning.fit.fit_route`, and one cubic, the shortest then the smoothest near
+  it, :func:`opah.planning.single_cubic.single_segment`); of every route's candidates the
+  smoothest of the nearly shortest wins (:mod:`opah.planning.route_rank`).
 
 Without a time budget the route is BIT* stopped after :data:`DEFAULT_ROUTE_WORK` validity
 checks (RRT-Connect restarts when BIT* found none), so the result is a pure function of
 (scenario, seed) in any process and order (OMPL is reseeded for every search,
 :func:`opah.planning.ompl_route.ompl_seed`). With a budget it is anytime
-(:func:`opah.planning.route_search.anytime_route`), and depends on the clock.
+(:func:`opah.planning.route_search.anytime_routes`: every route found is fitted while time
+is left, the default's first when the budget reaches it), and depends on the clock.
 
 The result's :attr:`~opah.planning.result.PlanResult.path` is the :class:`opah.Path`;
 ``settings["family"]`` says which construction won ("via", "straight" or "route") and
-``settings["route"]`` what OMPL returned.
+``settings["route"]`` what OMPL returned (the vertices of the route whose fit won, how many
+routes were found and how many candidates fitted).
 
 The stage works on the scenario's validated values (its scene's core, its float64 start,
 goal and via points) and calls the core directly: :class:`~opah.planning.fit.Segment` s are
@@ -257,10 +260,10 @@ def route_stage(
         time_budget: seconds for the whole stage. None (default): BIT* for
             :data:`DEFAULT_ROUTE_WORK` validity checks (RRT-Connect restarts if it found
             nothing), simplified, and the fit. A number: the search
-            (:func:`~opah.planning.route_search.anytime_route`) gets all of it but what
-            :func:`_fit_reserve` keeps for the fit (the optimised single cubic stops at 95 %
-            of the budget with the best certified curve so far; the blends take
-            milliseconds).
+            (:func:`~opah.planning.route_search.anytime_routes`) gets all of it but what
+            :func:`_fit_reserve` keeps for the fit (:func:`_fit_routes`: the optimised single
+            cubics stop at 95 % of the budget with the best certified curve so far; the
+            blends take milliseconds).
         planner: "rrtconnect" or "bitstar": only that OMPL planner (without a budget,
             RRT-Connect is the shortest of :data:`DEFAULT_RESTARTS` restarts).
 

@@ -12,7 +12,8 @@ from typing import Any
 import numpy as np
 
 from ..scene.scene import Scene
-from .ompl_route import RouteNotFound, checkpoint_routes, route_vertices, timed_route
+from .ompl_checkpoints import checkpoint_routes
+from .ompl_route import RouteNotFound, route_vertices, timed_route
 
 __all__ = ["CHECKPOINTS", "SOLVE_SHARE", "anytime_route", "anytime_routes", "shortest_route"]
 
@@ -114,7 +115,7 @@ def anytime_routes(
 
     In a budget of 0.25 s or more BIT* (stream 0, as the default's search) reports its route
     at each of :data:`CHECKPOINTS` it reaches and at the end of its time
-    (:func:`~opah.planning.ompl_route.checkpoint_routes`): its first is the route the plan
+    (:func:`~opah.planning.ompl_checkpoints.checkpoint_routes`): its first is the route the plan
     without a budget fits, so a budget that reaches it has every candidate of the default
     (and a longer budget every checkpoint of a shorter one). In a shorter budget BIT* (its
     own stream) reports its route at the end.
