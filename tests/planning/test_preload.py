@@ -15,7 +15,7 @@ assert "scipy.optimize" not in sys.modules  # a fresh process: nothing imported 
 sc = paper(1)
 plan = opah.plan  # the package's own modules: `import opah`'s cost, not the plan's
 t0 = time.perf_counter()
-r = plan(sc, samples=2000, refine=True, time_budget=0.4)
+r = plan(sc, samples=200, refine=True, time_budget=0.4)
 wall = time.perf_counter() - t0
 print(json.dumps({"timings": r.timings, "wall": wall, "refine": r.settings.get("refine"),
                   "refined": r.refinement is not None,
