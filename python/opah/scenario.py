@@ -17,7 +17,7 @@ A scenario is a :class:`Scenario` object or a TOML/JSON file with the same keys:
     # control_region = { type = "box", low = [20, 0, 5], high = [45, 35, 35] }  # "free" only
     # placement = { units = "cm", offset = [0.25, -0.19, 0.13] }  # optional: robot base frame
     # tool = "robotiq_2f85"              # optional: the tool on the Gen3's flange ("none")
-    # tool_orientation = { axis = [1, 0, 0], tolerance = 0.0349 }  # optional: held (rad)
+    # tool_orientation = { axis = [1, 0, 0], tolerance_rad = 0.0349 }  # optional: held
     [[obstacles]]
     type = "point"
     at = [31, 19, 18]
@@ -31,7 +31,7 @@ shipped for it (:func:`opah.robot.shipped_placement`; not written back: the name
 (a name in :data:`opah.robot.tool.TOOLS`, whose TCP then follows the path) and the orientation
 its TCP holds along the motion, in the robot's base frame (an
 :class:`opah.robot.ToolOrientation`: ``axis``, the tool's z axis with the roll free, or a
-whole ``rotation``, and ``tolerance`` in rad, default 2°). The whole-arm stage
+whole ``rotation``, and ``tolerance_rad`` in rad, default 2°). The whole-arm stage
 (:func:`opah.plan` with ``arm_clearance``), :meth:`opah.PlanResult.joint_trajectory` and the
 CLI's ``plan``, ``motion`` and ``report`` use them unless told otherwise.
 

@@ -111,7 +111,7 @@ def tool_field(value, source) -> str | None:
 
 def tool_orientation_field(value, source):
     """The ``tool_orientation`` field: None, an :class:`opah.robot.ToolOrientation` or its
-    table (``axis`` or ``rotation``, and ``tolerance`` in rad), checked as the class does."""
+    table (``axis`` or ``rotation``, and ``tolerance_rad`` in rad), checked as the class does."""
     from .robot.orientation import ToolOrientation
 
     try:

@@ -122,9 +122,18 @@ def test_figures_and_report_commands(tmp_path):
 def test_motion_command_writes_both_trajectories(tmp_path):
     out = tmp_path / "o"
     assert run("plan", "--samples", "200", "--out", str(out), "--quiet").returncode == 0
-    r = run(
-        "motion", str(out / "result.json"), "--out", str(tmp_path / "traj.csv"), "--points", "60"
+    # Example 1's arm enters a point obstacle: refused by the export check, written unchecked.
+    args = (
+        "motion",
+        str(out / "result.json"),
+        "--out",
+        str(tmp_path / "traj.csv"),
+        "--points",
+        "60",
     )
+    r = run(*args)
+    assert r.returncode == 1 and "bracelet_link enters" in r.stderr
+    r = run(*args, "--unchecked")
     assert r.returncode == 0, r.stderr
     assert "(optimal)" in r.stdout and "(its pair)" in r.stdout
     for name in ("traj.csv", "traj_partner.csv"):

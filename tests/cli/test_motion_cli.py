@@ -23,9 +23,16 @@ def result(tmp_path_factory):
     return out / "result.json"
 
 
+# The paper's Example 1 arm enters point obstacle 4 (by micrometres): the export check refuses
+# it (tests/cli/test_motion_check_cli.py). These tests are of the formats: --unchecked.
+
+
 def test_ros2_yaml(result, tmp_path):
     path = tmp_path / "traj.yaml"
-    r = run("motion", str(result), "--format", "ros2", "--points", "40", "--out", str(path))
+    r = run(
+        "motion", str(result), "--format", "ros2", "--points", "40", "--out", str(path),
+        "--unchecked",
+    )  # fmt: skip
     assert r.returncode == 0, r.stderr
     for p in (path, tmp_path / "traj_partner.yaml"):
         msg = yaml.load(p.read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
@@ -56,6 +63,7 @@ def test_kortex_json_and_its_limits(result, tmp_path):
         "40",
         "--out",
         str(path),
+        "--unchecked",
     )
     assert r.returncode == 0, r.stderr
     msg = json.loads(path.read_text())
@@ -102,9 +110,9 @@ def test_a_failing_write_keeps_the_previous_pair(result, tmp_path, monkeypatch, 
         return real(self, *a, **k)
 
     monkeypatch.setattr(pathlib.Path, "write_text", full_disk)
-    rc = main(["motion", str(result), "--points", "40", "--out", str(out)])
+    rc = main(["motion", str(result), "--points", "40", "--out", str(out), "--unchecked"])
     monkeypatch.undo()
     err = capsys.readouterr().err
-    assert rc == 1 and "No space left" in err and len(err.strip().splitlines()) == 1
+    assert rc == 1 and "No space left" in err and err.count("opah: error:") == 1
     assert out.read_text() == "old\n" and partner.read_text() == "old partner\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["t.csv", "t_partner.csv"]

@@ -71,7 +71,7 @@ def test_the_shelf_file_declares_the_gripper_pointing_in():
     sc = opah.Scenario.from_file(SHELF)
     assert sc.tool == "robotiq_2f85"
     held = sc.tool_orientation
-    assert held.axis == (1.0, 0.0, 0.0) and held.tolerance == pytest.approx(np.radians(2), 1e-6)
+    assert held.axis == (1.0, 0.0, 0.0) and held.tolerance_rad == pytest.approx(np.radians(2), 1e-6)
 
 
 def test_the_shelf_is_arm_clear_with_the_gripper_pointing_in(tmp_path):
@@ -85,7 +85,7 @@ def test_the_shelf_is_arm_clear_with_the_gripper_pointing_in(tmp_path):
     assert stage["tool"]["name"] == "robotiq_2f85"
     assert stage["orientation"] == {
         "axis": [1.0, 0.0, 0.0],
-        "tolerance": pytest.approx(np.radians(2), 1e-6),
+        "tolerance_rad": pytest.approx(np.radians(2), 1e-6),
     }
     res = opah.PlanResult.from_json(tmp_path / "result.json")
     robot = res.robot()
@@ -104,9 +104,13 @@ def test_the_shelf_is_arm_clear_with_the_gripper_pointing_in(tmp_path):
     tcp = [end_frame(robot.joints, qi) for qi in traj.q]
     np.testing.assert_allclose(tcp[0][1], res.path.evaluate(0.0), atol=1e-6)  # the TCP's
     z = np.array([rot[:, 2] for rot, _ in tcp])
-    tol = res.scenario.tool_orientation.tolerance  # the file's 0.0349066 rad: 2°, rounded
+    tol = res.scenario.tool_orientation.tolerance_rad  # the file's 0.0349066 rad: 2°, rounded
     assert np.arctan2(np.linalg.norm(np.cross(z, [1, 0, 0]), axis=1), z[:, 0]).max() <= tol
     assert traj.info["orientation_deviation"] <= tol
+    # Exported, it passes the export's own check against the plan's 20 mm.
+    r = run("motion", str(tmp_path / "result.json"), "--out", str(tmp_path / "m.csv"))
+    assert r.returncode == 0, r.stderr
+    assert "checked route" in r.stdout and "(margin 20.0 mm)" in r.stdout
 
 
 def test_without_the_axis_the_gripper_tilts_and_the_shelf_is_refused(tmp_path):

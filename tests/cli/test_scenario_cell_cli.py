@@ -96,7 +96,7 @@ def test_plan_options_override_the_files_cell(tmp_path):
     [
         ("{ axis = [nan, 0, 0] }", "tool_orientation.axis: tool_orientation.axis[0] = nan is not"),
         ("{ axis = [1, 1, 0] }", "tool_orientation.axis: expected a unit vector"),
-        ("{ axis = [0, 0, 1], tolerance = inf }", "tool_orientation.tolerance"),
+        ("{ axis = [0, 0, 1], tolerance_rad = inf }", "tool_orientation.tolerance_rad"),
         ("{ axis = [0, 0, 1], spin = 1 }", "tool_orientation: unknown field"),
     ],
 )

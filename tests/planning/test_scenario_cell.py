@@ -45,14 +45,19 @@ def _scenario(tmp_path, suffix: str, cell: dict, text: str | None = None) -> Sce
 
 @pytest.mark.parametrize("suffix", [".toml", ".json"])
 def test_the_cell_is_read_and_written_back(tmp_path, suffix):
-    cell = {"tool": "robotiq_2f85", "tool_orientation": {"axis": [0, 0.6, -0.8], "tolerance": 0.05}}
-    text = 'tool = "robotiq_2f85"\ntool_orientation = { axis = [0, 0.6, -0.8], tolerance = 0.05 }'
+    cell = {
+        "tool": "robotiq_2f85",
+        "tool_orientation": {"axis": [0, 0.6, -0.8], "tolerance_rad": 0.05},
+    }
+    text = (
+        'tool = "robotiq_2f85"\ntool_orientation = { axis = [0, 0.6, -0.8], tolerance_rad = 0.05 }'
+    )
     sc = _scenario(tmp_path, suffix, cell, text)
     assert sc.tool == "robotiq_2f85"
-    assert sc.tool_orientation == ToolOrientation(axis=(0, 0.6, -0.8), tolerance=0.05)
+    assert sc.tool_orientation == ToolOrientation(axis=(0, 0.6, -0.8), tolerance_rad=0.05)
     back = Scenario.from_file(sc.to_file(tmp_path / f"back{suffix}"))
     assert back == sc and back.tool_orientation == sc.tool_orientation
-    assert sc.to_dict()["tool_orientation"] == {"axis": [0.0, 0.6, -0.8], "tolerance": 0.05}
+    assert sc.to_dict()["tool_orientation"] == {"axis": [0.0, 0.6, -0.8], "tolerance_rad": 0.05}
     line = "  arm cell: tool robotiq_2f85, the tool axis held along (0, 0.6, -0.8) within 2.86°"
     assert line in sc.summary().splitlines()  # 0.05 rad = 2.8648°
 
@@ -61,7 +66,7 @@ def test_a_rotation_and_the_defaults():
     r = np.array([[0.0, 0, 1], [0, 1, 0], [-1, 0, 0]])  # z → +x: pointing forward
     sc = Scenario(**BASE, tool_orientation={"rotation": r.tolist()})
     assert sc.tool is None and sc.tool_orientation.mode == "rotation"
-    assert sc.tool_orientation.tolerance == pytest.approx(math.radians(2), rel=1e-15)
+    assert sc.tool_orientation.tolerance_rad == pytest.approx(math.radians(2), rel=1e-15)
     assert "arm cell: the bare flange, the tool rotation held within 2°" in sc.summary()
     bare = Scenario(**BASE, tool="none")  # "none" is the bare flange, not written back
     assert bare.tool is None and "tool" not in bare.to_dict() and "arm cell" not in bare.summary()
@@ -80,10 +85,14 @@ BAD = [
      "tool_orientation = { axis = [1, 0, 0], roll = 0 }"),
     ({"tool_orientation": {"axis": [True, False, False]}}, "tool_orientation.axis: expected numbers",
      "tool_orientation = { axis = [true, false, false] }"),
-    ({"tool_orientation": {"axis": [1, 0, 0], "tolerance": 0}}, "tool_orientation.tolerance",
-     "tool_orientation = { axis = [1, 0, 0], tolerance = 0 }"),
-    ({"tool_orientation": {"axis": [1, 0, 0], "tolerance": 2}}, "tool_orientation.tolerance",
-     "tool_orientation = { axis = [1, 0, 0], tolerance = 2 }"),
+    ({"tool_orientation": {"axis": [1, 0, 0], "tolerance_rad": 0}}, "tool_orientation.tolerance_rad",
+     "tool_orientation = { axis = [1, 0, 0], tolerance_rad = 0 }"),
+    ({"tool_orientation": {"axis": [1, 0, 0], "tolerance_rad": 2}}, "tool_orientation.tolerance_rad",
+     "tool_orientation = { axis = [1, 0, 0], tolerance_rad = 2 }"),
+    # The name without its unit is refused, pointing at the new one.
+    ({"tool_orientation": {"axis": [1, 0, 0], "tolerance": 0.03}},
+     "tool_orientation.tolerance: the unit is ambiguous; write tool_orientation.tolerance_rad",
+     "tool_orientation = { axis = [1, 0, 0], tolerance = 0.03 }"),
     ({"tool_orientation": {"rotation": np.eye(3).tolist(), "axis": [1, 0, 0]}},
      "tool_orientation: give exactly one of axis and rotation",
      "tool_orientation = { axis = [1, 0, 0], rotation = [[1, 0, 0], [0, 1, 0], [0, 0, 1]] }"),
@@ -107,7 +116,7 @@ def test_a_bad_cell_names_the_file_and_the_field(tmp_path, suffix, cell, match, 
 def test_non_finite_axes_and_tolerances_in_toml(tmp_path, value):
     for text, fld in (
         (f"tool_orientation = {{ axis = [{value}, 0, 0] }}", "tool_orientation.axis"),
-        (f"tool_orientation = {{ axis = [1, 0, 0], tolerance = {value} }}", "tolerance"),
+        (f"tool_orientation = {{ axis = [1, 0, 0], tolerance_rad = {value} }}", "tolerance_rad"),
     ):
         with pytest.raises(ScenarioError, match=f"s.toml: tool_orientation.{fld.split('.')[-1]}"):
             _scenario(tmp_path, ".toml", {}, text)

@@ -107,9 +107,17 @@ def default_plan(tmp_path_factory):
 
 def test_default_plan_exports_to_kortex(default_plan):
     d = default_plan
+    # The paper's Example 1 at its placement: the bracelet enters point obstacle 4, so the
+    # export check refuses it in one line and writes nothing.
     r = run("motion", "result.json", "--format", "kortex", "--out", "t.json", cwd=d)
+    assert r.returncode == 1 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "nothing written: whole arm: bracelet_link enters obstacles[4]" in r.stderr
+    assert "--unchecked" in r.stderr and not list(d.glob("t*.json"))
+    # The format itself fits Kortex: with the check waived, every documented constraint holds.
+    r = run("motion", "result.json", "--format", "kortex", "--out", "t.json", "--unchecked", cwd=d)
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("time-optimal joint motion")
+    assert r.stderr.startswith("opah: warning: --unchecked:")
     result = PlanResult.from_json(d / "result.json")
     for name in ("t.json", "t_partner.json"):
         back, t, q, qd, qdd = read_back(d / name)
@@ -123,7 +131,7 @@ def test_default_plan_exports_to_kortex(default_plan):
 def test_from_prepends_a_move_and_max_accel_overrides(default_plan):
     d = default_plan
     home = "0,15,180,-130,0,55,90"
-    args = ("motion", "result.json", "--format", "kortex", "--from", home)
+    args = ("motion", "result.json", "--format", "kortex", "--from", home, "--unchecked")
     r = run(*args, "--max-accel", "4.94", "--out", "m.json", cwd=d)
     assert r.returncode == 0, r.stderr
     back, t, q, qd, qdd = read_back(d / "m.json")
@@ -177,6 +185,8 @@ def test_a_route_exports_to_kortex(tmp_path, two_legs):
     r = run(*args, "--max-accel", "4.94", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert not (tmp_path / "route_partner.json").exists()  # one motion over both segments
+    # Checked as written (1 ms, time-optimal): the route keeps every link clear of the box.
+    assert "checked route (2 segment(s)" in r.stdout and "every link proved ≥" in r.stdout
     back, t, q, qd, qdd = read_back(tmp_path / "route.json")
     check_documented_constraints(back, t, q, qd, qdd, amax=math.degrees(4.94))
     result = PlanResult.from_json(tmp_path / "result.json")

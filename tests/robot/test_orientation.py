@@ -68,11 +68,11 @@ def test_ik_holds_a_whole_rotation(robot):
 def test_every_time_law_keeps_the_tolerance(robot, law):
     curve = Curve([LINE[0], LINE[10], LINE[20], LINE[30]])
     # 0.05°: through the default 10 waypoints the joint-linear laws turn the tool 0.084°.
-    held = ToolOrientation(axis=X, tolerance=math.radians(0.05))
+    held = ToolOrientation(axis=X, tolerance_rad=math.radians(0.05))
     traj = path_motion(curve, robot, Placement("m"), law, orientation=held)
     z = np.array([f[0][:, 2] for f in _frames(robot, traj.q)])
     worst = _angle(z, X).max()
-    assert worst <= held.tolerance
+    assert worst <= held.tolerance_rad
     assert traj.info["orientation_deviation"] == pytest.approx(worst, abs=1e-9)
     if law != "time_optimal":
         # Waypoints were added to keep it.
@@ -81,7 +81,7 @@ def test_every_time_law_keeps_the_tolerance(robot, law):
 
 def test_a_tolerance_the_law_cannot_keep_is_unreachable(robot):
     curve = Curve([LINE[0], LINE[10], LINE[20], LINE[30]])
-    held = ToolOrientation(axis=X, tolerance=1e-9)
+    held = ToolOrientation(axis=X, tolerance_rad=1e-9)
     with pytest.raises(opah.UnreachableError, match=r"orientation: .* more than its tolerance"):
         path_motion(curve, robot, Placement("m"), "trapezoidal", orientation=held, n_points=20)
 
@@ -116,11 +116,13 @@ def test_cli_motion_with_an_axis_the_arm_cannot_hold_is_one_line(tmp_path, two_l
         ({"axis": "x"}, r"^axis"),
         ({"rotation": np.eye(3) * 2}, r"^rotation: not a rotation matrix"),
         ({"rotation": np.eye(2)}, r"^rotation: expected shape \(3, 3\)"),
-        ({"axis": X, "tolerance": 0.0}, r"^tolerance: expected an angle in \(0, π/2\]"),
-        ({"axis": X, "tolerance": float("nan")}, r"^tolerance"),
-        ({"axis": X, "tolerance": 2.0}, r"^tolerance"),
-        ({"axis": X, "tolerance": "0.1"}, r"^tolerance: expected an angle in rad"),
-        ({"axis": X, "tolerance": 0.1 + 0j}, r"^tolerance: expected an angle in rad"),
+        ({"axis": X, "tolerance_rad": 0.0}, r"^tolerance_rad: expected an angle in \(0, π/2\]"),
+        ({"axis": X, "tolerance_rad": float("nan")}, r"^tolerance_rad"),
+        ({"axis": X, "tolerance_rad": 2.0}, r"^tolerance_rad"),
+        ({"axis": X, "tolerance_rad": "0.1"}, r"^tolerance_rad: expected an angle in rad"),
+        ({"axis": X, "tolerance_rad": 0.1 + 0j}, r"^tolerance_rad: expected an angle in rad"),
+        # Without its unit the name is refused, pointing at the new one.
+        ({"axis": X, "tolerance": 0.1}, r"^tolerance: the unit is ambiguous; write tolerance_rad"),
         ({}, r"exactly one of axis and rotation"),
         ({"axis": X, "rotation": np.eye(3)}, r"exactly one of axis and rotation"),
     ],
@@ -164,9 +166,14 @@ def run(*args, cwd=None):
         (["--tool-axis", "nan,0,0"], "--tool-axis: expected 3 comma-separated numbers"),
         (["--tool-axis", "1,1,0"], "--tool-axis: expected a unit vector"),
         (["--tool-axis", "1,0"], "--tool-axis: expected 3 comma-separated numbers"),
-        (["--tool-axis", "1,0,0", "--tool-axis-tolerance", "0"], "--tool-axis-tolerance"),
-        (["--tool-axis", "1,0,0", "--tool-axis-tolerance", "inf"], "--tool-axis-tolerance"),
-        (["--tool-axis-tolerance", "2"], "--tool-axis-tolerance: needs --tool-axis"),
+        (["--tool-axis", "1,0,0", "--tool-axis-tolerance-deg", "0"], "--tool-axis-tolerance-deg"),
+        (["--tool-axis", "1,0,0", "--tool-axis-tolerance-deg", "inf"], "--tool-axis-tolerance-deg"),
+        (["--tool-axis-tolerance-deg", "2"], "--tool-axis-tolerance-deg: needs --tool-axis"),
+        # The old name, whose unit was ambiguous, points at the new one.
+        (
+            ["--tool-axis", "1,0,0", "--tool-axis-tolerance", "2"],
+            "--tool-axis-tolerance: the unit is ambiguous: write --tool-axis-tolerance-deg",
+        ),
     ],
 )
 def test_cli_bad_axis_is_one_line(tmp_path, extra, match):

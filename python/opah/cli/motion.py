@@ -1,11 +1,15 @@
 """``opah motion``: joint-space motion of a Kinova Gen3 along a plan's pair, or along a
-route's whole path (every segment, one motion)."""
+route's whole path (every segment, one motion). With ``--out``, each motion is checked as
+written (the Gen3's joint limits, the whole arm's clearance from the plan's scene:
+:func:`check_written`) and refused unless it passes or ``--unchecked`` is given."""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
 import math
+import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -13,12 +17,11 @@ import numpy as np
 from .. import _atomic
 from ..errors import OpahError
 from ..planning import PlanResult
-from ..robot import gen3
 from ..robot.export import FORMATS, KORTEX_LIMITS, render
+from ..robot.motion_check import UncheckedMotionWarning, check_motion
 from ..robot.move import prepend_move
-from ..robot.tool import TOOLS
 from .common import add_command, check_out_file, count
-from .orientation import add_orientation_arguments, orientation_from
+from .tool_options import add_tool_arguments, orientation_from, tool_from
 
 LAWS = ("trapezoidal", "jerk-limited", "time-optimal")
 # IK per point takes tens of µs and the samples of a trajectory grow with it: 10⁵ is minutes,
@@ -105,18 +108,7 @@ def add_parser(sub) -> None:
         "rest-to-rest move from there to the path's start (Kortex requires the first point to "
         "be the arm's current position)",
     )
-    p.add_argument(
-        "--tool",
-        choices=("none", *TOOLS),
-        default=None,
-        help="the tool on the flange: its TCP follows the path (default: the tool the plan "
-        "was made with, opah plan --tool, else the scenario's tool; none: the bare flange)",
-    )
-    add_orientation_arguments(
-        p,
-        "instead of the orientation the plan held (opah plan --tool-axis, else the "
-        "scenario's tool_orientation): ",
-    )
+    add_tool_arguments(p)  # overriding the plan's (its arm stage's, else its scenario's)
     p.add_argument(
         "--format",
         choices=FORMATS,
@@ -130,7 +122,43 @@ def add_parser(sub) -> None:
         help="file of the optimal curve's trajectory (the partner's beside it); for a route, "
         "of the whole path's",
     )
+    p.add_argument(
+        "--unchecked",
+        action="store_true",
+        help="write the motion even if it breaks the Gen3's joint limits or the whole-arm "
+        "clearance (by default every motion is checked as written, against the plan's "
+        "scene and its --arm-clearance margin, else 0, and refused if it fails): unsafe, "
+        "for inspection only",
+    )
     p.set_defaults(func=run)
+
+
+def arm_margin(result) -> float:
+    """The whole-arm margin (m) an exported motion must keep: the plan's ``--arm-clearance``,
+    else 0 (no link or tool capsule may touch or enter an obstacle)."""
+    arm = result.settings.get("arm_clearance") or {}
+    return float(arm.get("margin") or 0.0)
+
+
+def check_written(result, robot, names, trajs) -> None:
+    """Checks each motion as it will be written (its law, points, tool and ``--from`` move):
+    the robot's joint limits and the whole arm's clearance from the plan's scene
+    (:func:`opah.robot.check_motion`). Prints each verdict; raises OpahError on the first
+    failure, before anything is written."""
+    margin = arm_margin(result)
+    for name, traj in zip(names, trajs, strict=True):
+        verdict = check_motion(traj, robot, result.scenario.obstacles, margin)
+        if not verdict.ok:
+            fix = (
+                "plan with --arm-clearance to choose an arm-clear pair, "
+                if verdict.limit is None
+                else "keep --max-accel within the Gen3's limits and --from within its joint range, "
+            )
+            raise OpahError(
+                f"{name.strip()}: the motion fails its check, nothing written: "
+                f"{verdict.reason()} ({fix}or --unchecked writes it anyway)"
+            )
+        print(f"  checked {name.strip()}: {verdict.reason()}")
 
 
 def run(args) -> int:
@@ -152,13 +180,12 @@ def run(args) -> int:
     options: dict = {"n_points": args.points}
     if law == "trapezoidal":
         options["accel_fraction"] = args.accel_fraction
-    if args.tool is None:
+    robot = tool_from(args)
+    if robot is None:
         try:
             robot = result.robot()
         except OpahError as exc:
             raise OpahError(f"{args.result}: {exc}") from None
-    else:
-        robot = gen3(tool=None if args.tool == "none" else args.tool)
     vmax, amax = robot.max_velocity, robot.max_acceleration
     if args.max_accel is not None:
         amax = np.full(robot.dof, args.max_accel)
@@ -217,8 +244,21 @@ def run(args) -> int:
         out = Path(args.out)
         files = [out] if route else [out, out.with_name(out.stem + "_partner" + out.suffix)]
         # Validate both before writing either, and replace both together: no half-exported
-        # pair (a full disk while writing leaves the previous files as they were).
-        texts = [render(traj, args.format, robot=robot, limits=limits) for traj in trajs]
+        # pair (a full disk while writing leaves the previous files as they were). The
+        # format's rules first, then the motion check, then the files.
+        with warnings.catch_warnings():  # checked below, or --unchecked says so
+            warnings.simplefilter("ignore", UncheckedMotionWarning)
+            texts = [
+                render(traj, args.format, robot=robot, limits=limits, check=False) for traj in trajs
+            ]
+        if args.unchecked:
+            print(
+                "opah: warning: --unchecked: the motion's joint limits and whole-arm clearance "
+                "are not checked; do not run it on an arm before checking it",
+                file=sys.stderr,
+            )
+        else:
+            check_written(result, robot, names, trajs)
         with _atomic.replacing() as stage:
             for file, text in zip(files, texts, strict=True):
                 stage(file).write_text(text, encoding="utf-8")

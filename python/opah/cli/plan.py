@@ -11,7 +11,6 @@ import numpy as np
 from ..paper.examples import paper
 from ..planning import plan
 from ..planning.ompl_route import RouteNotFound
-from ..robot.tool import TOOLS
 from ..scenario import Scenario
 from .common import (
     EXIT_INFEASIBLE,
@@ -24,7 +23,7 @@ from .common import (
     lam_text,
 )
 from .executor import add_arguments, executor_from
-from .orientation import add_orientation_arguments, orientation_from
+from .tool_options import add_tool_arguments, orientation_from, tool_from
 
 FILES = ("result.json", "candidates.csv")
 
@@ -85,16 +84,7 @@ def add_parser(sub) -> None:
         metavar="N",
         help="with --arm-clearance: try at most N pair candidates (default all)",
     )
-    p.add_argument(
-        "--tool",
-        choices=("none", *TOOLS),
-        help="with --arm-clearance: the tool on the Gen3's flange (its TCP follows the path, "
-        "its capsules are checked with the links); overrides the scenario file's tool "
-        "(default: the file's, else none)",
-    )
-    add_orientation_arguments(
-        p, "with --arm-clearance: ", "the scenario file's tool_orientation (default: the file's)"
-    )
+    add_tool_arguments(p, "with --arm-clearance: ", "the scenario file's")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument(
         "--time-budget",
@@ -311,10 +301,9 @@ def run(args) -> int:
     arm_options: dict = {}
     if args.arm_candidates is not None:
         arm_options["max_candidates"] = args.arm_candidates
-    if args.tool is not None:
-        from ..robot import gen3
-
-        arm_options["robot"] = gen3(tool=None if args.tool == "none" else args.tool)
+    robot = tool_from(args)
+    if robot is not None:
+        arm_options["robot"] = robot
     if given:
         arm_options["orientation"] = held
     if args.time_budget is not None:  # the budget is the planning's, not the imports'

@@ -12,6 +12,7 @@
 - :func:`arm_clearance`: continuous clearance of every link's collision capsules from a scene
   over a motion (:mod:`opah.robot.collision` for the geometry; Gen3 capsules from Kinova's
   collision meshes);
+- :func:`check_motion`: what an export checks first (joint limits, whole-arm clearance);
 - :mod:`opah.robot.export`: CSV, ROS 2 ``JointTrajectory`` YAML, Kortex pre-computed JSON.
 
 Units: m, rad, s. Arrays: C-contiguous float64, points (n, 3).
@@ -24,6 +25,7 @@ from .joint_path import arc_length_points
 from .joint_trajectory import JointTrajectory
 from .model import GEN3_HOME, GEN3_MAX_ACCELERATION, GEN3_MOVEIT_ACCELERATION, Robot, gen3
 from .motion import TIME_LAWS, path_motion
+from .motion_check import MotionCheck, MotionCheckError, check_motion
 from .orientation import ToolOrientation
 from .placement import (
     Placement,
@@ -47,6 +49,8 @@ __all__ = [
     "IKSolution",
     "JointTrajectory",
     "LinkClearance",
+    "MotionCheck",
+    "MotionCheckError",
     "Placement",
     "Robot",
     "Tool",
@@ -56,6 +60,7 @@ __all__ = [
     "URDFJoint",
     "arc_length_points",
     "arm_clearance",
+    "check_motion",
     "find_placement",
     "gen3",
     "jerk_limited",

@@ -106,7 +106,9 @@ class LinkClearance:
 
 
 def _mm(d: float) -> str:
-    return f"{d * 1e3:.1f} mm"
+    # Below 0.05 mm, two significant digits: a depth of 0.01 mm is not "0.0 mm".
+    v = d * 1e3
+    return f"{v:.2g} mm" if 0.0 < abs(v) < 0.05 else f"{v:.1f} mm"
 
 
 def _link_failure(lc: LinkClearance, margin: float) -> str:

@@ -1,7 +1,10 @@
 """Joint trajectories in the forms an arm or ROS takes: CSV, ROS 2 YAML, Kortex JSON.
 
 Each writer validates the trajectory first and raises :class:`ExportError` naming the limit or
-field that is broken, so no file is written for a motion the receiver would reject. Files are
+field that is broken, so no file is written for a motion the receiver would reject; then it
+checks the motion itself (the robot's joint limits and, given the scene, the whole arm's
+clearance: :func:`opah.robot.check_motion`) and raises :class:`~opah.robot.MotionCheckError`
+if it fails (``check=False`` skips that, with a warning). Files are
 written atomically (a temporary file in the same folder, then renamed over the target): a
 reader never sees half a file.
 
@@ -19,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,6 +30,12 @@ import numpy as np
 
 from .. import _atomic
 from ..errors import OpahError
+from .motion_check import (
+    MotionCheckError,
+    UncheckedMotionWarning,
+    check_motion,
+    joint_limit_failure,
+)
 
 FORMATS = ("csv", "ros2", "kortex")
 
@@ -101,33 +111,53 @@ def _check_basic(traj, fmt: str) -> None:
         raise ExportError(f"{fmt}: the first time stamp must be 0, got {t[0]!r}")
 
 
-def _check_positions(traj, robot, fmt: str, unit=1.0, tol=1e-9) -> None:
+def _check_positions(traj, robot, fmt: str, unit=1.0) -> None:
     if robot is None:
         return
-    if list(robot.joint_names) != list(traj.joint_names):
-        raise ExportError(
-            f"{fmt}: the trajectory's joints {traj.joint_names} are not the robot's "
-            f"{robot.joint_names}"
+    why = joint_limit_failure(traj, robot, kinds=("position",), unit=unit)
+    if why is not None:
+        raise ExportError(f"{fmt}: {why}")
+
+
+def _check_motion(traj, fmt: str, robot, scene, margin, placement, check: bool) -> None:
+    """The motion check of :func:`export` (``robot`` default the Gen3), else
+    :class:`~opah.robot.MotionCheckError`; with ``check=False`` an
+    :class:`~opah.robot.motion_check.UncheckedMotionWarning` instead."""
+    if not check:
+        warnings.warn(
+            f"{fmt}: check=False: the motion's joint limits and whole-arm clearance are not "
+            "checked; do not run it on an arm before checking it",
+            UncheckedMotionWarning,
+            stacklevel=4,
         )
-    lo = np.nonzero((traj.q < robot.lower - tol).any(axis=0))[0]
-    hi = np.nonzero((traj.q > robot.upper + tol).any(axis=0))[0]
-    for j in sorted({*lo.tolist(), *hi.tolist()}):
-        k = int(
-            np.argmax((traj.q[:, j] < robot.lower[j] - tol) | (traj.q[:, j] > robot.upper[j] + tol))
-        )
-        raise ExportError(
-            f"{fmt}: position limit of {traj.joint_names[j]} broken at t = {traj.t[k]:.6g} s: "
-            f"{traj.q[k, j] * unit:.6g} outside [{robot.lower[j] * unit:.6g}, "
-            f"{robot.upper[j] * unit:.6g}]"
+        return
+    robot = _default_robot(robot)
+    verdict = check_motion(traj, robot, scene, margin, placement)
+    if not verdict.ok:
+        hint = "" if verdict.limit is None or robot.name != "gen3" else "; robot= if not a Gen3"
+        raise MotionCheckError(
+            f"{fmt}: the motion fails its check, nothing written: {verdict.reason()} "
+            f"(check=False writes it anyway{hint})",
+            verdict,
         )
 
 
-def to_csv(traj, path: str | os.PathLike | None = None, *, robot=None) -> str:
+def to_csv(
+    traj,
+    path: str | os.PathLike | None = None,
+    *,
+    robot=None,
+    scene=None,
+    margin: float = 0.0,
+    placement=None,
+    check: bool = True,
+) -> str:
     """CSV text (columns t, q_<joint>…, qd_<joint>…, qdd_<joint>…; s, rad, rad/s, rad/s²),
-    written to ``path`` when given. Validated: finite, strictly increasing times from 0, and
-    within ``robot``'s position limits when given."""
+    written to ``path`` when given. Validated: finite, strictly increasing times from 0; then
+    the motion check (see :func:`export`)."""
     _check_basic(traj, "csv")
     _check_positions(traj, robot, "csv")
+    _check_motion(traj, "csv", robot, scene, margin, placement, check)
     text = traj.to_csv()
     if path is not None:
         atomic_write_text(path, text)
@@ -148,15 +178,25 @@ def _yaml_list(row) -> str:
 
 
 def to_ros2_yaml(
-    traj, path: str | os.PathLike | None = None, *, robot=None, frame_id: str = ""
+    traj,
+    path: str | os.PathLike | None = None,
+    *,
+    robot=None,
+    frame_id: str = "",
+    scene=None,
+    margin: float = 0.0,
+    placement=None,
+    check: bool = True,
 ) -> str:
     """A ``trajectory_msgs/msg/JointTrajectory`` as YAML: ``header`` (stamp 0, ``frame_id``),
     ``joint_names`` and one point per sample with ``positions`` (rad), ``velocities``
     (rad/s), ``accelerations`` (rad/s²), ``effort`` (empty) and ``time_from_start``
     {sec, nanosec}. Times are rounded to the nanosecond and must stay strictly increasing.
-    Written to ``path`` when given; returns the text."""
+    Written to ``path`` when given; returns the text. The motion check first (see
+    :func:`export`)."""
     _check_basic(traj, "ros2")
     _check_positions(traj, robot, "ros2")
+    _check_motion(traj, "ros2", robot, scene, margin, placement, check)
     ns = np.round(traj.t * 1e9).astype(np.int64)
     if not (np.diff(ns) > 0).all():
         k = int(np.argmin(np.diff(ns)))
@@ -300,6 +340,10 @@ def to_kortex(
     *,
     robot=None,
     limits: KortexLimits = KORTEX_LIMITS,
+    scene=None,
+    margin: float = 0.0,
+    placement=None,
+    check: bool = True,
 ) -> str:
     """The Kortex ``PreComputedJointTrajectory`` (``mode`` position continuity;
     ``trajectory_elements`` with ``joint_angles`` (°), ``joint_speeds`` (°/s),
@@ -308,27 +352,81 @@ def to_kortex(
 
     Continuous joints keep their unwrapped angle (no 360° jumps). Kortex requires the first
     point to equal the arm's current position: start the motion where the arm is
-    (``opah motion --from Q0`` prepends a move from a given configuration). Written to
-    ``path`` when given; returns the text."""
+    (``opah motion --from Q0`` prepends a move from a given configuration). After the Kortex
+    checks, the motion check (see :func:`export`): ``robot``'s own joint limits (the Gen3's
+    by default: raising ``KortexLimits.max_acceleration`` beyond them needs a robot that
+    allows it too, ``gen3(max_acceleration=...)``) and, with ``scene``, the whole arm's
+    ``margin``. Then written to ``path`` when given; returns the text."""
     check_kortex(traj, robot, limits)
+    _check_motion(traj, "kortex", robot, scene, margin, placement, check)
     text = json.dumps(kortex_message(traj), separators=(",", ":")) + "\n"
     if path is not None:
         atomic_write_text(path, text)
     return text
 
 
-def render(traj, fmt: str, *, robot=None, limits: KortexLimits = KORTEX_LIMITS) -> str:
-    """The validated text of ``traj`` in ``fmt`` ("csv", "ros2" or "kortex"), not written."""
-    return export(traj, None, fmt, robot=robot, limits=limits)
+def render(
+    traj,
+    fmt: str,
+    *,
+    robot=None,
+    limits: KortexLimits = KORTEX_LIMITS,
+    scene=None,
+    margin: float = 0.0,
+    placement=None,
+    check: bool = True,
+) -> str:
+    """The validated text of ``traj`` in ``fmt`` ("csv", "ros2" or "kortex"), not written;
+    arguments as :func:`export`."""
+    return export(
+        traj,
+        None,
+        fmt,
+        robot=robot,
+        limits=limits,
+        scene=scene,
+        margin=margin,
+        placement=placement,
+        check=check,
+    )
 
 
-def export(traj, path, fmt: str, *, robot=None, limits: KortexLimits = KORTEX_LIMITS) -> str:
+def export(
+    traj,
+    path,
+    fmt: str,
+    *,
+    robot=None,
+    limits: KortexLimits = KORTEX_LIMITS,
+    scene=None,
+    margin: float = 0.0,
+    placement=None,
+    check: bool = True,
+) -> str:
     """Writes ``traj`` to ``path`` (None: only returns the text) in ``fmt`` ("csv", "ros2" or
-    "kortex"; ``limits`` for "kortex"), after that format's validation."""
+    "kortex"; ``limits`` for "kortex"), after that format's validation and the motion check.
+
+    The motion check (:func:`opah.robot.check_motion`) is of the motion as written, whatever
+    law, points, tool or prepended move made it: every sample within ``robot``'s position,
+    velocity and acceleration limits (default :func:`~opah.robot.gen3`, whose joint names
+    the trajectory must have: give ``robot=`` for another arm, or for the Gen3 with a tool or
+    other limits); with ``scene`` (scenario coordinates, e.g. a plan's
+    ``result.scenario.obstacles``; ``placement`` maps it into the base frame, default the
+    trajectory's ``info["placement"]``, else :class:`~opah.robot.Placement`'s default)
+    every link and tool capsule of ``robot`` proved to keep ``margin`` metres, ≥ 0, over the
+    whole motion (:func:`opah.robot.arm_clearance` in margin mode: certified, continuous
+    between samples, signed; margin 0 rejects touching). Without ``scene`` the whole arm is
+    not checked: only the caller knows the cell. A motion that fails raises
+    :class:`~opah.robot.MotionCheckError` naming the joint or link, the time and by how much;
+    nothing is written. ``check=False`` skips the check (an
+    :class:`~opah.robot.motion_check.UncheckedMotionWarning` says so): unsafe, for inspection
+    only. The format's own rules (Kortex's limits, ROS 2's nanoseconds) are always checked.
+    """
+    kw = {"scene": scene, "margin": margin, "placement": placement, "check": check}
     if fmt == "csv":
-        return to_csv(traj, path, robot=robot)
+        return to_csv(traj, path, robot=robot, **kw)
     if fmt == "ros2":
-        return to_ros2_yaml(traj, path, robot=robot)
+        return to_ros2_yaml(traj, path, robot=robot, **kw)
     if fmt == "kortex":
-        return to_kortex(traj, path, robot=robot, limits=limits)
+        return to_kortex(traj, path, robot=robot, limits=limits, **kw)
     raise OpahError(f"format: expected one of {FORMATS}, got {fmt!r}")

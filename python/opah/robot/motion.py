@@ -64,7 +64,7 @@ def path_motion(
         orientation: what the tool's orientation does along the path: None (free:
             position-only IK), or a :class:`ToolOrientation` (or its dict): its axis (roll
             free) or rotation is solved at every IK point, and the timed motion keeps it
-            within its ``tolerance`` at every sample: the waypoint laws add waypoints
+            within its ``tolerance_rad`` at every sample: the waypoint laws add waypoints
             (2k − 1 at a time, up to all n_points) until it does, and either law raises
             UnreachableError (``reason`` "orientation") when it cannot. "fixed" and
             rotation arrays are solved as :func:`solve_ik` does, without that check.
@@ -120,7 +120,7 @@ def path_motion(
         # Joint-linear segments turn the tool between waypoints: add waypoints until the
         # timed motion keeps the orientation within its tolerance at every sample.
         turn = float(held.deviation(_frames(robot, traj.q)).max())
-        if turn <= held.tolerance:
+        if turn <= held.tolerance_rad:
             traj.info.update(orientation=held, orientation_deviation=turn)
             break
         if k == n:
@@ -144,11 +144,11 @@ def _held(traj, robot, held: ToolOrientation, what: str, n_points: int) -> float
     exceeds the tolerance."""
     dev = held.deviation(_frames(robot, traj.q))
     i = int(np.argmax(dev))
-    if dev[i] > held.tolerance:
+    if dev[i] > held.tolerance_rad:
         raise UnreachableError(
             f"orientation: the timed motion through {what} turns the tool "
             f"{np.degrees(dev[i]):.3f}° from the {held.mode} held at t = {traj.t[i]:.4f} s, "
-            f"more than its tolerance of {np.degrees(held.tolerance):.3f}° (raise n_points, "
+            f"more than its tolerance of {np.degrees(held.tolerance_rad):.3f}° (raise n_points, "
             f"now {n_points}, or the tolerance)",
             reason="orientation",
         )

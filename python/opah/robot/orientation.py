@@ -10,16 +10,19 @@ says what is held, in the robot's base frame:
   degree of freedom more than with a whole rotation (5 equations instead of 6);
 - ``rotation``: the whole TCP frame, a (3, 3) rotation.
 
-IK solves it exactly (to ``rot_tol``); ``tolerance`` (rad) is how far the *timed* motion may
+IK solves it exactly (to ``rot_tol``); ``tolerance_rad`` (radians: the unit is in the name, as
+in files; the CLI's ``--tool-axis-tolerance-deg`` takes degrees) is how far the *timed* motion may
 leave it between IK points: :func:`opah.robot.path_motion` measures the angle at every
 trajectory sample and, for the waypoint time laws (whose joint-linear segments turn the tool
 between waypoints), adds waypoints until it holds.
 
 Example:
     >>> from opah.robot import ToolOrientation
-    >>> o = ToolOrientation(axis=(1, 0, 0), tolerance=0.02)
+    >>> o = ToolOrientation(axis=(1, 0, 0), tolerance_rad=0.02)
     >>> o
-    ToolOrientation(axis=(1.0, 0.0, 0.0), tolerance=0.02)
+    ToolOrientation(axis=(1.0, 0.0, 0.0), tolerance_rad=0.02)
+    >>> o.to_dict()
+    {'tolerance_rad': 0.02, 'axis': [1.0, 0.0, 0.0]}
     >>> ToolOrientation.from_dict(o.to_dict()) == o
     True
 """
@@ -36,8 +39,17 @@ from ..errors import ArrayShapeError, OpahError
 
 __all__ = ["DEFAULT_ORIENTATION_TOLERANCE", "ToolOrientation"]
 
-#: The default ``tolerance``: 2° (rad).
+#: The default ``tolerance_rad``: 2° (rad).
 DEFAULT_ORIENTATION_TOLERANCE = math.radians(2.0)
+
+
+def ambiguous_tolerance(prefix: str = "") -> str:
+    """The one-line refusal of a ``tolerance`` field without its unit."""
+    return (
+        f"{prefix}tolerance: the unit is ambiguous; write {prefix}tolerance_rad (radians; "
+        "e.g. 0.0349066 for 2°)"
+    )
+
 
 #: How far from unit length an axis, or from orthonormal a rotation, may be.
 _UNIT_SLACK = 1e-6
@@ -49,8 +61,9 @@ class ToolOrientation:
     Args:
         axis: (3,) unit vector: the tool's z axis points along it; roll free.
         rotation: (3, 3) rotation matrix (columns: the TCP frame's axes in the base frame).
-        tolerance: the largest angle (rad) the timed motion may leave it by, in (0, π/2];
-            default 2°.
+        tolerance_rad: the largest angle (rad) the timed motion may leave it by, in (0, π/2];
+            default 2°. (``tolerance``, without its unit, is refused: its unit was ambiguous
+            beside the CLI's degrees.)
 
     Exactly one of ``axis`` and ``rotation``. A bad value raises :class:`opah.OpahError`
     naming the field (``prefix`` is put before the field's name, e.g. ``"orientation."``).
@@ -60,10 +73,13 @@ class ToolOrientation:
         self,
         axis=None,
         rotation=None,
-        tolerance: float = DEFAULT_ORIENTATION_TOLERANCE,
+        tolerance_rad: float = DEFAULT_ORIENTATION_TOLERANCE,
         *,
         prefix: str = "",
+        tolerance=None,
     ):
+        if tolerance is not None:
+            raise OpahError(ambiguous_tolerance(prefix))
         if (axis is None) == (rotation is None):
             raise OpahError(
                 f"{prefix.rstrip('.') or 'orientation'}: give exactly one of axis and rotation"
@@ -93,16 +109,16 @@ class ToolOrientation:
                 )
             self.rotation = np.array(r, dtype=np.float64)  # a copy: the caller's may change
             self.rotation.flags.writeable = False
-        name = prefix + "tolerance"
-        if isinstance(tolerance, (str, bytes, complex)):
-            raise OpahError(f"{name}: expected an angle in rad, got {tolerance!r}")
+        name = prefix + "tolerance_rad"
+        if isinstance(tolerance_rad, (str, bytes, complex)):
+            raise OpahError(f"{name}: expected an angle in rad, got {tolerance_rad!r}")
         try:
-            tol = float(tolerance)
+            tol = float(tolerance_rad)
         except (TypeError, ValueError):
-            raise OpahError(f"{name}: expected an angle in rad, got {tolerance!r}") from None
-        if isinstance(tolerance, bool) or not (0.0 < tol <= math.pi / 2):
-            raise OpahError(f"{name}: expected an angle in (0, π/2] rad, got {tolerance!r}")
-        self.tolerance = tol
+            raise OpahError(f"{name}: expected an angle in rad, got {tolerance_rad!r}") from None
+        if isinstance(tolerance_rad, bool) or not (0.0 < tol <= math.pi / 2):
+            raise OpahError(f"{name}: expected an angle in (0, π/2] rad, got {tolerance_rad!r}")
+        self.tolerance_rad = tol
 
     @property
     def mode(self) -> str:
@@ -133,14 +149,14 @@ class ToolOrientation:
 
     def describe(self) -> str:
         """What is held, in words: "the tool axis held along (1, 0, 0) within 2°"."""
-        deg = f"{math.degrees(self.tolerance):.3g}°"
+        deg = f"{math.degrees(self.tolerance_rad):.3g}°"
         if self.axis is not None:
             axis = ", ".join(f"{v:.6g}" for v in self.axis)
             return f"the tool axis held along ({axis}) within {deg}"
         return f"the tool rotation held within {deg}"
 
     def to_dict(self) -> dict:
-        d: dict = {"tolerance": self.tolerance}
+        d: dict = {"tolerance_rad": self.tolerance_rad}
         if self.axis is not None:
             d["axis"] = list(self.axis)
         else:
@@ -154,13 +170,15 @@ class ToolOrientation:
         field in errors)."""
         if not isinstance(d, Mapping):
             raise OpahError(f"{prefix.rstrip('.')}: expected a table, got {type(d).__name__}")
-        unknown = set(d) - {"axis", "rotation", "tolerance"}
+        if "tolerance" in d:
+            raise OpahError(ambiguous_tolerance(prefix))
+        unknown = set(d) - {"axis", "rotation", "tolerance_rad"}
         if unknown:
             raise OpahError(f"{prefix.rstrip('.')}: unknown field(s) {sorted(unknown)}")
         return cls(
             d.get("axis"),
             d.get("rotation"),
-            d.get("tolerance", DEFAULT_ORIENTATION_TOLERANCE),
+            d.get("tolerance_rad", DEFAULT_ORIENTATION_TOLERANCE),
             prefix=prefix,
         )
 
@@ -181,7 +199,7 @@ class ToolOrientation:
 
     def __repr__(self) -> str:
         held = f"axis={self.axis}" if self.axis is not None else f"rotation={self._rounded()}"
-        return f"ToolOrientation({held}, tolerance={self.tolerance:.6g})"
+        return f"ToolOrientation({held}, tolerance_rad={self.tolerance_rad:.6g})"
 
     def _rounded(self) -> list:
         assert self.rotation is not None
