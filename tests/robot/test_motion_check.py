@@ -176,7 +176,7 @@ def test_a_joint_limit_violation_is_refused(tmp_path, robot, kind):
     # The opt-out writes it, every value as the law made it.
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UncheckedMotionWarning)
-        to_csv(tr, path, check=False)
+        to_csv(tr, path, robot=robot, check=False)
     data = np.loadtxt(path, delimiter=",", skiprows=1)
     np.testing.assert_array_equal(data[:, 1:8], tr.q)
 

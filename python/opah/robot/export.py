@@ -156,7 +156,6 @@ def to_csv(
     written to ``path`` when given. Validated: finite, strictly increasing times from 0; then
     the motion check (see :func:`export`)."""
     _check_basic(traj, "csv")
-    _check_positions(traj, robot, "csv")
     _check_motion(traj, "csv", robot, scene, margin, placement, check)
     text = traj.to_csv()
     if path is not None:
@@ -195,7 +194,6 @@ def to_ros2_yaml(
     Written to ``path`` when given; returns the text. The motion check first (see
     :func:`export`)."""
     _check_basic(traj, "ros2")
-    _check_positions(traj, robot, "ros2")
     _check_motion(traj, "ros2", robot, scene, margin, placement, check)
     ns = np.round(traj.t * 1e9).astype(np.int64)
     if not (np.diff(ns) > 0).all():
