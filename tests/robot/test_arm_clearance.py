@@ -405,3 +405,20 @@ def test_stage_never_calls_a_colliding_attempt_clear(robot):
     (attempt,) = res.attempts
     assert res.chosen is None and attempt["status"] == "collides"
     assert "forearm_link enters obstacles[0]" in attempt["reason"]
+
+
+def test_infeasible_reason_names_the_first_tries_and_counts_the_rest():
+    from opah.planning.arm_stage import REASON_ROWS, ArmStageResult
+
+    tries = [
+        {"row": r, "op_sum": 10.0 + r, "status": "collides", "reason": f"link{r} enters"}
+        for r in range(REASON_ROWS + 4)
+    ]
+    why = ArmStageResult(margin=0.01, attempts=tries).reason()
+    assert why.startswith("no pair candidate keeps the arm 10.0 mm clear: row 0 (OP_sum 10): ")
+    assert [f"link{r} enters" in why for r in range(len(tries))] == [True] * REASON_ROWS + [
+        False
+    ] * 4
+    assert why.endswith("and 4 more candidate(s), listed in the result's arm_clearance attempts")
+    few = ArmStageResult(margin=0.01, attempts=tries[:REASON_ROWS]).reason()
+    assert "more candidate" not in few and few.count("; ") == REASON_ROWS - 1

@@ -37,6 +37,10 @@ class ArmCandidate:
     curve: object
 
 
+#: How many candidates :meth:`ArmStageResult.reason` spells out.
+REASON_ROWS = 3
+
+
 @dataclass
 class ArmStageResult:
     """What the stage found.
@@ -62,8 +66,15 @@ class ArmStageResult:
     timings: dict = field(default_factory=lambda: {"arm_motion": 0.0, "arm_clearance": 0.0})
 
     def reason(self) -> str:
-        """Why no candidate was kept (one line per candidate tried)."""
-        lines = [f"row {a['row']} (OP_sum {a['op_sum']:.6g}): {a['reason']}" for a in self.attempts]
+        """Why no candidate was kept: the first :data:`REASON_ROWS` candidates tried, and how
+        many more (every attempt stays in :attr:`attempts`), so a status line stays short."""
+        shown = self.attempts[:REASON_ROWS]
+        lines = [f"row {a['row']} (OP_sum {a['op_sum']:.6g}): {a['reason']}" for a in shown]
+        more = len(self.attempts) - len(shown)
+        if more:
+            lines.append(
+                f"and {more} more candidate(s), listed in the result's arm_clearance attempts"
+            )
         return f"no pair candidate keeps the arm {self.margin * 1e3:.1f} mm clear: " + "; ".join(
             lines
         )
