@@ -15,8 +15,10 @@ import sys
 
 import numpy as np
 import pytest
+from scipy.interpolate import CubicSpline
 
 import opah
+from kortex_proto import check_documented_constraints, read_back
 from opah.robot import Tool, gen3
 
 CELL = {
@@ -124,3 +126,51 @@ def test_bad_joint_input_is_one_line(planned, tmp_path, args, names):
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 1 and len(lines) == 1 and names in lines[0], r.stderr
     assert not out.exists() and not (tmp_path / "m_partner.csv").exists()
+
+
+def _motion(path) -> tuple[np.ndarray, ...]:
+    """(t, q, qd, qdd) of a CSV motion file, read back with numpy."""
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    cols = [[f"{k}_joint_{j}" for j in range(1, 8)] for k in ("q", "qd", "qdd")]
+    return (data["t"], *(np.column_stack([data[c] for c in names]) for names in cols))
+
+
+def test_time_optimal_keeps_the_position_limits_the_ik_reaches(planned, tmp_path):
+    """On this cell the IK holds joint_4 on its lower limit (−2.57 rad, Kinova's URDF) for a
+    stretch of the path. A cubic spline through those points rings past the limit; the
+    time-optimal law's shape-preserving path does not, so the motion exports to CSV and to
+    Kortex through the check, within every limit and at rest at the end."""
+    robot = gen3(tool="robotiq_2f85")
+    best, _ = opah.PlanResult.from_json(planned).joint_trajectory(time_law="time_optimal")
+    q_path = best.info["q_path"]
+    # The premise: the IK points touch the limit, and a cubic spline through them (the points
+    # are evenly spaced in arc length) goes past it.
+    assert q_path[:, 3].min() - robot.lower[3] < 1e-9
+    spline = CubicSpline(np.linspace(0.0, 1.0, len(q_path)), q_path, bc_type="clamped")
+    assert spline(np.linspace(0.0, 1.0, 20001))[:, 3].min() < robot.lower[3] - 1e-6
+
+    out = tmp_path / "m.csv"
+    r = run("motion", str(planned), "--law", "time-optimal", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    assert "checked chord (optimal): within the joint limits" in r.stdout
+    for name in ("m.csv", "m_partner.csv"):
+        t, q, qd, qdd = _motion(tmp_path / name)
+        assert (np.diff(t) > 0).all()
+        assert ((q >= robot.lower) & (q <= robot.upper)).all()
+        assert (np.abs(qd) <= robot.max_velocity).all()
+        assert (np.abs(qdd) <= robot.max_acceleration).all()
+        assert not qd[-1].any() and not qdd[-1].any()
+        # Time-optimal: some joint runs at its velocity or acceleration limit (within 3 %).
+        assert (
+            max(
+                (np.abs(qd) / robot.max_velocity).max(),
+                (np.abs(qdd) / robot.max_acceleration).max(),
+            )
+            > 0.97
+        )
+
+    r = run("motion", str(planned), "--format", "kortex", "--out", str(tmp_path / "k.json"))
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("time-optimal joint motion")
+    for name in ("k.json", "k_partner.json"):
+        check_documented_constraints(*read_back(tmp_path / name))

@@ -234,8 +234,8 @@ def test_path_motion_both_laws(example2_curve):
         np.testing.assert_allclose(ends, pts[[0, -1]], atol=1e-8)
         assert (np.abs(traj.qd) <= robot.max_velocity + 1e-6).all()
         assert (np.abs(traj.qdd) <= robot.max_acceleration + 1e-6).all()
-    # TOPP-RA follows the spline through all 60 IK points: the tool stays on the curve to the
-    # spline's interpolation error (points ~3 mm apart).
+    # TOPP-RA follows the interpolant of all 60 IK points: the tool stays on the curve to its
+    # interpolation error (points ~3 mm apart).
     dev_to = np.linalg.norm(robot.positions(to.q)[:, None] - pts[None], axis=2).min(axis=1)
     assert dev_to.max() < 2e-3
     assert tr.info["path_deviation"] < 0.02
@@ -278,3 +278,26 @@ def test_every_law_ends_at_rest_with_peaks_within_the_limits(law, sampling):
         # Compared as stored: not one ulp over (the limits Kinova's files give).
         assert (np.abs(tr.qd) <= robot.max_velocity).all()
         assert (np.abs(tr.qdd) <= robot.max_acceleration).all()
+
+
+def test_time_optimal_stays_between_waypoints_on_a_limit():
+    """A joint path held on a limit for a stretch (as IK clamps it): the cubic spline through
+    the points rings past the limit, the time-optimal motion stays within the waypoints' range,
+    within the velocity and acceleration limits, and ends at rest."""
+    from scipy.interpolate import CubicSpline
+
+    s = np.linspace(0.0, 1.0, 40)
+    q = np.column_stack([np.minimum(1.5 * np.sin(3 * s), 1.2), 0.5 * s, -np.cos(2 * s)])
+    ss = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))])
+    ss /= ss[-1]
+    ring = CubicSpline(ss, q, bc_type="clamped")(np.linspace(0.0, 1.0, 20001))
+    assert ring[:, 0].max() > 1.2 + 1e-4  # the premise: a cubic spline overshoots
+    v, a = np.array([1.0, 0.8, 1.2]), np.array([2.0, 3.0, 2.5])
+    to = time_optimal(q, max_velocity=v, max_acceleration=a, dt=1e-3)
+    assert (to.q >= q.min(axis=0)).all() and (to.q <= q.max(axis=0)).all()
+    assert to.q[:, 0].max() == 1.2  # reached, not passed
+    assert (np.abs(to.qd) <= v).all() and (np.abs(to.qdd) <= a).all()
+    assert not to.qd[-1].any() and not to.qdd[-1].any()
+    assert max((np.abs(to.qd) / v).max(), (np.abs(to.qdd) / a).max()) > 0.97
+    # q̇ is the derivative of q: a finite difference of the samples agrees (1 ms steps).
+    np.testing.assert_allclose(np.gradient(to.q, to.t, axis=0)[1:-1], to.qd[1:-1], atol=5e-3)

@@ -36,7 +36,7 @@ def _law_text(traj) -> str:
             else "trapezoidal"
         )
     if law == "time_optimal":
-        return "time-optimal (TOPP-RA along the spline through the IK solutions; no stops)"
+        return "time-optimal (TOPP-RA along the PCHIP interpolant of the IK solutions; no stops)"
     if law == "jerk_limited":
         return "jerk-limited (Ruckig, straight joint segments, stops at each waypoint)"
     return html.escape(str(law or "given"))

@@ -51,8 +51,8 @@ def path_motion(
       so the tool leaves the curve between waypoints by ``info["path_deviation"]`` (m).
     - ``"jerk_limited"``: :func:`jerk_limited` (Ruckig) through the same waypoints: the
       same straight joint segments and stops, with bounded jerk (``max_jerk``).
-    - ``"time_optimal"``: :func:`time_optimal` (TOPP-RA) along the spline through all
-      ``n_points`` IK solutions: it never stops on the way.
+    - ``"time_optimal"``: :func:`time_optimal` (TOPP-RA) along the shape-preserving
+      (PCHIP) interpolant of all ``n_points`` IK solutions: it never stops on the way.
 
     Args:
         curve: an :class:`opah.Curve` (2-D curves are placed in z = 0).
@@ -98,7 +98,7 @@ def path_motion(
         traj = toppra_law(q_path, s_norm, vmax, amax, None, robot, n_samples, dt, {})
         traj.info.update(info)
         if held is not None:
-            turn = _held(traj, robot, held, "the spline through the IK points", n_points)
+            turn = _held(traj, robot, held, "the interpolant of the IK points", n_points)
             traj.info.update(orientation=held, orientation_deviation=turn)
         return traj
     n = q_path.shape[0]

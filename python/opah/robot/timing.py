@@ -306,19 +306,23 @@ def _toppra_joint(
     dt: float | None,
 ):
     try:
-        import toppra
         import toppra.algorithm as algo
         import toppra.constraint as constraint
     except ImportError:  # pragma: no cover - toppra is in the `motion` extra
         raise OpahError("time_optimal needs toppra: pip install 'opah[motion]'") from None
-    path = toppra.SplineInterpolator(ss, q_path)
+    from .shape_preserving_path import LeftAccelerationConstraint, ShapePreservingPath
+
+    path = ShapePreservingPath(ss, q_path)
     vlim = np.column_stack([-vmax, vmax])
     alim = np.column_stack([-amax, amax])
     pc_vel = constraint.JointVelocityConstraint(vlim)
     pc_acc = constraint.JointAccelerationConstraint(alim)
-    grid = np.linspace(ss[0], ss[-1], int(gridpoints))
+    pc_left = LeftAccelerationConstraint(alim)
+    # Every waypoint is a grid point (q'' jumps there), each interval split evenly.
+    m = max(1, round((int(gridpoints) - 1) / (len(ss) - 1)))
+    grid = np.append((ss[:-1, None] + np.diff(ss)[:, None] * (np.arange(m) / m)).ravel(), ss[-1])
     inst = algo.TOPPRA(
-        [pc_vel, pc_acc], path, gridpoints=grid, parametrizer="ParametrizeConstAccel"
+        [pc_vel, pc_acc, pc_left], path, gridpoints=grid, parametrizer="ParametrizeConstAccel"
     )
     traj = inst.compute_trajectory(0.0, 0.0)
     if traj is None:
@@ -338,7 +342,9 @@ def _toppra_joint(
         t, c_grid = time_grid(raw * c, n_samples, dt)
         scale = c * c_grid
         law_t = np.minimum(t / scale, raw)
-        q = np.asarray(traj(law_t), dtype=float)
+        # The PCHIP keeps each joint between the waypoints it joins; this undoes the rounding
+        # of its evaluation (≤ a few ulps), so waypoints within the limits give samples within.
+        q = np.clip(np.asarray(traj(law_t), dtype=float), q_path.min(0), q_path.max(0))
         qd = np.asarray(traj(law_t, 1), dtype=float) / scale
         qdd = np.asarray(traj(law_t, 2), dtype=float) / scale / scale  # scale² can overflow
         if (np.abs(qd) <= vmax).all() and (np.abs(qdd) <= amax).all():
@@ -371,18 +377,23 @@ def time_optimal(
     Args:
         path: an :class:`opah.Curve` (scenario coordinates: sampled at ``n_points`` points of
             constant arc-length spacing, mapped by ``placement``, solved by seeded IK), or a
-            (k, dof) joint path (then the path is the cubic spline through it).
+            (k, dof) joint path (then the path is its PCHIP interpolant).
         robot: default :func:`gen3`; placement: default ``Placement()`` (cm, no offset).
         max_velocity, max_acceleration: a number or (dof,); default the robot's limits.
         orientation, q0, ik_options: passed to :meth:`Robot.ik`.
         ss: (k,) path parameter of a joint path, increasing (default: normalised cumulative
             joint-space distance); a curve uses its normalised arc length.
-        gridpoints: TOPP-RA grid size (default max(200, 2 k)).
+        gridpoints: about this many TOPP-RA grid points (default max(200, 2 k)): every
+            waypoint is one and each interval is split evenly, so at least k.
         n_samples, dt: output sampling (default 1000 uniform samples).
 
-    The spline through the joint path starts and ends at rest. Every sample of the result is
-    within the limits: TOPP-RA satisfies them at its grid points and the result is slowed
-    uniformly by ``info["time_scale"]`` ≥ 1 (typically 1 + 1e-4) so that every sample does.
+    The path is the PCHIP interpolant of the joint path (:mod:`.shape_preserving_path`): each
+    joint stays between the two waypoints of every interval, so waypoints within the position
+    limits (as IK gives them, on a limit included) give samples within them. The motion starts
+    and ends at rest. Every sample is within the velocity and acceleration limits: TOPP-RA
+    satisfies them at its grid points (on both sides of each waypoint, where q'' jumps) and the
+    result is slowed uniformly by ``info["time_scale"]`` ≥ 1 (1.0001–1.0015 on the paper's
+    examples at dt = 1 ms, 1.02 on a gripper cell) so that every sample does.
     """
     needs_robot = isinstance(path, Curve) or max_velocity is None or max_acceleration is None
     robot = gen3() if robot is None and needs_robot else robot
