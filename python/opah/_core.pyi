@@ -42,6 +42,7 @@ __all__ = [
     "batch_smoothness_per_polygon",
     "cells_lookup",
     "clearance",
+    "dense_block",
     "epsilon_archive",
     "point_bound",
     "segment_stats",
@@ -191,6 +192,32 @@ def epsilon_archive(
     widths: tuple[float, float, float, float],
     hint: _F64,
 ) -> npt.NDArray[np.int64]: ...
+def dense_block(
+    control_points: _F64,
+    shapes: _F64,
+    scene: SceneCore,
+    tool_radius: float,
+    margin: float,
+    op_terms: list[tuple[int, float | None, float]],
+    summary: bool,
+    cells: tuple[
+        tuple[float, float, float],
+        tuple[float, float, float],
+        npt.NDArray[np.int8],
+        float,
+        float,
+    ]
+    | None = None,
+    archive: tuple[
+        int,
+        npt.NDArray[np.int64],
+        tuple[float, float, float, float],
+        tuple[float, float, float, float],
+        _F64,
+    ]
+    | None = None,
+    cancel: CancelToken | None = None,
+) -> dict[str, npt.NDArray[Any]]: ...
 def stream_shapes_batch(
     entropy: list[int],
     spawn_prefix: list[int],

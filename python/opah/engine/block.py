@@ -9,6 +9,9 @@ values never depend on which other curves share its call.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from types import MappingProxyType
+
 import numpy as np
 
 from ..objectives import TERMS
@@ -33,6 +36,11 @@ class CachedMetrics:
     valid: np.ndarray
     have: np.ndarray
     _metrics: np.ndarray
+    #: What the block's one core call already reduced, by reducer name (opah.engine.dense);
+    #: empty on the stage-by-stage path.
+    core: Mapping = MappingProxyType({})
+    #: (2, n) OP of every valid curve (NaN elsewhere), when that call gave it; else None.
+    op_rows: np.ndarray | None = None
 
     def _compute(self, need: list[np.ndarray]) -> None:
         raise NotImplementedError
@@ -74,7 +82,10 @@ class CachedMetrics:
             need[side] = self._missing(side, rows)
             self._compute(need)
             values = self._metrics[side, rows]
-            op = self.spec.op({name: values[:, j] for j, name in enumerate(self.columns)})
+            if self.op_rows is not None:  # the one core call's OP: the same bits
+                op = self.op_rows[side, rows]
+            else:
+                op = self.spec.op({name: values[:, j] for j, name in enumerate(self.columns)})
             got = cache[side] = (rows, values, op)
         return got
 

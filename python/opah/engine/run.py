@@ -17,6 +17,7 @@ from collections import OrderedDict
 
 from .. import _core
 from ..errors import Cancelled
+from . import dense
 from . import threads as _threads
 from .allocator import restore_dynamic_thresholds
 from .block import BlockData
@@ -90,6 +91,7 @@ def reduce_group(spec: SweepSpec, blocks, reducers, hints=None, cancel=None, swe
     # Small blocks of many polygons run as batches, one core call per stage for all of them
     # (streamed rows go block by block).
     unit = 1 if any(getattr(r, "streams", False) for r in reducers) else spec.batch_blocks
+    req = dense.request(spec, reducers)  # one core call per block, when the reducers allow
     for i in range(0, len(blocks), unit):
         if cancel is not None and cancel.is_cancelled:
             raise Cancelled("the sweep was cancelled")
@@ -97,7 +99,10 @@ def reduce_group(spec: SweepSpec, blocks, reducers, hints=None, cancel=None, swe
         batch = blocks[i : i + unit]
         if len(batch) == 1:
             (k, b) = batch[0]
-            data = (spec.block_class or BlockData)(spec, k, b, hints, cancel)
+            if req is not None:
+                data = dense.dense_block(spec, k, b, req, hints, cancel)
+            else:
+                data = (spec.block_class or BlockData)(spec, k, b, hints, cancel)
         else:
             data = BlockData.batch(spec, batch, hints, cancel)
         parts = [None] * len(reducers)

@@ -12,6 +12,7 @@
 //! - [`geom`]: the one vector type and the one Horner evaluator;
 //! - [`stream`]: the λ draws of a sweep block, bit for bit numpy's;
 //! - [`cells`]: a uniform grid of λ-cells and the lookup of a block's rows in it;
+//! - [`dense_block`]: one sweep block's margin check, metrics, OP, summaries and archive;
 //! - [`reduce`]: what a sweep block reduces to: metric summaries, the ε-dominance archive;
 //! - [`cancel`]: a cancellation token polled by the batch loops;
 //! - [`error`]: the error type.
@@ -19,6 +20,7 @@
 pub mod cancel;
 pub mod cells;
 pub mod curve;
+pub mod dense_block;
 pub mod error;
 pub mod evaluate;
 pub mod geom;

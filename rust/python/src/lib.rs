@@ -9,6 +9,7 @@ mod cancel;
 mod cells;
 mod convert;
 mod curve;
+mod dense_block;
 mod error;
 mod evaluate;
 mod per_polygon;
@@ -35,5 +36,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     smoothness::register(m)?;
     per_polygon::register(m)?;
     reduce::register(m)?;
+    dense_block::register(m)?;
     Ok(())
 }

@@ -3,7 +3,7 @@
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use opah_core::reduce::{batch_segment_stats, epsilon_archive as core_archive, ArchiveInput};
+use opah_core::reduce::{batch_segment_stats, epsilon_archive as core_archive, ArchiveInput, Stats};
 use opah_core::Error;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -11,14 +11,14 @@ use pyo3::types::PyDict;
 use crate::convert::slice;
 use crate::error::to_py;
 
-fn ints<'a>(arr: &'a PyReadonlyArrayDyn<'_, i64>, arg: &str, n: usize) -> PyResult<&'a [i64]> {
+pub fn ints<'a>(arr: &'a PyReadonlyArrayDyn<'_, i64>, arg: &str, n: usize) -> PyResult<&'a [i64]> {
     if arr.shape() != [n] {
         return Err(to_py(Error::shape(arg, format!("({n},)"), format!("{:?}", arr.shape()))));
     }
     arr.as_slice().map_err(|_| to_py(Error::invalid(arg, "the array must be C-contiguous")))
 }
 
-fn rows4<'a>(arr: &'a PyReadonlyArrayDyn<'_, f64>, arg: &str) -> PyResult<&'a [[f64; 4]]> {
+pub fn rows4<'a>(arr: &'a PyReadonlyArrayDyn<'_, f64>, arg: &str) -> PyResult<&'a [[f64; 4]]> {
     let data = slice(arr, arg, "(n, 4)", |s| s.len() == 2 && s[1] == 4)?;
     Ok(data.as_chunks::<4>().0)
 }
@@ -47,10 +47,17 @@ pub fn segment_stats<'py>(
     }
     let stats = py.detach(|| batch_segment_stats(data, rows, &bounds));
     let out = PyDict::new(py);
-    let grid = |f: &dyn Fn(&opah_core::reduce::Stats) -> i64| {
+    set_stats(&out, &stats, segments, rows)?;
+    Ok(out)
+}
+
+/// Puts the segment_stats entries of `stats` ((segment, metric) row-major) into `out`.
+pub fn set_stats(out: &Bound<'_, PyDict>, stats: &[Stats], segments: usize, rows: usize) -> PyResult<()> {
+    let py = out.py();
+    let grid = |f: &dyn Fn(&Stats) -> i64| {
         Array2::from_shape_vec((segments, rows), stats.iter().map(f).collect()).expect("s x C")
     };
-    let gridf = |f: &dyn Fn(&opah_core::reduce::Stats) -> f64| {
+    let gridf = |f: &dyn Fn(&Stats) -> f64| {
         Array2::from_shape_vec((segments, rows), stats.iter().map(f).collect()).expect("s x C")
     };
     out.set_item("count", grid(&|s| s.count).into_pyarray(py))?;
@@ -62,7 +69,7 @@ pub fn segment_stats<'py>(
     out.set_item("sum", gridf(&|s| s.sum.unwrap_or(f64::NAN)).into_pyarray(py))?;
     let mut hist_offsets = vec![0i64];
     let (mut ids, mut counts) = (Vec::new(), Vec::new());
-    for s in &stats {
+    for s in stats {
         for &(id, c) in &s.histogram {
             ids.push(id);
             counts.push(c);
@@ -72,7 +79,7 @@ pub fn segment_stats<'py>(
     out.set_item("hist_offsets", hist_offsets.into_pyarray(py))?;
     out.set_item("hist_ids", ids.into_pyarray(py))?;
     out.set_item("hist_counts", counts.into_pyarray(py))?;
-    Ok(out)
+    Ok(())
 }
 
 /// epsilon_archive(objectives (n, 4), polygon, sample, side (n,) int64, lo (4), widths (4),

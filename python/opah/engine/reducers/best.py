@@ -154,8 +154,11 @@ class BestPairs(Reducer):
         ``rows`` (OP is elementwise: these are the bits :meth:`_evaluate` computes)."""
         if len(rows) <= self.k:
             return rows
-        (v0, _, op0), (v1, _, op1) = (data.valid_metrics(side) for side in (0, 1))
-        op_sum = op0[np.searchsorted(v0, rows)] + op1[np.searchsorted(v1, rows)]
+        if data.op_rows is not None:
+            op_sum = data.op_rows[0, rows] + data.op_rows[1, rows]
+        else:
+            (v0, _, op0), (v1, _, op1) = (data.valid_metrics(side) for side in (0, 1))
+            op_sum = op0[np.searchsorted(v0, rows)] + op1[np.searchsorted(v1, rows)]
         kth = np.partition(op_sum, self.k - 1)[self.k - 1]
         return rows[~(op_sum > kth)]  # NaN sums are kept, as top() orders them last
 

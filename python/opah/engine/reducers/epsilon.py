@@ -175,6 +175,11 @@ class EpsilonFront(Reducer):
     def block(self, data) -> Front:
         # The core keeps few of the block's curves: only those are gathered into a Front.
         cols = [data.columns.index(n) for n in OBJECTIVES]
+        if self.name in data.core:  # the rows the block's one core call kept (side · n + row)
+            kept = data.core[self.name]
+            s, r = np.divmod(kept, data.n)
+            obj = data._metrics[s, r][:, cols]
+            return Front(data.row_polygon[r], data.samples[r], s, obj, data.shapes[s, r])
         rows, obj, side = [], [], []
         for s in (0, 1):
             r, values, _ = data.valid_metrics(s)

@@ -10,6 +10,7 @@ whatever the order of the blocks. Needs metrics of every valid curve: no pruning
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -56,10 +57,18 @@ class MetricStats:
         core computes them, in parallel)."""
         values = np.ascontiguousarray(values, dtype=np.float64)
         d = _core.segment_stats(values, np.ascontiguousarray(offsets, dtype=np.int64))
-        rows = values.shape[0]
+        return cls.of_core(d, lambda j, c: values[c, offsets[j] : offsets[j + 1]])
+
+    @classmethod
+    def of_core(
+        cls, d: Mapping, values: Callable[[int, int], np.ndarray]
+    ) -> list[list[MetricStats]]:
+        """The summaries of ``opah._core.segment_stats``' output ``d``; ``values(j, c)`` gives
+        row c of segment j, read only when the core's sum overflowed."""
+        segments, rows = d["count"].shape
         ho, hid, hc = d["hist_offsets"], d["hist_ids"], d["hist_counts"]
         out = []
-        for j in range(len(offsets) - 1):
+        for j in range(segments):
             row = []
             for c in range(rows):
                 count, nonfinite = int(d["count"][j, c]), int(d["nonfinite"][j, c])
@@ -68,7 +77,7 @@ class MetricStats:
                     continue
                 total = float(d["sum"][j, c])
                 if math.isnan(total):  # an intermediate overflow: math.fsum says so
-                    v = values[c, offsets[j] : offsets[j + 1]]
+                    v = values(j, c)
                     total = math.fsum(v[np.isfinite(v)].tolist())
                 h0, h1 = ho[j * rows + c], ho[j * rows + c + 1]
                 hist = LogHistogram(
@@ -151,6 +160,17 @@ class MetricSummary(Reducer):
         # Per (polygon, block) of the data, its valid curves: side 0's, then side 1's (the
         # order of the exact per-block sums is part of the result's definition).
         cols = [data.columns.index(n) for n in METRICS]
+        if self.name in data.core:  # the block's one core call summarised its valid curves
+
+            def column(j: int, c: int) -> np.ndarray:  # only on an overflowed sum
+                tables = [data.valid_metrics(side) for side in (0, 1)]
+                if c == len(cols):
+                    return np.concatenate([op for _, _, op in tables])
+                return np.concatenate([v[:, cols[c]] for _, v, _ in tables])
+
+            ((k, _),) = data.pairs
+            (one,) = MetricStats.of_core(data.core[self.name], column)
+            return {k: dict(zip(SUMMARY_METRICS, one, strict=True))}
         tables = [data.valid_metrics(side) for side in (0, 1)]
         values = np.concatenate(
             [np.concatenate([v[:, cols].T, op[None]]) for _, v, op in tables], axis=1
