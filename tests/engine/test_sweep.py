@@ -269,6 +269,20 @@ def test_histogram_merges_exactly_and_brackets_values(xs, rnd):
     assert whole.quantile(0.5) == pytest.approx(q, rel=1.0 / SUB)
 
 
+@pytest.mark.parametrize("sigma", [0.05, 1.0, 40.0])
+def test_histograms_of_a_sweeps_spans_merge_to_the_whole(sigma):
+    # Narrow spans take the dense count, wide ones np.unique: both give the whole's buckets.
+    rng = np.random.default_rng(5)
+    x = rng.lognormal(0.0, sigma, 20_000)
+    x = np.concatenate([x[np.isfinite(x) & (x > 0)], np.zeros(3)])
+    whole = LogHistogram.of(x)
+    total = LogHistogram()
+    for part in np.array_split(rng.permutation(x), 9):
+        total = LogHistogram.of(part).merge(total)
+    assert total == whole and total.zeros == 3
+    assert total.ids.dtype == total.counts.dtype == np.int64
+
+
 def test_seed_sequence_and_int_seed(scenario):
     a = opah.sweep(scenario, 300, seed=3, reducers=("counts", "best"), keep=5)
     b = opah.sweep(

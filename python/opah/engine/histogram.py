@@ -56,10 +56,24 @@ class LogHistogram:
         )
 
     def merge(self, other: LogHistogram) -> LogHistogram:
-        ids, inv = np.unique(np.concatenate([self.ids, other.ids]), return_inverse=True)
+        zeros, negatives = self.zeros + other.zeros, self.negatives + other.negatives
+        a, b = self, other
+        if not len(a.ids) or not len(b.ids):
+            one = b if not len(a.ids) else a
+            return LogHistogram(one.ids.copy(), one.counts.copy(), zeros, negatives)
+        lo, hi = int(min(a.ids[0], b.ids[0])), int(max(a.ids[-1], b.ids[-1]))
+        if hi - lo < 4 * (len(a.ids) + len(b.ids)) + 4096:
+            # A dense count over the span (a metric spans a few octaves): each side's ids are
+            # distinct, and every stored count is > 0, so the nonzero buckets are the union.
+            dense = np.zeros(hi - lo + 1, np.int64)
+            dense[a.ids - lo] += a.counts
+            dense[b.ids - lo] += b.counts
+            nz = np.flatnonzero(dense)
+            return LogHistogram(nz + lo, dense[nz], zeros, negatives)
+        ids, inv = np.unique(np.concatenate([a.ids, b.ids]), return_inverse=True)
         counts = np.zeros(len(ids), np.int64)
-        np.add.at(counts, inv, np.concatenate([self.counts, other.counts]))
-        return LogHistogram(ids, counts, self.zeros + other.zeros, self.negatives + other.negatives)
+        np.add.at(counts, inv, np.concatenate([a.counts, b.counts]))
+        return LogHistogram(ids, counts, zeros, negatives)
 
     @property
     def total(self) -> int:
