@@ -7,6 +7,11 @@ is the argument's path (``"obstacles[1].radius"``) and ``exc.loc`` the same as a
 names and 0-based indices (``("obstacles", 1, "radius")``; ``("shapes", 1, 1)`` for λ2 of row
 1). Errors raised in Python leave them at their defaults, ``None`` and ``()``."""
 
+import os
+import sys
+import types
+import warnings
+
 from ._core import (
     ArrayShapeError,
     Cancelled,
@@ -71,3 +76,26 @@ __all__ = [
     "ScenarioError",
     "UnreachableError",
 ]
+
+
+_PACKAGE = os.path.dirname(os.path.abspath(__file__)) + os.sep
+
+
+def _inside(frame: types.FrameType) -> bool:
+    return os.path.abspath(frame.f_code.co_filename).startswith(_PACKAGE)
+
+
+def warn_caller(message: str) -> None:
+    """Issues an :class:`OpahWarning` attributed to the first frame outside the opah package:
+    the caller's own line, however deep inside opah the input was read (a direct ``Mesh(...)``,
+    ``Obstacle.from_dict``, a scenario file), which no fixed ``stacklevel`` gets right. Code
+    generated at run time (a dataclass's ``__init__``, file ``<string>``) that opah called
+    counts as opah's."""
+    frame: types.FrameType | None = sys._getframe(0)
+    level = 1
+    while frame is not None and (
+        _inside(frame)
+        or (frame.f_code.co_filename.startswith("<") and frame.f_back and _inside(frame.f_back))
+    ):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(message, OpahWarning, stacklevel=level)

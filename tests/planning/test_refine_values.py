@@ -77,13 +77,14 @@ def test_the_refinement_improves_on_the_sample_and_every_number_checks_out(weigh
 
 
 def test_a_lower_op_that_is_not_certified_clear_keeps_the_sample(caplog):
-    # Example 1's best sample refined under a margin of 1.8, more than it has (1.79): SLSQP
-    # ends at a lower OP whose curve is not certified clear (the log says so), and the
-    # record keeps the sample: an uncertified curve is never reported.
+    # Example 1's best sample refined under a margin of 1.8, more than it has (1.79), for one
+    # SLSQP iteration: it ends at a lower OP whose curve is not yet clear (the log says so),
+    # and the record keeps the sample: an uncertified curve is never reported. (Three
+    # iterations reach a certified clear curve of lower OP.)
     r = opah.plan(paper(1), samples=300, seed=2)
     sc = r.scenario.replace(margin=1.8)
     with caplog.at_level("INFO", logger="opah.planning.refine"):
-        ref = refine(sc, r.best)
+        ref = refine(sc, r.best, maxiter=1)
     (line,) = [m for m in caplog.messages if m.startswith("refine: SLSQP")]
     before, after = (float(x) for x in line.split("OP ")[1].split(" (")[0].split(" -> "))
     assert after < before and line.endswith("(not certified clear)")

@@ -1,10 +1,17 @@
 """Continuous refinement of the optimal λ (beyond the paper, docs/design.md §2).
 
 Starting from the chosen curve's λ, scipy's SLSQP minimises OP(λ) over the sampling box
-subject to clearance(λ) ≥ margin. OP is evaluated with the single-curve metrics (tight
+subject to clearance(λ) ≥ margin + δ. OP is evaluated with the single-curve metrics (tight
 quadrature); gradients are forward differences (OP is smooth in λ; the clearance is a
 minimum over obstacles, piecewise smooth). The refined λ is kept only if its clearance is
 certified (the same margin test as the sweep) and its OP is lower than the sample's.
+
+Where the constraint binds, SLSQP ends on its boundary, up to ~1e-13 on either side, and the
+certified test reports clearances within its tolerance (1e-9 × the polygon's size) of the
+margin invalid; so the constraint asks for a cushion δ = 1e-7 × the polygon's size (plus
+1e-10 × the coordinates' and the margin's magnitude, where rounding raises that tolerance),
+and the refined curve ends δ clear, its OP higher than the constrained optimum's by about
+δ × the constraint's multiplier.
 """
 
 from __future__ import annotations
@@ -52,6 +59,8 @@ def refine(
         one = np.array([lam], dtype=np.float64)
         return float(_core.batch_clearance(p, one, scene, "any", rho, margin)[0])
 
+    size = float(np.max(np.linalg.norm(p[:, None] - p[None], axis=2)))
+    cushion = 1e-7 * size + 1e-10 * max(float(np.max(np.abs(p))), sc.margin)
     x0 = np.asarray(start.shape)
     f0 = op_of(x0)
     res = minimize(
@@ -59,7 +68,7 @@ def refine(
         x0,
         method="SLSQP",
         bounds=bounds,
-        constraints=[{"type": "ineq", "fun": lambda x: clear_of(x) - sc.margin}],
+        constraints=[{"type": "ineq", "fun": lambda x: clear_of(x) - (sc.margin + cushion)}],
         options={"maxiter": maxiter, "ftol": 1e-12},
         callback=stop_at(deadline),
     )

@@ -5,14 +5,13 @@ Vertices are (n, 3) float64, faces (m, 3) integer vertex indices.
 
 from __future__ import annotations
 
-import warnings
 from fractions import Fraction
 
 import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from ..errors import OpahError, OpahWarning
+from ..errors import OpahError, warn_caller
 
 
 def closed_oriented(faces: np.ndarray) -> bool:
@@ -152,11 +151,9 @@ def mesh_solid(v: np.ndarray, f: np.ndarray, solid: bool | None, where: str):
     kept = drop_degenerate(v, f)
     if kept is not None:
         first = f[degenerate_faces(v, f)][0].tolist()
-        warnings.warn(
+        warn_caller(
             f"{where}dropped {len(f) - len(kept)} faces of zero area (repeated or collinear "
-            f"vertices, e.g. {first}); the mesh is closed without them, so it is solid",
-            OpahWarning,
-            stacklevel=4,
+            f"vertices, e.g. {first}); the mesh is closed without them, so it is solid"
         )
         f = kept
     e = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
@@ -171,10 +168,8 @@ def mesh_solid(v: np.ndarray, f: np.ndarray, solid: bool | None, where: str):
         detail = f"the mesh is not closed ({' and '.join(what)})"
         if solid:
             raise OpahError(f"solid: {where}{detail}, so it has no inside")
-        warnings.warn(
-            f"{where}{detail}: only its surface is an obstacle (pass solid=False to say so)",
-            OpahWarning,
-            stacklevel=4,
+        warn_caller(
+            f"{where}{detail}: only its surface is an obstacle (pass solid=False to say so)"
         )
         return f, False
     if closed_oriented(f) and outward(v, f):
@@ -196,11 +191,9 @@ def mesh_solid(v: np.ndarray, f: np.ndarray, solid: bool | None, where: str):
             "cannot repair them"
         )
     flipped = int(np.sum(np.any(fixed != f, axis=1)))  # fix_normals reverses faces in place
-    warnings.warn(
+    warn_caller(
         f"{where}{flipped} of the {len(f)} faces of the closed mesh were wound against "
-        "their neighbours or inside out; repaired (faces reoriented with trimesh)",
-        OpahWarning,
-        stacklevel=4,
+        "their neighbours or inside out; repaired (faces reoriented with trimesh)"
     )
     return fixed, True
 

@@ -126,9 +126,10 @@ pub fn epsilon_archive(input: &ArchiveInput<'_>, hint: &[[f64; 4]]) -> Vec<usize
     let mut culls = Dominators::new(&by);
     // The least row of each box under the order within a box: rows sorted by box (then row),
     // and of each run of equal boxes the least under that order. The boxes are then in
-    // lexicographic order.
-    let mut keyed: Vec<([u64; 4], u32)> =
-        (0..n).filter(|&i| !culls.dominate(&boxes[i])).map(|i| (boxes[i].map(order_key), i as u32)).collect();
+    // lexicographic order. The row is a usize: a u32 would save nothing (the key's alignment
+    // pads it to 40 bytes either way) and would wrap past 2³² rows.
+    let mut keyed: Vec<([u64; 4], usize)> =
+        (0..n).filter(|&i| !culls.dominate(&boxes[i])).map(|i| (boxes[i].map(order_key), i)).collect();
     keyed.sort_unstable();
     let within = |i: usize, j: usize| {
         cmp(scaled[i], scaled[j])
@@ -140,7 +141,6 @@ pub fn epsilon_archive(input: &ArchiveInput<'_>, hint: &[[f64; 4]]) -> Vec<usize
     };
     let mut rows: Vec<usize> = Vec::new();
     for (t, &(key, i)) in keyed.iter().enumerate() {
-        let i = i as usize;
         match rows.last_mut() {
             Some(last) if t > 0 && keyed[t - 1].0 == key => {
                 if within(i, *last).is_lt() {
@@ -187,6 +187,12 @@ mod tests {
             widths: [1.0; 4],
         };
         epsilon_archive(&input, hint)
+    }
+
+    #[test]
+    fn a_row_index_of_full_width_costs_no_memory_in_the_sort_keys() {
+        // Why the keys carry a usize row, not a u32 (which wrapped past 2³² rows).
+        assert_eq!(std::mem::size_of::<([u64; 4], usize)>(), std::mem::size_of::<([u64; 4], u32)>());
     }
 
     #[test]
