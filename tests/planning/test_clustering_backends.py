@@ -66,8 +66,9 @@ def test_scipy_without_fastcluster(z, caplog, monkeypatch):
     caplog.set_level(logging.DEBUG, logger="opah.planning.clustering")
     linkage(z[:50])
     assert [r.getMessage() for r in caplog.records] == ["ward linkage of 50 curves with scipy"]
-    with pytest.raises(OpahError, match="fastcluster is not installed"):
+    with pytest.raises(OpahError) as e:
         linkage(z[:50], backend="fastcluster")
+    assert str(e.value) == "backend: fastcluster is not installed"
 
 
 def test_bad_backend(z):

@@ -11,8 +11,8 @@ differences (h = 1e-5; the truncation error, ~h² × the third derivative, is be
 At the refined λ the KKT conditions of min OP subject to clearance ≥ margin hold: ∇OP = μ ∇g
 with μ > 0 (a stationary point of OP alone would have ∇OP = 0; here |∇OP| ≈ 0.65), and OP is
 higher at every nearby point of the constraint surface. Tolerances: the refinement asks for a
-cushion δ = 1e-7 × the polygon's size (2.7e-6 here) above the margin, so the clearance lies in
-[margin, margin + 1e-5]; SLSQP (ftol 1e-12) and the differences leave ∇OP − μ∇g below 3e-6 of
+cushion δ = 1e-7 × the polygon's size (2.7e-6 here) above the margin, so the clearance is
+margin + δ; SLSQP (ftol 1e-12) and the differences leave ∇OP − μ∇g below 3e-6 of
 |∇OP| (measured); 1e-4 is allowed.
 """
 
@@ -86,8 +86,12 @@ def test_the_refinement_ends_on_the_clearance_constraint_at_the_constrained_opti
     assert ref.op == pytest.approx(op(x), rel=1e-9)
     lo, hi = np.asarray(sc.shape_box.low), np.asarray(sc.shape_box.high)
     assert np.all(x > lo + 0.1) and np.all(x < hi - 0.1)  # no bound is active
-    # On the margin: certified clear, within the cushion of it by the dense distance.
-    assert MARGIN <= g(x) <= MARGIN + 1e-5
+    # On the margin plus the cushion δ (from numpy: the largest control-point distance and
+    # the largest coordinate), to 1e-9: SLSQP ends 1.3e-10 from its constraint's boundary
+    # (measured), and δ's magnitude term is 3.7e-9 here.
+    size = float(np.max(np.linalg.norm(p[:, None] - p[None], axis=2)))
+    delta = 1e-7 * size + 1e-10 * max(float(np.abs(p).max()), MARGIN)
+    assert g(x) - MARGIN == pytest.approx(delta, abs=1e-9)
     assert ref.clearance == pytest.approx(g(x), abs=1e-7)
     assert opah.check_obstacles(p, [ref.shape], sc.obstacles, MARGIN, domain="any")[0]
     # KKT: ∇OP = μ ∇g, μ > 0, and ∇OP far from 0 (the constraint binds).

@@ -92,3 +92,27 @@ def test_a_lower_op_that_is_not_certified_clear_keeps_the_sample(caplog):
     assert ref.shape == ref.sample_shape == list(r.best.shape)
     assert ref.op == ref.sample_op == pytest.approx(_reference_op(r.best, sc), rel=1e-7)
     assert ref.curve is r.best
+
+
+def test_a_refinement_that_reaches_the_box_stays_inside_the_open_box():
+    # Example 2's refined λ2 ends on the sampling box's lower end, which the paper's box
+    # leaves open: it must stay strictly inside, a hair (1e-9 × the span) from it, and OP
+    # must really fall towards that end there (a numpy central difference of the reference
+    # OP: the bound is active, not an accident of where SLSQP stopped).
+    r = opah.plan(paper(2), samples=500)
+    sc = r.scenario
+    ref = refine(sc, r.best)
+    assert ref.improved
+    lo, hi = np.asarray(sc.shape_box.low), np.asarray(sc.shape_box.high)
+    lam = np.asarray(ref.shape)
+    assert np.all(lam > lo) and np.all(lam < hi)
+    hair = 1e-9 * (hi - lo)
+    at_low = np.abs(lam - lo) <= 2 * hair
+    assert at_low.tolist() == [False, True, False]
+    cp = ref.curve.control_points
+    h = 1e-4
+    step = np.array([0.0, h, 0.0])
+    up = _reference_op(opah.Curve(cp, tuple(lam + step), domain="any"), sc)
+    down = _reference_op(opah.Curve(cp, tuple(lam - step), domain="any"), sc)
+    assert (up - down) / (2 * h) > 1e-3  # 2.0e-3 (OP differences ~4e-7, exact to ~1e-12)
+    opah.Curve(cp, ref.shape)  # a curve of the default (open) domain
