@@ -68,3 +68,12 @@ def test_a_curve_of_the_wrong_type_is_named():
     with pytest.raises(OpahError) as e:
         opah.clearance(A.control_points, POINTS)
     assert str(e.value) == "curve: expected an opah.Curve or an opah.Path, got ndarray"
+
+
+def test_check_obstacles_defaults_to_the_papers_margin_of_one_half():
+    # A's curve lies in z = 0 and ends at (2, 2, 0): a point at height h above that end is
+    # exactly h away (a hand calculation: the distance is √(h² + its planar distance²)).
+    shapes = np.array([A.shape])
+    for h, clear in ((0.4, False), (0.6, True), (1.0, True)):
+        point = np.array([[2.0, 2.0, h]])
+        assert opah.check_obstacles(A.control_points, shapes, point).tolist() == [clear], h
