@@ -77,3 +77,18 @@ def test_check_obstacles_defaults_to_the_papers_margin_of_one_half():
     for h, clear in ((0.4, False), (0.6, True), (1.0, True)):
         point = np.array([[2.0, 2.0, h]])
         assert opah.check_obstacles(A.control_points, shapes, point).tolist() == [clear], h
+
+
+def test_check_obstacles_names_a_bad_margin():
+    shapes, point = np.array([A.shape]), np.array([[2.0, 2.0, 1.0]])
+    for margin, message in (
+        (-1, "margin: must be ≥ 0, got -1.0"),
+        (
+            1e60,
+            "margin = 1e60 exceeds 1e50 in magnitude: distances would overflow float64 "
+            "(rescale the scene's units)",
+        ),
+    ):
+        with pytest.raises(OpahError) as e:
+            opah.check_obstacles(A.control_points, shapes, point, margin)
+        assert str(e.value) == message
