@@ -9,6 +9,7 @@ import pytest
 
 import opah
 from opah.control_region import region_of
+from opah.engine.free_block import FreeSweepSpec
 from opah.engine.free_stream import FreeStream
 from opah.engine.stream import BLOCK_SIZE
 from opah.planning.free_family import PREFIX, prefix_sweep
@@ -51,8 +52,16 @@ def test_free_at_50_ms_returns_a_certified_path():
         best = r.pair.best
         lower = opah.clearance(best, sc.obstacles, sc.tool_radius).lower_bound
         assert lower >= sc.margin
-        # Its polygon is one of the samples drawn: regenerated from the stream, it matches.
-        assert r.pair.best.control_points[0].tolist() == list(sc.start)
+        # Its polygon is one of the samples drawn: regenerated from the stream, it matches
+        # (within the partial block's first n rows when the block was cut short).
+        stream = FreeSweepSpec.of(r.scenario, np.random.SeedSequence(seed)).stream
+        if "partial" in tb:
+            rows = stream.draw(0)[1][: tb["partial"]]
+        else:  # whole blocks: as many as the curves evaluated fill
+            blocks = -(-tb["curves"] // (2 * BLOCK_SIZE))
+            rows = np.concatenate([stream.draw(b)[1] for b in range(blocks)])
+        same = np.all(rows == best.control_points, axis=(1, 2))
+        assert same.sum() == 1, "the best curve's polygon is not a drawn row of block 0"
 
 
 def test_the_prefix_is_skipped_when_the_first_block_fits():
