@@ -26,7 +26,8 @@ also prints what the ε-Pareto front adds (on against off), in wall and CPU.
 
 ``--polygons N`` runs the many-polygons case: ``candidates="permutations"`` over N random
 points (N·(N−1) polygons × 10 pairs), against the same number of curves over 10 polygons
-(both ``plan``, in-process on 2 threads), in wall and CPU seconds.
+(both ``plan``, in-process on 2 threads), in wall and CPU seconds; then, apart, what reading
+each result's CBC table costs (its columns are computed on first read).
 
 Every CPU figure is user + sys of the process, all its threads: on a shared machine the CPU
 ratio is the steadier one. Each row prints the 1-minute load average.
@@ -262,9 +263,15 @@ def polygons_child(points: int) -> None:
     out: dict = {"points": points, "polygons": m}
     for name, sc in (("few", few), ("many", many)):
         t, c = time.perf_counter(), _cpu()
-        opah.plan(sc, threads=2)
+        r = opah.plan(sc, threads=2)
         out[name] = time.perf_counter() - t
         out[name + "_cpu"] = _cpu() - c
+        # The CBC table's columns are computed on first read (the report and the JSON read
+        # them, a plan does not): timed apart.
+        t, c = time.perf_counter(), _cpu()
+        dict(r.cbc.items())
+        out[name + "_cbc"] = time.perf_counter() - t
+        out[name + "_cbc_cpu"] = _cpu() - c
     out["load"] = os.getloadavg()[0]
     print(json.dumps(out))
 
@@ -377,7 +384,9 @@ def main() -> None:
             f"permutations over {p['points']} points: {p['polygons']:,} polygons × 10 pairs in "
             f"{p['many']:.2f} s (cpu {p['many_cpu']:.2f} s); the same curves over 10 polygons "
             f"{p['few']:.2f} s (cpu {p['few_cpu']:.2f} s): {p['many'] / p['few']:.2f}× wall, "
-            f"{p['many_cpu'] / p['few_cpu']:.2f}× cpu (load {p['load']:.1f})"
+            f"{p['many_cpu'] / p['few_cpu']:.2f}× cpu (load {p['load']:.1f}); reading the "
+            f"CBC table afterwards: {p['many_cbc']:.2f} s (cpu {p['many_cbc_cpu']:.2f} s) against "
+            f"{p['few_cbc']:.3f} s"
         )
         rows.append(p)
     print(json.dumps(rows))

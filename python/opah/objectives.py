@@ -289,6 +289,22 @@ class Objective:
         """
         if control_points is not None:
             metrics = self.complete(metrics, control_points, shapes)
+        return self._op(metrics, one_curve=False)
+
+    def op_each(self, metrics: Mapping[str, np.ndarray]) -> np.ndarray:
+        """(S,) OP of S curves, each with the bits :meth:`op` gives it alone (its metrics as
+        floats, summed in the one-curve order), in one vectorised pass: for tables of one
+        curve per polygon (the CBC's). ``metrics``: (S,) columns, every weighted term's.
+
+        >>> obj = Objective([0.25, 0.25, 0.25, 0.25], 2.0)
+        >>> m = {n: np.array([0.1, 7.0, 3.3]) for n in METRICS}
+        >>> each = obj.op_each(m)
+        >>> all(each[k] == obj.op({n: float(v[k]) for n, v in m.items()}) for k in range(3))
+        True
+        """
+        return np.asarray(self._op(metrics, one_curve=True), dtype=float)
+
+    def _op(self, metrics, one_curve: bool):
         primary = [i for i, t in enumerate(self.terms) if t.source == PRIMARY]
         raw = np.stack(
             [np.asarray(metrics[self.terms[i].metric], dtype=float) for i in primary], axis=-1
@@ -303,8 +319,8 @@ class Objective:
         # ((O_J + O_κ) + O_d) + O_L; a batch's rows in two lanes, the even-indexed terms and
         # the odd-indexed ones each in order, then added: (O_J + O_d) + (O_κ + O_L).
         parts = [raw[..., j] * self.values[i] for j, i in enumerate(primary)]
-        if np.ndim(raw) == 1:
-            op = np.float64(0.0)
+        if np.ndim(raw) == 1 or one_curve:
+            op = np.float64(0.0) if np.ndim(raw) == 1 else np.zeros(raw.shape[:-1])
             for part in parts:
                 op = op + part
         else:

@@ -194,3 +194,18 @@ def test_op_sums_in_the_orders_earlier_versions_rounded_in():
         )
         one = sc.objective.op({n: float(v[k]) for n, v in met.items()})
         assert one == ((t[k, 0] + t[k, 1]) + t[k, 2]) + t[k, 3]
+
+
+@pytest.mark.parametrize(
+    "weights",
+    [[0.3, 0.2, 0.15, 0.35], {"jerk": 0.2, "length": 0.5, "arc_jerk": 0.2, "max_curvature": 0.1}],
+)
+@pytest.mark.parametrize("normalize", ["chord", "none"])
+def test_op_each_row_is_the_one_curve_op(weights, normalize):
+    # The CBC table's OP: many curves at once, each with the bits of the one-curve sum (which
+    # differs from a batch's two-lane sum in the last bit for some rows).
+    sc, _, _, met = _metrics(200)
+    obj = sc.replace(weights=weights, normalize=normalize).objective
+    got = obj.op_each(met)
+    want = np.array([obj.op({n: float(v[k]) for n, v in met.items()}) for k in range(200)])
+    np.testing.assert_array_equal(got.view(np.int64), want.view(np.int64))

@@ -159,10 +159,15 @@ class BlockData(CachedMetrics):
         self._setup(spec, list(pairs), hints, cancel)
         self.polygon = None
         self.shapes = spec.stream.batch_shapes(self.pairs)
-        both = self.shapes.reshape(2 * self.n, 3)
-        clear = spec.evaluate_rows(
-            np.concatenate([self.row_polygon, self.row_polygon]), both, clearance=True
+        # Each pair's two curves side by side: one run per polygon in the core, not two (the
+        # values are per curve, whichever rows share the call).
+        n = self.n
+        order = np.arange(2 * n).reshape(2, n).T.reshape(-1)
+        got = spec.evaluate_rows(
+            np.repeat(self.row_polygon, 2), self.shapes.reshape(2 * n, 3)[order], clearance=True
         )["clearance"]
+        clear = np.empty(2 * n)
+        clear[order] = got
         self._finish(clear)
         return self
 
@@ -171,14 +176,16 @@ class BlockData(CachedMetrics):
         self.cancel = cancel  # an opah.CancelToken: a running core call stops within a chunk
         self.pairs = pairs
         self.hints = dict(hints or {})
-        rows = [spec.stream.block_rows(b) for _, b in pairs]
-        self.segments = np.cumsum([0, *(n for _, n in rows)]).astype(np.int64)
-        self.samples = np.concatenate(
-            [np.arange(first, first + n, dtype=np.int64) for first, n in rows]
+        # Vectorised (Stream.block_rows of every block): a batch holds hundreds of blocks.
+        kb = np.array(pairs, np.int64).reshape(-1, 2)
+        st = spec.stream
+        first = kb[:, 1] * st.block_size
+        counts = np.minimum(st.block_size, st.samples - first)
+        self.segments = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        self.samples = np.arange(self.segments[-1], dtype=np.int64) - np.repeat(
+            self.segments[:-1] - first, counts
         )
-        self.row_polygon = np.repeat(
-            np.array([k for k, _ in pairs], np.int64), np.diff(self.segments)
-        )
+        self.row_polygon = np.repeat(kb[:, 0], counts)
 
     def _finish(self, clear: np.ndarray) -> None:
         n = self.n
@@ -209,39 +216,48 @@ class BlockData(CachedMetrics):
         if self.polygon is not None:
             met = self.spec.batch_metrics(self.control_points, shapes, cancel=self.cancel)
         else:
-            rows = np.concatenate([self.row_polygon[r] for r in need])
-            met = self.spec.evaluate_rows(rows, shapes, metrics=True, cancel=self.cancel)
+            # In row order, so that a polygon's rows of both sides are one run in the core.
+            order = np.argsort(np.concatenate(need), kind="stable")
+            rows = self.row_polygon[np.concatenate(need)[order]]
+            got = self.spec.evaluate_rows(rows, shapes[order], metrics=True, cancel=self.cancel)
+            met = {}
+            for name in self.columns:
+                met[name] = np.empty(len(order))
+                met[name][order] = got[name]
         cols = np.stack([met[name] for name in self.columns], axis=1)
         self._metrics[0, need[0]] = cols[: counts[0]]
         self._metrics[1, need[1]] = cols[counts[0] :]
         for side, r in enumerate(need):
             self.have[side, r] = True
 
-    def _batch_bound(self) -> np.ndarray:
-        """(n,) the OP bound of the pairs of a batch, every polygon in one core call."""
+    def _batch_bound(self, rows: np.ndarray) -> np.ndarray:
+        """(len(rows),) the OP bound of the pairs ``rows`` of a batch, every polygon in one
+        core call: only those pairs (the valid ones, a fraction of a batch's), each pair's two
+        curves side by side (one run per polygon). Each value is elementwise, so the same
+        whichever rows share the call."""
         obj = self.spec.scenario.objective
         if not obj.bounded_by_paper_terms:
-            return np.full(self.n, -np.inf)
-        ids, local = np.unique(self.row_polygon, return_inverse=True)
+            return np.full(len(rows), -np.inf)
+        ids, local = np.unique(self.row_polygon[rows], return_inverse=True)
         both = op_lower_bound_rows(
             self.spec.polygons[ids],
-            np.concatenate([local, local]),
-            self.shapes.reshape(-1, 3),
+            np.repeat(local, 2),
+            self.shapes[:, rows].transpose(1, 0, 2).reshape(-1, 3),
             *obj.part(TERMS),
         )
-        return both[: self.n] + both[self.n :]
+        return both[0::2] + both[1::2]
 
     def op_lower_bound(self, rows: np.ndarray) -> np.ndarray:
         """(len(rows),) certified lower bound of OP_sum of the pairs ``rows``."""
+        rows = np.asarray(rows, dtype=np.int64)
+        if self.polygon is None:
+            return self._batch_bound(rows)
         if self._bound is None:
             # Over the whole block once: cheaper than gathering the rows' λ first, and each
             # value is the same elementwise arithmetic either way.
-            if self.polygon is not None:
-                bound = self.spec.polygon_bound(self.polygon)
-                if bound is None:  # an objective without a certified bound: nothing is pruned
-                    self._bound = np.full(self.n, -np.inf)
-                else:
-                    self._bound = bound(self.shapes[0]) + bound(self.shapes[1])
+            bound = self.spec.polygon_bound(self.polygon)
+            if bound is None:  # an objective without a certified bound: nothing is pruned
+                self._bound = np.full(self.n, -np.inf)
             else:
-                self._bound = self._batch_bound()
+                self._bound = bound(self.shapes[0]) + bound(self.shapes[1])
         return self._bound[rows]

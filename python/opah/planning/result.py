@@ -10,6 +10,7 @@ and an optional :class:`~opah.planning.refinement.Refinement`. JSON lives in
 from __future__ import annotations
 
 import contextlib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -41,7 +42,8 @@ class PlanResult:
         candidates: the :class:`Candidates` table (a mapping of column → array): the best K
             valid pairs by OP_sum, with polygon (0-based), sample, shape and partner_shape
             (K, 3), lengths, OPs, op_sum, certified clearance, cluster ids, ``is_candidate``.
-        cbc: per polygon, the classical curve (λ = 0): length, op, clearance, valid.
+        cbc: per polygon, the classical curve (λ = 0): length, op, clearance, valid (a
+            mapping; the clearance is computed on first read).
         linkage: the scipy linkage matrix of the clustered curves (rows 0..K−1 are the
             r_i, K..2K−1 the r_i*), for a dendrogram.
         counts: per polygon, the numbers of valid curves and of valid pairs.
@@ -62,7 +64,7 @@ class PlanResult:
     reason: str | None = None
     pair: Pair | None = None
     candidates: Candidates = field(default_factory=Candidates)
-    cbc: dict = field(default_factory=dict)
+    cbc: Mapping = field(default_factory=dict)
     linkage: np.ndarray | None = None
     counts: dict = field(default_factory=dict)
     refinement: Refinement | None = None

@@ -5,12 +5,14 @@
 //! binding stays a thin conversion layer.
 
 use crate::cancel::Cancel;
+use crate::curve::metrics::engine::MetricsWorkspace;
 use crate::curve::metrics::{batch_metrics_with, AccuracyTier};
+use crate::curve::metrics::{check_shapes, metrics_chunk_in};
 use crate::curve::polygon::Polygon;
 use crate::curve::shape::Domain;
 use crate::curve::Metrics;
 use crate::error::Result;
-use crate::scene::clearance::{batch_clearance_cancellable, BatchOptions};
+use crate::scene::clearance::{batch_clearance_cancellable, BatchOptions, ClearanceRuns, RunScratch, CHUNK};
 use crate::scene::obstacles::Scene;
 
 /// The result of [`batch_evaluate`]: one entry per λ row, in order.
@@ -56,9 +58,11 @@ fn runs(index: &[usize]) -> Vec<(usize, usize, usize)> {
 
 /// [`batch_evaluate`] over many polygons: row i of `shapes` is a curve on
 /// `polygons[index[i]]` (every index < polygons.len()). Consecutive rows of one polygon form a
-/// run; runs are evaluated in parallel, each as [`batch_evaluate`] on its polygon, so every
-/// curve's values are the ones a call on its own polygon gives. `metrics` false skips the
-/// metrics (then `Evaluated::metrics` is empty): the clearance alone.
+/// run, cut into chunks of at most [`CHUNK`] rows as [`batch_evaluate`]'s batches cut it;
+/// chunks are evaluated in parallel, each thread in one workspace of its own for all of its
+/// chunks (runs of a few rows each would otherwise set one up per run), so every curve's
+/// values are the ones a call on its own polygon gives. `metrics` false skips the metrics
+/// (then `Evaluated::metrics` is empty): the clearance alone. `cancel` is polled per chunk.
 #[allow(clippy::too_many_arguments)]
 pub fn batch_evaluate_runs(
     polygons: &[Polygon],
@@ -71,29 +75,48 @@ pub fn batch_evaluate_runs(
     cancel: &Cancel,
 ) -> Result<Evaluated> {
     use rayon::prelude::*;
-    let parts: Vec<(Vec<Metrics>, Option<Vec<f64>>)> = runs(index)
-        .into_par_iter()
-        .map(|(k, a, b)| {
-            let (p, rows) = (&polygons[k], &shapes[a..b]);
-            let met = if metrics { batch_metrics_with(p, rows, domain, tier, cancel)? } else { Vec::new() };
-            let clear = match scene {
-                Some((s, opt)) => {
-                    Some(batch_clearance_cancellable(p, rows, s, BatchOptions { domain, ..opt }, cancel)?)
-                }
-                None => None,
+    check_shapes(shapes, domain)?;
+    let clear = scene.map(|(s, opt)| ClearanceRuns::new(opt).map(|c| (s, c))).transpose()?;
+    let acc = tier.accuracy();
+    let n = shapes.len();
+    let mut met = vec![Metrics::default(); if metrics { n } else { 0 }];
+    let mut values = clear.map(|_| vec![0.0; n]);
+    // Each chunk with its rows' outputs (disjoint slices, in row order).
+    let mut jobs = Vec::new();
+    let (mut met_rest, mut val_rest) = (met.as_mut_slice(), values.as_deref_mut());
+    for (k, a, b) in runs(index) {
+        for lo in (a..b).step_by(CHUNK) {
+            let len = CHUNK.min(b - lo);
+            let m = if metrics {
+                let (head, tail) = std::mem::take(&mut met_rest).split_at_mut(len);
+                met_rest = tail;
+                Some(head)
+            } else {
+                None
             };
-            Ok((met, clear))
-        })
-        .collect::<Result<_>>()?;
-    let mut out =
-        Evaluated { metrics: Vec::new(), clearance: scene.map(|_| Vec::with_capacity(shapes.len())) };
-    for (met, clear) in parts {
-        out.metrics.extend(met);
-        if let (Some(all), Some(c)) = (out.clearance.as_mut(), clear) {
-            all.extend(c);
+            let v = val_rest.take().map(|rest| {
+                let (head, tail) = rest.split_at_mut(len);
+                val_rest = Some(tail);
+                head
+            });
+            jobs.push((k, lo, len, m, v));
         }
     }
-    Ok(out)
+    jobs.into_par_iter().try_for_each_init(
+        || (MetricsWorkspace::new(acc.max_intervals), RunScratch::default()),
+        |(mws, scratch), (k, lo, len, m, v)| {
+            cancel.check()?;
+            let (p, rows) = (&polygons[k], &shapes[lo..lo + len]);
+            if let Some(m) = m {
+                metrics_chunk_in(p, rows, m, &acc, mws);
+            }
+            if let (Some(v), Some((s, c))) = (v, clear) {
+                c.chunk(p, rows, v, s, scratch)?;
+            }
+            Ok(())
+        },
+    )?;
+    Ok(Evaluated { metrics: met, clearance: values })
 }
 
 /// The closed-form jerk energy of every curve of `shapes`, row i on `polygons[index[i]]`

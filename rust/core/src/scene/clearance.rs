@@ -1117,39 +1117,107 @@ pub fn batch_clearance_cancellable(
     cancel: &Cancel,
 ) -> Result<Vec<f64>> {
     check_shapes(shapes, opt.domain)?;
-    let rho = opt.tool_radius;
-    if !(rho.is_finite() && rho >= 0.0) {
-        return Err(Error::invalid("tool_radius", format!("must be a finite number ≥ 0, got {rho}")));
-    }
-    // A distance is at most a few coordinates' worth: a larger radius or margin is a unit
-    // mistake, and margin + ρ + the certificate's allowances would overflow near 1e308.
-    check_magnitude("tool_radius", rho)?;
+    check_tool_radius(opt.tool_radius)?;
     let tol = opt.tolerance.unwrap_or(DEFAULT_RELATIVE_TOLERANCE * polygon.scale());
     check_tol(tol)?;
-    if let Some(m) = opt.margin {
-        if !m.is_finite() {
-            return Err(Error::non_finite("margin", "is not finite").with_value(m));
-        }
-        check_magnitude("margin", m)?;
-    }
+    check_margin(opt.margin)?;
     let mut out = vec![0.0; shapes.len()];
     out.par_chunks_mut(CHUNK).zip(shapes.par_chunks(CHUNK)).try_for_each_init(
         || (Workspace::new(), Nearby::new()),
         |(ws, nearby), (o, s)| {
             cancel.check()?;
-            // A margin check with a hierarchy: the few leaves near the chunk's curves, if few.
-            let near = match (opt.margin, &scene.flat) {
-                (Some(m), Some(flat)) => family_box(polygon, s).and_then(|(lo, hi)| {
-                    let (qlo, qhi) = inflate(&lo, &hi, m + rho);
-                    nearby.gather(flat, scene, &qlo, &qhi, &mut ws.query).then_some(&*nearby)
-                }),
-                _ => None,
-            };
-            clearance_chunk(polygon, s, o, scene, opt.margin, rho, tol, ws, near);
+            chunk_into(polygon, s, o, scene, opt, tol, ws, nearby);
             Ok(())
         },
     )?;
     Ok(out)
+}
+
+fn check_tool_radius(rho: f64) -> Result<()> {
+    if !(rho.is_finite() && rho >= 0.0) {
+        return Err(Error::invalid("tool_radius", format!("must be a finite number ≥ 0, got {rho}")));
+    }
+    // A distance is at most a few coordinates' worth: a larger radius or margin is a unit
+    // mistake, and margin + ρ + the certificate's allowances would overflow near 1e308.
+    check_magnitude("tool_radius", rho)
+}
+
+fn check_margin(margin: Option<f64>) -> Result<()> {
+    if let Some(m) = margin {
+        if !m.is_finite() {
+            return Err(Error::non_finite("margin", "is not finite").with_value(m));
+        }
+        check_magnitude("margin", m)?;
+    }
+    Ok(())
+}
+
+/// One chunk of [`batch_clearance_cancellable`] (its options checked, `tol` resolved): with a
+/// margin and a hierarchy, the few leaves near the chunk's curves, if few, then each sample.
+#[allow(clippy::too_many_arguments)]
+fn chunk_into(
+    polygon: &Polygon,
+    s: &[[f64; 3]],
+    o: &mut [f64],
+    scene: &Scene,
+    opt: BatchOptions,
+    tol: f64,
+    ws: &mut Workspace,
+    nearby: &mut Nearby,
+) {
+    let rho = opt.tool_radius;
+    let near = match (opt.margin, &scene.flat) {
+        (Some(m), Some(flat)) => family_box(polygon, s).and_then(|(lo, hi)| {
+            let (qlo, qhi) = inflate(&lo, &hi, m + rho);
+            nearby.gather(flat, scene, &qlo, &qhi, &mut ws.query).then_some(&*nearby)
+        }),
+        _ => None,
+    };
+    clearance_chunk(polygon, s, o, scene, opt.margin, rho, tol, ws, near);
+}
+
+/// The scratch space of [`ClearanceRuns::chunk`]: one per thread, reused across chunks and
+/// polygons (a chunk's values do not depend on what the workspace held before).
+#[derive(Default)]
+pub(crate) struct RunScratch {
+    ws: Workspace,
+    nearby: Nearby,
+}
+
+/// [`batch_clearance_cancellable`]'s options, checked once for many chunks on many polygons:
+/// [`ClearanceRuns::chunk`] gives a chunk of rows on one polygon the values that batch gives
+/// them (chunks of at most [`CHUNK`] rows, starting where the batch's would).
+#[derive(Clone, Copy)]
+pub(crate) struct ClearanceRuns {
+    opt: BatchOptions,
+}
+
+impl ClearanceRuns {
+    /// Checks the options as [`batch_clearance_cancellable`] does (except the tolerance,
+    /// checked per polygon by [`ClearanceRuns::chunk`]).
+    pub(crate) fn new(opt: BatchOptions) -> Result<Self> {
+        check_tool_radius(opt.tool_radius)?;
+        if let Some(t) = opt.tolerance {
+            check_tol(t)?;
+        }
+        check_margin(opt.margin)?;
+        Ok(ClearanceRuns { opt })
+    }
+
+    /// The clearance of the rows `shapes` (λ already checked) on `polygon`, into `out`.
+    pub(crate) fn chunk(
+        &self,
+        polygon: &Polygon,
+        shapes: &[[f64; 3]],
+        out: &mut [f64],
+        scene: &Scene,
+        scratch: &mut RunScratch,
+    ) -> Result<()> {
+        let tol = self.opt.tolerance.unwrap_or(DEFAULT_RELATIVE_TOLERANCE * polygon.scale());
+        check_tol(tol)?;
+        chunk_into(polygon, shapes, out, scene, self.opt, tol, &mut scratch.ws, &mut scratch.nearby);
+        Ok(())
+    }
 }
 
 /// The clearance of every curve r(·; polygon_s, λ_s), each row on its own polygon (a
@@ -1187,19 +1255,7 @@ pub fn batch_clearance_per_polygon(
     }
     check_shapes(shapes, opt.domain)?;
     let rho = opt.tool_radius;
-    if !(rho.is_finite() && rho >= 0.0) {
-        return Err(Error::invalid("tool_radius", format!("must be a finite number ≥ 0, got {rho}")));
-    }
-    check_magnitude("tool_radius", rho)?;
-    if let Some(t) = opt.tolerance {
-        check_tol(t)?;
-    }
-    if let Some(m) = opt.margin {
-        if !m.is_finite() {
-            return Err(Error::non_finite("margin", "is not finite").with_value(m));
-        }
-        check_magnitude("margin", m)?;
-    }
+    ClearanceRuns::new(opt)?;
     let mut out = vec![0.0; shapes.len()];
     out.par_chunks_mut(CHUNK)
         .zip(shapes.par_chunks(CHUNK))

@@ -215,13 +215,24 @@ pub const CHUNK: usize = 512;
 /// The per-sample loop, compiled for several instruction sets and picked at run time, so the
 /// node loops of the integrand vectorise (AVX2/AVX-512) where the CPU has them. IEEE results
 /// do not depend on the vector width: no reassociation is allowed, so the output is the same.
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 fn metrics_chunk(polygon: &Polygon, shapes: &[[f64; 3]], out: &mut [Metrics], acc: &Accuracy) {
-    let mut ws = MetricsWorkspace::new(acc.max_intervals);
+    metrics_chunk_in(polygon, shapes, out, acc, &mut MetricsWorkspace::new(acc.max_intervals));
+}
+
+/// [`metrics_chunk`] in the workspace `ws` (of `acc.max_intervals`), which a thread reuses
+/// across chunks: the quadrature's scratch, which no value depends on.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub(crate) fn metrics_chunk_in(
+    polygon: &Polygon,
+    shapes: &[[f64; 3]],
+    out: &mut [Metrics],
+    acc: &Accuracy,
+    ws: &mut MetricsWorkspace,
+) {
     let points = polygon.points();
     for (o, shape) in out.iter_mut().zip(shapes) {
         let coef = polygon.coefficients(shape);
-        *o = metrics_of(&coef, points, jerk_energy_of(&coef), acc, &mut ws).0;
+        *o = metrics_of(&coef, points, jerk_energy_of(&coef), acc, ws).0;
     }
 }
 
