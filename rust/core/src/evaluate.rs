@@ -217,4 +217,50 @@ mod tests {
         let jerk: Vec<f64> = want.metrics.iter().map(|m| m.jerk_energy).collect();
         assert_eq!(batch_jerk_runs(&[a, b], &index, &shapes, d).unwrap(), jerk);
     }
+
+    #[test]
+    fn long_runs_on_a_cloud_are_each_polygons_own_batch() {
+        // Runs longer than a chunk, and 400 points: the hierarchy and the chunks' nearby
+        // leaves are used, and one workspace serves every chunk of a thread.
+        let mut seed = 7u64;
+        let mut r = || crate::scene::test_rng::lcg(&mut seed);
+        let pts: Vec<Obstacle> = (0..400)
+            .map(|_| Obstacle::Point([25.0 + 15.0 * r(), 5.0 + 25.0 * r(), 10.0 + 20.0 * r()]))
+            .collect();
+        let scene = Scene::new(pts).unwrap();
+        let polys: Vec<Polygon> = (0..3)
+            .map(|k| {
+                let (a, b) = (k as f64, 2.0 * k as f64);
+                Polygon::new(&[27.25, 9., 14., 30. + a, 15., 20. - b, 33., 22. + b, 18., 37.25, 29., 29.], 3)
+                    .unwrap()
+            })
+            .collect();
+        let lens = [600usize, 10, 300, 257];
+        let which = [0usize, 1, 2, 0];
+        let (mut index, mut shapes) = (Vec::new(), Vec::new());
+        for (&n, &k) in lens.iter().zip(&which) {
+            for _ in 0..n {
+                index.push(k);
+                shapes.push([2.0 * r() - 0.5, 2.0 * r() - 0.5, 2.0 * r() - 0.5]);
+            }
+        }
+        let (d, t, c) = (Domain::Any, AccuracyTier::Default, Cancel::new());
+        for margin in [Some(0.5), None] {
+            let opt = BatchOptions { margin, tool_radius: 0.1, ..Default::default() };
+            let got =
+                batch_evaluate_runs(&polys, &index, &shapes, d, t, Some((&scene, opt)), true, &c).unwrap();
+            let (mut want, mut a) = (Evaluated { metrics: Vec::new(), clearance: Some(Vec::new()) }, 0);
+            for (&n, &k) in lens.iter().zip(&which) {
+                let e = batch_evaluate(&polys[k], &shapes[a..a + n], d, t, Some((&scene, opt)), &c).unwrap();
+                want.metrics.extend(e.metrics);
+                want.clearance.as_mut().unwrap().extend(e.clearance.unwrap());
+                a += n;
+            }
+            assert_eq!(got, want);
+        }
+        let stop = Cancel::new();
+        stop.cancel();
+        let opt = BatchOptions { margin: Some(0.5), ..Default::default() };
+        assert!(batch_evaluate_runs(&polys, &index, &shapes, d, t, Some((&scene, opt)), true, &stop).is_err());
+    }
 }

@@ -14,7 +14,7 @@ pub(crate) mod distance;
 mod nearby;
 pub mod obstacles;
 #[cfg(test)]
-mod test_rng;
+pub(crate) mod test_rng;
 
 pub use clearance::{
     batch_clearance, batch_clearance_cancellable, batch_clearance_per_polygon, margin_check, min_distance,
