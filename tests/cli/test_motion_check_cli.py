@@ -10,6 +10,7 @@ distances on the written file, and the Gen3's limit table.
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -70,7 +71,7 @@ def test_a_colliding_motion_is_refused_and_the_opt_out_writes_it(paper_plan, tmp
     r = run("motion", res, "--format", fmt, "--out", str(out))
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 1 and len(lines) == 1, r.stderr
-    assert "nothing written: whole arm: bracelet_link enters obstacles[4] by" in lines[0]
+    assert "nothing written: whole arm (tool: no tool): bracelet_link enters obstacles[" in lines[0]
     assert "at t = " in lines[0] and "--arm-clearance" in lines[0] and "--unchecked" in lines[0]
     assert _files(tmp_path) == []
     r = run("motion", res, "--format", fmt, "--out", str(out), "--unchecked")
@@ -80,21 +81,34 @@ def test_a_colliding_motion_is_refused_and_the_opt_out_writes_it(paper_plan, tmp
 
 
 def test_the_refused_motion_really_collides(paper_plan, tmp_path):
-    """The written (unchecked) samples put the bracelet's capsule 2.5 cm inside obstacle 4."""
+    """The written (unchecked) samples put the bracelet's capsule 2.5 cm inside a point
+    obstacle, and the refusal quotes that depth (the deepest, not the first found)."""
     res = paper_plan / "result.json"
     out = tmp_path / "m.csv"
+    refused = run("motion", str(res), "--out", str(out)).stderr
     assert run("motion", str(res), "--out", str(out), "--unchecked").returncode == 0
     data = np.loadtxt(out, delimiter=",", skiprows=1)
     q = data[:, 1:8]
     result = opah.PlanResult.from_json(res)
     robot = gen3()
     best, _ = result.joint_trajectory()
-    centre = best.info["placement"].apply(np.array([result.scenario.obstacles[4].at]))[0]
+    pts = best.info["placement"].apply(np.array([o.at for o in result.scenario.obstacles]))
     seg = np.array([capsule_segments(robot, qi) for qi in q])
     radii = np.array([c.radius for c in robot.collision])
-    d = segment_point_distance(seg[:, :, 0], seg[:, :, 1], centre) - radii
     k = [c.link for c in robot.collision].index("bracelet_link")
-    assert d[:, k].min() < -0.02
+    d = np.array([segment_point_distance(seg[:, k, 0], seg[:, k, 1], p) for p in pts])
+    d -= radii[k]
+    worst, ob = -d.min(), int(np.unravel_index(d.argmin(), d.shape)[0])
+    assert worst > 0.02
+    m = re.search(r"bracelet_link enters obstacles\[(\d+)\] by ([0-9.]+) mm", refused)
+    assert m is not None, refused
+    # The check measures the same samples (and points between them on the exact joint
+    # segments, never shallower): the quote is numpy's depth, rounded down to 0.1 mm, to
+    # the sampling (1000 samples) and within the certified bound.
+    assert int(m.group(1)) == ob
+    assert worst * 1e3 - 0.1 <= float(m.group(2)) <= worst * 1e3 + 0.5
+    bound = float(re.search(r"certified ≤ ([0-9.]+) mm", refused).group(1))
+    assert bound >= worst * 1e3
 
 
 def test_a_joint_limit_violation_is_refused_and_the_opt_out_writes_it(cell_plan, tmp_path):

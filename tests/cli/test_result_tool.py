@@ -174,3 +174,38 @@ def test_time_optimal_keeps_the_position_limits_the_ik_reaches(planned, tmp_path
     assert r.stdout.startswith("time-optimal joint motion")
     for name in ("k.json", "k_partner.json"):
         check_documented_constraints(*read_back(tmp_path / name))
+
+
+def test_a_library_export_checks_the_tool_the_motion_was_made_with(planned, tmp_path):
+    """The plan's motion records its gripper: exported without robot=, it is checked with the
+    gripper's capsules (a margin between the fingers' and the links' numpy minimum is
+    refused; the bare arm would pass it), robot=gen3() is refused as the wrong arm, and the
+    plan's robot passes a margin below the fingers' minimum."""
+    from opah.curve.reference import capsule_segments, segment_point_distance
+    from opah.robot import MotionCheckError
+    from opah.robot.export import export
+
+    res = opah.PlanResult.from_json(planned)
+    tr = res.joint_trajectory()[0]
+    assert tr.info["tool"] == Tool.robotiq_2f85().to_dict()
+    arm = res.robot()
+    pts = tr.info["placement"].apply(np.array([o.at for o in res.scenario.obstacles]))
+    seg = np.array([capsule_segments(arm, q) for q in tr.q])  # (m, k, 2, 3)
+    radii = np.array([c.radius for c in arm.collision])
+    d = np.min(
+        [segment_point_distance(seg[:, :, 0], seg[:, :, 1], p) - radii for p in pts], axis=0
+    ).min(axis=0)
+    is_tool = np.array([c.link.startswith("tool:") for c in arm.collision])
+    d_tool, d_links = d[is_tool].min(), d[~is_tool].min()
+    assert d_links > d_tool + 0.01  # premise: a margin between them tells the two arms apart
+    margin = float(d_tool + 0.005)
+    scene = res.scenario.obstacles
+    out = tmp_path / "x.csv"
+    for robot in (None, arm):
+        with pytest.raises(MotionCheckError, match=r"whole arm \(tool: robotiq_2f85\): tool:"):
+            export(tr, out, "csv", robot=robot, scene=scene, margin=margin)
+    with pytest.raises(MotionCheckError, match=r"^robot: carries no tool, but the trajectory"):
+        export(tr, out, "csv", robot=gen3(), scene=scene, margin=margin)
+    assert not out.exists()
+    text = export(tr, out, "csv", scene=scene, margin=float(d_tool - 0.02))
+    assert out.read_text(encoding="utf-8") == text

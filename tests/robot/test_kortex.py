@@ -40,11 +40,11 @@ def default_plan(tmp_path_factory):
 
 def test_default_plan_exports_to_kortex(default_plan):
     d = default_plan
-    # The paper's Example 1 at its placement: the bracelet enters point obstacle 4, so the
+    # The paper's Example 1 at its placement: the bracelet enters its point obstacles, so the
     # export check refuses it in one line and writes nothing.
     r = run("motion", "result.json", "--format", "kortex", "--out", "t.json", cwd=d)
     assert r.returncode == 1 and len(r.stderr.strip().splitlines()) == 1, r.stderr
-    assert "nothing written: whole arm: bracelet_link enters obstacles[4]" in r.stderr
+    assert "nothing written: whole arm (tool: no tool): bracelet_link enters obstacles[" in r.stderr
     assert "--unchecked" in r.stderr and not list(d.glob("t*.json"))
     # The format itself fits Kortex: with the check waived, every documented constraint holds.
     r = run("motion", "result.json", "--format", "kortex", "--out", "t.json", "--unchecked", cwd=d)

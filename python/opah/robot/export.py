@@ -34,6 +34,9 @@ from .motion_check import (
     MotionCheckError,
     UncheckedMotionWarning,
     check_motion,
+    checked_margin,
+    checked_placement,
+    checked_robot,
     joint_limit_failure,
 )
 
@@ -120,9 +123,12 @@ def _check_positions(traj, robot, fmt: str, unit=1.0) -> None:
 
 
 def _check_motion(traj, fmt: str, robot, scene, margin, placement, check: bool) -> None:
-    """The motion check of :func:`export` (``robot`` default the Gen3), else
+    """The motion check of :func:`export` (``robot``: see
+    :func:`~opah.robot.motion_check.checked_robot`), else
     :class:`~opah.robot.MotionCheckError`; with ``check=False`` an
     :class:`~opah.robot.motion_check.UncheckedMotionWarning` instead."""
+    checked_margin(margin)
+    checked_placement(placement)
     if not check:
         warnings.warn(
             f"{fmt}: check=False: the motion's joint limits and whole-arm clearance are not "
@@ -131,7 +137,7 @@ def _check_motion(traj, fmt: str, robot, scene, margin, placement, check: bool) 
             stacklevel=4,
         )
         return
-    robot = _default_robot(robot)
+    robot = checked_robot(traj, robot)
     verdict = check_motion(traj, robot, scene, margin, placement)
     if not verdict.ok:
         hint = "" if verdict.limit is None or robot.name != "gen3" else "; robot= if not a Gen3"
@@ -237,26 +243,19 @@ def _float32_limit(values: np.ndarray, limit: float) -> np.ndarray:
     return np.abs(values.astype(np.float32).astype(np.float64)) > limit
 
 
-def _default_robot(robot):
-    if robot is not None:
-        return robot
-    from .model import gen3
-
-    return gen3()
-
-
 def check_kortex(traj, robot=None, limits: KortexLimits = KORTEX_LIMITS) -> None:
     """Raises :class:`ExportError` naming the first Kortex hard limit the trajectory breaks
     (see :class:`KortexLimits`), the joint, the time and the option that would help.
 
     Checked as the message carries the values (float32): the joint count and names of
-    ``robot`` (default :func:`~opah.robot.gen3`) and its position limits; at most
+    ``robot`` (default the Gen3 with the trajectory's recorded tool,
+    :func:`~opah.robot.motion_check.checked_robot`) and its position limits; at most
     ``max_points`` points and ``max_duration`` s; every time stamp the float32 nearest to
     k × ``step`` (the best float32 can do: consecutive stamps then differ from 1 ms by at
     most one float32 spacing, 1.9 µs at 30 s); |velocity| and |acceleration| within the limits
     after rounding to float32; no step moving a joint farther than the velocity limit allows.
     """
-    robot = _default_robot(robot)
+    robot = checked_robot(traj, robot)
     _check_basic(traj, "kortex")
     if traj.q.shape[1] != robot.dof:
         raise ExportError(
@@ -406,17 +405,22 @@ def export(
 
     The motion check (:func:`opah.robot.check_motion`) is of the motion as written, whatever
     law, points, tool or prepended move made it: every sample within ``robot``'s position,
-    velocity and acceleration limits (default :func:`~opah.robot.gen3`, whose joint names
-    the trajectory must have: give ``robot=`` for another arm, or for the Gen3 with a tool or
-    other limits); with ``scene`` (scenario coordinates, e.g. a plan's
+    velocity and acceleration limits (default the Gen3 with the tool the trajectory records in
+    ``info["tool"]``, as :func:`~opah.robot.path_motion` and the time laws do; a ``robot``
+    whose tool is not that one is refused, see
+    :func:`~opah.robot.motion_check.checked_robot`; give ``robot=`` for another arm or other
+    limits); with ``scene`` (scenario coordinates, e.g. a plan's
     ``result.scenario.obstacles``; ``placement`` maps it into the base frame, default the
     trajectory's ``info["placement"]``, else :class:`~opah.robot.Placement`'s default)
     every link and tool capsule of ``robot`` proved to keep ``margin`` metres, ≥ 0, over the
     whole motion (:func:`opah.robot.arm_clearance` in margin mode: certified, continuous
     between samples, signed; margin 0 rejects touching). Without ``scene`` the whole arm is
     not checked: only the caller knows the cell. A motion that fails raises
-    :class:`~opah.robot.MotionCheckError` naming the joint or link, the time and by how much;
-    nothing is written. ``check=False`` skips the check (an
+    :class:`~opah.robot.MotionCheckError` naming the tool checked, the joint or link, the time
+    and by how much (for the whole arm, the deepest measured penetration over the whole
+    motion and its certified bound, and where the check first failed); nothing is written.
+    ``margin`` (a number ≥ 0) and ``placement`` (None or a Placement) are checked with or
+    without ``scene``. ``check=False`` skips the check (an
     :class:`~opah.robot.motion_check.UncheckedMotionWarning` says so): unsafe, for inspection
     only. The format's own rules (Kortex's limits, ROS 2's nanoseconds) are always checked.
     """

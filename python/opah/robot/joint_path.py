@@ -11,6 +11,7 @@ import numpy as np
 from ..curve.path import MAX_POINTS, Path
 from ..errors import OpahError, UnreachableError
 from .placement import Placement
+from .tool import tool_record
 
 __all__ = ["arc_length_points", "curve_joint_path"]
 
@@ -68,4 +69,7 @@ def curve_joint_path(
             reason=exc.reason,
             t=float(t[i]),
         ) from None
-    return sol.q, s_norm, {"points": base, "ik": sol, "t_curve": t, "placement": placement}
+    info = {"points": base, "ik": sol, "t_curve": t, "placement": placement}
+    # The export check needs the arm that made the motion, tool included.
+    info["tool"] = tool_record(robot)
+    return sol.q, s_norm, info

@@ -14,6 +14,7 @@ Units: m, rad, s.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,13 +22,16 @@ import numpy as np
 from .._validate import positive
 from ..errors import OpahError, OpahWarning
 from ..scene.scene import as_scene
-from .arm import ArmClearance, scene_arm_clearance
+from .arm import ArmClearance, LinkClearance, scene_arm_clearance
+from .placement import Placement
+from .tool import Tool, tool_record
 
 __all__ = [
     "MotionCheck",
     "MotionCheckError",
     "UncheckedMotionWarning",
     "check_motion",
+    "checked_robot",
     "joint_limit_failure",
 ]
 
@@ -107,11 +111,17 @@ class MotionCheck:
         clearance: the whole arm's :class:`~opah.robot.ArmClearance` against ``margin``
             (None when no scene was given).
         margin: the clearance (m) every link and tool capsule must keep, or None.
+        tool: the tool of the robot checked (its name, or "no tool" for the bare flange).
+        deepest: for a motion that fails the margin, the link that comes closest over the
+            whole motion (min mode: measured within the tolerance, certified below), else
+            None; the margin-mode ``clearance`` stops at the first failure found.
     """
 
     limit: str | None
     clearance: ArmClearance | None
     margin: float | None
+    tool: str = "no tool"
+    deepest: LinkClearance | None = None
 
     @property
     def ok(self) -> bool:
@@ -120,20 +130,87 @@ class MotionCheck:
 
     def reason(self) -> str:
         """One line: what fails (the joint limit first), or what was proved."""
+        tool = f"tool: {self.tool}"
         if self.limit is not None:
             return self.limit
         if self.clearance is None:
-            return "within the joint limits (whole arm not checked)"
+            return f"within the joint limits (whole arm not checked; {tool})"
         arm, margin = self.clearance, f"margin {(self.margin or 0.0) * 1e3:.1f} mm"
         if not arm.ok:
+            deep = self.deepest
+            if deep is not None and deep.distance < (self.margin or 0.0):
+                first = arm.violation
+                where = (
+                    ""
+                    if first is None
+                    else f"; first found failing: {first.link} at t = {first.time:.3f} s"
+                )
+                return f"whole arm ({tool}): {_deepest(deep)} ({margin}{where})"
             why = arm.reason()
-            return f"whole arm: {why}" + ("" if "margin" in why else f" ({margin})")
+            return f"whole arm ({tool}): {why}" + ("" if "margin" in why else f" ({margin})")
         # Rounded down to 0.1 mm: the figure quoted never exceeds what was proved.
         low = min(lc.lower_bound for lc in arm.links)
         return (
             f"within the joint limits, every link proved ≥ {math.floor(low * 1e4) / 10:.1f} mm "
-            f"clear ({margin})"
+            f"clear (a certified lower bound, not the distance; {margin}; {tool})"
         )
+
+
+def _deepest(lc: LinkClearance) -> str:
+    """The closest approach of a link over the whole motion: measured (a configuration the
+    motion visits), and the certified worst beside it."""
+    ob = "" if lc.obstacle_index is None else f" obstacles[{lc.obstacle_index}]"
+    d, low = lc.distance * 1e3, lc.lower_bound * 1e3
+    if lc.distance < 0.0:
+        # Depths rounded outward: the measured one down, the certified worst up.
+        return (
+            f"{lc.link} enters{ob} by {math.floor(-d * 10) / 10:.1f} mm at t = {lc.time:.3f} s "
+            f"(the deepest measured; certified ≤ {math.ceil(-low * 10) / 10:.1f} mm)"
+        )
+    return (
+        f"{lc.link} comes within {math.floor(d * 10) / 10:.1f} mm of{ob} at t = {lc.time:.3f} s "
+        f"(the nearest measured; certified ≥ {math.floor(low * 10) / 10:.1f} mm)"
+    )
+
+
+def _tool_name(record: dict | None) -> str:
+    return "no tool" if record is None else str(record.get("name", "tool"))
+
+
+def checked_robot(traj, robot=None):
+    """The robot a motion is checked on: ``robot``, default the Gen3 with the tool the
+    trajectory records (``info["tool"]``, set by :func:`~opah.robot.path_motion` and the time
+    laws; a trajectory that records none: the bare Gen3). A ``robot`` whose tool is not the
+    recorded one raises :class:`MotionCheckError`: its capsules are not the arm's."""
+    info = traj.info or {}
+    if robot is None:
+        from .model import gen3
+
+        rec = info.get("tool")
+        return gen3(tool=None if rec is None else Tool.from_dict(rec, 'info["tool"]'))
+    if "tool" in info and tool_record(robot) != info["tool"]:
+        raise MotionCheckError(
+            f"robot: carries {_tool_name(tool_record(robot))}, but the trajectory was made "
+            f'with {_tool_name(info["tool"])} (its info["tool"]): check it on the arm that '
+            "runs it (robot=None takes the recorded tool)"
+        )
+    return robot
+
+
+def checked_margin(margin) -> float:
+    """``margin`` as metres (a real number, finite, ≥ 0), else OpahError naming it."""
+    if isinstance(margin, (bool, np.bool_)) or not isinstance(margin, numbers.Real):
+        raise OpahError(f"margin: expected a number of metres, got {margin!r}")
+    return positive(margin, "margin", allow_zero=True, distance=True)
+
+
+def checked_placement(placement):
+    """``placement``: None or an :class:`~opah.robot.Placement`, else OpahError naming it."""
+    if placement is not None and not isinstance(placement, Placement):
+        raise OpahError(
+            f"placement: expected None or an opah.robot.Placement, got {type(placement).__name__}"
+        )
+    return placement
 
 
 def check_motion(traj, robot, scene=None, margin: float = 0.0, placement=None) -> MotionCheck:
@@ -151,16 +228,31 @@ def check_motion(traj, robot, scene=None, margin: float = 0.0, placement=None) -
         placement: scenario → base frame (default the trajectory's ``info["placement"]``).
 
     Returns:
-        :class:`MotionCheck` (``ok``, ``reason()``). The clearance is not computed when a
-        joint limit already fails.
+        :class:`MotionCheck` (``ok``, ``reason()``, the ``tool`` checked). The clearance is
+        not computed when a joint limit already fails. A motion that fails the margin is
+        measured again over its whole length (``deepest``): the margin mode stops at the first
+        failure, whose depth can be far below the worst.
+
+    Raises:
+        MotionCheckError: ``robot``'s tool is not the one the trajectory records
+            (:func:`checked_robot`).
+        OpahError: ``margin`` not a finite number ≥ 0 or ``placement`` not a Placement (with
+            or without a scene).
     """
     if not all(hasattr(robot, a) for a in ("joint_names", "lower", "max_velocity")):
         raise OpahError(f"robot: expected an opah.robot.Robot, got {type(robot).__name__}")
+    m = checked_margin(margin)
+    placement = checked_placement(placement)
+    robot = checked_robot(traj, robot)
+    tool = _tool_name(tool_record(robot))
     limit = joint_limit_failure(traj, robot)
-    arm = None
-    m = None
-    if scene is not None:
-        m = positive(margin, "margin", allow_zero=True, distance=True)
-        if limit is None:
-            arm = scene_arm_clearance(robot, traj, as_scene(scene), placement, margin=m)
-    return MotionCheck(limit=limit, clearance=arm, margin=m)
+    if scene is None:
+        return MotionCheck(limit=limit, clearance=None, margin=None, tool=tool)
+    arm = deep = None
+    if limit is None:
+        obstacles = as_scene(scene)
+        arm = scene_arm_clearance(robot, traj, obstacles, placement, margin=m)
+        if not arm.ok:
+            whole = scene_arm_clearance(robot, traj, obstacles, placement)
+            deep = min(whole.links, key=lambda lc: lc.distance)
+    return MotionCheck(limit=limit, clearance=arm, margin=m, tool=tool, deepest=deep)

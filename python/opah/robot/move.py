@@ -67,7 +67,7 @@ def prepend_move(
     info = {
         k: v
         for k, v in (traj.info or {}).items()
-        if k in ("placement", "points", "path_deviation", "ik")
+        if k in ("placement", "points", "path_deviation", "ik", "tool")
     }
     info.update(
         move_duration=float(move.t[-1]),

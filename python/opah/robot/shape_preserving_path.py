@@ -4,8 +4,13 @@ A cubic spline through points that sit on a joint limit (the IK clamps there) ri
 by up to ~1e-4 rad on a 200-point path. SciPy's :class:`~scipy.interpolate.PchipInterpolator`
 (Fritsch–Butland slopes) is monotone on every interval, so each joint stays between the two
 waypoints it joins: waypoints within the limits give a path within them. It is C¹ only: q''
-jumps at the waypoints, so the acceleration constraint is also imposed with the left-hand
-limits of q'' (:class:`LeftAccelerationConstraint`) on a grid that holds every waypoint.
+jumps at the waypoints, which are all grid points. TOPP-RA's control u_i is the path
+acceleration on the interval [s_i, s_i+1], and toppra's interpolation scheme bounds the joint
+acceleration q' u_i + q'' x at both ends of it (x = ṡ², x_i at the start, x_i + 2 Δ_i u_i at
+the end), taking q'' as the path evaluates it at each grid point: the next piece's at a
+waypoint. The end of an interval therefore needs q'' from the left: that is the end row of
+:class:`LeftAccelerationConstraint`. Inside an interval nothing bounds the acceleration: the
+uniform slow-down of :func:`~opah.robot.time_optimal` brings every sample within the limits.
 """
 
 from __future__ import annotations
@@ -67,7 +72,13 @@ class _LeftLimits:
 
 class LeftAccelerationConstraint(JointAccelerationConstraint):
     """Joint acceleration limits ``alim`` (dof, 2) with q', q'' taken as left-hand limits at
-    the grid points; with the ordinary constraint it bounds both sides of a waypoint."""
+    the grid points. With toppra's interpolation scheme its end rows bound the acceleration
+    at the end of every grid interval with the q'' of that interval (the ordinary
+    constraint's end rows take the next piece's q'' there). Its start rows pair the left-hand
+    q'' at s_i with the control to the right of s_i: no acceleration the motion has, only a
+    further restriction. Without them (start rows from the right only) the gripper cell of
+    the tests took 1.028 s instead of 0.973 s (time_scale 1.052 instead of 1.021), so they
+    are kept."""
 
     def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
         return super().compute_constraint_params(_LeftLimits(path), gridpoints, *args, **kwargs)

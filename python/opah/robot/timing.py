@@ -29,6 +29,7 @@ from .law_inputs import (
     waypoints_of,
 )
 from .model import gen3
+from .tool import tool_record
 
 #: Default fraction of each trapezoidal segment spent accelerating (and as long decelerating),
 #: as MATLAB's trapveltraj.
@@ -104,6 +105,8 @@ def _along_segments(q: np.ndarray, law_t: np.ndarray, starts, durations, profile
 def _waypoint_trajectory(t, qs, robot, **kw) -> JointTrajectory:
     Q, QD, QDD = qs
     end_at_rest(QD, QDD)
+    if robot is not None:  # the arm that runs it, tool included (the export check's)
+        kw["info"]["tool"] = tool_record(robot)
     return JointTrajectory(
         t=t, q=Q, qd=QD, qdd=QDD, joint_names=joint_names_of(robot, Q.shape[1]), **kw
     )
@@ -356,6 +359,24 @@ def _toppra_joint(
     return t, q, qd, qdd, {"toppra_duration": raw, "time_scale": scale}
 
 
+#: Largest ``gridpoints`` :func:`time_optimal` takes: TOPP-RA's work and memory grow with
+#: the grid (a QP per grid point), and 20 000 already resolves a path far beyond the 1 ms
+#: sampling a controller takes.
+MAX_GRIDPOINTS = 20_000
+
+
+def _gridpoints(value) -> int | None:
+    """``gridpoints`` checked: None or an integer in [3, MAX_GRIDPOINTS] (a path from rest
+    to rest needs a grid point between its ends)."""
+    if value is None:
+        return None
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise OpahError(f"gridpoints: expected an integer, got {value!r}")
+    if not 3 <= value <= MAX_GRIDPOINTS:
+        raise OpahError(f"gridpoints: expected 3 ≤ gridpoints ≤ {MAX_GRIDPOINTS}, got {value}")
+    return int(value)
+
+
 def time_optimal(
     path,
     robot=None,
@@ -383,18 +404,21 @@ def time_optimal(
         orientation, q0, ik_options: passed to :meth:`Robot.ik`.
         ss: (k,) path parameter of a joint path, increasing (default: normalised cumulative
             joint-space distance); a curve uses its normalised arc length.
-        gridpoints: about this many TOPP-RA grid points (default max(200, 2 k)): every
-            waypoint is one and each interval is split evenly, so at least k.
+        gridpoints: about this many TOPP-RA grid points, an integer in
+            [3, :data:`MAX_GRIDPOINTS`] (default max(200, 2 k)): every waypoint is one and
+            each interval is split evenly, so at least k.
         n_samples, dt: output sampling (default 1000 uniform samples).
 
     The path is the PCHIP interpolant of the joint path (:mod:`.shape_preserving_path`): each
     joint stays between the two waypoints of every interval, so waypoints within the position
     limits (as IK gives them, on a limit included) give samples within them. The motion starts
     and ends at rest. Every sample is within the velocity and acceleration limits: TOPP-RA
-    satisfies them at its grid points (on both sides of each waypoint, where q'' jumps) and the
-    result is slowed uniformly by ``info["time_scale"]`` ≥ 1 (1.0001–1.0015 on the paper's
-    examples at dt = 1 ms, 1.02 on a gripper cell) so that every sample does.
+    bounds the acceleration at both ends of each grid interval (with the interval's own q''
+    at a waypoint, where it jumps: :mod:`.shape_preserving_path`), not inside it, and the
+    result is slowed uniformly by ``info["time_scale"]`` ≥ 1 (1.0008 on the paper's Example 1
+    at dt = 1 ms, 1.021 on a gripper cell) so that every sample is within them.
     """
+    gridpoints = _gridpoints(gridpoints)
     needs_robot = isinstance(path, Curve) or max_velocity is None or max_acceleration is None
     robot = gen3() if robot is None and needs_robot else robot
     info = {}
@@ -436,6 +460,8 @@ def toppra_law(
         q_path, np.asarray(ss, float), vmax, amax, grid, n_samples, dt
     )
     info.update(extra, max_velocity=vmax, max_acceleration=amax, q_path=q_path)
+    if robot is not None:
+        info.setdefault("tool", tool_record(robot))
     end_at_rest(qd, qdd)
     return JointTrajectory(
         t=t,

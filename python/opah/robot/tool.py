@@ -211,3 +211,10 @@ class Tool:
             for c in self.capsules
         )
         return [*joints, tcp], caps
+
+
+def tool_record(robot) -> dict | None:
+    """What a trajectory records of the tool ``robot`` carried (``info["tool"]``): its
+    :meth:`Tool.to_dict`, or None for the bare flange (or a robot without a ``tool``)."""
+    tool = getattr(robot, "tool", None)
+    return tool.to_dict() if isinstance(tool, Tool) else None
