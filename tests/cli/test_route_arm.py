@@ -110,7 +110,7 @@ def test_the_shelf_is_arm_clear_with_the_gripper_pointing_in(tmp_path):
     # Exported, it passes the export's own check against the plan's 20 mm.
     r = run("motion", str(tmp_path / "result.json"), "--out", str(tmp_path / "m.csv"))
     assert r.returncode == 0, r.stderr
-    assert "checked route" in r.stdout and "(margin 20.0 mm)" in r.stdout
+    assert "checked route" in r.stdout and "margin 20.0 mm; tool: robotiq_2f85)" in r.stdout
 
 
 def test_without_the_axis_the_gripper_tilts_and_the_shelf_is_refused(tmp_path):
