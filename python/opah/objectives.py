@@ -296,7 +296,7 @@ class Objective:
         floats, summed in the one-curve order), in one vectorised pass: for tables of one
         curve per polygon (the CBC's). ``metrics``: (S,) columns, every weighted term's.
 
-        >>> obj = Objective([0.25, 0.25, 0.25, 0.25], 2.0)
+        >>> obj = Objective({"jerk": 0.25, "curvature": 0.25, "distance": 0.25, "length": 0.25}, 2.0)
         >>> m = {n: np.array([0.1, 7.0, 3.3]) for n in METRICS}
         >>> each = obj.op_each(m)
         >>> all(each[k] == obj.op({n: float(v[k]) for n, v in m.items()}) for k in range(3))
