@@ -92,3 +92,108 @@ def test_check_obstacles_names_a_bad_margin():
         with pytest.raises(OpahError) as e:
             opah.check_obstacles(A.control_points, shapes, point, margin)
         assert str(e.value) == message
+
+
+# check_obstacles passes its margin, tolerance and domain on. The expected verdicts come from
+# the numpy distance c of A to POINTS: a margin above c is never clear (whatever the
+# tolerance), a margin more than the tolerance below c is clear (the certificate stops
+# invalid on a curve point within the margin, which there is none, or on a bracket narrower
+# than the tolerance that straddles the margin, or at the depth cap, which these coarse
+# tolerances do not reach), and the verdict is `batch_clearance(..., margin) >= margin` with
+# the same arguments.
+
+
+def test_check_obstacles_never_calls_a_curve_clear_within_the_tolerance_below_the_margin():
+    # At tolerance 0.3 the exact minimum is reported ~0.1 above c, so a check on the full
+    # clearance instead of a margin check would call the margins c + 0.015 … c + 0.09 clear.
+    c, tol = _distance(A), 0.3
+    shapes = np.array([A.shape])
+    for k in range(1, 20):
+        m = c + tol * k / 20
+        got = opah.check_obstacles(A.control_points, shapes, POINTS, margin=m, tolerance=tol)
+        assert got.tolist() == [False], m
+    for k in (1.05, 1.5, 2.5):
+        m = c - tol * k
+        got = opah.check_obstacles(A.control_points, shapes, POINTS, margin=m, tolerance=tol)
+        assert got.tolist() == [True], m
+
+
+def test_check_obstacles_decides_with_the_tolerance_asked_for():
+    c, shapes = _distance(A), np.array([A.shape])
+    for tol in (0.3, 0.1, 1e-6):
+        for m in (c + 1e-4, c - 1e-4, c - 0.05, c - 0.2):
+            v = opah.batch_clearance(A.control_points, shapes, POINTS, margin=m, tolerance=tol)
+            got = opah.check_obstacles(A.control_points, shapes, POINTS, margin=m, tolerance=tol)
+            assert got.tolist() == (v >= m).tolist(), (tol, m)
+            if m > c:
+                assert got.tolist() == [False]
+            elif m < c - tol:
+                assert got.tolist() == [True]
+    # A margin 1e-4 below c is decided clear at the default tolerance (3e-9 × size) but may
+    # not be at 0.1: here the bracket [lower bound, a curve point] straddles it first.
+    m = c - 1e-4
+    assert opah.check_obstacles(A.control_points, shapes, POINTS, margin=m).tolist() == [True]
+    v = opah.batch_clearance(A.control_points, shapes, POINTS, margin=m, tolerance=0.1)
+    assert v[0] < m
+    with pytest.raises(OpahError) as e:
+        opah.check_obstacles(A.control_points, shapes, POINTS, tolerance=-1)
+    assert str(e.value) == "tolerance: must be > 0, got -1.0"
+
+
+def test_check_obstacles_reads_the_shapes_in_the_domain_asked_for():
+    # λ1 = -2.5 is inside "nonnegative"'s (-3, 1] but outside "paper"'s (-2, 1); λ1 = -5 is
+    # inside "any" only. The verdicts against the numpy distance of that curve.
+    for lam, domain in (((-2.5, 0.1, 0.3), "nonnegative"), ((-5.0, 0.1, 0.3), "any")):
+        curve = opah.Curve(A.control_points, lam, domain=domain)
+        c = _distance(curve)
+        got = opah.check_obstacles(
+            A.control_points, np.array([lam]), POINTS, c - 1e-6, domain=domain
+        )
+        assert got.tolist() == [True], domain
+        got = opah.check_obstacles(
+            A.control_points, np.array([lam]), POINTS, c + 1e-6, domain=domain
+        )
+        assert got.tolist() == [False], domain
+    with pytest.raises(opah.errors.DomainError, match='domain "paper"'):
+        opah.check_obstacles(
+            A.control_points, np.array([(-2.5, 0.1, 0.3)]), POINTS, 0.1, domain="paper"
+        )
+
+
+def test_batch_clearance_reads_one_shape_as_one_row():
+    c, size = _distance(A), 2 * np.sqrt(2)  # the polygon's size: |P0 − P3|
+    for shapes in (A.shape, [A.shape], np.array([A.shape])):
+        v = opah.batch_clearance(A.control_points, shapes, POINTS)
+        assert v.shape == (1,)
+        assert c - 1e-12 <= v[0] <= c + 1e-9 * size + 1e-12
+
+
+def test_batch_clearances_arguments_are_named():
+    why = "cannot be read as an array of numbers (could not convert string to float: np.str_('x'))"
+    cp, sh = A.control_points, np.array([A.shape])
+    bad_cp = [["x", 0, 0], *A.control_points[1:].tolist()]
+    magnitude = (
+        "exceeds 1e50 in magnitude: distances would overflow float64 (rescale the scene's units)"
+    )
+    for kwargs, message in (
+        ({"control_points": bad_cp}, f"control_points: {why}"),
+        ({"shapes": [["x", 0.1, 0.1]]}, f"shapes: {why}"),
+        ({"shapes": [0.1, 0.2]}, "shapes: expected an array of shape (n, 3), got (2,)"),
+        ({"tool_radius": -1}, "tool_radius: must be ≥ 0, got -1.0"),
+        ({"tool_radius": 1e60}, f"tool_radius = 1e60 {magnitude}"),
+        ({"margin": -1}, "margin: must be ≥ 0, got -1.0"),
+        ({"margin": 1e60}, f"margin = 1e60 {magnitude}"),
+    ):
+        args = {"control_points": cp, "shapes": sh, "scene": POINTS, **kwargs}
+        with pytest.raises(OpahError) as e:
+            opah.batch_clearance(**args)
+        assert str(e.value) == message
+    # A margin of 0 is allowed: every curve is clear of it (a distance is ≥ 0).
+    assert opah.batch_clearance(cp, sh, POINTS, margin=0.0)[0] >= 0.0
+
+
+def test_batch_clearance_stops_on_a_cancelled_token():
+    token = opah.CancelToken()
+    token.cancel()
+    with pytest.raises(opah.errors.Cancelled):
+        opah.batch_clearance(A.control_points, np.array([A.shape] * 2000), POINTS, cancel=token)

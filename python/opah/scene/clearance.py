@@ -196,8 +196,9 @@ def batch_clearance(
         * value < m: the curve is invalid, and the value is the clearance of an actual
           curve point (so the true clearance is ≤ value < m), or — only when the true
           clearance lies within the tolerance of m — the lower end of a bracket narrower
-          than the tolerance (true clearance ≤ value + tolerance). Clearances within the
-          tolerance of the margin are thus reported invalid: never a false "clear".
+          than the tolerance (true clearance ≤ value + tolerance). A clearance within the
+          tolerance above the margin may thus be reported invalid; one below the margin
+          always is: never a false "clear".
 
         ``value >= margin`` is therefore exactly the validity test (see
         :func:`check_obstacles`). Results are the same for any number of threads.
@@ -235,7 +236,8 @@ def check_obstacles(
     Every obstacle of the scene counts, including those that are the polygon's own inner
     control points P1, P2 (the paper's candidate polygons are built from obstacles, and a
     curve passing within the margin of them is invalid). The margin defaults to the
-    paper's 0.5. A clearance within the tolerance of the margin counts as invalid.
+    paper's 0.5. A clearance below the margin is never called clear; one within the
+    tolerance above it may count as invalid.
     """
     margin = positive(margin, "margin", allow_zero=True, distance=True)
     v = batch_clearance(
@@ -262,6 +264,10 @@ def segment_clearance(a, b, scene, tool_radius: float = 0.0, *, tolerance=None) 
         (0.5, 0.5)
     """
     pa, pb = as_array(a, "a"), as_array(b, "b")
+    if pa.ndim != 1:
+        raise OpahError(f"a: expected shape (3,), got {pa.shape}")
+    if pb.shape != pa.shape:
+        raise OpahError(f"b: expected the shape of a, {pa.shape}, got {pb.shape}")
     return clearance(_line(pa, pb), scene, tool_radius, tolerance=tolerance)
 
 
