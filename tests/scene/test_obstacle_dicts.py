@@ -85,3 +85,23 @@ def test_a_cloud_keeps_the_file_it_came_from(tmp_path):
         with pytest.raises(OpahError) as e:
             PointCloud(bad)
         assert str(e.value) == message
+
+
+def test_an_stl_file_is_told_from_its_size_and_header(tmp_path, cube_stl):
+    ascii_stl = tmp_path / "cube_ascii.stl"
+    ascii_stl.write_text(trimesh.exchange.stl.export_stl_ascii(trimesh.load(cube_stl)))
+    assert Mesh.from_file(ascii_stl).solid  # "solid" and text: ASCII, parsed
+    # A binary STL of 1 triangle has 80 + 4 + 50 bytes; this one (text, not "solid") 94.
+    short = tmp_path / "short.stl"
+    short.write_bytes(b"x" * 80 + (1).to_bytes(4, "little") + b"y" * 10)
+    with pytest.raises(OpahError) as e:
+        Mesh.from_file(short)
+    assert str(e.value) == (
+        f"path: {short}: not an STL file (a binary STL of 1 triangles has 134 bytes, this file "
+        "94; an ASCII STL starts with 'solid')"
+    )
+    empty = tmp_path / "empty.stl"  # 84 bytes, 0 triangles: an STL, but no mesh
+    empty.write_bytes(b"x" * 80 + (0).to_bytes(4, "little"))
+    with pytest.raises(OpahError) as e:
+        Mesh.from_file(empty)
+    assert str(e.value) == f"path: {empty}: the file holds no triangles"
