@@ -61,7 +61,7 @@ def test_the_motion_runs_through_every_segment(route, two_legs):
 
 
 def test_ros2_export_round_trips_through_cdr(route, tmp_path, two_legs):
-    from rosbags.typesys import Stores, get_typestore
+    from ros2_cdr import cdr_round_trip
 
     out = tmp_path / "route.yaml"
     r = run("motion", str(route), "--format", "ros2", "--out", str(out))
@@ -69,27 +69,7 @@ def test_ros2_export_round_trips_through_cdr(route, tmp_path, two_legs):
     assert "route (2 segment(s)" in r.stdout
     assert not (tmp_path / "route_partner.yaml").exists()  # a route has no partner
     d = yaml.load(out.read_text(), Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
-    ts = get_typestore(Stores.ROS2_HUMBLE)
-    T = ts.types
-    name = "trajectory_msgs/msg/JointTrajectory"
-    msg = T[name](
-        header=T["std_msgs/msg/Header"](
-            stamp=T["builtin_interfaces/msg/Time"](**d["header"]["stamp"]),
-            frame_id=d["header"]["frame_id"],
-        ),
-        joint_names=d["joint_names"],
-        points=[
-            T["trajectory_msgs/msg/JointTrajectoryPoint"](
-                positions=np.array(p["positions"], dtype=np.float64),
-                velocities=np.array(p["velocities"], dtype=np.float64),
-                accelerations=np.array(p["accelerations"], dtype=np.float64),
-                effort=np.array(p["effort"], dtype=np.float64),
-                time_from_start=T["builtin_interfaces/msg/Duration"](**p["time_from_start"]),
-            )
-            for p in d["points"]
-        ],
-    )
-    back = ts.deserialize_cdr(ts.serialize_cdr(msg, name), name)
+    back = cdr_round_trip(d)
     q = np.array([p.positions for p in back.points])
     t = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in back.points])
     # The file holds the library's motion of the whole route, every float exactly.

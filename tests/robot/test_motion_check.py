@@ -183,7 +183,7 @@ def test_a_joint_limit_violation_is_refused(tmp_path, robot, kind):
 
 def test_the_ros2_file_of_a_checked_motion_round_trips_through_cdr(tmp_path, robot):
     yaml = pytest.importorskip("yaml")
-    from rosbags.typesys import Stores, get_typestore
+    from ros2_cdr import cdr_round_trip
 
     tr = swing(robot, "time_optimal", 50)
     scene, _ = forearm_ball(robot)
@@ -191,27 +191,7 @@ def test_the_ros2_file_of_a_checked_motion_round_trips_through_cdr(tmp_path, rob
     path = tmp_path / "m.yaml"
     to_ros2_yaml(tr, path, robot=robot, scene=far)
     d = yaml.safe_load(path.read_text())
-    ts = get_typestore(Stores.ROS2_HUMBLE)
-    T = ts.types
-    name = "trajectory_msgs/msg/JointTrajectory"
-    msg = T[name](
-        header=T["std_msgs/msg/Header"](
-            stamp=T["builtin_interfaces/msg/Time"](**d["header"]["stamp"]),
-            frame_id=d["header"]["frame_id"],
-        ),
-        joint_names=d["joint_names"],
-        points=[
-            T["trajectory_msgs/msg/JointTrajectoryPoint"](
-                positions=np.array(p["positions"], dtype=np.float64),
-                velocities=np.array(p["velocities"], dtype=np.float64),
-                accelerations=np.array(p["accelerations"], dtype=np.float64),
-                effort=np.array(p["effort"], dtype=np.float64),
-                time_from_start=T["builtin_interfaces/msg/Duration"](**p["time_from_start"]),
-            )
-            for p in d["points"]
-        ],
-    )
-    back = ts.deserialize_cdr(ts.serialize_cdr(msg, name), name)
+    back = cdr_round_trip(d)
     q = np.array([p.positions for p in back.points])
     qdd = np.array([p.accelerations for p in back.points])
     np.testing.assert_array_equal(q, tr.q)
