@@ -73,6 +73,28 @@ def test_a_blocked_chord_names_the_obstacle_and_auto_falls_back_to_free_polygons
     assert r.best.length() > 10.0  # not the chord: the sphere is on it
 
 
+def test_a_blocked_chord_names_the_nearest_obstacle_and_its_exact_distance():
+    # Two spheres on the chord x ∈ [0, 10]: obstacles[0] 0.3 from it, obstacles[1] 0.05
+    # (centre off the segment minus radius, exact), both below the margin 0.5; the reason
+    # names the nearer, obstacles[1], at its distance less the tool radius.
+    far = {"type": "sphere", "center": [3.0, 0.5, 0.0], "radius": 0.2}
+    near = {"type": "sphere", "center": [6.0, 0.0, 0.1], "radius": 0.05}
+    sc = opah.Scenario(
+        start=[0, 0, 0],
+        goal=[10, 0, 0],
+        obstacles=[far, near],
+        candidates="chord",
+        margin=0.5,
+        tool_radius=0.01,
+    )
+    r = opah.plan(sc)
+    assert r.status == "infeasible"
+    head = "the chord (the straight segment start→goal) is blocked: obstacles[1] (sphere) is "
+    assert r.reason.startswith(head) and r.reason.endswith(", below the margin 0.5")
+    said = float(r.reason[len(head) :].split(" ")[0])
+    assert said == pytest.approx(0.1 - 0.05 - 0.01, rel=1e-5)  # printed to 6 digits
+
+
 def test_the_chord_polygon_is_straight_with_inner_points_at_the_thirds():
     sc = paper(1, candidates="chord")
     (p,) = sc.polygons()

@@ -46,12 +46,6 @@ def chord_scenario(sc: Scenario) -> Scenario:
     return sc.replace(candidates="chord")
 
 
-def blocking_obstacle(sc: Scenario, polygon: np.ndarray) -> tuple[int, float]:
-    """(index, clearance) of the obstacle nearest the λ = 0 curve of ``polygon``."""
-    distance, nearest = _core.batch_nearest(polygon, ZERO, sc.obstacles.core, "any")
-    return int(nearest[0]), float(distance[0]) - sc.tool_radius
-
-
 @dataclass(frozen=True)
 class ChordStage:
     """The chord's outcome: ``won`` when it is the answer; the parts of its
@@ -104,7 +98,9 @@ def chord_stage(sc: Scenario, settings: dict, arm_stage: Callable | None = None)
         return ChordStage(csc, status, reason, won, settings, timings, parts)
 
     if not valid:
-        i, c = blocking_obstacle(sc, sc.chord_polygon)
+        # The obstacle nearest the chord, named in the reason.
+        distance, nearest = _core.batch_nearest(sc.chord_polygon, ZERO, sc.obstacles.core, "any")
+        i, c = int(nearest[0]), float(distance[0]) - sc.tool_radius
         why = (
             f"the chord (the straight segment start→goal) is blocked: obstacles[{i}] "
             f"({sc.obstacles[i].TYPE}) is {c:.6g} from it, below the margin {sc.margin:g}"

@@ -68,14 +68,14 @@ def cbc_polygons(result) -> np.ndarray:
 PREFIX = 256
 
 
-def prefix_sweep(sc: Scenario, sweep, deadline: float):
+def prefix_sweep(sc: Scenario, run, deadline: float):
     """(swept, samples evaluated) of a budgeted free sweep whose first block would not
     complete by ``deadline``, or None to sweep the whole family.
 
     A free sweep's first n samples are the first n rows of its block 0, whatever the number
     of samples (:mod:`opah.engine.free_stream`: the block's variates are drawn in order), so
     a sweep of ``sc`` with n samples evaluates a *partial first block*, the same curves.
-    ``sweep(scenario)`` runs one (the planner's screen, with the deadline). The first
+    ``run(scenario)`` sweeps one (the planner's screen, with the deadline). The first
     :data:`PREFIX` samples are swept and timed; when the whole first block, at that rate,
     would not fit in the time left, as many samples as fit in 80 % of it are swept instead
     (the prefix's own result if they do not complete), and that is the sweep's result. A
@@ -87,7 +87,7 @@ def prefix_sweep(sc: Scenario, sweep, deadline: float):
 
     n = min(PREFIX, sc.samples)
     t0 = time.perf_counter()
-    first = sweep(sc.replace(samples=n))
+    first = run(sc.replace(samples=n))
     per = (time.perf_counter() - t0) / n
     if not first.stats["complete"]:
         return None
@@ -98,7 +98,7 @@ def prefix_sweep(sc: Scenario, sweep, deadline: float):
         return None
     more = min(int(0.8 * left / per), BLOCK_SIZE - 1, sc.samples)
     if more > n:
-        bigger = sweep(sc.replace(samples=more))
+        bigger = run(sc.replace(samples=more))
         if bigger.stats["complete"]:
             return bigger, more
     return first, n

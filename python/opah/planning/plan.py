@@ -188,7 +188,7 @@ def _plan(sc, o: PlanOptions, tail: dict, then: Callable | None = None) -> PlanR
     timings: dict = {}
     t0 = time.perf_counter()
 
-    def sweep(s):
+    def run(s):
         return screen(
             s,
             keep=o.keep,
@@ -201,8 +201,8 @@ def _plan(sc, o: PlanOptions, tail: dict, then: Callable | None = None) -> PlanR
         )
 
     # A budget too short for the free family's first block: a partial first block.
-    partial = prefix_sweep(sc, sweep, deadline) if deadline is not None and is_free(sc) else None
-    swept = sweep(sc) if partial is None else partial[0]
+    partial = prefix_sweep(sc, run, deadline) if deadline is not None and is_free(sc) else None
+    swept = run(sc) if partial is None else partial[0]
     timings["sweep"] = time.perf_counter() - t0
     settings = {
         "samples": sc.samples,
