@@ -60,3 +60,26 @@ def test_each_pass_runs_when_its_columns_are_first_read(monkeypatch):
     assert type(back) is dict and list(back) == list(baseline.COLUMNS)
     np.testing.assert_array_equal(back["clearance"], first)
     np.testing.assert_array_equal(back["length"], length)
+
+
+def test_the_margin_pass_takes_the_tool_radius_off():
+    # A 0.4 tool on Example 1 at margin 1: rows on both sides of the margin, each row's
+    # validity that of its exact clearance (tool radius off) wherever the two are not within
+    # the certificate's tolerance of the margin.
+    sc = paper(1).replace(tool_radius=0.4, margin=1.0)
+    table = cbc_table(sc)
+    polys = sc.polygons()
+    zero = np.zeros((len(polys), 3))
+    for k, p in enumerate(polys):
+        c = opah.clearance(opah.Curve(p, zero[k]), sc.obstacles, sc.tool_radius)
+        assert table["clearance"][k] == c.distance
+    clear = np.asarray(table["clearance"])
+    decided = np.abs(clear - sc.margin) > 1e-6
+    assert decided.all() and 0 < (clear >= sc.margin).sum() < len(clear)
+    np.testing.assert_array_equal(table["valid"], clear >= sc.margin)
+
+
+def test_the_table_reads_as_its_columns():
+    table = cbc_table(paper(1))
+    assert repr(table) == f"CbcTable({dict(table.items())!r})"
+    assert repr(table).startswith("CbcTable({'polygon': array([0, 1, 2")

@@ -57,3 +57,31 @@ def test_infeasible_plan_names_the_obstacle_that_blocked_most():
         f"({sc.obstacles[ob_all].TYPE}) blocked most often ({n_all} of the sampled curves), "
         f"polygon {k + 1} most often against obstacle {ob} ({n})"
     )
+
+
+def test_the_diagnosis_takes_the_tool_radius_the_sampling_and_obstacle_0():
+    # Example 2 at margin 1.5 with a 0.25 tool, Sobol draws: half the sampled curves are
+    # blocked, and the polygon blocked most often by one obstacle is polygon 6 by obstacle 0.
+    sc = opah.examples.paper(2).replace(margin=1.5, samples=200, tool_radius=0.25)
+    stream = Stream(root_seed(sc.seed), sc.samples, sc.shape_box, "sobol")
+    blocked = _blocked_one_by_one(sc, stream)
+    assert 0 < sum(blocked.values()) < 64 * len(sc.polygons())
+    (k, ob), n = blocked.most_common(1)[0]
+    assert (k, ob) == (5, 0)
+    by_ob: Counter = Counter()
+    for (_, o), v in blocked.items():
+        by_ob[o] += v
+    ob_all, n_all = by_ob.most_common(1)[0]
+    assert diagnose(sc, root_seed(sc.seed), "sobol") == (
+        f"no pair of curves cleared every obstacle by the margin 1.5: obstacle {ob_all} "
+        f"({sc.obstacles[ob_all].TYPE}) blocked most often ({n_all} of the sampled curves), "
+        f"polygon 6 most often against obstacle 0 ({n})"
+    )
+
+
+def test_a_diagnosis_with_no_blocked_sample_says_so():
+    # At a 1e-3 margin none of Example 1's 64 first curves per polygon comes that close.
+    sc = opah.examples.paper(1).replace(margin=1e-3, samples=200)
+    stream = Stream(root_seed(sc.seed), sc.samples, sc.shape_box, "uniform")
+    assert sum(_blocked_one_by_one(sc, stream).values()) == 0
+    assert diagnose(sc, root_seed(sc.seed), "uniform") == "no pair of curves cleared every obstacle"

@@ -70,12 +70,6 @@ class ChordStage:
         )
 
 
-def plan_chord(sc: Scenario, settings: dict, arm_stage: Callable | None = None):
-    """(result, won): :func:`chord_stage` as a :class:`PlanResult`."""
-    stage = chord_stage(sc, settings, arm_stage)
-    return stage.result(stage.timings), stage.won
-
-
 def chord_stage(sc: Scenario, settings: dict, arm_stage: Callable | None = None) -> ChordStage:
     """The chord's outcome: the answer when it is clear (and through ``arm_stage(chord
     scenario, table, timings, settings) -> (row or None, reason)`` if given); when it is not,

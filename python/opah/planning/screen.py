@@ -30,7 +30,6 @@ def screen(
         threads=threads,
         progress=progress,
         reducers=(ValidCounts(), BestPairs(keep)),
-        keep=keep,
         sampling=sampling,
         deadline=deadline,
     )
