@@ -56,6 +56,8 @@ log = logging.getLogger(__name__)
 
 __all__ = [
     "DEFAULT_ROUTE_BUDGET",
+    "SHORT_BUDGET",
+    "SHORT_FIT_SHARE",
     "RouteStage",
     "check_budget",
     "needs_route",
@@ -75,16 +77,30 @@ RESTART_WORK = 10_000
 DEFAULT_RESTARTS = 8
 
 
+#: A time budget under this many seconds is *short*: the route stage keeps
+#: :data:`SHORT_FIT_SHARE` of it for the fit, fits each route's single cubic first, in its
+#: quick form (:func:`~opah.planning.single_cubic.single_segment` ``quick=True``), and the
+#: blends after it (the search's own split changes at the same point,
+#: :func:`~opah.planning.route_search.anytime_routes`).
+SHORT_BUDGET = 0.25
+#: The share of a short budget kept back for the fit.
+SHORT_FIT_SHARE = 0.25
+
+
 def _fit_reserve(budget: float) -> float:
-    """Seconds of a time budget kept back for the fit: a tenth of a budget under 0.25 s (the
-    blends, milliseconds; a route at all needs the rest), else a quarter of it up to 1 s. The
-    optimised single cubic (0.02–0.3 s on a quiet machine, several times that under load)
-    makes the path smooth and stops at 0.95 of the budget with the smoothest certified curve
-    so far, else the blends stay; a narrow passage needs what the search can have (at the
-    same budget OMPL's BIT* alone searches all of it): measured on a loaded 2-core machine, a
-    tenth left the single cubic too little at 0.5 s and 5 s (∫κ² ds 2–7× the default's),
-    40 % left `narrow_slot`'s slot unfound at 0.5 s."""
-    return 0.1 * budget if budget < 0.25 else min(0.25 * budget, 1.0)
+    """Seconds of a time budget kept back for the fit: :data:`SHORT_FIT_SHARE` of a short
+    budget, else a quarter of it up to 1 s. In a short budget the quick single cubic (about
+    180 evaluations of the certificate, 4–10 ms on the shipped scenes' routes on a loaded
+    2-core machine) and the blends (a few ms) share it; with a tenth (the reserve before
+    the quick fit) the single cubic never ran at 0.05 s and the shelf's path followed its
+    route (+4–8 % against OMPL BIT*'s simplified path). In a longer budget the full single
+    cubic (0.02–0.3 s on a quiet machine, several times that under load) makes the path
+    smooth and stops at 0.95 of the budget with the smoothest certified curve so far, else
+    the blends stay; a narrow passage needs what the search can have (at the same budget
+    OMPL's BIT* alone searches all of it): measured on a loaded 2-core machine, a tenth left
+    the single cubic too little at 0.5 s and 5 s (∫κ² ds 2–7× the default's), 40 % left
+    `narrow_slot`'s slot unfound at 0.5 s."""
+    return SHORT_FIT_SHARE * budget if budget < SHORT_BUDGET else min(0.25 * budget, 1.0)
 
 
 def check_budget(budget) -> float | None:
@@ -169,25 +185,38 @@ def _fit_routes(sc, routes, need: float, slack: float, t0: float, seconds):
     smoothest near it: :func:`~opah.planning.single_cubic.single_segment`), the candidates
     ranked by :func:`~opah.planning.route_rank.best_candidate`. Under a budget a route is
     fitted only while time is left (the first always, with its blends), the blends to its
-    end and the single cubic to 95 % of it."""
+    end and the single cubic to 95 % of it; in a short budget (:data:`SHORT_BUDGET`) the
+    single cubic is the quick one and comes before the blends."""
     scene = sc.obstacles.core
     end = None if seconds is None else t0 + seconds
     deadline = None if seconds is None else t0 + 0.95 * seconds
+    quick = seconds is not None and seconds < SHORT_BUDGET
     cands: list[tuple[list[Segment], int]] = []
     failed: FitError | None = None
+
+    def single(pts, i) -> None:
+        # A single cubic can follow a route of a few corners at most.
+        if 2 < len(pts) <= 12 and (deadline is None or time.perf_counter() < deadline):
+            seg = single_segment(pts, scene, need, deadline=deadline, shortest=True, quick=quick)
+            if seg is not None:
+                cands.append(([seg], i))
+
     for i, pts in enumerate(routes):
         if cands and deadline is not None and time.perf_counter() > deadline:
             break
+        if quick and deadline is not None:
+            single(pts, i)
+            # Past the deadline the blends try one blend per reach pair until one clears
+            # (milliseconds over the budget): only when they are the route's only candidate.
+            if cands and cands[-1][1] == i and time.perf_counter() > deadline:
+                continue
         try:
             cands.append((route_segments(pts, scene, need, slack, deadline=end), i))
         except FitError as exc:
             failed = exc
             continue
-        # A single cubic can follow a route of a few corners at most.
-        if 2 < len(pts) <= 12 and (deadline is None or time.perf_counter() < deadline):
-            single = single_segment(pts, scene, need, deadline=deadline, shortest=True)
-            if single is not None:
-                cands.append(([single], i))
+        if not quick:
+            single(pts, i)
     if not cands:
         raise failed or FitError("route: no route to fit")
     k = best_candidate(

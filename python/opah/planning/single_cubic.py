@@ -16,7 +16,13 @@ from ..errors import OpahError
 from ..scene.scene import Scene
 from .fit import Segment
 
-__all__ = ["SINGLE_EVALUATIONS", "fit_single", "single_segment"]
+__all__ = [
+    "QUICK_ABANDON",
+    "QUICK_EVALUATIONS",
+    "SINGLE_EVALUATIONS",
+    "fit_single",
+    "single_segment",
+]
 
 
 def _polyline_point(pts: np.ndarray, frac: float) -> np.ndarray:
@@ -58,6 +64,15 @@ def _nlopt():
 _LOOSE = 0.05
 #: Evaluations NLopt's COBYLA may spend from one start of :func:`fit_single`.
 SINGLE_EVALUATIONS = 300
+#: ``quick`` (a short time budget's fit): the evaluations of the first phase and of the
+#: second. On the routes of the five shipped scenes at a 0.05 s budget (10 seeds each) the
+#: cubics came out as short as with :data:`SINGLE_EVALUATIONS` in both (medians within
+#: 0.5 %, shelf 0.6959 against 0.6960) in 180 evaluations instead of 600.
+QUICK_EVALUATIONS = (120, 60)
+#: ``quick``: a start that has evaluated no certified curve after this many evaluations is
+#: given up (on the same routes every start that gave one had it within 24; the others ran
+#: to the end for nothing).
+QUICK_ABANDON = 40
 
 
 def fit_single(
@@ -109,6 +124,7 @@ def single_segment(
     deadline: float | None = None,
     evaluations: int = SINGLE_EVALUATIONS,
     shortest: bool = False,
+    quick: bool = False,
 ) -> Segment | None:
     """The segment of :func:`fit_single` for the route ``pts`` (n, 3) float64 and the scene's
     core ``scene``.
@@ -117,8 +133,16 @@ def single_segment(
     starts), then the smoothest certified cubic at most ``stretch`` × *its* length (from it
     first): a route longer than the shortest path (a search stopped early) no longer sets
     the length. Either phase keeps only certified curves; the second's is returned when it
-    finds one, else the first's."""
+    finds one, else the first's.
+
+    ``quick`` (for a short time budget; ``evaluations`` is then ignored): the shortest
+    cubic's phase moves the control points only, λ held at the start's (6 variables, which
+    COBYLA shortens in fewer steps), each phase has its :data:`QUICK_EVALUATIONS`, and a
+    start is given up after :data:`QUICK_ABANDON` evaluations without a certified curve.
+    The curve returned is certified and within its length bound either way."""
     nlopt = _nlopt()
+    first_evals, second_evals = QUICK_EVALUATIONS if quick else (evaluations, evaluations)
+    abandon = QUICK_ABANDON if quick else None
     ell = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
     p1, p2 = _least_squares_inner(pts)
     q1, q2 = _least_squares_inner(pts, vertices=True)
@@ -138,10 +162,22 @@ def single_segment(
             ell,
             "energy",
             deadline,
-            evaluations,
+            first_evals,
+            abandon=abandon,
         )
     short = _optimise(
-        nlopt, pts, scene, clearance_needed, starts, np.inf, ell, "length", deadline, evaluations
+        nlopt,
+        pts,
+        scene,
+        clearance_needed,
+        starts,
+        np.inf,
+        ell,
+        "length",
+        deadline,
+        first_evals,
+        abandon=abandon,
+        free_shape=not quick,
     )
     if short is None:
         return None
@@ -157,16 +193,31 @@ def single_segment(
         ell,
         "energy",
         deadline,
-        evaluations,
+        second_evals,
+        abandon=abandon,
     )
     return short if smooth is None else smooth
 
 
 def _optimise(
-    nlopt, pts, scene, clearance_needed, starts, limit, ell, objective, deadline, evaluations
+    nlopt,
+    pts,
+    scene,
+    clearance_needed,
+    starts,
+    limit,
+    ell,
+    objective,
+    deadline,
+    evaluations,
+    *,
+    abandon: int | None = None,
+    free_shape: bool = True,
 ) -> Segment | None:
     """The best certified segment COBYLA evaluates from the first of ``starts`` that gives
-    one: ``objective`` "energy" (∫κ² ds, length ≤ ``limit``) or "length"."""
+    one: ``objective`` "energy" (∫κ² ds, length ≤ ``limit``) or "length". ``abandon``: give
+    a start up after that many evaluations without a certified segment; ``free_shape``
+    False: λ stays at the start's (the variables are the two inner points)."""
     a, b = pts[0], pts[-1]
     box = np.stack([pts.min(0) - ell, pts.max(0) + ell])
     lower = np.concatenate([box[0], box[0], [-2.9, -2.0, -1.0]])
@@ -174,6 +225,9 @@ def _optimise(
     memo: dict[bytes, tuple] = {}
     best: list = [None, np.inf]  # the best certified segment of this start, its objective
     loose = _LOOSE if math.isfinite(limit) else 0.0
+    n = 9 if free_shape else 6
+    shape = np.zeros(3)  # λ when it is held (the start's)
+    given_up = [False]
 
     def evaluate(x) -> tuple:
         # (objective, clearance shortfall, length excess), NLopt's form (feasible: ≤ 0).
@@ -181,8 +235,11 @@ def _optimise(
             raise nlopt.ForcedStop
         key = x.tobytes()
         if key not in memo:
+            if abandon is not None and best[0] is None and len(memo) >= abandon:
+                given_up[0] = True
+                raise nlopt.ForcedStop
             try:
-                c = Segment.of(np.array([a, x[0:3], x[3:6], b]), x[6:])
+                c = Segment.of(np.array([a, x[0:3], x[3:6], b]), x[6:] if free_shape else shape)
             except OpahError:
                 memo[key] = (1e6, 1.0, 1.0)
             else:
@@ -198,21 +255,24 @@ def _optimise(
         return memo[key]
 
     for x0 in starts:
-        opt = nlopt.opt(nlopt.LN_COBYLA, 9)
-        opt.set_lower_bounds(lower)
-        opt.set_upper_bounds(upper)
+        shape[:] = x0[6:]
+        memo.clear()  # (each start's count; its keys are its own points)
+        given_up[0] = False
+        opt = nlopt.opt(nlopt.LN_COBYLA, n)
+        opt.set_lower_bounds(lower[:n])
+        opt.set_upper_bounds(upper[:n])
         opt.set_min_objective(lambda x, grad: evaluate(x)[0])
         opt.add_inequality_constraint(lambda x, grad: evaluate(x)[1], 0.0)
         opt.add_inequality_constraint(lambda x, grad: evaluate(x)[2], 0.0)
-        opt.set_initial_step(np.concatenate([np.full(6, 0.02 * ell), np.full(3, 0.1)]))
+        opt.set_initial_step(np.concatenate([np.full(6, 0.02 * ell), np.full(3, 0.1)])[:n])
         opt.set_maxeval(int(evaluations))
         opt.set_ftol_rel(1e-9)
         best[:] = [None, np.inf]
         out_of_time = False
         try:
-            opt.optimize(np.clip(x0, lower, upper))
+            opt.optimize(np.clip(x0[:n], lower[:n], upper[:n]))
         except nlopt.ForcedStop:
-            out_of_time = True
+            out_of_time = not given_up[0]
         except nlopt.RoundoffLimited:
             pass  # the best certified curve so far stands
         if best[0] is not None:
