@@ -80,6 +80,22 @@ impl Dominators {
     }
 }
 
+/// ⌊x⌋ (the sign of a zero aside: boxes are only compared), inline: `f64::floor` is a libm
+/// call on the baseline x86-64 target, a tenth of the archive's time.
+fn floor(x: f64) -> f64 {
+    const EXACT: f64 = (1u64 << 52) as f64; // from here on every float is an integer
+    if x.abs() < EXACT {
+        let t = x as i64 as f64;
+        if t > x {
+            t - 1.0
+        } else {
+            t
+        }
+    } else {
+        x // also ±inf and NaN
+    }
+}
+
 /// Floats compared as numpy's lexsort does for finite values (−0 equals +0).
 fn cmp(a: f64, b: f64) -> Ordering {
     a.partial_cmp(&b).unwrap_or(Ordering::Equal)
@@ -103,14 +119,33 @@ fn cmp4(a: &[f64; 4], b: &[f64; 4]) -> Ordering {
 /// a box of `hint` dominates are left out first (the hint holds boxes of valid curves, so
 /// such rows are in no archive of a superset).
 pub fn epsilon_archive(input: &ArchiveInput<'_>, hint: &[[f64; 4]]) -> Vec<usize> {
+    archive_with(input, hint, true)
+}
+
+/// [`epsilon_archive`], by the box sweep when `sweep` and the boxes fit it, else by scans.
+fn archive_with(input: &ArchiveInput<'_>, hint: &[[f64; 4]], sweep: bool) -> Vec<usize> {
     let (lo, w) = (input.lo, input.widths);
     let n = input.objectives.len();
     let mut boxes = Vec::with_capacity(n);
     let mut scaled = Vec::with_capacity(n);
     for f in input.objectives {
         let s: [f64; 4] = std::array::from_fn(|d| (f[d] - lo[d]) / w[d]);
-        boxes.push(s.map(f64::floor));
+        boxes.push(s.map(floor));
         scaled.push(((s[0] + s[1]) + s[2]) + s[3]); // numpy's sum over 4 columns
+    }
+    let within = |i: usize, j: usize| {
+        cmp(scaled[i], scaled[j])
+            .then(cmp4(&input.objectives[i], &input.objectives[j]))
+            .then(input.polygon[i].cmp(&input.polygon[j]))
+            .then(input.sample[i].cmp(&input.sample[j]))
+            .then(input.side[i].cmp(&input.side[j]))
+            .then(i.cmp(&j))
+    };
+    if sweep {
+        if let Some(mut kept) = super::box_sweep::nondominated(&boxes, hint, |i, j| within(i, j).is_lt()) {
+            sort_kept(input, &mut kept);
+            return kept;
+        }
     }
     // Culled first by the hint and by the boxes of the rows of least scaled sum (boxes of this
     // set: a row one of them dominates is in no archive of it), so that few rows are sorted.
@@ -131,14 +166,6 @@ pub fn epsilon_archive(input: &ArchiveInput<'_>, hint: &[[f64; 4]]) -> Vec<usize
     let mut keyed: Vec<([u64; 4], usize)> =
         (0..n).filter(|&i| !culls.dominate(&boxes[i])).map(|i| (boxes[i].map(order_key), i)).collect();
     keyed.sort_unstable();
-    let within = |i: usize, j: usize| {
-        cmp(scaled[i], scaled[j])
-            .then(cmp4(&input.objectives[i], &input.objectives[j]))
-            .then(input.polygon[i].cmp(&input.polygon[j]))
-            .then(input.sample[i].cmp(&input.sample[j]))
-            .then(input.side[i].cmp(&input.side[j]))
-            .then(i.cmp(&j))
-    };
     let mut rows: Vec<usize> = Vec::new();
     for (t, &(key, i)) in keyed.iter().enumerate() {
         match rows.last_mut() {
@@ -159,15 +186,12 @@ pub fn epsilon_archive(input: &ArchiveInput<'_>, hint: &[[f64; 4]]) -> Vec<usize
             kept.push(i);
         }
     }
-    kept.sort_unstable_by(|&i, &j| {
-        (input.polygon[i], input.sample[i], input.side[i], i).cmp(&(
-            input.polygon[j],
-            input.sample[j],
-            input.side[j],
-            j,
-        ))
-    });
+    sort_kept(input, &mut kept);
     kept
+}
+
+fn sort_kept(input: &ArchiveInput<'_>, kept: &mut [usize]) {
+    kept.sort_unstable_by_key(|&i| (input.polygon[i], input.sample[i], input.side[i], i));
 }
 
 #[cfg(test)]
@@ -207,6 +231,79 @@ mod tests {
         // A hint box (0, 0, 0, 0) dominates every box here but itself.
         assert_eq!(run(&obj, &[[0.0; 4]]), Vec::<usize>::new());
         assert_eq!(run(&obj, &[[3.0, 0.0, 0.0, 0.0]]), vec![1, 2]);
+    }
+
+    /// A small generator (the core has no rand dependency).
+    fn lcg(x: &mut u64) -> f64 {
+        *x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (*x >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn the_box_sweep_keeps_what_the_scans_keep() {
+        let mut x = 7u64;
+        let mut swept = 0;
+        for case in 0..300 {
+            let n = 1 + (lcg(&mut x) * 600.0) as usize;
+            // Coarse values: equal boxes, equal points, points on box edges; some cases spread
+            // one axis wide (a heavy tail), some with negative boxes.
+            let grid = [2.0, 5.0, 20.0, 80.0][case % 4];
+            let wide = case % 3 == 0;
+            let obj: Vec<[f64; 4]> = (0..n)
+                .map(|_| {
+                    std::array::from_fn(|d| {
+                        let v = (lcg(&mut x) * grid).round() / 4.0 - 1.0;
+                        if wide && d == 1 {
+                            v * v * v * 30.0
+                        } else {
+                            v
+                        }
+                    })
+                })
+                .collect();
+            let ids: Vec<i64> = (0..n as i64).map(|i| (i * 7919) % 1009).collect();
+            let sides: Vec<i64> = (0..n as i64).map(|i| i % 2).collect();
+            let zeros = vec![0; n];
+            let input = ArchiveInput {
+                objectives: &obj,
+                polygon: &zeros,
+                sample: &ids,
+                side: &sides,
+                lo: [0.1, -0.2, 0.0, 0.05],
+                widths: [0.25, 0.5, 0.3, 0.25],
+            };
+            // Hints: boxes of some rows, shifted (below the rows, between integers, above).
+            let hint: Vec<[f64; 4]> = (0..case % 7)
+                .map(|_| {
+                    let f = obj[(lcg(&mut x) * n as f64) as usize];
+                    let (axis, by) = ((lcg(&mut x) * 4.0) as usize, (lcg(&mut x) * 7.0) as usize);
+                    std::array::from_fn(|d| {
+                        let b = ((f[d] - input.lo[d]) / input.widths[d]).floor();
+                        b + if d == axis { [0.0, 1.0, -1.0, 0.5, -0.5, -30.0, 1e3][by] } else { 0.0 }
+                    })
+                })
+                .collect();
+            let want = archive_with(&input, &hint, false);
+            assert_eq!(archive_with(&input, &hint, true), want, "case {case}");
+            let boxes: Vec<[f64; 4]> = obj
+                .iter()
+                .map(|f| std::array::from_fn(|d| ((f[d] - input.lo[d]) / input.widths[d]).floor()))
+                .collect();
+            swept +=
+                usize::from(super::super::box_sweep::nondominated(&boxes, &hint, |i, j| i < j).is_some());
+        }
+        assert_eq!(swept, 300, "every case took the box sweep");
+    }
+
+    #[test]
+    fn floor_is_libm_floor() {
+        for x in
+            [0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.5 - 1e-16, -7.25, 4.5e15 + 0.5, -4.5e15 - 0.5, 1e300, -1e300]
+        {
+            assert_eq!(floor(x), x.floor(), "{x}");
+        }
+        assert!(floor(f64::NAN).is_nan());
+        assert_eq!(floor(f64::NEG_INFINITY), f64::NEG_INFINITY);
     }
 
     #[test]

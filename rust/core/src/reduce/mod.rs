@@ -5,6 +5,7 @@
 //! same bits faster, and the tests there compare them with numpy references.
 
 pub mod archive;
+mod box_sweep;
 pub mod summary;
 
 pub use archive::{epsilon_archive, ArchiveInput};
