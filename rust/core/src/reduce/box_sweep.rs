@@ -119,7 +119,8 @@ impl Packing {
         let mut strict = false;
         for d in 0..4 {
             let up = h[d].ceil();
-            if !(up - self.min[d] <= self.range[d] as f64) {
+            let off = up - self.min[d];
+            if off.is_nan() || off > self.range[d] as f64 {
                 return None; // above the rows, or NaN
             }
             strict |= up != h[d] || up < self.min[d];
