@@ -44,6 +44,7 @@ __all__ = [
     "clearance",
     "dense_block",
     "epsilon_archive",
+    "global_threads",
     "point_bound",
     "segment_stats",
     "stream_shapes",
@@ -299,6 +300,8 @@ class CurveCore:
     def power_coefficients(self) -> _F64: ...
     def affine_parts(self) -> tuple[_F64, npt.NDArray[np.float64]]: ...
     def jerk_matrix(self) -> _F64: ...
+
+def global_threads() -> int: ...
 
 @final
 class ThreadPool:

@@ -197,3 +197,47 @@ def test_archive_of_random_points(seed, n, width):
     left, right = f.take(np.arange(cut)), f.take(np.arange(cut, n))
     assert red.merge(red.archive(left), red.archive(right)) == arch
     assert red.merge(red.archive(right), red.archive(left)) == arch
+
+
+def _archive_by_definition(obj, sample, lo, widths, hint) -> np.ndarray:
+    """The archive's rows by its definition, in numpy: the least row of each box under
+    (scaled sum, objectives, sample), kept when no other box (of the rows or the hint)
+    dominates its box; sorted by sample."""
+    s = (obj - lo) / widths
+    boxes = np.floor(s)
+    scaled = ((s[:, 0] + s[:, 1]) + s[:, 2]) + s[:, 3]
+    order = np.lexsort((sample, obj[:, 3], obj[:, 2], obj[:, 1], obj[:, 0], scaled))
+    least: dict = {}
+    for i in order:
+        least.setdefault(tuple(boxes[i]), i)
+    ub = np.array(list(least), dtype=np.float64).reshape(-1, 4)
+    rows = np.array(list(least.values()), dtype=np.int64)
+    keep = ~_dominated(np.concatenate([ub, hint]), ub)
+    return rows[keep][np.argsort(sample[rows[keep]])]
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(0, 2**32 - 1),
+    st.integers(1, 500),
+    st.floats(0.01, 0.5),
+    st.booleans(),
+    st.integers(0, 12),
+)
+def test_the_cores_archive_is_the_definitions(seed, n, width, wide, hints):
+    # Narrow boxes take the core's box sweep; one axis 10¹³ boxes wide its general path.
+    rng = np.random.default_rng(seed)
+    obj = np.round(rng.random((n, 4)) * 20) / 20
+    obj[:, 1] = obj[:, 1] ** 3 * 7  # a heavier tail on one axis
+    sample = rng.permutation(n).astype(np.int64)
+    widths = np.array([width, width, 1e-13 if wide else width, width])
+    lo = np.array([0.0, -0.1, 0.05, 0.0])
+    red = EpsilonFront(widths=widths, lo=lo)
+    # Hint boxes: the rows' own boxes, moved on one axis below, between integers or above.
+    picks = rng.integers(0, n, hints)
+    hint = red.boxes(obj[picks])
+    axis = rng.integers(0, 4, hints)
+    hint[np.arange(hints), axis] += rng.choice([-1.0, -0.5, 0.0, 0.5, 1.0], hints)
+    zeros = np.zeros(n, np.int64)
+    got = red._keep(obj, zeros, sample, zeros, hint)
+    assert np.array_equal(got, _archive_by_definition(obj, sample, lo, widths, hint))

@@ -333,6 +333,26 @@ def test_thread_count_from_the_environment(monkeypatch):
     assert opah.sweep(paper(1), 50).parts.keys() == {"counts", "summary", "best", "pareto"}
 
 
+def test_threads_as_many_as_the_global_pools_take_it(scenario):
+    # The same threads, and two tasks at a time on them (one task's Python runs while the
+    # other's core call holds the cores); other counts get a pool of their own, one task.
+    from opah import _core
+    from opah.engine import threads
+    from opah.engine.executors import InProcess
+
+    n = _core.global_threads()
+    assert threads.pool_of(n) is None and threads.pool_of(n + 1) == n + 1
+    assert threads.pool_of(None) is None
+    spec = SweepSpec(scenario, Stream(np.random.SeedSequence(7), 10, scenario.shape_box))
+    same, other = InProcess(spec, (), n), InProcess(spec, (), n + 1)
+    try:
+        assert (same.threads, same.window) == (None, 2)
+        assert (other.threads, other.window) == (n + 1, 1)
+    finally:
+        same.close()
+        other.close()
+
+
 def test_memory_does_not_grow_with_samples(scenario):
     """The planner's reducers keep O(K) state: the partial of 40 blocks per polygon is as small
     as of one block per polygon (counts are per polygon held)."""

@@ -4,7 +4,8 @@ Each backend submits :func:`opah.engine.run.run_group` tasks and hands back comp
 the engine (:mod:`opah.engine.sweep`) merges their partials. There is no scheduler here:
 the executor (or Dask's scheduler) places the tasks.
 
-* :class:`InProcess`: two tasks at a time on helper threads (one when ``threads`` is given),
+* :class:`InProcess`: two tasks at a time on helper threads (one when ``threads`` is given
+  and differs from the global pool's size),
   the core's batch calls spread over ``threads`` rayon threads. With two, one task's Python work
   (draws, bounds, the best-K bookkeeping) runs while the other's core calls hold the cores;
   measured on Example 1 at 10⁵ pairs per polygon, about 10 % off a plan's wall time. The main
@@ -34,6 +35,7 @@ import uuid
 
 from .. import _core
 from ..errors import OpahError
+from . import threads as _threads
 from .run import Shipped, cancel_sweep, noop, run_group
 
 log = logging.getLogger(__name__)
@@ -64,6 +66,8 @@ def _probe(submit, wait_all) -> float:
 
 class InProcess:
     def __init__(self, spec, reducers, threads):
+        # threads=n as many as the global pool's: that pool (the same threads).
+        threads = _threads.pool_of(threads)
         self.spec, self.reducers, self.threads = spec, reducers, threads
         self.token = _core.CancelToken()
         # Two tasks only on rayon's global pool, where a task runs on its own thread and only

@@ -45,6 +45,15 @@ def resolve(threads) -> int | None:
     return threads
 
 
+def pool_of(threads: int | None) -> int | None:
+    """``threads`` as :func:`run` takes it, None when it is rayon's global pool's size: the
+    same number of threads, and the global pool lets a caller's Python threads share it
+    (the in-process sweep then runs two tasks at a time)."""
+    if threads is not None and threads == _core.global_threads():
+        return None
+    return threads
+
+
 def run(threads: int | None, fn: Callable[[], _T]) -> _T:
     """``fn()`` with the core's parallel work on ``threads`` threads (None: the global pool)."""
     if threads is None:

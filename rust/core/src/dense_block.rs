@@ -77,10 +77,25 @@ pub struct DenseBlock {
     pub archive: Vec<usize>,
 }
 
-/// Metric column `c` of `m`, in the order of opah.METRICS.
-pub fn metric_column(m: &Metrics, c: usize) -> f64 {
+/// The metrics of `m` in the order of opah.METRICS.
+#[inline]
+pub fn metric_row(m: &Metrics) -> [f64; 6] {
     [m.length, m.curvature_energy, m.jerk_energy, m.mean_curvature, m.mean_abs_torsion, m.distance_objective]
-        [c]
+}
+
+/// Metric column `c` (< 6) of `m`, in the order of opah.METRICS (a match, not an indexed
+/// array: this runs per curve and term).
+#[inline]
+pub fn metric_column(m: &Metrics, c: usize) -> f64 {
+    match c {
+        0 => m.length,
+        1 => m.curvature_energy,
+        2 => m.jerk_energy,
+        3 => m.mean_curvature,
+        4 => m.mean_abs_torsion,
+        5 => m.distance_objective,
+        _ => panic!("metric column {c} of 6"),
+    }
 }
 
 /// The archive's objectives (O_J, O_κ, O_d, O_L) as metric columns.

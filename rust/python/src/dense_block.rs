@@ -5,7 +5,7 @@ use numpy::{IntoPyArray, PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use opah_core::cells::CellGrid;
 use opah_core::curve::Domain;
 use opah_core::dense_block::{
-    dense_block as core_dense, metric_column, ArchiveSpec, Cells, DenseBlockInput, OpTerm,
+    dense_block as core_dense, metric_row, ArchiveSpec, Cells, DenseBlockInput, OpTerm,
 };
 use opah_core::Error;
 use pyo3::prelude::*;
@@ -102,9 +102,7 @@ pub fn dense_block<'py>(
     let n2 = rows.len();
     let (mut metrics, mut op) = (vec![f64::NAN; 6 * n2], vec![f64::NAN; n2]);
     for ((&r, m), &o) in out.rows.iter().zip(&out.metrics).zip(&out.op) {
-        for c in 0..6 {
-            metrics[6 * r + c] = metric_column(m, c);
-        }
+        metrics[6 * r..6 * r + 6].copy_from_slice(&metric_row(m));
         op[r] = o;
     }
     let valid: Vec<i64> = out.rows.iter().map(|&r| r as i64).collect();

@@ -41,7 +41,15 @@ impl ThreadPool {
     }
 }
 
+/// global_threads() -> int: the threads of rayon's global pool (the batch calls' pool outside
+/// any `ThreadPool.install`; started on first use, RAYON_NUM_THREADS or all cores).
+#[pyfunction]
+fn global_threads(py: Python<'_>) -> usize {
+    py.detach(rayon::current_num_threads)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ThreadPool>()?;
+    m.add_function(wrap_pyfunction!(global_threads, m)?)?;
     Ok(())
 }
