@@ -187,14 +187,20 @@ class BlockData(CachedMetrics):
         )
         self.row_polygon = np.repeat(kb[:, 0], counts)
 
-    def _finish(self, clear: np.ndarray) -> None:
+    def _finish(self, clear: np.ndarray, metrics: np.ndarray | None = None) -> None:
+        """Sets the margin pass's values and validity; ``metrics`` (2, n, C): every valid
+        curve's metrics (the one core call's), else none computed yet."""
         n = self.n
         self.margin_clearance = clear.reshape(2, n)
         self.valid = self.margin_clearance >= self.spec.scenario.margin
-        # Only rows marked in have are ever read: no need to fill (and fault in) the rest.
         self.columns = self.spec.metric_names  # METRICS, and the smoothness terms when weighed
-        self._metrics = np.empty((2, n, len(self.columns)))
-        self.have = np.zeros((2, n), bool)
+        if metrics is None:
+            # Only rows marked in have are ever read: no need to fill (and fault in) the rest.
+            self._metrics = np.empty((2, n, len(self.columns)))
+            self.have = np.zeros((2, n), bool)
+        else:
+            self._metrics = metrics
+            self.have = self.valid.copy()
         self._bound: np.ndarray | None = None
 
     @property

@@ -100,10 +100,8 @@ def evaluate(data, req: Request, cells, cancel=None) -> None:
         archive_arg,
         cancel,
     )
-    data._finish(out["clearance"])
     # NaN on the invalid rows, which are never read (have is False there).
-    data._metrics = out["metrics"].reshape(2, n, len(METRICS))
-    data.have = data.valid.copy()
+    data._finish(out["clearance"], out["metrics"].reshape(2, n, len(METRICS)))
     data.op_rows = out["op"].reshape(2, n)
     data.core = {"pareto": out["archive"]} if a is not None else {}
     if req.summary:

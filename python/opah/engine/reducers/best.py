@@ -131,13 +131,16 @@ class BestPairs(Reducer):
 
     def _evaluate(self, data, rows: np.ndarray) -> PairTable:
         metrics = data.pair_metric_array(rows)
-        op = np.stack(
-            [
-                data.spec.op({n: metrics[:, side, j] for j, n in enumerate(data.columns)})
-                for side in (0, 1)
-            ],
-            axis=1,
-        )
+        if data.op_rows is not None and data.have[:, rows].all():
+            op = data.op_rows[:, rows].T  # the one core call's OP: the same bits
+        else:
+            op = np.stack(
+                [
+                    data.spec.op({n: metrics[:, side, j] for j, n in enumerate(data.columns)})
+                    for side in (0, 1)
+                ],
+                axis=1,
+            )
         return PairTable(
             data.row_polygon[rows],
             data.samples[rows],
