@@ -108,7 +108,10 @@ def sweep(
         executor: None (this process), a ``concurrent.futures.Executor`` or a
             ``dask.distributed.Client``.
         threads: core threads per task: in-process default ``OPAH_NUM_THREADS`` or all cores;
-            on process or Dask workers default 1 (one per worker thread).
+            on process or Dask workers default 1 (one per worker thread). In-process, a count
+            equal to rayon's global pool's (all cores, or ``RAYON_NUM_THREADS``) runs on that
+            pool, two tasks at a time, as the default does; another count on a pool of its
+            own, one task at a time.
         progress: called as ``progress(blocks_done, blocks_total)`` as tasks complete.
         reducers: names or :class:`~opah.engine.reducers.Reducer` objects: "counts" (valid
             curves and pairs per polygon), "best" (the best ``keep`` pairs by OP_sum),
