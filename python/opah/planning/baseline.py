@@ -74,7 +74,8 @@ def cbc_table(sc, polygons=None) -> CbcTable:
         return {"clearance": np.asarray(c, dtype=float)}
 
     def valid() -> dict:
-        # From the margin pass: a clearance within the tolerance of the margin fails.
+        # From the margin pass: a clearance below the margin never passes; one within the
+        # tolerance above it may fail.
         margin = _core.batch_clearance_per_polygon(polygons, zero, scene, "any", rho, sc.margin)
         return {"valid": np.asarray(margin >= sc.margin)}
 

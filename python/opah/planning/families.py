@@ -90,8 +90,8 @@ def chord_stage(sc: Scenario, settings: dict, arm_stage: Callable | None = None)
     csc = chord_scenario(sc)
     # The chord's one curve is the CBC table's one row (the scenario is validated: the
     # table hands its values to the core as they are). Validity is the margin pass's (a
-    # clearance within the tolerance of the margin fails); the full certified value goes
-    # into the table.
+    # clearance below the margin never passes; one within the tolerance above it may
+    # fail); the full certified value goes into the table.
     cbc = cbc_table(csc)
     valid = bool(cbc["valid"][0])
     clear, op, length = (float(cbc[k][0]) for k in ("clearance", "op", "length"))

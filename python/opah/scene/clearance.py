@@ -193,12 +193,13 @@ def batch_clearance(
 
         * value ≥ m: the curve is certified valid, and the value is a certified *lower
           bound* of its clearance (≤ the true clearance, often well below it);
-        * value < m: the curve is invalid, and the value is the clearance of an actual
-          curve point (so the true clearance is ≤ value < m), or — only when the true
-          clearance lies within the tolerance of m — the lower end of a bracket narrower
-          than the tolerance (true clearance ≤ value + tolerance). A clearance within the
-          tolerance above the margin may thus be reported invalid; one below the margin
-          always is: never a false "clear".
+        * value < m: the curve is not certified valid. The value is the clearance of an
+          actual curve point (so the true clearance is ≤ value < m), or the lower end of a
+          bracket narrower than the tolerance around m (true clearance ≤ value +
+          tolerance), or, when the core's work cap stopped first, a certified lower bound
+          only. A clearance within the tolerance above the margin may thus be reported
+          invalid; one below the margin always is, even by less than an ulp of m + ρ:
+          never a false "clear".
 
         ``value >= margin`` is therefore exactly the validity test (see
         :func:`check_obstacles`). Results are the same for any number of threads.

@@ -109,10 +109,11 @@ pub struct Clearance {
 pub struct MarginCheck {
     /// True iff the curve is certified to keep distance ≥ threshold from every obstacle.
     pub valid: bool,
-    /// Valid: a certified lower bound of the distance, ≥ threshold. Invalid: either the
-    /// distance of the curve point r(t) (< threshold, so the truth is ≤ value), or, when the
-    /// bracket closed within the tolerance around the threshold, its lower end (< threshold,
-    /// the truth is ≤ value + tolerance). Treated as invalid: conservative.
+    /// Valid: a certified lower bound of the distance, ≥ threshold. Invalid (< threshold):
+    /// the distance of the curve point r(t) (the truth is ≤ value); or, when the bracket
+    /// closed within the tolerance around the threshold, its lower end (the truth is at most
+    /// the tolerance above it); or, when the work cap or the depth limit stopped first, a
+    /// certified lower bound only. Treated as invalid: conservative, never a false "clear".
     pub value: f64,
     /// Invalid: the parameter of the offending point; valid: NaN.
     pub t: f64,
@@ -1038,11 +1039,14 @@ impl Default for BatchOptions {
 /// The clearance (distance − tool radius) of every curve r(·; λ_s) on `polygon`, in parallel.
 ///
 /// Without a margin: the certified minimum of [`min_distance`] minus ρ. With a margin m:
-/// value ≥ m means certified valid and value is a certified lower bound of the clearance
-/// (not the clearance itself); value < m means invalid, and the true clearance is ≤ value
-/// (a curve point is that close) or, at worst, ≤ value + tolerance (a clearance within the
-/// tolerance of m is reported invalid). Each sample depends only on its λ: the output is the
-/// same for any number of threads.
+/// value ≥ m means certified valid (clearance ≥ m exactly, whichever way m + ρ rounds: see
+/// [`margin_threshold`]) and value is a certified lower bound of the clearance (not the
+/// clearance itself). value < m means not certified: a curve point is that close (the true
+/// clearance is ≤ value, to an ulp of m), or a bracket narrower than the tolerance straddles
+/// m (≤ value + tolerance), or the work cap or the depth limit stopped first (only ≥ value is
+/// known). A clearance below m is never reported ≥ m; one within the tolerance above it may
+/// be reported below. Each sample depends only on its λ: the output is the same for any
+/// number of threads.
 pub fn batch_clearance(
     polygon: &Polygon,
     shapes: &[[f64; 3]],
@@ -1069,14 +1073,46 @@ fn one(
     match margin {
         None => match run(&c, scene, Mode::Min, tol, ws, None) {
             // Capped: the certified lower bound, so that a value ≥ m is never a false "clear".
-            Outcome::Done { best, lower, capped: true, .. } => lower.min(best.upper) - rho,
+            Outcome::Done { best, lower, capped: true, .. } => sub_down(lower.min(best.upper), rho),
             Outcome::Done { best, .. } => best.upper - rho,
             Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
         },
-        Some(m) => match run(&c, scene, Mode::Margin(m + rho), tol, ws, near) {
-            Outcome::Done { lower, .. } => lower - rho,
-            Outcome::Invalid { value, .. } => value - rho,
+        Some(m) => match run(&c, scene, Mode::Margin(margin_threshold(m, rho)), tol, ws, near) {
+            // lower ≥ the threshold ≥ m + ρ exactly, so lower − ρ ≥ m, and so is its float
+            // below.
+            Outcome::Done { lower, .. } => sub_down(lower, rho),
+            // value < the threshold, so value − ρ < m exactly, but it may round to m.
+            Outcome::Invalid { value, .. } => (value - rho).min(m.next_down()),
         },
+    }
+}
+
+/// The largest float64 ≤ a − b exactly: a lower bound less ρ is still a lower bound (the
+/// nearest float can be half an ulp above it).
+fn sub_down(a: f64, b: f64) -> f64 {
+    let d = a - b;
+    // TwoSum of a and −b: d + e = a − b exactly (e = 0 when either is infinite).
+    let bb = d - a;
+    let e = (a - (d - bb)) + (-b - bb);
+    if e < 0.0 {
+        d.next_down()
+    } else {
+        d
+    }
+}
+
+/// The least float64 ≥ m + ρ exactly: the distance a curve must keep for clearance ≥ m.
+/// m + ρ rounded to nearest can fall half an ulp short, and then a distance equal to it
+/// would give a clearance half an ulp below m that reads as m.
+pub fn margin_threshold(m: f64, rho: f64) -> f64 {
+    let s = m + rho;
+    // TwoSum (Knuth): s + e = m + ρ exactly.
+    let bb = s - m;
+    let e = (m - (s - bb)) + (rho - bb);
+    if e > 0.0 {
+        s.next_up()
+    } else {
+        s
     }
 }
 
@@ -1168,7 +1204,7 @@ fn chunk_into(
     let rho = opt.tool_radius;
     let near = match (opt.margin, &scene.flat) {
         (Some(m), Some(flat)) => family_box(polygon, s).and_then(|(lo, hi)| {
-            let (qlo, qhi) = inflate(&lo, &hi, m + rho);
+            let (qlo, qhi) = inflate(&lo, &hi, margin_threshold(m, rho));
             nearby.gather(flat, scene, &qlo, &qhi, &mut ws.query).then_some(&*nearby)
         }),
         _ => None,
@@ -1268,7 +1304,7 @@ pub fn batch_clearance_per_polygon(
                 // walk would give (see Nearby), so the values are the per-row batch's.
                 let near = match (opt.margin, &scene.flat) {
                     (Some(m), Some(flat)) => union_box(p, s).and_then(|(lo, hi)| {
-                        let (qlo, qhi) = inflate(&lo, &hi, m + rho);
+                        let (qlo, qhi) = inflate(&lo, &hi, margin_threshold(m, rho));
                         nearby.gather(flat, scene, &qlo, &qhi, &mut ws.query).then_some(&*nearby)
                     }),
                     _ => None,
@@ -1544,7 +1580,7 @@ mod tests {
             let flat = scene.flat.as_ref().unwrap();
             let (lo, hi) = family_box(&poly, &shapes[..CHUNK]).unwrap();
             for (m, rho) in [(0.02, 0.0), (0.05, 0.02)] {
-                let (qlo, qhi) = inflate(&lo, &hi, m + rho);
+                let (qlo, qhi) = inflate(&lo, &hi, margin_threshold(m, rho));
                 let mut nearby = Nearby::new();
                 assert_eq!(nearby.gather(flat, scene, &qlo, &qhi, &mut vec![]), filtered);
                 let opt = BatchOptions {
@@ -1556,8 +1592,11 @@ mod tests {
                 let got = batch_clearance(&poly, &shapes, scene, opt).unwrap();
                 for (s, g) in shapes.iter().zip(&got) {
                     let c = poly.coefficients(s);
-                    let r = margin_check(&c, scene, m + rho, tol, &mut Workspace::new()).unwrap();
-                    assert_eq!(g.to_bits(), (r.value - rho).to_bits(), "{s:?} margin {m}");
+                    let thr = margin_threshold(m, rho);
+                    let r = margin_check(&c, scene, thr, tol, &mut Workspace::new()).unwrap();
+                    let want =
+                        if r.valid { sub_down(r.value, rho) } else { (r.value - rho).min(f64::next_down(m)) };
+                    assert_eq!(g.to_bits(), want.to_bits(), "{s:?} margin {m}");
                     valid[r.valid as usize] += 1;
                 }
             }
@@ -1572,6 +1611,36 @@ mod tests {
                 let g = geo(&c, i as f64 / 256.0, (i + 1) as f64 / 256.0);
                 assert!((0..3).all(|j| lo[j] <= g.lo[j] && g.hi[j] <= hi[j]), "{s:?} piece {i}");
             }
+        }
+    }
+
+    #[test]
+    fn the_margin_threshold_is_the_least_float_at_or_above_the_exact_sum() {
+        // The expected values from Python's fractions.Fraction: m + ρ exactly, then the least
+        // float64 not below it.
+        let up = |x: f64| x.next_up();
+        for (m, rho, want) in [
+            (0.003_076_171_875_000_000_3, 0.001_318_359_374_999_999_9, up(0.004_394_531_25)),
+            (0.1, 0.2, 0.1 + 0.2),
+            (0.5, 0.25, 0.75),
+            (1e-300, 1.0, up(1.0)),
+            (1.0, 1e-300, up(1.0)),
+            (0.0, 0.7, 0.7),
+        ] {
+            assert_eq!(margin_threshold(m, rho).to_bits(), want.to_bits(), "{m} {rho}");
+        }
+    }
+
+    #[test]
+    fn a_lower_bound_less_the_radius_rounds_down() {
+        // From fractions.Fraction: a − b exactly, then the largest float64 not above it.
+        for (a, b, want) in [
+            (0.3, 0.1, 0.3 - 0.1),
+            (1.0, 1e-300, 1.0f64.next_down()),
+            (0.75, 0.25, 0.5),
+            (f64::INFINITY, 0.5, f64::INFINITY),
+        ] {
+            assert_eq!(sub_down(a, b).to_bits(), want.to_bits(), "{a} {b}");
         }
     }
 

@@ -17,7 +17,8 @@ pub mod obstacles;
 pub(crate) mod test_rng;
 
 pub use clearance::{
-    batch_clearance, batch_clearance_cancellable, batch_clearance_per_polygon, margin_check, min_distance,
-    point_bound, BatchOptions, Clearance, MarginCheck, Workspace, DEFAULT_RELATIVE_TOLERANCE, MAX_PIECES,
+    batch_clearance, batch_clearance_cancellable, batch_clearance_per_polygon, margin_check,
+    margin_threshold, min_distance, point_bound, BatchOptions, Clearance, MarginCheck, Workspace,
+    DEFAULT_RELATIVE_TOLERANCE, MAX_PIECES,
 };
 pub use obstacles::{Obstacle, Scene};
