@@ -116,3 +116,78 @@ def test_a_refinement_that_reaches_the_box_stays_inside_the_open_box():
     down = _reference_op(opah.Curve(cp, tuple(lam - step), domain="any"), sc)
     assert (up - down) / (2 * h) > 1e-3  # 2.0e-3 (OP differences ~4e-7, exact to ~1e-12)
     opah.Curve(cp, ref.shape)  # a curve of the default (open) domain
+
+
+def _op_gradient(lam, cp, sc, h=1e-5) -> np.ndarray:
+    """Central differences of the numpy reference OP (OP ~4.5, exact to ~1e-12: the
+    gradient to ~1e-7)."""
+    g = []
+    for e in np.eye(3):
+        up = _reference_op(opah.Curve(cp, tuple(lam + h * e), domain="any"), sc)
+        down = _reference_op(opah.Curve(cp, tuple(lam - h * e), domain="any"), sc)
+        g.append((up - down) / (2 * h))
+    return np.array(g)
+
+
+def test_a_refinement_on_two_faces_of_a_small_box_is_the_boxs_own_optimum():
+    # Example 1's polygon with a λ box that cuts the unconstrained optimum (-1.736, 1.815,
+    # 0.741) off on two sides: λ1 below its low end (a box of negative λ1, lo + hi < 0) and λ2
+    # above its high end. The refined λ must end a hair inside both ends (never on or past
+    # them) and be the box problem's KKT point by the numpy reference OP: OP rising into the
+    # box at λ1's end and falling towards λ2's (so the bounds are active), and stationary in
+    # λ3, which is free (0.084 at the unconstrained optimum's λ3, where a refinement without
+    # the box and then clipped into it would end).
+    r = opah.plan(paper(1), samples=500)
+    cp = r.best.control_points
+    sc = r.scenario.replace(shape_box=[[-1.70, 1.0, -1.0], [-1.0, 1.78, 3.0]])
+    start = opah.Curve(cp, (-1.3, 1.5, 0.5), domain="any")
+    ref = refine(sc, start)
+    assert ref.improved
+    lo, hi = np.asarray(sc.shape_box.low), np.asarray(sc.shape_box.high)
+    lam = np.asarray(ref.shape)
+    assert np.all(lam > lo) and np.all(lam < hi)
+    hair = 1e-9 * (hi - lo)
+    assert lam[0] - lo[0] <= 2 * hair[0] and hi[1] - lam[1] <= 2 * hair[1]
+    assert 0.1 < (lam[2] - lo[2]) / (hi[2] - lo[2]) < 0.9
+    g = _op_gradient(lam, cp, sc)
+    assert g[0] > 0.1 and g[1] < -5e-4 and abs(g[2]) < 1e-4, g  # 0.535, -1.1e-3, 6.5e-7
+    # The clearance constraint is far from binding: the box alone decides.
+    assert _distance(ref.curve, sc.waypoints) > sc.margin + 0.5
+
+
+def test_a_refined_curve_is_kept_only_when_the_margin_test_certifies_it(monkeypatch):
+    # SLSQP stopping short of its constraint, on purpose: it "returns" a λ of lower OP whose
+    # full certified clearance (an upper value, within the tolerance above the truth) is
+    # exactly the margin. The margin test cannot certify that curve (its lower bound is
+    # below the margin), and neither can a dense numpy distance with a Lipschitz allowance,
+    # so the sample is kept; checking the full clearance against the margin would keep it.
+    from scipy.optimize import OptimizeResult
+
+    from opah.planning import refine as refine_module
+
+    r = opah.plan(paper(1), samples=300, seed=2)
+    sc = r.scenario
+    cp = r.best.control_points
+    lam = np.asarray(refine(sc, r.best).shape)
+    full = opah.clearance(opah.Curve(cp, tuple(lam), domain="any"), sc.obstacles)
+    sc = sc.replace(margin=full.distance)
+    assert full.lower_bound < full.distance  # a curve point attains it; the bound is below
+    monkeypatch.setattr(
+        refine_module,
+        "minimize",
+        lambda *a, **k: OptimizeResult(x=lam.copy(), nit=1, message="stopped short"),
+    )
+    ref = refine(sc, r.best)
+    assert not ref.improved and ref.shape == list(r.best.shape)
+    curve = opah.Curve(cp, tuple(lam), domain="any")
+    ok = opah.check_obstacles(cp, [lam], sc.obstacles, sc.margin, domain="any")[0]
+    assert not ok
+    # Dense numpy distance (an upper value) at the margin to 1e-6 (samples 5e-5 apart at a
+    # speed of ~30 miss the closest point by ≤ 7.5e-4, so by ~(7.5e-4)²/(2·1.7) = 1.7e-7 in
+    # distance), and its lower bound min − max|r'|·Δt/2 below it: no independent proof of
+    # clearance either.
+    t = np.linspace(0.0, 1.0, 20001)
+    dense = _distance(curve, sc.waypoints)
+    speed = np.linalg.norm(curve.derivative(t, 1), axis=1).max()
+    assert abs(dense - sc.margin) <= 1e-6
+    assert dense - 1.01 * speed * (t[1] - t[0]) / 2 < sc.margin
