@@ -105,3 +105,27 @@ def test_an_stl_file_is_told_from_its_size_and_header(tmp_path, cube_stl):
     with pytest.raises(OpahError) as e:
         Mesh.from_file(empty)
     assert str(e.value) == f"path: {empty}: the file holds no triangles"
+
+
+def test_an_ascii_stl_is_told_by_its_first_84_bytes_and_a_byte_of_128_is_not_text(tmp_path):
+    # An ASCII STL whose solid name has a UTF-8 "é" starting at byte 84, just past the head
+    # the test reads (80 header bytes + the 4 a binary STL's count takes): still ASCII, and
+    # parsed (trimesh's cube, 12 faces). Reading more of the file would call it binary.
+    text = trimesh.exchange.stl.export_stl_ascii(trimesh.creation.box(extents=(1.0, 1.0, 1.0)))
+    body = text.split("\n", 1)[1].encode()
+    named = tmp_path / "named.stl"
+    head = b"solid " + b"a" * 78
+    assert len(head) == 84
+    named.write_bytes(head + "é".encode() + b"\n" + body)
+    m = Mesh.from_file(named)
+    assert m.solid and m.faces.shape == (12, 3)
+    # "solid" then a byte of exactly 128 in the head: not text, so binary, and this one's
+    # size (94 bytes) is not 84 + 50 × its count (1).
+    binary = tmp_path / "binary.stl"
+    binary.write_bytes(b"solid " + b"\x80" + b"x" * 73 + (1).to_bytes(4, "little") + b"y" * 10)
+    with pytest.raises(OpahError) as e:
+        Mesh.from_file(binary)
+    assert str(e.value) == (
+        f"path: {binary}: not an STL file (a binary STL of 1 triangles has 134 bytes, this file "
+        "94; an ASCII STL starts with 'solid')"
+    )
