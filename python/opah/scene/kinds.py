@@ -267,10 +267,7 @@ class Mesh(Obstacle):
         if v.size == 0:
             raise DegenerateError("vertices: the mesh has no vertices")
         v = _points(v, "vertices")
-        big = np.argwhere(np.abs(v) > MAX_COORDINATE)
-        if len(big):  # the core's check, here so that a mesh file's error names the file
-            i, j = (int(x) for x in big[0])
-            raise OpahError(f"vertices[{i}, {j}] {magnitude_message(float(v[i, j]))}")
+        _in_range(v)
         try:
             f = np.ascontiguousarray(np.asarray(faces), dtype=np.int64)
         except (TypeError, ValueError) as exc:
@@ -339,7 +336,9 @@ class Mesh(Obstacle):
         if verts.size == 0 or faces.size == 0:
             raise DegenerateError(f"path: {p}: the file holds no triangles")
         try:
+            # Before the merge reorders them, so that an entry is named by its row in the file.
             finite(verts, "vertices")
+            _in_range(verts)
         except OpahError as exc:
             raise type(exc)(f"path: {p}: {exc}") from None
         # Equal vertices merged exactly (an STL repeats each shared corner bit for bit);
@@ -354,6 +353,15 @@ class Mesh(Obstacle):
     def __repr__(self) -> str:
         src = f"file={self.file!r}" if self.file else f"{len(self.vertices)} vertices"
         return f"Mesh({src}, {len(self.faces)} faces, solid={self.solid})"
+
+
+def _in_range(v: np.ndarray) -> None:
+    """The core's magnitude check of (n, 3) vertices, here so that a mesh file's error names
+    the file and the entry (the first beyond :data:`MAX_COORDINATE`)."""
+    big = np.argwhere(np.abs(v) > MAX_COORDINATE)
+    if len(big):
+        i, j = (int(x) for x in big[0])
+        raise OpahError(f"vertices[{i}, {j}] {magnitude_message(float(v[i, j]))}")
 
 
 def check_stl(p: Path) -> None:
