@@ -198,8 +198,9 @@ def batch_clearance(
           bracket narrower than the tolerance around m (true clearance ≤ value +
           tolerance), or, when the core's work cap stopped first, a certified lower bound
           only. A clearance within the tolerance above the margin may thus be reported
-          invalid; one below the margin always is, even by less than an ulp of m + ρ:
-          never a false "clear".
+          invalid; one below the margin always is, even by less than an ulp (the test
+          allows for its own rounding, a few ulps of the margin, the curve's and the
+          scene's coordinates): never a false "clear".
 
         ``value >= margin`` is therefore exactly the validity test (see
         :func:`check_obstacles`). Results are the same for any number of threads.

@@ -25,7 +25,9 @@
 //! Guarantee (every segment distance is closed-form, see `distance.rs`; rounding is covered
 //! by the slack above): the returned `distance` is attained by the curve point `point = r(t)`, so
 //! it is ≥ the true minimum, and it exceeds the true minimum by at most `tolerance`
-//! (`lower_bound` is a certified lower bound with `distance − lower_bound ≤ tolerance`).
+//! (`lower_bound` is a certified lower bound with `distance − lower_bound ≤ tolerance`, up to
+//! the rounding of the leaf boxes, half an ulp of their coordinates). A margin check allows
+//! for that rounding as well (`certified_margin`): its "valid" holds exactly.
 //! The default tolerance is [`DEFAULT_RELATIVE_TOLERANCE`] × the polygon's size.
 
 use multiversion::multiversion;
@@ -114,6 +116,8 @@ pub struct MarginCheck {
     /// closed within the tolerance around the threshold, its lower end (the truth is at most
     /// the tolerance above it); or, when the work cap or the depth limit stopped first, a
     /// certified lower bound only. Treated as invalid: conservative, never a false "clear".
+    /// The search allows for its own rounding (a few ulps of the threshold, the curve and the
+    /// scene's coordinates), so a distance that close above the threshold is invalid too.
     pub value: f64,
     /// Invalid: the parameter of the offending point; valid: NaN.
     pub t: f64,
@@ -1011,10 +1015,7 @@ pub fn margin_check(
     if !threshold.is_finite() {
         return Err(Error::non_finite("margin", "is not finite").with_value(threshold));
     }
-    Ok(match run(c, scene, Mode::Margin(threshold), tolerance, ws, None) {
-        Outcome::Done { lower, .. } => MarginCheck { valid: true, value: lower, t: f64::NAN, obstacle: None },
-        Outcome::Invalid { value, t, obstacle } => MarginCheck { valid: false, value, t, obstacle },
-    })
+    Ok(certified_margin(c, scene, threshold, tolerance, ws, None))
 }
 
 /// Options of [`batch_clearance`].
@@ -1077,13 +1078,59 @@ fn one(
             Outcome::Done { best, .. } => best.upper - rho,
             Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
         },
-        Some(m) => match run(&c, scene, Mode::Margin(margin_threshold(m, rho)), tol, ws, near) {
-            // lower ≥ the threshold ≥ m + ρ exactly, so lower − ρ ≥ m, and so is its float
+        Some(m) => match certified_margin(&c, scene, margin_threshold(m, rho), tol, ws, near) {
+            // value ≥ the threshold ≥ m + ρ exactly, so value − ρ ≥ m, and so is its float
             // below.
-            Outcome::Done { lower, .. } => sub_down(lower, rho),
+            MarginCheck { valid: true, value, .. } => sub_down(value, rho),
             // value < the threshold, so value − ρ < m exactly, but it may round to m.
-            Outcome::Invalid { value, .. } => (value - rho).min(m.next_down()),
+            MarginCheck { value, .. } => (value - rho).min(m.next_down()),
         },
+    }
+}
+
+/// The rounding a margin check allows for at threshold `thr`: the curve's slack (its boxes
+/// and chord distances) and a few ulps of the threshold and of the scene's coordinates (the
+/// leaf boxes, rounded to nearest, and the box and leaf distances). 0 when thr ≤ 0, which
+/// every distance meets.
+fn margin_allowance(c: &Coefficients, scene: &Scene, thr: f64) -> f64 {
+    if thr <= 0.0 {
+        return 0.0;
+    }
+    slack_of(c) + 8.0 * f64::EPSILON * (thr + scene.magnitude)
+}
+
+/// How far from a chunk's curves (their box, padded by 1e-9 × their magnitude, which covers
+/// each curve's slack) the leaves its margin checks at `thr` can query lie.
+fn nearby_reach(scene: &Scene, thr: f64) -> f64 {
+    if thr <= 0.0 {
+        return thr;
+    }
+    thr + 8.0 * f64::EPSILON * (thr + scene.magnitude)
+}
+
+/// [`margin_check`]'s verdict at `thr`, certified through the rounding: the search runs at
+/// thr + the allowance, so that a leaf box or distance rounded up by a few ulps cannot make
+/// a curve closer than `thr` read as clear; a valid value is ≥ thr and ≤ the true distance,
+/// an invalid one < thr (a curve within the allowance above thr is reported invalid, value
+/// just below thr).
+#[inline(always)]
+fn certified_margin(
+    c: &Coefficients,
+    scene: &Scene,
+    thr: f64,
+    tol: f64,
+    ws: &mut Workspace,
+    near: Option<&Nearby>,
+) -> MarginCheck {
+    let s = margin_allowance(c, scene, thr);
+    match run(c, scene, Mode::Margin(thr + s), tol, ws, near) {
+        // The true distance is ≥ lower − s and ≥ thr.
+        Outcome::Done { lower, .. } => {
+            MarginCheck { valid: true, value: sub_down(lower, s).max(thr), t: f64::NAN, obstacle: None }
+        }
+        Outcome::Invalid { value, t, obstacle } => {
+            MarginCheck { valid: false, value: value.min(thr.next_down()), t, obstacle }
+        }
     }
 }
 
@@ -1204,7 +1251,7 @@ fn chunk_into(
     let rho = opt.tool_radius;
     let near = match (opt.margin, &scene.flat) {
         (Some(m), Some(flat)) => family_box(polygon, s).and_then(|(lo, hi)| {
-            let (qlo, qhi) = inflate(&lo, &hi, margin_threshold(m, rho));
+            let (qlo, qhi) = inflate(&lo, &hi, nearby_reach(scene, margin_threshold(m, rho)));
             nearby.gather(flat, scene, &qlo, &qhi, &mut ws.query).then_some(&*nearby)
         }),
         _ => None,
@@ -1304,7 +1351,7 @@ pub fn batch_clearance_per_polygon(
                 // walk would give (see Nearby), so the values are the per-row batch's.
                 let near = match (opt.margin, &scene.flat) {
                     (Some(m), Some(flat)) => union_box(p, s).and_then(|(lo, hi)| {
-                        let (qlo, qhi) = inflate(&lo, &hi, margin_threshold(m, rho));
+                        let (qlo, qhi) = inflate(&lo, &hi, nearby_reach(scene, margin_threshold(m, rho)));
                         nearby.gather(flat, scene, &qlo, &qhi, &mut ws.query).then_some(&*nearby)
                     }),
                     _ => None,
@@ -1580,7 +1627,7 @@ mod tests {
             let flat = scene.flat.as_ref().unwrap();
             let (lo, hi) = family_box(&poly, &shapes[..CHUNK]).unwrap();
             for (m, rho) in [(0.02, 0.0), (0.05, 0.02)] {
-                let (qlo, qhi) = inflate(&lo, &hi, margin_threshold(m, rho));
+                let (qlo, qhi) = inflate(&lo, &hi, nearby_reach(scene, margin_threshold(m, rho)));
                 let mut nearby = Nearby::new();
                 assert_eq!(nearby.gather(flat, scene, &qlo, &qhi, &mut vec![]), filtered);
                 let opt = BatchOptions {
@@ -1597,6 +1644,7 @@ mod tests {
                     let want =
                         if r.valid { sub_down(r.value, rho) } else { (r.value - rho).min(f64::next_down(m)) };
                     assert_eq!(g.to_bits(), want.to_bits(), "{s:?} margin {m}");
+                    assert!(r.valid == (r.value >= thr), "{r:?}");
                     valid[r.valid as usize] += 1;
                 }
             }
