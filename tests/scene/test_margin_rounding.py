@@ -65,4 +65,10 @@ def test_a_clearance_an_ulp_below_the_margin_is_never_called_clear():
                 clear += 1
             else:
                 assert m != below, (m, v, rho, truth)
+            # The exact minimum's certified lower bound, less ρ, decides the same way.
+            curve = opah.Curve(poly, (0.0, 0.0, 0.0))
+            r = opah.clearance(curve, scene, tool_radius=rho)
+            assert Fraction(r.lower_bound) <= truth, (r, rho, truth)
+            if r.is_valid(m):
+                assert Fraction(m) <= truth
     assert clear >= 400

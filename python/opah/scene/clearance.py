@@ -25,6 +25,7 @@ means crossing its surface, which the surface distance sees.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -77,6 +78,15 @@ class ClearanceResult:
     def is_valid(self, margin: float) -> bool:
         """Paper Algorithm 3: clearance ≥ margin (decided on the certified lower bound)."""
         return self.lower_bound >= margin
+
+
+def _sub_down(a: float, b: float) -> float:
+    """The largest float ≤ a − b exactly: a lower bound less ρ is still one (the nearest
+    float can be half an ulp above). TwoSum gives the rounding error of a − b."""
+    d = a - b
+    bb = d - a
+    e = (a - (d - bb)) + (-b - bb)
+    return math.nextafter(d, -math.inf) if e < 0 else d
 
 
 def _tolerance(tolerance):
@@ -157,7 +167,7 @@ def clearance(curve, scene, tool_radius: float = 0.0, *, tolerance=None):
         t=t,
         point=pt,
         obstacle_index=ob,
-        lower_bound=lo - rho,
+        lower_bound=_sub_down(lo, rho),
         tolerance=tol,
         obstacle=None if ob is None else sc[ob],
     )

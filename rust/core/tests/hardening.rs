@@ -64,8 +64,9 @@ fn far_from_the_origin() {
             let d1 = norm(&[q[0] - o - 3.0, q[1] + o + 1.0, q[2] - 0.5 * o]) - 0.25;
             d0.min(d1.max(0.0))
         });
-        // The tolerance reported covers float64's resolution at |x| ≈ o: a few ulps of o.
-        assert!(got.tolerance <= 1e-9 * p.scale() + 64.0 * f64::EPSILON * 4.0 * o, "{o}: {got:?}");
+        // The tolerance reported covers float64's resolution at |x| ≈ o: a few ulps of o (the
+        // floor, 4 × the curve's slack, and the allowance for the search's own rounding).
+        assert!(got.tolerance <= 1e-9 * p.scale() + 64.0 * f64::EPSILON * 5.0 * o, "{o}: {got:?}");
         assert_certified(&got, want, 8.0 * f64::EPSILON * o);
         // The batch margin check agrees with the minimum (valid iff clearance ≥ margin).
         for m in [0.5 * want, 2.0 * want] {

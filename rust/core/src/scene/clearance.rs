@@ -25,9 +25,10 @@
 //! Guarantee (every segment distance is closed-form, see `distance.rs`; rounding is covered
 //! by the slack above): the returned `distance` is attained by the curve point `point = r(t)`, so
 //! it is ≥ the true minimum, and it exceeds the true minimum by at most `tolerance`
-//! (`lower_bound` is a certified lower bound with `distance − lower_bound ≤ tolerance`, up to
-//! the rounding of the leaf boxes, half an ulp of their coordinates). A margin check allows
-//! for that rounding as well (`certified_margin`): its "valid" holds exactly.
+//! (`lower_bound` is a certified lower bound with `distance − lower_bound ≤ tolerance`, less
+//! an allowance for the search's own rounding: the leaf boxes and the box filter's distances
+//! are rounded to nearest). A margin check allows for that rounding as well
+//! (`certified_margin`): its "valid" holds exactly.
 //! The default tolerance is [`DEFAULT_RELATIVE_TOLERANCE`] × the polygon's size.
 
 use multiversion::multiversion;
@@ -955,8 +956,11 @@ pub fn min_distance(
     check_tol(tolerance)?;
     match run(c, scene, Mode::Min, tolerance, ws, None) {
         Outcome::Done { best, lower, tol, capped } => {
-            let lower_bound = lower.min(best.upper);
-            let tolerance = if capped { tol.max(best.upper - lower_bound) } else { tol };
+            // Less the search's own rounding (see `margin_allowance`): the leaf boxes and the
+            // box filter's distances are rounded to nearest.
+            let s = margin_allowance(c, scene, best.upper);
+            let lower_bound = sub_down(lower.min(best.upper), s).max(0.0);
+            let tolerance = tol.max(best.upper - lower_bound);
             Ok(Clearance {
                 distance: best.upper,
                 lower_bound,
@@ -1074,7 +1078,10 @@ fn one(
     match margin {
         None => match run(&c, scene, Mode::Min, tol, ws, None) {
             // Capped: the certified lower bound, so that a value ≥ m is never a false "clear".
-            Outcome::Done { best, lower, capped: true, .. } => sub_down(lower.min(best.upper), rho),
+            Outcome::Done { best, lower, capped: true, .. } => {
+                let s = margin_allowance(&c, scene, best.upper);
+                sub_down(sub_down(lower.min(best.upper), s).max(0.0), rho)
+            }
             Outcome::Done { best, .. } => best.upper - rho,
             Outcome::Invalid { .. } => unreachable!("min mode never stops on a margin"),
         },
@@ -1091,9 +1098,9 @@ fn one(
 /// The rounding a margin check allows for at threshold `thr`: the curve's slack (its boxes
 /// and chord distances) and a few ulps of the threshold and of the scene's coordinates (the
 /// leaf boxes, rounded to nearest, and the box and leaf distances). 0 when thr ≤ 0, which
-/// every distance meets.
+/// every distance meets, or infinite (an empty scene).
 fn margin_allowance(c: &Coefficients, scene: &Scene, thr: f64) -> f64 {
-    if thr <= 0.0 {
+    if !(thr > 0.0 && thr.is_finite()) {
         return 0.0;
     }
     slack_of(c) + 8.0 * f64::EPSILON * (thr + scene.magnitude)
