@@ -88,6 +88,7 @@ def test_a_lower_op_that_is_not_certified_clear_keeps_the_sample(caplog):
     (line,) = [m for m in caplog.messages if m.startswith("refine: SLSQP")]
     before, after = (float(x) for x in line.split("OP ")[1].split(" (")[0].split(" -> "))
     assert after < before and line.endswith("(not certified clear)")
+    assert line.startswith("refine: SLSQP kept the sample after 1 iterations: OP ")
     assert not ref.improved
     assert ref.shape == ref.sample_shape == list(r.best.shape)
     assert ref.op == ref.sample_op == pytest.approx(_reference_op(r.best, sc), rel=1e-7)
@@ -129,7 +130,7 @@ def _op_gradient(lam, cp, sc, h=1e-5) -> np.ndarray:
     return np.array(g)
 
 
-def test_a_refinement_on_two_faces_of_a_small_box_is_the_boxs_own_optimum():
+def test_a_refinement_on_two_faces_of_a_small_box_is_the_boxs_own_optimum(caplog):
     # Example 1's polygon with a λ box that cuts the unconstrained optimum (-1.736, 1.815,
     # 0.741) off on two sides: λ1 below its low end (a box of negative λ1, lo + hi < 0) and λ2
     # above its high end. The refined λ must end a hair inside both ends (never on or past
@@ -141,8 +142,14 @@ def test_a_refinement_on_two_faces_of_a_small_box_is_the_boxs_own_optimum():
     cp = r.best.control_points
     sc = r.scenario.replace(shape_box=[[-1.70, 1.0, -1.0], [-1.0, 1.78, 3.0]])
     start = opah.Curve(cp, (-1.3, 1.5, 0.5), domain="any")
-    ref = refine(sc, start)
-    assert ref.improved
+    with caplog.at_level("INFO", logger="opah.planning.refine"):
+        ref = refine(sc, start)
+    assert ref.improved and ref.message == "Optimization terminated successfully"
+    (line,) = [m for m in caplog.messages if m.startswith("refine: SLSQP")]
+    assert line == (
+        f"refine: SLSQP improved after {ref.iterations} iterations: OP {ref.sample_op:.9g} -> "
+        f"{ref.op:.9g} (certified clear)"
+    )
     lo, hi = np.asarray(sc.shape_box.low), np.asarray(sc.shape_box.high)
     lam = np.asarray(ref.shape)
     assert np.all(lam > lo) and np.all(lam < hi)
@@ -191,3 +198,20 @@ def test_a_refined_curve_is_kept_only_when_the_margin_test_certifies_it(monkeypa
     speed = np.linalg.norm(curve.derivative(t, 1), axis=1).max()
     assert abs(dense - sc.margin) <= 1e-6
     assert dense - 1.01 * speed * (t[1] - t[0]) / 2 < sc.margin
+
+
+def test_a_box_beyond_the_default_domain_is_refined_inside_it():
+    # λ2 ∈ (2.05, 2.8): every curve of this box is outside the default "nonnegative" domain
+    # (λ2 ≤ 2), so the refinement works in "any". OP falls towards λ2's low end (the free
+    # optimum's λ2 is 1.81), where the refined λ2 ends a hair inside; its OP is the numpy
+    # reference's (8.01 from the start's 9.12).
+    r = opah.plan(paper(1), samples=300, seed=2)
+    cp = r.best.control_points
+    sc = r.scenario.replace(shape_box=[[-2.0, 2.05, -1.0], [1.0, 2.8, 3.0]])
+    start = opah.Curve(cp, (-1.7, 2.3, 0.7), domain="any")
+    ref = refine(sc, start)
+    assert ref.improved and ref.op < ref.sample_op
+    lam = np.asarray(ref.shape)
+    assert 0.0 < lam[1] - 2.05 <= 2 * 1e-9 * 0.75
+    assert ref.op == pytest.approx(_reference_op(ref.curve, sc), rel=1e-7)
+    assert ref.sample_op == pytest.approx(_reference_op(start, sc), rel=1e-7)

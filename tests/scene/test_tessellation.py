@@ -52,12 +52,13 @@ def test_a_sphere_is_a_closed_12_segment_uv_sphere_on_its_surface():
         ([0.0, 0.0, 0.0], [1.0, 2.0, 2.0]),  # a general axis
         ([1.0, 1.0, 1.0], [4.0, 1.0, 1.0]),  # along x: the other helper axis
         ([2.0, 0.0, 1.0], [2.0, 0.0, 1.0]),  # a = b: a sphere
+        ([1.0, 1.0, 1.0], [1.0, 1.5, 1.0]),  # short (0.5) and along y
     ],
 )
 def test_a_capsules_vertices_are_at_its_radius_from_its_segment(a, b):
     a, b, r = np.asarray(a), np.asarray(b), 0.4
     kind, v, f = obstacle_geometry(Capsule(a, b, r))
-    assert kind == "mesh"
+    assert kind == "mesh" and v.shape == (13 * 24, 3)  # the sphere's 12 segments
     np.testing.assert_allclose(_segment_distance(v, a, b), r, rtol=1e-12)
     # Both caps reach r beyond the ends along the axis.
     axis = b - a
