@@ -68,6 +68,22 @@ BIG = "exceeds 1e50 in magnitude: distances would overflow float64 (rescale the 
             DegenerateError,
             "faces: every face of the mesh has zero area",
         ),
+        (
+            # Three points on a line away from the origin: zero area however it is measured.
+            np.array([[1.0, 1.0, 0.0], [2.0, 1.0, 0.0], [3.0, 1.0, 0.0]]),
+            [[0, 1, 2]],
+            None,
+            DegenerateError,
+            "faces: every face of the mesh has zero area",
+        ),
+        (
+            [["x", 0, 0], [1, 0, 0], [0, 1, 0]],
+            [[0, 1, 2]],
+            None,
+            OpahError,
+            "vertices: cannot be read as an array of numbers (could not convert string to "
+            "float: np.str_('x'))",
+        ),
         (TETRA, FACES, 1, OpahError, "solid: expected True, False or None, got 1"),
         (TETRA, FACES, "yes", OpahError, "solid: expected True, False or None, got 'yes'"),
     ],
@@ -225,3 +241,90 @@ def test_a_pickled_npy_cloud_is_refused(tmp_path):
         f"path: {p}: cannot read points (ValueError: Object arrays cannot be loaded when "
         "allow_pickle=False)"
     )
+
+
+def test_a_missing_file_is_named_under_path(tmp_path):
+    for read, name in ((Mesh.from_file, "m.stl"), (PointCloud.from_file, "c.xyz")):
+        with pytest.raises(FileNotFoundError) as e:
+            read(tmp_path / name)
+        assert str(e.value) == f"path: no such file: {tmp_path / name}"
+
+
+def test_without_trimesh_a_mesh_file_says_what_to_install(tmp_path, monkeypatch):
+    import sys
+
+    p = _write(tmp_path, "m.obj", "v 0 0 0\n")
+    monkeypatch.setitem(sys.modules, "trimesh", None)  # `import trimesh` raises ImportError
+    with pytest.raises(OpahError) as e:
+        Mesh.from_file(p)
+    assert str(e.value) == "path: reading mesh files needs trimesh (pip install 'opah[mesh]')"
+
+
+def test_trimesh_guessing_a_text_encoding_is_no_missing_extra(tmp_path, monkeypatch):
+    # trimesh imports an encoding detector for text it cannot decode: an ImportError from
+    # inside the reader means an unreadable file, said without the module's name.
+    p = _write(tmp_path, "m.obj", "v 0 0 0\n")
+
+    def load(*args, **kwargs):
+        raise ModuleNotFoundError("No module named 'charset_normalizer'")
+
+    monkeypatch.setattr(trimesh, "load", load)
+    with pytest.raises(OpahError) as e:
+        Mesh.from_file(p)
+    assert str(e.value) == f"path: {p}: cannot read the mesh (not a valid OBJ file)"
+
+
+def test_a_file_of_several_meshes_is_read_as_one(tmp_path):
+    # A GLB of two unit cubes 3 apart: trimesh loads a scene, which the reader concatenates
+    # (16 vertices, 24 faces, both closed: solid); its triangles are the two cubes'.
+    a = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+    b = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+    b.apply_translation([3.0, 0.0, 0.0])
+    p = tmp_path / "two.glb"
+    trimesh.Scene([a, b]).export(p)
+    m = Mesh.from_file(p)
+    assert m.vertices.shape == (16, 3) and m.faces.shape == (24, 3) and m.solid
+    got = {tuple(sorted(map(tuple, t))) for t in m.vertices[m.faces]}
+    want = {tuple(sorted(map(tuple, t))) for t in np.vstack([a.triangles, b.triangles])}
+    assert got == want
+
+
+def test_a_mesh_file_of_vertices_alone_holds_no_triangles(tmp_path):
+    p = _write(
+        tmp_path,
+        "v.ply",
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n",
+    )
+    with pytest.raises(DegenerateError) as e:
+        Mesh.from_file(p)
+    assert str(e.value) == f"path: {p}: the file holds no triangles"
+
+
+def test_a_vertex_at_the_magnitude_limit_itself_is_accepted():
+    from opah.scene import Scene
+
+    v = TETRA.copy()
+    v[3, 2] = 1e50  # the limit: |x| ≤ 1e50 (the core's own check), so a scene accepts it
+    m = Mesh(v, FACES)
+    assert len(Scene([m])) == 1
+    v[3, 2] = np.nextafter(1e50, np.inf)
+    with pytest.raises(OpahError, match=r"^vertices\[3, 2\] = "):
+        Mesh(v, FACES)
+
+
+def test_a_cloud_file_of_one_point_is_one_row(tmp_path):
+    c = PointCloud.from_file(_write(tmp_path, "one.xyz", "1 2 3\n"))
+    np.testing.assert_array_equal(c.points, [[1.0, 2.0, 3.0]])
+
+
+def test_solid_asked_of_an_open_mesh_is_refused_naming_its_file():
+    open_faces = FACES[:2]  # two faces of the tetrahedron: 4 edges bound only one face
+    detail = "the mesh is not closed (4 edges bound only one face), so it has no inside"
+    with pytest.raises(OpahError) as e:
+        Mesh(TETRA, open_faces, solid=True)
+    assert str(e.value) == f"solid: {detail}"
+    with pytest.raises(OpahError) as e:
+        Mesh(TETRA, open_faces, solid=True, file="part.obj")
+    assert str(e.value) == f"solid: part.obj: {detail}"
+    assert Mesh(TETRA, open_faces, solid=False).solid is False
