@@ -958,7 +958,7 @@ pub fn min_distance(
         Outcome::Done { best, lower, tol, capped } => {
             // Less the search's own rounding (see `margin_allowance`): the leaf boxes and the
             // box filter's distances are rounded to nearest.
-            let s = margin_allowance(c, scene, best.upper);
+            let s = margin_allowance(c, best.upper);
             let lower_bound = sub_down(lower.min(best.upper), s).max(0.0);
             let tolerance = tol.max(best.upper - lower_bound);
             Ok(Clearance {
@@ -1079,7 +1079,7 @@ fn one(
         None => match run(&c, scene, Mode::Min, tol, ws, None) {
             // Capped: the certified lower bound, so that a value ≥ m is never a false "clear".
             Outcome::Done { best, lower, capped: true, .. } => {
-                let s = margin_allowance(&c, scene, best.upper);
+                let s = margin_allowance(&c, best.upper);
                 sub_down(sub_down(lower.min(best.upper), s).max(0.0), rho)
             }
             Outcome::Done { best, .. } => best.upper - rho,
@@ -1096,23 +1096,25 @@ fn one(
 }
 
 /// The rounding a margin check allows for at threshold `thr`: the curve's slack (its boxes
-/// and chord distances) and a few ulps of the threshold and of the scene's coordinates (the
-/// leaf boxes, rounded to nearest, and the box and leaf distances). 0 when thr ≤ 0, which
-/// every distance meets, or infinite (an empty scene).
-fn margin_allowance(c: &Coefficients, scene: &Scene, thr: f64) -> f64 {
+/// and chord distances, 64 ε × its coefficients' size) and 16 ulps of the threshold (the box
+/// and leaf distances). A leaf box that matters lies within thr of the curve, so its near face
+/// is at most the curve's size + thr from the origin, which the slack covers; a box computed
+/// from much larger numbers (a sphere of radius 1e12 reaching the curve) is not covered to the
+/// ulp. 0 when thr ≤ 0, which every distance meets, or infinite (an empty scene).
+fn margin_allowance(c: &Coefficients, thr: f64) -> f64 {
     if !(thr > 0.0 && thr.is_finite()) {
         return 0.0;
     }
-    slack_of(c) + 8.0 * f64::EPSILON * (thr + scene.magnitude)
+    slack_of(c) + 16.0 * f64::EPSILON * thr
 }
 
 /// How far from a chunk's curves (their box, padded by 1e-9 × their magnitude, which covers
 /// each curve's slack) the leaves its margin checks at `thr` can query lie.
-fn nearby_reach(scene: &Scene, thr: f64) -> f64 {
+fn nearby_reach(thr: f64) -> f64 {
     if thr <= 0.0 {
         return thr;
     }
-    thr + 8.0 * f64::EPSILON * (thr + scene.magnitude)
+    thr + 16.0 * f64::EPSILON * thr
 }
 
 /// [`margin_check`]'s verdict at `thr`, certified through the rounding: the search runs at
@@ -1129,7 +1131,7 @@ fn certified_margin(
     ws: &mut Workspace,
     near: Option<&Nearby>,
 ) -> MarginCheck {
-    let s = margin_allowance(c, scene, thr);
+    let s = margin_allowance(c, thr);
     match run(c, scene, Mode::Margin(thr + s), tol, ws, near) {
         // The true distance is ≥ lower − s and ≥ thr.
         Outcome::Done { lower, .. } => {
@@ -1258,7 +1260,7 @@ fn chunk_into(
     let rho = opt.tool_radius;
     let near = match (opt.margin, &scene.flat) {
         (Some(m), Some(flat)) => family_box(polygon, s).and_then(|(lo, hi)| {
-            let (qlo, qhi) = inflate(&lo, &hi, nearby_reach(scene, margin_threshold(m, rho)));
+            let (qlo, qhi) = inflate(&lo, &hi, nearby_reach(margin_threshold(m, rho)));
             nearby.gather(flat, scene, &qlo, &qhi, &mut ws.query).then_some(&*nearby)
         }),
         _ => None,
@@ -1358,7 +1360,7 @@ pub fn batch_clearance_per_polygon(
                 // walk would give (see Nearby), so the values are the per-row batch's.
                 let near = match (opt.margin, &scene.flat) {
                     (Some(m), Some(flat)) => union_box(p, s).and_then(|(lo, hi)| {
-                        let (qlo, qhi) = inflate(&lo, &hi, nearby_reach(scene, margin_threshold(m, rho)));
+                        let (qlo, qhi) = inflate(&lo, &hi, nearby_reach(margin_threshold(m, rho)));
                         nearby.gather(flat, scene, &qlo, &qhi, &mut ws.query).then_some(&*nearby)
                     }),
                     _ => None,
@@ -1634,7 +1636,7 @@ mod tests {
             let flat = scene.flat.as_ref().unwrap();
             let (lo, hi) = family_box(&poly, &shapes[..CHUNK]).unwrap();
             for (m, rho) in [(0.02, 0.0), (0.05, 0.02)] {
-                let (qlo, qhi) = inflate(&lo, &hi, nearby_reach(scene, margin_threshold(m, rho)));
+                let (qlo, qhi) = inflate(&lo, &hi, nearby_reach(margin_threshold(m, rho)));
                 let mut nearby = Nearby::new();
                 assert_eq!(nearby.gather(flat, scene, &qlo, &qhi, &mut vec![]), filtered);
                 let opt = BatchOptions {

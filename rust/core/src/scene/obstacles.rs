@@ -104,9 +104,6 @@ pub struct Scene {
     pub(crate) lanes: Option<LeafLanes>,
     /// Indices of the shapes that are solid meshes (checked for "curve starts inside").
     pub(crate) solid_meshes: Vec<u32>,
-    /// The largest |coordinate| of any leaf box: the scale of the rounding in a leaf's box and
-    /// distances, which a margin check allows for (see `clearance::margin_allowance`).
-    pub(crate) magnitude: f64,
 }
 
 impl std::fmt::Debug for Scene {
@@ -398,9 +395,7 @@ impl Scene {
             let boxes: Vec<(V3, V3)> = leaves.iter().map(|l| (l.lo, l.hi)).collect();
             LeafLanes::new(&boxes)
         });
-        let magnitude =
-            leaves.iter().flat_map(|l| l.lo.iter().chain(&l.hi)).fold(0.0f64, |m, x| m.max(x.abs()));
-        Ok(Scene { obstacles, leaves, shapes, bvh, flat, lanes, solid_meshes, magnitude })
+        Ok(Scene { obstacles, leaves, shapes, bvh, flat, lanes, solid_meshes })
     }
 
     /// The number of obstacles.
