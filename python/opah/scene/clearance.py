@@ -25,6 +25,7 @@ means crossing its surface, which the surface distance sees.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -77,6 +78,15 @@ class ClearanceResult:
     def is_valid(self, margin: float) -> bool:
         """Paper Algorithm 3: clearance ≥ margin (decided on the certified lower bound)."""
         return self.lower_bound >= margin
+
+
+def _sub_down(a: float, b: float) -> float:
+    """The largest float ≤ a − b exactly: a lower bound less ρ is still one (the nearest
+    float can be half an ulp above). TwoSum gives the rounding error of a − b."""
+    d = a - b
+    bb = d - a
+    e = (a - (d - bb)) + (-b - bb)
+    return math.nextafter(d, -math.inf) if e < 0 else d
 
 
 def _tolerance(tolerance):
@@ -157,7 +167,7 @@ def clearance(curve, scene, tool_radius: float = 0.0, *, tolerance=None):
         t=t,
         point=pt,
         obstacle_index=ob,
-        lower_bound=lo - rho,
+        lower_bound=_sub_down(lo, rho),
         tolerance=tol,
         obstacle=None if ob is None else sc[ob],
     )
@@ -193,12 +203,14 @@ def batch_clearance(
 
         * value ≥ m: the curve is certified valid, and the value is a certified *lower
           bound* of its clearance (≤ the true clearance, often well below it);
-        * value < m: the curve is invalid, and the value is the clearance of an actual
-          curve point (so the true clearance is ≤ value < m), or — only when the true
-          clearance lies within the tolerance of m — the lower end of a bracket narrower
-          than the tolerance (true clearance ≤ value + tolerance). A clearance within the
-          tolerance above the margin may thus be reported invalid; one below the margin
-          always is: never a false "clear".
+        * value < m: the curve is not certified valid. The value is the clearance of an
+          actual curve point (so the true clearance is ≤ value < m), or the lower end of a
+          bracket narrower than the tolerance around m (true clearance ≤ value +
+          tolerance), or, when the core's work cap stopped first, a certified lower bound
+          only. A clearance within the tolerance above the margin may thus be reported
+          invalid; one below the margin always is, even by less than an ulp (the test
+          allows for its own rounding, a few ulps of the margin, the curve's and the
+          scene's coordinates): never a false "clear".
 
         ``value >= margin`` is therefore exactly the validity test (see
         :func:`check_obstacles`). Results are the same for any number of threads.
