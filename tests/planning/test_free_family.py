@@ -101,10 +101,10 @@ def test_auto_returns_the_chord_on_the_paper_scenes():
         assert r.settings["family"] == "chord" and r.status == "ok"
 
 
-def test_auto_falls_back_to_the_pairs_when_no_free_polygon_clears():
+def _no_free_polygon_clears() -> opah.Scenario:
     # A region entirely inside a big sphere around the chord: every free curve is blocked;
     # the paper's pairs over two point obstacles far off the chord still clear.
-    sc = opah.Scenario.from_dict(
+    return opah.Scenario.from_dict(
         {
             "start": [0, 0, 0],
             "goal": [10, 0, 0],
@@ -118,9 +118,20 @@ def test_auto_falls_back_to_the_pairs_when_no_free_polygon_clears():
             "margin": 0.2,
         }
     )
+
+
+def test_auto_falls_back_to_the_pairs_when_no_free_polygon_clears():
+    sc = _no_free_polygon_clears()
     r = opah.plan(sc, keep=50)
     assert r.settings["family"] == "pairs" and r.scenario.candidates == "pairs"
     assert "free polygons" in r.settings["free"]
+
+
+def test_a_fallback_family_gets_what_is_left_of_the_budget():
+    # The pairs family runs within what the chord and the free sweep left of the 5 s.
+    r = opah.plan(_no_free_polygon_clears(), keep=50, time_budget=5.0)
+    assert r.settings["family"] == "pairs" and r.ok
+    assert 0.5 * 5.0 < r.settings["time_budget"]["seconds"] < 5.0
 
 
 def test_auto_goes_to_the_route_stage_when_no_free_polygon_clears_and_pairs_cannot():

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import opah
+from box_distance import box_distance
 from opah.planning import route
 from opah.planning.fit import Segment
 from opah.planning.ompl_route import route_vertices
@@ -21,12 +22,7 @@ def dense_clearance(curve, scene, n: int = 8001) -> float:
     """The least distance of n points of the curve to the scene's axis-aligned boxes (numpy,
     closed form: the norm of the excess over the half extents)."""
     pts = curve.evaluate(np.linspace(0.0, 1.0, n))
-    out = np.inf
-    for ob in scene:
-        np.testing.assert_array_equal(np.asarray(ob.rotation), np.eye(3))
-        c, h = np.asarray(ob.center), np.asarray(ob.half_extents)
-        out = min(out, float(np.linalg.norm(np.maximum(np.abs(pts - c) - h, 0.0), axis=1).min()))
-    return out
+    return box_distance(pts, scene)
 
 
 def _default_route(name: str, seed: int):

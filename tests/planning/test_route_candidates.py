@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import opah
+from box_distance import box_distance
 from opah.planning.fit import Segment, line_points
 from opah.planning.ompl_checkpoints import checkpoint_routes
 from opah.planning.ompl_route import route_vertices
@@ -25,12 +26,7 @@ def dense_clearance(path, scene, n: int = 4001) -> float:
     closed form: the norm of the excess over the half extents)."""
     t = np.linspace(0.0, 1.0, n)
     pts = np.concatenate([s.evaluate(t) for s in path.segments])
-    out = np.inf
-    for ob in scene:
-        np.testing.assert_array_equal(np.asarray(ob.rotation), np.eye(3))
-        c, h = np.asarray(ob.center), np.asarray(ob.half_extents)
-        out = min(out, float(np.linalg.norm(np.maximum(np.abs(pts - c) - h, 0.0), axis=1).min()))
-    return out
+    return box_distance(pts, scene)
 
 
 def _length(pts) -> float:

@@ -73,29 +73,6 @@ def test_the_total_is_the_seconds_since_plan_and_keeps_the_preload():
     assert _options(preload=0.125).total({})["preload"] == 0.125
 
 
-def test_a_fallback_family_gets_what_is_left_of_the_budget():
-    # No free polygon clears (the region is inside the sphere); the pairs over the two points
-    # do, within what the chord and the free sweep left of the 5 s.
-    sc = opah.Scenario.from_dict(
-        {
-            "start": [0, 0, 0],
-            "goal": [10, 0, 0],
-            "obstacles": [
-                {"type": "sphere", "center": [5, 0, 0], "radius": 2.0},
-                {"type": "point", "at": [3, 9, 0]},
-                {"type": "point", "at": [7, 9, 0]},
-            ],
-            "control_region": {"type": "box", "low": [4, -1, -1], "high": [6, 1, 1]},
-            "samples": 300,
-            "margin": 0.2,
-        }
-    )
-    r = opah.plan(sc, keep=50, time_budget=5.0)
-    assert r.settings["family"] == "pairs" and r.ok
-    seconds = r.settings["time_budget"]["seconds"]
-    assert 0.5 * 5.0 < seconds < 5.0
-
-
 def test_the_seed_and_sampling_given_to_plan_reach_the_sweep():
     sc = paper(1).replace(samples=300, seed=1)
     given = opah.plan(sc, seed=np.random.SeedSequence(99), keep=20)
