@@ -1143,13 +1143,19 @@ fn certified_margin(
     }
 }
 
+/// TwoSum (Knuth): (s, e) with s = fl(a + b) and s + e = a + b exactly (e = 0 when the sum
+/// is exact, NaN when a or b is infinite: the callers then keep s).
+#[inline]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
 /// The largest float64 ≤ a − b exactly: a lower bound less ρ is still a lower bound (the
 /// nearest float can be half an ulp above it).
 fn sub_down(a: f64, b: f64) -> f64 {
-    let d = a - b;
-    // TwoSum of a and −b: d + e = a − b exactly (e = 0 when either is infinite).
-    let bb = d - a;
-    let e = (a - (d - bb)) + (-b - bb);
+    let (d, e) = two_sum(a, -b);
     if e < 0.0 {
         d.next_down()
     } else {
@@ -1161,10 +1167,7 @@ fn sub_down(a: f64, b: f64) -> f64 {
 /// m + ρ rounded to nearest can fall half an ulp short, and then a distance equal to it
 /// would give a clearance half an ulp below m that reads as m.
 pub fn margin_threshold(m: f64, rho: f64) -> f64 {
-    let s = m + rho;
-    // TwoSum (Knuth): s + e = m + ρ exactly.
-    let bb = s - m;
-    let e = (m - (s - bb)) + (rho - bb);
+    let (s, e) = two_sum(m, rho);
     if e > 0.0 {
         s.next_up()
     } else {
