@@ -26,9 +26,10 @@
 //! by the slack above): the returned `distance` is attained by the curve point `point = r(t)`, so
 //! it is ≥ the true minimum, and it exceeds the true minimum by at most `tolerance`
 //! (`lower_bound` is a certified lower bound with `distance − lower_bound ≤ tolerance`, less
-//! an allowance for the search's own rounding: the leaf boxes and the box filter's distances
-//! are rounded to nearest). A margin check allows for that rounding as well
-//! (`certified_margin`): its "valid" holds exactly.
+//! an allowance for the search's own rounding: the box filter's distances are rounded to
+//! nearest, and a leaf's distance by ulps of the leaf's own size, `Leaf::err`; the leaf boxes
+//! are rounded outward, so they contain their obstacles exactly). A margin check allows for
+//! that rounding as well (`certified_margin`): its "valid" holds exactly.
 //! The default tolerance is [`DEFAULT_RELATIVE_TOLERANCE`] × the polygon's size.
 
 use multiversion::multiversion;
@@ -46,6 +47,7 @@ use crate::scene::bvh::FlatBvh;
 use crate::scene::distance::point_segment;
 use crate::scene::nearby::Nearby;
 use crate::scene::obstacles::{Scene, LINEAR_MAX};
+use crate::scene::rounding::{add_up, sub_down};
 
 /// Default absolute tolerance, relative to the polygon's size (largest control-point distance).
 pub const DEFAULT_RELATIVE_TOLERANCE: f64 = 1e-9;
@@ -697,9 +699,13 @@ fn measure_piece(
     for idx in p.start..p.start + p.len {
         let k = ws.buf[idx as usize] as usize;
         let thr = threshold(mode, best, tol);
-        let cap = thr + delta;
+        // The chord's distance less δ and less the leaf's own rounding (0 for a point),
+        // below which no bracket on this leaf can close: the stopping rules allow for it.
+        let err = scene.leaves[k].err;
+        let reach = delta + err;
+        let cap = thr + reach;
         let (dc, u) = scene.leaf_segment_distance(k, pa, pb, cap);
-        let lo_k = (dc - delta).max(0.0);
+        let lo_k = (dc - reach).max(0.0);
         if lo_k >= thr {
             *lower = lower.min(lo_k);
             continue;
@@ -713,7 +719,7 @@ fn measure_piece(
                     *best =
                         Best { upper: up_k, t, point: pt, obstacle: Some(scene.leaves[k].obstacle as usize) };
                 }
-                if lo_k >= best.upper - tol || p.depth >= MAX_DEPTH {
+                if lo_k + err >= best.upper - tol || p.depth >= MAX_DEPTH {
                     *lower = lower.min(lo_k);
                     continue;
                 }
@@ -723,7 +729,7 @@ fn measure_piece(
                 if up_k < thr {
                     return Some(Outcome::Invalid { value: up_k, t, obstacle: ob });
                 }
-                if up_k - lo_k <= tol || p.depth >= MAX_DEPTH {
+                if up_k - lo_k <= tol + err || p.depth >= MAX_DEPTH {
                     return Some(Outcome::Invalid { value: lo_k, t, obstacle: ob });
                 }
             }
@@ -916,7 +922,7 @@ fn remaining_lower(c: &Coefficients, scene: &Scene, slack: f64, ws: &mut Workspa
             for idx in p.start..p.start + p.len {
                 let k = ws.buf[idx as usize] as usize;
                 let (dc, _) = scene.leaf_segment_distance(k, pa, pb, f64::INFINITY);
-                lower = lower.min((dc - delta).max(0.0));
+                lower = lower.min((dc - delta - scene.leaves[k].err).max(0.0));
             }
         }
     }
@@ -1097,10 +1103,14 @@ fn one(
 
 /// The rounding a margin check allows for at threshold `thr`: the curve's slack (its boxes
 /// and chord distances, 64 ε × its coefficients' size) and 16 ulps of the threshold (the box
-/// and leaf distances). A leaf box that matters lies within thr of the curve, so its near face
-/// is at most the curve's size + thr from the origin, which the slack covers; a box computed
-/// from much larger numbers (a sphere of radius 1e12 reaching the curve) is not covered to the
-/// ulp. 0 when thr ≤ 0, which every distance meets, or infinite (an empty scene).
+/// and leaf distances). Leaf boxes are rounded outward when the scene is built, so they
+/// contain their obstacles exactly, and one that matters lies within thr of the curve: the
+/// box distances are differences of numbers no larger than the curve and thr, which these
+/// two terms cover. A distance computed from an obstacle's own larger numbers (a sphere of
+/// radius 1e12 reaching a 10-unit curve) carries that leaf's allowance (`Leaf::err`), so no
+/// term here grows with the scene's largest coordinate: one far huge obstacle no longer
+/// makes every decision cautious. 0 when thr ≤ 0, which every distance meets, or infinite
+/// (an empty scene).
 fn margin_allowance(c: &Coefficients, thr: f64) -> f64 {
     if !(thr > 0.0 && thr.is_finite()) {
         return 0.0;
@@ -1143,36 +1153,11 @@ fn certified_margin(
     }
 }
 
-/// TwoSum (Knuth): (s, e) with s = fl(a + b) and s + e = a + b exactly (e = 0 when the sum
-/// is exact, NaN when a or b is infinite: the callers then keep s).
-#[inline]
-fn two_sum(a: f64, b: f64) -> (f64, f64) {
-    let s = a + b;
-    let bb = s - a;
-    (s, (a - (s - bb)) + (b - bb))
-}
-
-/// The largest float64 ≤ a − b exactly: a lower bound less ρ is still a lower bound (the
-/// nearest float can be half an ulp above it).
-fn sub_down(a: f64, b: f64) -> f64 {
-    let (d, e) = two_sum(a, -b);
-    if e < 0.0 {
-        d.next_down()
-    } else {
-        d
-    }
-}
-
 /// The least float64 ≥ m + ρ exactly: the distance a curve must keep for clearance ≥ m.
 /// m + ρ rounded to nearest can fall half an ulp short, and then a distance equal to it
 /// would give a clearance half an ulp below m that reads as m.
 pub fn margin_threshold(m: f64, rho: f64) -> f64 {
-    let (s, e) = two_sum(m, rho);
-    if e > 0.0 {
-        s.next_up()
-    } else {
-        s
-    }
+    add_up(m, rho)
 }
 
 /// The per-sample loop, compiled for AVX2 and baseline and picked at run time: the box
@@ -1688,19 +1673,6 @@ mod tests {
             (0.0, 0.7, 0.7),
         ] {
             assert_eq!(margin_threshold(m, rho).to_bits(), want.to_bits(), "{m} {rho}");
-        }
-    }
-
-    #[test]
-    fn a_lower_bound_less_the_radius_rounds_down() {
-        // From fractions.Fraction: a − b exactly, then the largest float64 not above it.
-        for (a, b, want) in [
-            (0.3, 0.1, 0.3 - 0.1),
-            (1.0, 1e-300, 1.0f64.next_down()),
-            (0.75, 0.25, 0.5),
-            (f64::INFINITY, 0.5, f64::INFINITY),
-        ] {
-            assert_eq!(sub_down(a, b).to_bits(), want.to_bits(), "{a} {b}");
         }
     }
 

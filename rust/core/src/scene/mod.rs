@@ -4,6 +4,7 @@
 //! - `distance`: exact primitive distances (segment–segment, segment–triangle, segment–box);
 //! - `bvh`: a flat, wide box hierarchy in parry's leaf order, for the clearance's queries;
 //! - `nearby`: the few leaves near a whole chunk of a batch's curves, filtered instead of a walk;
+//! - `rounding`: directed rounding (TwoSum), for certified bounds and boxes that contain their obstacle;
 //! - `boxes`: leaf boxes as coordinate arrays and the clearance's box filters over them;
 //! - [`clearance`]: certified curve–scene distance, batched.
 
@@ -13,6 +14,7 @@ pub mod clearance;
 pub(crate) mod distance;
 mod nearby;
 pub mod obstacles;
+pub(crate) mod rounding;
 #[cfg(test)]
 pub(crate) mod test_rng;
 

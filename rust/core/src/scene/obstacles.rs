@@ -19,6 +19,7 @@ use crate::geom::{cross, dot, norm_robust, sub, V3};
 use crate::scene::boxes::LeafLanes;
 use crate::scene::bvh::FlatBvh;
 use crate::scene::distance::{point_segment, segment_box, segment_segment, segment_triangle};
+use crate::scene::rounding::{add_up, mul_up, sub_down};
 
 /// One obstacle, in the units of the control points.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,9 +56,35 @@ pub(crate) struct Leaf {
     pub kind: LeafKind,
     /// The index of the obstacle (in the order given to [`Scene::new`]).
     pub obstacle: u32,
+    /// The leaf's box, rounded outward when built: it contains the obstacle exactly.
     pub lo: V3,
     pub hi: V3,
+    /// How much a distance to this leaf can round above the truth beyond what the curve's
+    /// slack and the threshold's ulps allow for (see [`leaf_rounding`]).
+    pub err: f64,
 }
+
+/// A leaf's own rounding allowance: [`LEAF_ROUNDING`] ε × its box's largest side.
+///
+/// A distance from a curve point p to a leaf is computed from differences p − q (q the
+/// obstacle's centre, axis end, face or vertex: each one rounding of the exact difference,
+/// relative to |p − q|) and then a few products, sums and a root of numbers of that size.
+/// For a leaf within the threshold of the curve, |p − q| ≤ the threshold + the leaf's size,
+/// and the threshold's part is allowed for by the margin allowance; the size's part is
+/// not, and it can be far larger than the curve (a sphere of radius 10¹² whose surface
+/// passes a 10-unit curve: its distance rounds by ulps of 10¹², 10⁻⁴). So each leaf carries
+/// its own: 0 for a point, a few ulps of the radius for a unit sphere, and nothing grows
+/// with the rest of the scene.
+fn leaf_rounding(lo: &V3, hi: &V3) -> f64 {
+    let side = (0..3).map(|j| hi[j] - lo[j]).fold(0.0f64, f64::max);
+    LEAF_ROUNDING * f64::EPSILON * side
+}
+
+/// The ulps of its size a leaf's distance may round by: about 2 for a ball (one rounded
+/// difference, three squares summed, a root); a box's, capsule's or triangle's closed form
+/// takes a few more operations of the same size (rotations, projections, clamped
+/// parameters). 16 leaves a factor of 2 to 8 over them.
+const LEAF_ROUNDING: f64 = 16.0;
 
 /// A non-analytic-ball obstacle, measured in closed form (see [`crate::scene::distance`]).
 pub(crate) enum ShapeEntry {
@@ -256,7 +283,13 @@ fn is_flat(points: &[V3]) -> bool {
 
 fn shape_leaf(shapes: &mut Vec<ShapeEntry>, entry: ShapeEntry, lo: V3, hi: V3, obstacle: u32) -> Leaf {
     shapes.push(entry);
-    Leaf { kind: LeafKind::Shape((shapes.len() - 1) as u32), obstacle, lo, hi }
+    let err = leaf_rounding(&lo, &hi);
+    Leaf { kind: LeafKind::Shape((shapes.len() - 1) as u32), obstacle, lo, hi, err }
+}
+
+/// The box [c − e, c + e] rounded outward (e ≥ 0 per axis): the same bits where exact.
+fn around(c: &V3, e: &V3) -> (V3, V3) {
+    (std::array::from_fn(|j| sub_down(c[j], e[j])), std::array::from_fn(|j| add_up(c[j], e[j])))
 }
 
 fn bounds(points: &[V3]) -> (V3, V3) {
@@ -278,9 +311,9 @@ fn rot_rows(r: &Rotation) -> [[f64; 3]; 3] {
 }
 
 fn ball_leaf(center: V3, radius: f64, obstacle: u32) -> Leaf {
-    let lo = [center[0] - radius, center[1] - radius, center[2] - radius];
-    let hi = [center[0] + radius, center[1] + radius, center[2] + radius];
-    Leaf { kind: LeafKind::Ball { center, radius }, obstacle, lo, hi }
+    let (lo, hi) = around(&center, &[radius; 3]);
+    let err = leaf_rounding(&lo, &hi);
+    Leaf { kind: LeafKind::Ball { center, radius }, obstacle, lo, hi, err }
 }
 
 impl Scene {
@@ -306,22 +339,19 @@ impl Scene {
                 }
                 Obstacle::Box { center, half_extents, rotation } => {
                     let rot = rot_rows(&rotation_of(rotation).map_err(at)?);
-                    // The box's AABB: |R| h around the center.
-                    let mut ext = [0.0; 3];
-                    for (j, e) in ext.iter_mut().enumerate() {
-                        *e = (0..3).map(|k| rot[j][k].abs() * half_extents[k]).sum();
-                    }
-                    let lo = [center[0] - ext[0], center[1] - ext[1], center[2] - ext[2]];
-                    let hi = [center[0] + ext[0], center[1] + ext[1], center[2] + ext[2]];
+                    // The box's AABB: |R| h around the center, every product and sum
+                    // rounded up (a rotated box of size 10¹² is off by ulps of 10¹²).
+                    let ext: V3 = std::array::from_fn(|j| {
+                        (0..3).fold(0.0, |e, k| add_up(e, mul_up(rot[j][k].abs(), half_extents[k])))
+                    });
+                    let (lo, hi) = around(center, &ext);
                     let e = ShapeEntry::Box { center: *center, rot, half: *half_extents };
                     leaves.push(shape_leaf(&mut shapes, e, lo, hi, oi));
                 }
                 Obstacle::Capsule { a, b, radius } => {
-                    let (mut lo, mut hi) = bounds(&[*a, *b]);
-                    for j in 0..3 {
-                        lo[j] -= radius;
-                        hi[j] += radius;
-                    }
+                    let (lo, hi) = bounds(&[*a, *b]);
+                    let lo = std::array::from_fn(|j| sub_down(lo[j], *radius));
+                    let hi = std::array::from_fn(|j| add_up(hi[j], *radius));
                     let e = ShapeEntry::Capsule { a: *a, b: *b, radius: *radius };
                     leaves.push(shape_leaf(&mut shapes, e, lo, hi, oi));
                 }
@@ -519,6 +549,7 @@ fn to_local(rot: &[[f64; 3]; 3], d: &V3) -> V3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::rounding::two_sum;
 
     #[test]
     fn rejects_bad_input() {
@@ -551,6 +582,84 @@ mod tests {
     }
 
     const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+    /// The sign of the exact sum of `xs` (Shewchuk's grow-expansion: each step keeps the
+    /// sum as non-overlapping parts, exactly; the sign is the largest nonzero part's).
+    fn exact_sign(xs: &[f64]) -> f64 {
+        let mut e: Vec<f64> = Vec::new();
+        for &x in xs {
+            let mut q = x;
+            let mut next = Vec::with_capacity(e.len() + 1);
+            for &p in &e {
+                let (s, err) = two_sum(q, p);
+                if err != 0.0 {
+                    next.push(err);
+                }
+                q = s;
+            }
+            next.push(q);
+            e = next;
+        }
+        e.iter().rev().find(|x| **x != 0.0).map_or(0.0, |x| x.signum())
+    }
+
+    /// Every leaf box contains its obstacle exactly, rounded outward at any size: a rotated
+    /// box's corners c ± Σ_k |R_jk| h_k (each product split exactly by a fused multiply-add),
+    /// a sphere's and a capsule's faces, checked with exact sums.
+    #[test]
+    fn leaf_boxes_contain_their_obstacles_exactly() {
+        let mut seed = 41u64;
+        let mut rnd = move || crate::scene::test_rng::lcg(&mut seed);
+        let mut cut = 0;
+        for size in [1.0, 1e8, 1e12, 1e15] {
+            for _ in 0..50 {
+                // A random rotation from a unit quaternion.
+                let q: [f64; 4] = std::array::from_fn(|_| rnd() * 2.0 - 1.0);
+                let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let [w, x, y, z] = q.map(|v| v / n);
+                let rotation = [
+                    [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+                    [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+                    [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+                ];
+                let center: V3 = std::array::from_fn(|_| size * (rnd() - 0.5));
+                let half: V3 = std::array::from_fn(|_| size * (0.1 + rnd()));
+                let r = size * (0.1 + rnd());
+                let s = Scene::new(vec![
+                    Obstacle::Box { center, half_extents: half, rotation },
+                    Obstacle::Sphere { center, radius: r },
+                    Obstacle::Capsule { a: center, b: half, radius: r },
+                ])
+                .unwrap();
+                let ShapeEntry::Box { rot, .. } = &s.shapes[0] else { panic!("a box") };
+                let (bx, ball, cap) = (&s.leaves[0], &s.leaves[1], &s.leaves[2]);
+                for j in 0..3 {
+                    // c_j − lo_j − Σ_k |R_jk| h_k ≥ 0 and hi_j − c_j − Σ_k |R_jk| h_k ≥ 0.
+                    let parts = |side: f64, edge: f64| {
+                        let mut xs = vec![side * edge, -side * center[j]];
+                        for k in 0..3 {
+                            let (a, b) = (rot[j][k].abs(), half[k]);
+                            let p = a * b;
+                            xs.extend([-p, -a.mul_add(b, -p)]);
+                        }
+                        xs
+                    };
+                    assert!(exact_sign(&parts(-1.0, bx.lo[j])) >= 0.0, "box lo {j} at {size}");
+                    assert!(exact_sign(&parts(1.0, bx.hi[j])) >= 0.0, "box hi {j} at {size}");
+                    let ends = [center[j].min(half[j]), center[j].max(half[j])];
+                    for (leaf, lo, hi) in [(ball, center[j], center[j]), (cap, ends[0], ends[1])] {
+                        assert!(exact_sign(&[lo, -r, -leaf.lo[j]]) >= 0.0, "lo {j} at {size}");
+                        assert!(exact_sign(&[leaf.hi[j], -hi, -r]) >= 0.0, "hi {j} at {size}");
+                    }
+                    // A box face rounded to nearest would have cut the box this often.
+                    let plain: f64 = (0..3).map(|k| rot[j][k].abs() * half[k]).sum();
+                    cut += (exact_sign(&parts(-1.0, center[j] - plain)) < 0.0) as usize;
+                }
+            }
+        }
+        // Rounded to nearest, faces cut the box often: the check can fail.
+        assert!(cut > 50, "{cut}");
+    }
 
     #[test]
     fn errors_locate_the_obstacle_and_element() {
