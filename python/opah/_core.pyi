@@ -146,7 +146,12 @@ class SceneCore:
     def leaf_count(self) -> int: ...
 
 def clearance(
-    control_points: _F64, shape: _F64, scene: SceneCore, domain: str, tolerance: float | None = None
+    control_points: _F64,
+    shape: _F64,
+    scene: SceneCore,
+    domain: str,
+    tolerance: float | None = None,
+    tool_radius: float = 0.0,
 ) -> tuple[float, float, float, tuple[float, float, float], int | None, float]: ...
 def point_bound(point: _F64, scene: SceneCore) -> float: ...
 def batch_nearest(

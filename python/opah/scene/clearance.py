@@ -25,7 +25,6 @@ means crossing its surface, which the surface distance sees.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -78,15 +77,6 @@ class ClearanceResult:
     def is_valid(self, margin: float) -> bool:
         """Paper Algorithm 3: clearance ≥ margin (decided on the certified lower bound)."""
         return self.lower_bound >= margin
-
-
-def _sub_down(a: float, b: float) -> float:
-    """The largest float ≤ a − b exactly: a lower bound less ρ is still one (the nearest
-    float can be half an ulp above). TwoSum gives the rounding error of a − b."""
-    d = a - b
-    bb = d - a
-    e = (a - (d - bb)) + (-b - bb)
-    return math.nextafter(d, -math.inf) if e < 0 else d
 
 
 def _tolerance(tolerance):
@@ -154,20 +144,22 @@ def clearance(curve, scene, tool_radius: float = 0.0, *, tolerance=None):
         )
     sc = as_scene(scene)
     rho = positive(tool_radius, "tool_radius", allow_zero=True, distance=True)
+    # The core subtracts ρ: the distance to nearest, the lower bound rounded down.
     d, lo, t, p, ob, tol = _core.clearance(
         curve.control_points,
         np.asarray(curve.shape, dtype=np.float64),
         sc.core,
         curve.domain,
         _tolerance(tolerance),
+        rho,
     )
     pt = np.asarray(p, dtype=np.float64)[: curve.dim]
     return ClearanceResult(
-        distance=d - rho,
+        distance=d,
         t=t,
         point=pt,
         obstacle_index=ob,
-        lower_bound=_sub_down(lo, rho),
+        lower_bound=lo,
         tolerance=tol,
         obstacle=None if ob is None else sc[ob],
     )

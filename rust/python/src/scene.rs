@@ -3,8 +3,8 @@
 use numpy::{PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use opah_core::curve::{Curve, Domain};
 use opah_core::scene::{
-    batch_clearance_cancellable as core_batch, min_distance, point_bound as core_point_bound, BatchOptions,
-    Obstacle, Scene, Workspace, DEFAULT_RELATIVE_TOLERANCE,
+    batch_clearance_cancellable as core_batch, min_clearance, min_distance, point_bound as core_point_bound,
+    BatchOptions, Obstacle, Scene, Workspace, DEFAULT_RELATIVE_TOLERANCE,
 };
 use opah_core::Error;
 use pyo3::prelude::*;
@@ -119,11 +119,12 @@ fn tolerance_or(tol: Option<f64>, scale: f64) -> f64 {
     tol.unwrap_or(DEFAULT_RELATIVE_TOLERANCE * scale)
 }
 
-/// clearance(control_points, shape, scene, domain, tolerance=None)
-///   -> (distance, lower_bound, t, point (3,), obstacle or None, tolerance). Raw distance.
+/// clearance(control_points, shape, scene, domain, tolerance=None, tool_radius=0.0)
+///   -> (distance, lower_bound, t, point (3,), obstacle or None, tolerance): the core's
+/// `min_clearance`, less the tool radius (0: the raw distance).
 #[pyfunction]
-#[pyo3(signature = (control_points, shape, scene, domain, tolerance=None))]
-#[allow(clippy::type_complexity)]
+#[pyo3(signature = (control_points, shape, scene, domain, tolerance=None, tool_radius=0.0))]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn clearance(
     py: Python<'_>,
     control_points: PyReadonlyArrayDyn<'_, f64>,
@@ -131,6 +132,7 @@ pub fn clearance(
     scene: &SceneCore,
     domain: &str,
     tolerance: Option<f64>,
+    tool_radius: f64,
 ) -> PyResult<(f64, f64, f64, [f64; 3], Option<usize>, f64)> {
     let polygon = polygon_from(&control_points)?;
     let s = slice(&shape, "shape", "(3,)", |s| s == [3])?;
@@ -139,7 +141,7 @@ pub fn clearance(
     let curve = Curve::new(polygon, [s[0], s[1], s[2]], domain).map_err(to_py)?;
     let scene = scene.inner.clone();
     let c = py
-        .detach(|| min_distance(curve.power_coefficients(), &scene, tol, &mut Workspace::new()))
+        .detach(|| min_clearance(curve.power_coefficients(), &scene, tool_radius, tol, &mut Workspace::new()))
         .map_err(to_py)?;
     Ok((c.distance, c.lower_bound, c.t, c.point, c.obstacle, c.tolerance))
 }

@@ -87,7 +87,8 @@ const SMALL_SCENE: usize = 16;
 /// up to a power of two: `root_lists` indexes its per-piece lists with a mask.
 const ROOT_LIST: usize = LINEAR_MAX.next_power_of_two();
 
-/// The certified minimum distance of one curve to a scene (not minus any tool radius).
+/// The certified minimum distance of one curve to a scene ([`min_distance`]: not minus any
+/// tool radius; [`min_clearance`]: less it).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Clearance {
     /// min over t of dist(r(t), scene), attained at `t`; within `tolerance` above the truth.
@@ -981,6 +982,36 @@ pub fn min_distance(
     }
 }
 
+/// [`min_distance`] less the tool radius ρ ≥ 0 (the clearance, as [`batch_clearance`] gives
+/// it): `distance` − ρ, and `lower_bound` − ρ rounded down, so that it stays a certified
+/// lower bound of the clearance (to nearest it can be half an ulp above).
+///
+/// # Example
+/// ```
+/// use opah_core::curve::Polygon;
+/// use opah_core::scene::{min_clearance, Obstacle, Scene, Workspace};
+/// let p = Polygon::new(&[0., 0., 0., 1., 1., 0., 2., 1., 0., 3., 0., 0.], 3).unwrap();
+/// let scene = Scene::new(vec![Obstacle::Point([1.5, 2.0, 0.0])]).unwrap();
+/// let c = min_clearance(&p.coefficients(&[0.0; 3]), &scene, 0.25, 1e-12, &mut Workspace::new());
+/// let c = c.unwrap();
+/// assert!((c.distance - 1.0).abs() < 1e-12 && c.lower_bound <= 1.0);
+/// ```
+pub fn min_clearance(
+    c: &Coefficients,
+    scene: &Scene,
+    tool_radius: f64,
+    tolerance: f64,
+    ws: &mut Workspace,
+) -> Result<Clearance> {
+    check_tool_radius(tool_radius)?;
+    let d = min_distance(c, scene, tolerance, ws)?;
+    Ok(Clearance {
+        distance: d.distance - tool_radius,
+        lower_bound: sub_down(d.lower_bound, tool_radius),
+        ..d
+    })
+}
+
 /// A certified lower bound of the distance from the point `p` to the scene (0 inside an
 /// obstacle): the [`min_distance`] lower bound of the segment from `p` to `p` + step·x̂, step
 /// = 1e-10·(1 + max |pᵢ|), as a cubic with λ = 0 and a tolerance of max(step, 1e-12). The
@@ -1115,7 +1146,13 @@ fn margin_allowance(c: &Coefficients, thr: f64) -> f64 {
     if !(thr > 0.0 && thr.is_finite()) {
         return 0.0;
     }
-    slack_of(c) + 16.0 * f64::EPSILON * thr
+    slack_of(c) + threshold_ulps(thr)
+}
+
+/// The allowance's part for the box and leaf distances at threshold `thr` > 0: 16 ulps of it.
+#[inline(always)]
+fn threshold_ulps(thr: f64) -> f64 {
+    16.0 * f64::EPSILON * thr
 }
 
 /// How far from a chunk's curves (their box, padded by 1e-9 × their magnitude, which covers
@@ -1124,7 +1161,7 @@ fn nearby_reach(thr: f64) -> f64 {
     if thr <= 0.0 {
         return thr;
     }
-    thr + 16.0 * f64::EPSILON * thr
+    thr + threshold_ulps(thr)
 }
 
 /// [`margin_check`]'s verdict at `thr`, certified through the rounding: the search runs at

@@ -20,7 +20,7 @@ pub(crate) mod test_rng;
 
 pub use clearance::{
     batch_clearance, batch_clearance_cancellable, batch_clearance_per_polygon, margin_check,
-    margin_threshold, min_distance, point_bound, BatchOptions, Clearance, MarginCheck, Workspace,
-    DEFAULT_RELATIVE_TOLERANCE, MAX_PIECES,
+    margin_threshold, min_clearance, min_distance, point_bound, BatchOptions, Clearance, MarginCheck,
+    Workspace, DEFAULT_RELATIVE_TOLERANCE, MAX_PIECES,
 };
 pub use obstacles::{Obstacle, Scene};
