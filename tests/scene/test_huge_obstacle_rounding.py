@@ -10,7 +10,8 @@ Reference, exact: the polygon is straight, its inner points at the thirds (x = 0
 placed so that the segment's nearest points are on a flat face or a round side:
 - a sphere or a capsule parallel to the segment: the distance is √(cy² + cz²) − r, whose
   comparisons with a float are decided exactly on squares in :class:`fractions.Fraction`;
-- an axis-aligned box, a hull or a mesh whose face y = f lies under the segment: y₀ − f.
+- an axis-aligned box, a hull or a mesh whose face y = f lies under the segment: y₀ − f;
+- one tilted triangle: the distance² of the segment's ends to its plane.
 The margins are the floats around the truth, and steps of a quarter ulp of the obstacle's
 size either side of it: every one below the truth must read as blocked. A curve may be
 called blocked at a clearance a few ulps of the obstacle's size above the margin (the
@@ -163,3 +164,47 @@ def test_a_huge_obstacle_never_makes_a_curve_below_the_margin_clear(kind, crowde
                 cautious += 1
     # The cautious side was checked at the sizes up to 10¹² (6 cases each).
     assert cautious >= 18
+
+
+def test_a_huge_tilted_triangle_never_makes_a_curve_below_the_margin_clear():
+    """A surface mesh of one triangle of size 10⁸…10¹⁵ whose tilted plane passes 1–3 units
+    from the segment: the segment's nearest points are its ends (the distance to a plane is
+    affine along it, and it does not cross), their feet inside the triangle; the distance²
+    to the float vertices' plane is exact in Fraction."""
+    rng = np.random.default_rng(5)
+    poly = _polygon(2, 0.0)
+    cautious = 0
+    for size in SIZES:
+        for _ in range(8):
+            n = np.array([rng.uniform(-0.3, 0.3), 1.0, rng.uniform(-0.3, 0.3)])
+            n /= np.linalg.norm(n)
+            u = np.cross(n, [0.0, 0.0, 1.0])
+            u /= np.linalg.norm(u)
+            w = np.cross(n, u)
+            q = -float(rng.uniform(1.0, 3.0)) * n
+            v = np.array([q + size * (np.cos(a) * u + np.sin(a) * w) for a in (0.3, 2.4, 4.4)])
+            scene = Scene([Mesh(v, [[0, 1, 2]], solid=False)])
+            V = [[Fraction(x) for x in r] for r in v]
+            e1, e2 = ([V[i][j] - V[0][j] for j in range(3)] for i in (1, 2))
+            nn = [
+                e1[1] * e2[2] - e1[2] * e2[1],
+                e1[2] * e2[0] - e1[0] * e2[2],
+                e1[0] * e2[1] - e1[1] * e2[0],
+            ]
+            d2 = min(
+                sum(nn[j] * (Fraction(p[j]) - V[0][j]) for j in range(3)) ** 2
+                / sum(x * x for x in nn)
+                for p in (poly[0], poly[3])
+            )
+            truth = Truth(d2, Fraction(0))
+            for m in _margins(truth, 0.0, size):
+                v_m = float(opah.batch_clearance(poly, ZERO, scene, 0.0, m)[0])
+                if v_m >= m:
+                    assert truth.at_least(m) and truth.at_least(v_m), (size, m, v_m)
+            r = opah.clearance(opah.Curve(poly, (0.0, 0.0, 0.0)), scene)
+            assert truth.at_least(r.lower_bound), (size, r)
+            m = truth.approx() - 1e-13 * size - 1e-6
+            if m > 0.0:
+                assert opah.check_obstacles(poly, ZERO, scene, margin=m)[0], (size, m)
+                cautious += 1
+    assert cautious >= 24
