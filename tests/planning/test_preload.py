@@ -49,3 +49,26 @@ def test_a_plan_without_a_budget_records_no_preload():
     r = opah.plan(paper(1), samples=200, time_budget=1.0)
     r = opah.plan(paper(1), samples=200, time_budget=1.0)
     assert "preload" not in r.timings
+
+
+def test_preload_skips_an_absent_module_and_imports_the_rest(monkeypatch):
+    from opah.planning import preload as pre
+
+    # A module nobody imported yet (removed for this test), after one that is not installed.
+    monkeypatch.delitem(sys.modules, "colorsys", raising=False)
+    monkeypatch.setattr(pre, "MODULES", ("opah_no_such_module", "colorsys", "json"))
+    assert pre.preload() == ["colorsys", "json"]
+    assert "colorsys" in sys.modules
+
+
+def test_preload_seconds_is_the_imports_time(monkeypatch):
+    import time
+
+    from opah.planning import preload as pre
+
+    monkeypatch.delitem(sys.modules, "colorsys", raising=False)
+    monkeypatch.setattr(pre, "MODULES", ("colorsys",))
+    t0 = time.perf_counter()
+    s = pre.preload_seconds()
+    assert 0.0 < s <= time.perf_counter() - t0
+    assert pre.preload_seconds() == 0.0  # loaded now

@@ -141,3 +141,14 @@ def test_best_candidate_is_the_smoothest_nearly_shortest():
     assert best_candidate([1.0, 1.0], [2.0, 2.0]) == 0
     with pytest.raises(ValueError):
         best_candidate([], [])
+
+
+def test_best_candidate_takes_a_length_exactly_at_the_slack_and_checks_its_arguments():
+    edge = (1.0 + LENGTH_SLACK) * 2.0
+    assert best_candidate([2.0, edge], [5.0, 1.0]) == 1
+    assert best_candidate([2.0, np.nextafter(edge, np.inf)], [5.0, 1.0]) == 0
+    for lengths, energies in (([1.0, 2.0], [1.0]), ([1.0], [1.0, 2.0]), ([], [])):
+        with pytest.raises(
+            ValueError, match=r"^best_candidate: one length and one energy per candidate, ≥ 1$"
+        ):
+            best_candidate(lengths, energies)

@@ -201,22 +201,30 @@ def _fit_routes(sc, routes, need: float, slack: float, t0: float, seconds):
             if seg is not None:
                 cands.append(([seg], i))
 
-    for i, pts in enumerate(routes):
-        if cands and deadline is not None and time.perf_counter() > deadline:
-            break
-        if quick and deadline is not None:
-            single(pts, i)
-            # Past the deadline the blends try one blend per reach pair until one clears
-            # (milliseconds over the budget): only when they are the route's only candidate.
-            if cands and cands[-1][1] == i and time.perf_counter() > deadline:
-                continue
+    def past_deadline() -> bool:
+        return deadline is not None and time.perf_counter() > deadline
+
+    def blends(pts, i) -> bool:
+        nonlocal failed
         try:
             cands.append((route_segments(pts, scene, need, slack, deadline=end), i))
         except FitError as exc:
             failed = exc
-            continue
+            return False
+        return True
+
+    for i, pts in enumerate(routes):
+        if cands and past_deadline():
+            break
         if not quick:
-            single(pts, i)
+            if blends(pts, i):
+                single(pts, i)
+            continue
+        single(pts, i)
+        # Past the deadline the blends try one blend per reach pair until one clears
+        # (milliseconds over the budget): only when they are the route's only candidate.
+        if not (cands and cands[-1][1] == i and past_deadline()):
+            blends(pts, i)
     if not cands:
         raise failed or FitError("route: no route to fit")
     k = best_candidate(
