@@ -110,3 +110,15 @@ def test_a_short_budget_fits_the_quick_cubic_before_the_blends(monkeypatch):
     calls.clear()
     assert opah.plan(sc, seed=0).ok
     assert calls[:2] == ["blends", ("single", False)]
+
+
+def test_the_fit_keeps_a_quarter_of_a_budget_up_to_a_second():
+    # A short budget: SHORT_FIT_SHARE of it; from SHORT_BUDGET on: a quarter, at most 1 s.
+    assert route._fit_reserve(0.05) == route.SHORT_FIT_SHARE * 0.05
+    assert route._fit_reserve(
+        np.nextafter(SHORT_BUDGET, 0)
+    ) == route.SHORT_FIT_SHARE * np.nextafter(SHORT_BUDGET, 0)
+    assert route._fit_reserve(SHORT_BUDGET) == 0.25 * SHORT_BUDGET
+    assert route._fit_reserve(2.0) == 0.5
+    assert route._fit_reserve(4.0) == 1.0
+    assert route._fit_reserve(30.0) == 1.0

@@ -152,3 +152,10 @@ def test_best_candidate_takes_a_length_exactly_at_the_slack_and_checks_its_argum
             ValueError, match=r"^best_candidate: one length and one energy per candidate, ≥ 1$"
         ):
             best_candidate(lengths, energies)
+
+
+def test_a_routes_length_is_the_sum_of_its_legs():
+    from opah.planning.route_search import _length
+
+    pts = np.array([[0.0, 0.0, 0.0], [3.0, 4.0, 0.0], [3.0, 4.0, 12.0], [3.0, 4.0, 12.0]])
+    assert _length(pts) == 17.0  # 5 + 12 + 0
