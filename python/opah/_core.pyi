@@ -43,6 +43,7 @@ __all__ = [
     "cells_lookup",
     "clearance",
     "dense_block",
+    "dense_chunk",
     "epsilon_archive",
     "global_threads",
     "point_bound",
@@ -219,6 +220,32 @@ def dense_block(
     | None = None,
     cancel: CancelToken | None = None,
 ) -> dict[str, npt.NDArray[Any]]: ...
+def dense_chunk(
+    control_points: _F64,
+    polygon: int,
+    blocks: list[tuple[_F64, npt.NDArray[np.int64]]],
+    scene: SceneCore,
+    tool_radius: float,
+    margin: float,
+    op_terms: list[tuple[int, float | None, float]],
+    summary: bool,
+    best: int,
+    cells: tuple[
+        tuple[float, float, float],
+        tuple[float, float, float],
+        npt.NDArray[np.int8],
+        float,
+        float,
+    ]
+    | None = None,
+    archive: tuple[
+        tuple[float, float, float, float],
+        tuple[float, float, float, float],
+        _F64,
+    ]
+    | None = None,
+    cancel: CancelToken | None = None,
+) -> dict[str, Any]: ...
 def stream_shapes_batch(
     entropy: list[int],
     spawn_prefix: list[int],

@@ -18,6 +18,7 @@ use crate::scene::clearance::{batch_clearance_cancellable, BatchOptions};
 use crate::scene::obstacles::Scene;
 
 /// Certified λ-cells (opah.engine.cells.ClearCells): rows in a decided cell take its value.
+#[derive(Clone)]
 pub struct Cells<'a> {
     pub grid: CellGrid,
     /// One verdict per cell: 0 undecided, 1 clear, 2 blocked.
@@ -99,7 +100,7 @@ pub fn metric_column(m: &Metrics, c: usize) -> f64 {
 }
 
 /// The archive's objectives (O_J, O_κ, O_d, O_L) as metric columns.
-const OBJECTIVES: [usize; 4] = [2, 1, 5, 0];
+pub const OBJECTIVES: [usize; 4] = [2, 1, 5, 0];
 
 /// OP of one curve as opah.objectives.Objective.op computes a batch's rows: the terms in two
 /// lanes (even-indexed, odd-indexed), each summed in order, then added.

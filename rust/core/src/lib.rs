@@ -13,6 +13,8 @@
 //! - [`stream`]: the λ draws of a sweep block, bit for bit numpy's;
 //! - [`cells`]: a uniform grid of λ-cells and the lookup of a block's rows in it;
 //! - [`dense_block`]: one sweep block's margin check, metrics, OP, summaries and archive;
+//! - [`dense_chunk`]: several dense blocks of one polygon, reduced (counts, summaries, best K,
+//!   archive);
 //! - [`reduce`]: what a sweep block reduces to: metric summaries, the ε-dominance archive;
 //! - [`cancel`]: a cancellation token polled by the batch loops;
 //! - [`error`]: the error type.
@@ -21,6 +23,7 @@ pub mod cancel;
 pub mod cells;
 pub mod curve;
 pub mod dense_block;
+pub mod dense_chunk;
 pub mod error;
 pub mod evaluate;
 pub mod geom;

@@ -10,6 +10,7 @@ mod cells;
 mod convert;
 mod curve;
 mod dense_block;
+mod dense_chunk;
 mod error;
 mod evaluate;
 mod per_polygon;
@@ -37,5 +38,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     per_polygon::register(m)?;
     reduce::register(m)?;
     dense_block::register(m)?;
+    dense_chunk::register(m)?;
     Ok(())
 }
