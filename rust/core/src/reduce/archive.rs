@@ -119,7 +119,7 @@ fn cmp4(a: &[f64; 4], b: &[f64; 4]) -> Ordering {
 /// a box of `hint` dominates are left out first (the hint holds boxes of valid curves, so
 /// such rows are in no archive of a superset).
 pub fn epsilon_archive(input: &ArchiveInput<'_>, hint: &[[f64; 4]]) -> Vec<usize> {
-    archive_with(input, hint, true)
+    preculled(input, hint).unwrap_or_else(|| archive_with(input, hint, true))
 }
 
 /// [`epsilon_archive`], by the box sweep when `sweep` and the boxes fit it, else by scans.
@@ -190,6 +190,43 @@ fn archive_with(input: &ArchiveInput<'_>, hint: &[[f64; 4]], sweep: bool) -> Vec
     kept
 }
 
+/// Hint boxes every row is tried against before the archive proper (those of least sums).
+const PRECULL: usize = 4;
+
+/// The archive of the rows no box of a few of `hint`'s dominates, when that leaves some out
+/// (else None). The rows left out are what the archive leaves out first anyway (a row a hint
+/// box dominates is in no archive), so the kept rows are the same; a block's rows late in a
+/// sweep are mostly all dominated by one of the front's corner boxes, and then no sort runs.
+fn preculled(input: &ArchiveInput<'_>, hint: &[[f64; 4]]) -> Option<Vec<usize>> {
+    if hint.is_empty() {
+        return None;
+    }
+    let (lo, w) = (input.lo, input.widths);
+    let boxes: Vec<[f64; 4]> =
+        input.objectives.iter().map(|f| std::array::from_fn(|d| floor((f[d] - lo[d]) / w[d]))).collect();
+    let mut first: Vec<&[f64; 4]> = hint.iter().collect();
+    let sum = |b: &[f64; 4]| ((b[0] + b[1]) + b[2]) + b[3];
+    if first.len() > PRECULL {
+        first.select_nth_unstable_by(PRECULL - 1, |a, b| sum(a).total_cmp(&sum(b)));
+        first.truncate(PRECULL);
+    }
+    let rows: Vec<usize> =
+        (0..boxes.len()).filter(|&i| !first.iter().any(|h| dominates(h, &boxes[i]))).collect();
+    if rows.len() == boxes.len() {
+        return None;
+    }
+    if rows.is_empty() {
+        return Some(rows);
+    }
+    let pick = |v: &[i64]| rows.iter().map(|&i| v[i]).collect::<Vec<i64>>();
+    let objectives: Vec<[f64; 4]> = rows.iter().map(|&i| input.objectives[i]).collect();
+    let (polygon, sample, side) = (pick(input.polygon), pick(input.sample), pick(input.side));
+    let sub =
+        ArchiveInput { objectives: &objectives, polygon: &polygon, sample: &sample, side: &side, ..*input };
+    // Row order is kept, so the order's last tie-break (the row) is the same.
+    Some(archive_with(&sub, hint, true).into_iter().map(|k| rows[k]).collect())
+}
+
 fn sort_kept(input: &ArchiveInput<'_>, kept: &mut [usize]) {
     kept.sort_unstable_by_key(|&i| (input.polygon[i], input.sample[i], input.side[i], i));
 }
@@ -242,7 +279,7 @@ mod tests {
     #[test]
     fn the_box_sweep_keeps_what_the_scans_keep() {
         let mut x = 7u64;
-        let mut swept = 0;
+        let (mut swept, mut culled) = (0, 0);
         for case in 0..300 {
             let n = 1 + (lcg(&mut x) * 600.0) as usize;
             // Coarse values: equal boxes, equal points, points on box edges; some cases spread
@@ -285,6 +322,9 @@ mod tests {
                 .collect();
             let want = archive_with(&input, &hint, false);
             assert_eq!(archive_with(&input, &hint, true), want, "case {case}");
+            // The hint's few least boxes tried on every row first: the same rows.
+            assert_eq!(epsilon_archive(&input, &hint), want, "case {case}");
+            culled += usize::from(preculled(&input, &hint).is_some());
             let boxes: Vec<[f64; 4]> = obj
                 .iter()
                 .map(|f| std::array::from_fn(|d| ((f[d] - input.lo[d]) / input.widths[d]).floor()))
@@ -293,6 +333,7 @@ mod tests {
                 usize::from(super::super::box_sweep::nondominated(&boxes, &hint, |i, j| i < j).is_some());
         }
         assert_eq!(swept, 300, "every case took the box sweep");
+        assert!(culled > 50, "the hint culled rows first in {culled} cases");
     }
 
     #[test]
