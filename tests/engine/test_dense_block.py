@@ -14,7 +14,7 @@ import pytest
 import opah
 from opah import _core
 from opah.engine import cells as C
-from opah.engine import dense
+from opah.engine import dense, dense_chunk
 from opah.engine.block import BlockData
 from opah.engine.free_block import sweep_spec
 from opah.engine.stream import root_seed
@@ -23,7 +23,9 @@ from opah.paper.examples import paper
 
 
 def _both(sc, monkeypatch, **kw):
-    """(one call per block, stage by stage, dense core calls made) of one sweep."""
+    """(one call per block, stage by stage, dense core calls made) of one sweep (not by
+    chunks of blocks: tests/engine/test_dense_chunk.py compares those with this path)."""
+    monkeypatch.setattr(dense_chunk, "ENABLED", False)
     calls = []
     real = _core.dense_block
 

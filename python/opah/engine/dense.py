@@ -59,6 +59,19 @@ def request(spec, reducers) -> Request | None:
     return Request(terms, any(isinstance(r, MetricSummary) for r in reducers), archive)
 
 
+def cells_arg(cells):
+    """The core calls' ``cells`` argument of λ-cells ``cells`` (a ClearCells or None)."""
+    if cells is None:
+        return None
+    return (
+        tuple(cells.low.tolist()),
+        tuple(cells.high.tolist()),
+        np.ascontiguousarray(cells.verdict, dtype=np.int8),
+        float(cells.clear_value),
+        float(cells.blocked_value),
+    )
+
+
 def evaluate(data, req: Request, cells, cancel=None) -> None:
     """Fills ``data`` (a single block's BlockData with its shapes and samples set) from one
     core call: margin_clearance, valid, the valid rows' metrics and OP (``op_rows``), and
@@ -67,15 +80,6 @@ def evaluate(data, req: Request, cells, cancel=None) -> None:
     spec = data.spec
     sc = spec.scenario
     n = data.n
-    cells_arg = None
-    if cells is not None:
-        cells_arg = (
-            tuple(cells.low.tolist()),
-            tuple(cells.high.tolist()),
-            np.ascontiguousarray(cells.verdict, dtype=np.int8),
-            float(cells.clear_value),
-            float(cells.blocked_value),
-        )
     archive_arg = None
     a = req.archive
     if a is not None:
@@ -96,7 +100,7 @@ def evaluate(data, req: Request, cells, cancel=None) -> None:
         float(sc.margin),
         list(req.op_terms),
         req.summary,
-        cells_arg,
+        cells_arg(cells),
         archive_arg,
         cancel,
     )

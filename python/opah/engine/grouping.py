@@ -18,8 +18,11 @@ sweep at 2×10⁵ pairs per polygon on two workers, 4.6 ms per task) spent 2.1 %
 being scheduled; as here, 1.2 % (tests/engine/test_grouping.py checks the 2 % over the
 sizes the benchmarks run).
 
-In-process (a thread pool: no cost per task to speak of) every task is one block. Groups
-change only the work pruning saves, never the result: merges are exact.
+In-process (a thread pool: no cost per task to speak of) every task is one block, or, when the
+blocks go to the core by chunks (:mod:`opah.engine.dense_chunk`), up to ``most`` blocks (one
+core call): growing from one as above and halving what is left at the end, so the two tasks
+in flight end close together. Groups change only the work pruning saves, never the result:
+merges are exact.
 """
 
 from __future__ import annotations
@@ -44,15 +47,22 @@ class Groups:
     """Hands out consecutive groups of ``blocks``; :meth:`record` what each one took."""
 
     def __init__(
-        self, blocks: list, workers: int, task_cost: float, single: bool = False, unit: int = 1
+        self,
+        blocks: list,
+        workers: int,
+        task_cost: float,
+        single: bool = False,
+        unit: int = 1,
+        most: int = 1,
     ):
         """``unit``: blocks a task runs as one batch (SweepSpec.batch_blocks); groups are
-        whole batches."""
+        whole batches. ``single`` (in-process): tasks of at most ``most`` blocks."""
         self.blocks = blocks
         self.unit = max(1, unit)
         self.workers = max(1, workers)
         self.task_cost = task_cost
         self.single = single
+        self.most = max(1, most)
         self.taken = 0
         self.count = 0
         self.size = 1
@@ -70,11 +80,14 @@ class Groups:
     def take(self) -> list:
         """The next group (non-empty; only while ``self`` is true)."""
         n = 1
+        left = len(self.blocks) - self.taken
+        if self.single and self.count:
+            n = max(1, min(self.most, GROWTH * self.size, math.ceil(left / (2 * self.workers))))
+            self.size = n
         # One block first, unless the seconds per block are known already (a lane that starts
         # after the seed task, see Lanes).
         if not self.single and (self.count or self.per_block is not None):
             n = min(self.target(), GROWTH * self.size, MAX_GROUP)
-            left = len(self.blocks) - self.taken
             end = max(math.ceil(left / (2 * self.workers)), self.target(TAIL))
             n = max(1, min(n, end))
             self.size = n

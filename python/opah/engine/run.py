@@ -17,7 +17,7 @@ from collections import OrderedDict
 
 from .. import _core
 from ..errors import Cancelled
-from . import dense
+from . import dense, dense_chunk
 from . import threads as _threads
 from .allocator import restore_dynamic_thresholds
 from .block import BlockData
@@ -83,33 +83,24 @@ def reduce_group(spec: SweepSpec, blocks, reducers, hints=None, cancel=None, swe
     and the group stop with :class:`opah.errors.Cancelled`. ``sweep_id``: a name shared by
     the tasks of one sweep, so they share their hints within a process (None: they do not).
     """
-    # Reducers that need every valid curve's metrics run first: the best-K reducer then finds
-    # those metrics cached and skips its bound-ordered evaluation.
-    order = sorted(range(len(reducers)), key=lambda i: not reducers[i].needs_every_valid_curve)
     total = None
     hints = dict(hints or {})
     # Small blocks of many polygons run as batches, one core call per stage for all of them
     # (streamed rows go block by block).
     unit = 1 if any(getattr(r, "streams", False) for r in reducers) else spec.batch_blocks
     req = dense.request(spec, reducers)  # one core call per block, when the reducers allow
-    for i in range(0, len(blocks), unit):
+    fused = unit == 1 and dense_chunk.applies(spec, reducers, req)
+    if fused:  # several blocks of one polygon per core call, reduced there
+        units = [[(k, b) for b in bs] for k, bs in dense_chunk.runs(blocks)]
+    else:
+        units = [blocks[i : i + unit] for i in range(0, len(blocks), unit)]
+    for batch in units:
         if cancel is not None and cancel.is_cancelled:
             raise Cancelled("the sweep was cancelled")
         hints = shared_hints(sweep_id, reducers, hints)
-        batch = blocks[i : i + unit]
-        if len(batch) == 1:
-            (k, b) = batch[0]
-            if req is not None:
-                data = dense.dense_block(spec, k, b, req, hints, cancel)
-            else:
-                data = (spec.block_class or BlockData)(spec, k, b, hints, cancel)
-        else:
-            data = BlockData.batch(spec, batch, hints, cancel)
-        parts = [None] * len(reducers)
-        for i in order:
-            parts[i] = reducers[i].block(data)
+        parts = _unit_parts(spec, batch, reducers, req, hints, cancel, fused)
         total = (
-            tuple(parts)
+            parts
             if total is None
             else tuple(r.merge(a, p) for r, a, p in zip(reducers, total, parts, strict=True))
         )
@@ -120,6 +111,37 @@ def reduce_group(spec: SweepSpec, blocks, reducers, hints=None, cancel=None, swe
                 found[r.name] = h
         hints = shared_hints(sweep_id, reducers, hints, found)
     return total
+
+
+def _unit_parts(spec, batch, reducers, req, hints, cancel, fused=False) -> tuple:
+    """The partials of one unit of a group: a chunk of one polygon's blocks (``fused``), one
+    block, or a batch of small blocks."""
+    if fused:
+        (k, _) = batch[0]
+        got = dense_chunk.reduce_chunk(spec, k, [b for _, b in batch], reducers, req, hints, cancel)
+        if got is not None:
+            return got
+        # An exact sum overflowed: block by block, as the per-block path sums.
+        each = [_unit_parts(spec, [kb], reducers, req, hints, cancel) for kb in batch]
+        out = each[0]
+        for p in each[1:]:
+            out = tuple(r.merge(a, q) for r, a, q in zip(reducers, out, p, strict=True))
+        return out
+    if len(batch) == 1:
+        (k, b) = batch[0]
+        if req is not None:
+            data = dense.dense_block(spec, k, b, req, hints, cancel)
+        else:
+            data = (spec.block_class or BlockData)(spec, k, b, hints, cancel)
+    else:
+        data = BlockData.batch(spec, batch, hints, cancel)
+    # Reducers that need every valid curve's metrics run first: the best-K reducer then finds
+    # those metrics cached and skips its bound-ordered evaluation.
+    order = sorted(range(len(reducers)), key=lambda i: not reducers[i].needs_every_valid_curve)
+    parts: list = [None] * len(reducers)
+    for i in order:
+        parts[i] = reducers[i].block(data)
+    return tuple(parts)
 
 
 def run_group(spec, blocks, reducers, hints=None, threads=None, cancel=None, sweep_id=None):

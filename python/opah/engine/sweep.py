@@ -21,6 +21,7 @@ from pathlib import Path
 from .. import _atomic
 from ..errors import Cancelled, OpahError
 from ..scenario import Scenario
+from . import dense, dense_chunk
 from . import threads as _threads
 from .executors import backend
 from .free_block import sweep_spec
@@ -257,7 +258,10 @@ def reduce_sweep(
         addrs = None if streaming else be.lanes()
         unit = 1 if streaming else spec.batch_blocks
         lanes = Lanes(blocks, addrs, cost, unit) if addrs and len(addrs) > 1 else None
-        groups = Groups(blocks, be.workers, cost, single=executor is None, unit=unit)
+        most = 1
+        if executor is None and dense_chunk.applies(spec, reducers, dense.request(spec, reducers)):
+            most = dense_chunk.IN_PROCESS
+        groups = Groups(blocks, be.workers, cost, single=executor is None, unit=unit, most=most)
         feed = lanes if lanes is not None else groups
         log.debug(
             "sweep: %d blocks of %d pairs on %s (%d workers, window %d, %.2f ms per task%s)",
