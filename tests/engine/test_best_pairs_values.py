@@ -1,0 +1,162 @@
+"""The best-K reducer against every pair evaluated with numpy: each kept row's λ, λ*, metrics
+and OP per side (not only its OP_sum), on every path a block can take (pruned by the bound in
+chunks, every valid curve's metrics at hand with or without the one core call), K below and
+above a block's valid pairs; ties broken by (polygon, sample); the threshold and hints."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from reducer_truth import every_curve, scenario, spec_of
+
+from opah.curve.bezier import METRICS
+from opah.engine import dense
+from opah.engine.block import BlockData
+from opah.engine.reducers import BestPairs, MetricSummary, PairTable
+from opah.engine.run import reduce_group
+
+
+@pytest.fixture
+def sweep():
+    # OP = O_J alone: the certified bound is OP × (1 − 1e-6), tight enough to prune.
+    sc = scenario(weights=(1, 0, 0, 0))
+    spec = spec_of(sc)
+    return sc, spec, every_curve(sc, spec)
+
+
+def _check_rows(table: PairTable, truth, want) -> None:
+    """``table`` holds the pairs ``want`` [(OP_sum, polygon, sample)], in order, each with its
+    own curves' values."""
+    np.testing.assert_array_equal(table.polygon, [k for _, k, _ in want])
+    np.testing.assert_array_equal(table.sample, [i for *_, i in want])
+    assert table.polygon.dtype == table.sample.dtype == np.int64
+    for row, (_, k, i) in enumerate(want):
+        for s in (0, 1):
+            np.testing.assert_array_equal(table.shape[row, s], truth.shape[k][s][i])
+            np.testing.assert_array_equal(
+                table.metrics[row, s], [truth.metrics[k][s][n][i] for n in METRICS]
+            )
+            assert table.op[row, s] == pytest.approx(truth.op[k][s][i], rel=1e-15)
+            for n in ("length", "jerk_energy"):
+                assert table.metric(n, s)[row] == truth.metrics[k][s][n][i]
+    np.testing.assert_allclose(table.op_sum, [v for v, *_ in want], rtol=1e-15, atol=0)
+
+
+@pytest.mark.parametrize("k", [1, 7, 100])
+@pytest.mark.parametrize("path", ["pruned", "every curve", "every curve, staged"])
+def test_the_best_rows_are_the_pairs_own_curves(sweep, k, path, monkeypatch):
+    _sc, spec, truth = sweep
+    want = truth.pairs()[:k]
+    assert len(truth.pairs()) > 300
+    best = BestPairs(k, chunk=5)
+    reds = (best,) if path == "pruned" else (MetricSummary(), best)
+    if path.endswith("staged"):
+        monkeypatch.setattr(dense, "ENABLED", False)
+    blocks = spec.blocks()
+    (table,) = reduce_group(spec, blocks[::-1], reds)[-1:]
+    _check_rows(table, truth, want)
+    # Block by block, merged in another order: the same rows.
+    parts = [reduce_group(spec, [b], reds)[-1] for b in blocks]
+    total = best.empty(spec)
+    for i in np.random.default_rng(k).permutation(len(parts)):
+        total = best.merge(total, parts[i])
+    _check_rows(total, truth, want)
+    if path == "pruned":
+        assert table.evaluated < len(truth.pairs())
+    else:
+        assert table.evaluated == total.evaluated == len(truth.pairs())
+
+
+@pytest.mark.parametrize("k", [1, 4, 30])
+def test_any_valid_hint_keeps_the_best_k_and_a_tight_one_saves_work(sweep, k):
+    _sc, spec, truth = sweep
+    want = truth.pairs()[:k]
+    kth = want[-1][0]
+    evaluated = {}
+    for hint in (math.inf, 2 * kth, np.nextafter(kth, math.inf), kth):
+        for chunk in (1, 3, 512):
+            best = BestPairs(k, chunk=chunk)
+            total = best.empty(spec)
+            for kb in spec.blocks():
+                total = best.merge(total, best.block(BlockData(spec, *kb, {"best": hint})))
+            _check_rows(total, truth, want)
+            evaluated[hint, chunk] = total.evaluated
+    assert evaluated[kth, 1] < evaluated[2 * kth, 1] < evaluated[math.inf, 1]
+    # Smaller chunks stop closer to where the bound passes the threshold.
+    assert evaluated[math.inf, 1] <= evaluated[math.inf, 512]
+
+
+def test_ties_are_broken_by_polygon_then_sample():
+    rng = np.random.default_rng(3)
+    n = 40
+    op = rng.choice([0.5, 1.0, 1.5], size=(n, 2))  # many equal OP_sums
+    t = PairTable(
+        rng.integers(0, 4, n),
+        rng.permutation(n).astype(np.int64),
+        rng.uniform(size=(n, 2, 3)),
+        rng.uniform(size=(n, 2, len(METRICS))),
+        op,
+        evaluated=n,
+    )
+    keys = sorted(range(n), key=lambda i: (op[i].sum(), t.polygon[i], t.sample[i]))
+    for k in (1, 5, n, n + 3):
+        top = t.top(k)
+        np.testing.assert_array_equal(top.sample, t.sample[keys[:k]])
+        np.testing.assert_array_equal(top.polygon, t.polygon[keys[:k]])
+        np.testing.assert_array_equal(top.shape, t.shape[keys[:k]])
+        np.testing.assert_array_equal(top.metrics, t.metrics[keys[:k]])
+        np.testing.assert_array_equal(top.op, t.op[keys[:k]])
+        assert top.evaluated == n
+    a, b = t.take(np.arange(25)), t.take(np.arange(25, n))
+    a.evaluated, b.evaluated = 11, 29
+    best = BestPairs(6)
+    for x, y in ((a, b), (b, a)):
+        m = best.merge(x, y)
+        np.testing.assert_array_equal(m.sample, t.sample[keys[:6]])
+        assert m.evaluated == 40
+
+
+def test_an_empty_table_merges_as_nothing_whatever_its_columns():
+    rng = np.random.default_rng(4)
+    c = len(METRICS) + 2  # a block's columns with the smoothness terms
+    t = PairTable(
+        np.array([2, 0, 1]),
+        np.array([5, 9, 1]),
+        rng.uniform(size=(3, 2, 3)),
+        rng.uniform(size=(3, 2, c)),
+        np.array([[1.0, 2.0], [0.5, 0.25], [3.0, 0.0]]),
+        evaluated=3,
+    )
+    e = PairTable(evaluated=4)
+    for x, y in ((e, t), (t, e)):
+        got = PairTable.concat(x, y)
+        assert got == t and got.evaluated == 7 and got.metrics.shape == (3, 2, c)
+        assert got is not t and got.polygon is not t.polygon
+    both = PairTable.concat(t, t)
+    assert len(both) == 6 and both.evaluated == 6
+    np.testing.assert_array_equal(both.sample, [5, 9, 1, 5, 9, 1])
+    np.testing.assert_array_equal(both.op_sum, [3.0, 0.75, 3.0] * 2)
+    np.testing.assert_array_equal(both.metrics[3:], t.metrics)
+    np.testing.assert_array_equal(both.shape[3:], t.shape)
+
+
+def test_the_threshold_is_the_kth_op_sum_and_hints_keep_the_least():
+    t = PairTable(
+        np.zeros(4, np.int64),
+        np.arange(4, dtype=np.int64),
+        np.zeros((4, 2, 3)),
+        np.zeros((4, 2, len(METRICS))),
+        np.array([[0.5, 0.5], [1.0, 0.5], [1.0, 1.0], [2.0, 1.0]]),
+    )
+    assert BestPairs(3).threshold(t) == 2.0
+    assert BestPairs(1).threshold(t) == 1.0
+    assert BestPairs(4).threshold(t) == 3.0
+    assert BestPairs(5).threshold(t) == math.inf
+    best = BestPairs(3)
+    assert best.hint(t) == 2.0
+    assert best.hint(t, 1.5) == 1.5 and best.hint(t, 2.5) == 2.0
+    assert BestPairs(5).hint(t, 7.0) == 7.0
+    assert best.tighter(1.0, 2.0) == best.tighter(2.0, 1.0) == 1.0
+    assert BestPairs(k=2.0, chunk=3.0).k == 2 and repr(BestPairs(9)) == "BestPairs(k=9)"
