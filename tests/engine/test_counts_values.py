@@ -139,3 +139,18 @@ def test_sparse_counts_are_equal_only_with_the_same_size_and_counts():
         d = a.dense().copy()
         d[i, 3] += 1
         assert Counts(*a.dense()) != Counts(*d), i
+
+
+def test_two_sparse_partials_that_share_polygons_add_their_counts():
+    # Few polygons of many: the merge stays sparse (a sorted union) and adds shared ones.
+    red = ValidCounts()
+    a = SparseCounts.of([3, 1, 2], np.array([[1, 2, 3], [4, 5, 6], [7, 8, 9]]), 100)
+    b = SparseCounts.of([4, 2, 3], np.array([[10, 20, 30], [40, 50, 60], [70, 80, 90]]), 100)
+    for x, y in ((a, b), (b, a)):
+        got = red.merge(x, y)
+        assert got.size == 100 and got.polygons is not None
+        np.testing.assert_array_equal(got.polygons, [1, 2, 3, 4])
+        np.testing.assert_array_equal(
+            got.counts, [[2, 23, 31, 10], [5, 56, 64, 40], [8, 89, 97, 70]]
+        )
+        np.testing.assert_array_equal(got.dense(), a.dense() + b.dense())

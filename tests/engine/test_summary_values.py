@@ -101,3 +101,33 @@ def test_the_result_holds_every_polygon_even_one_no_block_reached(blocked):
     assert got[2]["length"].count == truth.valid[2][0][:64].sum() + truth.valid[2][1][:64].sum()
     empty = red.result(spec, red.empty(spec))
     assert all(empty[k]["op"].count == 0 for k in (0, 1, 2, "all"))
+
+
+def test_a_batch_of_two_whose_last_polygon_has_no_valid_curve(blocked):
+    _, spec, truth = blocked
+    red = MetricSummary()
+    got = red.block(BlockData.batch(spec, [(1, 0), (0, 0)]))
+    assert set(got) == {0, 1}
+    assert all(got[0][n] == MetricStats() for n in SUMMARY_METRICS)
+    v = np.concatenate([truth.metrics[1][s]["length"][:64][truth.valid[1][s][:64]] for s in (0, 1)])
+    _check(got[1]["length"], v)
+
+
+def test_segment_summaries_are_each_slices_own_with_zeros_negatives_and_non_finite_values():
+    rng = np.random.default_rng(9)
+    x = rng.lognormal(size=(2, 40))
+    x[0, 3:6] = 0.0  # a planar curve's torsion
+    x[1, 7] = -2.0
+    x[0, 20], x[1, 21], x[0, 22] = np.nan, np.inf, -np.inf
+    offsets = np.array([0, 1, 2, 2, 10, 25, 40])  # segments of one value and an empty one
+    got = MetricStats.of_segments(x, offsets)
+    assert len(got) == 6 and all(len(row) == 2 for row in got)
+    for j in range(6):
+        for c in range(2):
+            part = x[c, offsets[j] : offsets[j + 1]]
+            want = MetricStats.of(part)
+            assert got[j][c] == want, (j, c)
+            assert got[j][c].histogram.zeros == want.histogram.zeros == (part == 0).sum()
+            assert got[j][c].histogram.negatives == (part[np.isfinite(part)] < 0).sum()
+            assert got[j][c].nonfinite == (~np.isfinite(part)).sum()
+            assert got[j][c].count == np.isfinite(part).sum()
