@@ -252,14 +252,26 @@ class _ResultReader(FieldReader):
                 f"{clearance!r} is not the certified clearance of its curve ({true_c!r})",
             )
 
+    def record(self, d: dict, fld: str) -> dict:
+        """``timings`` or ``settings``: a table, or nothing (null or left out) read as {}."""
+        v = self.get(d, fld, fld, required=False)
+        if v is None:
+            return {}
+        if not isinstance(v, dict):  # [] or 0 too: a falsy value is not an empty table
+            self.fail(fld, f"expected a table, got {type(v).__name__}")
+        return v
+
     def table(self, t, fld: str, spec: dict, rows=None) -> dict:
+        """A table of columns of one length (``rows`` if given); ``spec`` gives a column's
+        dtype kinds, dimensions and columns; any other column is numbers (only a column the
+        spec names may be true/false)."""
         if t is None:
             return {}
         if not isinstance(t, dict):
             self.fail(fld, f"expected a table, got {type(t).__name__}")
         out = {}
         for k, v in t.items():
-            kind, ndim, cols = spec.get(k, ("iufb", None, None))
+            kind, ndim, cols = spec.get(k, ("iuf", None, None))
             out[k] = self.array(v, f"{fld}.{k}", ndim=ndim, cols=cols, kind=kind)
             if out[k].ndim == 0:
                 self.fail(f"{fld}.{k}", f"expected a column (a list), got {v!r}")
@@ -370,11 +382,8 @@ class _ResultReader(FieldReader):
         link = self.get(d, "linkage", "linkage", required=False)
         if link is not None:
             link = self.array(link, "linkage", ndim=2, cols=4).astype(float)
-        timings = self.get(d, "timings", "timings", required=False) or {}
-        settings = self.get(d, "settings", "settings", required=False) or {}
-        for fld, v in (("timings", timings), ("settings", settings)):
-            if not isinstance(v, dict):
-                self.fail(fld, f"expected a table, got {type(v).__name__}")
+        timings = self.record(d, "timings")
+        settings = self.record(d, "settings")
         arm = settings.get("arm_clearance")
         if arm is not None and not isinstance(arm, dict):  # the arm stage's record
             self.fail("settings.arm_clearance", f"expected a table, got {type(arm).__name__}")
