@@ -1,0 +1,138 @@
+"""PlanResult's shortcuts (opah.planning.result): the arm and tool orientation a plan was made
+for (`robot`, `orientation`), the motion along its path (`path_trajectory`) and its two files
+(`write`). The TCP is checked with a numpy forward kinematics of the URDF joints
+(opah.curve.reference.end_frame) against the scenario's start and goal mapped by the placement;
+the files are read back with the json module."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+import opah
+from opah.curve.reference import end_frame
+from opah.paper.examples import paper
+from opah.planning.result import PlanResult
+from opah.robot import Placement, Tool, ToolOrientation, gen3, path_motion, placement_for
+
+FEW = {"n_points": 20, "n_waypoints": 4}
+DOWN = ToolOrientation(axis=(0.0, 0.0, -1.0), tolerance_rad=0.05)
+
+
+@pytest.fixture(scope="module")
+def plan() -> PlanResult:
+    return opah.plan(paper(1), samples=300, seed=0, keep=20)
+
+
+def _tcp(robot, q) -> np.ndarray:
+    return np.array([end_frame(robot.joints, qi)[1] for qi in q])
+
+
+def _with(plan, **changes) -> PlanResult:
+    return dataclasses.replace(plan, **changes)
+
+
+def test_the_motion_runs_along_the_best_curve_from_the_plans_placement(plan):
+    placement = placement_for(plan.scenario)
+    assert placement != Placement("cm")  # Example 1's cell is offset from the base
+    traj = plan.path_trajectory(**FEW)
+    ends = placement.apply(np.array([plan.scenario.start, plan.scenario.goal]))
+    np.testing.assert_allclose(_tcp(gen3(), traj.q[[0, -1]]), ends, atol=1e-6)
+    want = path_motion(plan.best, gen3(), placement, "trapezoidal", orientation=None, **FEW)
+    np.testing.assert_array_equal(traj.q, want.q)
+    np.testing.assert_array_equal(traj.t, want.t)
+
+
+def test_the_robot_placement_and_time_law_given_are_used(plan):
+    arm = gen3(tool=Tool.robotiq_2f85())
+    traj = plan.path_trajectory(arm, Placement("cm"), "jerk_limited", **FEW)
+    ends = Placement("cm").apply(np.array([plan.scenario.start, plan.scenario.goal]))
+    np.testing.assert_allclose(_tcp(arm, traj.q[[0, -1]]), ends, atol=1e-6)
+    want = path_motion(plan.best, arm, Placement("cm"), "jerk_limited", **FEW)
+    np.testing.assert_array_equal(traj.q, want.q)
+    assert traj.t[-1] != plan.path_trajectory(arm, Placement("cm"), **FEW).t[-1]
+
+
+def test_a_route_moves_along_every_segment_as_one_motion():
+    sc = opah.Scenario(start=[0, 0, 0], goal=[3, 0, 0], obstacles=[], candidates="chord")
+    halves = [
+        opah.Curve([[0.0, 0, 0], [0.5, 0, 0], [1.0, 0, 0], [1.5, 0, 0]]),
+        opah.Curve([[1.5, 0, 0], [2.0, 0, 0], [2.5, 0, 0], [3.0, 0, 0]]),
+    ]
+    routed = PlanResult("ok", sc, route_path=opah.Path(halves))
+    traj = routed.path_trajectory(n_points=30, n_waypoints=None)
+    placement = placement_for(sc)
+    tcp = _tcp(gen3(), traj.q)
+    np.testing.assert_allclose(
+        tcp[[0, -1]], placement.apply(np.array([sc.start, sc.goal])), atol=1e-6
+    )
+    # Through the join without a stop there: one motion over both segments.
+    want = path_motion(routed.path, gen3(), placement, n_points=30, n_waypoints=None)
+    np.testing.assert_array_equal(traj.q, want.q)
+
+
+def test_an_infeasible_plan_has_no_motion(plan):
+    none = PlanResult("infeasible", plan.scenario, "nothing clears")
+    with pytest.raises(opah.OpahError) as e:
+        none.path_trajectory()
+    assert str(e.value) == "the plan is infeasible: nothing clears"
+
+
+def test_the_orientation_is_the_arm_stages_else_the_scenarios(plan):
+    cell = plan.scenario.replace(tool_orientation=DOWN)
+    assert _with(plan, scenario=cell).orientation() == DOWN  # no arm stage
+    assert plan.orientation() is None
+    held = {"axis": [0.0, 1.0, 0.0], "tolerance_rad": 0.1}
+    staged = _with(plan, scenario=cell, settings={"arm_clearance": {"orientation": held}})
+    assert staged.orientation() == ToolOrientation(axis=(0.0, 1.0, 0.0), tolerance_rad=0.1)
+    # An arm stage that held none: position-only IK, whatever the scenario says.
+    for record in ({}, None, {"orientation": None}, {"tool": None}):
+        assert _with(plan, scenario=cell, settings={"arm_clearance": record}).orientation() is None
+
+
+def test_a_bad_orientation_in_the_settings_is_named(plan):
+    bad = _with(plan, settings={"arm_clearance": {"orientation": {"axis": [2.0, 0.0, 0.0]}}})
+    with pytest.raises(opah.OpahError) as e:
+        bad.orientation()
+    assert str(e.value) == (
+        "settings.arm_clearance.orientation.axis: expected a unit vector, its length is 2"
+    )
+
+
+def test_the_robot_is_the_arm_stages_else_the_scenarios(plan):
+    tool = Tool.robotiq_2f85()
+    cell = plan.scenario.replace(tool="robotiq_2f85")
+    assert _with(plan, scenario=cell).robot().tool == tool
+    staged = {"arm_clearance": {"tool": tool.to_dict()}}
+    assert _with(plan, settings=staged).robot().tool == tool
+    for record in ({}, None):
+        assert _with(plan, scenario=cell, settings={"arm_clearance": record}).robot().tool is None
+
+
+def test_the_motion_holds_the_orientation_unless_told_otherwise(plan):
+    held = _with(plan, settings={"arm_clearance": {"orientation": DOWN.to_dict()}})
+    traj = held.path_trajectory(n_points=12, n_waypoints=None)
+    z = np.array([end_frame(gen3().joints, q)[0][:, 2] for q in traj.q])
+    angle = np.arccos(np.clip(z @ np.array(DOWN.axis), -1.0, 1.0))
+    assert angle.max() <= DOWN.tolerance_rad
+    free = held.path_trajectory(n_points=12, n_waypoints=None, orientation=None)
+    z = np.array([end_frame(gen3().joints, q)[0][:, 2] for q in free.q])
+    assert np.arccos(np.clip(z @ np.array(DOWN.axis), -1.0, 1.0)).max() > 0.5
+
+
+def test_write_puts_both_files_into_a_new_nested_folder(plan, tmp_path):
+    folder = tmp_path / "a" / "b"
+    res, cand = plan.write(folder)
+    assert (res, cand) == (folder / "result.json", folder / "candidates.csv")
+    assert res.read_text(encoding="utf-8") == plan.to_json() + "\n"
+    assert json.loads(res.read_text(encoding="utf-8")) == plan.to_dict()
+    assert cand.read_text(encoding="utf-8") == plan.candidates.csv()
+    assert sorted(p.name for p in folder.iterdir()) == ["candidates.csv", "result.json"]
+    # Again into the folder that now exists: both replaced.
+    other = opah.plan(paper(1), samples=300, seed=1, keep=5)
+    assert other.write(folder) == (res, cand)
+    assert json.loads(res.read_text(encoding="utf-8")) == other.to_dict()
+    assert cand.read_text(encoding="utf-8") == other.candidates.csv()
