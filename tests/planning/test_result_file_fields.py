@@ -284,6 +284,9 @@ def test_an_ok_result_needs_a_pair_or_a_path_and_an_infeasible_one_does_not(d):
     d.update(status="infeasible", reason="nothing clears")
     r = PlanResult.from_json(json.dumps(d))
     assert r.status == "infeasible" and r.pair is None and r.reason == "nothing clears"
+    del d["pair"], d["best"]  # both optional: an infeasible file may leave them out
+    r = PlanResult.from_json(json.dumps(d))
+    assert r.status == "infeasible" and r.pair is None and r.best is None
 
 
 def test_a_refinements_curve_is_checked_on_the_pairs_polygon(d, plan):
