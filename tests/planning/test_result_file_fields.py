@@ -386,3 +386,40 @@ def test_a_route_of_two_segments_has_no_best():
     assert _error({**d, "best": first}) == (
         "result: best: is not the chosen pair's (or the refinement's) optimal curve"
     )
+
+
+def _consistent(d: dict, plan, member: str, cp, shape) -> None:
+    """Replace a pair member by (cp, shape) with its own OP and certified clearance, so that
+    only the domain and polygon checks can tell."""
+    curve = opah.Curve(cp, shape, domain="any")
+    sc = plan.scenario
+    op = float(sc.objective.op(curve.metrics(), curve.control_points, curve.shape))
+    clear = float(
+        opah.batch_clearance(
+            curve.control_points, np.array([shape]), sc.obstacles, sc.tool_radius, domain="any"
+        )[0]
+    )
+    key = "" if member == "curve" else "partner_"
+    d["pair"][member] = {"control_points": np.asarray(cp).tolist(), "shape": list(shape)}
+    d["pair"][f"{key}op"], d["pair"][f"{key}clearance"] = op, clear
+
+
+@pytest.mark.parametrize("member", ["curve", "partner"])
+def test_a_members_shape_outside_the_box_is_refused_even_with_its_own_values(d, plan, member):
+    box = plan.scenario.shape_box
+    shape = list(getattr(plan.pair, member).shape)
+    shape[1] = box.high[1] + 0.5
+    _consistent(d, plan, member, getattr(plan.pair, member).control_points, shape)
+    assert _error(d) == (
+        f"result: pair.{member}.shape[1]: λ2 = {shape[1]!r} is outside the scenario's "
+        f"shape_box [{box.low[1]:g}, {box.high[1]:g}]"
+    )
+
+
+@pytest.mark.parametrize("member", ["curve", "partner"])
+def test_a_member_on_another_polygon_is_refused_even_with_its_own_values(d, plan, member):
+    other = plan.scenario.polygons()[4]
+    _consistent(d, plan, member, other, getattr(plan.pair, member).shape)
+    assert _error(d) == (
+        f"result: pair.{member}.control_points: not the control points of the scenario's polygon 1"
+    )
