@@ -423,3 +423,40 @@ def test_a_member_on_another_polygon_is_refused_even_with_its_own_values(d, plan
     assert _error(d) == (
         f"result: pair.{member}.control_points: not the control points of the scenario's polygon 1"
     )
+
+
+def test_a_refinements_shape_is_three_numbers_in_a_row(d):
+    d["refinement"] = {"shape": [[0.1], [0.2], [0.3]]}  # three rows, but not one λ
+    assert _error(d) == "result: refinement.shape: expected a 1-D array, got shape (3, 1)"
+
+
+@pytest.fixture(scope="module")
+def free_text() -> str:
+    sc = opah.Scenario.from_dict(
+        {
+            "start": [0, 0, 0],
+            "goal": [10, 0, 0],
+            "obstacles": [{"type": "sphere", "center": [5, 0, 0], "radius": 1.5}],
+            "candidates": "free",
+            "control_region": {"type": "box", "low": [1, -5, 0.5], "high": [9, 6, 7]},
+            "samples": 200,
+        }
+    )
+    r = opah.plan(sc, keep=10)
+    assert r.ok and len(r.candidates["a"]) == 10
+    return r.to_json()
+
+
+@pytest.mark.parametrize("column", ["a", "b"])
+def test_a_free_results_inner_points_are_rows_of_three_numbers(free_text, column):
+    d = json.loads(free_text)
+    d["candidates"][column] = [1.0] * 10
+    assert _error(d) == f"result: candidates.{column}: expected a 2-D array, got shape (10,)"
+    d["candidates"][column] = [[1.0, 1.0]] * 10
+    assert _error(d) == f"result: candidates.{column}: expected 3 columns, got shape (10, 2)"
+    d["candidates"][column] = [[True] * 3] * 10
+    assert _error(d).startswith(f"result: candidates.{column}: expected an array of numbers")
+    del d["candidates"][column]
+    assert _error(d) == (
+        f"result: candidates.{column}: missing (a free result's table has A and B)"
+    )
