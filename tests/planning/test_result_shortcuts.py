@@ -136,3 +136,12 @@ def test_write_puts_both_files_into_a_new_nested_folder(plan, tmp_path):
     assert other.write(folder) == (res, cand)
     assert json.loads(res.read_text(encoding="utf-8")) == other.to_dict()
     assert cand.read_text(encoding="utf-8") == other.candidates.csv()
+
+
+def test_the_motion_is_of_the_plans_arm_with_its_tool(plan):
+    tooled = _with(plan, scenario=plan.scenario.replace(tool="robotiq_2f85"))
+    traj = tooled.path_trajectory(**FEW)
+    arm = gen3(tool=Tool.robotiq_2f85())
+    ends = placement_for(plan.scenario).apply(np.array([plan.scenario.start, plan.scenario.goal]))
+    np.testing.assert_allclose(_tcp(arm, traj.q[[0, -1]]), ends, atol=1e-6)  # the gripper's TCP
+    assert np.linalg.norm(_tcp(gen3(), traj.q[[0]])[0] - ends[0]) > 0.1  # not the flange's
