@@ -7,7 +7,9 @@ the files are read back with the json module."""
 from __future__ import annotations
 
 import dataclasses
+import errno
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -145,3 +147,21 @@ def test_the_motion_is_of_the_plans_arm_with_its_tool(plan):
     ends = placement_for(plan.scenario).apply(np.array([plan.scenario.start, plan.scenario.goal]))
     np.testing.assert_allclose(_tcp(arm, traj.q[[0, -1]]), ends, atol=1e-6)  # the gripper's TCP
     assert np.linalg.norm(_tcp(gen3(), traj.q[[0]])[0] - ends[0]) > 0.1  # not the flange's
+
+
+def test_a_failed_write_raises_its_own_error_when_its_new_folder_cannot_go(
+    plan, tmp_path, monkeypatch
+):
+    # A full disk, and the new folder cannot be removed after it (another process put a file
+    # there): the caller gets the disk's error, not one from the clean-up.
+    def full(self, data, *a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    def busy(self):
+        raise OSError(errno.ENOTEMPTY, "Directory not empty")
+
+    monkeypatch.setattr(Path, "write_text", full)
+    monkeypatch.setattr(Path, "rmdir", busy)
+    with pytest.raises(OSError) as e:
+        plan.write(tmp_path / "new")
+    assert e.value.errno == errno.ENOSPC
