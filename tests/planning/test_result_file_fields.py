@@ -17,6 +17,7 @@ import opah
 from opah import OpahError
 from opah.curve.path import Path
 from opah.paper.examples import paper
+from opah.planning.candidates import Candidates
 from opah.planning.result import PlanResult
 
 
@@ -322,6 +323,7 @@ def test_a_file_read_back_keeps_every_value(d, plan, tmp_path):
     p.write_text(json.dumps(d))
     r = PlanResult.from_json(p)
     assert r.status == "ok" and r.reason is None and r.scenario == plan.scenario
+    assert isinstance(r.candidates, Candidates) and r.candidates.csv() == plan.candidates.csv()
     assert r.pair == plan.pair
     assert r.timings == d["timings"] and r.settings == d["settings"]
     for k, v in plan.candidates.items():

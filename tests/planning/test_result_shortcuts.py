@@ -17,7 +17,7 @@ import pytest
 import opah
 from opah.curve.reference import end_frame
 from opah.paper.examples import paper
-from opah.planning.result import PlanResult
+from opah.planning.result import PlanResult, as_result
 from opah.robot import Placement, Tool, ToolOrientation, gen3, path_motion, placement_for
 
 FEW = {"n_points": 20, "n_waypoints": 4}
@@ -165,3 +165,29 @@ def test_a_failed_write_raises_its_own_error_when_its_new_folder_cannot_go(
     with pytest.raises(OSError) as e:
         plan.write(tmp_path / "new")
     assert e.value.errno == errno.ENOSPC
+
+
+def test_curve_names_are_the_papers_and_the_chords_is_chord(plan):
+    # Example 1 has m = 10 polygons: r_k for polygon k − 1, r_{k+10} for its partner.
+    assert (plan.curve_name(1), plan.curve_name(1, True), plan.curve_name(9)) == (
+        "r_2",
+        "r_12",
+        "r_10",
+    )
+    chord = PlanResult("ok", plan.scenario.replace(candidates="chord"))
+    assert chord.curve_name(0) == chord.curve_name(0, partner=True) == "chord"
+
+
+def test_as_result_takes_a_result_only_and_says_how_to_read_a_file(plan, tmp_path):
+    assert as_result(plan) is plan
+    for path in ("result.json", tmp_path / "result.json"):
+        with pytest.raises(opah.OpahError) as e:
+            as_result(path)
+        kind = type(path).__name__
+        assert str(e.value) == (
+            f"result: expected an opah.PlanResult, got {kind} (read the file with "
+            "opah.PlanResult.from_json first)"
+        )
+    with pytest.raises(opah.OpahError) as e:
+        as_result(plan.to_dict())
+    assert str(e.value) == "result: expected an opah.PlanResult, got dict"
