@@ -191,3 +191,32 @@ def test_as_result_takes_a_result_only_and_says_how_to_read_a_file(plan, tmp_pat
     with pytest.raises(opah.OpahError) as e:
         as_result(plan.to_dict())
     assert str(e.value) == "result: expected an opah.PlanResult, got dict"
+
+
+def test_the_surface_joins_the_optimal_curve_to_its_pair(plan):
+    s = plan.surface()
+    assert s.curve_a.shape == plan.pair.best.shape == plan.best.shape
+    assert s.curve_b.shape == plan.pair.other.shape != s.curve_a.shape
+    np.testing.assert_array_equal(s.curve_a.control_points, plan.pair.best.control_points)
+
+
+def test_the_joint_motion_is_of_the_arm_given_holding_the_plans_orientation(plan, monkeypatch):
+    import opah.planning.result as result_module
+
+    calls = []
+
+    def record(curve, robot, placement, time_law, **options):
+        calls.append((curve, robot, placement, time_law, options))
+        return len(calls)
+
+    monkeypatch.setattr(result_module, "path_motion", record)
+    arm = gen3(tool=Tool.robotiq_2f85())
+    held = _with(plan, settings={"arm_clearance": {"orientation": DOWN.to_dict()}})
+    assert held.joint_trajectory(arm, n_points=5) == (1, 2)
+    (c1, r1, p1, law1, o1), (c2, r2, p2, law2, o2) = calls
+    assert (c1, c2) == (plan.pair.best, plan.pair.other)
+    assert r1 is arm and r2 is arm and p1 == p2 == placement_for(plan.scenario)
+    assert law1 == law2 == "trapezoidal" and o1 == o2 == {"orientation": DOWN, "n_points": 5}
+    calls.clear()
+    held.joint_trajectory(orientation=None)  # the caller's orientation wins
+    assert calls[0][1].tool is None and calls[0][4] == {"orientation": None}
