@@ -220,3 +220,13 @@ def test_the_joint_motion_is_of_the_arm_given_holding_the_plans_orientation(plan
     calls.clear()
     held.joint_trajectory(orientation=None)  # the caller's orientation wins
     assert calls[0][1].tool is None and calls[0][4] == {"orientation": None}
+    calls.clear()
+    held.joint_trajectory(time_law="jerk_limited")
+    assert [c[3] for c in calls] == ["jerk_limited", "jerk_limited"]
+    assert calls[1][1].tool is None and calls[1][4] == {"orientation": DOWN}
+
+
+def test_a_bad_tool_in_the_settings_is_named(plan):
+    with pytest.raises(opah.OpahError) as e:
+        _with(plan, settings={"arm_clearance": {"tool": []}}).robot()
+    assert str(e.value) == "settings.arm_clearance.tool: expected a mapping, got list"
