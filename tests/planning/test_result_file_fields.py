@@ -462,3 +462,29 @@ def test_a_free_results_inner_points_are_rows_of_three_numbers(free_text, column
     assert _error(d) == (
         f"result: candidates.{column}: missing (a free result's table has A and B)"
     )
+
+
+@pytest.mark.parametrize("member", ["curve", "partner"])
+def test_a_members_shape_on_the_boxs_bounds_is_read(d, plan, member):
+    box = plan.scenario.shape_box
+    cp = getattr(plan.pair, member).control_points
+    for k, side in ((1, box.high), (0, box.low)):
+        shape = list(getattr(plan.pair, member).shape)
+        shape[k] = side[k]
+        _consistent(d, plan, member, cp, shape)
+        p = d["pair"]
+        d["best"] = p["partner"] if p["partner_op"] < p["op"] else p["curve"]
+        assert getattr(PlanResult.from_json(json.dumps(d)).pair, member).shape[k] == side[k]
+
+
+def test_a_curves_control_points_and_shape_are_named_when_malformed(d, plan):
+    d["pair"]["curve"]["control_points"] = "x"
+    assert _error(d).startswith("result: pair.curve.control_points: expected an array of numbers")
+    d["pair"]["curve"]["control_points"] = plan.pair.curve.control_points.tolist()
+    d["pair"]["curve"]["shape"] = [[0.1], [0.2], [0.3]]
+    assert _error(d) == "result: pair.curve.shape: expected a 1-D array, got shape (3, 1)"
+    d["pair"]["curve"]["shape"] = list(plan.pair.curve.shape)
+    d["pair"]["curve"]["control_points"] = plan.pair.curve.control_points.tolist()[:3]
+    with pytest.raises(OpahError) as e:
+        opah.Curve(plan.pair.curve.control_points[:3], plan.pair.curve.shape, domain="any")
+    assert _error(d) == f"result: pair.curve: {e.value}"
