@@ -488,3 +488,12 @@ def test_a_curves_control_points_and_shape_are_named_when_malformed(d, plan):
     with pytest.raises(OpahError) as e:
         opah.Curve(plan.pair.curve.control_points[:3], plan.pair.curve.shape, domain="any")
     assert _error(d) == f"result: pair.curve: {e.value}"
+
+
+def test_a_members_control_points_moved_by_1e_10_are_refused_even_with_its_own_values(d, plan):
+    cp = plan.pair.partner.control_points * (1 + 1e-10)  # ~3e-9 here, far above 1e-12 × |cp|
+    _consistent(d, plan, "partner", cp, plan.pair.partner.shape)
+    d["best"] = d["pair"]["partner"]
+    assert _error(d) == (
+        "result: pair.partner.control_points: not the control points of the scenario's polygon 1"
+    )
