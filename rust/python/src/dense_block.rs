@@ -17,8 +17,29 @@ use crate::error::to_py;
 use crate::reduce::{ints, rows4, set_stats};
 use crate::scene::{options_of, SceneCore};
 
-type CellsArg<'py> = ([f64; 3], [f64; 3], PyReadonlyArrayDyn<'py, i8>, f64, f64);
+pub(crate) type CellsArg<'py> = ([f64; 3], [f64; 3], PyReadonlyArrayDyn<'py, i8>, f64, f64);
 type ArchiveArg<'py> = (i64, PyReadonlyArrayDyn<'py, i64>, [f64; 4], [f64; 4], PyReadonlyArrayDyn<'py, f64>);
+
+/// The OP terms (metric column, scale, weight) of dense_block and dense_chunk, checked.
+pub(crate) fn op_terms_from(terms: &[(usize, Option<f64>, f64)]) -> PyResult<Vec<OpTerm>> {
+    if terms.iter().any(|t| t.0 >= 6) {
+        return Err(to_py(Error::invalid("op_terms", "every column must be < 6")));
+    }
+    Ok(terms.iter().map(|&(column, scale, weight)| OpTerm { column, scale, weight }).collect())
+}
+
+/// The λ cells of dense_block and dense_chunk: (low, high, verdict (k³,), clear and blocked
+/// values), or None.
+pub(crate) fn cells_from<'a>(cells: &'a Option<CellsArg<'_>>) -> PyResult<Option<Cells<'a>>> {
+    let Some((low, high, verdict, clear_value, blocked_value)) = cells else {
+        return Ok(None);
+    };
+    let k = verdict.shape().first().copied().unwrap_or(0);
+    let grid = CellGrid::new(*low, *high, k).map_err(to_py)?;
+    let verdict =
+        verdict.as_slice().map_err(|_| to_py(Error::invalid("cells", "the verdict must be C-contiguous")))?;
+    Ok(Some(Cells { grid, verdict, clear_value: *clear_value, blocked_value: *blocked_value }))
+}
 
 /// dense_block(control_points (4, 3), shapes (2n, 3), scene, tool_radius, margin, op_terms,
 /// summary, cells=None, archive=None, cancel=None) -> dict. Rows are the n pairs' first curves,
@@ -57,22 +78,8 @@ pub fn dense_block<'py>(
     if rows.len() % 2 != 0 {
         return Err(to_py(Error::shape("shapes", "(2n, 3)", format!("({}, 3)", rows.len()))));
     }
-    if op_terms.iter().any(|t| t.0 >= 6) {
-        return Err(to_py(Error::invalid("op_terms", "every column must be < 6")));
-    }
-    let op: Vec<OpTerm> =
-        op_terms.iter().map(|&(column, scale, weight)| OpTerm { column, scale, weight }).collect();
-    let cells = match &cells {
-        None => None,
-        Some((low, high, verdict, clear_value, blocked_value)) => {
-            let k = verdict.shape().first().copied().unwrap_or(0);
-            let grid = CellGrid::new(*low, *high, k).map_err(to_py)?;
-            let verdict = verdict
-                .as_slice()
-                .map_err(|_| to_py(Error::invalid("cells", "the verdict must be C-contiguous")))?;
-            Some(Cells { grid, verdict, clear_value: *clear_value, blocked_value: *blocked_value })
-        }
-    };
+    let op = op_terms_from(&op_terms)?;
+    let cells = cells_from(&cells)?;
     let archive = match &archive {
         None => None,
         Some((polygon, samples, lo, widths, hint)) => Some(ArchiveSpec {

@@ -2,10 +2,8 @@
 //! (opah.engine.dense_chunk).
 
 use numpy::ndarray::{Array2, Array3};
-use numpy::{IntoPyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use opah_core::cells::CellGrid;
+use numpy::{IntoPyArray, PyReadonlyArrayDyn};
 use opah_core::curve::Domain;
-use opah_core::dense_block::{Cells, OpTerm};
 use opah_core::dense_chunk::{
     dense_chunk as core_chunk, ChunkArchive, ChunkBlock, DenseChunk, DenseChunkInput,
 };
@@ -15,11 +13,11 @@ use pyo3::types::PyDict;
 
 use crate::cancel::{token, CancelToken};
 use crate::convert::{polygon_from, rows3};
+use crate::dense_block::{cells_from, op_terms_from, CellsArg};
 use crate::error::to_py;
 use crate::reduce::{ints, rows4, set_stats};
 use crate::scene::{options_of, SceneCore};
 
-type CellsArg<'py> = ([f64; 3], [f64; 3], PyReadonlyArrayDyn<'py, i8>, f64, f64);
 type BlockArg<'py> = (PyReadonlyArrayDyn<'py, f64>, PyReadonlyArrayDyn<'py, i64>);
 type ArchiveArg<'py> = ([f64; 4], [f64; 4], PyReadonlyArrayDyn<'py, f64>);
 
@@ -67,22 +65,8 @@ pub fn dense_chunk<'py>(
         }
         chunk.push(ChunkBlock { shapes: rows, samples: ints(samples, "samples", rows.len() / 2)? });
     }
-    if op_terms.iter().any(|t| t.0 >= 6) {
-        return Err(to_py(Error::invalid("op_terms", "every column must be < 6")));
-    }
-    let op: Vec<OpTerm> =
-        op_terms.iter().map(|&(column, scale, weight)| OpTerm { column, scale, weight }).collect();
-    let cells = match &cells {
-        None => None,
-        Some((low, high, verdict, clear_value, blocked_value)) => {
-            let k = verdict.shape().first().copied().unwrap_or(0);
-            let grid = CellGrid::new(*low, *high, k).map_err(to_py)?;
-            let verdict = verdict
-                .as_slice()
-                .map_err(|_| to_py(Error::invalid("cells", "the verdict must be C-contiguous")))?;
-            Some(Cells { grid, verdict, clear_value: *clear_value, blocked_value: *blocked_value })
-        }
-    };
+    let op = op_terms_from(&op_terms)?;
+    let cells = cells_from(&cells)?;
     let archive = match &archive {
         None => None,
         Some((lo, widths, hint)) => {
