@@ -318,3 +318,23 @@ def test_an_optimiser_point_that_nothing_certifies_keeps_the_sample(blocked, mon
         f"refine (joint): SLSQP kept the sample after 1 iterations: OP {f0:.9g} -> {f0:.9g} "
         "(not certified clear)"
     )
+
+
+def test_a_certified_point_of_higher_op_is_not_taken(blocked, monkeypatch):
+    # The optimiser "returns" a step away from the optimum: certified, but OP higher than the
+    # start's; the record keeps the start's OP and the optimiser's iteration count.
+    sc, start = blocked
+    best = refine_joint(sc, start)
+    x0, xr = _x(start), _x(best.curve)
+    scale = np.array([sc.chord] * 6 + [1.0] * 3)
+    away = x0 + 0.1 * (x0 - xr)
+    cp = np.array([start.control_points[0], away[0:3], away[3:6], start.control_points[3]])
+    away_curve = opah.Curve(cp, tuple(away[6:9]), domain="any")
+    assert opah.check_obstacles(cp, [away[6:9]], sc.obstacles, sc.margin, domain="any")[0]
+    assert _reference_op(away_curve, start.control_points, sc) > _reference_op(
+        start, start.control_points, sc
+    )
+    _stub_minimize(monkeypatch, lambda z0: away / scale)
+    ref = refine_joint(sc, start)
+    assert not ref.improved and ref.curve is start
+    assert ref.op == ref.sample_op and ref.iterations == 1
