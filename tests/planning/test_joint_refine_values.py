@@ -262,6 +262,16 @@ def _x(curve):
     return np.concatenate([p[1], p[2], curve.shape])
 
 
+def _step(sc, start, t):
+    """x0 + t (x* − x0) from the start towards the real optimum x*, the optimiser's scaling,
+    and its curve."""
+    x0, xr = _x(start), _x(refine_joint(sc, start).curve)
+    x = x0 + t * (xr - x0)
+    cp = np.array([start.control_points[0], x[0:3], x[3:6], start.control_points[3]])
+    scale = np.array([sc.chord] * 6 + [1.0] * 3)
+    return x, scale, opah.Curve(cp, tuple(x[6:9]), domain="any")
+
+
 def test_an_optimiser_point_past_the_constraint_is_halved_back_to_a_certified_one(
     blocked, monkeypatch, caplog
 ):
@@ -269,12 +279,11 @@ def test_an_optimiser_point_past_the_constraint_is_halved_back_to_a_certified_on
     # sphere: not certified; the halfway point is the real optimum (to rounding), certified
     # and lower: that is the result.
     sc, start = blocked
-    best = refine_joint(sc, start)
-    x0, xr = _x(start), _x(best.curve)
-    scale = np.array([sc.chord] * 6 + [1.0] * 3)
-    far = x0 + 2.0 * (xr - x0)
-    cp_far = np.array([start.control_points[0], far[0:3], far[3:6], start.control_points[3]])
-    assert not opah.check_obstacles(cp_far, [far[6:9]], sc.obstacles, sc.margin, domain="any")[0]
+    x0 = _x(start)
+    far, scale, c = _step(sc, start, 2.0)
+    assert not opah.check_obstacles(
+        c.control_points, [c.shape], sc.obstacles, sc.margin, domain="any"
+    )[0]
     _stub_minimize(monkeypatch, lambda z0: far / scale)
     with caplog.at_level("INFO", logger="opah.planning.joint_refine"):
         ref = refine_joint(sc, start)
@@ -324,13 +333,10 @@ def test_a_certified_point_of_higher_op_is_not_taken(blocked, monkeypatch):
     # The optimiser "returns" a step away from the optimum: certified, but OP higher than the
     # start's; the record keeps the start's OP and the optimiser's iteration count.
     sc, start = blocked
-    best = refine_joint(sc, start)
-    x0, xr = _x(start), _x(best.curve)
-    scale = np.array([sc.chord] * 6 + [1.0] * 3)
-    away = x0 + 0.1 * (x0 - xr)
-    cp = np.array([start.control_points[0], away[0:3], away[3:6], start.control_points[3]])
-    away_curve = opah.Curve(cp, tuple(away[6:9]), domain="any")
-    assert opah.check_obstacles(cp, [away[6:9]], sc.obstacles, sc.margin, domain="any")[0]
+    away, scale, away_curve = _step(sc, start, -0.1)
+    assert opah.check_obstacles(
+        away_curve.control_points, [away_curve.shape], sc.obstacles, sc.margin, domain="any"
+    )[0]
     assert _reference_op(away_curve, start.control_points, sc) > _reference_op(
         start, start.control_points, sc
     )
